@@ -101,10 +101,10 @@ def stick_figure(
         ax.add_collection(LineCollection([np.array([pts["hip"], pts["torso_top"]])],
                                          colors=TORSO_COLOUR, linewidths=1.5, alpha=alpha))
         xs.extend(p[0] for p in pts.values())
-    gx = np.array([min(xs) - 0.2, max(xs) + 0.2])
-    ax.plot(gx, math.tan(slope) * gx, color="0.3", linewidth=1.0)
+    ax.update_datalim([(min(xs), math.tan(slope) * min(xs)), (max(xs), math.tan(slope) * max(xs))])
     ax.autoscale_view()
     ax.margins(0.02)
+    ax.axline((0.0, 0.0), slope=math.tan(slope), color="0.3", linewidth=1.0)  # the ground
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")

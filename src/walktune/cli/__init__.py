@@ -1,0 +1,104 @@
+"""The `walktune` command: one argparse parser, one small module per subcommand.
+
+The CLI only parses and dispatches. Exit status: 0 done, 1 a run that failed
+(where a subcommand says so, or a SimulationError), 2 bad input (usage
+errors and ConfigError, printed as one line), 130 interrupted.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import importlib.util
+import logging
+import sys
+from collections.abc import Sequence
+
+from walktune.errors import ConfigError, WalktuneError
+
+__all__ = ["main", "build_parser", "SUBCOMMANDS"]
+
+# The subcommands, in the order `walktune --help` lists them. Each one is a
+# module walktune.cli.<name> exposing `register(subparsers)`, which adds its
+# parser (subparsers.add_parser(name, ...)) and sets `func=<run(args) -> int>`
+# with set_defaults. A name whose module does not exist yet is skipped, so a
+# subcommand is added by writing cli/<name>.py (and its name here if new).
+# Every listed module is imported for `walktune --help`: keep heavy imports
+# (numpy, casadi, optuna, matplotlib, the simulator) inside the run function.
+SUBCOMMANDS = ("simulate", "tune", "studies", "best", "export", "compare", "reproduce", "push", "uncertainty")
+
+_DESCRIPTION = (
+    "walktune: a workbench for the dynamic walking controller of Braun & Goldfarb (2009): "
+    "simulate the seven-link biped under a gain set, tune the gains, compare and reproduce the paper's figures."
+)
+
+
+class _Parser(argparse.ArgumentParser):
+    """ArgumentParser whose usage errors are one line (exit status 2)."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see '{self.prog} --help')\n")
+
+
+class _Version(argparse.Action):
+    """--version, looked up only when asked (keeps `--help` light)."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            text = version("walktune")
+        except PackageNotFoundError:
+            text = "unknown (not installed)"
+        print(f"walktune {text}")
+        parser.exit(0)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The full parser, with every subcommand module that exists registered."""
+    parser = _Parser(prog="walktune", description=_DESCRIPTION)
+    parser.add_argument("--version", action=_Version, help="print the version and exit")
+    parser.add_argument("-v", "--verbose", action="count", default=0,
+                        help="log progress to stderr (-v info, -vv debug)")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name in SUBCOMMANDS:
+        module_name = f"{__name__}.{name}"
+        if importlib.util.find_spec(module_name) is None:
+            continue  # not written yet
+        importlib.import_module(module_name).register(subparsers)
+    return parser
+
+
+def _exit_code(code: object) -> int:
+    if code is None:
+        return 0
+    return code if isinstance(code, int) else 2
+
+
+def _print_error(exc: BaseException) -> None:
+    print(f"walktune: error: {' '.join(str(exc).split())}", file=sys.stderr)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the `walktune` command with `argv` (default sys.argv[1:]); returns the exit status."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help, --version, usage errors
+        return _exit_code(exc.code)
+    if args.verbose:
+        logging.basicConfig(stream=sys.stderr, level=logging.DEBUG if args.verbose > 1 else logging.INFO,
+                            format="walktune: %(levelname)s: %(name)s: %(message)s")
+    try:
+        return int(args.func(args) or 0)
+    except ConfigError as exc:
+        _print_error(exc)
+        return 2
+    except WalktuneError as exc:  # e.g. SimulationError: the run failed, the input was fine
+        _print_error(exc)
+        return 1
+    except KeyboardInterrupt:
+        print("walktune: interrupted", file=sys.stderr)
+        return 130

@@ -1,0 +1,273 @@
+"""Helpers shared by the subcommands: argument types, the run arguments
+(gains, initial state, duration, ...), light input loading, output of metrics.
+
+Nothing here imports numpy, casadi or the simulator at module level: these
+helpers run before any heavy work, so bad input fails fast with one line.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import numbers
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from typing import TYPE_CHECKING
+
+from walktune.errors import ConfigError
+
+if TYPE_CHECKING:
+    from walktune.config import InitialStateSpec
+
+__all__ = [
+    "finite_float",
+    "positive_float",
+    "nonnegative_float",
+    "push_spec",
+    "add_run_arguments",
+    "RunInputs",
+    "load_run_inputs",
+    "resolve_initial",
+    "check_output_dir",
+    "jsonable",
+    "metrics_json",
+    "format_metrics",
+    "MAX_SLOPE_DEG",
+]
+
+#: Steepest ground slope accepted on the command line, degrees.
+MAX_SLOPE_DEG = 45.0
+
+
+# ---- argparse types (errors become one-line usage errors, exit 2) -------------
+
+
+def finite_float(text: str) -> float:
+    """A finite number (rejects nan, inf)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """A finite number > 0."""
+    value = finite_float(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
+    return value
+
+
+def nonnegative_float(text: str) -> float:
+    """A finite number >= 0."""
+    value = finite_float(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}")
+    return value
+
+
+def push_spec(text: str) -> tuple[float, float, float, float]:
+    """T:DUR:FX[:FY] -> (t_start s, duration s, fx N, fy N)."""
+    parts = text.split(":")
+    if len(parts) not in (3, 4):
+        raise argparse.ArgumentTypeError(f"expected T:DUR:FX or T:DUR:FX:FY (s, s, N, N), got {text!r}")
+    values = []
+    for label, part in zip(("T", "DUR", "FX", "FY"), parts):
+        try:
+            value = float(part)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}: {label} = {part!r} is not a number") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"{text!r}: {label} = {part!r} is not a finite number")
+        values.append(value)
+    if values[0] < 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: the push cannot start before t = 0")
+    if values[1] <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: the push duration must be > 0")
+    if len(values) == 3:
+        values.append(0.0)
+    return tuple(values)  # type: ignore[return-value]
+
+
+# ---- the arguments of a rollout ---------------------------------------------------
+
+
+def add_run_arguments(parser: argparse.ArgumentParser, duration: float = 10.0) -> None:
+    """Add --gains, --initial, --duration, --actuation, --slope, --dt, --push, --biped."""
+    parser.add_argument("--gains", metavar="YAML", default=None,
+                        help="gain file (default: configs/gains/table2.yaml, the paper's Table II)")
+    parser.add_argument("--initial", metavar="NAME|YAML", default="fig4",
+                        help="initial state: a name from configs/initial_states.yaml (fig4, fig5, fig6)"
+                             " or a YAML file with q: (default: fig4)")
+    parser.add_argument("--duration", type=positive_float, default=duration, metavar="S",
+                        help=f"simulated time, s (default: {duration:g})")
+    parser.add_argument("--actuation", choices=("joints", "ideal"), default="joints",
+                        help="joints: torques u of eq. (15) drive the joints (the paper); ideal: Q_d drives"
+                             " the model directly (default: joints)")
+    parser.add_argument("--slope", type=finite_float, default=0.0, metavar="DEG",
+                        help="ground slope, degrees, positive uphill (default: 0)")
+    parser.add_argument("--dt", type=positive_float, default=None, metavar="S",
+                        help="integration step, s (default: the simulator's)")
+    parser.add_argument("--push", type=push_spec, action="append", default=[], metavar="T:DUR:FX[:FY]",
+                        help="a push on the torso CoM starting at T s for DUR s with force FX (and FY) N;"
+                             " repeatable, e.g. --push 5.1:0.2:200")
+    parser.add_argument("--biped", metavar="YAML", default=None,
+                        help="biped parameter file (default: the paper's Table I biped)")
+
+
+@dataclass(frozen=True)
+class RunInputs:
+    """Validated inputs of one rollout (loaded without the simulator).
+
+    gains: walktune.Gains; gains_path: its file; initial: the initial state
+    (q, qdot, contact); from_file: True when --initial was a YAML file;
+    duration, dt (or None): s; slope: rad; actuation: 'joints' | 'ideal';
+    pushes: (t_start s, duration s, fx N, fy N) tuples; biped_path: YAML or None.
+    """
+
+    gains: Any
+    gains_path: Path
+    initial: "InitialStateSpec"
+    from_file: bool
+    duration: float
+    dt: float | None
+    slope: float
+    actuation: str
+    pushes: tuple[tuple[float, float, float, float], ...]
+    biped_path: Path | None
+
+
+def resolve_initial(arg: str) -> tuple["InitialStateSpec", bool]:
+    """--initial NAME|YAML -> (spec, from_file). Unknown names list the known ones."""
+    from walktune.config import load_initial_state_file, load_initial_states
+
+    if arg.endswith((".yaml", ".yml")) or os.sep in arg or Path(arg).is_file():
+        return load_initial_state_file(arg), True
+    known = load_initial_states()
+    if arg not in known:
+        raise ConfigError(
+            f"--initial {arg!r}: unknown initial state; known: {', '.join(known)}"
+            " (or give a YAML file with q:)"
+        )
+    return known[arg], False
+
+
+def load_run_inputs(args: argparse.Namespace) -> RunInputs:
+    """Check the run arguments and load the light inputs (gains, initial state,
+    the biped file's syntax). Raises a one-line ConfigError."""
+    from walktune.config import load_yaml, repo_configs_dir
+    from walktune.controller.gains import Gains
+
+    if abs(args.slope) >= MAX_SLOPE_DEG:
+        raise ConfigError(f"--slope {args.slope:g}: expected a slope between -{MAX_SLOPE_DEG:g} and"
+                          f" {MAX_SLOPE_DEG:g} degrees")
+    if args.dt is not None and args.dt >= args.duration:
+        raise ConfigError(f"--dt {args.dt:g}: the step must be smaller than --duration {args.duration:g}")
+    for push in args.push:
+        if push[0] >= args.duration:
+            raise ConfigError(f"--push {push[0]:g}:{push[1]:g}:{push[2]:g}: starts at or after the end of the"
+                              f" run (--duration {args.duration:g})")
+    gains_path = Path(args.gains) if args.gains else repo_configs_dir() / "gains" / "table2.yaml"
+    gains = Gains.from_yaml(gains_path)
+    initial, from_file = resolve_initial(args.initial)
+    biped_path = Path(args.biped) if args.biped else None
+    if biped_path is not None:
+        load_yaml(biped_path)  # missing or malformed file: fail before the heavy work
+    return RunInputs(
+        gains=gains,
+        gains_path=gains_path,
+        initial=initial,
+        from_file=from_file,
+        duration=args.duration,
+        dt=args.dt,
+        slope=math.radians(args.slope),
+        actuation=args.actuation,
+        pushes=tuple(args.push),
+        biped_path=biped_path,
+    )
+
+
+def check_output_dir(path: str | os.PathLike) -> Path:
+    """An output folder that is, or can be made, writable (nothing is created yet)."""
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out {os.fspath(path)}: exists and is not a directory")
+    probe = out
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
+        raise ConfigError(f"--out {os.fspath(path)}: cannot write there ({probe} is not a writable directory)")
+    return out
+
+
+# ---- output ------------------------------------------------------------------------
+
+
+def jsonable(obj: Any) -> Any:
+    """Plain JSON data: numpy scalars/arrays converted, NaN and inf -> None."""
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if hasattr(obj, "tolist") and not isinstance(obj, (str, bytes)):  # numpy scalars and arrays
+        return jsonable(obj.tolist())
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if obj is None or isinstance(obj, (str, bool, int)):
+        return obj
+    return str(obj)
+
+
+def metrics_json(metrics: dict, reason: str | None = None) -> str:
+    """One JSON object of the metrics (status first, then reason), NaN -> null."""
+    ordered: dict[str, Any] = {"status": metrics.get("status")}
+    if reason is not None:
+        ordered["reason"] = reason
+    ordered.update((k, v) for k, v in metrics.items() if k not in ordered)
+    return json.dumps(jsonable(ordered), allow_nan=False)
+
+
+#: Units shown next to the metrics.
+_UNITS = {
+    "speed": "m/s",
+    "double_support": "fraction",
+    "step_length": "m",
+    "step_period": "s",
+    "peak_torque": "N m",
+    "ground_pull": "fraction",
+    "t_end": "s",
+}
+
+
+def _show(value: Any) -> str:
+    if isinstance(value, bool) or value is None:
+        return str(value)
+    if isinstance(value, numbers.Integral):
+        return str(int(value))
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        return str(value)
+    if math.isnan(x):
+        return "n/a"
+    return f"{x:.4g}"
+
+
+def format_metrics(metrics: dict, reason: str = "") -> str:
+    """An aligned two-column table of the metrics, status (and reason) first."""
+    status = str(metrics.get("status", "?"))
+    rows = [("status", f"{status} ({reason})" if reason else status)]
+    for key, value in metrics.items():
+        if key == "status" or (key == "reason" and reason):
+            continue
+        text = _show(value)
+        unit = _UNITS.get(key)
+        rows.append((key, f"{text} {unit}" if unit and text != "n/a" else text))
+    width = max(len(k) for k, _ in rows)
+    return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)

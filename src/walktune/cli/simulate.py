@@ -1,0 +1,106 @@
+"""`walktune simulate`: one rollout of the biped under a gain set; prints its metrics."""
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from pathlib import Path
+
+from walktune.cli._common import (
+    RunInputs,
+    add_run_arguments,
+    check_output_dir,
+    format_metrics,
+    load_run_inputs,
+    metrics_json,
+)
+
+log = logging.getLogger(__name__)
+
+_HELP = "simulate one walk and print its metrics"
+_DESCRIPTION = (
+    "Simulate the seven-link biped under a gain set from an initial state and print the metrics "
+    "(status, speed, cost of transport, steps, ...). Example: walktune simulate "
+    "--gains configs/gains/table2.yaml --initial fig4 --duration 10. Exit status 0 when the run was "
+    "carried out (also when the biped fell: the status says so), 2 for bad input."
+)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the `simulate` subcommand."""
+    parser = subparsers.add_parser("simulate", help=_HELP, description=_DESCRIPTION)
+    add_run_arguments(parser)
+    parser.add_argument("--json", action="store_true", help="print one JSON object of the metrics (NaN as null)")
+    parser.add_argument("--out", metavar="DIR", default=None,
+                        help="also write DIR/trajectory.npz (t, q, qdot, u, active, leg_states), DIR/metrics.json,"
+                             " DIR/stick_figure.png and DIR/gains.yaml (the gains used)")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Validate, simulate, report; returns the exit status."""
+    inputs = load_run_inputs(args)
+    out = check_output_dir(args.out) if args.out else None
+
+    import numpy as np
+
+    import walktune as wt
+    from walktune.sim.result import Push
+
+    biped = wt.Biped.from_yaml(inputs.biped_path) if inputs.biped_path else wt.Biped.default()
+    spec = inputs.initial
+    q0 = np.asarray(spec.q, dtype=float) if inputs.from_file else np.asarray(wt.initial_state(spec.name), dtype=float)
+    kwargs = {"touching": spec.contact} if spec.contact else {}
+    log.info("simulating %s from %s for %g s", inputs.gains_path, spec.name, inputs.duration)
+    result = wt.simulate(
+        biped,
+        inputs.gains,
+        q0,
+        qdot0=np.asarray(spec.qdot, dtype=float),
+        duration=inputs.duration,
+        slope=inputs.slope,
+        actuation=inputs.actuation,
+        pushes=tuple(Push(*p) for p in inputs.pushes),
+        dt=inputs.dt,
+        **kwargs,
+    )
+    text = metrics_json(result.metrics, result.reason)
+    if out is not None:
+        _write_outputs(out, result, text, biped, inputs, args)
+    if args.json:
+        print(text)
+    else:
+        print(format_metrics(result.metrics, result.reason))
+        if out is not None:
+            print(f"wrote {out}/trajectory.npz, metrics.json, stick_figure.png, gains.yaml")
+    sys.stdout.flush()
+    return 0
+
+
+def _write_outputs(out: Path, result, metrics_text: str, biped, inputs: RunInputs, args) -> None:
+    """The run's files, each written atomically."""
+    import numpy as np
+
+    from walktune import plots
+    from walktune.config import atomic_write, write_text_atomic
+
+    with atomic_write(out / "trajectory.npz", "wb") as handle:
+        np.savez_compressed(handle, t=result.t, q=result.q, qdot=result.qdot, u=result.u,
+                            active=result.active, leg_states=result.leg_states)
+    write_text_atomic(out / "metrics.json", metrics_text + "\n")
+    speed = result.metrics.get("speed")
+    title = f"{inputs.gains.name or inputs.gains_path.stem} from {inputs.initial.name}: {result.status}"
+    if isinstance(speed, float) and speed == speed:
+        title += f", {speed:.2f} m/s"
+    plots.stick_figure(biped, result.t, result.q, out / "stick_figure.png", title=title, slope=inputs.slope)
+    inputs.gains.to_yaml(out / "gains.yaml", provenance={
+        "command": "walktune simulate",
+        "gains_file": str(inputs.gains_path),
+        "initial": args.initial,
+        "duration": inputs.duration,
+        "slope_deg": args.slope,
+        "actuation": inputs.actuation,
+        "dt": inputs.dt,
+        "pushes": [list(p) for p in inputs.pushes],
+        "biped": str(inputs.biped_path) if inputs.biped_path else "default",
+    })

@@ -1,0 +1,250 @@
+"""The CLI skeleton and `walktune simulate`: parsing, validation, output."""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import subprocess
+import sys
+
+import pytest
+
+from walktune import cli
+from walktune.cli import _common
+from walktune.config import repo_configs_dir
+from walktune.errors import ConfigError, SimulationError
+
+TABLE2 = str(repo_configs_dir() / "gains" / "table2.yaml")
+HEAVY = ("numpy", "casadi", "matplotlib", "optuna", "scipy", "yaml")
+
+
+def run_main(capsys, *argv):
+    code = cli.main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_help_lists_simulate(capsys):
+    code, out, _ = run_main(capsys, "--help")
+    assert code == 0
+    assert "simulate" in out and "usage: walktune" in out
+    code, out, _ = run_main(capsys, "simulate", "--help")
+    assert code == 0
+    for option in ("--gains", "--initial", "--duration", "--actuation", "--slope", "--dt", "--push", "--json",
+                   "--out", "--biped"):
+        assert option in out
+
+
+def test_version(capsys):
+    code, out, _ = run_main(capsys, "--version")
+    assert code == 0 and out.startswith("walktune ")
+
+
+def test_no_command_is_a_usage_error(capsys):
+    code, _, err = run_main(capsys)
+    assert code == 2
+    assert err.count("\n") == 1 and "required: COMMAND" in err
+
+
+def test_help_imports_nothing_heavy():
+    code = (
+        "import sys\n"
+        "from walktune.cli import main\n"
+        "assert main(['--help']) == 0\n"
+        "assert main(['simulate', '--help']) == 0\n"
+        f"heavy = sorted({{m.split('.')[0] for m in sys.modules}} & set({HEAVY!r}))\n"
+        "print('HEAVY', heavy, file=sys.stderr)\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert "HEAVY []" in proc.stderr
+
+
+@pytest.mark.parametrize(
+    "argv, expected",
+    [
+        (["--duration", "0"], "argument --duration: expected a number > 0, got '0'"),
+        (["--duration", "-1"], "argument --duration: expected a number > 0, got '-1'"),
+        (["--duration", "nan"], "argument --duration: expected a finite number, got 'nan'"),
+        (["--duration", "inf"], "argument --duration: expected a finite number, got 'inf'"),
+        (["--duration", "ten"], "argument --duration: expected a number, got 'ten'"),
+        (["--dt", "-0.001"], "argument --dt: expected a number > 0, got '-0.001'"),
+        (["--dt", "0"], "argument --dt: expected a number > 0"),
+        (["--dt", "NaN"], "argument --dt: expected a finite number"),
+        (["--slope", "nan"], "argument --slope: expected a finite number"),
+        (["--actuation", "magic"], "argument --actuation: invalid choice: 'magic'"),
+        (["--push", "5:0.2"], "argument --push: expected T:DUR:FX or T:DUR:FX:FY"),
+        (["--push", "5:0.2:x"], "argument --push: '5:0.2:x': FX = 'x' is not a number"),
+        (["--push", "5:0:200"], "the push duration must be > 0"),
+        (["--push=-1:0.2:200"], "the push cannot start before t = 0"),
+        (["--push", "5:0.2:nan"], "FX = 'nan' is not a finite number"),
+        (["--bogus"], "unrecognized arguments: --bogus"),
+    ],
+)
+def test_bad_arguments_are_one_line_usage_errors(capsys, tmp_path, argv, expected):
+    out_dir = tmp_path / "out"
+    code, out, err = run_main(capsys, "simulate", *argv, "--out", str(out_dir))
+    assert code == 2
+    assert out == ""
+    assert err.count("\n") == 1, err
+    assert re.match(r"^walktune( simulate)?: error: ", err)
+    assert expected in err
+    assert not out_dir.exists()
+
+
+def bad_gain_file(tmp_path):
+    path = tmp_path / "bad_gains.yaml"
+    path.write_text(open(TABLE2).read().replace("k_d2: 700", "k_d2: '700'"))
+    return str(path)
+
+
+@pytest.mark.parametrize(
+    "argv, expected",
+    [
+        (["--initial", "fig7"], "--initial 'fig7': unknown initial state; known: fig4, fig5, fig6"),
+        (["--gains", "no/such/gains.yaml"], "no/such/gains.yaml: file not found"),
+        (["--gains", "BAD"], "bad_gains.yaml: states.1.k_d2 = '700': expected a number"),
+        (["--biped", "no_such_biped.yaml"], "no_such_biped.yaml: file not found"),
+        (["--slope", "60"], "--slope 60: expected a slope between -45 and 45 degrees"),
+        (["--dt", "2", "--duration", "1"], "--dt 2: the step must be smaller than --duration 1"),
+        (["--push", "12:0.2:200"], "--push 12:0.2:200: starts at or after the end of the run (--duration 10)"),
+        (["--initial", "no_such_state.yaml"], "no_such_state.yaml: file not found"),
+    ],
+)
+def test_bad_inputs_are_one_line_config_errors(capsys, tmp_path, argv, expected):
+    argv = [bad_gain_file(tmp_path) if a == "BAD" else a for a in argv]
+    out_dir = tmp_path / "out"
+    code, out, err = run_main(capsys, "simulate", *argv, "--out", str(out_dir))
+    assert code == 2
+    assert out == ""
+    assert err.count("\n") == 1, err
+    assert err.startswith("walktune: error: ")
+    assert expected in err
+    assert not out_dir.exists()
+
+
+def test_out_that_is_a_file(capsys, tmp_path):
+    blocker = tmp_path / "file.txt"
+    blocker.write_text("x")
+    code, _, err = run_main(capsys, "simulate", "--out", str(blocker))
+    assert code == 2
+    assert "exists and is not a directory" in err
+    assert blocker.read_text() == "x"
+
+
+def test_bad_input_fails_before_any_heavy_import(tmp_path):
+    code = (
+        "import sys\n"
+        "from walktune.cli import main\n"
+        f"rc = main(['simulate', '--initial', 'fig7', '--out', {str(tmp_path / 'out')!r}])\n"
+        "print('RC', rc, 'casadi' in sys.modules, 'walktune.sim.simulator' in sys.modules, file=sys.stderr)\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert "RC 2 False False" in proc.stderr, proc.stderr
+
+
+def test_errors_of_a_subcommand_map_to_exit_status(capsys, monkeypatch):
+    from walktune.cli import simulate
+
+    def raiser(exc):
+        def run(args):
+            raise exc
+        return run
+
+    for exc, status, text in [
+        (ConfigError("f.yaml: x = 1: bad\nsecond line"), 2, "walktune: error: f.yaml: x = 1: bad second line\n"),
+        (SimulationError("the integrator failed"), 1, "walktune: error: the integrator failed\n"),
+        (KeyboardInterrupt(), 130, "walktune: interrupted\n"),
+    ]:
+        monkeypatch.setattr(simulate, "run", raiser(exc))
+        code, _, err = run_main(capsys, "simulate")
+        assert (code, err) == (status, text)
+
+
+def test_registry_skips_modules_not_written_yet():
+    parser = cli.build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    assert "simulate" in sub.choices
+    for name in cli.SUBCOMMANDS:
+        present = __import__("importlib.util").util.find_spec(f"walktune.cli.{name}") is not None
+        assert (name in sub.choices) == present
+
+
+def test_push_spec():
+    assert _common.push_spec("5.1:0.2:200") == (5.1, 0.2, 200.0, 0.0)
+    assert _common.push_spec("4:0.2:-200:10") == (4.0, 0.2, -200.0, 10.0)
+
+
+def test_initial_from_a_yaml_file(tmp_path):
+    path = tmp_path / "start.yaml"
+    path.write_text("q: [0, 1.24, 1.5, 1.86, 1.86, 0, 1.23, 1.23, 0]\ncontact: [toe_r, heel_r]\n")
+    spec, from_file = _common.resolve_initial(str(path))
+    assert from_file and spec.name == "start" and spec.q[2] == 1.5 and spec.contact == ("toe_r", "heel_r")
+    spec, from_file = _common.resolve_initial("fig6")
+    assert not from_file and spec.q == (0, 1.25, 1.3, 1.75, 1.75, 0, 1.2, 1.2, 0)
+    path.write_text("q: [0, 1]\n")
+    with pytest.raises(ConfigError, match=r"start.yaml: q = \[0, 1\]: expected a list of 9 items, got 2"):
+        _common.resolve_initial(str(path))
+
+
+def test_run_inputs_convert_units():
+    parser = argparse.ArgumentParser()
+    _common.add_run_arguments(parser)
+    args = parser.parse_args(["--slope", "5", "--push", "5.1:0.2:200", "--initial", "fig5", "--dt", "0.002"])
+    inputs = _common.load_run_inputs(args)
+    assert inputs.slope == pytest.approx(math.radians(5))
+    assert inputs.gains.name == "table2" and inputs.gains_path.name == "table2.yaml"  # the default gains
+    assert inputs.initial.name == "fig5" and inputs.pushes == ((5.1, 0.2, 200.0, 0.0),)
+    assert inputs.duration == 10.0 and inputs.dt == 0.002 and inputs.actuation == "joints"
+
+
+def test_metrics_json_and_table():
+    import numpy as np
+
+    metrics = {"actuation": "joints", "speed": np.float64(0.81), "stability": float("nan"), "steps": np.int64(12),
+               "status": "walking", "peak_torque": 150.123456, "cot_positive": float("inf")}
+    text = _common.metrics_json(metrics, reason="")
+    data = json.loads(text)
+    assert list(data)[:2] == ["status", "reason"]
+    assert data == {"status": "walking", "reason": "", "actuation": "joints", "speed": 0.81, "stability": None,
+                    "steps": 12, "peak_torque": 150.123456, "cot_positive": None}
+    assert "NaN" not in text and "Infinity" not in text
+    table = _common.format_metrics({**metrics, "status": "fell"}, reason="torso too low at t = 3.2 s")
+    lines = table.splitlines()
+    assert lines[0].split(None, 1) == ["status", "fell (torso too low at t = 3.2 s)"]
+    assert "speed" in table and "0.81 m/s" in table and "150.1 N m" in table
+    assert any(line.split() == ["stability", "n/a"] for line in lines)
+    assert len({line.index(line.split()[1]) for line in lines}) == 1  # values aligned in one column
+
+
+def _simulator_or_skip():
+    try:
+        from walktune import Biped, initial_state, simulate  # noqa: F401
+    except ImportError as exc:
+        pytest.skip(f"walktune.simulate is not importable yet ({exc}); the lead's simulator will enable this test")
+
+
+def test_simulate_end_to_end_json_and_out(capsys, tmp_path):
+    _simulator_or_skip()
+    import numpy as np
+
+    from walktune.sim.result import STATUSES
+
+    out_dir = tmp_path / "run"
+    code, out, err = run_main(capsys, "simulate", "--gains", TABLE2, "--initial", "fig4", "--duration", "0.5",
+                              "--json", "--out", str(out_dir))
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["status"] in STATUSES
+    assert 0 < data["t_end"] <= 0.5 + 1e-9
+    for key in ("speed", "cot_positive", "steps", "peak_torque", "impacts", "stability"):
+        assert key in data
+    assert json.loads((out_dir / "metrics.json").read_text()) == data
+    with np.load(out_dir / "trajectory.npz") as traj:
+        n = traj["t"].shape[0]
+        assert traj["q"].shape == (n, 9) and traj["qdot"].shape == (n, 9) and traj["u"].shape == (n, 6)
+        assert traj["active"].shape == (n,) and traj["leg_states"].shape == (n, 2)
+        assert traj["t"][-1] == pytest.approx(data["t_end"])
+    assert (out_dir / "stick_figure.png").read_bytes()[:4] == b"\x89PNG"
+    assert (out_dir / "gains.yaml").is_file()
