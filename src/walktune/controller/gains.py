@@ -333,11 +333,10 @@ class Gains:
         left out.
         """
         out = ["th_b", "k_d1", "b_d1"]
-        prefixes = ("right.", "left.") if per_leg else ("",)
-        for prefix in prefixes:
+        groups = [(f"{side}.", (side,)) for side in LEGS] if per_leg else [("", LEGS)]
+        for prefix, sides in groups:
             for s in LEG_STATES:
                 for key in LEG_KEYS:
-                    sides = [prefix[:-1]] if prefix else list(LEGS)
                     if key == "th_l" and any(self.leg(side)[s - 1].th_l is None for side in sides):
                         continue
                     out.append(f"{prefix}{key}@{s}")
@@ -374,7 +373,7 @@ class Gains:
         and negative gains raise a one-line ConfigError naming the entry.
         """
         torso = {"th_b": self.th_b, "k_d1": self.k_torso, "b_d1": self.b_torso}
-        legs = {side: [dict((k, getattr(g, _FIELD_OF[k])) for k in LEG_KEYS) for g in self.leg(side)] for side in LEGS}
+        legs = {side: [{k: getattr(g, _FIELD_OF[k]) for k in LEG_KEYS} for g in self.leg(side)] for side in LEGS}
         touched: dict[tuple[str, str, int], str] = {}
         for name, value in values.items():
             if name in torso:
