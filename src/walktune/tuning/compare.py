@@ -1,0 +1,159 @@
+"""Comparing gain sets side by side on the same scenarios.
+
+Each gain set is rolled out on every scenario (`run_scenario`, the same
+rollout and scoring as the tuning studies) and summarized: per scenario the
+status, speed, cot_positive and double support; overall the falls, the
+pushes survived and the aggregate scores of `evaluate.aggregate`. The
+forward velocity of the torso CoM (qdot[:, 0]) of every gain set is kept
+for overlaid plots (one per scenario, like the paper's Fig. 7).
+
+The paper's push experiments (Fig. 11): +-200 N for 0.2 s on the torso CoM,
+at 4 s from fig4, 5.1 s from fig5 and 5.8 s from fig6.
+"""
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from walktune.errors import ConfigError
+from walktune.sim.result import Push
+from walktune.tuning.evaluate import Evaluation, Rollout, Scenario, aggregate, run_scenario
+
+__all__ = [
+    "GainSetRun",
+    "PAPER_PUSH_TIMES",
+    "comparison_json",
+    "comparison_scenarios",
+    "format_comparison",
+    "plot_velocities",
+    "run_comparison",
+]
+
+#: Start of the pushes of Fig. 11 by initial state, s.
+PAPER_PUSH_TIMES = {"fig4": 4.0, "fig5": 5.1, "fig6": 5.8}
+#: Force (N) and duration (s) of the paper's pushes.
+PUSH_FORCE, PUSH_DURATION = 200.0, 0.2
+
+
+@dataclass(frozen=True)
+class GainSetRun:
+    """One gain set's rollouts: label, evaluation (per-scenario metrics and
+    aggregates), traces {scenario name: (t (N,) s, forward velocity (N,) m/s)}."""
+
+    label: str
+    evaluation: Evaluation
+    traces: dict[str, tuple[np.ndarray, np.ndarray]]
+
+    def summary(self, scenarios: Sequence[Scenario]) -> dict[str, Any]:
+        """falls, pushes survived, walked, and the aggregate scores."""
+        rows = self.evaluation.scenarios
+        pushed = [r for r, s in zip(rows, scenarios) if s.has_push]
+        return {
+            "walked": sum(r["walked"] for r in rows),
+            "scenarios": len(rows),
+            "falls": self.evaluation.falls,
+            "pushes_survived": sum(r["walked"] for r in pushed),
+            "pushes": len(pushed),
+            **self.evaluation.scores(),
+        }
+
+
+def comparison_scenarios(initials: Sequence[str] = ("fig4", "fig5", "fig6"), pushes: bool = False,
+                         duration: float = 10.0, actuation: str | None = None) -> tuple[Scenario, ...]:
+    """A walk of `duration` s from each initial state and, with `pushes`, the
+    paper's forward and backward pushes from each (module docstring)."""
+    out = []
+    for name in initials:
+        out.append(Scenario(name, duration, actuation=actuation))
+        if pushes:
+            at = PAPER_PUSH_TIMES.get(name, 4.0)
+            if at + PUSH_DURATION >= duration:
+                raise ConfigError(f"--duration {duration:g}: too short for the push at {at:g} s from {name}")
+            for force in (PUSH_FORCE, -PUSH_FORCE):
+                out.append(Scenario(name, duration, pushes=(Push(at, PUSH_DURATION, force),), actuation=actuation))
+    return tuple(out)
+
+
+def run_comparison(
+    gain_sets: Sequence[tuple[str, Any]],
+    scenarios: Sequence[Scenario],
+    actuation: str = "joints",
+    target_speed: float | None = None,
+    rollout: Rollout | None = None,
+    biped: Any = None,
+) -> list[GainSetRun]:
+    """Roll out every (label, Gains) on every scenario."""
+    runs = []
+    for label, gains in gain_sets:
+        rows, traces = [], {}
+        for sc in scenarios:
+            metrics, result = run_scenario(gains, sc, biped, actuation, rollout)
+            rows.append(metrics)
+            if result is not None and len(result.t):
+                traces[sc.name] = (np.asarray(result.t, float), np.asarray(result.qdot, float)[:, 0])
+        runs.append(GainSetRun(label, aggregate(rows, target_speed), traces))
+    return runs
+
+
+def _num(x: Any, fmt: str = ".3f") -> str:
+    return "-" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, fmt)
+
+
+def _status(row: dict) -> str:
+    return row["status"] if row["walked"] else f"{row['status']}@{row['t_end']:.1f}s"
+
+
+def format_comparison(runs: Sequence[GainSetRun], scenarios: Sequence[Scenario]) -> str:
+    """A side-by-side text table: one column per gain set."""
+    header = ["scenario", "metric"] + [r.label for r in runs]
+    lines: list[list[str]] = []
+    for i, sc in enumerate(scenarios):
+        cells = [r.evaluation.scenarios[i] for r in runs]
+        lines.append([sc.name, "status"] + [_status(c) for c in cells])
+        lines.append(["", "speed (m/s)"] + [_num(c.get("speed")) for c in cells])
+        lines.append(["", "cot_positive"] + [_num(c.get("cot_positive")) for c in cells])
+        lines.append(["", "double support"] + [_num(c.get("double_support")) for c in cells])
+    sums = [r.summary(scenarios) for r in runs]
+    lines.append(["summary", "walked"] + [f"{s['walked']}/{s['scenarios']}" for s in sums])
+    lines.append(["", "falls"] + [str(s["falls"]) for s in sums])
+    if any(s["pushes"] for s in sums):
+        lines.append(["", "pushes survived"] + [f"{s['pushes_survived']}/{s['pushes']}" for s in sums])
+    lines.append(["", "mean speed (m/s)"] + [_num(s["speed"]) for s in sums])
+    lines.append(["", "mean cot (walked)"] + [_num(s["cot"]) if s["walked"] else "-" for s in sums])
+    lines.append(["", "stability"] + [_num(s["stability"], ".4g") for s in sums])
+    widths = [max(len(row[j]) for row in [header] + lines) for j in range(len(header))]
+    fmt = lambda row: "  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip()  # noqa: E731
+    return "\n".join([fmt(header), fmt(["-" * w for w in widths])] + [fmt(r) for r in lines])
+
+
+def comparison_json(runs: Sequence[GainSetRun], scenarios: Sequence[Scenario]) -> dict[str, Any]:
+    """Plain data of a comparison: scenarios, and per gain set the summary
+    and the per-scenario metrics."""
+    return {
+        "scenarios": [s.to_dict() for s in scenarios],
+        "gain_sets": [
+            {"label": r.label, "summary": r.summary(scenarios), "scenarios": list(r.evaluation.scenarios)}
+            for r in runs
+        ],
+    }
+
+
+def plot_velocities(runs: Sequence[GainSetRun], scenarios: Sequence[Scenario],
+                    out_dir: str | os.PathLike) -> list[Path]:
+    """One PNG per scenario, forward velocity of the torso CoM of every gain
+    set overlaid: OUT_DIR/velocity_<scenario>.png. Returns the paths."""
+    from walktune.plots import time_series
+
+    paths = []
+    for sc in scenarios:
+        series = {r.label: r.traces[sc.name] for r in runs if sc.name in r.traces}
+        safe = "".join(c if c.isalnum() or c in "+-_." else "_" for c in sc.name)
+        paths.append(time_series(Path(out_dir) / f"velocity_{safe}.png", series, "forward velocity (m/s)",
+                                 title=f"{sc.name}: torso CoM forward velocity"))
+    return paths

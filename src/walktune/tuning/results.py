@@ -1,0 +1,241 @@
+"""Reading finished studies: listing, best trials, export to a gain file.
+
+Everything here works from the storage alone (the study user attr
+'walktune' written by `walktune.tuning.study.open_study`), so a study can be
+inspected and exported without its study file.
+
+Best trials: for one objective, the best FEASIBLE COMPLETE trial (Optuna's
+`study.best_trial`, which respects the constraints); for several, the
+feasible Pareto front (`study.best_trials`). When no trial is feasible,
+`best_trials` returns the COMPLETE trial with the smallest total violation,
+flagged infeasible.
+"""
+from __future__ import annotations
+
+import os
+from collections import Counter
+from dataclasses import dataclass, replace
+from typing import Any
+
+from walktune.errors import ConfigError
+from walktune.sim.result import Push
+from walktune.tuning.evaluate import Scenario
+from walktune.tuning.storage import open_storage, storage_label
+
+__all__ = [
+    "StudyRow",
+    "best_trials",
+    "check_export",
+    "export_trial",
+    "is_feasible",
+    "list_studies",
+    "load_study",
+    "pick_trial",
+    "study_base_gains",
+    "study_scenarios",
+    "trial_gains",
+    "trial_summary",
+]
+
+
+@dataclass(frozen=True)
+class StudyRow:
+    """One study of a storage: name, directions, trial counts by state name,
+    the best trials' (number, values, feasible) or (), sampler name."""
+
+    name: str
+    directions: tuple[str, ...]
+    counts: dict[str, int]
+    best: tuple[tuple[int, tuple[float, ...], bool], ...]
+    sampler: str
+    objectives: tuple[str, ...]
+
+
+def load_study(name: str, storage: str | None = None) -> Any:
+    """The Optuna study `name` in `storage` (None: the default); a missing
+    storage or study raises ConfigError (listing the studies there)."""
+    import optuna
+
+    backend = open_storage(storage, create=False)
+    try:
+        return optuna.load_study(study_name=name, storage=backend, sampler=optuna.samplers.RandomSampler())
+    except KeyError:
+        names = sorted(s.study_name for s in optuna.get_all_study_summaries(backend, include_best_trial=False))
+        known = f" (studies there: {', '.join(names)})" if names else " (it holds no study)"
+        raise ConfigError(f"STUDY = {name!r}: no such study in {storage_label(storage)}{known}") from None
+
+
+def _attrs(study: Any) -> dict[str, Any]:
+    attrs = study.user_attrs.get("walktune")
+    if not attrs:
+        raise ConfigError(f"study {study.study_name!r}: not a walktune study (no 'walktune' study attr)")
+    return attrs
+
+
+def is_feasible(trial: Any) -> bool:
+    return all(c <= 0 for c in trial.constraints.values())
+
+
+def _violation(trial: Any) -> float:
+    return sum(max(0.0, c) for c in trial.constraints.values())
+
+
+def best_trials(study: Any) -> tuple[list[Any], bool]:
+    """(best trials, feasible) of a study (module docstring); ([], True) when
+    no trial is COMPLETE."""
+    from optuna.trial import TrialState
+
+    complete = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+    if not complete:
+        return [], True
+    feasible = [t for t in complete if is_feasible(t)]
+    if not feasible:
+        return [min(complete, key=lambda t: (_violation(t), t.number))], False
+    if len(study.directions) == 1:
+        return [study.best_trial], True
+    return sorted(study.best_trials, key=lambda t: t.number), True
+
+
+def list_studies(storage: str | None = None) -> list[StudyRow]:
+    """The studies of a storage, with counts and best trials."""
+    import optuna
+
+    backend = open_storage(storage, create=False)
+    rows = []
+    for summary in optuna.get_all_study_summaries(backend, include_best_trial=False):
+        study = optuna.load_study(study_name=summary.study_name, storage=backend,
+                                  sampler=optuna.samplers.RandomSampler())
+        counts = Counter(t.state.name for t in study.get_trials(deepcopy=False))
+        best, feasible = best_trials(study)
+        identity = study.user_attrs.get("walktune", {}).get("identity", {})
+        objectives = tuple(next(iter(o.values())) for o in identity.get("objectives", []))
+        rows.append(StudyRow(
+            name=summary.study_name,
+            directions=tuple(d.name.lower() for d in study.directions),
+            counts=dict(counts),
+            best=tuple((t.number, tuple(t.values), feasible) for t in best),
+            sampler=identity.get("sampler", "?"),
+            objectives=objectives,
+        ))
+    return sorted(rows, key=lambda r: r.name)
+
+
+def pick_trial(study: Any, number: int | None) -> Any:
+    """Trial `number` (must be COMPLETE), or the single best feasible trial."""
+    from optuna.trial import TrialState
+
+    if number is not None:
+        trials = [t for t in study.get_trials(deepcopy=False) if t.number == number]
+        if not trials:
+            raise ConfigError(f"--trial = {number}: study {study.study_name!r} has no trial {number}")
+        if trials[0].state != TrialState.COMPLETE:
+            raise ConfigError(f"--trial = {number}: trial {number} is {trials[0].state.name}, not COMPLETE")
+        return trials[0]
+    best, feasible = best_trials(study)
+    if not best:
+        raise ConfigError(f"study {study.study_name!r}: no COMPLETE trial yet")
+    if not feasible:
+        raise ConfigError(
+            f"study {study.study_name!r}: no feasible trial (the least infeasible is #{best[0].number});"
+            " pass --trial N to export it anyway"
+        )
+    if len(best) > 1:
+        numbers = ", ".join(str(t.number) for t in best)
+        raise ConfigError(
+            f"study {study.study_name!r} has several objectives: choose a trial of the Pareto front with"
+            f" --trial N (one of {numbers})"
+        )
+    return best[0]
+
+
+def study_scenarios(study: Any) -> tuple[Scenario, ...]:
+    """The scenarios the study's trials were scored on."""
+    out = []
+    for d in _attrs(study)["identity"]["scenarios"]:
+        pushes = tuple(Push(t_start=p["at"], duration=p["duration"], fx=p["force"]) for p in d.get("pushes", []))
+        out.append(Scenario(d["initial"], d["duration"], d.get("slope", 0.0), pushes, d.get("actuation"),
+                            name=d["name"]))
+    return tuple(out)
+
+
+def study_base_gains(study: Any) -> Any:
+    """The study's base gains (a `walktune.Gains`), rebuilt exactly from the storage."""
+    from walktune.controller.gains import Gains
+
+    return Gains.from_dict(_attrs(study)["identity"]["base_gains"], source=f"study {study.study_name}: base gains")
+
+
+def trial_gains(study: Any, trial: Any) -> Any:
+    """The full gain set of a trial: the base gains with the trial's params."""
+    gains = study_base_gains(study).with_values(trial.params, source=f"study {study.study_name}, trial {trial.number}")
+    return replace(gains, name=f"{study.study_name}-trial{trial.number}",
+                   description=f"trial {trial.number} of the walktune study {study.study_name}")
+
+
+def trial_summary(study: Any, trial: Any) -> dict[str, Any]:
+    """Plain data about a COMPLETE trial: number, values, feasible, constraints,
+    params, scores, per-scenario statuses."""
+    identity = _attrs(study)["identity"]
+    return {
+        "trial": trial.number,
+        "values": list(trial.values),
+        "objectives": identity["objectives"],
+        "feasible": is_feasible(trial),
+        "constraints": dict(trial.constraints),
+        "params": dict(trial.params),
+        "scores": dict(trial.user_attrs.get("scores", {})),
+        "scenarios": [
+            {k: s.get(k) for k in ("name", "status", "t_end", "speed", "cot_positive", "double_support")}
+            for s in trial.user_attrs.get("scenarios", [])
+        ],
+    }
+
+
+def export_trial(study: Any, trial: Any, path: str | os.PathLike, storage: str | None = None) -> dict[str, Any]:
+    """Write a trial's full gain set to `path` (the configs/gains layout) with
+    provenance; returns the provenance mapping.
+
+    provenance: study, storage, trial, values, feasible, constraints, scores,
+    params, seed, sampler, actuation, target_speed, scenarios, base gains
+    file, study file, walktune version.
+    """
+    from walktune.tuning.study import walktune_version
+
+    attrs = _attrs(study)
+    identity = attrs["identity"]
+    provenance = {
+        "study": study.study_name,
+        "storage": storage_label(storage),
+        "trial": trial.number,
+        "values": list(trial.values),
+        "objectives": identity["objectives"],
+        "feasible": is_feasible(trial),
+        "constraints": dict(trial.constraints),
+        "scores": dict(trial.user_attrs.get("scores", {})),
+        "params": dict(trial.params),
+        "seed": identity["seed"],
+        "sampler": identity["sampler"],
+        "actuation": identity["actuation"],
+        "target_speed": identity["target_speed"],
+        "scenarios": identity["scenarios"],
+        "base_gains": attrs.get("base_gains_path"),
+        "study_file": attrs.get("source"),
+        "walktune_version": walktune_version(),
+    }
+    trial_gains(study, trial).to_yaml(path, provenance=provenance)
+    return provenance
+
+
+def check_export(study: Any, trial: Any, path: str | os.PathLike, rollout: Any = None) -> dict[str, tuple]:
+    """Re-simulate an exported gain file on the study's scenarios and compare
+    with the trial: {score name: (stored, re-simulated)} for every score that
+    differs (exact comparison); {} when the file reproduces the trial."""
+    from walktune.controller.gains import Gains
+    from walktune.tuning.evaluate import evaluate
+
+    identity = _attrs(study)["identity"]
+    evaluation = evaluate(Gains.from_yaml(path), study_scenarios(study), actuation=identity["actuation"],
+                          target_speed=identity["target_speed"], rollout=rollout)
+    stored = trial.user_attrs.get("scores", {})
+    new = evaluation.scores()
+    return {k: (stored.get(k), new.get(k)) for k in sorted(set(stored) | set(new)) if stored.get(k) != new.get(k)}

@@ -1,0 +1,362 @@
+"""The study file (studies/*.yaml): what is tuned, on what, towards what.
+
+Layout (every key is checked; unknown keys are errors)::
+
+    name: quickstart                  # the study's name in its storage
+    description: ...                  # optional
+    base_gains: ../configs/gains/table2.yaml   # relative to THIS file's folder
+    actuation: joints                 # joints (default) | ideal
+    seed: 1                           # default 0
+    n_trials: 48                      # total finished trials wanted
+    sampler: tpe                      # tpe | nsga2 | cmaes | random | pycma,
+                                      # or {name: tpe, OPTION: VALUE, ...}
+    storage: null                     # optional; default results/studies.log
+    space:                            # see walktune.tuning.space
+      k_d2@1: {low: 500, high: 900}
+    scenarios:                        # every trial is scored on all of them
+      - {initial: fig4, duration: 7}
+      - initial: fig4
+        duration: 10
+        slope: 0                      # deg
+        pushes: [{at: 4.0, duration: 0.2, force: 200}]   # s, s, N (+ forward)
+    objectives:                       # one (single) or several (Pareto front)
+      - minimize: cot
+    constraints:                      # optional; feasible when all hold
+      target_speed: {value: 0.81, tol: 0.05}   # m/s
+      survival_time: {min: 1.0}
+
+Objective and constraint metrics are the aggregate scores of
+`walktune.tuning.evaluate.Evaluation` (survived, survival_time, cot, speed,
+speed_error, stability, double_support; `survival` is accepted for
+survival_time). Constraint values follow Optuna's convention, feasible when
+<= 0: ``target_speed``: speed_error - tol, with speed_error the mean over
+the scenarios of |v_i - value| (a scenario that did not walk counts as
+0 m/s); ``METRIC: {min: a}``: a - METRIC; ``METRIC: {max: b}``: METRIC - b.
+"""
+from __future__ import annotations
+
+import inspect
+import os
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from walktune.config import Fields, load_yaml, load_initial_states
+from walktune.errors import ConfigError
+from walktune.sim.result import Push
+from walktune.tuning.evaluate import ACTUATIONS, SCORE_NAMES, Evaluation, Scenario
+from walktune.tuning.space import SearchSpace, load_space
+
+__all__ = [
+    "SAMPLERS",
+    "Constraint",
+    "Objective",
+    "StudySpec",
+    "load_study_spec",
+]
+
+#: Sampler names of a study file.
+SAMPLERS = ("tpe", "nsga2", "cmaes", "random", "pycma")
+#: Samplers that handle a single objective only.
+SINGLE_OBJECTIVE_SAMPLERS = ("cmaes", "pycma")
+#: Options of the pycma sampler: sigma0 (initial step in the unit box), popsize.
+PYCMA_OPTIONS = ("sigma0", "popsize")
+
+_TOP_KEYS = (
+    "name", "description", "base_gains", "actuation", "seed", "n_trials", "sampler", "storage",
+    "space", "scenarios", "objectives", "constraints",
+)
+_SCENARIO_KEYS = ("name", "initial", "duration", "slope", "pushes", "actuation")
+_PUSH_KEYS = ("at", "duration", "force")
+_ALIASES = {"survival": "survival_time"}
+_NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+
+
+@dataclass(frozen=True)
+class Objective:
+    """One objective: metric (an Evaluation score name), direction
+    ('minimize' or 'maximize')."""
+
+    metric: str
+    direction: str
+
+    def value(self, evaluation: Evaluation) -> float:
+        return float(getattr(evaluation, self.metric))
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """One constraint, feasible when `value(evaluation) <= 0`.
+
+    name: the key under which Optuna stores it ('target_speed',
+    'survival_time.min', ...); metric: the Evaluation score it reads;
+    kind: 'min' (bound - metric) or 'max' (metric - bound; target_speed is
+    speed_error with max = tol); bound: the number.
+    """
+
+    name: str
+    metric: str
+    kind: str
+    bound: float
+
+    def value(self, evaluation: Evaluation) -> float:
+        x = float(getattr(evaluation, self.metric))
+        return self.bound - x if self.kind == "min" else x - self.bound
+
+
+@dataclass(frozen=True)
+class StudySpec:
+    """A validated study file (module docstring).
+
+    source: the file as given; base_gains_path: the base gain file, resolved
+    against the study file's folder; base_gains: the loaded `walktune.Gains`;
+    target_speed: m/s or None; sampler_options: keyword options of the
+    sampler; storage: URL or .log path, or None for the default.
+    """
+
+    name: str
+    source: str
+    base_gains_path: str
+    base_gains: Any = field(repr=False)
+    space: SearchSpace
+    scenarios: tuple[Scenario, ...]
+    objectives: tuple[Objective, ...]
+    constraints: tuple[Constraint, ...] = ()
+    target_speed: float | None = None
+    sampler: str = "tpe"
+    sampler_options: Mapping[str, Any] = field(default_factory=dict)
+    n_trials: int = 50
+    seed: int = 0
+    storage: str | None = None
+    actuation: str = "joints"
+    description: str = ""
+
+    @property
+    def directions(self) -> list[str]:
+        return [o.direction for o in self.objectives]
+
+    @property
+    def multi_objective(self) -> bool:
+        return len(self.objectives) > 1
+
+    def identity(self) -> dict[str, Any]:
+        """What a study in a storage is bound to (plain data): resuming it from a
+        spec whose identity differs is refused. n_trials and storage are not
+        part of it (a study can be continued to more trials, or copied).
+        base_gains is the base gain table in the gain-file layout, so that
+        `Gains.from_dict` rebuilds it exactly."""
+        import json
+
+        base = {k: v for k, v in self.base_gains.to_dict().items() if k not in ("name", "description")}
+        identity = {
+            "space": self.space.to_dict(),
+            "scenarios": [s.to_dict() for s in self.scenarios],
+            "objectives": [{o.direction: o.metric} for o in self.objectives],
+            "constraints": [
+                {"name": c.name, "metric": c.metric, "kind": c.kind, "bound": c.bound} for c in self.constraints
+            ],
+            "target_speed": self.target_speed,
+            "actuation": self.actuation,
+            "sampler": self.sampler,
+            "sampler_options": dict(self.sampler_options),
+            "seed": self.seed,
+            "base_gains": base,
+        }
+        return json.loads(json.dumps(identity))  # as stored: string keys, lists
+
+
+def _integer(fields: Fields, key: str, default: Any, minimum: int) -> int:
+    value = fields.raw(key, default)
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise fields.error(key, "expected a whole number", value)
+    if value < minimum:
+        raise fields.error(key, f"must be >= {minimum}", value)
+    return value
+
+
+def _scenarios(top: Fields, initial_names: list[str]) -> tuple[Scenario, ...]:
+    items = top.sequence("scenarios")
+    if not items:
+        raise top.error("scenarios", "empty; give at least one scenario, e.g. [{initial: fig4, duration: 8}]")
+    out = []
+    names: set[str] = set()
+    for i, item in enumerate(items):
+        sc = Fields(item, top.source, top.path("scenarios") + f".{i}")
+        sc.check_keys(_SCENARIO_KEYS, required=("initial",))
+        initial = sc.string("initial", choices=initial_names)
+        duration = sc.number("duration", default=10.0)
+        if not duration > 0:
+            raise sc.error("duration", "must be > 0 s", duration)
+        slope = sc.number("slope", default=0.0, min=-30.0, max=30.0)
+        pushes = []
+        for j, p in enumerate(sc.sequence("pushes", default=[])):
+            pf = Fields(p, top.source, sc.path("pushes") + f".{j}")
+            pf.check_keys(_PUSH_KEYS, required=_PUSH_KEYS)
+            at = pf.number("at", min=0.0)
+            if at >= duration:
+                raise pf.error("at", f"must be before the end of the scenario ({duration:g} s)", at)
+            dt = pf.number("duration")
+            if not dt > 0:
+                raise pf.error("duration", "must be > 0 s", dt)
+            pushes.append(Push(t_start=at, duration=dt, fx=pf.number("force")))
+        mode = sc.string("actuation", default=None, choices=ACTUATIONS)
+        scenario = Scenario(initial, duration, slope, tuple(pushes), mode, name=sc.string("name", default=""))
+        if scenario.name in names:
+            raise sc.error("name", "another scenario has this name; give one a `name:`", scenario.name)
+        names.add(scenario.name)
+        out.append(scenario)
+    return tuple(out)
+
+
+def _metric(fields: Fields, key: Any, value: Any) -> str:
+    if not isinstance(value, str) or _ALIASES.get(value, value) not in SCORE_NAMES:
+        raise fields.error(key, f"unknown metric (one of {', '.join(SCORE_NAMES)})", value)
+    return _ALIASES.get(value, value)
+
+
+def _objectives(top: Fields) -> tuple[Objective, ...]:
+    raw = top.raw("objectives")
+    items = [raw] if isinstance(raw, Mapping) else raw
+    if not isinstance(items, list) or not items:
+        raise top.error("objectives", "expected a list like [{minimize: cot}, {maximize: survival_time}]", raw)
+    out = []
+    for i, item in enumerate(items):
+        of = Fields(item, top.source, "objectives" if isinstance(raw, Mapping) else f"objectives.{i}")
+        of.check_keys(("minimize", "maximize"))
+        if len(of.data) != 1:
+            raise ConfigError(f"{top.source}: {of.where}: give exactly one of minimize: METRIC or maximize: METRIC")
+        (direction, metric), = of.data.items()
+        out.append(Objective(_metric(of, direction, metric), direction))
+    if len({o.metric for o in out}) != len(out):
+        raise top.error("objectives", "a metric is listed twice")
+    return tuple(out)
+
+
+def _constraints(top: Fields) -> tuple[tuple[Constraint, ...], float | None]:
+    if "constraints" not in top or top.raw("constraints") is None:
+        return (), None
+    cf = top.mapping("constraints")
+    out: list[Constraint] = []
+    target = None
+    for key in cf:
+        entry = cf.mapping(key)
+        if key == "target_speed":
+            entry.check_keys(("value", "tol"), required=("value", "tol"))
+            target = entry.number("value", min=0.0)
+            tol = entry.number("tol", min=0.0)
+            out.append(Constraint("target_speed", "speed_error", "max", tol))
+            continue
+        metric = _metric(cf, key, key)
+        entry.check_keys(("min", "max"))
+        if not entry.data:
+            raise cf.error(key, "give min: and/or max:")
+        for kind in ("min", "max"):
+            if kind in entry:
+                out.append(Constraint(f"{metric}.{kind}", metric, kind, entry.number(kind)))
+    return tuple(out), target
+
+
+def _sampler(top: Fields, n_objectives: int) -> tuple[str, dict[str, Any]]:
+    raw = top.raw("sampler", "tpe")
+    if isinstance(raw, Mapping):
+        sf = top.mapping("sampler")
+        name = sf.string("name", choices=SAMPLERS)
+        options = {k: v for k, v in sf.data.items() if k != "name"}
+        where = "sampler"
+    else:
+        name = top.string("sampler", choices=SAMPLERS)
+        options, sf, where = {}, None, "sampler"
+    if name in SINGLE_OBJECTIVE_SAMPLERS and n_objectives > 1:
+        raise ConfigError(
+            f"{top.source}: {where} = {name!r}: handles one objective only, the study has {n_objectives};"
+            " use nsga2, tpe or random for a Pareto front"
+        )
+    allowed = _sampler_option_names(name)
+    for key in options:
+        if key not in allowed:
+            raise ConfigError(
+                f"{top.source}: sampler.{key}: unknown option of the {name} sampler"
+                f" (allowed: {', '.join(allowed) or 'none'})"
+            )
+    if name == "pycma":
+        assert sf is not None or not options
+        if "sigma0" in options:
+            sf.number("sigma0", min=1e-6, max=1.0)
+        if "popsize" in options:
+            _integer(sf, "popsize", None, 2)
+    return name, options
+
+
+def _sampler_option_names(name: str) -> tuple[str, ...]:
+    if name == "pycma":
+        return PYCMA_OPTIONS
+    from walktune.tuning.samplers import optuna_sampler_class
+
+    params = inspect.signature(optuna_sampler_class(name)).parameters
+    return tuple(p for p in params if p not in ("seed", "constraints_func", "self"))
+
+
+def load_study_spec(path: str | os.PathLike) -> StudySpec:
+    """Read and validate a study file (module docstring).
+
+    Raises a one-line ConfigError naming the file and the field for any bad
+    key, value, gain name, bound, sampler or missing file.
+    """
+    source = os.fspath(path)
+    top = Fields(load_yaml(path), source)
+    top.check_keys(_TOP_KEYS, required=("name", "base_gains", "n_trials", "space", "scenarios", "objectives"))
+    name = top.string("name")
+    if not _NAME_RE.match(name):
+        raise top.error("name", "use letters, digits, '_', '-' and '.' only", name)
+    actuation = top.string("actuation", default="joints", choices=ACTUATIONS)
+
+    from walktune.controller.gains import Gains
+
+    base_raw = top.string("base_gains")
+    base_path = Path(base_raw)
+    if not base_path.is_absolute():
+        base_path = Path(os.path.normpath(Path(source).parent / base_path))
+    if not base_path.is_file():
+        raise top.error("base_gains", f"file not found (looked for {os.fspath(base_path)}; relative paths"
+                                      " are read from the study file's folder)", base_raw)
+    base = Gains.from_yaml(base_path)
+
+    space = load_space(top.mapping("space"), base)
+    base.with_values(space.from_unit([0.5] * space.dimension), source=f"{source}: space")
+    scenarios = _scenarios(top, list(load_initial_states()))
+    objectives = _objectives(top)
+    constraints, target = _constraints(top)
+    if any(o.metric == "speed_error" for o in objectives) and target is None:
+        raise top.error("objectives", "speed_error needs constraints.target_speed: {value: V, tol: T}")
+    sampler, options = _sampler(top, len(objectives))
+    storage = top.raw("storage", None)
+    if storage is not None and not isinstance(storage, str):
+        raise top.error("storage", "expected a URL (sqlite:///FILE.db) or a path ending in .log", storage)
+    spec = StudySpec(
+        name=name,
+        source=source,
+        base_gains_path=os.fspath(base_path),
+        base_gains=base,
+        space=space,
+        scenarios=scenarios,
+        objectives=objectives,
+        constraints=constraints,
+        target_speed=target,
+        sampler=sampler,
+        sampler_options=options,
+        n_trials=_integer(top, "n_trials", None, 1),
+        seed=_integer(top, "seed", 0, 0),
+        storage=storage,
+        actuation=actuation,
+        description=top.string("description", default=""),
+    )
+    if sampler != "pycma":
+        from walktune.tuning.samplers import make_sampler
+
+        try:
+            make_sampler(spec, spec.seed)
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(f"{source}: sampler: {' '.join(str(exc).split())}") from None
+    return spec
