@@ -1,0 +1,87 @@
+"""`walktune compare A.yaml B.yaml ...`: gain sets side by side on the same scenarios."""
+from __future__ import annotations
+
+import argparse
+import json
+
+from walktune.cli._common import positive_float
+
+_HELP = "compare gain sets side by side on the same scenarios"
+_DESCRIPTION = (
+    "Simulate every gain file on the same scenarios (a walk from each initial state and, with --pushes, "
+    "the paper's +-200 N, 0.2 s pushes of Fig. 11) and print their metrics side by side: status, speed, "
+    "cot_positive, double support, falls, pushes survived. --out DIR also writes overlaid forward-velocity "
+    "plots (DIR/velocity_<scenario>.png) and DIR/comparison.json. Example: walktune compare "
+    "configs/gains/table2.yaml results/quickstart/best_gains.yaml --pushes."
+)
+
+
+def _initials(text: str) -> tuple[str, ...]:
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    if not names:
+        raise argparse.ArgumentTypeError(f"expected names like fig4,fig5,fig6, got {text!r}")
+    return names
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the `compare` subcommand."""
+    parser = subparsers.add_parser("compare", help=_HELP, description=_DESCRIPTION)
+    parser.add_argument("gains", nargs="+", metavar="GAINS.yaml", help="gain files to compare")
+    parser.add_argument("--scenarios", type=_initials, default=("fig4", "fig5", "fig6"), metavar="NAMES",
+                        help="initial states, comma-separated (default: fig4,fig5,fig6)")
+    parser.add_argument("--pushes", action="store_true",
+                        help="also the forward and backward 200 N, 0.2 s pushes of Fig. 11 from each state"
+                             " (at 4 s from fig4, 5.1 s from fig5, 5.8 s from fig6)")
+    parser.add_argument("--duration", type=positive_float, default=10.0, metavar="S",
+                        help="simulated time of every scenario, s (default: 10)")
+    parser.add_argument("--actuation", choices=("joints", "ideal"), default="joints",
+                        help="actuation mode of the rollouts (default: joints)")
+    parser.add_argument("--target-speed", type=positive_float, default=None, metavar="V",
+                        help="m/s: also report the mean speed error from V")
+    parser.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    parser.add_argument("--out", metavar="DIR", default=None,
+                        help="write DIR/velocity_<scenario>.png and DIR/comparison.json")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from walktune.cli._common import check_output_dir, jsonable
+    from walktune.config import atomic_write, load_initial_states
+    from walktune.controller.gains import Gains
+    from walktune.errors import ConfigError
+    from walktune.tuning.compare import (
+        comparison_json,
+        comparison_scenarios,
+        format_comparison,
+        plot_velocities,
+        run_comparison,
+    )
+
+    known = load_initial_states()
+    for name in args.scenarios:
+        if name not in known:
+            raise ConfigError(f"--scenarios {name!r}: unknown initial state; known: {', '.join(known)}")
+    out = check_output_dir(args.out) if args.out else None
+    labels = [Path(p).stem for p in args.gains]
+    if len(set(labels)) != len(labels):
+        labels = list(args.gains)
+    gain_sets = [(label, Gains.from_yaml(p)) for label, p in zip(labels, args.gains)]
+    scenarios = comparison_scenarios(args.scenarios, pushes=args.pushes, duration=args.duration)
+
+    runs = run_comparison(gain_sets, scenarios, actuation=args.actuation, target_speed=args.target_speed)
+    data = jsonable(comparison_json(runs, scenarios))
+    data["actuation"] = args.actuation
+    if out is not None:
+        paths = plot_velocities(runs, scenarios, out)
+        with atomic_write(out / "comparison.json") as handle:
+            json.dump(data, handle, indent=1)
+    if args.json:
+        print(json.dumps(data))
+    else:
+        print(f"{args.actuation} mode, {args.duration:g} s per scenario")
+        print(format_comparison(runs, scenarios))
+        if out is not None:
+            print(f"wrote {out}/comparison.json and {len(paths)} velocity plot(s)")
+    return 0

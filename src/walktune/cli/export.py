@@ -1,0 +1,55 @@
+"""`walktune export STUDY -o FILE.yaml`: a trial's complete gain file, with provenance."""
+from __future__ import annotations
+
+import argparse
+
+from walktune.cli._tuning import add_storage_argument
+
+_HELP = "write a trial's complete gain file (configs/gains layout) with provenance"
+_DESCRIPTION = (
+    "Write the gains of a trial (default: the best feasible one) as a complete gain file in the "
+    "configs/gains layout, with a provenance: block (study, storage, trial, scores, seed, sampler, "
+    "scenarios, walktune version). Simulating the file on the study's scenarios reproduces the trial's "
+    "scores exactly; --check does it. Example: walktune export quickstart -o results/quickstart/best_gains.yaml."
+)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the `export` subcommand."""
+    parser = subparsers.add_parser("export", help=_HELP, description=_DESCRIPTION)
+    parser.add_argument("study", metavar="STUDY", help="study name (or its study file)")
+    add_storage_argument(parser)
+    parser.add_argument("--trial", type=int, default=None, metavar="N",
+                        help="the trial number (default: the best feasible trial)")
+    parser.add_argument("-o", "--output", metavar="FILE.yaml", required=True, help="the gain file to write")
+    parser.add_argument("--check", action="store_true",
+                        help="re-simulate the written file on the study's scenarios and compare the scores"
+                             " (exit status 1 if they differ)")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from walktune.cli._tuning import resolve_study
+    from walktune.errors import ConfigError
+    from walktune.tuning.results import export_trial, load_study, pick_trial
+
+    if Path(args.output).is_dir():
+        raise ConfigError(f"-o {args.output}: is a directory, expected a .yaml file path")
+    name, storage = resolve_study(args.study, args.storage)
+    study = load_study(name, storage)
+    trial = pick_trial(study, args.trial)
+    provenance = export_trial(study, trial, args.output, storage)
+    print(f"wrote {args.output}: trial #{trial.number} of {name}, scores "
+          + ", ".join(f"{k} {v:.5g}" for k, v in provenance["scores"].items()))
+    if args.check:
+        from walktune.tuning.results import check_export
+
+        diffs = check_export(study, trial, args.output)
+        if diffs:
+            print("check FAILED: re-simulating the file gives other scores: "
+                  + ", ".join(f"{k} {a!r} != {b!r}" for k, (a, b) in diffs.items()))
+            return 1
+        print("check: re-simulating the file reproduces the trial's scores exactly")
+    return 0

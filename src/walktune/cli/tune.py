@@ -1,0 +1,79 @@
+"""`walktune tune STUDY.yaml`: run or resume a tuning study."""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from walktune.cli._common import positive_float
+from walktune.cli._tuning import add_storage_argument, format_best, positive_int
+
+_HELP = "run or resume a tuning study (studies/*.yaml)"
+_DESCRIPTION = (
+    "Run the tuning study of STUDY.yaml, or resume it: a study of the same name in the same storage "
+    "continues until --n-trials trials are complete. A progress bar shows the best feasible value so far; "
+    "Ctrl-C stops cleanly and keeps every finished trial (run the command again to continue). "
+    "Example, the quick start: walktune tune studies/quickstart.yaml --export results/quickstart/best_gains.yaml "
+    "--compare-with configs/gains/table2.yaml. Exit status 0 done, 2 bad input, 130 interrupted."
+)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the `tune` subcommand."""
+    parser = subparsers.add_parser("tune", help=_HELP, description=_DESCRIPTION)
+    parser.add_argument("study", metavar="STUDY.yaml", help="the study file")
+    parser.add_argument("--n-trials", type=positive_int, default=None, metavar="N",
+                        help="total number of complete trials wanted (default: the study's n_trials)")
+    parser.add_argument("--workers", type=positive_int, default=1, metavar="K",
+                        help="worker processes on the same storage (default: 1)")
+    add_storage_argument(parser)
+    parser.add_argument("--timeout", type=positive_float, default=None, metavar="S",
+                        help="stop starting new trials after S seconds")
+    parser.add_argument("--export", metavar="FILE.yaml", default=None,
+                        help="then write the best trial's complete gain file (with provenance) to FILE.yaml")
+    parser.add_argument("--compare-with", metavar="GAINS.yaml", action="append", default=[],
+                        help="then compare the best trial with this gain file on the study's scenarios"
+                             " (repeatable)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Validate, run the study, report, export, compare; returns the exit status."""
+    from walktune.controller.gains import Gains
+    from walktune.errors import ConfigError
+    from walktune.tuning.results import export_trial, load_study, pick_trial, trial_gains
+    from walktune.tuning.spec import load_study_spec
+    from walktune.tuning.study import run_study
+
+    spec = load_study_spec(args.study)
+    others = [(Path(p).stem, Gains.from_yaml(p)) for p in args.compare_with]  # bad files fail before the run
+    if args.export is not None and Path(args.export).is_dir():
+        raise ConfigError(f"--export {args.export}: is a directory, expected a .yaml file path")
+    storage = args.storage if args.storage is not None else spec.storage
+
+    result = run_study(spec, n_trials=args.n_trials, workers=args.workers, storage=args.storage,
+                       timeout=args.timeout, progress=not args.no_progress)
+    added = result.n_complete - result.n_before
+    print(f"study {result.study_name} ({result.storage}): {result.n_complete} complete trials"
+          f" ({added} new, {result.elapsed:.0f} s){'; ' + result.note if result.note else ''}")
+    if result.interrupted:
+        print("interrupted: the finished trials are kept; run the same command again to continue")
+        return 130
+    study = load_study(spec.name, storage)
+    print(format_best(study))
+
+    if not args.export and not others:
+        return 0
+    best = pick_trial(study, None)
+    if args.export:
+        export_trial(study, best, args.export, storage)
+        print(f"wrote {args.export} (trial #{best.number} of {spec.name})")
+    if others:
+        from walktune.tuning.compare import format_comparison, run_comparison
+
+        label = Path(args.export).stem if args.export else f"{spec.name}#{best.number}"
+        gain_sets = [(label, trial_gains(study, best))] + others
+        runs = run_comparison(gain_sets, spec.scenarios, actuation=spec.actuation, target_speed=spec.target_speed)
+        print(f"\ncomparison on the study's scenarios ({spec.actuation} mode):")
+        print(format_comparison(runs, spec.scenarios))
+    return 0
