@@ -1,0 +1,43 @@
+"""Constrained dynamics by Gauss's principle, eqs. (6)-(7)."""
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import numpy as np
+import scipy.linalg as sla
+
+from walktune.contact.constraints import active_rows
+
+#: Relative singular-value cut-off of the Moore-Penrose inverses (numpy's
+#: SVD-based pinv): rows that are dependent to this precision count as one.
+RCOND = 1e-9
+
+
+def gauss_terms(biped, q, qdot, active, slope=0.0):
+    """M, R (upper Cholesky factor, M = R^T R), the active rows A (k, 9), b (k,)."""
+    M = biped.mass_matrix(q)
+    R = sla.cholesky(M, lower=False)
+    A_all, b_all = biped.constraint_rows(q, qdot, slope)
+    uni, slip = active_rows(active)
+    rows = uni + slip
+    return M, R, A_all[rows], b_all[rows]
+
+
+def constrained_acceleration(biped, q, qdot, Q, active: Iterable[str], slope: float = 0.0) -> np.ndarray:
+    """Eq. (7): qdd = a + R^-1 C^+ (b - A a), with a = M^-1 (Q - h - G), C = A R^-1.
+
+    q, qdot, Q: (9,) (m, rad; m/s, rad/s; N, N m). active: names among toe_r,
+    heel_r, toe_l, heel_l (each with its non-penetration and no-slip row) and
+    knee_r, knee_l (the knee stop), held as equalities. slope: rad, positive
+    uphill. Exactly eq. (7) (no stabilization terms), with C^+ the
+    Moore-Penrose inverse by SVD, so redundant and rank-deficient sets (a flat
+    foot, double support, a locked knee beside a flat foot) are handled.
+    Returns qdd (9,).
+    """
+    M, R, A, b = gauss_terms(biped, q, qdot, active, slope)
+    a = np.linalg.solve(M, np.asarray(Q, float) - biped.bias(q, qdot))
+    if A.shape[0] == 0:
+        return a
+    C = sla.solve_triangular(R, A.T, trans="T", lower=False).T  # C = A R^-1
+    corr = np.linalg.pinv(C, rcond=RCOND) @ (b - A @ a)
+    return a + sla.solve_triangular(R, corr, lower=False)

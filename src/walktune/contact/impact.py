@@ -1,0 +1,50 @@
+"""Plastic impacts by Gauss's principle, eq. (5)."""
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import numpy as np
+import scipy.linalg as sla
+from scipy.optimize import lsq_linear
+
+from walktune.contact.constraints import active_rows, parse_active
+
+
+def impact(biped, q, qdot_minus, active: Iterable[str], slope: float = 0.0,
+           locked: Iterable[str] = (), return_impulse: bool = False):
+    """Eq. (5): qdot+ = argmin (v - v-)^T M (v - v-) s.t. A_h v >= 0, A_n v = 0.
+
+    q, qdot_minus: (9,). active: names among toe_r, heel_r, toe_l, heel_l
+    (their normal rows >= 0: a point may leave the ground; their no-slip rows
+    = 0) and knee_r, knee_l (stop rows >= 0: a knee may flex). locked: knees
+    whose stop row is held as an equality (the locking knee). Returns qdot+
+    (9,), and with return_impulse also the impulses (k,) of the rows
+    (unilateral rows first, then no-slip rows, in ROWS order; N s, N m s).
+
+    Solved through its dual, a bounded least-squares problem (scipy's BVLS):
+    with M = R^T R and C = A R^-1, Lambda = argmin |C^T Lambda + R v-|^2 with
+    Lambda >= 0 on the unilateral rows, and v+ = R^-1 (R v- + C^T Lambda)
+    (Moreau's decomposition: R v+ is the projection of R v- on the
+    admissible cone). Exact for redundant or rank-deficient rows.
+    """
+    names = parse_active(active)
+    locked = tuple(locked)
+    M = biped.mass_matrix(q)
+    R = sla.cholesky(M, lower=False)
+    A_all, _ = biped.constraint_rows(q, qdot_minus, slope)
+    uni, slip = active_rows([a for a in names if a not in locked])
+    _, _ = active_rows(locked)
+    eq_knees = [8 + ("knee_r", "knee_l").index(k) for k in locked]
+    rows = uni + slip + eq_knees
+    v = np.asarray(qdot_minus, float)
+    if not rows:
+        return (v.copy(), np.zeros(0)) if return_impulse else v.copy()
+    A = A_all[rows]
+    C = sla.solve_triangular(R, A.T, trans="T", lower=False).T
+    lb = np.r_[np.zeros(len(uni)), -np.inf * np.ones(len(slip) + len(eq_knees))]
+    ub = np.inf * np.ones(len(rows))
+    w = R @ v
+    sol = lsq_linear(C.T, -w, bounds=(lb, ub), method="bvls", tol=1e-14, lsmr_tol=None)
+    lam = sol.x
+    v_plus = sla.solve_triangular(R, w + C.T @ lam, lower=False)
+    return (v_plus, lam) if return_impulse else v_plus

@@ -1,0 +1,73 @@
+"""Initial states (the paper's Figs. 4-6) made consistent with the ground.
+
+The paper's states are rounded to two decimals, so they are only nearly
+constraint-consistent. The documented rule (model.md): shift the biped along
+the ground normal so that the lowest of the points the state names as
+touching is on the ground; points within `TOUCH_TOL` of the ground then count
+as touching, and the small remaining gaps close by ordinary impacts in the
+first instants of the rollout.
+"""
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import numpy as np
+
+from walktune.model.symbolic import POINTS
+
+TOUCH_TOL = 0.02  # m: a named contact point this close above the ground is "touching"
+
+
+def project_to_contacts(biped, q, names: Iterable[str], slope: float = 0.0, iters: int = 20) -> np.ndarray:
+    """The nearest q (Gauss-Newton, minimum-norm steps) with the named
+    constraints' gaps exactly zero. q (9,); names among CONSTRAINTS. Used by
+    tests to build exactly consistent configurations."""
+    import casadi as ca
+
+    from walktune.model.symbolic import CONSTRAINTS
+
+    idx = [CONSTRAINTS.index(n) for n in names]
+    e = biped.expr
+    f = ca.Function("gj", [e.q, e.slope], [e.gaps, ca.jacobian(e.gaps, e.q)])
+    q = np.array(q, float)
+    for _ in range(iters):
+        g, J = f(q, slope)
+        g = np.array(g).ravel()[idx]
+        J = np.array(J)[idx]
+        if np.abs(g).max(initial=0) < 1e-13:
+            break
+        q = q - np.linalg.pinv(J) @ g
+    return q
+
+
+def settle_on_ground(biped, q, touching: Iterable[str], slope: float = 0.0) -> np.ndarray:
+    """Shift q along the ground normal so that the lowest touching point is on
+    the ground (the rule of this module's docstring). q (9,) -> (9,)."""
+    q = np.array(q, float)
+    gaps = biped.gaps(q, slope)
+    names = [n for n in touching if n in POINTS] or list(POINTS)
+    lowest = min(gaps[POINTS.index(n)] for n in names)
+    n = np.array([-np.sin(slope), np.cos(slope)])
+    q[0:2] -= lowest * n
+    return q
+
+
+def initial_state(name: str, biped=None, slope: float = 0.0, path=None) -> np.ndarray:
+    """q (9,) of a named initial state (configs/initial_states.yaml: fig4,
+    fig5, fig6, the paper's, all at rest), made consistent with the ground by
+    `settle_on_ground` with the contact points the state names.
+
+    Unknown names raise ConfigError listing the known ones.
+    """
+    from walktune.config.initial_states import load_initial_states
+    from walktune.errors import ConfigError
+
+    states = load_initial_states(path)
+    if name not in states:
+        raise ConfigError(f"initial state {name!r}: unknown (known: {', '.join(sorted(states))})")
+    spec = states[name]
+    if biped is None:
+        from walktune.model.biped import Biped
+
+        biped = Biped.default()
+    return settle_on_ground(biped, np.asarray(spec.q, float), spec.contact, slope)

@@ -1,0 +1,381 @@
+"""Compiled CasADi kernels of the hybrid simulator: flow, RK4 step, guards.
+
+One generic kernel serves every contact mode: the active constraints enter as
+0/1 flags that mask the rows of eq. (3), so a single C library (generated
+once per biped and cached on disk) covers all 64 modes.
+
+Parameter vector p (NP,), in this order:
+  act (6)    plant's active constraints (CONSTRAINTS order)
+  slide (6)  constraints held with zero force by the controller's
+             equivalent control (`joints` only; subset of act)
+  mon (6)    1 where the force of an active constraint is watched (0 for a
+             locked knee, which is bilateral)
+  gains (67) the gain table: k_d1, b_d1, th_b, then for the right and the
+             left leg the 8 entries (k_d2, k_d3, k_d4, b_d2, b_d3, b_d4,
+             th_l, th_a) of states 1-4 (`gain_table`); each leg's state is
+             read from the constraint flags inside the kernel (Fig. 3)
+  env (10)   slope (rad), fx, fy (N, on the torso CoM), anchors of the four
+             contact points along the ground (m), Baumgarte rate w (1/s),
+             minimum torso CoM height h_min (m), blend_states (1: the
+             equivalent control blends the controllers of the leg states with
+             and without each sliding constraint; 0: both use the current
+             mode's leg states)
+  err (190)  controller's model error: multipliers of M (81, row-major)
+             and of A (10x9 = 90), used by eq. (15) only; ones = exact model.
+
+Rows of eq. (3) in a mode (ROWS order): the normal row of each active point,
+the no-slip row of each active point except the heel of a foot whose toe is
+also active (the two rows are then identical: one of them is kept, so the
+active rows stay independent), the stop row of each active knee.
+
+The simulator adds Baumgarte terms to b (b - 2 w A qd - w^2 g) so that drift
+of the constraints is held (feet neither sink nor slide); the public
+`constrained_acceleration` is eq. (7) exactly, without them.
+"""
+from __future__ import annotations
+
+import hashlib
+import logging
+import os
+import subprocess
+import tempfile
+from dataclasses import dataclass
+from itertools import combinations
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from walktune.controller.feedback import S as S_PHI
+from walktune.controller.feedback import elements
+from walktune.model.symbolic import build_expressions, joint_matrix
+from walktune.sim.symlinalg import chol_upper, solve_R, solve_RT, spd_solve
+
+log = logging.getLogger(__name__)
+
+KERNEL_VERSION = "9"
+N_ACT, N_GAINS, N_ENV, N_ERR = 6, 67, 10, 190
+OFF_ACT, OFF_SLIDE, OFF_MON = 0, 6, 12
+OFF_GAINS = 18
+OFF_ENV = OFF_GAINS + N_GAINS
+OFF_ERR = OFF_ENV + N_ENV
+NP = OFF_ERR + N_ERR
+NX = 18
+#: guards: 6 constraint guards, 6 sliding lower (alpha), 6 sliding upper
+#: (1 - alpha), 3 fall guards (torso CoM height - h_min, knee heights).
+NG = 21
+#: aux: u (6), joint rates (6), element torques (7), element rates (7),
+#: lambda (10), gap accelerations (6), min normal force under eq. (15)
+#: torques (1), alpha (6)
+NAUX = 6 + 6 + 7 + 7 + 10 + 6 + 1 + 6
+AUX = {
+    "u": slice(0, 6), "omega": slice(6, 12), "tau_el": slice(12, 19), "omega_el": slice(19, 26),
+    "lam": slice(26, 36), "gdd": slice(36, 42), "pull": slice(42, 43), "alpha": slice(43, 49),
+}
+BIG = 1e6
+
+
+def _row_flags(act):
+    """Flags (10,) of the rows of eq. (3) that a mode uses (ROWS order)."""
+    return ca.vertcat(
+        act[0], act[1], act[2], act[3],
+        act[0], act[1] * (1 - act[0]), act[2], act[3] * (1 - act[2]),
+        act[4], act[5],
+    )
+
+
+def gain_table(gains) -> np.ndarray:
+    """(67,) table of a gain set (anything with `vector(state_r, state_l)`)."""
+    rows = [np.asarray(gains.vector(s, s), float) for s in (1, 2, 3, 4)]
+    return np.concatenate([rows[0][0:3]] + [r[3:11] for r in rows] + [r[11:19] for r in rows])
+
+
+def _state_gains(table, act):
+    """Gain vector (19,) of the leg states that the flags act (6,) imply:
+    heel -> 1, toe without heel -> 2, foot free and knee free -> 3, foot free
+    and knee at its stop -> 4 (`walktune.controller.leg_state`)."""
+    out = [table[0], table[1], table[2]]
+    for leg in (0, 1):
+        toe, heel, knee = act[2 * leg], act[2 * leg + 1], act[4 + leg]
+        w = [heel, toe * (1 - heel), (1 - toe) * (1 - heel) * (1 - knee), (1 - toe) * (1 - heel) * knee]
+        base = 3 + 32 * leg
+        for k in range(8):
+            out.append(sum(w[s] * table[base + 8 * s + k] for s in range(4)))
+    return ca.vertcat(*out)
+
+
+def _constraint_force(lam):
+    """Force of each of the six constraints (normal rows and knee rows)."""
+    return ca.vertcat(lam[0], lam[1], lam[2], lam[3], lam[8], lam[9])
+
+
+class _Builder:
+    """Builds the symbolic kernels of one biped."""
+
+    def __init__(self, biped):
+        self.biped = biped
+        e = build_expressions(biped.params)
+        self.e = e
+        self.E = joint_matrix()
+        self.Epinv = np.linalg.pinv(self.E)
+        q, qd, slope = e.q, e.qd, e.slope
+        n = ca.vertcat(-ca.sin(slope), ca.cos(slope))
+        fall = ca.vertcat(ca.dot(n, e.points["com"]), ca.dot(n, e.points["knee_r"]), ca.dot(n, e.points["knee_l"]))
+        # The model's terms at a state: one SX function, called once per stage.
+        self.F_model = ca.Function(
+            "wt_model", [q, qd, slope],
+            [e.M, e.bias, e.A, e.Adot_qd, e.gaps, e.tangential, fall],
+            ["q", "qd", "slope"], ["M", "hG", "A", "Adq", "gaps", "s", "fall"],
+        )
+        self.F_plant = self._plant()
+        self.F_torques = self._torques()
+
+    # eq. (7) with masked rows --------------------------------------------
+    def _plant(self):
+        M = ca.SX.sym("M", 9, 9)
+        hG = ca.SX.sym("hG", 9)
+        A = ca.SX.sym("A", 10, 9)
+        b = ca.SX.sym("b", 10)
+        f = ca.SX.sym("f", 10)
+        Q = ca.SX.sym("Q", 9)
+        R = chol_upper(M)
+        a = solve_R(R, solve_RT(R, Q - hG))            # a = M^-1 (Q - h - G)
+        Ct = solve_RT(R, (A * ca.repmat(f, 1, 9)).T)   # C^T = R^-T A^T (masked rows)
+        G = Ct.T @ Ct + ca.diag(1 - f)
+        lam = spd_solve(G, f * (b - A @ a))            # (C C^T)^-1 (b - A a)
+        qdd = a + solve_R(R, Ct @ lam)                 # eq. (7): a + R^-1 C^+ (b - A a)
+        return ca.Function("wt_plant", [M, hG, A, b, f, Q], [qdd, lam],
+                           ["M", "hG", "A", "b", "f", "Q"], ["qdd", "lam"])
+
+    # eq. (15) with the rank deficiency made explicit -------------------------
+    def _torques(self):
+        """u = X^+ y with X = N R^-T E, y = N R^-T Q_d (eq. (15)).
+
+        X^+ y is computed as the unique solution of (X^T X + W W^T) u = X^T y,
+        where the columns of W span the null space of X: exactly the torques
+        u whose E u is a constraint force, i.e. internal forces: a locked
+        knee's torque (its stop row lies in range(E)), a pair of opposite
+        tangential forces on the two feet, and triads of normal forces on
+        three contact points with zero net force and moment. (X^T X + W W^T
+        is positive definite, and X^+ y is orthogonal to null(X).)
+        """
+        M = ca.SX.sym("M", 9, 9)
+        A = ca.SX.sym("A", 10, 9)
+        f = ca.SX.sym("f", 10)
+        act = ca.SX.sym("act", 6)
+        s = ca.SX.sym("s", 4)
+        Qd = ca.SX.sym("Qd", 9)
+        R = chol_upper(M)
+        Ct = solve_RT(R, (A * ca.repmat(f, 1, 9)).T)
+        G = Ct.T @ Ct + ca.diag(1 - f)
+        Y = solve_RT(R, ca.horzcat(ca.DM(self.E), Qd))   # [R^-T E, R^-T Q_d]
+        NY = Y - Ct @ spd_solve(G, Ct.T @ Y)             # N = I - C^+ C applied
+        X, y = NY[:, :6], NY[:, 6]
+        W = []
+        Ep = ca.DM(self.Epinv)
+        # internal tangential pairs (a right point against a left point)
+        for i in (0, 1):
+            for j in (2, 3):
+                W.append(act[i] * act[j] * (Ep @ (A[4 + i, :].T - A[4 + j, :].T)))
+        # normal triads with zero net force and moment along the ground line
+        for i, j, k in combinations(range(4), 3):
+            fi, fj, fk = s[j] - s[k], s[k] - s[i], s[i] - s[j]
+            Qi = fi * A[i, :].T + fj * A[j, :].T + fk * A[k, :].T
+            W.append(act[i] * act[j] * act[k] * (Ep @ Qi))
+        for leg in (0, 1):
+            w = ca.DM.zeros(6)
+            w[1 + 3 * leg] = 1.0
+            W.append(act[4 + leg] * w)
+        W = ca.horzcat(*W)
+        H = X.T @ X + W @ W.T
+        u = spd_solve(H, X.T @ y)
+        return ca.Function("wt_torques", [M, A, f, act, s, Qd], [u],
+                           ["M", "A", "f", "act", "s", "Qd"], ["u"])
+
+    # one evaluation of the flow ------------------------------------------
+    def flow(self, x, p, variant: str, full: bool):
+        q, qd = x[:9], x[9:]
+        act = p[OFF_ACT:OFF_ACT + 6]
+        slide = p[OFF_SLIDE:OFF_SLIDE + 6]
+        mon = p[OFF_MON:OFF_MON + 6]
+        table = p[OFF_GAINS:OFF_GAINS + N_GAINS]
+        env = p[OFF_ENV:OFF_ENV + N_ENV]
+        err = p[OFF_ERR:OFF_ERR + N_ERR]
+        slope, fx, fy, anchors, w, hmin = env[0], env[1], env[2], env[3:7], env[7], env[8]
+        M, hG, A, Adq, gaps, s, fall = self.F_model(q, qd, slope)
+        f = _row_flags(act)
+        # Baumgarte-stabilized right-hand side of eq. (3)
+        gerr = ca.vertcat(gaps[0:4], s - anchors, gaps[4:6])
+        b = -Adq - 2 * w * (A @ qd) - w ** 2 * gerr
+        g = _state_gains(table, act)
+        tau_el, om_el = elements(q, qd, g, lib=ca)
+        Qd = ca.DM(S_PHI.T) @ tau_el
+        St = ca.DM(S_PHI.T)
+
+        blend_states = env[9]
+
+        def Qd_of(flags):  # Q_d (eq. 16) under the leg states that flags imply
+            own = St @ elements(q, qd, _state_gains(table, flags), lib=ca)[0]
+            return blend_states * own + (1 - blend_states) * Qd
+        Qext = ca.vertcat(fx, fy, ca.DM.zeros(7))
+        Mc = M * ca.reshape(err[0:81], 9, 9).T
+        Ac = A * ca.reshape(err[81:171], 9, 10).T
+        E = ca.DM(self.E)
+        alpha = ca.DM.zeros(6)
+        if variant == "ideal":
+            Q = Qd + Qext
+            u = self.F_torques(Mc, Ac, f, act, s, Qd) if full else None
+        elif variant == "joints":
+            u = self.F_torques(Mc, Ac, f, act, s, Qd)
+            Q = E @ u + Qext
+        else:  # joints with sliding constraints (Filippov equivalent control)
+            base = act * (1 - slide)
+            u0 = self.F_torques(Mc, Ac, _row_flags(base), base, s, Qd_of(base))
+            # lambda is affine in u: lambda(u) = lam0 + Lu u
+            qdd0, lam0 = self.F_plant(M, hG, A, b, f, E @ u0 + Qext)
+            D, K = [], []
+            for j in range(6):
+                ej = ca.DM.zeros(6)
+                ej[j] = 1
+                sj = base + slide[j] * ej
+                dj = self.F_torques(Mc, Ac, _row_flags(sj), sj, s, Qd_of(sj)) - u0
+                _, lam_j = self.F_plant(M, hG, A, b, f, E @ (u0 + dj) + Qext)
+                D.append(dj)
+                K.append(_constraint_force(lam_j - lam0))
+            D, K = ca.horzcat(*D), ca.horzcat(*K)
+            Z = ca.diag(slide)
+            Km = Z @ K @ Z + ca.diag(1 - slide)
+            alpha = ca.solve(Km, -slide * _constraint_force(lam0))
+            u = u0 + D @ alpha
+            Q = E @ u + Qext
+        qdd, lam = self.F_plant(M, hG, A, b, f, Q)
+        xdot = ca.vertcat(qd, qdd)
+        if not full:
+            return xdot
+        force = _constraint_force(lam)
+        held = act * (1 - slide)
+        cg = held * (mon * force + (1 - mon) * BIG) + slide * BIG + (1 - act) * gaps
+        glo = slide * alpha + (1 - slide) * BIG
+        ghi = slide * (1 - alpha) + (1 - slide) * BIG
+        gfall = ca.vertcat(fall[0] - hmin, fall[1], fall[2])
+        guards = ca.vertcat(cg, glo, ghi, gfall)
+        # ground pull of the eq. (15) torques (ideal: what they would need)
+        if variant == "ideal":
+            _, lam_u = self.F_plant(M, hG, A, b, f, E @ u + Qext)
+        else:
+            lam_u = lam
+        nf = _constraint_force(lam_u)[0:4]
+        pull = ca.mmin(act[0:4] * nf + (1 - act[0:4]) * BIG)
+        gdd = ca.vertcat(A[0:4, :] @ qdd + Adq[0:4], A[8:10, :] @ qdd)
+        omega = E.T @ qd
+        aux = ca.vertcat(u, omega, tau_el, om_el, lam, gdd, pull, alpha)
+        return xdot, guards, aux
+
+    def functions(self):
+        x = ca.SX.sym("x", NX)
+        p = ca.SX.sym("p", NP)
+        out = []
+        for variant in ("ideal", "joints", "slide"):
+            # the stage functions stay SX; the RK4 step composes them in MX
+            fast = ca.Function(f"wt_f_{variant}", [x, p], [self.flow(x, p, variant, False)], ["x", "p"], ["xdot"])
+            xdot, guards, aux = self.flow(x, p, variant, True)
+            full = ca.Function(f"wt_eval_{variant}", [x, p], [xdot, guards, aux],
+                               ["x", "p"], ["xdot", "guards", "aux"])
+            X = ca.MX.sym("x", NX)
+            P = ca.MX.sym("p", NP)
+            h = ca.MX.sym("h")
+            k1, G, AUXm = full(X, P)
+            k2 = fast(X + h / 2 * k1, P)
+            k3 = fast(X + h / 2 * k2, P)
+            k4 = fast(X + h * k3, P)
+            xn = X + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            step = ca.Function(f"wt_step_{variant}", [X, P, h], [xn, G, AUXm],
+                               ["x", "p", "h"], ["x_next", "guards", "aux"])
+            out += [full, step]
+        return out
+
+
+# compilation and disk cache -----------------------------------------------
+def cache_dir() -> Path:
+    d = os.environ.get("WALKTUNE_CACHE") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "walktune")
+    return Path(d)
+
+
+def _library_path(biped) -> Path:
+    key = hashlib.sha1(f"{KERNEL_VERSION}|{biped.params!r}|{ca.__version__}".encode()).hexdigest()[:16]
+    return cache_dir() / f"kernels_{key}.so"
+
+
+def _compile(biped, so: Path) -> None:
+    so.parent.mkdir(parents=True, exist_ok=True)
+    funcs = _Builder(biped).functions()
+    with tempfile.TemporaryDirectory(dir=so.parent) as tmp:
+        cg = ca.CodeGenerator("wt_kernels.c", {"with_header": False})
+        for fn in funcs:
+            cg.add(fn)
+        cg.generate(tmp + os.sep)
+        tmp_so = Path(tmp) / so.name
+        cmd = ["gcc", "-O2", "-fPIC", "-shared", "-fno-math-errno", str(Path(tmp) / "wt_kernels.c"),
+               "-o", str(tmp_so), "-lm"]
+        log.info("compiling walktune kernels (once per machine): %s", " ".join(cmd))
+        subprocess.run(cmd, check=True, capture_output=True)
+        os.replace(tmp_so, so)  # atomic: concurrent workers never see half a file
+
+
+@dataclass
+class Kernel:
+    """A compiled function called through a CasADi function buffer.
+
+    `args` and `res` are numpy arrays whose memory the buffer reads and
+    writes; call `run()` after filling `args`. No per-call conversion.
+    """
+
+    fn: ca.Function
+    args: list
+    res: list
+    _buf: object
+    _eval: object
+
+    @classmethod
+    def of(cls, fn: ca.Function) -> "Kernel":
+        buf, ev = fn.buffer()
+        args = [np.zeros(fn.nnz_in(i)) for i in range(fn.n_in())]
+        res = [np.zeros(fn.nnz_out(i)) for i in range(fn.n_out())]
+        for i, a in enumerate(args):
+            buf.set_arg(i, memoryview(a))
+        for i, r in enumerate(res):
+            buf.set_res(i, memoryview(r))
+        return cls(fn, args, res, buf, ev)
+
+    def run(self) -> None:
+        self._eval()
+
+
+class Kernels:
+    """The compiled kernels of one biped (built lazily, cached on disk)."""
+
+    _loaded: dict = {}
+
+    def __init__(self, biped):
+        so = _library_path(biped)
+        if not so.exists():
+            _compile(biped, so)
+        self.path = so
+        self.fns = {}
+        for v in ("ideal", "joints", "slide"):
+            for kind in ("eval", "step"):
+                self.fns[(kind, v)] = ca.external(f"wt_{kind}_{v}", str(so))
+
+    @classmethod
+    def for_biped(cls, biped) -> "Kernels":
+        key = str(_library_path(biped))
+        if key not in cls._loaded:
+            cls._loaded[key] = cls(biped)
+        return cls._loaded[key]
+
+    def kernel(self, kind: str, variant: str) -> Kernel:
+        return Kernel.of(self.fns[(kind, variant)])
+
+    def function(self, kind: str, variant: str) -> ca.Function:
+        return self.fns[(kind, variant)]

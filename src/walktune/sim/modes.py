@@ -1,0 +1,97 @@
+"""Choosing a consistent contact mode at an event (Moreau's unilateral
+contacts read at the acceleration level, the paper's ref. [33]).
+
+A mode is the set of held constraints (bit mask, CONSTRAINTS order) and, in
+`joints`, a subset of them held by the controller's equivalent control with
+zero force ("sliding" on the constraint surface, Filippov). Given the
+candidates (constraints on their surface with no separating velocity), a
+mode is consistent when every held constraint pushes (force >= 0, locked
+knees excepted), every sliding one has its blend alpha in [0, 1], and no
+candidate left free would move into its surface (gap acceleration >= 0).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+
+import numpy as np
+
+from walktune.controller.leg_state import KNEE, knee_locked, leg_state
+from walktune.sim.kernels import AUX
+
+FORCE_TOL = 0.0     # N: a held constraint needs force >= -FORCE_TOL
+ACC_TOL = 1e-7      # m/s^2 (rad/s^2): a free candidate needs gap acceleration >= -ACC_TOL
+ALPHA_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class Mode:
+    """act: held constraints (bit mask); slide: those held with zero force by
+    the controller (bit mask, subset of act; `joints` only)."""
+
+    act: int
+    slide: int = 0
+
+    def leg_states(self) -> tuple[int, int]:
+        return leg_state(self.act, 0), leg_state(self.act, 1)
+
+    def monitored(self) -> np.ndarray:
+        """1 for held constraints whose force is watched (all but locked knees)."""
+        mon = np.ones(6)
+        for leg in (0, 1):
+            if knee_locked(self.act, leg):
+                mon[KNEE[leg]] = 0.0
+        return mon
+
+
+def _bits(mask: int) -> list[int]:
+    return [i for i in range(6) if mask >> i & 1]
+
+
+def _valid(act: int, cand: int) -> bool:
+    """A knee at its stop may be left free only in state 2 (toe only)."""
+    for leg in (0, 1):
+        kb = KNEE[leg]
+        if cand >> kb & 1 and not act >> kb & 1:
+            if leg_state(act | 1 << kb, leg) != 2:
+                return False
+    return True
+
+
+def candidate_modes(cand: int, sliding: bool, max_sliding: int = 6):
+    """Modes to try, in order of preference: larger held sets first (the
+    maximal consistent contact set), and for each set the plain mode before
+    its sliding variants (fewer sliding constraints first)."""
+    idx = _bits(cand)
+    for r in range(len(idx), -1, -1):
+        for c in combinations(idx, r):
+            m = sum(1 << i for i in c)
+            if not _valid(m, cand):
+                continue
+            yield Mode(m, 0)
+            if not sliding:
+                continue
+            held = [i for i in _bits(m) if i < 4 or not knee_locked(m, i - 4)]
+            for k in range(1, min(len(held), max_sliding) + 1):
+                for z in combinations(held, k):
+                    yield Mode(m, sum(1 << i for i in z))
+
+
+def violation(mode: Mode, cand: int, aux: np.ndarray) -> float:
+    """How far a mode is from consistent (0 when consistent)."""
+    lam = aux[AUX["lam"]]
+    force = np.array([lam[0], lam[1], lam[2], lam[3], lam[8], lam[9]])
+    gdd = aux[AUX["gdd"]]
+    alpha = aux[AUX["alpha"]]
+    mon = mode.monitored()
+    v = 0.0
+    for i in range(6):
+        held = mode.act >> i & 1
+        sl = mode.slide >> i & 1
+        if held and sl:
+            v = max(v, -alpha[i] - ALPHA_TOL, alpha[i] - 1 - ALPHA_TOL)
+        elif held and mon[i]:
+            v = max(v, (-force[i] - FORCE_TOL) * 1e-3)
+        elif not held and cand >> i & 1:
+            v = max(v, -gdd[i] - ACC_TOL)
+    return max(v, 0.0)

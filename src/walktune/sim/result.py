@@ -1,0 +1,81 @@
+"""The typed result of one rollout (what `walktune.simulate` returns)."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+#: Status words of a rollout. `walking`: walked the whole duration;
+#: `stalled`: stopped walking (stands still or creeps), no fall;
+#: `fell`: the torso centre of mass got too low, or a point other than the
+#: feet touched the ground; `diverged`: NaN or unbounded state;
+#: `chattering`: too many events in too short a time (Zeno-like);
+#: `budget`: the step or wall-time budget ran out.
+STATUSES = ("walking", "stalled", "fell", "diverged", "chattering", "budget")
+
+
+@dataclass(frozen=True)
+class Push:
+    """An external force on the torso's centre of mass over a time window.
+
+    t_start: s; duration: s; fx, fy: N in the world frame (x forward, y up).
+    """
+
+    t_start: float
+    duration: float
+    fx: float
+    fy: float = 0.0
+
+
+@dataclass(frozen=True)
+class Event:
+    """One discrete event of the hybrid rollout.
+
+    t: s. kind: 'strike' (a foot lands after flight), 'touchdown' (another point of a foot already on the ground lands), 'knee_stop'
+    (a knee reaches full extension), 'liftoff' (a point or knee leaves its
+    constraint), 'mode' (another change of the contact set), 'push_on',
+    'push_off'. detail: the constraint names involved (e.g. 'heel_r').
+    q, qdot: (9,) state right after the event (post-impact for impacts).
+    """
+
+    t: float
+    kind: str
+    detail: str
+    q: np.ndarray
+    qdot: np.ndarray
+
+
+@dataclass(frozen=True)
+class RolloutResult:
+    """Trajectory, events, status and metrics of one rollout.
+
+    t: (N,) s; q, qdot: (N, 9) in model.md's order (m, rad; m/s, rad/s);
+    u: (N, 6) joint torques of eq. (15) at each sample, N m (in `ideal` mode
+    the torques eq. (15) would have to apply; the plant is driven by Q_d);
+    active: (N,) int bit mask of the active constraints (bit 0 toe_r,
+    1 heel_r, 2 toe_l, 3 heel_l, 4 knee_r, 5 knee_l); leg_states: (N, 2)
+    leg state 1-4 of the right and left leg; events: tuple of Event;
+    metrics: dict, see `walktune.sim.metrics`.
+    """
+
+    status: str
+    reason: str
+    t_end: float
+    actuation: str
+    t: np.ndarray
+    q: np.ndarray
+    qdot: np.ndarray
+    u: np.ndarray
+    active: np.ndarray
+    leg_states: np.ndarray
+    events: tuple[Event, ...]
+    metrics: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def fell(self) -> bool:
+        return self.status not in ("walking", "stalled")
+
+    def heel_strikes(self) -> list[Event]:
+        """Strike events (a foot lands after flight) in which a heel lands."""
+        return [e for e in self.events if e.kind == "strike" and "heel" in e.detail]
