@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
-from scipy.optimize import minimize
+from scipy.optimize import LinearConstraint, minimize
 
 import walktune as wt
 from walktune.contact.constraints import active_rows
@@ -80,16 +80,27 @@ def test_eq5_admissible_and_optimal(biped, names):
         assert (A[uni] @ v_plus >= -1e-9).all(), "a point moves into the ground or a knee into its stop"
         assert np.allclose(A[slip] @ v_plus, 0, atol=1e-9), "a point slides"
         J = lambda v: (v - v_minus) @ M @ (v - v_minus)  # noqa: E731
-        cons = [{"type": "ineq", "fun": lambda v, r=r: A[r] @ v} for r in uni]
-        # SLSQP needs independent equality rows (a flat foot's two no-slip
-        # rows are identical): keep a maximal independent subset
+        # the primal problem in the well-scaled variable w = R v (M = R^T R),
+        # solved by SLSQP; it needs independent equality rows (a flat foot's
+        # two no-slip rows are identical): keep a maximal independent subset
+        R = np.linalg.cholesky(M).T
+        C = np.linalg.solve(R.T, A.T).T
         keep = []
         for r in slip:
             if np.linalg.matrix_rank(A[keep + [r]], tol=1e-9) == len(keep) + 1:
                 keep.append(r)
-        cons += [{"type": "eq", "fun": lambda v, r=r: A[r] @ v} for r in keep]
-        ref = minimize(J, v_minus, constraints=cons, method="SLSQP", options={"ftol": 1e-14, "maxiter": 500})
-        assert ref.success
+        w0 = R @ v_minus
+        cons = [{"type": "ineq", "fun": lambda w, r=r: C[r] @ w, "jac": lambda w, r=r: C[r]} for r in uni]
+        cons += [{"type": "eq", "fun": lambda w, r=r: C[r] @ w, "jac": lambda w, r=r: C[r]} for r in keep]
+        sol = minimize(lambda w: (w - w0) @ (w - w0), w0, jac=lambda w: 2 * (w - w0), constraints=cons,
+                       method="SLSQP", options={"ftol": 1e-10, "maxiter": 500})
+        if not sol.success:  # SLSQP's line search can stall on degenerate sets: interior point instead
+            lc = [LinearConstraint(C[uni], 0, np.inf)] + ([LinearConstraint(C[keep], 0, 0)] if keep else [])
+            sol = minimize(lambda w: (w - w0) @ (w - w0), w0, jac=lambda w: 2 * (w - w0),
+                           hess=lambda w: 2 * np.eye(9), constraints=lc, method="trust-constr",
+                           options={"gtol": 1e-12, "xtol": 1e-14, "maxiter": 5000})
+        assert sol.success, sol.message
+        ref = type("Ref", (), {"x": np.linalg.solve(R, sol.x)})
         assert J(v_plus) <= J(ref.x) + 1e-8 * max(1.0, J(ref.x)), "a better feasible point exists"
         assert np.allclose(v_plus, ref.x, atol=1e-5)
 
