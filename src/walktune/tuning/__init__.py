@@ -6,9 +6,12 @@ Three things kept apart, as Optuna does:
 - `spec`, `study`, `samplers`, `pycma_loop`, `storage`: the study (its file,
   sampler, storage, resumption, workers); `results`: reading and exporting.
 
-Optuna, cma and tqdm are imported only when a study runs.
+Optuna, cma and tqdm are imported only when a study runs. The function
+`evaluate` is not re-exported here, so that `walktune.tuning.evaluate` stays
+the module (with its injectable `ROLLOUT`): use
+``from walktune.tuning.evaluate import evaluate``.
 """
-from walktune.tuning.evaluate import Evaluation, Scenario, evaluate
+from walktune.tuning.evaluate import Evaluation, Scenario
 from walktune.tuning.results import best_trials, export_trial, list_studies, load_study, pick_trial
 from walktune.tuning.space import Parameter, SearchSpace
 from walktune.tuning.spec import StudySpec, load_study_spec
@@ -22,7 +25,6 @@ __all__ = [
     "SearchSpace",
     "StudySpec",
     "best_trials",
-    "evaluate",
     "export_trial",
     "list_studies",
     "load_study",

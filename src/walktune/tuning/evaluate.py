@@ -188,7 +188,9 @@ class Evaluation:
 
 
 def simulate_rollout(biped: Any, gains: Any, scenario: Scenario, actuation: str) -> RolloutResult:
-    """One rollout with the real simulator (`walktune.simulate`).
+    """One rollout with the real simulator (`walktune.simulate`), set up as
+    `walktune simulate --initial NAME` does: the named initial state, at
+    rest, settled on the ground by the contact points it names.
 
     biped: a `walktune.Biped` or None (the default biped, built once per
     process); the scenario's slope is converted from degrees to radians.
@@ -197,14 +199,16 @@ def simulate_rollout(biped: Any, gains: Any, scenario: Scenario, actuation: str)
 
     if biped is None:
         biped = _default_biped()
+    contact = _initial_contacts().get(scenario.initial, ())
     return walktune.simulate(
         biped,
         gains,
-        walktune.initial_state(scenario.initial),
+        walktune.initial_state(scenario.initial, biped),
         duration=scenario.duration,
         slope=math.radians(scenario.slope),
         actuation=actuation,
         pushes=scenario.pushes,
+        **({"touching": contact} if contact else {}),
     )
 
 
@@ -213,6 +217,13 @@ def _default_biped() -> Any:
     import walktune
 
     return walktune.Biped.default()
+
+
+@functools.lru_cache(maxsize=1)
+def _initial_contacts() -> dict[str, tuple[str, ...]]:
+    from walktune.config import load_initial_states
+
+    return {name: spec.contact for name, spec in load_initial_states().items()}
 
 
 def resolve_rollout(rollout: Rollout | None = None) -> Rollout:

@@ -64,6 +64,8 @@ class Parameter:
     def from_unit(self, u: float) -> float:
         """[0, 1] -> value within [low, high] (u is clipped to [0, 1])."""
         u = min(max(float(u), 0.0), 1.0)
+        if u in (0.0, 1.0):  # the bounds exactly, not a rounding of them
+            return self.low if u == 0.0 else self.high
         if self.log:
             v = math.exp(math.log(self.low) + u * (math.log(self.high) - math.log(self.low)))
         else:

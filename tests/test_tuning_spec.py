@@ -1,0 +1,132 @@
+"""Study files: the shipped ones load; each bad one is a one-line ConfigError
+naming the file and the field."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from walktune.config import repo_configs_dir
+from walktune.errors import ConfigError
+from walktune.sim.result import Push
+from walktune.tuning.spec import load_study_spec
+
+STUDIES = repo_configs_dir().parent / "studies"
+TABLE2 = repo_configs_dir() / "gains" / "table2.yaml"
+
+GOOD = {
+    "name": "tiny",
+    "base_gains": str(TABLE2),
+    "seed": 3,
+    "n_trials": 5,
+    "sampler": "tpe",
+    "space": {"k_d2@1": {"low": 500, "high": 900}, "th_b": {"low": 84, "high": 91}},
+    "scenarios": [{"initial": "fig4", "duration": 6},
+                  {"initial": "fig5", "duration": 6, "slope": 2, "pushes": [{"at": 3, "duration": 0.2, "force": -200}]}],
+    "objectives": [{"minimize": "cot"}],
+    "constraints": {"target_speed": {"value": 0.81, "tol": 0.05}, "survival": {"min": 1.0}},
+}
+
+
+def _write(tmp_path: Path, data: dict, name: str = "study.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+@pytest.mark.parametrize("name", ["quickstart", "efficient_walking", "efficient_walking_cmaes"])
+def test_shipped_studies_load(name):
+    spec = load_study_spec(STUDIES / f"{name}.yaml")
+    assert spec.name == name and spec.actuation == "joints"
+    assert spec.objectives[0].metric == "cot" and spec.objectives[0].direction == "minimize"
+    assert spec.target_speed == 0.81
+    assert {c.name for c in spec.constraints} == {"target_speed", "survival_time.min"}
+    assert Path(spec.base_gains_path).resolve() == TABLE2.resolve()
+    if name == "quickstart":
+        assert spec.space.dimension == 3 and spec.sampler == "tpe" and 40 <= spec.n_trials <= 60
+        assert len(spec.scenarios) == 1 and 6 <= spec.scenarios[0].duration <= 8
+    else:
+        assert 8 <= spec.space.dimension <= 12
+        assert {s.initial for s in spec.scenarios} == {"fig4", "fig5", "fig6"}
+        assert sorted(p.fx for s in spec.scenarios for p in s.pushes) == [-200.0, 200.0]
+        assert spec.sampler == ("pycma" if name.endswith("cmaes") else "tpe")
+        # the space is centred on Table II: every base value lies inside its bounds
+        for p in spec.space.parameters:
+            assert p.low <= spec.base_gains.get(p.name) <= p.high, p.name
+
+
+def test_good_file_fields(tmp_path):
+    spec = load_study_spec(_write(tmp_path, GOOD))
+    assert spec.seed == 3 and spec.n_trials == 5 and spec.storage is None
+    assert spec.scenarios[1].pushes == (Push(3.0, 0.2, -200.0),) and spec.scenarios[1].slope == 2.0
+    assert [c.name for c in spec.constraints] == ["target_speed", "survival_time.min"]
+    assert spec.identity() == load_study_spec(_write(tmp_path, dict(GOOD, n_trials=50), "b.yaml")).identity()
+
+
+def test_relative_base_gains_are_read_from_the_study_folder(tmp_path):
+    (tmp_path / "gains").mkdir()
+    (tmp_path / "gains" / "base.yaml").write_text(TABLE2.read_text())
+    (tmp_path / "studies").mkdir()
+    spec = load_study_spec(_write(tmp_path / "studies", dict(GOOD, base_gains="../gains/base.yaml")))
+    assert Path(spec.base_gains_path) == tmp_path / "gains" / "base.yaml"
+
+
+def _with(**changes):
+    data = {k: v for k, v in GOOD.items()}
+    for key, value in changes.items():
+        if value is None:
+            data.pop(key)
+        else:
+            data[key] = value
+    return data
+
+
+BAD = [
+    (_with(sampler_name="tpe"), "sampler_name: unknown key"),
+    (_with(n_trials=None), "n_trials: missing"),
+    (_with(space={"k_d9@1": {"low": 1, "high": 2}}), "space.k_d9@1: unknown gain name"),
+    (_with(space={"th_l@4": {"low": 1, "high": 2}}), "space.th_l@4: unknown gain name"),
+    (_with(space={"k_d2@1": {"low": 900, "high": 500}}), "space.k_d2@1.low = 900"),
+    (_with(space={"k_d2@1": {"low": 500}}), "space.k_d2@1.high: missing"),
+    (_with(space={}), "space: empty"),
+    (_with(sampler="bayes"), "sampler = 'bayes': expected one of"),
+    (_with(sampler={"name": "tpe", "n_start": 3}), "sampler.n_start: unknown option of the tpe sampler"),
+    (_with(sampler={"name": "pycma", "sigma0": 3}), "sampler.sigma0 = 3"),
+    (_with(sampler="cmaes", objectives=[{"minimize": "cot"}, {"maximize": "speed"}]), "sampler = 'cmaes'"),
+    (_with(base_gains="no/such/gains.yaml"), "base_gains = 'no/such/gains.yaml': file not found"),
+    (_with(scenarios=[{"initial": "fig7"}]), "scenarios.0.initial = 'fig7'"),
+    (_with(scenarios=[{"initial": "fig4", "duration": 5, "pushes": [{"at": 6, "duration": 0.2, "force": 1}]}]),
+     "scenarios.0.pushes.0.at = 6"),
+    (_with(scenarios=[{"initial": "fig4", "pushes": [{"at": 1, "duration": 0.2}]}]),
+     "scenarios.0.pushes.0.force: missing"),
+    (_with(scenarios=[]), "scenarios: empty"),
+    (_with(objectives=[{"minimize": "beauty"}]), "objectives.0.minimize = 'beauty': unknown metric"),
+    (_with(objectives=[{"minimize": "cot", "maximize": "speed"}]), "objectives.0: give exactly one"),
+    (_with(constraints={"target_speed": {"value": 0.8}}), "constraints.target_speed.tol: missing"),
+    (_with(constraints={"speed": {"above": 1}}), "constraints.speed.above: unknown key"),
+    (_with(n_trials=0), "n_trials = 0: must be >= 1"),
+    (_with(seed=1.5), "seed = 1.5: expected a whole number"),
+    (_with(actuation="muscles"), "actuation = 'muscles'"),
+    (_with(name="my study"), "name = 'my study'"),
+]
+
+
+@pytest.mark.parametrize("data, expected", BAD, ids=[e for _, e in BAD])
+def test_bad_study_files_are_one_line_errors_naming_file_and_field(tmp_path, data, expected):
+    path = _write(tmp_path, data)
+    with pytest.raises(ConfigError) as info:
+        load_study_spec(path)
+    message = str(info.value)
+    assert "\n" not in message
+    assert message.startswith(f"{path}: "), message
+    assert expected in message, message
+
+
+def test_missing_and_malformed_study_files(tmp_path):
+    with pytest.raises(ConfigError, match="file not found"):
+        load_study_spec(tmp_path / "nope.yaml")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: [unclosed\n")
+    with pytest.raises(ConfigError, match="malformed YAML"):
+        load_study_spec(bad)
