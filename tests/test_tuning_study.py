@@ -273,3 +273,13 @@ def test_real_simulator_short_study_export_reproduces_scores(spec, storage, tmp_
     out = tmp_path / "real.yaml"
     export_trial(study, trial, out, storage)
     assert check_export(study, trial, out) == {}
+
+
+@pytest.mark.parametrize("sampler, options", [("tpe", {}), ("pycma", {"popsize": 4})])
+def test_timeout_stops_early_and_keeps_what_finished(spec, storage, sampler, options):
+    spec = replace(spec, sampler=sampler, sampler_options=options)
+    result = run_study(spec, n_trials=10_000, storage=storage, timeout=0.5, progress=False, rollout=fake_rollout)
+    assert 0 < result.n_complete < 10_000 and not result.interrupted
+    study = load_study("tiny", storage)
+    assert len(_complete(study)) == result.n_complete
+    assert all(t.state == TrialState.COMPLETE for t in study.trials)

@@ -231,7 +231,9 @@ class _Progress:
 def _quiet_optuna() -> None:
     import optuna
 
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    # ERROR: Optuna's per-trial lines would break the progress bar, and its
+    # warning with a traceback for the trial a Ctrl-C interrupts is noise.
+    optuna.logging.set_verbosity(optuna.logging.ERROR)
     warnings.filterwarnings("ignore", message=_CMAES_WARNING, category=UserWarning)
     warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
 
