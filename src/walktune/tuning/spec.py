@@ -259,18 +259,16 @@ def _constraints(top: Fields) -> tuple[tuple[Constraint, ...], float | None]:
 
 
 def _sampler(top: Fields, n_objectives: int) -> tuple[str, dict[str, Any]]:
-    raw = top.raw("sampler", "tpe")
-    if isinstance(raw, Mapping):
+    """(sampler name, its options) of `sampler: NAME` or `sampler: {name: NAME, OPTION: VALUE}`."""
+    if isinstance(top.raw("sampler", "tpe"), Mapping):
         sf = top.mapping("sampler")
         name = sf.string("name", choices=SAMPLERS)
         options = {k: v for k, v in sf.data.items() if k != "name"}
-        where = "sampler"
     else:
-        name = top.string("sampler", choices=SAMPLERS)
-        options, sf, where = {}, None, "sampler"
+        sf, name, options = None, top.string("sampler", default="tpe", choices=SAMPLERS), {}
     if name in SINGLE_OBJECTIVE_SAMPLERS and n_objectives > 1:
         raise ConfigError(
-            f"{top.source}: {where} = {name!r}: handles one objective only, the study has {n_objectives};"
+            f"{top.source}: sampler = {name!r}: handles one objective only, the study has {n_objectives};"
             " use nsga2, tpe or random for a Pareto front"
         )
     allowed = _sampler_option_names(name)
@@ -280,8 +278,7 @@ def _sampler(top: Fields, n_objectives: int) -> tuple[str, dict[str, Any]]:
                 f"{top.source}: sampler.{key}: unknown option of the {name} sampler"
                 f" (allowed: {', '.join(allowed) or 'none'})"
             )
-    if name == "pycma":
-        assert sf is not None or not options
+    if sf is not None and name == "pycma":
         if "sigma0" in options:
             sf.number("sigma0", min=1e-6, max=1.0)
         if "popsize" in options:

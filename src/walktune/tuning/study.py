@@ -38,12 +38,13 @@ candidates of a generation.
 """
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import multiprocessing
 import time
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -228,23 +229,32 @@ class _Progress:
         self.bar.close()
 
 
-def _quiet_optuna() -> None:
+@contextlib.contextmanager
+def _quiet_optuna() -> Iterator[None]:
+    """Optuna's logging at ERROR and two of its warnings off, restored after:
+    its per-trial lines would break the progress bar, its warning with a
+    traceback for the trial a Ctrl-C interrupts is noise, CmaEsSampler warns
+    at every trial that it ignores constraints (it sees the penalized value)."""
     import optuna
 
-    # ERROR: Optuna's per-trial lines would break the progress bar, and its
-    # warning with a traceback for the trial a Ctrl-C interrupts is noise.
+    verbosity = optuna.logging.get_verbosity()
     optuna.logging.set_verbosity(optuna.logging.ERROR)
-    warnings.filterwarnings("ignore", message=_CMAES_WARNING, category=UserWarning)
-    warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=_CMAES_WARNING, category=UserWarning)
+            warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
+            yield
+    finally:
+        optuna.logging.set_verbosity(verbosity)
 
 
 def _worker_main(spec: StudySpec, storage: str | None, n_trials: int, seed: int, timeout: float | None,
                  rollout: Rollout | None) -> None:
     """One worker process: its own storage handle and sampler, `n_trials` trials."""
     try:
-        _quiet_optuna()
-        study, _ = open_study(spec, storage, seed=seed)
-        study.optimize(TrialObjective(spec, rollout), n_trials=n_trials, timeout=timeout, catch=())
+        with _quiet_optuna():
+            study, _ = open_study(spec, storage, seed=seed)
+            study.optimize(TrialObjective(spec, rollout), n_trials=n_trials, timeout=timeout, catch=())
     except KeyboardInterrupt:  # Optuna has marked the running trial FAIL
         pass
 
@@ -273,9 +283,14 @@ def run_study(
     target = spec.n_trials if n_trials is None else int(n_trials)
     if target < 1:
         raise ConfigError(f"--n-trials = {target}: must be >= 1")
+    with _quiet_optuna():
+        return _run(spec, target, workers, storage, timeout, progress, rollout, on_trial)
+
+
+def _run(spec: StudySpec, target: int, workers: int, storage: str | None, timeout: float | None, progress: bool,
+         rollout: Rollout | None, on_trial: Callable[[Any], None] | None) -> RunResult:
     from optuna.trial import TrialState
 
-    _quiet_optuna()
     study, label = open_study(spec, storage)
     n_before = _n_complete(study)
     start = time.monotonic()
