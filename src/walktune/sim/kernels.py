@@ -53,7 +53,7 @@ from walktune.sim.symlinalg import chol_upper, solve_R, solve_RT, spd_solve
 
 log = logging.getLogger(__name__)
 
-KERNEL_VERSION = "9"
+KERNEL_VERSION = "10"
 N_ACT, N_GAINS, N_ENV, N_ERR = 6, 67, 10, 190
 OFF_ACT, OFF_SLIDE, OFF_MON = 0, 6, 12
 OFF_GAINS = 18
@@ -67,12 +67,18 @@ NG = 21
 #: aux: u (6), joint rates (6), element torques (7), element rates (7),
 #: lambda (10), gap accelerations (6), min normal force under eq. (15)
 #: torques (1), alpha (6)
-NAUX = 6 + 6 + 7 + 7 + 10 + 6 + 1 + 6
+#: alpha: the blend of the 'slide' variant, or the release forces of 'qp';
+#: nu: the KKT multipliers of 'qp' (a copy of alpha otherwise)
+NAUX = 6 + 6 + 7 + 7 + 10 + 6 + 1 + 6 + 6
 AUX = {
     "u": slice(0, 6), "omega": slice(6, 12), "tau_el": slice(12, 19), "omega_el": slice(19, 26),
-    "lam": slice(26, 36), "gdd": slice(36, 42), "pull": slice(42, 43), "alpha": slice(43, 49),
+    "lam": slice(26, 36), "gdd": slice(36, 42), "pull": slice(42, 43), "alpha": slice(43, 49), "nu": slice(49, 55),
 }
 BIG = 1e6
+#: kernel variants: ideal (Q_d drives the plant), joints (E u, eq. (15)),
+#: slide (joints with the prototype's Filippov blend on sliding constraints),
+#: qp (joints with eq. (13) under zero force on sliding constraints)
+VARIANTS = ("ideal", "joints", "slide", "qp")
 
 
 def _row_flags(act):
@@ -105,8 +111,9 @@ def _state_gains(table, act):
 
 
 def _constraint_force(lam):
-    """Force of each of the six constraints (normal rows and knee rows)."""
-    return ca.vertcat(lam[0], lam[1], lam[2], lam[3], lam[8], lam[9])
+    """Rows of the six constraints' forces (normal rows and knee rows) of a
+    (10,) multiplier vector or a (10, k) matrix."""
+    return lam[[0, 1, 2, 3, 8, 9], :]
 
 
 class _Builder:
@@ -144,8 +151,10 @@ class _Builder:
         G = Ct.T @ Ct + ca.diag(1 - f)
         lam = spd_solve(G, f * (b - A @ a))            # (C C^T)^-1 (b - A a)
         qdd = a + solve_R(R, Ct @ lam)                 # eq. (7): a + R^-1 C^+ (b - A a)
-        return ca.Function("wt_plant", [M, hG, A, b, f, Q], [qdd, lam],
-                           ["M", "hG", "A", "b", "f", "Q"], ["qdd", "lam"])
+        # d lambda / d Q = -(C C^T)^-1 C R^-T (masked): lambda is affine in Q
+        dlam = -spd_solve(G, Ct.T @ solve_RT(R, ca.SX.eye(9)))
+        return ca.Function("wt_plant", [M, hG, A, b, f, Q], [qdd, lam, dlam],
+                           ["M", "hG", "A", "b", "f", "Q"], ["qdd", "lam", "dlam_dQ"])
 
     # eq. (15) with the rank deficiency made explicit -------------------------
     def _torques(self):
@@ -188,9 +197,10 @@ class _Builder:
             W.append(act[4 + leg] * w)
         W = ca.horzcat(*W)
         H = X.T @ X + W @ W.T
-        u = spd_solve(H, X.T @ y)
-        return ca.Function("wt_torques", [M, A, f, act, s, Qd], [u],
-                           ["M", "A", "f", "act", "s", "Qd"], ["u"])
+        r = X.T @ y
+        u = spd_solve(H, r)
+        return ca.Function("wt_torques", [M, A, f, act, s, Qd], [u, H, r],
+                           ["M", "A", "f", "act", "s", "Qd"], ["u", "H", "r"])
 
     # one evaluation of the flow ------------------------------------------
     def flow(self, x, p, variant: str, full: bool):
@@ -224,22 +234,48 @@ class _Builder:
         alpha = ca.DM.zeros(6)
         if variant == "ideal":
             Q = Qd + Qext
-            u = self.F_torques(Mc, Ac, f, act, s, Qd) if full else None
+            u = self.F_torques(Mc, Ac, f, act, s, Qd)[0] if full else None
         elif variant == "joints":
-            u = self.F_torques(Mc, Ac, f, act, s, Qd)
+            u = self.F_torques(Mc, Ac, f, act, s, Qd)[0]
+            Q = E @ u + Qext
+        elif variant == "qp":
+            # eq. (13)/(15) with a ground that cannot pull: the torques
+            # minimize the acceleration error (then |u|) subject to zero force
+            # on the sliding constraints Z: KKT [H -L^T; L 0][u; nu] = [X^T y; -lam0]
+            _, H, r = self.F_torques(Mc, Ac, f, act, s, Qd)
+            _, lam_e, dlam = self.F_plant(M, hG, A, b, f, Qext)
+            L = _constraint_force(dlam @ E)          # (6, 6): d force / d u
+            lam0 = _constraint_force(lam_e)
+            Z = ca.diag(slide)
+            KKT = ca.vertcat(ca.horzcat(H, -L.T @ Z), ca.horzcat(Z @ L, ca.diag(1 - slide)))
+            sol = ca.solve(KKT, ca.vertcat(r, -slide * lam0))
+            u = sol[0:6]
+            nu = sol[6:12]
+            # release test per sliding constraint: the force the plant needs
+            # to hold it under the controller without it (eq. (15), the leg
+            # states without it); <= 0 means the point would leave by itself
+            rel = []
+            for j in range(6):
+                ej = ca.DM.zeros(6)
+                ej[j] = 1
+                sj = act - slide[j] * ej
+                uj = self.F_torques(Mc, Ac, _row_flags(sj), sj, s, Qd_of(sj))[0]
+                rel.append((lam0 + L @ uj)[j])
+            alpha = ca.vertcat(*rel)  # guard 'lo' below is nu, 'hi' is the release force
+            release = alpha
             Q = E @ u + Qext
         else:  # joints with sliding constraints (Filippov equivalent control)
             base = act * (1 - slide)
-            u0 = self.F_torques(Mc, Ac, _row_flags(base), base, s, Qd_of(base))
+            u0 = self.F_torques(Mc, Ac, _row_flags(base), base, s, Qd_of(base))[0]
             # lambda is affine in u: lambda(u) = lam0 + Lu u
-            qdd0, lam0 = self.F_plant(M, hG, A, b, f, E @ u0 + Qext)
+            qdd0, lam0, _ = self.F_plant(M, hG, A, b, f, E @ u0 + Qext)
             D, K = [], []
             for j in range(6):
                 ej = ca.DM.zeros(6)
                 ej[j] = 1
                 sj = base + slide[j] * ej
-                dj = self.F_torques(Mc, Ac, _row_flags(sj), sj, s, Qd_of(sj)) - u0
-                _, lam_j = self.F_plant(M, hG, A, b, f, E @ (u0 + dj) + Qext)
+                dj = self.F_torques(Mc, Ac, _row_flags(sj), sj, s, Qd_of(sj))[0] - u0
+                _, lam_j, _ = self.F_plant(M, hG, A, b, f, E @ (u0 + dj) + Qext)
                 D.append(dj)
                 K.append(_constraint_force(lam_j - lam0))
             D, K = ca.horzcat(*D), ca.horzcat(*K)
@@ -248,34 +284,40 @@ class _Builder:
             alpha = ca.solve(Km, -slide * _constraint_force(lam0))
             u = u0 + D @ alpha
             Q = E @ u + Qext
-        qdd, lam = self.F_plant(M, hG, A, b, f, Q)
+        qdd, lam, _ = self.F_plant(M, hG, A, b, f, Q)
         xdot = ca.vertcat(qd, qdd)
         if not full:
             return xdot
         force = _constraint_force(lam)
         held = act * (1 - slide)
         cg = held * (mon * force + (1 - mon) * BIG) + slide * BIG + (1 - act) * gaps
-        glo = slide * alpha + (1 - slide) * BIG
-        ghi = slide * (1 - alpha) + (1 - slide) * BIG
+        if variant == "qp":
+            glo = slide * nu + (1 - slide) * BIG
+            ghi = slide * release + (1 - slide) * BIG
+        else:
+            glo = slide * alpha + (1 - slide) * BIG
+            ghi = slide * (1 - alpha) + (1 - slide) * BIG
         gfall = ca.vertcat(fall[0] - hmin, fall[1], fall[2])
         guards = ca.vertcat(cg, glo, ghi, gfall)
         # ground pull of the eq. (15) torques (ideal: what they would need)
         if variant == "ideal":
-            _, lam_u = self.F_plant(M, hG, A, b, f, E @ u + Qext)
+            _, lam_u, _ = self.F_plant(M, hG, A, b, f, E @ u + Qext)
         else:
             lam_u = lam
         nf = _constraint_force(lam_u)[0:4]
         pull = ca.mmin(act[0:4] * nf + (1 - act[0:4]) * BIG)
         gdd = ca.vertcat(A[0:4, :] @ qdd + Adq[0:4], A[8:10, :] @ qdd)
         omega = E.T @ qd
-        aux = ca.vertcat(u, omega, tau_el, om_el, lam, gdd, pull, alpha)
+        if variant != "qp":
+            nu = alpha
+        aux = ca.vertcat(u, omega, tau_el, om_el, lam, gdd, pull, alpha, nu)
         return xdot, guards, aux
 
     def functions(self):
         x = ca.SX.sym("x", NX)
         p = ca.SX.sym("p", NP)
         out = []
-        for variant in ("ideal", "joints", "slide"):
+        for variant in VARIANTS:
             # the stage functions stay SX; the RK4 step composes them in MX
             fast = ca.Function(f"wt_f_{variant}", [x, p], [self.flow(x, p, variant, False)], ["x", "p"], ["xdot"])
             xdot, guards, aux = self.flow(x, p, variant, True)
@@ -363,7 +405,7 @@ class Kernels:
             _compile(biped, so)
         self.path = so
         self.fns = {}
-        for v in ("ideal", "joints", "slide"):
+        for v in VARIANTS:
             for kind in ("eval", "step"):
                 self.fns[(kind, v)] = ca.external(f"wt_{kind}_{v}", str(so))
 

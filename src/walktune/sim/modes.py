@@ -77,8 +77,17 @@ def candidate_modes(cand: int, sliding: bool, max_sliding: int = 6):
                     yield Mode(m, sum(1 << i for i in z))
 
 
-def violation(mode: Mode, cand: int, aux: np.ndarray) -> float:
-    """How far a mode is from consistent (0 when consistent)."""
+def violation(mode: Mode, cand: int, aux: np.ndarray, resolution: str = "qp") -> float:
+    """How far a mode is from consistent (0 when consistent).
+
+    The terms are weighed by what they would do to the physics: a held
+    contact that pulls (N, x 1e-3) or a free candidate that moves into its
+    surface (m/s^2) are heavy; a blend alpha outside [0, 1] is light
+    (x 0.1): the sliding constraint still has zero force and stays on its
+    surface, only the controller extrapolates its blend. With the 'qp'
+    resolution a sliding constraint needs a multiplier nu >= 0 (the
+    zero-force condition binds) and a release force >= 0 (the controller
+    without it would push it into its surface)."""
     lam = aux[AUX["lam"]]
     force = np.array([lam[0], lam[1], lam[2], lam[3], lam[8], lam[9]])
     gdd = aux[AUX["gdd"]]
@@ -88,10 +97,13 @@ def violation(mode: Mode, cand: int, aux: np.ndarray) -> float:
     for i in range(6):
         held = mode.act >> i & 1
         sl = mode.slide >> i & 1
-        if held and sl:
-            v = max(v, -alpha[i] - ALPHA_TOL, alpha[i] - 1 - ALPHA_TOL)
+        if held and sl and resolution == "qp":
+            nu = aux[AUX["nu"]]
+            v += max(0.0, -nu[i] - ALPHA_TOL) + 1e-3 * max(0.0, -alpha[i] - FORCE_TOL)
+        elif held and sl:
+            v += 0.1 * max(0.0, -alpha[i] - ALPHA_TOL, alpha[i] - 1 - ALPHA_TOL)
         elif held and mon[i]:
-            v = max(v, (-force[i] - FORCE_TOL) * 1e-3)
+            v += max(0.0, (-force[i] - FORCE_TOL) * 1e-3)
         elif not held and cand >> i & 1:
-            v = max(v, -gdd[i] - ACC_TOL)
-    return max(v, 0.0)
+            v += max(0.0, -gdd[i] - ACC_TOL)
+    return v

@@ -44,7 +44,11 @@ class SimOptions:
     touch_gap (m) / touch_vel (m/s): a point this close to its surface and
     not separating is a contact candidate; max_events: event budget;
     chatter_window (s) / chatter_events: more events than this within the
-    window is chattering; max_wall: wall-time budget, s; max_sliding: at most
+    window is chattering; max_wall: wall-time budget, s; sliding: how
+    `joints` holds a contact that has no consistent mode: 'qp' (eq. (13)
+    with zero force on it: the torques minimize the acceleration error
+    subject to a ground that cannot pull) or 'blend' (the prototype's
+    Filippov blend of the controllers with and without it); max_sliding: at most
     this many constraints held by the equivalent control at once (`joints`);
     blend_states: the equivalent control blends the controllers of the leg
     states with and without the sliding constraint (True) or keeps the
@@ -59,7 +63,8 @@ class SimOptions:
     chatter_window: float = 0.05
     chatter_events: int = 100
     max_wall: float = 120.0
-    max_sliding: int = 1
+    sliding: str = "qp"
+    max_sliding: int = 4
     blend_states: bool = True
 
 
@@ -82,7 +87,10 @@ class _Rollout:
         self.slope = slope
         self.opt = options
         ks = K.Kernels.for_biped(biped)
-        variants = ("ideal",) if actuation == "ideal" else ("joints", "slide")
+        if options.sliding not in ("qp", "blend"):
+            raise ValueError(f"sliding = {options.sliding!r}: expected 'qp' or 'blend'")
+        self.slide_variant = "qp" if options.sliding == "qp" else "slide"
+        variants = ("ideal",) if actuation == "ideal" else ("joints", self.slide_variant)
         self.step_k = {v: ks.kernel("step", v) for v in variants}
         self.eval_k = {v: ks.kernel("eval", v) for v in variants}
         self.p = np.zeros(K.NP)
@@ -109,7 +117,7 @@ class _Rollout:
     def variant(self, mode):
         if self.actuation == "ideal":
             return "ideal"
-        return "slide" if mode.slide else "joints"
+        return self.slide_variant if mode.slide else "joints"
 
     def gains_vector(self, mode):
         return self.table
@@ -173,21 +181,27 @@ class _Rollout:
         return cand
 
     def select(self, x, t):
+        """A consistent mode for state x: the largest consistent held set,
+        with at most `max_sliding` sliding constraints; if none exists, the
+        least-violating mode with up to `max_sliding + 1` (counted in
+        `inconsistent`, its violated guards disarmed until they recover)."""
         cand = self.candidates(x)
+        sliding = self.actuation == "joints"
         best, best_v = None, math.inf
-        for mode in candidate_modes(cand, sliding=self.actuation == "joints", max_sliding=self.opt.max_sliding):
+        for mode in candidate_modes(cand, sliding=sliding, max_sliding=self.opt.max_sliding + 1):
             g, aux = self.evaluate(x, mode)
             if not np.isfinite(aux).all():
                 continue
-            v = violation(mode, cand, aux)
-            if v == 0.0:
+            v = violation(mode, cand, aux, self.opt.sliding)
+            if v == 0.0 and bin(mode.slide).count("1") <= self.opt.max_sliding:
                 return mode
             if v < best_v:
                 best, best_v = mode, v
         if best is None:
             raise _End("diverged", f"no contact mode can be evaluated at t = {t:.4f} s")
-        log.debug("no consistent mode at t=%.5f (cand %s); least violation %.3g", t, cand, best_v)
-        self.inconsistent += 1
+        if best_v > 0:
+            log.debug("no consistent mode at t=%.5f (cand %s); least violation %.3g", t, cand, best_v)
+            self.inconsistent += 1
         return best
 
     # events ---------------------------------------------------------------------
