@@ -50,6 +50,10 @@ def test_tune_studies_best_export_compare(study, tmp_path, capsys):
     text = capsys.readouterr().out
     assert "cli" in text and "tpe" in text and " 8 " in text
 
+    plot = tmp_path / "convergence.png"
+    assert main(["studies", "--storage", log, "--only", "cli", "--plot", str(plot)]) == 0
+    assert plot.stat().st_size > 1000 and f"wrote {plot}" in capsys.readouterr().out
+
     assert main(["studies", "--storage", log, "--json"]) == 0
     [row] = json.loads(capsys.readouterr().out)["studies"]
     assert row["name"] == "cli" and row["counts"] == {"COMPLETE": 8} and row["best"][0]["feasible"]
@@ -114,3 +118,9 @@ def test_tune_with_two_workers_in_a_subprocess(study, tmp_path):
     trials = optuna.load_study(study_name="cli", storage=optuna.storages.JournalStorage(
         optuna.storages.journal.JournalFileBackend(log))).trials
     assert sorted(t.number for t in trials) == list(range(6)) and all(t.state.name == "COMPLETE" for t in trials)
+
+
+def test_studies_without_a_default_storage_says_so(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["studies"]) == 0
+    assert "no studies yet" in capsys.readouterr().out and not (tmp_path / "results").exists()

@@ -19,6 +19,7 @@ from walktune.tuning.fake import fake_rollout
 from walktune.tuning.results import (
     best_trials,
     check_export,
+    convergence,
     export_trial,
     list_studies,
     load_study,
@@ -87,6 +88,10 @@ def test_tiny_study_end_to_end_for_each_sampler(spec, storage, sampler, options)
         assert best.value == best.user_attrs["scores"]["cot"]
     [row] = list_studies(storage)
     assert row.name == "tiny" and row.counts == {"COMPLETE": 10} and row.sampler == sampler
+    xs, ys = convergence(study)
+    assert xs == list(range(1, 11))
+    seen = [y for y in ys if not math.isnan(y)]
+    assert seen == sorted(seen, reverse=True) and (not feasible or seen[-1] == best.value)
 
 
 def test_samplers_are_seeded_and_repeatable(spec, tmp_path):

@@ -18,14 +18,34 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("studies", help=_HELP, description=_DESCRIPTION)
     add_storage_argument(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--plot", metavar="FILE.png", default=None,
+                        help="also plot the convergence of the single-objective studies: best feasible value"
+                             " against the number of complete trials, one curve per study")
+    parser.add_argument("--only", metavar="NAMES", default=None,
+                        help="comma-separated study names to list and plot (default: all)")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from walktune.errors import ConfigError
     from walktune.tuning.results import list_studies
     from walktune.tuning.storage import storage_label
 
+    label = storage_label(args.storage)
+    if args.storage is None and not Path(label).exists():
+        print(f"no studies yet: {label} does not exist (walktune tune STUDY.yaml creates it)")
+        return 0
     rows = list_studies(args.storage)
+    if args.only is not None:
+        wanted = [n.strip() for n in args.only.split(",") if n.strip()]
+        missing = [n for n in wanted if n not in {r.name for r in rows}]
+        if missing:
+            raise ConfigError(f"--only {args.only}: no study {missing[0]!r} in {label}")
+        rows = [r for r in rows if r.name in wanted]
+    if args.plot:
+        _plot(args.plot, [r.name for r in rows if len(r.directions) == 1], args.storage)
     if args.json:
         print(json.dumps({"storage": storage_label(args.storage), "studies": [
             {"name": r.name, "sampler": r.sampler, "directions": list(r.directions), "objectives": list(r.objectives),
@@ -53,3 +73,17 @@ def run(args: argparse.Namespace) -> int:
     for row in table:
         print("  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip())
     return 0
+
+
+def _plot(path: str, names: list[str], storage: str | None) -> None:
+    from walktune.plots import time_series
+    from walktune.tuning.results import convergence, load_study
+
+    series = {}
+    for name in names:
+        study = load_study(name, storage)
+        sampler = study.user_attrs.get("walktune", {}).get("identity", {}).get("sampler", "?")
+        series[f"{name} ({sampler})"] = convergence(study)
+    time_series(path, series, "best feasible value", title="convergence: best feasible value so far",
+                xlabel="complete trials")
+    print(f"wrote {path}")

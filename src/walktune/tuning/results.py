@@ -12,6 +12,7 @@ flagged infeasible.
 """
 from __future__ import annotations
 
+import math
 import os
 from collections import Counter
 from dataclasses import dataclass, replace
@@ -26,6 +27,7 @@ __all__ = [
     "StudyRow",
     "best_trials",
     "check_export",
+    "convergence",
     "export_trial",
     "is_feasible",
     "list_studies",
@@ -239,3 +241,23 @@ def check_export(study: Any, trial: Any, path: str | os.PathLike, rollout: Any =
     stored = trial.user_attrs.get("scores", {})
     new = evaluation.scores()
     return {k: (stored.get(k), new.get(k)) for k in sorted(set(stored) | set(new)) if stored.get(k) != new.get(k)}
+
+
+def convergence(study: Any) -> tuple[list[int], list[float]]:
+    """Best feasible value so far against the number of COMPLETE trials
+    (single-objective studies): (1, 2, ..., n), best value after each
+    (NaN until the first feasible trial)."""
+    from optuna.trial import TrialState
+
+    if len(study.directions) != 1:
+        raise ConfigError(f"study {study.study_name!r}: convergence needs a single objective")
+    minimize = study.directions[0].name == "MINIMIZE"
+    best, xs, ys = math.nan, [], []
+    complete = sorted(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)),
+                      key=lambda t: (t.datetime_complete or t.datetime_start, t.number))
+    for i, t in enumerate(complete, start=1):
+        if is_feasible(t) and (math.isnan(best) or (t.value < best if minimize else t.value > best)):
+            best = t.value
+        xs.append(i)
+        ys.append(best)
+    return xs, ys
