@@ -44,7 +44,12 @@ def impact(biped, q, qdot_minus, active: Iterable[str], slope: float = 0.0,
     lb = np.r_[np.zeros(len(uni)), -np.inf * np.ones(len(slip) + len(eq_knees))]
     ub = np.inf * np.ones(len(rows))
     w = R @ v
-    sol = lsq_linear(C.T, -w, bounds=(lb, ub), method="bvls", tol=1e-14, lsmr_tol=None)
-    lam = sol.x
+    # Fast path: the impulses with every row held (minimum-norm least squares);
+    # when they push on every unilateral row they satisfy the KKT conditions
+    # of the bounded problem, so they are its solution. Otherwise BVLS.
+    lam, *_ = np.linalg.lstsq(C.T, -w, rcond=1e-10)
+    if len(uni) and lam[: len(uni)].min() < 0:
+        sol = lsq_linear(C.T, -w, bounds=(lb, ub), method="bvls", tol=1e-14, lsmr_tol=None)
+        lam = sol.x
     v_plus = sla.solve_triangular(R, w + C.T @ lam, lower=False)
     return (v_plus, lam) if return_impulse else v_plus

@@ -53,7 +53,7 @@ from walktune.sim.symlinalg import chol_upper, solve_R, solve_RT, spd_solve
 
 log = logging.getLogger(__name__)
 
-KERNEL_VERSION = "10"
+KERNEL_VERSION = "11"
 N_ACT, N_GAINS, N_ENV, N_ERR = 6, 67, 10, 190
 OFF_ACT, OFF_SLIDE, OFF_MON = 0, 6, 12
 OFF_GAINS = 18
@@ -77,8 +77,9 @@ AUX = {
 BIG = 1e6
 #: kernel variants: ideal (Q_d drives the plant), joints (E u, eq. (15)),
 #: slide (joints with the prototype's Filippov blend on sliding constraints),
-#: qp (joints with eq. (13) under zero force on sliding constraints)
-VARIANTS = ("ideal", "joints", "slide", "qp")
+#: qp (joints with eq. (13) under zero force on sliding constraints),
+#: ideal_err (ideal, plus the torque error of a wrong controller model)
+VARIANTS = ("ideal", "ideal_err", "joints", "slide", "qp")
 
 
 def _row_flags(act):
@@ -235,6 +236,12 @@ class _Builder:
         if variant == "ideal":
             Q = Qd + Qext
             u = self.F_torques(Mc, Ac, f, act, s, Qd)[0] if full else None
+        elif variant == "ideal_err":
+            # ideal with a wrong controller model: the plant receives Q_d plus
+            # the torque error E (u_model - u_exact) of eq. (15)
+            u = self.F_torques(Mc, Ac, f, act, s, Qd)[0]
+            u_exact = self.F_torques(M, A, f, act, s, Qd)[0]
+            Q = Qd + E @ (u - u_exact) + Qext
         elif variant == "joints":
             u = self.F_torques(Mc, Ac, f, act, s, Qd)[0]
             Q = E @ u + Qext
@@ -300,7 +307,7 @@ class _Builder:
         gfall = ca.vertcat(fall[0] - hmin, fall[1], fall[2])
         guards = ca.vertcat(cg, glo, ghi, gfall)
         # ground pull of the eq. (15) torques (ideal: what they would need)
-        if variant == "ideal":
+        if variant in ("ideal", "ideal_err"):
             _, lam_u, _ = self.F_plant(M, hG, A, b, f, E @ u + Qext)
         else:
             lam_u = lam

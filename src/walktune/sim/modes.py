@@ -58,23 +58,43 @@ def _valid(act: int, cand: int) -> bool:
     return True
 
 
-def candidate_modes(cand: int, sliding: bool, max_sliding: int = 6):
-    """Modes to try, in order of preference: larger held sets first (the
-    maximal consistent contact set), and for each set the plain mode before
-    its sliding variants (fewer sliding constraints first)."""
+def candidate_modes(cand: int, sliding: bool, max_sliding: int = 6, prefer: str = "contacts"):
+    """Modes to try, in order of preference.
+
+    prefer='natural': every mode without sliding constraints first (larger
+    held sets first), then the sliding ones (fewer sliding constraints
+    first): a contact is held by the controller with zero force only when no
+    mode with natural contact forces is consistent. prefer='contacts':
+    larger held sets first, each plain before its sliding variants.
+    """
     idx = _bits(cand)
+    subsets = []
     for r in range(len(idx), -1, -1):
         for c in combinations(idx, r):
             m = sum(1 << i for i in c)
-            if not _valid(m, cand):
-                continue
+            if _valid(m, cand):
+                subsets.append(m)
+
+    def slides(m):
+        held = [i for i in _bits(m) if i < 4 or not knee_locked(m, i - 4)]
+        for k in range(1, min(len(held), max_sliding) + 1):
+            for z in combinations(held, k):
+                yield Mode(m, sum(1 << i for i in z))
+
+    if prefer == "contacts":
+        for m in subsets:
             yield Mode(m, 0)
-            if not sliding:
-                continue
-            held = [i for i in _bits(m) if i < 4 or not knee_locked(m, i - 4)]
-            for k in range(1, min(len(held), max_sliding) + 1):
-                for z in combinations(held, k):
-                    yield Mode(m, sum(1 << i for i in z))
+            if sliding:
+                yield from slides(m)
+        return
+    for m in subsets:
+        yield Mode(m, 0)
+    if sliding:
+        for k in range(1, max_sliding + 1):
+            for m in subsets:
+                for mode in slides(m):
+                    if bin(mode.slide).count("1") == k:
+                        yield mode
 
 
 def violation(mode: Mode, cand: int, aux: np.ndarray, resolution: str = "qp") -> float:

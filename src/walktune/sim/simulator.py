@@ -48,7 +48,9 @@ class SimOptions:
     `joints` holds a contact that has no consistent mode: 'qp' (eq. (13)
     with zero force on it: the torques minimize the acceleration error
     subject to a ground that cannot pull) or 'blend' (the prototype's
-    Filippov blend of the controllers with and without it); max_sliding: at most
+    Filippov blend of the controllers with and without it); prefer: the
+    order in which consistent modes are preferred (`candidate_modes`);
+    max_sliding: at most
     this many constraints held by the equivalent control at once (`joints`);
     blend_states: the equivalent control blends the controllers of the leg
     states with and without the sliding constraint (True) or keeps the
@@ -64,6 +66,7 @@ class SimOptions:
     chatter_events: int = 100
     max_wall: float = 120.0
     sliding: str = "qp"
+    prefer: str = "contacts"
     max_sliding: int = 4
     blend_states: bool = True
 
@@ -90,7 +93,8 @@ class _Rollout:
         if options.sliding not in ("qp", "blend"):
             raise ValueError(f"sliding = {options.sliding!r}: expected 'qp' or 'blend'")
         self.slide_variant = "qp" if options.sliding == "qp" else "slide"
-        variants = ("ideal",) if actuation == "ideal" else ("joints", self.slide_variant)
+        self.ideal_variant = "ideal" if controller_model is None else "ideal_err"
+        variants = (self.ideal_variant,) if actuation == "ideal" else ("joints", self.slide_variant)
         self.step_k = {v: ks.kernel("step", v) for v in variants}
         self.eval_k = {v: ks.kernel("eval", v) for v in variants}
         self.p = np.zeros(K.NP)
@@ -116,7 +120,7 @@ class _Rollout:
     # parameters ------------------------------------------------------------
     def variant(self, mode):
         if self.actuation == "ideal":
-            return "ideal"
+            return self.ideal_variant
         return self.slide_variant if mode.slide else "joints"
 
     def gains_vector(self, mode):
@@ -188,7 +192,8 @@ class _Rollout:
         cand = self.candidates(x)
         sliding = self.actuation == "joints"
         best, best_v = None, math.inf
-        for mode in candidate_modes(cand, sliding=sliding, max_sliding=self.opt.max_sliding + 1):
+        for mode in candidate_modes(cand, sliding=sliding, max_sliding=self.opt.max_sliding + 1,
+                                    prefer=self.opt.prefer):
             g, aux = self.evaluate(x, mode)
             if not np.isfinite(aux).all():
                 continue
@@ -309,7 +314,9 @@ def simulate(biped, gains, q0, qdot0=None, duration: float = 10.0, slope: float 
     cannot pull, Filippov equivalent control where the contact set has no
     consistent solution) or 'ideal' (Q_d drives the model directly); pushes:
     `Push` windows of external force on the torso CoM; controller_model:
-    the model eq. (15) uses (default: the plant's own); dt: RK4 step (s).
+    the model eq. (15) uses (default: the plant's own; in `ideal` the plant
+    then receives Q_d + E (u_model - u_exact), the torque error of the wrong
+    model, with the ideal mode's contact handling); dt: RK4 step (s).
     Returns a `RolloutResult` (status, trajectory, events, metrics).
     """
     if actuation not in ACTUATIONS:
