@@ -51,9 +51,13 @@ class GainSetRun:
     traces: dict[str, tuple[np.ndarray, np.ndarray]]
 
     def summary(self, scenarios: Sequence[Scenario]) -> dict[str, Any]:
-        """falls, pushes survived, walked, and the aggregate scores."""
+        """falls, pushes survived, walked, the aggregate scores (with their
+        penalties, as a study sees them) and 'stability_walked', the mean
+        measured limit-cycle spread over the scenarios that walked (None if
+        none walked or none could be measured)."""
         rows = self.evaluation.scenarios
         pushed = [r for r, s in zip(rows, scenarios) if s.has_push]
+        spreads = [r["stability"] for r in rows if r["walked"] and r.get("stability") is not None]
         return {
             "walked": sum(r["walked"] for r in rows),
             "scenarios": len(rows),
@@ -61,6 +65,7 @@ class GainSetRun:
             "pushes_survived": sum(r["walked"] for r in pushed),
             "pushes": len(pushed),
             **self.evaluation.scores(),
+            "stability_walked": sum(spreads) / len(spreads) if spreads else None,
         }
 
 
@@ -124,9 +129,9 @@ def format_comparison(runs: Sequence[GainSetRun], scenarios: Sequence[Scenario])
     lines.append(["", "falls"] + [str(s["falls"]) for s in sums])
     if any(s["pushes"] for s in sums):
         lines.append(["", "pushes survived"] + [f"{s['pushes_survived']}/{s['pushes']}" for s in sums])
-    lines.append(["", "mean speed (m/s)"] + [_num(s["speed"]) for s in sums])
+    lines.append(["", "mean speed (walked)"] + [_num(s["speed"]) if s["walked"] else "-" for s in sums])
     lines.append(["", "mean cot (walked)"] + [_num(s["cot"]) if s["walked"] else "-" for s in sums])
-    lines.append(["", "stability"] + [_num(s["stability"], ".4g") for s in sums])
+    lines.append(["", "stability (walked)"] + [_num(s["stability_walked"], ".3g") for s in sums])
     widths = [max(len(row[j]) for row in [header] + lines) for j in range(len(header))]
     fmt = lambda row: "  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip()  # noqa: E731
     return "\n".join([fmt(header), fmt(["-" * w for w in widths])] + [fmt(r) for r in lines])

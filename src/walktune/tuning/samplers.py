@@ -7,10 +7,11 @@ ask/tell outside Optuna (`walktune.tuning.pycma_loop`); its Optuna study
 gets a `RandomSampler` that never samples (every pycma trial is enqueued
 with fixed parameters).
 
-Seeds: every run of a study seeds its samplers from the study seed, the
-number of trials already finished and the worker index
+Seeds: every run of a study seeds its Optuna samplers from the study seed,
+the number of trials already finished and the worker index
 (`sampler_seed`), so a fresh run and every resumed run are repeatable,
-and parallel workers draw different points.
+and parallel workers draw different points. pycma is seeded from the study
+seed alone: a resumed run replays it (`walktune.tuning.pycma_loop`).
 """
 from __future__ import annotations
 
