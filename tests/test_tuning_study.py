@@ -269,6 +269,7 @@ def _real_simulator() -> bool:
         return False
 
 
+@pytest.mark.slow  # the first run after a simulator change compiles its kernels (a minute or more)
 @pytest.mark.skipif(not _real_simulator(), reason="walktune.simulate is not there yet")
 def test_real_simulator_short_study_export_reproduces_scores(spec, storage, tmp_path):
     spec = replace(spec, scenarios=(Scenario("fig4", 1.5),), sampler="random")

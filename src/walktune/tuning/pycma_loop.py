@@ -116,7 +116,8 @@ def run_pycma(
     pool = None
     if workers > 1:
         pool = multiprocessing.get_context("spawn").Pool(workers, initializer=_ignore_sigint)
-    pending: list[Any] = []
+    running: list[list[Any]] = []  # [candidate index, trial, Evaluation or AsyncResult]
+    note = ""
     try:
         while n_complete < target:
             if es.stop():
@@ -141,31 +142,44 @@ def run_pycma(
                         " (the pycma version or the study changed); start a new study"
                     )
                 f[i] = sign * old.values[0]
-            if timeout is not None and time.monotonic() - start > timeout and todo:
-                return f"timeout after {timeout:g} s"
             todo = todo[: target - n_complete]
-            pending = []
-            for i in todo:
-                study.enqueue_trial(space.from_unit(X[i]), user_attrs={"cma": [restart, gen, i]})
-                pending.append((i, study.ask(dists)))
-            jobs = [(spec, dict(trial.params), rollout) for _, trial in pending]
-            results = pool.imap(_evaluate_job, jobs) if pool is not None else map(_evaluate_job, jobs)
-            while pending:
-                i, trial = pending[0]
-                evaluation = next(results)
+            # A trial is created only when its candidate starts (at most `workers` running at a
+            # time), so that Ctrl-C leaves no more than `workers` trials FAIL.
+            window = max(1, workers)
+            while todo or running:
+                while todo and len(running) < window:
+                    if timeout is not None and time.monotonic() - start > timeout:
+                        todo.clear()
+                        note = f"timeout after {timeout:g} s"
+                        break
+                    i = todo.pop(0)
+                    study.enqueue_trial(space.from_unit(X[i]), user_attrs={"cma": [restart, gen, i]})
+                    trial = study.ask(dists)
+                    job = (spec, dict(trial.params), rollout)
+                    entry: list[Any] = [i, trial, None]
+                    running.append(entry)  # before evaluating: a Ctrl-C in there must find the trial
+                    entry[2] = pool.apply_async(_evaluate_job, (job,)) if pool is not None else _evaluate_job(job)
+                ready = next((r for r in running if pool is None or r[2].ready()), None)
+                if ready is None:
+                    time.sleep(0.02)
+                    continue
+                i, trial, outcome = ready
+                evaluation = outcome if pool is None else outcome.get()
                 values = record_evaluation(trial, spec, evaluation)
                 frozen = study.tell(trial, values[0])
-                pending.pop(0)
+                running.remove(ready)
                 n_complete += 1
                 f[i] = sign * values[0]
                 if on_trial is not None:
                     on_trial(frozen)
+            if note:
+                return note
             if any(v is None for v in f):
                 break  # the budget ended inside this generation; a resumed run completes it
             es.tell(X, f)
         return ""
     except BaseException:
-        for _, trial in pending:
+        for _, trial, _ in running:
             try:
                 study.tell(trial, state=TrialState.FAIL)
             except Exception:  # already finished
