@@ -133,6 +133,8 @@ class _Rollout:
                 self.p[K.OFF_ENV + 3 + i] = s[i]
         self.mode = mode
         act = np.array([mode.act >> i & 1 for i in range(6)], float)
+        # a held constraint's guard is its force (N), a free one's its gap (m, rad)
+        self.thr[:6] = np.where(act > 0, _THR_FORCE, _THR_GAP)
         self.p[K.OFF_ACT:K.OFF_ACT + 6] = act
         self.p[K.OFF_SLIDE:K.OFF_SLIDE + 6] = [mode.slide >> i & 1 for i in range(6)]
         self.p[K.OFF_MON:K.OFF_MON + 6] = mode.monitored()
