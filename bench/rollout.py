@@ -27,16 +27,21 @@ def main() -> None:
     t0 = time.perf_counter()
     wt.simulate(biped, gains, q0, duration=0.1)
     print(f"kernel load (compile on a new machine): {time.perf_counter() - t0:.2f} s")
-    for actuation in ("ideal", "joints"):
-        wt.simulate(biped, gains, q0, duration=args.duration, actuation=actuation)  # warm-up
+    fast = wt.Gains.from_yaml(repo_configs_dir() / "gains" / "table2_fast.yaml")
+    # Table II in both modes (the issue's target), and Fig. 5's gains in
+    # joints, which walk the whole 10 s there (Table II falls in joints)
+    for label, g, actuation in (("table2", gains, "ideal"), ("table2", gains, "joints"),
+                                ("table2_fast", fast, "joints")):
+        wt.simulate(biped, g, q0, duration=args.duration, actuation=actuation)  # warm-up
         times = []
         for _ in range(args.repeat):
             t = time.perf_counter()
-            r = wt.simulate(biped, gains, q0, duration=args.duration, actuation=actuation)
+            r = wt.simulate(biped, g, q0, duration=args.duration, actuation=actuation)
             times.append(time.perf_counter() - t)
         med = statistics.median(times)
-        print(f"{actuation:7s} median {med:.3f} s over {args.repeat} runs, real-time factor {r.t_end / med:.1f}x, "
-              f"status {r.status} at t = {r.t_end:.2f} s, {len(r.t)} steps, {r.metrics['impacts']} impacts")
+        print(f"{label:11s} {actuation:7s} median {med:.3f} s over {args.repeat} runs, "
+              f"real-time factor {r.t_end / med:.1f}x, status {r.status} at t = {r.t_end:.2f} s, "
+              f"{len(r.t)} steps, {r.metrics['impacts']} impacts")
 
 
 if __name__ == "__main__":

@@ -102,3 +102,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("walktune: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `walktune studies | head`: the reader left
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
