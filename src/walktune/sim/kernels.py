@@ -53,7 +53,7 @@ from walktune.sim.symlinalg import chol_upper, solve_R, solve_RT, spd_solve
 
 log = logging.getLogger(__name__)
 
-KERNEL_VERSION = "11"
+KERNEL_VERSION = "12"
 N_ACT, N_GAINS, N_ENV, N_ERR = 6, 67, 10, 190
 OFF_ACT, OFF_SLIDE, OFF_MON = 0, 6, 12
 OFF_GAINS = 18
@@ -75,6 +75,9 @@ AUX = {
     "lam": slice(26, 36), "gdd": slice(36, 42), "pull": slice(42, 43), "alpha": slice(43, 49), "nu": slice(49, 55),
 }
 BIG = 1e6
+#: RK4 steps per call of the `multi` kernels; column k of their outputs is
+#: (state after step k+1, guards and aux at the state before it)
+MULTI = 8
 #: kernel variants: ideal (Q_d drives the plant), joints (E u, eq. (15)),
 #: slide (joints with the prototype's Filippov blend on sliding constraints),
 #: qp (joints with eq. (13) under zero force on sliding constraints),
@@ -340,7 +343,18 @@ class _Builder:
             xn = X + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
             step = ca.Function(f"wt_step_{variant}", [X, P, h], [xn, G, AUXm],
                                ["x", "p", "h"], ["x_next", "guards", "aux"])
-            out += [full, step]
+            # MULTI steps per call: fewer crossings from Python into C
+            xs, gs, auxs = [], [], []
+            xi = X
+            for _ in range(MULTI):
+                xi, gi, ai = step(xi, P, h)
+                xs.append(xi)
+                gs.append(gi)
+                auxs.append(ai)
+            multi = ca.Function(f"wt_multi_{variant}", [X, P, h],
+                                [ca.horzcat(*xs), ca.horzcat(*gs), ca.horzcat(*auxs)],
+                                ["x", "p", "h"], ["x_next", "guards", "aux"])
+            out += [full, step, multi]
         return out
 
 
@@ -413,7 +427,7 @@ class Kernels:
         self.path = so
         self.fns = {}
         for v in VARIANTS:
-            for kind in ("eval", "step"):
+            for kind in ("eval", "step", "multi"):
                 self.fns[(kind, v)] = ca.external(f"wt_{kind}_{v}", str(so))
 
     @classmethod

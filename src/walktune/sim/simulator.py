@@ -50,7 +50,8 @@ class SimOptions:
     subject to a ground that cannot pull) or 'blend' (the prototype's
     Filippov blend of the controllers with and without it); prefer: the
     order in which consistent modes are preferred (`candidate_modes`);
-    max_sliding: at most
+    multi_step: take K.MULTI steps per kernel call where no event is
+    near (the same arithmetic, less overhead); max_sliding: at most
     this many constraints held by the equivalent control at once (`joints`);
     blend_states: the equivalent control blends the controllers of the leg
     states with and without the sliding constraint (True) or keeps the
@@ -67,6 +68,7 @@ class SimOptions:
     max_wall: float = 120.0
     sliding: str = "qp"
     prefer: str = "contacts"
+    multi_step: bool = True
     max_sliding: int = 4
     blend_states: bool = True
 
@@ -96,6 +98,7 @@ class _Rollout:
         self.ideal_variant = "ideal" if controller_model is None else "ideal_err"
         variants = (self.ideal_variant,) if actuation == "ideal" else ("joints", self.slide_variant)
         self.step_k = {v: ks.kernel("step", v) for v in variants}
+        self.multi_k = {v: ks.kernel("multi", v) for v in variants}
         self.eval_k = {v: ks.kernel("eval", v) for v in variants}
         self.p = np.zeros(K.NP)
         self.p[K.OFF_ENV + 0] = slope
@@ -164,6 +167,17 @@ class _Rollout:
         k.args[2][0] = h
         k.run()
         return k.res
+
+    def multi(self, x, h):
+        """K.MULTI steps of h: (states (18, MULTI) after each step, guards
+        (NG, MULTI) and aux (NAUX, MULTI) at the state before each step)."""
+        k = self.multi_k[self.variant(self.mode)]
+        k.args[0][:] = x
+        k.args[1][:] = self.p
+        k.args[2][0] = h
+        k.run()
+        return (k.res[0].reshape(K.MULTI, K.NX).T, k.res[1].reshape(K.MULTI, K.NG).T,
+                k.res[2].reshape(K.MULTI, K.NAUX).T)
 
     def set_push(self, t):
         fx = fy = 0.0
@@ -357,12 +371,43 @@ def simulate(biped, gains, q0, qdot0=None, duration: float = 10.0, slope: float 
         sim.set_mode(sim.select(x, 0.0), x)
         sim.armed = sim.evaluate_current(x)[0] >= -sim.thr
         prev = None
+        M = K.MULTI
         while t < duration - 1e-12:
             while bps[bi] <= t + 1e-12:
                 bi += 1
                 sim.set_push(t)
-            h = min(opt.dt, bps[bi] - t)
-            xn, g, aux = sim.step(x, h)
+            g = None
+            if opt.multi_step and sim.armed.all() and t + M * opt.dt <= bps[bi] + 1e-12 and n + M < n_max:
+                # fast path: MULTI steps in one call, accepted up to the first
+                # step whose start state violates a guard
+                xs, G, AX = sim.multi(x, opt.dt)
+                bad = (G < -sim.thr[:, None]).any(axis=0)
+                j = int(np.argmax(bad)) if bad.any() else M
+                if j > 0:
+                    tj = t
+                    for i in range(j):  # the same sums as single steps
+                        T[n + i] = tj
+                        tj += opt.dt
+                    X[n] = x
+                    X[n + 1:n + j] = xs[:, :j - 1].T
+                    AUXS[n:n + j] = AX[:, :j].T
+                    ACT[n:n + j] = sim.mode.act
+                    n += j
+                    xj = xs[:, j - 1]
+                    if not np.isfinite(xj).all() or np.abs(xj[9:]).max() > 1e3:
+                        raise _End("diverged", f"state diverged at t = {t + j * opt.dt:.3f} s")
+                    prev = (X[n - 1].copy(), T[n - 1], opt.dt)
+                    x = xj.copy()
+                    t = tj
+                if j == M:
+                    if n % 2000 < M and time.perf_counter() - wall0 > opt.max_wall:
+                        raise _End("budget", f"wall-time budget of {opt.max_wall} s exhausted at t = {t:.3f} s")
+                    continue
+                g = G[:, j].copy()
+            if g is None:
+                h = min(opt.dt, bps[bi] - t)
+                xn, g, aux = sim.step(x, h)
+                g = g.copy()
             viol = g < -sim.thr
             if viol.any() and not (viol & sim.armed).any():
                 # only guards disarmed at the entry of an inconsistent mode
@@ -380,7 +425,7 @@ def simulate(biped, gains, q0, qdot0=None, duration: float = 10.0, slope: float 
                     ge = ge.copy()
                     ge[first] = min(ge[first], -2 * sim.thr[first])  # the guard that fired
                     x = xe
-                    # drop samples past the event (the sample at t0 is kept)
+                    # the samples after t0 are dropped: the event is before them
                 else:
                     ge = g.copy()
                 x = sim.handle(t, x, ge)
