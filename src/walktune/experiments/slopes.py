@@ -1,0 +1,168 @@
+"""Experiment 5 (Figs. 13-14): walking up and down a 5 degree slope.
+
+Gains: Table III with four changes (Section IV-B 6): th_b = 80 deg uphill,
+90 deg downhill; th_a = 15 deg for the swing ankle; th_l = 128 deg; knee
+stiffness in stance k_d3 = 50 N m. Readings we had to choose (the report
+shows the alternatives' runs too):
+
+- th_a: state 3 only (the swing state whose ankle attraction Table III sets
+  to 5 deg; state 4, the extended leg before heel strike, keeps 0).
+- th_l: states 2-3 (the thigh's flexion attraction, Table III's 125 deg).
+  The paper calls 128 deg "the hip-extension angle", but with model.md's
+  absolute thigh angle a value above 90 deg points the knee forward
+  (flexion); state 1's attraction (67 deg) is the extension one. Setting
+  th_l@1 = 128 instead is run as a variant.
+- k_d3 "at stance": states 1 and 2 (the stance leg: heel on, then toe on).
+
+Initial state: the paper starts both slopes from fig5's q (both feet flat)
+on level ground. On a slope we set both feet parallel to the ground
+(th3 = th6 = slope) and move q to the nearest configuration (minimum-norm
+Gauss-Newton, `walktune.sim.initial.project_to_contacts`) with the four
+foot points on the slope line and both knees straight at their stops, as
+in fig5; the same rule at 0 deg gives the level-ground start of the check
+that the slope gains walk on level ground too.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from walktune.experiments.gaits import initial_q
+from walktune.experiments.runner import RolloutSummary, RolloutTask, run_batch
+
+__all__ = [
+    "SlopeCase",
+    "SlopeRun",
+    "SlopesResult",
+    "SLOPE_CASES",
+    "VARIANT_CASES",
+    "slope_gains",
+    "slope_initial_state",
+    "run_slopes",
+    "FLAT_CONTACTS",
+]
+
+#: The constraints held at the start: both feet flat, both knees straight (fig5).
+FLAT_CONTACTS = ("toe_r", "heel_r", "toe_l", "heel_l", "knee_r", "knee_l")
+
+
+@dataclass(frozen=True)
+class SlopeCase:
+    """One slope run: key, ground slope (deg, positive uphill), th_b (deg),
+    the leg states th_l = 128 and th_a = 15 apply to, the paper's figure
+    ('' for checks) and a label."""
+
+    key: str
+    slope_deg: float
+    th_b: float
+    figure: str = ""
+    th_l_states: tuple[int, ...] = (2, 3)
+    th_a_states: tuple[int, ...] = (3,)
+    label: str = ""
+    variant: bool = field(default=False)
+
+    @property
+    def slope(self) -> float:
+        return math.radians(self.slope_deg)
+
+
+SLOPE_CASES = (
+    SlopeCase("uphill", 5.0, 80.0, "Fig. 13", label="+5 deg, th_b = 80"),
+    SlopeCase("downhill", -5.0, 90.0, "Fig. 14", label="-5 deg, th_b = 90"),
+    SlopeCase("level_80", 0.0, 80.0, label="level, uphill gains (th_b = 80)"),
+    SlopeCase("level_90", 0.0, 90.0, label="level, downhill gains (th_b = 90)"),
+)
+#: The readings not chosen, run for the record.
+VARIANT_CASES = (
+    SlopeCase("uphill_thl1", 5.0, 80.0, th_l_states=(1,), label="+5 deg, th_l@1 = 128 instead", variant=True),
+    SlopeCase("downhill_thl1", -5.0, 90.0, th_l_states=(1,), label="-5 deg, th_l@1 = 128 instead", variant=True),
+    SlopeCase("uphill_tha34", 5.0, 80.0, th_a_states=(3, 4), label="+5 deg, th_a = 15 in states 3 and 4",
+              variant=True),
+    SlopeCase("downhill_tha34", -5.0, 90.0, th_a_states=(3, 4), label="-5 deg, th_a = 15 in states 3 and 4",
+              variant=True),
+)
+
+
+def slope_overrides(case: SlopeCase) -> dict[str, float]:
+    """The flat gain names the case changes in Table III (degrees, N m/rad)."""
+    values: dict[str, float] = {"th_b": case.th_b, "k_d3@1": 50.0, "k_d3@2": 50.0}
+    values.update({f"th_l@{s}": 128.0 for s in case.th_l_states})
+    values.update({f"th_a@{s}": 15.0 for s in case.th_a_states})
+    return values
+
+
+def slope_gains(case: SlopeCase):
+    """Table III with the case's changes (a `walktune.Gains`)."""
+    from walktune.config import repo_configs_dir
+    from walktune.controller.gains import Gains
+
+    return Gains.from_yaml(repo_configs_dir() / "gains" / "table3.yaml").with_values(slope_overrides(case))
+
+
+def slope_initial_state(slope: float, biped=None) -> np.ndarray:
+    """fig5 made consistent with a ground of `slope` rad (module docstring):
+    q (9,) with the four foot points on the slope line and both knees at
+    their stops, to the projection's precision (gaps below 1e-12)."""
+    from walktune.sim.initial import project_to_contacts
+
+    if biped is None:
+        from walktune.experiments.runner import _biped
+
+        biped = _biped()
+    q = initial_q("fig5").copy()
+    q[5] = q[8] = slope  # th3, th6: soles along the ground
+    return project_to_contacts(biped, q, FLAT_CONTACTS, slope)
+
+
+@dataclass(frozen=True)
+class SlopeRun:
+    """One case in one mode: q0 (9,) and its gaps (6,, CONSTRAINTS order,
+    m and rad), the summary (full trajectory)."""
+
+    case: SlopeCase
+    mode: str
+    q0: np.ndarray
+    gaps0: np.ndarray
+    summary: RolloutSummary
+
+
+@dataclass(frozen=True)
+class SlopesResult:
+    duration: float
+    modes: tuple[str, ...]
+    runs: tuple[SlopeRun, ...]
+
+    def get(self, key: str, mode: str) -> SlopeRun:
+        for run in self.runs:
+            if run.case.key == key and run.mode == mode:
+                return run
+        raise KeyError(f"slopes: no run of {key!r} in mode {mode!r}")
+
+    def passed(self, mode: str) -> bool:
+        """Both slopes walk the whole run."""
+        return all(self.get(k, mode).summary.walked for k in ("uphill", "downhill"))
+
+
+def run_slopes(modes: Sequence[str] = ("ideal", "joints"), duration: float = 10.0, workers: int = 1,
+               progress: bool = False, cases: Sequence[SlopeCase] = SLOPE_CASES + VARIANT_CASES) -> SlopesResult:
+    """Experiment 5: each case in each mode for `duration` s."""
+    from walktune.experiments.runner import _biped
+
+    biped = _biped()
+    starts = {}
+    for case in cases:
+        if case.slope not in starts:
+            q0 = slope_initial_state(case.slope, biped)
+            starts[case.slope] = (q0, biped.gaps(q0, case.slope))
+    pairs = [(c, m) for m in modes for c in cases]
+    tasks = [
+        RolloutTask(label=f"{c.key} ({m})", gains=slope_gains(c), q0=tuple(starts[c.slope][0]),
+                    touching=FLAT_CONTACTS[:4], duration=duration, actuation=m, slope=c.slope)
+        for c, m in pairs
+    ]
+    summaries = run_batch(tasks, workers=workers, progress=progress, desc="slopes")
+    runs = tuple(SlopeRun(c, m, starts[c.slope][0], starts[c.slope][1], s) for (c, m), s in zip(pairs, summaries))
+    return SlopesResult(float(duration), tuple(modes), runs)

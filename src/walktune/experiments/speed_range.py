@@ -1,0 +1,151 @@
+"""Experiment 6: the range of speeds that walk stably (the paper: natural
+walking over 0.6-1.2 m/s by varying k_d2 (state 1), th_b, b_d2 (state 1)
+or k_d4 (states 1-2)).
+
+From Table II and fig4 (the normal gait), a grid of k_d2@1 x th_b and
+one-parameter sweeps of b_d2@1 and k_d4@1,2 (both states set together);
+10 s each. A point walks stably when it walks the whole run and its stride
+spread over [5, 10] s is at most `criteria.PERIODIC_SPREAD`; the range is
+the lowest and highest mean speed over [5, 10] s among those points.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from walktune.experiments.criteria import is_stable
+from walktune.experiments.gaits import GAITS, GaitSpec
+from walktune.experiments.runner import RolloutSummary, run_batch
+from walktune.experiments.speeds import gait_task
+
+__all__ = ["Sweep", "SweepPoint", "SpeedRangeResult", "DEFAULT_SWEEPS", "QUICK_SWEEPS", "run_speed_range",
+           "parse_grid", "sweep_values"]
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A grid over flat gain names (degrees for angles): axes maps a label
+    to (names set together, values); the grid is the product of the axes."""
+
+    key: str
+    axes: tuple[tuple[str, tuple[str, ...], tuple[float, ...]], ...]
+
+    def points(self) -> list[dict[str, float]]:
+        """The grid's points as flat-name dicts, in product order."""
+        out = []
+        for combo in itertools.product(*[vals for _, _, vals in self.axes]):
+            point: dict[str, float] = {}
+            for (_, names, _), v in zip(self.axes, combo):
+                point.update({n: float(v) for n in names})
+            out.append(point)
+        return out
+
+    def labels(self) -> list[str]:
+        return [label for label, _, _ in self.axes]
+
+
+def sweep_values(start: float, stop: float, step: float) -> tuple[float, ...]:
+    """start, start + step, ... <= stop (inclusive, rounded to 1e-9)."""
+    if not step > 0 or stop < start:
+        raise ValueError(f"sweep {start:g}:{stop:g}:{step:g}: expected step > 0 and stop >= start")
+    n = int(math.floor((stop - start) / step + 1e-9)) + 1
+    return tuple(round(start + i * step, 9) for i in range(n))
+
+
+DEFAULT_SWEEPS = (
+    Sweep("k_d2 x th_b", (("k_d2@1", ("k_d2@1",), sweep_values(400, 1200, 100)),
+                           ("th_b", ("th_b",), sweep_values(80, 95, 2.5)))),
+    Sweep("b_d2@1", (("b_d2@1", ("b_d2@1",), sweep_values(150, 450, 50)),)),
+    Sweep("k_d4@1,2", (("k_d4@1,2", ("k_d4@1", "k_d4@2"), sweep_values(5, 40, 5)),)),
+)
+QUICK_SWEEPS = (Sweep("k_d2@1", (("k_d2@1", ("k_d2@1",), (600.0, 800.0)),)),)
+
+
+def parse_grid(text: str) -> tuple[str, tuple[str, ...], tuple[float, ...]]:
+    """'NAME[,NAME..]=START:STOP:STEP' or 'NAME=V1,V2,..' -> an axis. Raises ValueError."""
+    if "=" not in text:
+        raise ValueError(f"{text!r}: expected NAME=START:STOP:STEP or NAME=V1,V2,...")
+    left, right = text.split("=", 1)
+    names = tuple(n.strip() for n in left.split("+") if n.strip())
+    if not names:
+        raise ValueError(f"{text!r}: no gain name before '='")
+    try:
+        if ":" in right:
+            parts = [float(p) for p in right.split(":")]
+            if len(parts) != 3:
+                raise ValueError
+            values = sweep_values(*parts)
+        else:
+            values = tuple(float(p) for p in right.split(","))
+    except ValueError as exc:
+        detail = f": {exc}" if str(exc) else ""
+        raise ValueError(f"{text!r}: values must be START:STOP:STEP or a comma list of numbers{detail}") from None
+    if not values or not all(math.isfinite(v) for v in values):
+        raise ValueError(f"{text!r}: values must be finite numbers")
+    return "+".join(names), names, values
+
+
+@dataclass(frozen=True)
+class SweepPoint:
+    """One grid point in one mode: the sweep's key, values (flat names),
+    mode, the summary (no trajectory) and whether it walked stably."""
+
+    sweep: str
+    values: Mapping[str, float]
+    mode: str
+    summary: RolloutSummary
+    stable: bool
+
+    @property
+    def speed(self) -> float:
+        return self.summary.metric("speed") if self.summary.walked else math.nan
+
+
+@dataclass(frozen=True)
+class SpeedRangeResult:
+    duration: float
+    gait: str
+    modes: tuple[str, ...]
+    sweeps: tuple[Sweep, ...]
+    points: tuple[SweepPoint, ...] = field(default_factory=tuple)
+
+    def stable_speeds(self, mode: str, sweep: str | None = None) -> np.ndarray:
+        return np.array([p.speed for p in self.points
+                         if p.mode == mode and p.stable and (sweep is None or p.sweep == sweep)])
+
+    def speed_range(self, mode: str, sweep: str | None = None) -> tuple[float, float]:
+        """(lowest, highest) stable speed, m/s; NaNs when no point is stable."""
+        v = self.stable_speeds(mode, sweep)
+        return (float(v.min()), float(v.max())) if v.size else (math.nan, math.nan)
+
+    def counts(self, mode: str, sweep: str | None = None) -> tuple[int, int]:
+        """(stable points, points)."""
+        pts = [p for p in self.points if p.mode == mode and (sweep is None or p.sweep == sweep)]
+        return sum(p.stable for p in pts), len(pts)
+
+
+def run_speed_range(modes: Sequence[str] = ("ideal", "joints"), sweeps: Sequence[Sweep] = DEFAULT_SWEEPS,
+                    gait: str | GaitSpec = "normal", duration: float = 10.0, workers: int = 1,
+                    progress: bool = False) -> SpeedRangeResult:
+    """Experiment 6: every point of every sweep in every mode, from `gait`
+    (a key of GAITS, or a GaitSpec: its gains and initial state)."""
+    from walktune.experiments.gaits import load_gains
+
+    spec = GAITS[gait] if isinstance(gait, str) else gait
+    base_gains = load_gains(spec)
+    jobs, tasks = [], []
+    for mode in modes:
+        base = gait_task(spec, mode, duration, keep="none")
+        for sw in sweeps:
+            for values in sw.points():
+                label = ", ".join(f"{k}={v:g}" for k, v in values.items())
+                tasks.append(replace(base, label=f"{label} ({mode})", gains=base_gains.with_values(values)))
+                jobs.append((sw.key, values, mode))
+    summaries = run_batch(tasks, workers=workers, progress=progress, desc="speed range")
+    a, b = (duration / 2, duration) if duration < 10.0 else (5.0, 10.0)
+    points = tuple(SweepPoint(k, v, m, s, is_stable(s, a, b)) for (k, v, m), s in zip(jobs, summaries))
+    return SpeedRangeResult(float(duration), spec.key, tuple(modes), tuple(sweeps), points)
