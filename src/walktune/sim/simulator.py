@@ -106,17 +106,12 @@ class _Rollout:
         self.p[K.OFF_ENV + 8] = options.h_min
         self.p[K.OFF_ENV + 9] = float(options.blend_states)
         self.p[K.OFF_ERR:K.OFF_ERR + K.N_ERR] = (controller_model or ControllerModel()).vector()
-        self.thr = np.r_[
-            [_THR_FORCE] * 6, [1e-9] * 12, [1e-9] * 3,
-        ]
+        self.thr = np.r_[[_THR_FORCE] * 6, [_THR_GAP] * 15]
         self.mode = Mode(0)
-        self.table = K.gain_table(gains)
-        bps = {}
-        for ps in pushes:
-            bps.setdefault(ps.t_start, [0.0, 0.0])
-            bps.setdefault(ps.t_start + ps.duration, [0.0, 0.0])
+        # the whole gain table: the kernel reads each leg's state from the flags
+        self.p[K.OFF_GAINS:K.OFF_GAINS + K.N_GAINS] = K.gain_table(gains)
         self.pushes = pushes
-        self.breakpoints = sorted(bps)
+        self.breakpoints = sorted({b for ps in pushes for b in (ps.t_start, ps.t_start + ps.duration)})
         self.events: list[Event] = []
         self.n_impacts = 0
 
@@ -126,26 +121,9 @@ class _Rollout:
             return self.ideal_variant
         return self.slide_variant if mode.slide else "joints"
 
-    def gains_vector(self, mode):
-        return self.table
-
-    def set_mode(self, mode, x):
-        s = self.biped.tangential(x[:9], self.slope)
-        for i in range(4):
-            if mode.act >> i & 1 and not (self.mode.act >> i & 1):
-                self.p[K.OFF_ENV + 3 + i] = s[i]
-        self.mode = mode
-        act = np.array([mode.act >> i & 1 for i in range(6)], float)
-        # a held constraint's guard is its force (N), a free one's its gap (m, rad)
-        self.thr[:6] = np.where(act > 0, _THR_FORCE, _THR_GAP)
-        self.p[K.OFF_ACT:K.OFF_ACT + 6] = act
-        self.p[K.OFF_SLIDE:K.OFF_SLIDE + 6] = [mode.slide >> i & 1 for i in range(6)]
-        self.p[K.OFF_MON:K.OFF_MON + 6] = mode.monitored()
-        self.p[K.OFF_GAINS:K.OFF_GAINS + K.N_GAINS] = self.gains_vector(mode)
-
-    def evaluate(self, x, mode):
-        """(guards, aux) at state x in a trial mode (anchors at x)."""
-        p = self.p.copy()
+    def _fill(self, p, mode, x):
+        """Write a mode's flags into p; no-slip anchors at x for the points
+        that mode holds and the current mode does not (the others keep theirs)."""
         s = self.biped.tangential(x[:9], self.slope)
         for i in range(4):
             if not (mode.act >> i & 1 and self.mode.act >> i & 1):
@@ -153,7 +131,17 @@ class _Rollout:
         p[K.OFF_ACT:K.OFF_ACT + 6] = [mode.act >> i & 1 for i in range(6)]
         p[K.OFF_SLIDE:K.OFF_SLIDE + 6] = [mode.slide >> i & 1 for i in range(6)]
         p[K.OFF_MON:K.OFF_MON + 6] = mode.monitored()
-        p[K.OFF_GAINS:K.OFF_GAINS + K.N_GAINS] = self.gains_vector(mode)
+
+    def set_mode(self, mode, x):
+        self._fill(self.p, mode, x)
+        self.mode = mode
+        # a held constraint's guard is its force (N), a free one's its gap (m, rad)
+        self.thr[:6] = np.where(self.p[K.OFF_ACT:K.OFF_ACT + 6] > 0, _THR_FORCE, _THR_GAP)
+
+    def evaluate(self, x, mode):
+        """(guards, aux) at state x in a trial mode."""
+        p = self.p.copy()
+        self._fill(p, mode, x)
         k = self.eval_k[self.variant(mode)]
         k.args[0][:] = x
         k.args[1][:] = p
