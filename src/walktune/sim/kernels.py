@@ -423,7 +423,14 @@ class Kernels:
     def __init__(self, biped):
         so = _library_path(biped)
         if not so.exists():
-            _compile(biped, so)
+            import fcntl
+
+            so.parent.mkdir(parents=True, exist_ok=True)
+            # one compiler per machine: concurrent workers wait for it, then load
+            with open(so.with_suffix(".lock"), "w") as lock:
+                fcntl.flock(lock, fcntl.LOCK_EX)
+                if not so.exists():
+                    _compile(biped, so)
         self.path = so
         self.fns = {}
         for v in VARIANTS:
