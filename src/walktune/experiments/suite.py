@@ -1,0 +1,154 @@
+"""All experiments together (`walktune reproduce`): settings, the run, the files.
+
+`reproduce(settings, out)` runs the selected experiments in the selected
+modes, draws their figures into `out` and writes `out/REPORT.md` and
+`out/summary.json` (`walktune.experiments.report`).
+"""
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from walktune.experiments.pushes import PAPER_PUSH_TIMES
+from walktune.experiments.speed_range import DEFAULT_SWEEPS, QUICK_SWEEPS, Sweep
+
+log = logging.getLogger(__name__)
+
+__all__ = ["EXPERIMENTS", "MODES", "Settings", "Reproduction", "reproduce", "parse_only", "parse_modes"]
+
+#: The experiments, in the report's order (Section IV-B 1-6; the figures, 7, come with them).
+EXPERIMENTS = ("speeds", "table3", "pushes", "uncertainty", "slopes", "speed_range")
+MODES = ("ideal", "joints")
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What to run. only: experiment names; modes: actuation modes;
+    durations in s; push_times: gait -> s; trials, sigma, seed: the
+    uncertainty experiment; sweeps: the speed range's grids; workers:
+    processes; quick: a smoke run (short horizons, not the paper's
+    experiments); figures: draw the PNGs."""
+
+    only: tuple[str, ...] = EXPERIMENTS
+    modes: tuple[str, ...] = MODES
+    gait_duration: float = 10.0
+    push_duration: float = 20.0
+    push_window: float = 5.0
+    push_times: dict[str, float] = field(default_factory=lambda: dict(PAPER_PUSH_TIMES))
+    trials: int = 100
+    sigma: float = 0.1
+    seed: int = 0
+    uncertainty_duration: float = 10.0
+    sweeps: tuple[Sweep, ...] = DEFAULT_SWEEPS
+    sweep_duration: float = 10.0
+    workers: int = 2
+    quick: bool = False
+    figures: bool = True
+
+    @classmethod
+    def quick_settings(cls, **kwargs: Any) -> "Settings":
+        """Short horizons for a smoke test: 2 s gaits, pushes at 1 s in 3 s
+        runs (recovery judged on the last 1.5 s), 3 uncertainty runs of 2 s,
+        a two-point sweep."""
+        base = cls(gait_duration=2.0, push_duration=3.0, push_window=1.5,
+                   push_times={g: 1.0 for g in PAPER_PUSH_TIMES}, trials=3, uncertainty_duration=2.0,
+                   sweeps=QUICK_SWEEPS, sweep_duration=2.0, quick=True)
+        return replace(base, **kwargs)
+
+
+@dataclass
+class Reproduction:
+    """The results of the experiments that ran (None for the others), the
+    figures written, the settings and the wall time per experiment (s)."""
+
+    settings: Settings
+    speeds: Any = None
+    table3: Any = None
+    pushes: Any = None
+    uncertainty: Any = None
+    slopes: Any = None
+    speed_range: Any = None
+    figures: dict[str, list[Path]] = field(default_factory=dict)
+    wall: dict[str, float] = field(default_factory=dict)
+
+
+def parse_only(text: str | None) -> tuple[str, ...]:
+    """'speeds,pushes' -> the names in EXPERIMENTS order; ValueError names unknown ones."""
+    if text is None or not text.strip():
+        return EXPERIMENTS
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    bad = [n for n in names if n not in EXPERIMENTS]
+    if bad:
+        raise ValueError(f"unknown experiment {', '.join(repr(b) for b in bad)} (known: {', '.join(EXPERIMENTS)})")
+    return tuple(n for n in EXPERIMENTS if n in names)
+
+
+def parse_modes(text: str | None) -> tuple[str, ...]:
+    """'ideal,joints' -> modes in the given order, no repeats; ValueError for others."""
+    if text is None or not text.strip():
+        return MODES
+    names = list(dict.fromkeys(n.strip() for n in text.split(",") if n.strip()))
+    bad = [n for n in names if n not in MODES]
+    if bad or not names:
+        raise ValueError(f"unknown mode {', '.join(repr(b) for b in bad)} (known: {', '.join(MODES)})")
+    return tuple(names)
+
+
+def run_experiments(settings: Settings, progress: bool = False, figures_dir: Path | None = None) -> Reproduction:
+    """Run the selected experiments (and draw their figures into figures_dir
+    when given and settings.figures)."""
+    from walktune.experiments import figures as F
+    from walktune.experiments.pushes import run_pushes
+    from walktune.experiments.runner import _biped
+    from walktune.experiments.slopes import run_slopes
+    from walktune.experiments.speed_range import run_speed_range
+    from walktune.experiments.speeds import run_speeds
+    from walktune.experiments.table3 import run_table3
+    from walktune.experiments.uncertainty import run_uncertainty
+
+    s = settings
+    rep = Reproduction(settings=s)
+    biped = _biped()
+    draw = figures_dir is not None and s.figures
+    for name in s.only:
+        t0 = time.perf_counter()
+        log.info("experiment %s", name)
+        if name == "speeds":
+            rep.speeds = run_speeds(s.modes, s.gait_duration, s.workers, progress)
+            if draw:
+                rep.figures[name] = F.speeds_figures(rep.speeds, figures_dir, biped)
+        elif name == "table3":
+            rep.table3 = run_table3(s.modes, s.gait_duration, s.workers, progress)
+            if draw:
+                rep.figures[name] = F.table3_figures(rep.table3, figures_dir, biped)
+        elif name == "pushes":
+            rep.pushes = run_pushes(s.modes, s.push_duration, s.push_window, s.workers, progress, s.push_times)
+            if draw:
+                rep.figures[name] = F.pushes_figures(rep.pushes, figures_dir)
+        elif name == "uncertainty":
+            rep.uncertainty = run_uncertainty(s.trials, s.sigma, s.seed, s.modes, "normal", s.uncertainty_duration,
+                                              s.workers, progress)
+            if draw:
+                rep.figures[name] = F.uncertainty_figures(rep.uncertainty, figures_dir)
+        elif name == "slopes":
+            rep.slopes = run_slopes(s.modes, s.gait_duration, s.workers, progress)
+            if draw:
+                rep.figures[name] = F.slopes_figures(rep.slopes, figures_dir, biped)
+        elif name == "speed_range":
+            rep.speed_range = run_speed_range(s.modes, s.sweeps, "normal", s.sweep_duration, s.workers, progress)
+        rep.wall[name] = time.perf_counter() - t0
+    return rep
+
+
+def reproduce(settings: Settings, out: str | Path, progress: bool = False) -> tuple[Reproduction, Path]:
+    """Run, draw, and write out/REPORT.md and out/summary.json; returns (the
+    results, the report's path)."""
+    from walktune.experiments.report import write_report
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    rep = run_experiments(settings, progress=progress, figures_dir=out)
+    return rep, write_report(rep, out)
