@@ -1,0 +1,89 @@
+"""`walktune sweep`: the speed range over a grid of gains (experiment 6 alone)."""
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import math
+import sys
+
+from walktune.cli.push import add_gait_arguments, load_gait, modes_of
+from walktune.errors import ConfigError
+
+log = logging.getLogger(__name__)
+
+_HELP = "sweep gains over a grid and report the range of speeds that walk stably"
+_DESCRIPTION = (
+    "Run a gait at every point of a grid of gains (the product of the --grid axes) and report each point's "
+    "speed and whether it walks stably (walks the whole run, stride spread at the right heel strikes over the "
+    "second half, or [5, 10] s, at most 0.05), and the range of stable speeds. Example: walktune sweep --grid "
+    "k_d2@1=400:1200:100 --grid th_b=80:95:2.5. Names are the flat gain names (th_b, k_d2@1, ...; angles in "
+    "degrees); NAME+NAME=... sets several together (k_d4@1+k_d4@2=5:40:5). Exit status 0, 2 for bad input."
+)
+MAX_POINTS = 2000
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the `sweep` subcommand."""
+    parser = subparsers.add_parser("sweep", help=_HELP, description=_DESCRIPTION)
+    add_gait_arguments(parser, sim_duration=10.0)
+    parser.add_argument("--grid", action="append", default=[], metavar="NAME=START:STOP:STEP",
+                        help="an axis of the grid (repeatable): NAME=START:STOP:STEP or NAME=V1,V2,...")
+    parser.add_argument("--workers", type=int, default=2, metavar="N", help="processes (default: 2)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Validate, simulate, report; returns the exit status."""
+    from walktune.experiments.speed_range import Sweep, parse_grid, run_speed_range
+
+    if not args.grid:
+        raise ConfigError("--grid: give at least one axis, e.g. --grid k_d2@1=400:1200:100")
+    if args.workers < 1:
+        raise ConfigError(f"--workers {args.workers}: expected >= 1")
+    axes = []
+    for text in args.grid:
+        try:
+            axes.append(parse_grid(text))
+        except ValueError as exc:
+            raise ConfigError(f"--grid {exc}") from None
+    sweep = Sweep(" x ".join(a[0] for a in axes), tuple(axes))
+    n = len(sweep.points())
+    if n > MAX_POINTS:
+        raise ConfigError(f"--grid: {n} points; at most {MAX_POINTS} (use coarser steps)")
+    spec = load_gait(args)
+    for point in sweep.points()[:1]:
+        load_gains_check(spec, point)  # bad names fail here, before any rollout
+
+    from walktune.cli._common import jsonable
+
+    res = run_speed_range(modes_of(args), (sweep,), spec, args.sim_duration, workers=args.workers,
+                          progress=not args.json)
+    rows = [{"mode": p.mode, **p.values, "status": p.summary.status, "speed": p.summary.metric("speed"),
+             "stride_spread": p.summary.metric("stability"), "stable": p.stable} for p in res.points]
+    ranges = {m: res.speed_range(m) for m in res.modes}
+    text = json.dumps(jsonable({"gait": spec.label, "points": rows, "range": ranges}), allow_nan=False)
+    if args.json:
+        print(text)
+    else:
+        names = [name for _, names, _ in sweep.axes for name in names[:1]]
+        for r in rows:
+            values = ", ".join(f"{k} {r[k]:g}" for k in names)
+            print(f"  {r['mode']:6s} {values}: {r['status']}, {_g(r['speed'])} m/s"
+                  f"{' (stable)' if r['stable'] else ''}")
+        for m, (lo, hi) in ranges.items():
+            k, total = res.counts(m)
+            print(f"{spec.label} ({m}): stable speeds {_g(lo)}-{_g(hi)} m/s ({k} of {total} points)")
+    sys.stdout.flush()
+    return 0
+
+
+def load_gains_check(spec, values) -> None:
+    from walktune.experiments.gaits import load_gains
+
+    load_gains(spec).with_values(values, source="--grid")
+
+
+def _g(x: float) -> str:
+    return f"{x:.3g}" if math.isfinite(x) else "n/a"
