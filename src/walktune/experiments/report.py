@@ -382,6 +382,60 @@ def _decisions(rep) -> str:
     return "## Definitions and decisions\n\n" + "\n".join(f"- {i}" for i in items)
 
 
+def _findings(rep) -> str:
+    """What the measured runs themselves say about the differences (generated
+    from the results, so that a rerun updates them)."""
+    notes: list[str] = []
+    gait_runs = []
+    for res in (rep.speeds, rep.table3):
+        if res is not None:
+            gait_runs += list(res.runs)
+    by_key = {(r.spec.key, r.mode): r for r in gait_runs}
+    for r in gait_runs:
+        s = r.summary
+        inc = s.metric("inconsistent_time")
+        if not s.walked and math.isfinite(inc) and inc > 0.5:
+            first = f" after the first strike at {s.strikes[0].t:.3f} s ({s.strikes[0].detail})" if s.strikes else ""
+            notes.append(f"{r.mode}, {r.spec.title()}: {_status(s)}; the simulator found no consistent contact mode "
+                         f"for {inc:.1f} s of the run{first} and kept the least-violating one "
+                         f"(ground_pull {_pct(s.metric('ground_pull'), 0)}): a contact-resolution issue of the "
+                         "simulator rather than of the controller.")
+        if r.mode == "joints" and not s.walked:
+            ideal = by_key.get((r.spec.key, "ideal"))
+            if ideal is not None and ideal.summary.walked:
+                notes.append(f"joints, {r.spec.title()}: {_status(s)} where `ideal` walks; the ideal gait's eq. (15) "
+                             f"torques would need the ground to pull on a foot {_pct(ideal.summary.metric('ground_pull'), 0)}"
+                             " of [5, 10] s (ground_pull), which a unilateral ground cannot do.")
+        if r.summary.walked and "cot" in r.spec.paper:
+            ours, paper = s.metric("cot_positive"), r.spec.paper["cot"]
+            if math.isfinite(ours) and abs(ours - paper) > 0.1 * paper:
+                notes.append(f"{r.mode}, {r.spec.title()}: c_mt+ {ours:.2f} against the paper's {paper:.2f} "
+                             f"({_signed_pct(_rel(ours, paper))}); the paper does not say how its 'mechanical energy' "
+                             f"is counted (c_mt abs {_f(s.metric('cot_absolute'))}, c_mt elements "
+                             f"{_f(s.metric('cot_elements'))}).")
+        if r.summary.walked and "double_support" in r.spec.paper:
+            ours, paper = s.metric("double_support"), r.spec.paper["double_support"]
+            if math.isfinite(ours) and abs(ours - paper) > 0.03:
+                notes.append(f"{r.mode}, {r.spec.title()}: double support {_pct(ours)} against {_pct(paper)}.")
+    if rep.pushes is not None:
+        for (gait, mode), ref in rep.pushes.references.items():
+            if not ref.walked:
+                notes.append(f"pushes, {mode}, {gait} gait: the unpushed run itself {_status(ref)}, so its pushes "
+                             "cannot be judged against a walking gait.")
+    if rep.uncertainty is not None:
+        for mode, res in rep.uncertainty.items():
+            if not res.nominal.walked:
+                notes.append(f"uncertainty, {mode}: the exact model's run {_status(res.nominal)}; the count of walking "
+                             "runs says little until the exact gait walks.")
+    if rep.slopes is not None:
+        for r in rep.slopes.runs:
+            if r.case.variant:
+                notes.append(f"slopes, {r.mode}, {r.case.label}: {_status(r.summary)}.")
+    if not notes:
+        return ""
+    return "## Findings from the runs\n\n" + "\n".join(f"- {n}" for n in notes)
+
+
 def _figures_section(rep, out: Path) -> str:
     lines = ["## Figures"]
     for name, paths in rep.figures.items():
@@ -426,6 +480,9 @@ def render_report(rep, out: Path) -> str:
     if rep.speed_range is not None:
         details.append(_sweep_details(rep.speed_range))
     parts.append("\n\n".join(details))
+    findings = _findings(rep)
+    if findings:
+        parts.append(findings)
     parts.append(_decisions(rep))
     if rep.figures:
         parts.append(_figures_section(rep, out))
