@@ -84,3 +84,18 @@ def test_report_of_one_experiment(tmp_path):
     assert "2. style: Table III from fig4" in text and "1. speeds" not in text and "## Figures" not in text
     assert rep.speeds is None and rep.table3 is not None
     assert list(tmp_path.glob("*.png")) == []
+
+
+def test_a_failed_start_is_cross_checked_against_the_same_gains_from_the_sweep():
+    from walktune.experiments.report import _same_gains_from_sweep
+    from walktune.experiments.speed_range import SpeedRangeResult, Sweep, SweepPoint
+
+    def point(values):
+        s = RolloutSummary("p", "walking", "", 10.0, {"speed": 0.66})
+        return SweepPoint("grid", values, "ideal", s, True)
+
+    pts = (point({"k_d2@1": 700.0, "th_b": 87.5}), point({"k_d2@1": 600.0, "th_b": 87.5}),
+           point({"k_d2@1": 600.0, "th_b": 90.0}))
+    res = SpeedRangeResult(10.0, "normal", ("ideal",), (Sweep("grid", ()),), pts)
+    assert _same_gains_from_sweep(res, fake_run("slow", "stalled", 0.0)) is pts[1]  # Table II with k_d2 = 600
+    assert _same_gains_from_sweep(res, fake_run("table3", "stalled", 0.0)) is None  # other gains: no match

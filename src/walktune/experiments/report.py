@@ -400,6 +400,14 @@ def _findings(rep) -> str:
                          f"for {inc:.1f} s of the run{first} and kept the least-violating one "
                          f"(ground_pull {_pct(s.metric('ground_pull'), 0)}): a contact-resolution issue of the "
                          "simulator rather than of the controller.")
+        if not s.walked and rep.speed_range is not None and r.spec.initial != _sweep_start(rep.speed_range):
+            other = _same_gains_from_sweep(rep.speed_range, r)
+            if other is not None and other.summary.walked:
+                err = _rel(other.speed, r.spec.paper.get("speed"))
+                notes.append(f"{r.mode}, {r.spec.title()}: the same gains started from "
+                             f"{_sweep_start(rep.speed_range)} instead (a point of the speed-range sweep) walk at "
+                             f"{_f(other.speed)} m/s" + (f" ({_signed_pct(err)} from the paper)" if math.isfinite(err)
+                                                         else "") + ": the failure belongs to the start, not the gains.")
         if r.mode == "joints" and not s.walked:
             ideal = by_key.get((r.spec.key, "ideal"))
             if ideal is not None and ideal.summary.walked:
@@ -434,6 +442,40 @@ def _findings(rep) -> str:
     if not notes:
         return ""
     return "## Findings from the runs\n\n" + "\n".join(f"- {n}" for n in notes)
+
+
+def _same_gains_from_sweep(res, run):
+    """The speed-range point (same mode) whose gains equal the run's, or None."""
+    from walktune.experiments.gaits import load_gains
+
+    try:
+        gains = load_gains(run.spec)
+    except Exception:  # a gait whose gains cannot be rebuilt here: no cross-check
+        return None
+    for p in res.points:
+        if p.mode != run.mode:
+            continue
+        try:
+            if all(gains.get(k) == v for k, v in p.values.items()) and _base_equal(res, gains, p.values):
+                return p
+        except Exception:
+            continue
+    return None
+
+
+def _base_equal(res, gains, values) -> bool:
+    """True when `gains` equals the sweep's base gains with `values` set."""
+    from walktune.experiments.gaits import GAITS, load_gains
+
+    spec = GAITS.get(res.gait)
+    return spec is not None and load_gains(spec).with_values(values) == gains
+
+
+def _sweep_start(res) -> str:
+    from walktune.experiments.gaits import GAITS
+
+    spec = GAITS.get(res.gait)
+    return spec.initial if spec is not None else res.gait
 
 
 def _figures_section(rep, out: Path) -> str:
