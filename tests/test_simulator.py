@@ -128,3 +128,14 @@ def test_multi_step_kernel_changes_nothing(biped, actuation, name):
     assert a.t.shape == b.t.shape
     assert np.array_equal(a.t, b.t) and np.array_equal(a.q, b.q) and np.array_equal(a.u, b.u)
     assert [(e.t, e.kind) for e in a.events] == [(e.t, e.kind) for e in b.events]
+
+
+def test_standing_still_is_stalled_not_walking(biped):
+    """No hip springs, stiff ankles: the biped comes to rest on both feet."""
+    g = gains("table2").with_values({"k_d2@1": 0, "b_d2@1": 0, "k_d2@2": 0, "k_d2@3": 0, "b_d2@2": 50,
+                                     "b_d2@3": 50, "k_d3@2": 300, "k_d4@1": 300, "k_d4@2": 300,
+                                     "b_d4@1": 50, "b_d4@2": 50})
+    for actuation in ("ideal", "joints"):
+        r = wt.simulate(biped, g, wt.initial_state("fig5", biped), duration=6.0, actuation=actuation)
+        assert r.status == "stalled", (actuation, r.status, r.reason)
+        assert abs(r.metrics["speed"]) < 1e-3
