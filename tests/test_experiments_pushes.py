@@ -8,7 +8,7 @@ import pytest
 
 import walktune as wt
 from walktune.experiments.gaits import GAITS
-from walktune.experiments.pushes import PAPER_PUSH_TIMES, PushCase, paper_cases, push_case_runs
+from walktune.experiments.pushes import PAPER_PUSH_TIMES, PushCase, fig4_cases, paper_cases, push_case_runs
 
 FIG5 = np.array([0, 1.24, 1.5, 1.86, 1.86, 0, 1.23, 1.23, 0.0])
 
@@ -20,6 +20,12 @@ def test_paper_cases_are_the_six_pushes_of_fig11():
     assert PAPER_PUSH_TIMES == {"fast": 5.1, "normal": 4.0, "slow": 5.8}
     assert sorted(c.fx for c in cases) == [-200.0] * 3 + [200.0] * 3
     assert all(c.duration == 0.2 and abs(c.impulse) == pytest.approx(40.0) for c in cases)
+    assert not any(c.variant for c in cases)
+    checks = fig4_cases()
+    assert [(c.gait, c.t, c.fx) for c in checks] == [("fast_fig4", 5.1, 200.0), ("fast_fig4", 5.1, -200.0),
+                                                     ("slow_fig4", 5.8, 200.0), ("slow_fig4", 5.8, -200.0)]
+    assert all(c.variant for c in checks)
+    assert GAITS["slow_fig4"].initial == GAITS["fast_fig4"].initial == "fig4"
     push = cases[0].push()
     assert (push.t_start, push.duration, push.fx, push.fy) == (5.1, 0.2, 200.0, 0.0)
 
@@ -62,7 +68,7 @@ def test_pushed_run_equals_its_reference_until_the_push(tmp_path):
         assert np.abs(s.q[-1] - ref.q[-1]).max() > 1e-3
     j = int(np.searchsorted(ref.t, 0.8))
     assert fwd.summary.qdot[j, 0] > ref.qdot[j, 0] > bwd.summary.qdot[j, 0]
-    assert res.recovered("ideal")[1] == 2
+    assert res.recovered("ideal")[1] == 2 and res.recovered("ideal", variants=True) == (0, 0)
 
 
 def test_push_case_runs_rejects_bad_cases():

@@ -72,7 +72,7 @@ def test_quick_report(tmp_path):
     assert set(data) >= set(EXPERIMENTS)
     assert set(data["speeds"]) == {"slow/ideal", "normal/ideal", "fast/ideal"}
     assert data["uncertainty"]["ideal"]["trials"] == 3
-    assert len(data["pushes"]) == 6
+    assert len(data["pushes"]) == 6 + 4  # the paper's six and four cross-checks from fig4
     leftovers = [p.name for p in tmp_path.iterdir() if p.name.startswith(".")]
     assert leftovers == []  # atomic writes left no temporary files
 

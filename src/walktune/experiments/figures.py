@@ -122,7 +122,7 @@ def pushes_figures(result, out: Path) -> list[Path]:
 
     paths = []
     for mode in result.modes:
-        gaits = list(dict.fromkeys(r.case.gait for r in result.runs))
+        gaits = list(dict.fromkeys(r.case.gait for r in result.runs if not r.case.variant))
         for gait in gaits:
             series = {}
             ref = result.references.get((gait, mode))

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["GaitSpec", "SPEED_GAITS", "TABLE3_GAIT", "GAITS", "load_gains", "initial_q", "initial_contact",
+__all__ = ["GaitSpec", "SPEED_GAITS", "TABLE3_GAIT", "FIG4_STARTS", "GAITS", "load_gains", "initial_q", "initial_contact",
            "relative_error"]
 
 
@@ -56,7 +56,13 @@ SPEED_GAITS = (
 )
 #: Table III from fig4 (Fig. 10).
 TABLE3_GAIT = GaitSpec("table3", "Fig. 10", "table3", "fig4", {"speed": 0.97}, label="Table III from fig4")
-GAITS = {g.key: g for g in SPEED_GAITS + (TABLE3_GAIT,)}
+#: The slow and fast gains started from fig4 instead: cross-checks of the
+#: pushes when a gait's own start does not walk (not the paper's runs).
+FIG4_STARTS = (
+    GaitSpec("slow_fig4", "", "table2_slow", "fig4", {"speed": 0.68}, label="Table II, k_d2 = 600, from fig4"),
+    GaitSpec("fast_fig4", "", "table2_fast", "fig4", {"speed": 0.92}, label="Table II, k_d2 = 800, from fig4"),
+)
+GAITS = {g.key: g for g in SPEED_GAITS + (TABLE3_GAIT,) + FIG4_STARTS}
 
 
 def load_gains(spec: GaitSpec):

@@ -22,7 +22,7 @@ from walktune.experiments.gaits import GAITS, GaitSpec
 from walktune.experiments.runner import RolloutSummary, run_batch
 from walktune.experiments.speeds import gait_task
 
-__all__ = ["PushCase", "PushRun", "PushesResult", "PAPER_PUSH_TIMES", "paper_cases", "run_pushes", "push_case_runs",
+__all__ = ["PushCase", "PushRun", "PushesResult", "PAPER_PUSH_TIMES", "paper_cases", "fig4_cases", "run_pushes", "push_case_runs",
            "speed_change"]
 
 #: The paper's push times per gait, s (Fig. 11).
@@ -34,12 +34,14 @@ PUSH_DURATION = 0.2  # s
 @dataclass(frozen=True)
 class PushCase:
     """One push: the gait (key of `GAITS`), start time t (s), force fx (N,
-    positive forward), duration (s)."""
+    positive forward), duration (s); variant: a cross-check, not one of the
+    paper's six (not counted in `PushesResult.recovered`)."""
 
     gait: str
     t: float
     fx: float
     duration: float = PUSH_DURATION
+    variant: bool = False
 
     @property
     def direction(self) -> str:
@@ -61,6 +63,15 @@ def paper_cases(force: float = PUSH_FORCE, duration: float = PUSH_DURATION,
     """The paper's six pushes (fast, normal, slow; forward then backward)."""
     times = PAPER_PUSH_TIMES if times is None else times
     return tuple(PushCase(g, times[g], sign * force, duration) for g in ("fast", "normal", "slow") for sign in (1, -1))
+
+
+def fig4_cases(force: float = PUSH_FORCE, duration: float = PUSH_DURATION,
+               times: dict[str, float] | None = None) -> tuple[PushCase, ...]:
+    """Cross-checks: the fast and slow gains started from fig4 (like the
+    normal gait), pushed at their gaits' paper times."""
+    times = PAPER_PUSH_TIMES if times is None else times
+    return tuple(PushCase(f"{g}_fig4", times[g], sign * force, duration, variant=True)
+                 for g in ("fast", "slow") for sign in (1, -1))
 
 
 @dataclass(frozen=True)
@@ -88,9 +99,10 @@ class PushesResult:
     references: dict
     runs: tuple[PushRun, ...]
 
-    def recovered(self, mode: str) -> tuple[int, int]:
-        """(recovered, total) in a mode."""
-        runs = [r for r in self.runs if r.mode == mode]
+    def recovered(self, mode: str, variants: bool = False) -> tuple[int, int]:
+        """(recovered, total) in a mode, over the paper's pushes (or, with
+        variants=True, over the cross-checks)."""
+        runs = [r for r in self.runs if r.mode == mode and r.case.variant == variants]
         return sum(r.recovery.recovered for r in runs), len(runs)
 
     def reference_walked(self, gait: str, mode: str) -> bool:
@@ -129,9 +141,13 @@ def push_case_runs(cases: Sequence[PushCase], modes: Sequence[str], sim_duration
 
 
 def run_pushes(modes: Sequence[str] = ("ideal", "joints"), sim_duration: float = 20.0, window: float = 5.0,
-               workers: int = 1, progress: bool = False, times: dict[str, float] | None = None) -> PushesResult:
-    """Experiment 3: the paper's six pushes in each mode (`paper_cases`)."""
-    return push_case_runs(paper_cases(times=times), modes, sim_duration, window, workers, progress)
+               workers: int = 1, progress: bool = False, times: dict[str, float] | None = None,
+               cross_checks: bool = True) -> PushesResult:
+    """Experiment 3: the paper's six pushes in each mode (`paper_cases`),
+    and (cross_checks) the same pushes on the fast and slow gains started
+    from fig4 (`fig4_cases`)."""
+    cases = paper_cases(times=times) + (fig4_cases(times=times) if cross_checks else ())
+    return push_case_runs(cases, modes, sim_duration, window, workers, progress)
 
 
 def speed_change(run: PushRun, reference: RolloutSummary, t_from: float, t_to: float) -> float:

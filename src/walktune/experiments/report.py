@@ -144,9 +144,12 @@ def _rows(rep) -> list[list[str]]:
         for m in modes:
             n, total = rep.pushes.recovered(m)
             failed = [f"{r.case.gait} {r.case.direction}" for r in rep.pushes.runs if r.mode == m
-                      and not r.recovery.recovered]
+                      and not r.recovery.recovered and not r.case.variant]
             cells[m] = f"{n} of {total} recovered" + (f" (not: {', '.join(failed)})" if failed else "")
             verdicts[m] = "matches" if n == total == 6 else f"differs: {n} of {total}"
+            k, kt = rep.pushes.recovered(m, variants=True)
+            if kt:
+                cells[m] += f"; cross-check, fast and slow gains started from fig4: {k} of {kt}"
         row("3. push recovery, 200 N for 0.2 s, forward and backward", "Fig. 11", "6 of 6 recovered", cells, verdicts)
     if rep.uncertainty is not None:
         cells, verdicts = {}, {}
@@ -249,7 +252,7 @@ def _push_details(res) -> str:
     for r in res.runs:
         ref = res.references.get((r.case.gait, r.mode))
         dv = speed_change(r, ref, res.sim_duration - res.window, res.sim_duration) if ref is not None else math.nan
-        rows.append([r.case.gait, f"{r.case.fx:+g} N at {r.case.t:g} s for {r.case.duration:g} s", r.mode,
+        rows.append([r.case.gait + (" (cross-check)" if r.case.variant else ""), f"{r.case.fx:+g} N at {r.case.t:g} s for {r.case.duration:g} s", r.mode,
                      r.summary.status, "yes" if r.recovery.recovered else "no", _f(r.recovery.spread, 4),
                      _f(r.recovery.reference_spread, 4), _f(r.recovery.threshold, 3), _f(dv, 3),
                      r.recovery.reason or ""])
