@@ -38,6 +38,6 @@ def constrained_acceleration(biped, q, qdot, Q, active: Iterable[str], slope: fl
     a = np.linalg.solve(M, np.asarray(Q, float) - biped.bias(q, qdot))
     if A.shape[0] == 0:
         return a
-    C = sla.solve_triangular(R, A.T, trans="T", lower=False).T  # C = A R^-1
+    C = np.linalg.solve(R.T, A.T).T  # C = A R^-1 (numpy: scipy 1.17's solve_triangular costs ms here)
     corr = np.linalg.pinv(C, rcond=RCOND) @ (b - A @ a)
-    return a + sla.solve_triangular(R, corr, lower=False)
+    return a + np.linalg.solve(R, corr)

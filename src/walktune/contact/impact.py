@@ -40,7 +40,7 @@ def impact(biped, q, qdot_minus, active: Iterable[str], slope: float = 0.0,
     if not rows:
         return (v.copy(), np.zeros(0)) if return_impulse else v.copy()
     A = A_all[rows]
-    C = sla.solve_triangular(R, A.T, trans="T", lower=False).T
+    C = np.linalg.solve(R.T, A.T).T
     lb = np.r_[np.zeros(len(uni)), -np.inf * np.ones(len(slip) + len(eq_knees))]
     ub = np.inf * np.ones(len(rows))
     w = R @ v
@@ -51,5 +51,5 @@ def impact(biped, q, qdot_minus, active: Iterable[str], slope: float = 0.0,
     if len(uni) and lam[: len(uni)].min() < 0:
         sol = lsq_linear(C.T, -w, bounds=(lb, ub), method="bvls", tol=1e-14, lsmr_tol=None)
         lam = sol.x
-    v_plus = sla.solve_triangular(R, w + C.T @ lam, lower=False)
+    v_plus = np.linalg.solve(R, w + C.T @ lam)
     return (v_plus, lam) if return_impulse else v_plus

@@ -30,11 +30,11 @@ def actuator_torques(biped, q, Q_d, active: Iterable[str], slope: float = 0.0, q
     M, R, A, _ = gauss_terms(biped, q, qdot, active, slope)
     n = 9
     if A.shape[0]:
-        C = sla.solve_triangular(R, A.T, trans="T", lower=False).T
+        C = np.linalg.solve(R.T, A.T).T
         N = np.eye(n) - np.linalg.pinv(C, rcond=RCOND) @ C
     else:
         N = np.eye(n)
-    RtE = sla.solve_triangular(R, biped.E, trans="T", lower=False)  # R^-T E
-    RtQ = sla.solve_triangular(R, np.asarray(Q_d, float), trans="T", lower=False)
+    RtE = np.linalg.solve(R.T, biped.E)  # R^-T E
+    RtQ = np.linalg.solve(R.T, np.asarray(Q_d, float))  # R^-T Q_d
     X = N @ RtE
     return np.linalg.pinv(X, rcond=RCOND) @ (N @ RtQ)

@@ -53,7 +53,7 @@ from walktune.sim.symlinalg import chol_upper, solve_R, solve_RT, spd_solve
 
 log = logging.getLogger(__name__)
 
-KERNEL_VERSION = "12"
+KERNEL_VERSION = "13"
 N_ACT, N_GAINS, N_ENV, N_ERR = 6, 67, 10, 190
 OFF_ACT, OFF_SLIDE, OFF_MON = 0, 6, 12
 OFF_GAINS = 18
@@ -257,10 +257,13 @@ class _Builder:
             L = _constraint_force(dlam @ E)          # (6, 6): d force / d u
             lam0 = _constraint_force(lam_e)
             Z = ca.diag(slide)
-            KKT = ca.vertcat(ca.horzcat(H, -L.T @ Z), ca.horzcat(Z @ L, ca.diag(1 - slide)))
-            sol = ca.solve(KKT, ca.vertcat(r, -slide * lam0))
-            u = sol[0:6]
-            nu = sol[6:12]
+            # Schur complement on the SPD H: S = Z L H^-1 L^T Z + (I - Z) is
+            # SPD too (L_Z has full row rank), so both solves are Cholesky
+            Hr = spd_solve(H, r)
+            HL = spd_solve(H, L.T)
+            Sc = Z @ L @ HL @ Z + ca.diag(1 - slide)
+            nu = spd_solve(Sc, -slide * lam0 - Z @ (L @ Hr))
+            u = Hr + HL @ (Z @ nu)
             # release test per sliding constraint: the force the plant needs
             # to hold it under the controller without it (eq. (15), the leg
             # states without it); <= 0 means the point would leave by itself
