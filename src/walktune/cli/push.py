@@ -63,7 +63,7 @@ def modes_of(args: argparse.Namespace) -> tuple[str, ...]:
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `push` subcommand."""
     parser = subparsers.add_parser("push", help=_HELP, description=_DESCRIPTION)
-    add_gait_arguments(parser, sim_duration=20.0)
+    add_gait_arguments(parser, sim_duration=25.0)
     parser.add_argument("--force", type=finite_float, default=200.0, metavar="N",
                         help="horizontal force, N: positive pushes forward, negative backward (default: 200)")
     parser.add_argument("--duration", type=positive_float, default=0.2, metavar="S",
@@ -72,8 +72,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="when the force starts, s (default: 4)")
     parser.add_argument("--both-directions", action="store_true",
                         help="also push with the opposite force (forward and backward, as in Fig. 11)")
-    parser.add_argument("--window", type=positive_float, default=5.0, metavar="S",
-                        help="recovery is judged over the last S seconds of the run (default: 5)")
+    parser.add_argument("--window", type=positive_float, default=10.0, metavar="S",
+                        help="recovery is judged over the last S seconds of the run (default: 10)")
     parser.add_argument("--workers", type=int, default=2, metavar="N", help="processes (default: 2)")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     parser.add_argument("--out", metavar="DIR", default=None,

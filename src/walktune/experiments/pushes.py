@@ -8,8 +8,9 @@ the same gait unpushed. The paper recovered all six.
 Recovered (`walktune.experiments.criteria.recovery`): no fall, and periodic
 again over the last `window` seconds of the run (stride spread at the right
 heel strikes at most max(0.05, 3 x the unpushed run's over the same
-window)). The runs last 20 s, so the last window [15, 20] s starts 9-11 s
-after the push.
+window)). The runs last 25 s and the window is their last 10 s, [15, 25] s:
+it starts 9-11 s after the push, and holds at least three right heel
+strikes even on the slow gait (about 1.9 s per stride).
 """
 from __future__ import annotations
 
@@ -140,7 +141,7 @@ def push_case_runs(cases: Sequence[PushCase], modes: Sequence[str], sim_duration
     return PushesResult(float(sim_duration), float(window), tuple(modes), refs, runs)
 
 
-def run_pushes(modes: Sequence[str] = ("ideal", "joints"), sim_duration: float = 20.0, window: float = 5.0,
+def run_pushes(modes: Sequence[str] = ("ideal", "joints"), sim_duration: float = 25.0, window: float = 10.0,
                workers: int = 1, progress: bool = False, times: dict[str, float] | None = None,
                cross_checks: bool = True) -> PushesResult:
     """Experiment 3: the paper's six pushes in each mode (`paper_cases`),

@@ -35,8 +35,8 @@ class Settings:
     only: tuple[str, ...] = EXPERIMENTS
     modes: tuple[str, ...] = MODES
     gait_duration: float = 10.0
-    push_duration: float = 20.0
-    push_window: float = 5.0
+    push_duration: float = 25.0
+    push_window: float = 10.0
     push_times: dict[str, float] = field(default_factory=lambda: dict(PAPER_PUSH_TIMES))
     trials: int = 100
     sigma: float = 0.1
