@@ -10,6 +10,8 @@ Parameter vector p (NP,), in this order:
              equivalent control (`joints` only; subset of act)
   mon (6)    1 where the force of an active constraint is watched (0 for a
              locked knee, which is bilateral)
+  fwd (2)    1 where the leg's ankle is ahead of the hip along the ground
+             (state 4 needs "an extended knee on a forward swing leg")
   gains (67) the gain table: k_d1, b_d1, th_b, then for the right and the
              left leg the 8 entries (k_d2, k_d3, k_d4, b_d2, b_d3, b_d4,
              th_l, th_a) of states 1-4 (`gain_table`); each leg's state is
@@ -53,17 +55,19 @@ from walktune.sim.symlinalg import chol_upper, solve_R, solve_RT, spd_solve
 
 log = logging.getLogger(__name__)
 
-KERNEL_VERSION = "13"
+KERNEL_VERSION = "14"
 N_ACT, N_GAINS, N_ENV, N_ERR = 6, 67, 10, 190
-OFF_ACT, OFF_SLIDE, OFF_MON = 0, 6, 12
-OFF_GAINS = 18
+OFF_ACT, OFF_SLIDE, OFF_MON, OFF_FWD = 0, 6, 12, 18
+OFF_GAINS = 20
 OFF_ENV = OFF_GAINS + N_GAINS
 OFF_ERR = OFF_ENV + N_ENV
 NP = OFF_ERR + N_ERR
 NX = 18
 #: guards: 6 constraint guards, 6 sliding lower (alpha), 6 sliding upper
-#: (1 - alpha), 3 fall guards (torso CoM height - h_min, knee heights).
-NG = 21
+#: (1 - alpha), 3 fall guards (torso CoM height - h_min, knee heights),
+#: 2 forward guards (a swing leg with its knee at the stop crossing the
+#: hip: its state switches between 3 and 4).
+NG = 23
 #: aux: u (6), joint rates (6), element torques (7), element rates (7),
 #: lambda (10), gap accelerations (6), min normal force under eq. (15)
 #: torques (1), alpha (6)
@@ -100,14 +104,17 @@ def gain_table(gains) -> np.ndarray:
     return np.concatenate([rows[0][0:3]] + [r[3:11] for r in rows] + [r[11:19] for r in rows])
 
 
-def _state_gains(table, act):
-    """Gain vector (19,) of the leg states that the flags act (6,) imply:
-    heel -> 1, toe without heel -> 2, foot free and knee free -> 3, foot free
-    and knee at its stop -> 4 (`walktune.controller.leg_state`)."""
+def _state_gains(table, act, fwd):
+    """Gain vector (19,) of the leg states that the flags act (6,) and fwd
+    (2,) imply: heel -> 1, toe without heel -> 2, foot free with the knee at
+    its stop on a forward leg -> 4, any other free foot -> 3
+    (`walktune.controller.leg_state`)."""
     out = [table[0], table[1], table[2]]
     for leg in (0, 1):
         toe, heel, knee = act[2 * leg], act[2 * leg + 1], act[4 + leg]
-        w = [heel, toe * (1 - heel), (1 - toe) * (1 - heel) * (1 - knee), (1 - toe) * (1 - heel) * knee]
+        free = (1 - toe) * (1 - heel)
+        ext = knee * fwd[leg]
+        w = [heel, toe * (1 - heel), free * (1 - ext), free * ext]
         base = 3 + 32 * leg
         for k in range(8):
             out.append(sum(w[s] * table[base + 8 * s + k] for s in range(4)))
@@ -131,7 +138,10 @@ class _Builder:
         self.Epinv = np.linalg.pinv(self.E)
         q, qd, slope = e.q, e.qd, e.slope
         n = ca.vertcat(-ca.sin(slope), ca.cos(slope))
-        fall = ca.vertcat(ca.dot(n, e.points["com"]), ca.dot(n, e.points["knee_r"]), ca.dot(n, e.points["knee_l"]))
+        t = ca.vertcat(ca.cos(slope), ca.sin(slope))
+        fall = ca.vertcat(ca.dot(n, e.points["com"]), ca.dot(n, e.points["knee_r"]), ca.dot(n, e.points["knee_l"]),
+                          ca.dot(t, e.points["ankle_r"] - e.points["hip"]),
+                          ca.dot(t, e.points["ankle_l"] - e.points["hip"]))
         # The model's terms at a state: one SX function, called once per stage.
         self.F_model = ca.Function(
             "wt_model", [q, qd, slope],
@@ -212,6 +222,7 @@ class _Builder:
         act = p[OFF_ACT:OFF_ACT + 6]
         slide = p[OFF_SLIDE:OFF_SLIDE + 6]
         mon = p[OFF_MON:OFF_MON + 6]
+        fwd = p[OFF_FWD:OFF_FWD + 2]
         table = p[OFF_GAINS:OFF_GAINS + N_GAINS]
         env = p[OFF_ENV:OFF_ENV + N_ENV]
         err = p[OFF_ERR:OFF_ERR + N_ERR]
@@ -221,7 +232,7 @@ class _Builder:
         # Baumgarte-stabilized right-hand side of eq. (3)
         gerr = ca.vertcat(gaps[0:4], s - anchors, gaps[4:6])
         b = -Adq - 2 * w * (A @ qd) - w ** 2 * gerr
-        g = _state_gains(table, act)
+        g = _state_gains(table, act, fwd)
         tau_el, om_el = elements(q, qd, g, lib=ca)
         Qd = ca.DM(S_PHI.T) @ tau_el
         St = ca.DM(S_PHI.T)
@@ -229,7 +240,7 @@ class _Builder:
         blend_states = env[9]
 
         def Qd_of(flags):  # Q_d (eq. 16) under the leg states that flags imply
-            own = St @ elements(q, qd, _state_gains(table, flags), lib=ca)[0]
+            own = St @ elements(q, qd, _state_gains(table, flags, fwd), lib=ca)[0]
             return blend_states * own + (1 - blend_states) * Qd
         Qext = ca.vertcat(fx, fy, ca.DM.zeros(7))
         Mc = M * ca.reshape(err[0:81], 9, 9).T
@@ -311,7 +322,11 @@ class _Builder:
             glo = slide * alpha + (1 - slide) * BIG
             ghi = slide * (1 - alpha) + (1 - slide) * BIG
         gfall = ca.vertcat(fall[0] - hmin, fall[1], fall[2])
-        guards = ca.vertcat(cg, glo, ghi, gfall)
+        gfwd = []
+        for leg in (0, 1):  # only a free foot with the knee at its stop switches 3 <-> 4
+            watch = (1 - act[2 * leg]) * (1 - act[2 * leg + 1]) * act[4 + leg]
+            gfwd.append(watch * (2 * fwd[leg] - 1) * fall[3 + leg] + (1 - watch) * BIG)
+        guards = ca.vertcat(cg, glo, ghi, gfall, *gfwd)
         # ground pull of the eq. (15) torques (ideal: what they would need)
         if variant in ("ideal", "ideal_err"):
             _, lam_u, _ = self.F_plant(M, hG, A, b, f, E @ u + Qext)

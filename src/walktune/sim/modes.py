@@ -31,15 +31,16 @@ class Mode:
 
     act: int
     slide: int = 0
+    fwd: int = 0b11
 
     def leg_states(self) -> tuple[int, int]:
-        return leg_state(self.act, 0), leg_state(self.act, 1)
+        return leg_state(self.act, 0, self.fwd), leg_state(self.act, 1, self.fwd)
 
     def monitored(self) -> np.ndarray:
         """1 for held constraints whose force is watched (all but locked knees)."""
         mon = np.ones(6)
         for leg in (0, 1):
-            if knee_locked(self.act, leg):
+            if knee_locked(self.act, leg, self.fwd):
                 mon[KNEE[leg]] = 0.0
         return mon
 
@@ -48,17 +49,18 @@ def _bits(mask: int) -> list[int]:
     return [i for i in range(6) if mask >> i & 1]
 
 
-def _valid(act: int, cand: int) -> bool:
-    """A knee at its stop may be left free only in state 2 (toe only)."""
+def _valid(act: int, cand: int, fwd: int) -> bool:
+    """A knee at its stop may be left free only where it is not locked
+    (states 2 and 3)."""
     for leg in (0, 1):
         kb = KNEE[leg]
         if cand >> kb & 1 and not act >> kb & 1:
-            if leg_state(act | 1 << kb, leg) != 2:
+            if knee_locked(act | 1 << kb, leg, fwd):
                 return False
     return True
 
 
-def candidate_modes(cand: int, sliding: bool, max_sliding: int = 6, prefer: str = "contacts"):
+def candidate_modes(cand: int, sliding: bool, max_sliding: int = 6, prefer: str = "contacts", fwd: int = 0b11):
     """Modes to try, in order of preference.
 
     prefer='natural': every mode without sliding constraints first (larger
@@ -72,23 +74,23 @@ def candidate_modes(cand: int, sliding: bool, max_sliding: int = 6, prefer: str 
     for r in range(len(idx), -1, -1):
         for c in combinations(idx, r):
             m = sum(1 << i for i in c)
-            if _valid(m, cand):
+            if _valid(m, cand, fwd):
                 subsets.append(m)
 
     def slides(m):
-        held = [i for i in _bits(m) if i < 4 or not knee_locked(m, i - 4)]
+        held = [i for i in _bits(m) if i < 4 or not knee_locked(m, i - 4, fwd)]
         for k in range(1, min(len(held), max_sliding) + 1):
             for z in combinations(held, k):
-                yield Mode(m, sum(1 << i for i in z))
+                yield Mode(m, sum(1 << i for i in z), fwd)
 
     if prefer == "contacts":
         for m in subsets:
-            yield Mode(m, 0)
+            yield Mode(m, 0, fwd)
             if sliding:
                 yield from slides(m)
         return
     for m in subsets:
-        yield Mode(m, 0)
+        yield Mode(m, 0, fwd)
     if sliding:
         for k in range(1, max_sliding + 1):
             for m in subsets:

@@ -106,7 +106,7 @@ class _Rollout:
         self.p[K.OFF_ENV + 8] = options.h_min
         self.p[K.OFF_ENV + 9] = float(options.blend_states)
         self.p[K.OFF_ERR:K.OFF_ERR + K.N_ERR] = (controller_model or ControllerModel()).vector()
-        self.thr = np.r_[[_THR_FORCE] * 6, [_THR_GAP] * 15]
+        self.thr = np.r_[[_THR_FORCE] * 6, [_THR_GAP] * (K.NG - 6)]
         self.mode = Mode(0)
         # the whole gain table: the kernel reads each leg's state from the flags
         self.p[K.OFF_GAINS:K.OFF_GAINS + K.N_GAINS] = K.gain_table(gains)
@@ -131,6 +131,7 @@ class _Rollout:
         p[K.OFF_ACT:K.OFF_ACT + 6] = [mode.act >> i & 1 for i in range(6)]
         p[K.OFF_SLIDE:K.OFF_SLIDE + 6] = [mode.slide >> i & 1 for i in range(6)]
         p[K.OFF_MON:K.OFF_MON + 6] = mode.monitored()
+        p[K.OFF_FWD:K.OFF_FWD + 2] = [mode.fwd & 1, mode.fwd >> 1 & 1]
 
     def set_mode(self, mode, x):
         self._fill(self.p, mode, x)
@@ -188,6 +189,12 @@ class _Rollout:
                 cand |= 1 << i
         return cand
 
+    def forward(self, x) -> int:
+        """Bit mask of the legs whose ankle is ahead of the hip along the ground."""
+        P = self.biped.points(x[:9])
+        tdir = np.array([math.cos(self.slope), math.sin(self.slope)])
+        return sum(1 << leg for leg, side in enumerate("rl") if tdir @ (P[f"ankle_{side}"] - P["hip"]) > 0)
+
     def select(self, x, t):
         """A consistent mode for state x: the largest consistent held set,
         with at most `max_sliding` sliding constraints; if none exists, the
@@ -197,7 +204,7 @@ class _Rollout:
         sliding = self.actuation == "joints"
         best, best_v = None, math.inf
         for mode in candidate_modes(cand, sliding=sliding, max_sliding=self.opt.max_sliding + 1,
-                                    prefer=self.opt.prefer):
+                                    prefer=self.opt.prefer, fwd=self.forward(x)):
             g, aux = self.evaluate(x, mode)
             if not np.isfinite(aux).all():
                 continue
@@ -263,16 +270,16 @@ class _Rollout:
     def handle(self, t, x, guards):
         """Reset at an event: impacts for arrivals, then a consistent mode."""
         viol = [i for i in range(K.NG) if guards[i] < -self.thr[i]]
-        if any(i >= 18 for i in viol):
+        if any(18 <= i < 21 for i in viol):
             which = ["torso centre of mass too low", "right knee touched the ground",
-                     "left knee touched the ground"][min(i for i in viol if i >= 18) - 18]
+                     "left knee touched the ground"][min(i for i in viol if 18 <= i < 21) - 18]
             raise _End("fell", f"{which} at t = {t:.3f} s")
         arrivals = [i for i in viol if i < 6 and not (self.mode.act >> i & 1)]
         q, qd = x[:9].copy(), x[9:].copy()
         kind, detail = "mode", ""
         if arrivals:
             names = [CONSTRAINTS[i] for i in range(6) if self.mode.act >> i & 1 or i in arrivals]
-            locked = [CONSTRAINTS[4 + leg] for leg in (0, 1) if knee_locked(self.mode.act, leg)]
+            locked = [CONSTRAINTS[4 + leg] for leg in (0, 1) if knee_locked(self.mode.act, leg, self.mode.fwd)]
             qd = impact(self.biped, q, qd, names, self.slope, locked=locked)
             self.n_impacts += 1
             detail = ",".join(CONSTRAINTS[i] for i in arrivals)
@@ -292,6 +299,8 @@ class _Rollout:
             lost = [CONSTRAINTS[i] for i in range(6) if old.act >> i & 1 and not mode.act >> i & 1]
             if lost:
                 kind, detail = "liftoff", ",".join(lost)
+            elif mode.fwd != old.fwd:
+                kind, detail = "forward", f"fwd={mode.fwd:02b}"
             else:
                 detail = f"act={mode.act:06b} slide={mode.slide:06b}"
         self.set_mode(mode, x)
@@ -347,6 +356,7 @@ def simulate(biped, gains, q0, qdot0=None, duration: float = 10.0, slope: float 
     X = np.empty((n_max, K.NX))
     AUXS = np.empty((n_max, K.NAUX))
     ACT = np.empty(n_max, dtype=np.int64)
+    FWD = np.empty(n_max, dtype=np.int64)
     n = 0
     t = 0.0
     status, reason = "walking", ""
@@ -380,6 +390,7 @@ def simulate(biped, gains, q0, qdot0=None, duration: float = 10.0, slope: float 
                     X[n + 1:n + j] = xs[:, :j - 1].T
                     AUXS[n:n + j] = AX[:, :j].T
                     ACT[n:n + j] = sim.mode.act
+                    FWD[n:n + j] = sim.mode.fwd
                     n += j
                     xj = xs[:, j - 1]
                     if not np.isfinite(xj).all() or np.abs(xj[9:]).max() > 1e3:
@@ -432,6 +443,7 @@ def simulate(biped, gains, q0, qdot0=None, duration: float = 10.0, slope: float 
             X[n] = x
             AUXS[n] = aux
             ACT[n] = sim.mode.act
+            FWD[n] = sim.mode.fwd
             n += 1
             if not np.isfinite(xn).all() or np.abs(xn[9:]).max() > 1e3:
                 raise _End("diverged", f"state diverged at t = {t:.3f} s")
@@ -442,14 +454,15 @@ def simulate(biped, gains, q0, qdot0=None, duration: float = 10.0, slope: float 
                 raise _End("budget", f"wall-time budget of {opt.max_wall} s exhausted at t = {t:.3f} s")
         # the final state
         g, aux = sim.evaluate_current(x)
-        T[n], X[n], AUXS[n], ACT[n] = t, x, aux, sim.mode.act
+        T[n], X[n], AUXS[n], ACT[n], FWD[n] = t, x, aux, sim.mode.act, sim.mode.fwd
         n += 1
     except _End as end:
         status, reason = end.status, end.reason
-    T, X, AUXS, ACT = T[:n], X[:n], AUXS[:n], ACT[:n]
+    T, X, AUXS, ACT, FWD = T[:n], X[:n], AUXS[:n], ACT[:n], FWD[:n]
     from walktune.controller.leg_state import leg_state
 
-    legs = np.array([[leg_state(int(a), 0), leg_state(int(a), 1)] for a in ACT], dtype=np.int8).reshape(-1, 2)
+    legs = np.array([[leg_state(int(a), 0, int(f)), leg_state(int(a), 1, int(f))] for a, f in zip(ACT, FWD)],
+                    dtype=np.int8).reshape(-1, 2)
     res = RolloutResult(
         status=status, reason=reason, t_end=float(T[-1]) if n else 0.0, actuation=actuation,
         t=T, q=X[:, :9], qdot=X[:, 9:], u=AUXS[:, K.AUX["u"]], active=ACT, leg_states=legs,
