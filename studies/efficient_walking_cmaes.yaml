@@ -4,7 +4,7 @@
 # support; this study looks for the lowest positive mechanical cost of
 # transport at the paper's 0.81 +- 0.05 m/s that still walks from all three of
 # the paper's initial states and recovers from the +-200 N, 0.2 s pushes of
-# Fig. 11 (at 4 s from fig4).
+# Fig. 11 (at 4 s from fig4), on a limit cycle.
 #
 # Run (both cores; it resumes where it stopped):
 #   walktune tune studies/efficient_walking_cmaes.yaml --workers 2
@@ -45,3 +45,5 @@ objectives:
 constraints:
   target_speed: {value: 0.81, tol: 0.05}   # m/s: mean of |v - 0.81| over the scenarios (a fall counts as 0 m/s)
   survival_time: {min: 1.0}                # every scenario walks the whole 10 s
+  stability: {max: 0.5}                    # a limit cycle: mean change of the state between successive
+                                           # heel strikes of the same leg over 5-10 s (Table II, ideal: 0.002)

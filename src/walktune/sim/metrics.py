@@ -79,12 +79,14 @@ def compute_metrics(biped, res, aux, duration, slope, n_impacts, n_inconsistent)
     else:
         m["step_period"] = nan
         m["step_length"] = nan
-    right = [e for e in ws if "_r" in e.detail]
-    if len(right) >= 3:
-        S = np.array([np.r_[e.q[1:], e.qdot] for e in right])
-        m["stability"] = float(np.mean(np.linalg.norm(np.diff(S, axis=0), axis=1)))
-    else:
-        m["stability"] = nan
+    # limit cycle: the change of the state (q without x, and qdot) between
+    # successive heel strikes of the same leg, both legs, over the window
+    diffs = []
+    for side in ("_r", "_l"):
+        S = np.array([np.r_[e.q[1:], e.qdot] for e in ws if "heel" + side in e.detail])
+        if len(S) >= 2:
+            diffs += list(np.linalg.norm(np.diff(S, axis=0), axis=1))
+    m["stability"] = float(np.mean(diffs)) if len(diffs) >= 2 else nan
     # stalled: no step in the last two seconds, or hardly moving forward
     late = [e for e in strikes if e.t >= b - 2.0]
     m["_stalled"] = (not late) or m["speed"] < 0.05
