@@ -41,7 +41,8 @@ def test_shipped_studies_load(name):
     assert spec.name == name and spec.actuation == "joints"
     assert spec.objectives[0].metric == "cot" and spec.objectives[0].direction == "minimize"
     assert spec.target_speed == 0.81
-    assert {c.name for c in spec.constraints} == {"target_speed", "survival_time.min"}
+    expected = {"target_speed", "survival_time.min"} | ({"stability.max"} if name != "quickstart" else set())
+    assert {c.name for c in spec.constraints} == expected
     assert Path(spec.base_gains_path).resolve() == TABLE2.resolve()
     if name == "quickstart":
         assert spec.space.dimension == 3 and spec.sampler == "tpe" and 40 <= spec.n_trials <= 60
