@@ -203,6 +203,7 @@ class _Rollout:
         cand = self.candidates(x)
         sliding = self.actuation == "joints"
         best, best_v = None, math.inf
+        self.entry_inconsistent = False
         for mode in candidate_modes(cand, sliding=sliding, max_sliding=self.opt.max_sliding + 1,
                                     prefer=self.opt.prefer, fwd=self.forward(x)):
             g, aux = self.evaluate(x, mode)
@@ -218,6 +219,7 @@ class _Rollout:
         if best_v > 0:
             log.debug("no consistent mode at t=%.5f (cand %s); least violation %.3g", t, cand, best_v)
             self.inconsistent += 1
+            self.entry_inconsistent = True
         return best
 
     # events ---------------------------------------------------------------------
@@ -345,6 +347,7 @@ def simulate(biped, gains, q0, qdot0=None, duration: float = 10.0, slope: float 
     sim = _Rollout(biped, gains, actuation, float(slope), pushes, controller_model, opt)
     sim.inconsistent = 0
     sim.inconsistent_time = 0.0
+    sim.entry_inconsistent = False
     sim.armed = np.ones(K.NG, dtype=bool)
     q0 = np.asarray(q0, float)
     q0 = settle_on_ground(biped, q0, touching or ("toe_r", "heel_r", "toe_l", "heel_l"), slope)
@@ -409,8 +412,10 @@ def simulate(biped, gains, q0, qdot0=None, duration: float = 10.0, slope: float 
                 g = g.copy()
             viol = g < -sim.thr
             if viol.any() and not (viol & sim.armed).any():
-                # only guards disarmed at the entry of an inconsistent mode
-                sim.inconsistent_time += h
+                # only guards disarmed at a mode's entry (by drift within the
+                # contact tolerances, or because no consistent mode existed)
+                if sim.entry_inconsistent:
+                    sim.inconsistent_time += h
                 viol[:] = False
             if not sim.armed.all():
                 sim.armed |= g >= 0.0
