@@ -139,3 +139,13 @@ def test_standing_still_is_stalled_not_walking(biped):
         r = wt.simulate(biped, g, wt.initial_state("fig5", biped), duration=6.0, actuation=actuation)
         assert r.status == "stalled", (actuation, r.status, r.reason)
         assert abs(r.metrics["speed"]) < 1e-3
+
+
+@pytest.mark.parametrize("name,initial,paper", [("table2_slow", "fig6", 0.68), ("table2_fast", "fig5", 0.92)])
+def test_the_papers_other_starts_walk_in_ideal(biped, name, initial, paper):
+    """Figs. 5 and 6: single support with the forward foot flat, and double
+    support with both feet flat (needs state 4 only on a forward swing leg)."""
+    r = wt.simulate(biped, gains(name), wt.initial_state(initial, biped), duration=10.0, actuation="ideal")
+    assert r.status == "walking", r.reason
+    assert r.metrics["speed"] == pytest.approx(paper, rel=0.10)
+    assert r.metrics["stability"] < 0.05
