@@ -90,4 +90,6 @@ def compute_metrics(biped, res, aux, duration, slope, n_impacts, n_inconsistent)
     # stalled: no step in the last two seconds, or hardly moving forward
     late = [e for e in strikes if e.t >= b - 2.0]
     m["_stalled"] = (not late) or m["speed"] < 0.05
+    if m["_stalled"]:  # work over next to no distance: no cost of transport
+        m.update(cot_positive=nan, cot_absolute=nan, cot_elements=nan)
     return m
