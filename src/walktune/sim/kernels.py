@@ -262,7 +262,7 @@ class _Builder:
         elif variant == "qp":
             # eq. (13)/(15) with a ground that cannot pull: the torques
             # minimize the acceleration error (then |u|) subject to zero force
-            # on the sliding constraints Z: KKT [H -L^T; L 0][u; nu] = [X^T y; -lam0]
+            # on the sliding constraints Z (KKT: H u - L_Z^T nu = X^T y, L_Z u = -lam0_Z)
             _, H, r = self.F_torques(Mc, Ac, f, act, s, Qd)
             _, lam_e, dlam = self.F_plant(M, hG, A, b, f, Qext)
             L = _constraint_force(dlam @ E)          # (6, 6): d force / d u
