@@ -506,8 +506,10 @@ def render_report(rep, out: Path) -> str:
              + ", ".join(f"{k} {v:.0f} s" for k, v in rep.wall.items()) + ".", "",
              "Modes: `ideal` = Q_d of eq. (16) drives the model directly (the paper's numbers come out this way in "
              "our prototype); `joints` = the joint torques of eq. (15) drive it, under a ground that cannot pull "
-             "(what a robot would do). The `joints` actuation is still being refined (its contact-consistency "
-             "resolution): rerun `walktune reproduce` for current numbers.", ""]
+             "(what a robot would do; contact conflicts resolved by eq. (13) under a ground that cannot pull, "
+             "`SimOptions.sliding = 'qp'`). In `joints` the paper's hand-tuned gains mostly fall: the net moment of "
+             "the inertial-frame torso and thigh springs must come from the centre of pressure under the foot. "
+             "Gains tuned for `joints` are compared in the README (configs/gains/tuned_efficient.yaml).", ""]
     modes = list(s.modes)
     table = _table(["experiment", "paper's figure", "paper"] + [f"ours, {m}" for m in modes] + ["verdict"], _rows(rep))
     parts = ["\n".join(head), "## Summary\n\n" + table]
