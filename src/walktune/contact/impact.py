@@ -28,12 +28,11 @@ def impact(biped, q, qdot_minus, active: Iterable[str], slope: float = 0.0,
     admissible cone). Exact for redundant or rank-deficient rows.
     """
     names = parse_active(active)
-    locked = tuple(locked)
+    locked = parse_active(locked)
     M = biped.mass_matrix(q)
     R = sla.cholesky(M, lower=False)
     A_all, _ = biped.constraint_rows(q, qdot_minus, slope)
     uni, slip = active_rows([a for a in names if a not in locked])
-    _, _ = active_rows(locked)
     eq_knees = [8 + ("knee_r", "knee_l").index(k) for k in locked]
     rows = uni + slip + eq_knees
     v = np.asarray(qdot_minus, float)

@@ -11,7 +11,6 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 import numpy as np
-import scipy.linalg as sla
 
 from walktune.contact.dynamics import RCOND, gauss_terms
 

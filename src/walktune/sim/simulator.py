@@ -30,7 +30,7 @@ from walktune.sim import kernels as K
 from walktune.sim.initial import settle_on_ground
 from walktune.sim.metrics import compute_metrics
 from walktune.sim.modes import Mode, candidate_modes, violation
-from walktune.sim.result import Event, Push, RolloutResult
+from walktune.sim.result import Event, RolloutResult
 
 log = logging.getLogger(__name__)
 
@@ -87,7 +87,6 @@ class _End(Exception):
 class _Rollout:
     def __init__(self, biped, gains, actuation, slope, pushes, controller_model, options):
         self.biped = biped
-        self.gains = gains
         self.actuation = actuation
         self.slope = slope
         self.opt = options
