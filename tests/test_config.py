@@ -10,6 +10,8 @@ from walktune.config import (
     InitialStateSpec,
     atomic_write,
     check_keys,
+    check_writable,
+    finite_or_none,
     load_initial_state_file,
     load_initial_states,
     load_yaml,
@@ -156,6 +158,27 @@ def test_atomic_write_into_a_file_path_is_a_config_error(tmp_path):
     blocker = write(tmp_path, "x", name="blocker")
     with pytest.raises(ConfigError, match="cannot write"):
         write_text_atomic(blocker / "out.txt", "x")
+
+
+def test_check_writable_walks_up_to_an_existing_folder_and_creates_nothing(tmp_path):
+    target = tmp_path / "a" / "b" / "out.png"
+    assert check_writable(target, option="--plot") == target
+    assert check_writable(tmp_path / "a" / "b", option="--out", folder=True) == tmp_path / "a" / "b"
+    assert list(tmp_path.iterdir()) == []
+    blocker = write(tmp_path, "x", name="blocker")
+    with pytest.raises(ConfigError) as err:
+        check_writable(blocker / "sub" / "out.png", option="--plot")
+    assert one_line_error(err) == (f"--plot {blocker / 'sub' / 'out.png'}: cannot write there"
+                                   f" ({blocker} is not a writable directory)")
+    with pytest.raises(ConfigError, match=r"^--out .*blocker: cannot write there"):
+        check_writable(blocker, option="--out", folder=True)
+
+
+def test_finite_or_none_keeps_only_finite_numbers():
+    import numpy as np
+
+    assert [finite_or_none(x) for x in (1, 2.5, np.float64(-3.0), "4", True)] == [1.0, 2.5, -3.0, 4.0, 1.0]
+    assert [finite_or_none(x) for x in (math.nan, math.inf, -math.inf, None, "x", [1], np.nan)] == [None] * 7
 
 
 # ---- initial states ----------------------------------------------------------------

@@ -25,6 +25,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from walktune.config.atomic import check_writable
 from walktune.errors import ConfigError
 from walktune.plots import LEFT_COLOUR, RIGHT_COLOUR, TORSO_COLOUR
 
@@ -85,12 +86,7 @@ def check_animation_path(path: str | os.PathLike, *, fps: int = DEFAULT_FPS, opt
                           " (e.g. apt-get install ffmpeg) or write a .gif (no system dependency)")
     if out.is_dir():
         raise ConfigError(f"{option} {os.fspath(path)}: is a directory; give a file name ending in .gif or .mp4")
-    probe = out.parent
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
-        raise ConfigError(f"{option} {os.fspath(path)}: cannot write there ({probe} is not a writable directory)")
-    return out
+    return check_writable(path, option=option)
 
 
 def frame_times(t: np.ndarray, fps: int) -> np.ndarray:

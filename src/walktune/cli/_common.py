@@ -268,15 +268,12 @@ def load_run_inputs(args: argparse.Namespace) -> RunInputs:
 
 def check_output_dir(path: str | os.PathLike) -> Path:
     """An output folder that is, or can be made, writable (nothing is created yet)."""
+    from walktune.config.atomic import check_writable
+
     out = Path(path)
     if out.exists() and not out.is_dir():
         raise ConfigError(f"--out {os.fspath(path)}: exists and is not a directory")
-    probe = out
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
-        raise ConfigError(f"--out {os.fspath(path)}: cannot write there ({probe} is not a writable directory)")
-    return out
+    return check_writable(path, option="--out", folder=True)
 
 
 # ---- output ------------------------------------------------------------------------

@@ -35,16 +35,13 @@ def check_output_file(path: str, option: str) -> None:
     """An output file that can be written later (checked before a study runs; nothing is created)."""
     import os
 
+    from walktune.config.atomic import check_writable
     from walktune.errors import ConfigError
 
     out = Path(path)
     if out.is_dir():
         raise ConfigError(f"{option} {path}: is a directory, expected a file path")
-    probe = out.parent
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
-        raise ConfigError(f"{option} {path}: cannot write there ({probe} is not a writable directory)")
+    check_writable(path, option=option)
     if out.exists() and not os.access(out, os.W_OK):
         raise ConfigError(f"{option} {path}: exists and is not writable")
 

@@ -4,15 +4,25 @@
   "FILE: ..." (missing, unreadable, malformed, duplicate key, not a mapping).
 - `Fields`, `check_keys`, `to_number`: checked reading of keys and numbers,
   errors naming the file and the dotted field path (``states.2.k_d3``).
-- `atomic_write`, `write_text_atomic`: files that are never half-written.
+- `atomic_write`, `write_text_atomic`: files that are never half-written;
+  `check_writable`: an output path checked before any work.
+- `finite_or_none`: the lenient reading of a result number (NaN, inf -> None).
 - `data_file`, `gains_path`, `resolve_gains_path`, `DEFAULT_GAINS`: the
   packaged defaults (walktune/data, read with importlib.resources);
   `repo_configs_dir()`: the repository's configs/ folder (their user copies).
 - `load_initial_states`, `InitialStateSpec`: the paper's initial states.
 """
 from walktune.config._yaml import dump_yaml, load_yaml, parse_yaml
-from walktune.config.atomic import atomic_write, write_text_atomic
-from walktune.config.fields import NONNEGATIVE_HINT, Fields, check_keys, field_path, show_value, to_number
+from walktune.config.atomic import atomic_write, check_writable, write_text_atomic
+from walktune.config.fields import (
+    NONNEGATIVE_HINT,
+    Fields,
+    check_keys,
+    field_path,
+    finite_or_none,
+    show_value,
+    to_number,
+)
 from walktune.config.initial_states import (
     CONTACT_POINTS,
     InitialStateSpec,
@@ -37,10 +47,12 @@ __all__ = [
     "InitialStateSpec",
     "atomic_write",
     "check_keys",
+    "check_writable",
     "data_file",
     "default_initial_states_path",
     "dump_yaml",
     "field_path",
+    "finite_or_none",
     "gains_path",
     "load_initial_state_file",
     "load_initial_states",

@@ -15,7 +15,7 @@ from typing import IO
 
 from walktune.errors import ConfigError
 
-__all__ = ["atomic_write", "write_text_atomic"]
+__all__ = ["atomic_write", "check_writable", "write_text_atomic"]
 
 
 def _umask() -> int:
@@ -60,3 +60,16 @@ def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
     with atomic_write(path, "w") as handle:
         handle.write(text)
     return Path(path)
+
+
+def check_writable(path: str | os.PathLike, *, option: str, folder: bool = False) -> Path:
+    """`path` (a file, or a folder with `folder`) can be written later: the
+    nearest existing folder on its way up is a writable directory. Nothing is
+    created. Raises a one-line ConfigError naming `option` and the path."""
+    out = Path(path)
+    probe = out if folder else out.parent
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
+        raise ConfigError(f"{option} {os.fspath(path)}: cannot write there ({probe} is not a writable directory)")
+    return out

@@ -19,7 +19,7 @@ from typing import Any
 
 from walktune.errors import ConfigError
 
-__all__ = ["Fields", "check_keys", "to_number", "field_path", "show_value", "NONNEGATIVE_HINT"]
+__all__ = ["Fields", "check_keys", "finite_or_none", "to_number", "field_path", "show_value", "NONNEGATIVE_HINT"]
 
 _MISSING: Any = object()
 
@@ -80,6 +80,17 @@ def check_keys(
     for key in required:
         if key not in mapping:
             raise ConfigError(f"{source}: {field_path(where, key)}: missing (required)")
+
+
+def finite_or_none(x: Any) -> float | None:
+    """x as a float when it is a finite number, else None (NaN, inf, None,
+    text): the lenient reading of results and metrics for JSON and scores,
+    never of input (input goes through `to_number`, which names the field)."""
+    try:
+        v = float(x)
+    except (TypeError, ValueError):
+        return None
+    return v if math.isfinite(v) else None
 
 
 def to_number(

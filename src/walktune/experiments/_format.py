@@ -4,7 +4,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-__all__ = ["fixed", "percent", "signed_percent", "status_text", "relative", "finite_or_none"]
+__all__ = ["fixed", "percent", "signed_percent", "status_text", "relative"]
 
 
 def fixed(x: Any, digits: int = 2) -> str:
@@ -42,11 +42,3 @@ def relative(ours: float, paper: float | None) -> float:
         return math.nan
     return (ours - paper) / paper
 
-
-def finite_or_none(x: Any) -> float | None:
-    """x as a float for JSON, None when it is not a finite number."""
-    try:
-        v = float(x)
-    except (TypeError, ValueError):
-        return None
-    return v if math.isfinite(v) else None

@@ -24,7 +24,7 @@ from walktune.experiments import speed_range as _speed_range
 from walktune.experiments import speeds as _speeds
 from walktune.experiments import table3 as _table3
 from walktune.experiments import uncertainty as _uncertainty
-from walktune.experiments._format import finite_or_none as _num
+from walktune.config.fields import finite_or_none as _num
 from walktune.experiments._format import fixed as _f
 from walktune.experiments._format import percent as _pct
 from walktune.experiments._format import relative as _rel

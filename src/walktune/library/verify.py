@@ -19,11 +19,11 @@
 """
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from walktune.config.fields import finite_or_none as _num
 from walktune.library.spec import ModelErrorCheck, PushCheck
 
 __all__ = ["FIGURES", "CheckResult", "SimulatorChecks", "check_model_error", "check_pushes", "measure"]
@@ -83,14 +83,6 @@ def measure(gains: Any, scenarios: Sequence[Any], *, actuation: str, rollout: An
     for k in ("floquet_max", "push_forward", "push_backward"):
         out[k] = _num(stab.get(k))
     return out
-
-
-def _num(x: Any) -> float | None:
-    try:
-        v = float(x)
-    except (TypeError, ValueError):
-        return None
-    return v if math.isfinite(v) else None
 
 
 def check_pushes(gains: Any, check: PushCheck, *, actuation: str, workers: int = 1) -> CheckResult:

@@ -62,6 +62,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from walktune import interrupt
+from walktune.config.fields import finite_or_none as _finite
 from walktune.errors import WalktuneError
 from walktune.sim.result import WALKED, Push, RolloutResult
 from walktune.sim.status import Actuation, Status
@@ -397,15 +398,6 @@ def aggregate(rows: Sequence[Mapping[str, Any]], target_speed: float | None = No
         double_support=ds if ds is not None else DOUBLE_SUPPORT_PENALTY,
         **{k: float(v) for k, v in (stability or {}).items() if k in STABILITY_SCORES},
     )
-
-
-def _finite(x: Any) -> float | None:
-    """float(x) if finite, else None (NaN, inf, None, non-numbers)."""
-    try:
-        v = float(x)
-    except (TypeError, ValueError):
-        return None
-    return v if math.isfinite(v) else None
 
 
 def _scenario_metrics(
