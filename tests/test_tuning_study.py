@@ -1,9 +1,8 @@
 """Studies end to end on the fake rollout: every sampler, resumption,
-Ctrl-C, two workers, export -> evaluate, the identity check, and (when the
-simulator exists) the real rollout on a short horizon."""
+Ctrl-C, two workers, export -> evaluate, the identity check, and the real
+rollout on a short horizon."""
 from __future__ import annotations
 
-import importlib
 import math
 from dataclasses import replace
 
@@ -251,7 +250,7 @@ def test_export_then_evaluate_reproduces_the_trial_scores(spec, storage, tmp_pat
     study = load_study("tiny", storage)
     for trial in (pick_trial(study, None), study.trials[0]):
         out = tmp_path / f"trial{trial.number}.yaml"
-        provenance = export_trial(study, trial, out, storage, rollout=fake_rollout)
+        provenance = export_trial(study, trial, out, storage=storage, rollout=fake_rollout)
         gains, stored = Gains.load_with_provenance(out)
         assert stored["study"] == "tiny" and stored["trial"] == trial.number and stored["seed"] == spec.seed
         assert stored["scores"] == trial.user_attrs["scores"] == provenance["scores"]
@@ -285,7 +284,7 @@ def test_trials_of_the_fake_rollout_are_never_resumed_or_exported_as_real_ones(s
     with pytest.raises(ConfigError, match=r"rollout: differs from the study 'tiny'"):
         run_study(spec, n_trials=4, storage=storage, progress=False)  # the real simulator: refused before a rollout
     with pytest.raises(ConfigError, match="scored by a fake rollout .a testing hook., not by the real simulator"):
-        export_trial(study, study.trials[0], tmp_path / "x.yaml", storage)
+        export_trial(study, study.trials[0], tmp_path / "x.yaml", storage=storage)
     assert not (tmp_path / "x.yaml").exists() and len(load_study("tiny", storage).trials) == 3
 
 
@@ -305,23 +304,14 @@ def test_sqlite_storage_works_too(spec, tmp_path):
     assert len(_complete(optuna.load_study(study_name="tiny", storage=url))) == 3
 
 
-def _real_simulator() -> bool:
-    try:
-        walktune = importlib.import_module("walktune")
-        return hasattr(walktune, "simulate") and hasattr(walktune, "Biped") and hasattr(walktune, "initial_state")
-    except Exception:
-        return False
-
-
 @pytest.mark.slow  # the first run after a simulator change compiles its kernels (a minute or more)
-@pytest.mark.skipif(not _real_simulator(), reason="walktune.simulate is not there yet")
 def test_real_simulator_short_study_export_reproduces_scores(spec, storage, tmp_path):
     spec = replace(spec, scenarios=(Scenario("fig4", 1.5),), sampler="random")
     run_study(spec, n_trials=2, storage=storage, progress=False)
     study = load_study("tiny", storage)
     trial = study.trials[1]
     out = tmp_path / "real.yaml"
-    export_trial(study, trial, out, storage)
+    export_trial(study, trial, out, storage=storage)
     assert check_export(study, trial, out) == {}
 
 

@@ -40,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
     name, storage = resolve_study(args.study, args.storage)
     study = load_study(name, storage)
     trial = pick_trial(study, args.trial)
-    provenance = export_trial(study, trial, args.output, storage)
+    provenance = export_trial(study, trial, args.output, storage=storage)
     print(f"wrote {args.output}: trial #{trial.number} of {name}, scores "
           + ", ".join(f"{k} {v:.5g}" for k, v in provenance["scores"].items()))
     if args.check:

@@ -76,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     best = pick_trial(study, None)
     if args.export:
-        export_trial(study, best, args.export, storage)
+        export_trial(study, best, args.export, storage=storage)
         print(f"wrote {args.export} (trial #{best.number} of {spec.name})")
     if others:
         from walktune.tuning.compare import format_comparison, run_comparison

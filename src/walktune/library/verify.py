@@ -78,8 +78,8 @@ def measure(gains: Any, scenarios: Sequence[Any], *, actuation: str, rollout: An
     out["peak_torque"] = max(torques) if torques else None
     sc, row, result = results[0]
     fake = resolve_rollout(rollout) is not simulate_rollout
-    stab = stability_of(gains, sc, result, row, None, sc.actuation or actuation, ["floquet_max", "push_margin"],
-                        fake=fake)
+    stab = stability_of(gains, sc, result, row, biped=None, actuation=sc.actuation or actuation,
+                        names=["floquet_max", "push_margin"], fake=fake)
     for k in ("floquet_max", "push_forward", "push_backward"):
         out[k] = _num(stab.get(k))
     return out

@@ -77,7 +77,7 @@ class GainSetRun:
         }
 
 
-def comparison_scenarios(initials: Sequence[str] = ("fig4", "fig5", "fig6"), pushes: bool = False,
+def comparison_scenarios(initials: Sequence[str] = ("fig4", "fig5", "fig6"), *, pushes: bool = False,
                          duration: float = 10.0, actuation: str | None = None) -> tuple[Scenario, ...]:
     """A walk of `duration` s from each initial state and, with `pushes`, the
     paper's forward and backward pushes from each (module docstring)."""
@@ -96,6 +96,7 @@ def comparison_scenarios(initials: Sequence[str] = ("fig4", "fig5", "fig6"), pus
 def run_comparison(
     gain_sets: Sequence[tuple[str, Any]],
     scenarios: Sequence[Scenario],
+    *,
     actuation: str = "joints",
     target_speed: float | None = None,
     rollout: Rollout | None = None,
@@ -110,7 +111,7 @@ def run_comparison(
     for label, gains in gain_sets:
         rows, traces, results = [], {}, []
         for sc in scenarios:
-            metrics, result = run_scenario(gains, sc, biped, actuation, rollout)
+            metrics, result = run_scenario(gains, sc, biped=biped, actuation=actuation, rollout=rollout)
             rows.append(metrics)
             results.append(result)
             if result is not None and len(result.t):
@@ -118,11 +119,12 @@ def run_comparison(
         extra = None
         if stability:
             i = stability_scenario(scenarios)
-            got = stability_of(gains, scenarios[i], results[i], rows[i], biped, scenarios[i].actuation or actuation,
-                               ("floquet_max", "push_margin"), fake=resolve_rollout(rollout) is not simulate_rollout)
+            got = stability_of(gains, scenarios[i], results[i], rows[i], biped=biped,
+                               actuation=scenarios[i].actuation or actuation, names=("floquet_max", "push_margin"),
+                               fake=resolve_rollout(rollout) is not simulate_rollout)
             extra = {"floquet_max": got.get("floquet_max"), "push_forward": got.get("push_forward"),
                      "push_backward": got.get("push_backward")}
-        runs.append(GainSetRun(label, aggregate(rows, target_speed), traces, extra))
+        runs.append(GainSetRun(label, aggregate(rows, target_speed=target_speed), traces, extra))
     return runs
 
 

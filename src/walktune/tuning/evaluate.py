@@ -81,10 +81,13 @@ __all__ = [
     "Rollout",
     "RolloutError",
     "Scenario",
+    "aggregate",
     "evaluate",
     "resolve_rollout",
     "run_scenario",
     "simulate_rollout",
+    "stability_of",
+    "stability_scenario",
 ]
 
 log = logging.getLogger(__name__)
@@ -281,6 +284,7 @@ def resolve_rollout(rollout: Rollout | None = None) -> Rollout:
 def run_scenario(
     gains: Any,
     scenario: Scenario,
+    *,
     biped: Any = None,
     actuation: str = "joints",
     rollout: Rollout | None = None,
@@ -305,6 +309,7 @@ def run_scenario(
 def evaluate(
     gains: Any,
     scenarios: Sequence[Scenario],
+    *,
     biped: Any = None,
     actuation: str = "joints",
     target_speed: float | None = None,
@@ -322,16 +327,16 @@ def evaluate(
     """
     if not scenarios:
         raise ValueError("evaluate: no scenarios")
-    runs = [run_scenario(gains, sc, biped, actuation, rollout) for sc in scenarios]
+    runs = [run_scenario(gains, sc, biped=biped, actuation=actuation, rollout=rollout) for sc in scenarios]
     rows = tuple(row for row, _ in runs)
     wanted = [n for n in STABILITY_SCORES if n in scores]
     extra = None
     if wanted:
         i = stability_scenario(scenarios)
         sc = scenarios[i]
-        extra = stability_of(gains, sc, runs[i][1], rows[i], biped, sc.actuation or actuation, wanted,
-                             fake=resolve_rollout(rollout) is not simulate_rollout)
-    return aggregate(rows, target_speed, extra)
+        extra = stability_of(gains, sc, runs[i][1], rows[i], biped=biped, actuation=sc.actuation or actuation,
+                             names=wanted, fake=resolve_rollout(rollout) is not simulate_rollout)
+    return aggregate(rows, target_speed=target_speed, stability=extra)
 
 
 def stability_scenario(scenarios: Sequence[Scenario]) -> int:
@@ -339,8 +344,8 @@ def stability_scenario(scenarios: Sequence[Scenario]) -> int:
     return next((i for i, s in enumerate(scenarios) if not s.pushes), 0)
 
 
-def stability_of(gains: Any, scenario: Scenario, result: RolloutResult | None, row: Mapping[str, Any], biped: Any,
-                 actuation: str, names: Sequence[str], fake: bool = False) -> dict[str, float]:
+def stability_of(gains: Any, scenario: Scenario, result: RolloutResult | None, row: Mapping[str, Any], *,
+                 biped: Any, actuation: str, names: Sequence[str], fake: bool = False) -> dict[str, float]:
     """The asked stability scores (finite floats) of the gait of one
     scenario's rollout. With a fake or injected rollout (testing), a
     deterministic stand-in from its row: floquet_max = 0.2 + stride_spread,
@@ -362,7 +367,7 @@ def stability_of(gains: Any, scenario: Scenario, result: RolloutResult | None, r
                             names=names)
 
 
-def aggregate(rows: Sequence[Mapping[str, Any]], target_speed: float | None = None,
+def aggregate(rows: Sequence[Mapping[str, Any]], *, target_speed: float | None = None,
               stability: Mapping[str, float] | None = None) -> Evaluation:
     """Condense per-scenario metrics dicts into an Evaluation (module
     docstring); stability: the computed STABILITY_SCORES, if any."""

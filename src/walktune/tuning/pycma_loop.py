@@ -124,14 +124,8 @@ def _claim(worker: Any, spec: StudySpec, X: list[np.ndarray], key: tuple[int, in
         fail_trial(worker, trial, "a stray queued trial (not this pycma candidate)")
 
 
-def run_pycma(
-    worker: Any,
-    spec: StudySpec,
-    target: int,
-    deadline: float | None = None,
-    rollout: Rollout | None = None,
-    on_trial: Callable[[Any], None] | None = None,
-) -> str:
+def run_pycma(worker: Any, spec: StudySpec, target: int, *, deadline: float | None = None,
+              rollout: Rollout | None = None, on_trial: Callable[[Any], None] | None = None) -> str:
     """Run the shared pycma search (module docstring) as one worker until
     the study has `target` COMPLETE trials, or `deadline` (time.monotonic)
     passes. Returns 'timeout', '' or why pycma stopped.

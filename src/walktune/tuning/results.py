@@ -194,7 +194,7 @@ def trial_summary(study: Any, trial: Any) -> dict[str, Any]:
     }
 
 
-def export_trial(study: Any, trial: Any, path: str | os.PathLike, storage: str | None = None,
+def export_trial(study: Any, trial: Any, path: str | os.PathLike, *, storage: str | None = None,
                  rollout: Any = None) -> dict[str, Any]:
     """Write a trial's full gain set to `path` (the configs/gains layout) with
     provenance; returns the provenance mapping.
@@ -233,7 +233,7 @@ def export_trial(study: Any, trial: Any, path: str | os.PathLike, storage: str |
     return provenance
 
 
-def check_export(study: Any, trial: Any, path: str | os.PathLike, rollout: Any = None) -> dict[str, tuple]:
+def check_export(study: Any, trial: Any, path: str | os.PathLike, *, rollout: Any = None) -> dict[str, tuple]:
     """Re-simulate an exported gain file on the study's scenarios and compare
     with the trial: {score name: (stored, re-simulated)} for every score that
     differs (exact comparison); {} when the file reproduces the trial."""

@@ -97,6 +97,7 @@ class _Progress:
 
 def run_study(
     spec: StudySpec,
+    *,
     n_trials: int | None = None,
     workers: int = 1,
     storage: str | None = None,
@@ -130,11 +131,11 @@ def _run(spec: StudySpec, target: int, workers: int, storage: str | None, timeou
     start = time.monotonic()
     deadline = None if timeout is None else start + timeout
     if workers == 1:
-        worker = join_study(spec, storage, rollout=rollout)
+        worker = join_study(spec, storage=storage, rollout=rollout)
         study = worker.study
     else:
         with storage_lock(storage if storage is not None else spec.storage):
-            study, _ = open_study(spec, storage, rollout=rollout)
+            study, _ = open_study(spec, storage=storage, rollout=rollout)
     label = storage_label(storage if storage is not None else spec.storage)
     n_before = n_complete(study)
     if n_before >= target:

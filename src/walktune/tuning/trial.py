@@ -63,7 +63,7 @@ def record_evaluation(trial: Any, spec: StudySpec, evaluation: Evaluation) -> li
 
 
 def evaluate_params(
-    spec: StudySpec, params: Mapping[str, float], rollout: Rollout | None = None, biped: Any = None
+    spec: StudySpec, params: Mapping[str, float], *, rollout: Rollout | None = None, biped: Any = None
 ) -> Evaluation:
     """Score the base gains with `params` (flat names, angles in degrees) on the spec's scenarios."""
     gains = spec.base_gains.with_values(dict(params), source=f"{spec.source}: trial params")
@@ -80,5 +80,5 @@ class TrialObjective:
 
     def __call__(self, trial: Any) -> list[float] | float:
         params = {p.name: trial.suggest_float(p.name, p.low, p.high, log=p.log) for p in self.spec.space.parameters}
-        values = record_evaluation(trial, self.spec, evaluate_params(self.spec, params, self.rollout))
+        values = record_evaluation(trial, self.spec, evaluate_params(self.spec, params, rollout=self.rollout))
         return values if self.spec.multi_objective else values[0]

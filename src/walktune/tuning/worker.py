@@ -107,7 +107,7 @@ def _identity_difference(stored: Mapping[str, Any], current: Mapping[str, Any]) 
     return None
 
 
-def open_study(spec: StudySpec, storage: str | None = None, seed: int | None = None, heartbeat: bool = False,
+def open_study(spec: StudySpec, *, storage: str | None = None, seed: int | None = None, heartbeat: bool = False,
                retry: bool = False, rollout: Rollout | None = None) -> tuple[Any, str]:
     """(the Optuna study of `spec`, created or loaded, storage label).
 
@@ -205,14 +205,14 @@ class Worker:
             self.note(line)
 
 
-def join_study(spec: StudySpec, storage: str | None, note: Callable[[str], None] = lambda _m: None,
+def join_study(spec: StudySpec, *, storage: str | None, note: Callable[[str], None] = lambda _m: None,
                rollout: Rollout | None = None) -> Worker:
     """Open the study as a worker: storage with heartbeat (database storages),
     a slot, a seeded sampler, stale trials of dead workers failed."""
     url = storage if storage is not None else spec.storage
     retry = spec.sampler != "pycma"  # pycma re-evaluates a lost candidate itself
     with storage_lock(url):
-        study, _ = open_study(spec, storage, heartbeat=True, retry=retry, rollout=rollout)
+        study, _ = open_study(spec, storage=storage, heartbeat=True, retry=retry, rollout=rollout)
         heartbeat = is_heartbeat_enabled(study._storage)
         slot, record = claim_slot(study)
         worker = Worker(study, url, slot, record, heartbeat, retry, note)
@@ -281,7 +281,7 @@ def run_trial(worker: Worker, spec: StudySpec, trial: Any, rollout: Rollout | No
     try:
         with _heartbeat(worker, trial):
             params = {p.name: trial.suggest_float(p.name, p.low, p.high, log=p.log) for p in spec.space.parameters}
-            evaluation = evaluate_params(spec, params, rollout)
+            evaluation = evaluate_params(spec, params, rollout=rollout)
     except RolloutError as exc:
         fail_trial(worker, trial, str(exc))
         worker.note(f"trial {trial.number} FAIL: {exc}")

@@ -82,7 +82,7 @@ def _work(spec: Any, storage: str | None, target: int, deadline: float | None, r
 
     try:
         with quiet_optuna():
-            worker = join_study(spec, storage, note, rollout)
+            worker = join_study(spec, storage=storage, note=note, rollout=rollout)
             note(f"joined as slot {worker.slot}")
             run_here(worker, spec, target, deadline, rollout, None)
     except interrupt.Interrupted as exc:
