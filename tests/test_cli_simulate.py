@@ -7,6 +7,7 @@ import math
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -162,18 +163,22 @@ def test_errors_of_a_subcommand_map_to_exit_status(capsys, monkeypatch):
         assert (code, err) == (status, text)
 
 
-def test_registry_skips_modules_not_written_yet():
+def test_registry_registers_every_subcommand_in_order():
     parser = cli.build_parser()
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    assert "simulate" in sub.choices
-    for name in cli.SUBCOMMANDS:
-        present = __import__("importlib.util").util.find_spec(f"walktune.cli.{name}") is not None
-        assert (name in sub.choices) == present
+    assert tuple(sub.choices) == cli.SUBCOMMANDS
+    listed = {p.stem for p in Path(cli.__file__).parent.glob("*.py") if not p.stem.startswith("_")}
+    assert listed == set(cli.SUBCOMMANDS)  # no subcommand module left out of the list
 
 
 def test_push_spec():
     assert _common.push_spec("5.1:0.2:200") == (5.1, 0.2, 200.0, 0.0)
     assert _common.push_spec("4:0.2:-200:10") == (4.0, 0.2, -200.0, 10.0)
+    for text, message in [("-1:0.2:200", "'-1:0.2:200': the push cannot start before t = 0"),
+                          ("5:0:200", "'5:0:200': the push duration must be > 0")]:
+        with pytest.raises(argparse.ArgumentTypeError) as err:
+            _common.push_spec(text)
+        assert str(err.value) == message
 
 
 def test_initial_from_a_yaml_file(tmp_path):
@@ -218,15 +223,7 @@ def test_metrics_json_and_table():
     assert len({line.index(line.split()[1]) for line in lines}) == 1  # values aligned in one column
 
 
-def _simulator_or_skip():
-    try:
-        from walktune import Biped, initial_state, simulate  # noqa: F401
-    except ImportError as exc:
-        pytest.skip(f"walktune.simulate is not importable yet ({exc}); the lead's simulator will enable this test")
-
-
 def test_simulate_end_to_end_json_and_out(capsys, tmp_path):
-    _simulator_or_skip()
     import numpy as np
 
     from walktune.sim.status import Status

@@ -39,7 +39,7 @@ def test_configs_are_the_package_data():
 
 
 def test_package_data_is_declared_in_pyproject():
-    tomllib = pytest.importorskip("tomllib")  # Python 3.11+
+    import tomllib  # Python >= 3.11, as pyproject.toml requires
 
     patterns = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["walktune"]
     data = ROOT / "src" / "walktune"

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import importlib.util
 import logging
 import sys
 from collections.abc import Sequence
@@ -22,8 +21,9 @@ __all__ = ["main", "build_parser", "SUBCOMMANDS"]
 # The subcommands, in the order `walktune --help` lists them. Each one is a
 # module walktune.cli.<name> exposing `register(subparsers)`, which adds its
 # parser (subparsers.add_parser(name, ...)) and sets `func=<run(args) -> int>`
-# with set_defaults. A name whose module does not exist yet is skipped, so a
-# subcommand is added by writing cli/<name>.py (and its name here if new).
+# with set_defaults. A subcommand is added by writing cli/<name>.py and its
+# name here; a listed module that is missing is an ImportError, never a
+# subcommand silently left out.
 # Every listed module is imported for `walktune --help`: keep heavy imports
 # (numpy, casadi, optuna, matplotlib, the simulator) inside the run function.
 SUBCOMMANDS = ("simulate", "animate", "tune", "studies", "best", "export", "compare", "reproduce", "push", "uncertainty",
@@ -57,17 +57,14 @@ class _Version(argparse.Action):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The full parser, with every subcommand module that exists registered."""
+    """The full parser, with every subcommand of SUBCOMMANDS registered."""
     parser = _Parser(prog="walktune", description=_DESCRIPTION)
     parser.add_argument("--version", action=_Version, help="print the version and exit")
     parser.add_argument("-v", "--verbose", action="count", default=0,
                         help="log progress to stderr (-v info, -vv debug)")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name in SUBCOMMANDS:
-        module_name = f"{__name__}.{name}"
-        if importlib.util.find_spec(module_name) is None:
-            continue  # not written yet
-        importlib.import_module(module_name).register(subparsers)
+        importlib.import_module(f"{__name__}.{name}").register(subparsers)
     return parser
 
 
