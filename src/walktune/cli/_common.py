@@ -53,12 +53,17 @@ MAX_SLOPE_DEG = 45.0
 # ---- argparse types (errors become one-line usage errors, exit 2) -------------
 
 
+def _parse(text: str, convert: Any, noun: str) -> Any:
+    """convert(text), or a usage error "expected {noun}, got 'text'"."""
+    try:
+        return convert(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected {noun}, got {text!r}") from None
+
+
 def positive_int(text: str) -> int:
     """A whole number >= 1 (counts: workers, trials, runs)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    value = _parse(text, int, "a whole number")
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
     return value
@@ -66,29 +71,27 @@ def positive_int(text: str) -> int:
 
 def finite_float(text: str) -> float:
     """A finite number (rejects nan, inf)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    value = _parse(text, float, "a number")
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
     return value
 
 
+def _float_above(text: str, bound: float, *, strict: bool) -> float:
+    value = finite_float(text)
+    if value < bound or (strict and value == bound):
+        raise argparse.ArgumentTypeError(f"expected a number {'>' if strict else '>='} {bound:g}, got {text!r}")
+    return value
+
+
 def positive_float(text: str) -> float:
     """A finite number > 0."""
-    value = finite_float(text)
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
-    return value
+    return _float_above(text, 0.0, strict=True)
 
 
 def nonnegative_float(text: str) -> float:
     """A finite number >= 0."""
-    value = finite_float(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}")
-    return value
+    return _float_above(text, 0.0, strict=False)
 
 
 def push_spec(text: str) -> tuple[float, float, float, float]:
@@ -117,14 +120,19 @@ def push_spec(text: str) -> tuple[float, float, float, float]:
 # ---- the arguments of a rollout ---------------------------------------------------
 
 
-def add_run_arguments(parser: argparse.ArgumentParser, duration: float = 10.0) -> None:
-    """Add --gains, --initial, --duration, --actuation, --slope, --dt, --push, --biped."""
+def _add_gains_and_initial(parser: argparse.ArgumentParser) -> None:
+    """--gains and --initial (the gait and its start), for both argument sets below."""
     parser.add_argument("--gains", metavar="YAML", default=None,
                         help="gain file, or the name of a packaged set such as table3 (default: table2,"
                              " the paper's Table II)")
     parser.add_argument("--initial", metavar="NAME|YAML", default="fig4",
                         help="initial state: a name from configs/initial_states.yaml (fig4, fig5, fig6)"
                              " or a YAML file with q: (default: fig4)")
+
+
+def add_run_arguments(parser: argparse.ArgumentParser, duration: float = 10.0) -> None:
+    """Add --gains, --initial, --duration, --actuation, --slope, --dt, --push, --biped."""
+    _add_gains_and_initial(parser)
     parser.add_argument("--duration", type=positive_float, default=duration, metavar="S",
                         help=f"simulated time, s (default: {duration:g})")
     parser.add_argument("--actuation", choices=("joints", "ideal"), default="joints",
@@ -147,12 +155,7 @@ ACTUATION_CHOICES = ("joints", "ideal", "both")
 
 def add_gait_arguments(parser: argparse.ArgumentParser, sim_duration: float) -> None:
     """--gains, --initial, --actuation, --sim-duration (the gait of an experiment)."""
-    parser.add_argument("--gains", metavar="YAML", default=None,
-                        help="gain file, or the name of a packaged set such as table3 (default: table2,"
-                             " the paper's Table II)")
-    parser.add_argument("--initial", metavar="NAME|YAML", default="fig4",
-                        help="initial state: fig4, fig5, fig6 (configs/initial_states.yaml) or a YAML file with q:"
-                             " (default: fig4)")
+    _add_gains_and_initial(parser)
     parser.add_argument("--actuation", choices=ACTUATION_CHOICES, default="joints",
                         help="joints: eq. (15) torques drive the joints; ideal: Q_d drives the model; both"
                              " (default: joints)")
