@@ -60,7 +60,7 @@ def test_run_uncertainty_is_seeded_and_reproducible():
     assert [t.draw for t in first.trials] == [t.draw for t in again.trials]
     for a, b in zip(first.trials, again.trials):
         np.testing.assert_array_equal(a.summary.qdot, b.summary.qdot)
-        assert math.isfinite(a.pd_min_run) and a.pd_min_run > PD_FLOOR
+        assert math.isfinite(a.summary.pd_min) and a.summary.pd_min > PD_FLOOR
     assert first.ideal_effective()  # the model error changes the ideal-side runs
     assert first.walked + first.stalled + first.falls == 2 and len(first.fall_times()) == first.falls
     assert first.nominal.t[-1] == pytest.approx(0.4)

@@ -61,18 +61,19 @@ class Settings:
 
 @dataclass
 class Reproduction:
-    """The results of the experiments that ran (None for the others), the
+    """The results of the experiments that ran, by name in EXPERIMENTS (also
+    read as attributes: `rep.speeds`, None for one that did not run), the
     figures written, the settings and the wall time per experiment (s)."""
 
     settings: Settings
-    speeds: Any = None
-    table3: Any = None
-    pushes: Any = None
-    uncertainty: Any = None
-    slopes: Any = None
-    speed_range: Any = None
+    results: dict[str, Any] = field(default_factory=dict)
     figures: dict[str, list[Path]] = field(default_factory=dict)
     wall: dict[str, float] = field(default_factory=dict)
+
+    def __getattr__(self, name: str) -> Any:
+        if name in EXPERIMENTS:
+            return self.results.get(name)
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
 
 def parse_only(text: str | None) -> tuple[str, ...]:
@@ -117,28 +118,28 @@ def run_experiments(settings: Settings, progress: bool = False, figures_dir: Pat
         t0 = time.perf_counter()
         log.info("experiment %s", name)
         if name == "speeds":
-            rep.speeds = run_speeds(s.modes, s.gait_duration, s.workers, progress)
+            rep.results[name] = run_speeds(s.modes, s.gait_duration, s.workers, progress)
             if draw:
                 rep.figures[name] = F.speeds_figures(rep.speeds, figures_dir, biped)
         elif name == "table3":
-            rep.table3 = run_table3(s.modes, s.gait_duration, s.workers, progress)
+            rep.results[name] = run_table3(s.modes, s.gait_duration, s.workers, progress)
             if draw:
                 rep.figures[name] = F.table3_figures(rep.table3, figures_dir, biped)
         elif name == "pushes":
-            rep.pushes = run_pushes(s.modes, s.push_duration, s.push_window, s.workers, progress, s.push_times)
+            rep.results[name] = run_pushes(s.modes, s.push_duration, s.push_window, s.workers, progress, s.push_times)
             if draw:
                 rep.figures[name] = F.pushes_figures(rep.pushes, figures_dir)
         elif name == "uncertainty":
-            rep.uncertainty = run_uncertainty(s.trials, s.sigma, s.seed, s.modes, "normal", s.uncertainty_duration,
-                                              s.workers, progress)
+            rep.results[name] = run_uncertainty(s.trials, s.sigma, s.seed, s.modes, "normal", s.uncertainty_duration,
+                                                 s.workers, progress)
             if draw:
                 rep.figures[name] = F.uncertainty_figures(rep.uncertainty, figures_dir)
         elif name == "slopes":
-            rep.slopes = run_slopes(s.modes, s.gait_duration, s.workers, progress)
+            rep.results[name] = run_slopes(s.modes, s.gait_duration, s.workers, progress)
             if draw:
                 rep.figures[name] = F.slopes_figures(rep.slopes, figures_dir, biped)
         elif name == "speed_range":
-            rep.speed_range = run_speed_range(s.modes, s.sweeps, "normal", s.sweep_duration, s.workers, progress)
+            rep.results[name] = run_speed_range(s.modes, s.sweeps, "normal", s.sweep_duration, s.workers, progress)
         rep.wall[name] = time.perf_counter() - t0
     return rep
 

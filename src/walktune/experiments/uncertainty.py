@@ -79,18 +79,14 @@ def trial_seed(seed: int, trial: int, attempt: int = 0) -> int:
 class Trial:
     """One run: index, the draw used, how many draws were rejected before it
     (non-PD along the nominal run), the smallest eigenvalue of the
-    controller's M along the nominal run and along its own run, and the
-    rollout's summary (coarse trajectory)."""
+    controller's M along the nominal run, and the rollout's summary (coarse
+    trajectory; `summary.pd_min` is that eigenvalue along its own run)."""
 
     index: int
     draw: ModelDraw
     rejected: int
     pd_min_nominal: float
     summary: RolloutSummary
-
-    @property
-    def pd_min_run(self) -> float:
-        return self.summary.pd_min
 
 
 @dataclass(frozen=True)
@@ -142,7 +138,7 @@ class UncertaintyResult:
     @property
     def non_pd_runs(self) -> int:
         """Accepted runs whose controller M had an eigenvalue <= PD_FLOOR somewhere on their own run."""
-        return sum(math.isfinite(t.pd_min_run) and t.pd_min_run <= PD_FLOOR for t in self.trials)
+        return sum(math.isfinite(t.summary.pd_min) and t.summary.pd_min <= PD_FLOOR for t in self.trials)
 
     def ideal_effective(self, tol: float = 1e-9) -> bool:
         """True when some trial's trajectory differs from the nominal one (in

@@ -96,34 +96,12 @@ def fake_rollout(biped: Any, gains: Any, scenario: Any, actuation: str) -> Rollo
     qdot[:, 0] = vx
     q[:, 0] = np.concatenate(([0.0], np.cumsum(0.5 * (vx[1:] + vx[:-1]) * np.diff(t))))
     q[:, 1] = 1.2
-    metrics = {
-        "status": status,
-        "actuation": actuation,
-        "speed": speed,
-        "cot_positive": cot,
-        "cot_absolute": 1.3 * cot,
-        "cot_elements": 1.1 * cot,
-        "double_support": 0.1 + 0.1 * (1.0 - min(max(m, 0.0), 1.0)),
-        "steps": int(t_end / 0.55),
-        "step_length": speed * 0.55,
-        "step_period": 0.55,
-        "peak_torque": 0.2 * k,
-        "impacts": int(t_end / 0.55),
-        "ground_pull": 0.0,
-        "t_end": t_end,
-        "stride_spread": 0.01 + 0.1 * (1.0 - m) if walking else float("nan"),
-    }
-    return RolloutResult(
-        status=status,
-        reason=reason,
-        t_end=t_end,
-        actuation=actuation,
-        t=t,
-        q=q,
-        qdot=qdot,
-        u=np.zeros((n, 6)),
-        active=np.zeros(n, dtype=int),
-        leg_states=np.ones((n, 2), dtype=int),
-        events=(),
-        metrics=metrics,
-    )
+    steps = int(t_end / 0.55)
+    metrics = dict(  # a subset of the simulator's `walktune.sim.metrics.Metrics` fields, with made-up values
+        status=status, actuation=actuation, speed=speed, cot_positive=cot, cot_absolute=1.3 * cot,
+        cot_elements=1.1 * cot, double_support=0.1 + 0.1 * (1.0 - min(max(m, 0.0), 1.0)), steps=steps,
+        step_length=speed * 0.55, step_period=0.55, peak_torque=0.2 * k, impacts=steps, ground_pull=0.0, t_end=t_end,
+        stride_spread=0.01 + 0.1 * (1.0 - m) if walking else float("nan"))
+    return RolloutResult(status=status, reason=reason, t_end=t_end, actuation=actuation, t=t, q=q, qdot=qdot,
+                         u=np.zeros((n, 6)), active=np.zeros(n, dtype=int), leg_states=np.ones((n, 2), dtype=int),
+                         events=(), metrics=metrics)
