@@ -11,6 +11,7 @@ from walktune.cli._common import positive_int  # one definition for every subcom
 
 __all__ = [
     "add_storage_argument",
+    "add_study_arguments",
     "check_output_file",
     "dashboard_hint",
     "positive_int",
@@ -29,6 +30,12 @@ _STORAGE_HELP = (
 
 def add_storage_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--storage", metavar="URL", default=None, help=_STORAGE_HELP)
+
+
+def add_study_arguments(parser: argparse.ArgumentParser) -> None:
+    """STUDY (a stored study's name, or its study file; `resolve_study`) and --storage."""
+    parser.add_argument("study", metavar="STUDY", help="study name (or its study file)")
+    add_storage_argument(parser)
 
 
 def check_output_file(path: str, option: str) -> None:

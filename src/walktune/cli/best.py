@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from walktune.cli._tuning import add_storage_argument
+from walktune.cli._tuning import add_study_arguments
 
 _HELP = "show the best trial (or the Pareto front) of a study"
 _DESCRIPTION = (
@@ -17,8 +17,7 @@ _DESCRIPTION = (
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `best` subcommand."""
     parser = subparsers.add_parser("best", help=_HELP, description=_DESCRIPTION)
-    parser.add_argument("study", metavar="STUDY", help="study name (or its study file)")
-    add_storage_argument(parser)
+    add_study_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(func=run)
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from walktune.cli._tuning import add_storage_argument
+from walktune.cli._tuning import add_study_arguments
 
 _HELP = "write a trial's complete gain file (configs/gains layout) with provenance"
 _DESCRIPTION = (
@@ -17,8 +17,7 @@ _DESCRIPTION = (
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `export` subcommand."""
     parser = subparsers.add_parser("export", help=_HELP, description=_DESCRIPTION)
-    parser.add_argument("study", metavar="STUDY", help="study name (or its study file)")
-    add_storage_argument(parser)
+    add_study_arguments(parser)
     parser.add_argument("--trial", type=int, default=None, metavar="N",
                         help="the trial number (default: the best feasible trial)")
     parser.add_argument("-o", "--output", metavar="FILE.yaml", required=True, help="the gain file to write")

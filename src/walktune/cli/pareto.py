@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from walktune.cli._tuning import add_storage_argument
+from walktune.cli._tuning import add_study_arguments
 
 _HELP = "draw the Pareto front of a multi-objective study, with gain sets marked on it"
 _DESCRIPTION = (
@@ -29,8 +29,7 @@ def _mark(text: str) -> tuple[str, str, str | None]:
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `pareto` subcommand."""
     parser = subparsers.add_parser("pareto", help=_HELP, description=_DESCRIPTION)
-    parser.add_argument("study", metavar="STUDY", help="study name (or its study file)")
-    add_storage_argument(parser)
+    add_study_arguments(parser)
     parser.add_argument("--out", metavar="FILE.png", required=True, help="the plot to write (PNG)")
     parser.add_argument("--mark", metavar="LABEL=GAINS.yaml[@MODE]", type=_mark, action="append", default=[],
                         help="a gain file to evaluate and place on the plot (repeatable); about 30 s each when the"
