@@ -11,6 +11,7 @@ from walktune.cli._common import positive_int  # one definition for every subcom
 
 __all__ = [
     "add_storage_argument",
+    "add_study_arguments",
     "check_output_file",
     "dashboard_hint",
     "positive_int",
@@ -31,20 +32,23 @@ def add_storage_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--storage", metavar="URL", default=None, help=_STORAGE_HELP)
 
 
+def add_study_arguments(parser: argparse.ArgumentParser) -> None:
+    """STUDY (a stored study's name, or its study file; `resolve_study`) and --storage."""
+    parser.add_argument("study", metavar="STUDY", help="study name (or its study file)")
+    add_storage_argument(parser)
+
+
 def check_output_file(path: str, option: str) -> None:
     """An output file that can be written later (checked before a study runs; nothing is created)."""
     import os
 
+    from walktune.config.atomic import check_writable
     from walktune.errors import ConfigError
 
     out = Path(path)
     if out.is_dir():
         raise ConfigError(f"{option} {path}: is a directory, expected a file path")
-    probe = out.parent
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
-        raise ConfigError(f"{option} {path}: cannot write there ({probe} is not a writable directory)")
+    check_writable(path, option=option)
     if out.exists() and not os.access(out, os.W_OK):
         raise ConfigError(f"{option} {path}: exists and is not writable")
 

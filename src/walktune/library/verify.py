@@ -19,11 +19,11 @@
 """
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from walktune.config.fields import finite_or_none as _num
 from walktune.library.spec import ModelErrorCheck, PushCheck
 
 __all__ = ["FIGURES", "CheckResult", "SimulatorChecks", "check_model_error", "check_pushes", "measure"]
@@ -78,19 +78,11 @@ def measure(gains: Any, scenarios: Sequence[Any], *, actuation: str, rollout: An
     out["peak_torque"] = max(torques) if torques else None
     sc, row, result = results[0]
     fake = resolve_rollout(rollout) is not simulate_rollout
-    stab = stability_of(gains, sc, result, row, None, sc.actuation or actuation, ["floquet_max", "push_margin"],
-                        fake=fake)
+    stab = stability_of(gains, sc, result, row, biped=None, actuation=sc.actuation or actuation,
+                        names=["floquet_max", "push_margin"], fake=fake)
     for k in ("floquet_max", "push_forward", "push_backward"):
         out[k] = _num(stab.get(k))
     return out
-
-
-def _num(x: Any) -> float | None:
-    try:
-        v = float(x)
-    except (TypeError, ValueError):
-        return None
-    return v if math.isfinite(v) else None
 
 
 def check_pushes(gains: Any, check: PushCheck, *, actuation: str, workers: int = 1) -> CheckResult:
