@@ -112,7 +112,7 @@ def test_workers_started_at_once_on_an_empty_database_share_n_trials(tmp_path, p
 
 def test_a_worker_killed_mid_study_has_its_trial_failed_and_retried(tmp_path, pg_url):
     study = _study_file(tmp_path, n_trials=12)
-    procs = [_start(["tune", study, "--storage", pg_url, "--no-progress"], delay=0.3) for _ in range(2)]
+    procs = [_start(["tune", study, "--storage", pg_url, "--no-progress"], delay=1.0) for _ in range(2)]
     seen = []
     _wait_for(lambda: len(seen.append(_running_pids(pg_url)) or seen[-1]) == 2, what="two running trials")
     victim = next(p for p in procs if p.pid in seen[-1])
