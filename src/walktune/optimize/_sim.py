@@ -22,7 +22,8 @@ from walktune.sim import kernels as _K
 from walktune.sim.layout import P as _P
 from walktune.sim.simulator import SimOptions, _Rollout
 
-__all__ = ["AUX", "BIG", "NG", "NX", "N_GAINS", "FlowFactory", "ModeFlags", "SimOptions", "gain_table", "select_mode"]
+__all__ = ["AUX", "BIG", "NG", "NX", "N_GAINS", "FlowFactory", "ModeFlags", "SimOptions", "cache_dir", "check_compiler",
+           "gain_table", "select_mode"]
 
 AUX = _K.AUX
 NG = _K.NG
@@ -30,6 +31,9 @@ NX = _K.NX
 BIG = _K.BIG
 N_GAINS = _P.entry("gains").size
 gain_table = _K.gain_table
+#: the compiled-kernel cache folder and the C compiler check (`walktune.sim.kernels`)
+cache_dir = _K.cache_dir
+check_compiler = _K._check_compiler
 
 
 @dataclass(frozen=True)
@@ -48,7 +52,7 @@ class ModeFlags:
         return "qp" if self.slide else "joints"
 
 
-def select_mode(biped, gains, actuation: str, x, *, act: int | None = None,
+def select_mode(biped, gains, actuation: str, x, *, act: int | None = None, slide: int | None = None,
                 options: SimOptions | None = None) -> ModeFlags:
     """The consistent mode the simulator selects at state x (18,) after an
     event (`_Rollout.select`; no-slip anchors taken at x).
@@ -60,6 +64,12 @@ def select_mode(biped, gains, actuation: str, x, *, act: int | None = None,
     act given, the mode is the first of the simulator's candidate modes
     (`walktune.sim.modes.candidate_modes`, its order of preference) that has
     this held set and is consistent, else the least violating one with it.
+
+    slide: the sliding set (bit mask) the rollout reported for the event
+    (a 'mode' event's detail), or None. At a force guard's zero the fresh
+    selection can keep the force held (its no-slip anchors are x's, not the
+    rollout's), so a reported set wins: the mode is (act, slide) with the
+    freshly selected forward flags.
     """
     from walktune.sim import reset
     from walktune.sim.layout import AUX as _AUX
@@ -70,7 +80,11 @@ def select_mode(biped, gains, actuation: str, x, *, act: int | None = None,
     ro = _Rollout(biped, gains, actuation=actuation, slope=0.0, pushes=(), controller_model=None, options=opt,
                   duration=1.0, x0=x)
     m = ro.select(x, 0.0)
-    if act is not None and int(m.act) != int(act):
+    if act is not None and slide is not None:
+        from walktune.sim.modes import Mode
+
+        m = Mode(int(act), int(slide), int(m.fwd))
+    elif act is not None and int(m.act) != int(act):
         geo = ro.flow.geometry(x)
         cand = reset.candidates(_AUX.get(geo, "gap"), _AUX.get(geo, "gap_rate"), touch_gap=opt.touch_gap,
                                 touch_vel=opt.touch_vel) | int(act)
@@ -110,14 +124,22 @@ class FlowFactory:
         self.h_min = opt.h_min
         self.blend_states = float(opt.blend_states)
 
+    #: entries of the gain table (`walktune.sim.layout.P`)
+    n_table = N_GAINS
+
     def parameters(self, mode: ModeFlags, table, anchors):
         """p (NP,) of the kernels for a mode: flags as numbers, table (67,)
         and anchors (4,) symbolic, level ground, no push, exact model."""
+        flags = ca.DM(np.r_[[float(mode.act >> i & 1) for i in range(6)], [float(mode.slide >> i & 1) for i in range(6)],
+                            [float(v) for v in mode.mon], [float(mode.fwd & 1), float(mode.fwd >> 1 & 1)]])
+        return self.parameters_of(flags, table, anchors)
+
+    def parameters_of(self, flags, table, anchors):
+        """p (NP,) of the kernels from the mode's 20 flags (act, slide, mon,
+        fwd; numbers or symbols), table (67,) and anchors (4,): level
+        ground, no push, exact model."""
         parts = {
-            "act": ca.DM([float(mode.act >> i & 1) for i in range(6)]),
-            "slide": ca.DM([float(mode.slide >> i & 1) for i in range(6)]),
-            "mon": ca.DM([float(v) for v in mode.mon]),
-            "fwd": ca.DM([float(mode.fwd & 1), float(mode.fwd >> 1 & 1)]),
+            "act": flags[0:6], "slide": flags[6:12], "mon": flags[12:18], "fwd": flags[18:20],
             "gains": table, "slope": 0.0, "fx": 0.0, "fy": 0.0, "anchors": anchors,
             "baumgarte": self.baumgarte, "h_min": self.h_min, "blend_states": self.blend_states,
             "err_M": ca.DM.ones(_P.entry("err_M").size), "err_A": ca.DM.ones(_P.entry("err_A").size),

@@ -11,6 +11,7 @@ sliding or a forward guard reaches 0; no impact).
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from itertools import pairwise
 
@@ -103,12 +104,23 @@ def _recorded_act(res, t: float) -> int | None:
     return int(res.active[i])
 
 
+def _reported_mode(event) -> tuple[int | None, int | None]:
+    """(act, slide) bit masks that a 'mode' event's detail reports
+    ('act=110011 slide=000010', `walktune.sim.reset.event_kind`), else (None, None)."""
+    m = re.fullmatch(r"act=([01]{6}) slide=([01]{6})", event.detail) if event.kind == "mode" else None
+    return (int(m.group(1), 2), int(m.group(2), 2)) if m else (None, None)
+
+
 def _phases_between(biped, gains, actuation, res, t1, t2):
     evs = [e for e in res.events if t1 - 1e-12 <= e.t <= t2 + 1e-12]
     phases = []
     for a, b in pairwise(evs):
         x = np.r_[a.q, a.qdot]
-        mode = select_mode(biped, gains, actuation, x, act=_recorded_act(res, a.t))
+        act, slide = _reported_mode(a)
+        if act is not None and act != _recorded_act(res, a.t):
+            raise StartGaitError(f"the event at t = {a.t:.6f} s reports act={act:06b}, the rollout recorded"
+                                 f" {_recorded_act(res, a.t)}: cannot read its mode")
+        mode = select_mode(biped, gains, actuation, x, act=_recorded_act(res, a.t), slide=slide)
         dur = b.t - a.t
         if dur <= 0:
             raise StartGaitError(f"two events at the same time t = {a.t:.6f} s: cannot read a phase between them")
