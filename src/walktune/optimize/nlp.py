@@ -33,6 +33,7 @@ import numpy as np
 
 from walktune.contact.constraints import active_rows
 from walktune.contact.impact import impact as impact_numeric
+from walktune.optimize._compiled import CompiledFlows, mode_flags
 from walktune.optimize._sim import AUX, BIG, NG, FlowFactory, gain_table
 from walktune.optimize.selection import GainSelection
 from walktune.optimize.sequence import Stride
@@ -49,9 +50,6 @@ OBJECTIVES = ("cot", "cot_absolute", "feasibility")
 _FORCE_SCALE, _GAP_SCALE = 1e-2, 10.0
 #: slack unit: 100 W
 _POWER_UNIT = 100.0
-#: per-node functions: derivatives through their full (SX) Jacobian, which is
-#: cheaper here than many directional sweeps
-_FN_OPTS = {"jac_penalty": 0.0}
 _LEAD = 1e-3
 #: the guards of the held-or-free constraints and the last sliding entry (`walktune.sim.layout.GUARDS`)
 _CONTACT, _SLIDE_HI = GUARDS.slice("contact"), GUARDS.slice("slide_hi")
@@ -82,6 +80,8 @@ class _PhaseData:
     reset: ca.Function | None = None   # (x_pre) -> x_post, impulse (>=0 rows), separation
     n_imp: int = 0
     n_sep: int = 0
+    comp: CompiledFlows | None = None   # the variant's compiled flow and node functions
+    flags: ca.DM | None = None          # the phase's mode as numbers (`_compiled.mode_flags`)
 
 
 @dataclass
@@ -103,6 +103,9 @@ class NLPSolution:
     w: np.ndarray
     lam_g: np.ndarray | None = None
     max_violation: float = math.nan
+    #: per callback of IPOPT (CasADi's stats: nlp_f, nlp_g, nlp_grad_f,
+    #: nlp_jac_g, and total): (wall s, CPU s, evaluations)
+    timing: dict = field(default_factory=dict)
 
 
 class StrideNLP:
@@ -134,29 +137,30 @@ class StrideNLP:
         self.table0, self.P, self.scale = table0, P, selection.scale
         self.z0 = selection.to_z(selection.start)
         self.phases: list[_PhaseData] = []
-        x, z, an, hh = ca.SX.sym("x", 18), ca.SX.sym("z", nz), ca.SX.sym("anchors", 4), ca.SX.sym("h")
+        x, z, an = ca.SX.sym("x", 18), ca.SX.sym("z", nz), ca.SX.sym("anchors", 4)
         table = ca.DM(table0) + ca.DM(P) @ (ca.DM(self.scale) * z)
+        xm, zm, anm, hm = ca.MX.sym("x", 18), ca.MX.sym("z", nz), ca.MX.sym("anchors", 4), ca.MX.sym("h")
         for k, ph in enumerate(stride.phases):
             variant = ph.mode.variant(actuation)
             n = max(3, math.ceil(ph.duration / h))
-            f = lambda xx, mode=ph.mode, v=variant: self.ff.flow(xx, mode, table, an, v, False)
-            k1 = f(x)
-            k2 = f(x + hh / 2 * k1)
-            k3 = f(x + hh / 2 * k2)
-            k4 = f(x + hh * k3)
-            step = ca.Function(f"wt_opt_step{k}", [x, z, an, hh], [x + hh / 6 * (k1 + 2 * k2 + 2 * k3 + k4)],
-                               ["x", "z", "anchors", "h"], ["x_next"], _FN_OPTS)
-            _, guards, aux = self.ff.flow(x, ph.mode, table, an, variant, True)
-            power = aux[AUX["u"]] * aux[AUX["omega"]]
-            node = ca.Function(f"wt_opt_node{k}", [x, z, an], [guards, power], ["x", "z", "anchors"],
-                               ["guards", "power"], _FN_OPTS)
+            comp = CompiledFlows.for_variant(biped, variant, self.ff)
+            flags = ca.DM(mode_flags(ph.mode))
+            step = ca.Function(f"wt_opt_step{k}", [xm, zm, anm, hm], [_rk4(comp.flow, xm, self.table_of(zm), anm,
+                                                                           flags, hm)],
+                               ["x", "z", "anchors", "h"], ["x_next"])
+            node = ca.Function(f"wt_opt_node{k}", [xm, zm, anm], [*comp.node(xm, self.table_of(zm), anm, flags)],
+                               ["x", "z", "anchors"], ["guards", "power"])
             full = ca.Function(f"wt_opt_full{k}", [x, z, an], [*self.ff.flow(x, ph.mode, table, an, variant, True)],
                                ["x", "z", "anchors"], ["xdot", "guards", "aux"])
-            self.phases.append(_PhaseData(n, variant, step, node, full))
+            self.phases.append(_PhaseData(n, variant, step, node, full, comp=comp, flags=flags))
         self._guess()
         self._build()
 
     # ---- helpers -----------------------------------------------------------
+    def table_of(self, z):
+        """The gain table (67,) as an expression of the scaled selected gains z (nz,)."""
+        return ca.DM(self.table0) + ca.DM(self.P) @ (ca.DM(self.scale) * z)
+
     def anchors(self, x):
         """Tangential positions (4,) of the contact points at state x (m): the
         no-slip anchors of a phase, taken at its first node."""
@@ -297,10 +301,11 @@ class StrideNLP:
             X, T = Xs[k], Ts[k] * self.T0[k]
             hk = T / pd.n
             an = self.anchors(X[:, 0])
-            # continuity of RK4 (the phase's own flow)
-            Xn = pd.step.map(pd.n)(X[:, :-1], z, an, hk)
-            con(Xn - X[:, 1:], 0.0, 0.0)
-            G, Pw = pd.node.map(pd.n + 1)(X, z, an)
+            # continuity of RK4 (the phase's own flow), all nodes of the phase at once
+            table = self.table_of(z)
+            Xn = _rk4(pd.comp.flow.map(pd.n), X[:, :-1], table, an, pd.flags, hk)
+            con(Xn - X[:, 1:], 0.0, 0.0, tag=f"rk4_{k}")
+            G, Pw = pd.comp.node.map(pd.n + 1)(X, table, an, pd.flags)
             sc = np.array([self._gscale(ph, i) for i in pd.guard_rows])
             rows = [i for i in pd.guard_rows]
             Gs = G[rows, :] * ca.DM(np.repeat(sc[:, None], pd.n + 1, axis=1))
@@ -317,7 +322,7 @@ class StrideNLP:
             con(Gs, lb.ravel(order="F"), ub.ravel(order="F"), tag=f"guards{k}")
             if pd.lift:
                 _, _, aux0 = pd.full(X[:, 0], z, an)
-                con(aux0[[AUX["gdd"].start + i for i in pd.lift]], 0.0, np.inf)
+                con(aux0[[AUX["gdd"].start + i for i in pd.lift]], 0.0, np.inf, tag=f"lift{k}")
             wts = np.ones(pd.n + 1)
             wts[0] = wts[-1] = 0.5
             if self.objective == "feasibility":
@@ -330,13 +335,13 @@ class StrideNLP:
             if pd.reset is not None:
                 xp, imp, sep = pd.reset(xe)
                 if pd.n_imp:
-                    con(imp, 0.0, np.inf)
+                    con(imp, 0.0, np.inf, tag=f"impulse{k}")
                 if pd.n_sep:
-                    con(sep, 0.0, np.inf)
+                    con(sep, 0.0, np.inf, tag=f"separation{k}")
             else:
                 xp = xe
             if k + 1 < len(self.phases):
-                con(Xs[k + 1][:, 0] - xp, 0.0, 0.0)
+                con(Xs[k + 1][:, 0] - xp, 0.0, 0.0, tag=f"reset{k}")
             else:
                 # periodicity, shifted by the stride length along x
                 con(xp[1:] - Xs[0][1:, 0], 0.0, 0.0, tag="periodic")
@@ -352,7 +357,7 @@ class StrideNLP:
         S = var(f"S{k}", (6, pd.n + 1), 0.0, np.inf, init)
         con(S - Pw / _POWER_UNIT, 0.0, np.inf, tag=f"slack{k}")
         if self.objective == "cot_absolute":
-            con(S + Pw / _POWER_UNIT, 0.0, np.inf)
+            con(S + Pw / _POWER_UNIT, 0.0, np.inf, tag=f"slack_abs{k}")
         return hk * _POWER_UNIT * ca.sum1(ca.sum2(S * ca.DM(np.tile(wts, (6, 1)))))
 
     def _constrain(self, g, lbg, ubg, expr, lb, ub, tag: str = "") -> None:
@@ -376,7 +381,7 @@ class StrideNLP:
                 con(L - (self.speed + self.speed_tol) * period, -np.inf, 0.0, tag="speed")
             else:
                 con(L - self.speed * period, 0.0, 0.0, tag="speed")
-        con(L, 0.1, np.inf)
+        con(L, 0.1, np.inf, tag="length")
         cot = work / (self.Mg * L)
         self.w = ca.vertcat(*[ca.vec(v) for v in w])
         self.g = ca.vertcat(*g)
@@ -447,7 +452,7 @@ class StrideNLP:
         violation, w) is called once per IPOPT iteration."""
         opts = {"ipopt.max_iter": int(max_iter), "ipopt.tol": tol, "ipopt.acceptable_tol": 10 * tol,
                 "ipopt.constr_viol_tol": 1e-6, "ipopt.hessian_approximation": HESSIAN,
-                "ipopt.print_level": print_level, "print_time": False, "ipopt.sb": "yes",
+                "ipopt.print_level": print_level, "print_time": print_level > 0, "ipopt.sb": "yes",
                 "ipopt.mu_strategy": MU_STRATEGY, "ipopt.mu_init": MU_INIT,
                 "ipopt.bound_push": PUSH, "ipopt.bound_frac": PUSH, "ipopt.slack_bound_push": PUSH,
                 "ipopt.slack_bound_frac": PUSH, "ipopt.bound_mult_init_method": "mu-based",
@@ -466,8 +471,12 @@ class StrideNLP:
         sol = solver(x0=self.w0, lbx=self.lbw, ubx=self.ubw, lbg=self.lbg, ubg=self.ubg)
         stats = solver.stats()
         wv = np.array(sol["x"]).ravel()
-        return self.solution(wv, status=stats["return_status"], success=bool(stats["success"]),
-                             iterations=int(stats.get("iter_count", -1)), lam_g=np.array(sol["lam_g"]).ravel())
+        out = self.solution(wv, status=stats["return_status"], success=bool(stats["success"]),
+                            iterations=int(stats.get("iter_count", -1)), lam_g=np.array(sol["lam_g"]).ravel())
+        names = [k[len("t_wall_"):] for k in stats if k.startswith("t_wall_")]
+        out.timing = {n: (float(stats["t_wall_" + n]), float(stats.get("t_proc_" + n, math.nan)),
+                          int(stats.get("n_call_" + n, 0))) for n in names}
+        return out
 
     def solution(self, wv, *, status="initial", success=False, iterations=0, lam_g=None) -> NLPSolution:
         cot, L, T = (float(v) for v in self.aux_fn(wv))
@@ -478,6 +487,16 @@ class StrideNLP:
             durations=np.array([self.unpack(wv, f"tau{k}").item() * self.T0[k] for k in range(len(self.phases))]),
             X=[self.unpack(wv, f"X{k}") for k in range(len(self.phases))], objective=cot, period=T,
             stride_length=L, iterations=iterations, w=wv, lam_g=lam_g, max_violation=self.violation(gv))
+
+
+def _rk4(flow, x, table, anchors, flags, h):
+    """One classical RK4 step of xdot = flow(x, table, anchors, flags) of
+    length h, s; x (18,) or (18, n) with a mapped flow."""
+    k1 = flow(x, table, anchors, flags)
+    k2 = flow(x + h / 2 * k1, table, anchors, flags)
+    k3 = flow(x + h / 2 * k2, table, anchors, flags)
+    k4 = flow(x + h * k3, table, anchors, flags)
+    return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
 class _IterationCallback(ca.Callback):

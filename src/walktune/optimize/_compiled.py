@@ -1,0 +1,147 @@
+"""Compiled flows of the stride NLP: one C library per kernel variant.
+
+The NLP's hot functions are the flow xdot of eq. (7) (in `ideal` with Q_d
+of eq. (16), in `joints` with E u of eq. (15)) and the node outputs (the
+guards and the joint powers u_j omega_j), evaluated at every RK4 stage of
+every node with their Jacobians. In CasADi's SX virtual machine that costs
+about 20 s per constraint Jacobian of a `joints` stride; compiled C costs a
+small fraction of it.
+
+Each function is generic over the contact mode, like the simulator's
+kernels: the mode enters as 20 numbers (`mode_flags`), so one library per
+variant serves every phase of every stride and every gain selection (the
+gains enter as the whole gain table, 67 entries). Its Jacobian with respect
+to x, the table and the anchors is generated with it (CasADi's `jac_<name>`
+convention, which `ca.external` finds); the flags are constants of a
+phase, so their Jacobian block is declared structurally zero.
+
+Libraries are cached in the simulator's cache folder, keyed by a hash of
+the functions' serialized expression graphs, the compiler and its flags.
+"""
+from __future__ import annotations
+
+import fcntl
+import hashlib
+import logging
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from walktune.errors import CompilerError
+from walktune.optimize._sim import AUX, NX, FlowFactory, cache_dir, check_compiler
+
+log = logging.getLogger(__name__)
+
+__all__ = ["N_FLAGS", "CompiledFlows", "mode_flags"]
+
+#: act (6), slide (6), mon (6), fwd (2): a contact mode as numbers
+N_FLAGS = 20
+#: generated C is large (5-15 MB); -O1 compiles it in about a minute and runs
+#: it about twice as fast as -O0
+CFLAGS = ("-O1", "-march=native", "-fPIC", "-shared", "-fno-math-errno")
+_VERSION = "1"
+_LOADED: dict = {}
+
+
+def mode_flags(mode) -> np.ndarray:
+    """The 20 numbers (N_FLAGS,) of a `_sim.ModeFlags`: act, slide, mon, fwd bits."""
+    return np.r_[[float(mode.act >> i & 1) for i in range(6)], [float(mode.slide >> i & 1) for i in range(6)],
+                 [float(v) for v in mode.mon], [float(mode.fwd & 1), float(mode.fwd >> 1 & 1)]]
+
+
+def _with_jacobian(name: str, inputs: list, in_names: list, outputs: list, out_names: list) -> list:
+    """The function and its `jac_<name>` (CasADi's convention: inputs, then
+    the nominal outputs; every output-input block), the flags' blocks
+    structurally zero (the last input)."""
+    f = ca.Function(name, inputs, outputs, in_names, out_names, {"cse": True})
+    diff = ca.vertcat(*inputs[:-1])
+    blocks, names = [], []
+    for o, on in zip(outputs, out_names):
+        J = ca.jacobian(o, diff)
+        col = 0
+        for i, iname in zip(inputs[:-1], in_names[:-1]):
+            blocks.append(J[:, col:col + i.shape[0]])
+            names.append(f"jac_{on}_{iname}")
+            col += i.shape[0]
+        blocks.append(ca.SX(o.shape[0], inputs[-1].shape[0]))
+        names.append(f"jac_{on}_{in_names[-1]}")
+    nom = [ca.SX.sym(f"out_{on}", ca.Sparsity(o.shape[0], o.shape[1])) for o, on in zip(outputs, out_names)]
+    jf = ca.Function(f"jac_{name}", inputs + nom, blocks, in_names + [f"out_{on}" for on in out_names], names,
+                     {"cse": True})
+    return [f, jf]
+
+
+class CompiledFlows:
+    """flow(x (18,), table (67,), anchors (4,), flags (20,)) -> xdot (18,) and
+    node(x, table, anchors, flags) -> guards (NG,), power (6,) (W: u_j
+    omega_j), compiled for one variant ('ideal', 'joints', 'qp'), with
+    exact Jacobians. `for_variant` builds or loads them once per process."""
+
+    def __init__(self, flow: ca.Function, node: ca.Function, path: Path):
+        self.flow, self.node, self.path = flow, node, path
+
+    @classmethod
+    def for_variant(cls, biped, variant: str, factory: FlowFactory | None = None) -> "CompiledFlows":
+        key0 = (repr(biped.params), variant)
+        if key0 not in _LOADED:
+            _LOADED[key0] = cls._build(biped, variant, factory or FlowFactory(biped))
+        return _LOADED[key0]
+
+    @classmethod
+    def _build(cls, biped, variant, ff: FlowFactory) -> "CompiledFlows":
+        x, table = ca.SX.sym("x", NX), ca.SX.sym("table", ff.n_table)
+        an, fl = ca.SX.sym("anchors", 4), ca.SX.sym("flags", N_FLAGS)
+        p = ff.parameters_of(fl, table, an)
+        xdot = ff.builder.flow(x, p, variant, False)
+        _, guards, aux = ff.builder.flow(x, p, variant, True)
+        power = aux[AUX["u"]] * aux[AUX["omega"]]
+        inputs, in_names = [x, table, an, fl], ["x", "table", "anchors", "flags"]
+        fname, nname = f"wt_opt_flow_{variant}", f"wt_opt_node_{variant}"
+        fns = (_with_jacobian(fname, inputs, in_names, [xdot], ["xdot"])
+               + _with_jacobian(nname, inputs, in_names, [guards, power], ["guards", "power"]))
+        cc = check_compiler()
+        digest = hashlib.sha1(f"{_VERSION}|{ca.__version__}|{cc}|{' '.join(CFLAGS)}".encode())
+        for f in fns[::2]:
+            digest.update(f.serialize().encode())
+        so = cache_dir() / f"optimize_{variant}_{digest.hexdigest()[:16]}.so"
+        if not so.exists():
+            so.parent.mkdir(parents=True, exist_ok=True)
+            with open(so.with_suffix(".lock"), "w") as lock:
+                fcntl.flock(lock, fcntl.LOCK_EX)
+                if not so.exists():
+                    _compile(fns, so, cc, variant)
+        return cls(ca.external(fname, str(so)), ca.external(nname, str(so)), so)
+
+
+def _compile(fns: list, so: Path, cc: str, variant: str) -> None:
+    """Generate C for `fns` and compile it into `so` (atomic rename)."""
+    t0 = time.perf_counter()
+    print(f"compiling the optimiser's {variant} flows once for this machine (about 1-3 min; cached in "
+          f"{so.parent})", file=sys.stderr, flush=True)
+    tmp = Path(tempfile.mkdtemp(dir=so.parent, prefix="build-opt-"))
+    try:
+        cg = ca.CodeGenerator(f"wt_opt_{variant}.c", {"with_header": False})
+        for f in fns:
+            cg.add(f)
+        cg.generate(str(tmp) + os.sep)
+        src, out = tmp / f"wt_opt_{variant}.c", tmp / so.name
+        cmd = cc.split() + list(CFLAGS) + [str(src), "-o", str(out), "-lm"]
+        log.info("compiling %s", " ".join(cmd))
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode != 0:
+            tail = " | ".join(line.strip() for line in proc.stderr.strip().splitlines()[-3:])
+            raise CompilerError(f"compiling the optimiser's {variant} flows failed ({cmd[0]} exit status "
+                                f"{proc.returncode}): {tail or 'no output'}", stderr=proc.stderr)
+        os.replace(out, so)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    print(f"the optimiser's {variant} flows compiled in {time.perf_counter() - t0:.0f} s", file=sys.stderr,
+          flush=True)
+
