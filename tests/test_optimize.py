@@ -68,6 +68,41 @@ def test_constraint_jacobian_against_central_differences(biped, table2, ideal_st
         assert np.abs(fd - Jv[:, c]).max() <= 1e-5 * scale, f"column {c}"
 
 
+def test_each_phase_mode_replays_the_simulated_gait(biped):
+    """The mode read for each phase of a joints stride (with its sliding
+    set), integrated by RK4 of the symbolic flow from the phase's simulated
+    start state, reaches the simulator's own state at the phase's end. A
+    wrong sliding set (the heel force kept held where the rollout let it
+    slide) missed it by 0.5."""
+    from walktune.config.paths import repo_configs_dir
+    from walktune.optimize._sim import FlowFactory, gain_table
+
+    gains = wt.Gains.from_yaml(repo_configs_dir() / "gains" / "tuned_efficient.yaml")
+    stride = read_stride(biped=biped, gains=gains, actuation="joints", q0=wt.initial_state("fig4", biped))
+    assert any(p.mode.slide for p in stride.phases)  # the gait has sliding (qp) phases
+    ff, res = FlowFactory(biped), stride.result
+    x = ca.SX.sym("x", 18)
+    for k, ph in enumerate(stride.phases):
+        an = np.array(ff.model(ph.x_start[:9], ph.x_start[9:])[5]).ravel()
+        f = ca.Function("f", [x], [ff.flow(x, ph.mode, ca.DM(gain_table(gains)), an, ph.mode.variant("joints"),
+                                           False)])
+        n = int(np.ceil(ph.duration / 0.001))
+        h, xk = ph.duration / n, np.array(ph.x_start, float)
+        for _ in range(n):
+            xk = _rk4_step(f, xk, h)
+        t_end = ph.t_start + ph.duration
+        i = int(np.flatnonzero(np.abs(res.t - t_end) < 1e-12)[0])  # the state before the event's reset
+        assert np.abs(xk - np.r_[res.q[i], res.qdot[i]]).max() < 1e-3, f"phase {k} ({ph.end_kind})"
+
+
+def _rk4_step(f, x, h):
+    k1 = np.array(f(x)).ravel()
+    k2 = np.array(f(x + h / 2 * k1)).ravel()
+    k3 = np.array(f(x + h / 2 * k2)).ravel()
+    k4 = np.array(f(x + h * k3)).ravel()
+    return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
 @pytest.mark.slow
 def test_periodic_orbit_repeats_in_the_hybrid_simulator(biped, table2, ideal_stride):
     """The NLP's periodic orbit (gains held, speed free: a feasibility

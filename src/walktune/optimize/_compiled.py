@@ -43,9 +43,11 @@ __all__ = ["N_FLAGS", "CompiledFlows", "mode_flags"]
 
 #: act (6), slide (6), mon (6), fwd (2): a contact mode as numbers
 N_FLAGS = 20
-#: generated C is large (5-15 MB); -O1 compiles it in about a minute and runs
-#: it about twice as fast as -O0
-CFLAGS = ("-O1", "-march=native", "-fPIC", "-shared", "-fno-math-errno")
+#: the generated C is large (ideal 6 MB, joints 9 MB, qp 21 MB): ideal and
+#: joints at -O1 (a few minutes, once); qp, used by few nodes, at -O0, which
+#: compiles several times faster
+_COMMON = ("-march=native", "-fPIC", "-shared", "-fno-math-errno")
+CFLAGS = {"ideal": ("-O1",) + _COMMON, "joints": ("-O1",) + _COMMON, "qp": ("-O0",) + _COMMON}
 _VERSION = "1"
 _LOADED: dict = {}
 
@@ -107,7 +109,8 @@ class CompiledFlows:
         fns = (_with_jacobian(fname, inputs, in_names, [xdot], ["xdot"])
                + _with_jacobian(nname, inputs, in_names, [guards, power], ["guards", "power"]))
         cc = check_compiler()
-        digest = hashlib.sha1(f"{_VERSION}|{ca.__version__}|{cc}|{' '.join(CFLAGS)}".encode())
+        flags = CFLAGS.get(variant, ("-O0",) + _COMMON)
+        digest = hashlib.sha1(f"{_VERSION}|{ca.__version__}|{cc}|{' '.join(flags)}".encode())
         for f in fns[::2]:
             digest.update(f.serialize().encode())
         so = cache_dir() / f"optimize_{variant}_{digest.hexdigest()[:16]}.so"
@@ -116,15 +119,15 @@ class CompiledFlows:
             with open(so.with_suffix(".lock"), "w") as lock:
                 fcntl.flock(lock, fcntl.LOCK_EX)
                 if not so.exists():
-                    _compile(fns, so, cc, variant)
+                    _compile(fns, so, cc, variant, flags)
         return cls(ca.external(fname, str(so)), ca.external(nname, str(so)), so)
 
 
-def _compile(fns: list, so: Path, cc: str, variant: str) -> None:
+def _compile(fns: list, so: Path, cc: str, variant: str, flags: tuple) -> None:
     """Generate C for `fns` and compile it into `so` (atomic rename)."""
     t0 = time.perf_counter()
-    print(f"compiling the optimiser's {variant} flows once for this machine (about 1-3 min; cached in "
-          f"{so.parent})", file=sys.stderr, flush=True)
+    print(f"compiling the optimiser's {variant} flows once for this machine (a few minutes under"
+          f" load; cached in {so.parent})", file=sys.stderr, flush=True)
     tmp = Path(tempfile.mkdtemp(dir=so.parent, prefix="build-opt-"))
     try:
         cg = ca.CodeGenerator(f"wt_opt_{variant}.c", {"with_header": False})
@@ -132,7 +135,7 @@ def _compile(fns: list, so: Path, cc: str, variant: str) -> None:
             cg.add(f)
         cg.generate(str(tmp) + os.sep)
         src, out = tmp / f"wt_opt_{variant}.c", tmp / so.name
-        cmd = cc.split() + list(CFLAGS) + [str(src), "-o", str(out), "-lm"]
+        cmd = cc.split() + list(flags) + [str(src), "-o", str(out), "-lm"]
         log.info("compiling %s", " ".join(cmd))
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0:
