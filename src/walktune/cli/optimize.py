@@ -107,6 +107,10 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--gains {source} from {args.initial}: {exc}") from None
     print(f"IPOPT: {res.status} after {res.iterations} iterations, {res.seconds:.0f} s"
           f" ({res.per_iteration:.1f} s per iteration); NLP {res.sizes}")
+    if "total" in res.timing:
+        cpu = res.timing["total"][1]
+        parts = ", ".join(f"{k} {v[1]:.1f} s in {v[2]}" for k, v in res.timing.items() if k != "total")
+        print(f"IPOPT CPU time {cpu:.0f} s ({cpu / max(res.iterations, 1):.1f} s per iteration; {parts})")
     print(f"start gait (simulator): speed {res.start['speed']:.4f} m/s, cot_positive {res.start['cot_positive']:.4f}"
           f" (5-10 s), {res.start['cot_stride']:.4f} (last stride); NLP at the start {res.nlp_start_cot:.4f}")
     if res.verification is not None:

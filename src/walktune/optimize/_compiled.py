@@ -58,11 +58,14 @@ def mode_flags(mode) -> np.ndarray:
                  [float(v) for v in mode.mon], [float(mode.fwd & 1), float(mode.fwd >> 1 & 1)]]
 
 
-def _with_jacobian(name: str, inputs: list, in_names: list, outputs: list, out_names: list) -> list:
-    """The function and its `jac_<name>` (CasADi's convention: inputs, then
-    the nominal outputs; every output-input block), the flags' blocks
-    structurally zero (the last input)."""
-    f = ca.Function(name, inputs, outputs, in_names, out_names, {"cse": True})
+def _jacobian(f: ca.Function) -> ca.Function:
+    """`jac_<name>` of an SX function f (CasADi's convention: f's inputs,
+    then its nominal outputs; every output-input block), the blocks of the
+    last input (the mode's flags) structurally zero."""
+    inputs = f.sx_in()
+    outputs = f(*inputs)
+    outputs = list(outputs) if isinstance(outputs, (list, tuple)) else [outputs]
+    in_names, out_names = f.name_in(), f.name_out()
     diff = ca.vertcat(*inputs[:-1])
     blocks, names = [], []
     for o, on in zip(outputs, out_names):
@@ -75,9 +78,8 @@ def _with_jacobian(name: str, inputs: list, in_names: list, outputs: list, out_n
         blocks.append(ca.SX(o.shape[0], inputs[-1].shape[0]))
         names.append(f"jac_{on}_{in_names[-1]}")
     nom = [ca.SX.sym(f"out_{on}", ca.Sparsity(o.shape[0], o.shape[1])) for o, on in zip(outputs, out_names)]
-    jf = ca.Function(f"jac_{name}", inputs + nom, blocks, in_names + [f"out_{on}" for on in out_names], names,
-                     {"cse": True})
-    return [f, jf]
+    return ca.Function(f"jac_{f.name()}", inputs + nom, blocks, in_names + [f"out_{on}" for on in out_names], names,
+                       {"cse": True})
 
 
 class CompiledFlows:
@@ -106,12 +108,12 @@ class CompiledFlows:
         power = aux[AUX["u"]] * aux[AUX["omega"]]
         inputs, in_names = [x, table, an, fl], ["x", "table", "anchors", "flags"]
         fname, nname = f"wt_opt_flow_{variant}", f"wt_opt_node_{variant}"
-        fns = (_with_jacobian(fname, inputs, in_names, [xdot], ["xdot"])
-               + _with_jacobian(nname, inputs, in_names, [guards, power], ["guards", "power"]))
+        base = [ca.Function(fname, inputs, [xdot], in_names, ["xdot"], {"cse": True}),
+                ca.Function(nname, inputs, [guards, power], in_names, ["guards", "power"], {"cse": True})]
         cc = check_compiler()
         flags = CFLAGS.get(variant, ("-O0",) + _COMMON)
         digest = hashlib.sha1(f"{_VERSION}|{ca.__version__}|{cc}|{' '.join(flags)}".encode())
-        for f in fns[::2]:
+        for f in base:
             digest.update(f.serialize().encode())
         so = cache_dir() / f"optimize_{variant}_{digest.hexdigest()[:16]}.so"
         if not so.exists():
@@ -119,7 +121,7 @@ class CompiledFlows:
             with open(so.with_suffix(".lock"), "w") as lock:
                 fcntl.flock(lock, fcntl.LOCK_EX)
                 if not so.exists():
-                    _compile(fns, so, cc, variant, flags)
+                    _compile([g for f in base for g in (f, _jacobian(f))], so, cc, variant, flags)
         return cls(ca.external(fname, str(so)), ca.external(nname, str(so)), so)
 
 

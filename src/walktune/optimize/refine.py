@@ -52,6 +52,8 @@ class Refinement:
     history: list = field(default_factory=list)
     sizes: dict = field(default_factory=dict)
     candidate: str = ""
+    #: IPOPT's time per callback: name -> (wall s, CPU s, evaluations) (`nlp.NLPSolution.timing`)
+    timing: dict = field(default_factory=dict)
 
 
 def refine(*, biped, gains, selection: GainSelection, actuation: str, q0, start_name: str, speed: float | None,
@@ -123,4 +125,4 @@ def refine(*, biped, gains, selection: GainSelection, actuation: str, q0, start_
         values=chosen[1].gains if chosen else None, verification=ver, start=start,
         nlp_start_cot=nlp_start.objective, nlp_cot=chosen[1].objective if chosen else sol.objective,
         floquet_max=fq, iterations=sol.iterations, seconds=seconds, per_iteration=seconds / its,
-        history=history, sizes=sizes, candidate=label)
+        history=history, sizes=sizes, candidate=label, timing=sol.timing)
