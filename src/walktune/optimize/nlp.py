@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import logging
 import math
+import time
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -104,7 +105,8 @@ class NLPSolution:
     lam_g: np.ndarray | None = None
     max_violation: float = math.nan
     #: per callback of IPOPT (CasADi's stats: nlp_f, nlp_g, nlp_grad_f,
-    #: nlp_jac_g, and total): (wall s, CPU s, evaluations)
+    #: nlp_jac_g) and the whole solve ('total', this process's CPU time):
+    #: (wall s, CPU s, evaluations)
     timing: dict = field(default_factory=dict)
 
 
@@ -468,7 +470,9 @@ class StrideNLP:
         # the objective x 100 (cot ~ 0.1): a barrier on the power slacks then
         # keeps them near their bounds (s ~ mu / d f / d s)
         solver = ca.nlpsol("wt_optimize", "ipopt", {"x": self.w, "f": _OBJ_SCALE * self.f, "g": self.g}, opts)
+        wall0, cpu0 = time.perf_counter(), time.process_time()
         sol = solver(x0=self.w0, lbx=self.lbw, ubx=self.ubw, lbg=self.lbg, ubg=self.ubg)
+        wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
         stats = solver.stats()
         wv = np.array(sol["x"]).ravel()
         out = self.solution(wv, status=stats["return_status"], success=bool(stats["success"]),
@@ -476,6 +480,7 @@ class StrideNLP:
         names = [k[len("t_wall_"):] for k in stats if k.startswith("t_wall_")]
         out.timing = {n: (float(stats["t_wall_" + n]), float(stats.get("t_proc_" + n, math.nan)),
                           int(stats.get("n_call_" + n, 0))) for n in names}
+        out.timing["total"] = (wall, cpu, 1)
         return out
 
     def solution(self, wv, *, status="initial", success=False, iterations=0, lam_g=None) -> NLPSolution:
