@@ -127,7 +127,7 @@ def run(args: argparse.Namespace) -> int:
 
     out_gains = replace(selection.gains(gains, res.values), name=Path(args.out).stem,
                         description=f"walktune optimize from {source} ({args.actuation}, {args.speed:g} m/s)")
-    runs = {k: {kk: (float(vv) if not isinstance(vv, str) else vv) for kk, vv in m.items()}
+    runs = {k: {kk: (float(vv) if not isinstance(vv, str) else str(vv)) for kk, vv in m.items()}
             for k, m in res.verification.runs.items()}
     out_gains.to_yaml(args.out, provenance={
         "command": "walktune " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if sys.argv[1:2] == ["optimize"]
