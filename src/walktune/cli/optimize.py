@@ -130,7 +130,7 @@ def run(args: argparse.Namespace) -> int:
     runs = {k: {kk: (float(vv) if not isinstance(vv, str) else str(vv)) for kk, vv in m.items()}
             for k, m in res.verification.runs.items()}
     out_gains.to_yaml(args.out, provenance={
-        "command": "walktune " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if sys.argv[1:2] == ["optimize"]
+        "command": "walktune optimize " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if sys.argv[1:2] == ["optimize"]
         else "walktune optimize",
         "start": source, "actuation": args.actuation, "target_speed": args.speed, "space": selection.how,
         "speed_tol": args.speed_tol, "objective": args.objective, "ipopt_status": res.status, "iterations": res.iterations,
