@@ -7,7 +7,9 @@ positive power. Constraints:
 - continuity of one RK4 step of the phase's own flow between nodes (the
   simulator's symbolic flow, `_sim.FlowFactory`: eq. (7) with the mode's
   rows; Q_d of eq. (16) in `ideal`, E u with u of eq. (15) in `joints`, the
-  sliding constraints held with zero force by the `qp` torques);
+  sliding constraints held with zero force by the `qp` torques), compiled
+  to C with its Jacobian (`_compiled.CompiledFlows`, one library per
+  variant, the mode as numbers) and mapped over the phase's nodes;
 - the guard that ends each phase is 0 at its last node; at a touch-down or
   knee-stop arrival the plastic impact of eq. (5), for the phase's fixed
   set of held rows, maps the state to the next phase (impulses >= 0, the
