@@ -6,7 +6,10 @@
 #   - hold floquet_max <= 0.8 (study constraint: a stable limit cycle);
 #   - recover from the six +-200 N, 0.2 s pushes of Fig. 11 (verified);
 #   - keep walking under the paper's 10 % model error in >= 90 of 100 seeded
-#     draws (Fig. 12; verified, with early stop).
+#     draws (Fig. 12; verified, with early stop). The study screens for it:
+#     its constraint model_error (walktune.tuning.model_error_score) asks all
+#     10 draws of another seed (1) to walk from fig4, so the 100-draw check
+#     (seed 0) is run on draws the search has never seen.
 # One pycma study per speed, started from the configs/gains/tuned_efficient.yaml
 # (the CMA-ES best at 0.81 m/s) for 0.81 m/s, then outwards, each speed from
 # its neighbour's result. Only verified entries are exported, to
@@ -23,12 +26,12 @@ seed: 2010
 speeds: [0.6, 0.7, 0.8, 0.81, 0.9, 1.0, 1.1, 1.2]   # m/s
 first_speed: 0.81
 speed_tol: 0.03                                      # m/s
-trials_per_speed: 32
+trials_per_speed: 120
 work_dir: results/library                            # relative to the working directory
 out_dir: ../configs/gains/speeds                     # relative to this file's folder
 # sigma0: initial step in the unit box (small: a warm start), popsize:
 # candidates per generation (evaluated by the --workers processes).
-sampler: {name: pycma, sigma0: 0.05, popsize: 8}
+sampler: {name: pycma, sigma0: 0.06, popsize: 10}
 space:                                         # tuned_efficient value in brackets
   k_d2@1: {low: 400, high: 1400}               # N m/rad  stance hip stiffness [831]
   b_d2@1: {low: 100, high: 600, log: true}     # N m s/rad stance hip damping [300]
@@ -42,6 +45,8 @@ space:                                         # tuned_efficient value in bracke
   k_d4@2: {low: 5, high: 60, log: true}        # N m/rad  heel-off ankle stiffness [12.0]
   th_a@3: {low: 0, high: 20}                   # deg  swing ankle attraction [5.9]
   th_b:   {low: 78, high: 92}                  # deg  torso attraction [82.5]
+  k_d1:   {low: 150, high: 1500, log: true}    # N m/rad  torso stiffness, every state [400]
+  b_d1:   {low: 15, high: 250, log: true}      # N m s/rad torso damping, every state [50]
 scenarios:
   - {initial: fig4, duration: 10}
   - {initial: fig5, duration: 10}
@@ -51,7 +56,8 @@ objectives:
 constraints:                                   # the library adds target_speed: {value: V, tol: speed_tol}
   survival_time: {min: 1.0}                    # every start walks the whole 10 s
   floquet_max: {max: 0.8}                      # spectral radius of the stride map at its fixed point
+  model_error: {min: 1.0}                      # all 10 screening draws of the Fig. 12 model error walk
 verify:
-  candidates: 3                                # best feasible trials checked per speed, best cot first
+  candidates: 5                                # best feasible trials checked per speed, best cot first
   pushes: {force: 200, duration: 0.2, sim_duration: 25, window: 10}   # N, s, s, s (Fig. 11)
   model_error: {draws: 100, sigma: 0.1, seed: 0, walked_min: 90, duration: 10, initial: fig4}   # Fig. 12

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 from walktune.library.spec import ModelErrorCheck, PushCheck
@@ -78,8 +78,8 @@ def measure(gains: Any, scenarios: Sequence[Any], *, actuation: str, rollout: An
     out["peak_torque"] = max(torques) if torques else None
     sc, row, result = results[0]
     fake = resolve_rollout(rollout) is not simulate_rollout
-    stab = stability_of(gains, sc, result, row, None, sc.actuation or actuation, ["floquet_max", "push_margin"],
-                        fake=fake)
+    stab = stability_of(gains, sc, result, row, biped=None, actuation=sc.actuation or actuation,
+                        names=["floquet_max", "push_margin"], fake=fake)
     for k in ("floquet_max", "push_forward", "push_backward"):
         out[k] = _num(stab.get(k))
     return out
@@ -114,25 +114,18 @@ def check_pushes(gains: Any, check: PushCheck, *, actuation: str, workers: int =
 DrawRunner = Callable[[Any, Sequence[Any]], list[bool]]
 
 
-def _draw_tasks(gains: Any, check: ModelErrorCheck, actuation: str, workers: int) -> tuple[list, Any]:
-    """The seeded draws (with the PD rule) and the base task of the model-error runs."""
-    from walktune.experiments.gaits import GaitSpec
-    from walktune.experiments.runner import run_batch
-    from walktune.experiments.speeds import gait_task
-    from walktune.experiments.uncertainty import draw_models
+def _draw_tasks(gains: Any, check: ModelErrorCheck, actuation: str) -> list:
+    """The rollout tasks of the check's seeded draws (with the PD rule along
+    the unperturbed run), `walktune.tuning.model_error_score.model_error_tasks`."""
+    from walktune.tuning.model_error_score import model_error_tasks
 
-    spec = GaitSpec("candidate", "Fig. 12", "table2", check.initial, gain_set=gains)
-    base = gait_task(spec, actuation, check.duration, keep="coarse")
-    nominal = run_batch([base], workers=1)[0]
-    q = nominal.q if nominal.q.size else [base.q0]
-    draws = [d for d, _, _ in draw_models(q, check.draws, check.sigma, check.seed)]
-    return draws, replace(base, keep="none")
+    return model_error_tasks(gains, initial=check.initial, actuation=actuation, duration=check.duration,
+                             draws=check.draws, sigma=check.sigma, seed=check.seed)
 
 
-def _simulate_draws(base: Any, draws: Sequence[Any], workers: int) -> list[bool]:
+def _simulate_draws(tasks: Sequence[Any], workers: int) -> list[bool]:
     from walktune.experiments.runner import run_batch
 
-    tasks = [replace(base, label=f"model error {d.seed}", model=d, pd_check=True) for d in draws]
     return [s.walked for s in run_batch(tasks, workers=workers, desc="model error")]
 
 
@@ -141,12 +134,11 @@ def check_model_error(gains: Any, check: ModelErrorCheck, *, actuation: str, wor
                       chunk: int = CHUNK) -> CheckResult:
     """Fig. 12 on `gains` with early stop (module docstring). run_draws and
     draws: injected for tests (default: the simulator, the seeded draws)."""
-    if draws is None or run_draws is None:
-        real_draws, base = _draw_tasks(gains, check, actuation, workers)
-        draws = real_draws if draws is None else draws
-        if run_draws is None:
-            def run_draws(_gains, batch):
-                return _simulate_draws(base, batch, workers)
+    if draws is None:
+        draws = _draw_tasks(gains, check, actuation)
+    if run_draws is None:
+        def run_draws(_gains, batch):
+            return _simulate_draws(batch, workers)
     allowed = check.draws - check.walked_min  # falls the check can take
     walked = fell = run = 0
     for start in range(0, len(draws), chunk):

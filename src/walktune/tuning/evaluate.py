@@ -35,6 +35,9 @@ exception inside a rollout is scored with a documented finite penalty:
   computed when `evaluate(scores=...)` asks for them (a study asks for those
   its objectives and constraints name); None otherwise. A gait without a
   stable fixed point gets the finite penalties of that module.
+- model_error (`walktune.tuning.model_error_score`): the fraction of 10
+  seeded draws of the Fig. 12 model error that walk the stability scenario
+  (0 when it did not walk). Expensive too (~7 s), computed only when asked.
 
 What is physics is scored: falls, stalls, divergence and chattering are
 statuses of the RolloutResult. An exception raised inside a rollout is not
@@ -98,7 +101,7 @@ STRIDE_SPREAD_PENALTY = 10.0
 #: The former name of STRIDE_SPREAD_PENALTY.
 STABILITY_PENALTY = STRIDE_SPREAD_PENALTY
 #: The expensive scores, computed only when asked for (module docstring).
-STABILITY_SCORES = ("floquet_max", "gsn", "push_margin", "basin")
+STABILITY_SCORES = ("floquet_max", "gsn", "push_margin", "basin", "model_error")
 #: double support fraction when no scenario walked.
 DOUBLE_SUPPORT_PENALTY = 1.0
 #: The aggregate scores of an Evaluation, in `Evaluation.scores()` order.
@@ -191,7 +194,7 @@ class Evaluation:
     floats, see the module docstring: survived (fraction of scenarios walked
     to the end), survival_time (mean survival), cot, speed (m/s), speed_error
     (m/s), stride_spread, double_support (fraction); floquet_max, gsn,
-    push_margin (N), basin: None unless asked for.
+    push_margin (N), basin, model_error (fraction): None unless asked for.
     """
 
     scenarios: tuple[dict[str, Any], ...]
@@ -206,6 +209,7 @@ class Evaluation:
     gsn: float | None = None
     push_margin: float | None = None
     basin: float | None = None
+    model_error: float | None = None
 
     def scores(self) -> dict[str, float]:
         """The aggregate scores by name (SCORE_NAMES order; the stability
@@ -328,8 +332,14 @@ def evaluate(
     if wanted:
         i = stability_scenario(scenarios)
         sc = scenarios[i]
-        extra = stability_of(gains, sc, runs[i][1], rows[i], biped, sc.actuation or actuation, wanted,
-                             fake=resolve_rollout(rollout) is not simulate_rollout)
+        fake = resolve_rollout(rollout) is not simulate_rollout
+        extra = stability_of(gains, sc, runs[i][1], rows[i], biped, sc.actuation or actuation,
+                             [n for n in wanted if n != "model_error"], fake=fake)
+        if "model_error" in wanted:
+            from walktune.tuning.model_error_score import model_error_score
+
+            extra["model_error"] = model_error_score(gains, sc, runs[i][1], rows[i],
+                                                     actuation=sc.actuation or actuation, fake=fake)
     return aggregate(rows, target_speed, extra)
 
 

@@ -1,0 +1,95 @@
+"""The study score `model_error`: Fig. 12 in small, for screening gains in a study.
+
+The fraction (0-1) of `DRAWS` seeded draws of the controller's model error
+that walk to the end of the stability scenario (`walktune.tuning.evaluate`:
+the first scenario without pushes). Each draw varies the M and A that
+eq. (15) uses element-wise, M_ij (1 + n1_ij), A_ij (1 + n2_ij),
+n ~ N(0, SIGMA^2), the plant keeping the exact ones
+(`walktune.experiments.uncertainty.draw_models`, with its positive-definite
+rule checked along the scenario's own unperturbed rollout, every 10 ms).
+
+Seeds: SEED (1) differs from the seed of the 100-draw check of the speed
+library (`walktune.library.verify`, seed 0), so that a study that screens on
+this score is verified on draws it has never seen.
+
+A gait whose unperturbed rollout did not walk scores 0 without running any
+draw. A draw whose rollout raised is an error (`RolloutError`), never a
+fall: the score is physics only. With a fake or injected rollout
+(testing), a deterministic stand-in: the scenario's survival (1.0 when it
+walked).
+
+Cost: about 0.7 s of CPU per draw of 10 s in `joints` (DRAWS = 10: ~7 s a
+trial), so a study computes it only when it names it, e.g.
+``constraints: {model_error: {min: 1.0}}``.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+__all__ = ["DRAWS", "SEED", "SIGMA", "model_error_score", "model_error_tasks"]
+
+#: Draws of the study score (the library's check runs 100).
+DRAWS = 10
+#: Relative standard deviation of the model error (the paper's Fig. 12).
+SIGMA = 0.1
+#: Seed of the study score's draws (the library's check uses 0).
+SEED = 1
+#: Sampling step (s) of the nominal rollout for the positive-definite rule.
+_PD_DT = 0.01
+
+
+def model_error_tasks(gains: Any, *, initial: str, actuation: str, duration: float, draws: int, sigma: float,
+                      seed: int, slope: float = 0.0, nominal_q: np.ndarray | None = None) -> list[Any]:
+    """The rollout tasks (`walktune.experiments.runner.RolloutTask`, keep='none')
+    of `draws` seeded model-error draws of `gains` from the named initial
+    state, duration s, slope rad. nominal_q: (N, 9) the unperturbed rollout's
+    configurations for the positive-definite rule (None: run it now)."""
+    from walktune.experiments.gaits import GaitSpec
+    from walktune.experiments.runner import run_batch
+    from walktune.experiments.speeds import gait_task
+    from walktune.experiments.uncertainty import draw_models
+
+    spec = GaitSpec("candidate", "Fig. 12", "table2", initial, gain_set=gains)
+    base = replace(gait_task(spec, actuation, duration, keep="coarse"), slope=float(slope))
+    if nominal_q is None:
+        nominal = run_batch([base], workers=1)[0]
+        nominal_q = nominal.q if nominal.q.size else np.atleast_2d(base.q0)
+    models = [d for d, _, _ in draw_models(np.atleast_2d(nominal_q), draws, sigma, seed)]
+    return [replace(base, label=f"model error {d.seed}", model=d, pd_check=True, keep="none") for d in models]
+
+
+def _coarse(result: Any) -> np.ndarray:
+    """The configurations of a RolloutResult every _PD_DT s, (N, 9)."""
+    t, q = np.asarray(result.t, float), np.atleast_2d(np.asarray(result.q, float))
+    if not t.size:
+        return q
+    idx = np.unique(np.searchsorted(t, np.arange(t[0], t[-1] + 1e-12, _PD_DT)).clip(0, t.size - 1))
+    return q[idx]
+
+
+def model_error_score(gains: Any, scenario: Any, result: Any, row: Mapping[str, Any], *, actuation: str,
+                      fake: bool = False, draws: int = DRAWS, sigma: float = SIGMA, seed: int = SEED) -> float:
+    """The fraction of `draws` model-error draws of `gains` that walk the
+    whole scenario (module docstring). scenario: a `Scenario`; result: its
+    unperturbed RolloutResult; row: its metrics row (`Evaluation.scenarios`)."""
+    from walktune.experiments.runner import run_batch
+    from walktune.sim.status import Status
+    from walktune.tuning.evaluate import RolloutError
+
+    if fake:
+        return float(row["survival"]) if row["walked"] else 0.0
+    if not row["walked"]:
+        return 0.0
+    tasks = model_error_tasks(gains, initial=scenario.initial, actuation=actuation, duration=scenario.duration,
+                              draws=draws, sigma=sigma, seed=seed, slope=math.radians(scenario.slope_deg),
+                              nominal_q=_coarse(result))
+    summaries = run_batch(tasks, workers=1)
+    errors = [s for s in summaries if s.status == Status.ERROR]
+    if errors:
+        raise RolloutError(f"scenario {scenario.name}: model-error draw {errors[0].label} raised: {errors[0].reason}")
+    return sum(s.walked for s in summaries) / len(summaries)

@@ -1,0 +1,90 @@
+"""The study score `model_error` (walktune.tuning.model_error_score): the
+fraction of seeded Fig. 12 draws that walk, against the Fig. 12 experiment's
+own count; how a study names it; an error in a draw is never a fall."""
+from __future__ import annotations
+
+import pytest
+
+from walktune.config import repo_configs_dir
+from walktune.controller.gains import Gains
+from walktune.sim.status import Status
+from walktune.testing.fake import fake_rollout
+from walktune.tuning import model_error_score as mes
+from walktune.tuning.evaluate import RolloutError, Scenario, evaluate, run_scenario
+
+GAINS = repo_configs_dir() / "gains" / "tuned_efficient.yaml"
+
+
+def test_score_counts_like_the_fig12_experiment():
+    """On the simulator, four short draws with a large sigma (so that some
+    fall): the score equals walked / trials of
+    `walktune.experiments.uncertainty.run_uncertainty` with the same gains,
+    start, duration, sigma and seed (its own nominal run and PD rule)."""
+    from walktune.experiments.gaits import GaitSpec
+    from walktune.experiments.uncertainty import run_uncertainty
+
+    gains = Gains.from_yaml(GAINS)
+    sc = Scenario("fig4", 3.0)
+    row, result = run_scenario(gains, sc, actuation="joints")
+    assert row["walked"]
+    score = mes.model_error_score(gains, sc, result, row, actuation="joints", draws=4, sigma=0.3, seed=5)
+    ref = run_uncertainty(trials=4, sigma=0.3, seed=5, modes=("joints",), duration=3.0,
+                          gait=GaitSpec("x", "", "table2", "fig4", gain_set=gains))["joints"]
+    assert score == ref.walked / 4
+
+
+def test_study_score_uses_other_draws_than_the_library_check():
+    from walktune.library.spec import ModelErrorCheck
+
+    assert mes.SEED != ModelErrorCheck().seed and mes.SIGMA == ModelErrorCheck().sigma == 0.1
+
+
+def test_a_study_names_it_and_evaluate_computes_it_only_then(tmp_path):
+    from walktune.tuning.spec import load_study_spec
+
+    path = tmp_path / "s.yaml"
+    path.write_text(
+        f"name: me\nbase_gains: {GAINS}\nn_trials: 2\nspace: {{th_b: {{low: 80, high: 90}}}}\n"
+        "scenarios: [{initial: fig4, duration: 10}]\nobjectives: [{minimize: cot}]\n"
+        "constraints: {model_error: {min: 1.0}}\n")
+    spec = load_study_spec(path)
+    assert spec.stability_scores == ("model_error",)
+    [c] = spec.constraints
+    assert c.metric == "model_error" and c.kind == "min" and c.bound == 1.0
+    gains = Gains.from_yaml(GAINS)
+    plain = evaluate(gains, [Scenario("fig4")], actuation="joints", rollout=fake_rollout)
+    asked = evaluate(gains, [Scenario("fig4")], actuation="joints", rollout=fake_rollout, scores=["model_error"])
+    assert plain.model_error is None and "model_error" not in plain.scores()
+    # the fake stand-in: the scenario's survival when it walked, else 0
+    row = asked.scenarios[0]
+    assert asked.model_error == (row["survival"] if row["walked"] else 0.0)
+    assert asked.scores()["model_error"] == asked.model_error
+    table2 = Gains.from_yaml(repo_configs_dir() / "gains" / "table2.yaml")
+    walks = evaluate(table2, [Scenario("fig4")], actuation="joints", rollout=fake_rollout, scores=["model_error"])
+    assert walks.scenarios[0]["walked"] and walks.model_error == 1.0
+    assert c.value(asked) == pytest.approx(1.0 - asked.model_error)
+
+
+def test_a_gait_that_does_not_walk_scores_zero_without_draws(monkeypatch):
+    import walktune.experiments.runner as runner
+
+    monkeypatch.setattr(runner, "run_batch", lambda *a, **k: pytest.fail("no draw may run"))
+    row = {"walked": False, "survival": 0.4}
+    assert mes.model_error_score(None, Scenario("fig4"), None, row, actuation="joints") == 0.0
+
+
+def test_a_draw_that_raised_is_an_error_not_a_fall(monkeypatch):
+    import walktune.experiments.runner as runner
+
+    gains = Gains.from_yaml(GAINS)
+    sc = Scenario("fig4", 1.0)
+    row, result = run_scenario(gains, sc, actuation="joints")
+    real = runner.run_batch
+
+    def one_raises(tasks, workers=1, **kw):
+        out = real(tasks[:1], workers=1)
+        return out + [runner.RolloutSummary(t.label, Status.ERROR, "ValueError: boom", 0.0, {}) for t in tasks[1:]]
+
+    monkeypatch.setattr(runner, "run_batch", one_raises)
+    with pytest.raises(RolloutError, match="boom"):
+        mes.model_error_score(gains, sc, result, {**row, "walked": True}, actuation="joints", draws=2)
