@@ -8,7 +8,7 @@
 #   - keep walking under the paper's 10 % model error in >= 90 of 100 seeded
 #     draws (Fig. 12; verified, with early stop). The study screens for it:
 #     its constraint model_error (walktune.tuning.model_error_score) asks all
-#     10 draws of another seed (1) to walk from fig4, so the 100-draw check
+#     20 draws of another seed (1) to walk 4 s from fig4, so the 100-draw check
 #     (seed 0) is run on draws the search has never seen.
 # One pycma study per speed, started from the configs/gains/tuned_efficient.yaml
 # (the CMA-ES best at 0.81 m/s) for 0.81 m/s, then outwards, each speed from
@@ -56,7 +56,7 @@ objectives:
 constraints:                                   # the library adds target_speed: {value: V, tol: speed_tol}
   survival_time: {min: 1.0}                    # every start walks the whole 10 s
   floquet_max: {max: 0.8}                      # spectral radius of the stride map at its fixed point
-  model_error: {min: 1.0}                      # all 10 screening draws of the Fig. 12 model error walk
+  model_error: {min: 1.0}                      # all 20 screening draws of the Fig. 12 model error walk
 verify:
   candidates: 5                                # best feasible trials checked per speed, best cot first
   pushes: {force: 200, duration: 0.2, sim_duration: 25, window: 10}   # N, s, s, s (Fig. 11)

@@ -55,17 +55,25 @@ def assert_reproduces(path: Path, rollout=None) -> None:
     assert checks["model_error"]["figures"]["walked"] >= 90 * checks["model_error"]["figures"]["draws"] / 100
 
 
-@pytest.mark.parametrize("path", ENTRIES or [None], ids=[p.stem for p in ENTRIES] or ["no-entry-fake-build"])
-def test_exported_entry_reproduces_its_header(path, request):
-    """Every file of configs/gains/speeds on the simulator; while there is
-    none, the same check on an entry of a small fake build."""
-    if path is None:
-        lib = request.getfixturevalue("fake_library")
-        [out] = build_library(lib, speeds=[0.7], progress=False, rollout=fake_rollout, checks=FakeChecks())
-        assert out.status == "exported", out
-        assert_reproduces(Path(out.entry), rollout=fake_rollout)
-        return
+@pytest.mark.slow
+@pytest.mark.parametrize("path", ENTRIES, ids=[p.stem for p in ENTRIES])
+def test_exported_entry_reproduces_its_header(path):
+    """Every file of configs/gains/speeds, on the simulator (about 30 s each:
+    three 10 s rollouts, the Floquet multipliers, both push margins)."""
     assert_reproduces(path)
+
+
+def test_the_library_has_a_verified_entry_at_081():
+    """The issue's headline speed has a real entry (re-simulated above)."""
+    assert REPO / "configs" / "gains" / "speeds" / "v0.81.yaml" in ENTRIES
+
+
+def test_fake_build_entry_reproduces_its_header(fake_library):
+    """The same check on an entry of a small fake build (the checks' logic,
+    without the simulator)."""
+    [out] = build_library(fake_library, speeds=[0.7], progress=False, rollout=fake_rollout, checks=FakeChecks())
+    assert out.status == "exported", out
+    assert_reproduces(Path(out.entry), rollout=fake_rollout)
 
 
 def test_the_library_file_loads_in_build_order():
@@ -155,7 +163,7 @@ def fake_library(tmp_path):
                   "th_b": {"low": 82, "high": 92}},
         "scenarios": [{"initial": s, "duration": 10} for s in ("fig4", "fig5", "fig6")],
         "objectives": [{"minimize": "cot"}],
-        "constraints": {"survival_time": {"min": 1.0}, "floquet_max": {"max": 0.8}},
+        "constraints": {"survival_time": {"min": 1.0}, "floquet_max": {"max": 0.8}, "model_error": {"min": 1.0}},
         "verify": {"candidates": 3, "model_error": {"draws": 20, "walked_min": 18}},
     }
     path = tmp_path / "lib.yaml"

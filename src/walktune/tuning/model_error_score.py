@@ -1,8 +1,14 @@
 """The study score `model_error`: Fig. 12 in small, for screening gains in a study.
 
 The fraction (0-1) of `DRAWS` seeded draws of the controller's model error
-that walk to the end of the stability scenario (`walktune.tuning.evaluate`:
-the first scenario without pushes). Each draw varies the M and A that
+that walk from the start of the stability scenario (`walktune.tuning.evaluate`:
+the first scenario without pushes) for its duration, at most `DURATION` s:
+the falls under model error come in the starting steps (the paper's 8 of
+100 all did; tuned_efficient's 2 falls in 10 draws came at 1.8 and 2.7 s,
+a library candidate's 4 in 24 at 1.3-2.3 s), so the screen runs the first
+4 s and the library's check the full 10 s. Twenty draws, not ten: a study
+that screened on 10 draws found gains that walked all 10 and only about
+84 % of the check's draws (two candidates, 57 of 68 and 58 of 69). Each draw varies the M and A that
 eq. (15) uses element-wise, M_ij (1 + n1_ij), A_ij (1 + n2_ij),
 n ~ N(0, SIGMA^2), the plant keeping the exact ones
 (`walktune.experiments.uncertainty.draw_models`, with its positive-definite
@@ -18,7 +24,7 @@ fall: the score is physics only. With a fake or injected rollout
 (testing), a deterministic stand-in: the scenario's survival (1.0 when it
 walked).
 
-Cost: about 0.7 s of CPU per draw of 10 s in `joints` (DRAWS = 10: ~7 s a
+Cost: about 0.28 s of CPU per draw of 4 s in `joints` (DRAWS = 20: ~6 s a
 trial), so a study computes it only when it names it, e.g.
 ``constraints: {model_error: {min: 1.0}}``.
 """
@@ -31,14 +37,16 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["DRAWS", "SEED", "SIGMA", "model_error_score", "model_error_tasks"]
+__all__ = ["DRAWS", "DURATION", "SEED", "SIGMA", "model_error_score", "model_error_tasks"]
 
 #: Draws of the study score (the library's check runs 100).
-DRAWS = 10
+DRAWS = 20
 #: Relative standard deviation of the model error (the paper's Fig. 12).
 SIGMA = 0.1
 #: Seed of the study score's draws (the library's check uses 0).
 SEED = 1
+#: Longest draw, s (module docstring).
+DURATION = 4.0
 #: Sampling step (s) of the nominal rollout for the positive-definite rule.
 _PD_DT = 0.01
 
@@ -73,9 +81,10 @@ def _coarse(result: Any) -> np.ndarray:
 
 
 def model_error_score(gains: Any, scenario: Any, result: Any, row: Mapping[str, Any], *, actuation: str,
-                      fake: bool = False, draws: int = DRAWS, sigma: float = SIGMA, seed: int = SEED) -> float:
-    """The fraction of `draws` model-error draws of `gains` that walk the
-    whole scenario (module docstring). scenario: a `Scenario`; result: its
+                      fake: bool = False, draws: int = DRAWS, sigma: float = SIGMA, seed: int = SEED,
+                      duration: float = DURATION) -> float:
+    """The fraction of `draws` model-error draws of `gains` that walk
+    min(scenario duration, duration) s from its start (module docstring). scenario: a `Scenario`; result: its
     unperturbed RolloutResult; row: its metrics row (`Evaluation.scenarios`)."""
     from walktune.experiments.runner import run_batch
     from walktune.sim.status import Status
@@ -85,7 +94,8 @@ def model_error_score(gains: Any, scenario: Any, result: Any, row: Mapping[str, 
         return float(row["survival"]) if row["walked"] else 0.0
     if not row["walked"]:
         return 0.0
-    tasks = model_error_tasks(gains, initial=scenario.initial, actuation=actuation, duration=scenario.duration,
+    tasks = model_error_tasks(gains, initial=scenario.initial, actuation=actuation,
+                              duration=min(scenario.duration, duration),
                               draws=draws, sigma=sigma, seed=seed, slope=math.radians(scenario.slope_deg),
                               nominal_q=_coarse(result))
     summaries = run_batch(tasks, workers=1)
