@@ -26,7 +26,8 @@ seed: 2010
 speeds: [0.6, 0.7, 0.8, 0.81, 0.9, 1.0, 1.1, 1.2]   # m/s
 first_speed: 0.81
 speed_tol: 0.03                                      # m/s
-trials_per_speed: 120
+trials_per_speed: 180                                # first speed, or a speed started from a neighbour's best trial
+trials_from_entry: 60                                # a speed started from its neighbour's verified entry
 work_dir: results/library                            # relative to the working directory
 out_dir: ../configs/gains/speeds                     # relative to this file's folder
 # sigma0: initial step in the unit box (small: a warm start), popsize:

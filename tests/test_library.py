@@ -94,6 +94,7 @@ def test_the_library_file_loads_in_build_order():
     (lambda d: d.update(speeds=[0.8, 0.801]), "round to the same"),
     (lambda d: d.update(first_speed=0.5), "first_speed"),
     (lambda d: d.update(trials_per_speed=0), "trials_per_speed"),
+    (lambda d: d.update(trials_from_entry=1.5), "trials_from_entry"),
     (lambda d: d["space"].update(nope={"low": 0, "high": 1}), "nope"),
     (lambda d: d.update(objectives=[{"maximize": "speed"}]), "minimizes cot"),
     (lambda d: d["verify"]["model_error"].update(walked_min=101), "walked_min"),
@@ -157,6 +158,7 @@ def fake_library(tmp_path):
     data = {
         "name": "fakelib", "base_gains": str(REPO / "configs" / "gains" / "table2.yaml"), "actuation": "joints",
         "seed": 3, "speeds": [0.7, 0.76], "first_speed": 0.7, "speed_tol": 0.05, "trials_per_speed": 16,
+        "trials_from_entry": 8,
         "work_dir": str(tmp_path / "work"), "out_dir": str(tmp_path / "speeds"),
         "sampler": {"name": "pycma", "sigma0": 0.15, "popsize": 4},
         "space": {"k_d2@1": {"low": 500, "high": 1000}, "th_l@1": {"low": 60, "high": 76},
@@ -178,7 +180,8 @@ def test_fake_build_warm_starts_verifies_exports_and_resumes(fake_library):
     by_speed = {o.speed: o for o in outcomes}
     assert [o.speed for o in outcomes] == [0.7, 0.76]
     first, second = by_speed[0.7], by_speed[0.76]
-    assert first.trials == second.trials == 16 and first.status == "exported", first
+    # the first speed runs trials_per_speed trials; one started from its neighbour's entry trials_from_entry
+    assert first.trials == 16 and second.trials == 8 and first.status == "exported", first
     assert "base gains" in first.warm_from and f"entry {lib.out_dir / 'v0.70.yaml'}" == second.warm_from
     # candidates are verified best cot first, and only until one passes
     cots = [c["cot"] for c in first.candidates]

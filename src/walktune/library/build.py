@@ -11,7 +11,8 @@ distance from it; `LibrarySpec.speeds`):
    (feasible with the lowest cot, else the least infeasible). A speed whose
    neighbour has no trial yet waits for a later run.
 3. The speed's study (pycma, started from the warm start; study constraints:
-   the cheap criteria) runs or resumes to trials_per_speed COMPLETE trials.
+   the cheap criteria) runs or resumes to trials_per_speed COMPLETE trials
+   (trials_from_entry when it starts from the neighbour's entry).
 4. Candidates: the best `candidates` feasible trials by cot, distinct
    parameters. Each must have every start within +-speed_tol of the target
    (from its stored per-start speeds: free), then pass the checks in order
@@ -238,7 +239,7 @@ def build_library(lib: LibrarySpec, *, speeds: Sequence[float] | None = None, wo
         if warm is None:
             out.status = "waiting for neighbour"
             continue
-        spec = load_study_spec(lib.study_file(speed, warm))
+        spec = load_study_spec(lib.study_file(speed, warm, from_entry=out.warm_from.startswith("entry ")))
         run = run_study(spec, workers=workers, timeout=remaining, progress=progress, rollout=rollout)
         study = load_study(spec.name, lib.storage)
         out.trials = run.n_complete

@@ -12,6 +12,9 @@ Layout: a study file (`walktune.tuning.spec`) without `name:`-per-speed,
                                       # mean |v - target|; each start is
                                       # checked again before export)
     trials_per_speed: 48              # COMPLETE trials of each speed's study
+    trials_from_entry: 60             # ... of a speed started from its
+                                      # neighbour's verified entry (optional;
+                                      # default trials_per_speed)
     work_dir: results/library         # generated study files, warm starts,
                                       # storage, verification records
                                       # (relative to the working directory)
@@ -22,7 +25,7 @@ Layout: a study file (`walktune.tuning.spec`) without `name:`-per-speed,
       model_error: {draws: 100, sigma: 0.1, seed: 0, walked_min: 90, duration: 10, initial: fig4}
 
 The study of speed v is the template with ``name: NAME_vX.XX``,
-``n_trials: trials_per_speed``, ``base_gains:`` its warm-start file and
+``n_trials: trials_per_speed`` (or trials_from_entry), ``base_gains:`` its warm-start file and
 ``constraints.target_speed: {value: v, tol: speed_tol}``; it is written to
 WORK_DIR/studies/vX.XX.yaml and loaded through `load_study_spec`, so every
 field is validated exactly as for `walktune tune`.
@@ -40,7 +43,7 @@ from walktune.errors import ConfigError
 
 __all__ = ["LibrarySpec", "ModelErrorCheck", "PushCheck", "load_library_spec", "speed_label"]
 
-_OWN_KEYS = ("speeds", "first_speed", "speed_tol", "trials_per_speed", "work_dir", "out_dir", "verify")
+_OWN_KEYS = ("speeds", "first_speed", "speed_tol", "trials_per_speed", "trials_from_entry", "work_dir", "out_dir", "verify")
 _STUDY_KEYS = ("description", "base_gains", "actuation", "seed", "sampler", "space", "scenarios", "objectives",
                "constraints")
 
@@ -96,6 +99,7 @@ class LibrarySpec:
     candidates: int
     pushes: PushCheck
     model_error: ModelErrorCheck
+    trials_from_entry: int | None = None
 
     @property
     def actuation(self) -> str:
@@ -116,15 +120,24 @@ class LibrarySpec:
         lo, hi = sorted((self.first_speed, speed))
         return min((s for s in self.speeds if lo <= s <= hi and s != speed), key=lambda s: abs(s - speed))
 
-    def study_file(self, speed: float, base_gains: str | os.PathLike, folder: str | os.PathLike | None = None) -> Path:
+    def trials(self, *, from_entry: bool) -> int:
+        """COMPLETE trials of a speed's study: trials_from_entry for a speed
+        started from a verified entry, else trials_per_speed."""
+        if from_entry and self.trials_from_entry is not None:
+            return self.trials_from_entry
+        return self.trials_per_speed
+
+    def study_file(self, speed: float, base_gains: str | os.PathLike, folder: str | os.PathLike | None = None,
+                   *, from_entry: bool = False) -> Path:
         """Write (atomically) and return the study file of `speed`, started from
-        `base_gains`, in `folder` (default WORK_DIR/studies)."""
+        `base_gains` (a neighbour's verified entry when from_entry), in
+        `folder` (default WORK_DIR/studies)."""
         data = copy.deepcopy(self.template)
         constraints = dict(data.pop("constraints", None) or {})
         study = {"name": self.study_name(speed)}
         study.update(data)
         study["base_gains"] = os.fspath(Path(base_gains).resolve())
-        study["n_trials"] = self.trials_per_speed
+        study["n_trials"] = self.trials(from_entry=from_entry)
         study["storage"] = self.storage
         study["constraints"] = {"target_speed": {"value": float(speed), "tol": self.speed_tol}, **constraints}
         path = Path(folder if folder is not None else self.work_dir / "studies") / f"{speed_label(speed)}.yaml"
@@ -168,8 +181,10 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
         raise top.error("first_speed", f"must be one of speeds {list(speeds)}", first)
     tol = top.number("speed_tol", default=0.03, min=0.0)
     trials = top.raw("trials_per_speed")
-    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
-        raise top.error("trials_per_speed", "expected a whole number >= 1", trials)
+    from_entry = top.raw("trials_from_entry", trials)
+    for key, value in (("trials_per_speed", trials), ("trials_from_entry", from_entry)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise top.error(key, "expected a whole number >= 1", value)
     cons = raw.get("constraints") or {}
     if not isinstance(cons, dict):
         raise top.error("constraints", "expected a mapping", cons)
@@ -213,7 +228,8 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
     spec = LibrarySpec(name=name, source=source, template=template, speeds=order, first_speed=first,
                        speed_tol=tol, trials_per_speed=trials,
                        work_dir=Path(top.string("work_dir", default=os.path.join("results", "library"))),
-                       out_dir=out_dir, candidates=candidates, pushes=pushes, model_error=model_error)
+                       out_dir=out_dir, candidates=candidates, pushes=pushes, model_error=model_error,
+                       trials_from_entry=from_entry)
     import tempfile
 
     from walktune.tuning.spec import load_study_spec
