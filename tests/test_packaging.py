@@ -25,7 +25,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _files(folder: Path) -> dict[str, bytes]:
-    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*.yaml"))}
+    """The YAML files under folder; not configs/gains/speeds/, the speed library's built entries (no package data)."""
+    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*.yaml"))
+            if not p.relative_to(folder).as_posix().startswith("gains/speeds/")}
 
 
 def test_configs_are_the_package_data():
