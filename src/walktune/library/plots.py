@@ -37,7 +37,7 @@ def plot_library(lib: LibrarySpec, out_dir: str | os.PathLike, *, gaits: Any = N
         ("cot_positive", "cot", "cot_vs_speed.png", "cot_positive (paper: c_mt)"),
         ("double_support", "double_support", "double_support_vs_speed.png", "double support fraction"),
     ):
-        fig = _figure((6.4, 4.4))
+        fig = _figure((6.4, 5.2))
         ax = fig.add_subplot(1, 1, 1)
         if rows:
             ax.plot([r["speed"] for r in rows], [r[metric] for r in rows], "o-", color="tab:red", ms=6,
@@ -59,6 +59,6 @@ def plot_library(lib: LibrarySpec, out_dir: str | os.PathLike, *, gaits: Any = N
         ax.set_xlabel("speed, m/s")
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="best")
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2)  # below: no point hidden
         out.append(_save(fig, Path(out_dir) / fname, dpi))
     return out
