@@ -131,6 +131,10 @@ class Flow:
         P.put(self.p, "fy", fy)
 
     # kernel calls ----------------------------------------------------------
+    def driver(self):
+        """The adaptive driver of the current mode's variant (`walktune.sim.adaptive`)."""
+        return self._ks.driver(self.variant)
+
     def evaluate(self, x: np.ndarray, mode) -> tuple[np.ndarray, np.ndarray]:
         """(guards (NG,), aux (NAUX,)) at state x in a trial mode (copies)."""
         p = self.p.copy()

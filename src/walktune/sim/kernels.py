@@ -48,7 +48,7 @@ from walktune.sim.symlinalg import chol_upper, solve_R, solve_RT, spd_solve
 
 log = logging.getLogger(__name__)
 
-KERNEL_VERSION = "18"
+KERNEL_VERSION = "19"
 NP, NG, NAUX = P.size, GUARDS.size, AUX_LAYOUT.size
 NX = 18
 #: aux slices by name (kept for readers of `K.AUX["u"]`)
@@ -59,8 +59,10 @@ BIG = 1e6
 MULTI = 16
 #: the functions of each variant's library: eval (flow, guards, aux at x),
 #: step (one RK4 step), multi (MULTI steps), probe (a step, then the guards
-#: and aux at its end), model (M (9x9) and A (10x9) at x: the impacts)
-KINDS = ("eval", "step", "multi", "probe", "model")
+#: and aux at its end), model (M (9x9) and A (10x9) at x: the impacts),
+#: fq (dz/dt of the adaptive integrator), dp (one Dormand-Prince step); the
+#: library also holds `driver.c`'s wt_drive_<variant> (`walktune.sim.adaptive`)
+KINDS = ("eval", "step", "multi", "probe", "model", "fq", "dp")
 #: kernel variants: ideal (Q_d drives the plant), joints (E u, eq. (15)),
 #: slide (joints with the prototype's Filippov blend on sliding constraints),
 #: qp (joints with eq. (13) under zero force on sliding constraints),
@@ -79,6 +81,31 @@ def _row_flags(act):
         act[0], act[1] * (1 - act[0]), act[2], act[3] * (1 - act[2]),
         act[4], act[5],
     )
+
+
+#: the work integrals integrated beside the state (J): positive and absolute
+#: work of the six joint actuators of eq. (15), positive work of the seven
+#: spring-damper elements of eq. (16) (the costs of transport, `metrics`)
+NQ = 3
+NZ = NX + NQ
+#: Dormand-Prince 5(4) (Dormand & Prince 1980; the coefficients of Hairer,
+#: Norsett & Wanner, Table II.5.2): stage matrix, 5th-order weights, error
+#: weights (b - b_hat, with the FSAL stage k7)
+DP_C = (0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0)
+DP_A = ((), (1 / 5,), (3 / 40, 9 / 40), (44 / 45, -56 / 15, 32 / 9),
+        (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
+        (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656))
+DP_B = (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84)
+DP_E = (-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40)
+
+
+def work_rates(aux):
+    """d/dt of the work integrals (NQ,) from an aux vector (W): sum of
+    max(u omega, 0), sum of |u omega| over the six joints, sum of max(tau_el
+    omega_el, 0) over the seven elements."""
+    pj = AUX_LAYOUT.get(aux, "u") * AUX_LAYOUT.get(aux, "omega")
+    pe = AUX_LAYOUT.get(aux, "tau_el") * AUX_LAYOUT.get(aux, "omega_el")
+    return ca.vertcat(ca.sum1(ca.fmax(pj, 0)), ca.sum1(ca.fabs(pj)), ca.sum1(ca.fmax(pe, 0)))
 
 
 def gain_table(gains) -> np.ndarray:
@@ -338,12 +365,18 @@ class _Builder:
         """The functions of one variant, in KINDS order."""
         x = ca.SX.sym("x", NX)
         p = ca.SX.sym("p", NP)
-        # the stage functions stay SX; the RK4 step composes them in MX
-        fast = ca.Function(f"wt_f_{variant}", [x, p], [self.flow(x, p, variant, False)], ["x", "p"], ["xdot"],
-                           dict(_SX_OPTS))
+        # the stage functions stay SX; the RK4 and DP steps compose them in MX
         xdot, guards, aux = self.flow(x, p, variant, True)
         full = ca.Function(f"wt_eval_{variant}", [x, p], [xdot, guards, aux],
                            ["x", "p"], ["xdot", "guards", "aux"], dict(_SX_OPTS))
+        # the stage: z = (x, work integrals), dz/dt (one SX function for both
+        # integrators: half the C of two, so a first run compiles faster)
+        fq = ca.Function(f"wt_fq_{variant}", [x, p], [ca.vertcat(xdot, work_rates(aux))], ["x", "p"], ["zdot"],
+                         dict(_SX_OPTS))
+
+        def fast(xs, ps):
+            return fq(xs, ps)[:NX]
+        dp = self._dormand_prince(variant, fq, full)
         X = ca.MX.sym("x", NX)
         Pm = ca.MX.sym("p", NP)
         h = ca.MX.sym("h")
@@ -371,7 +404,29 @@ class _Builder:
                             ["x", "p", "h"], ["x_next", "guards", "aux"])
         M, _, A = self.F_model(x[:9], x[9:], P.get(p, "slope"))[:3]
         model = ca.Function(f"wt_model_{variant}", [x, p], [M, A], ["x", "p"], ["M", "A"], dict(_SX_OPTS))
-        return [full, step, multi, probe, model]
+        return [full, step, multi, probe, model, fq, dp]
+
+    @staticmethod
+    def _dormand_prince(variant: str, fq: ca.Function, full: ca.Function) -> ca.Function:
+        """One Dormand-Prince 5(4) step of the vector z (NZ,) = (x, work
+        integrals) (FSAL: k1 is an input, k7 = dz/dt at the new z, from the
+        full evaluation that also gives the guards and aux there); the
+        stages K (NZ, 7) feed the dense output (`DP_DENSE`)."""
+        Z = ca.MX.sym("z", NZ)
+        K1 = ca.MX.sym("k1", NZ)
+        Pm = ca.MX.sym("p", NP)
+        h = ca.MX.sym("h")
+        ks = [K1]
+        for i in range(1, 6):
+            zi = Z + h * sum(DP_A[i][j] * ks[j] for j in range(i) if DP_A[i][j] != 0.0)
+            ks.append(fq(zi[:NX], Pm))
+        zn = Z + h * sum(DP_B[j] * ks[j] for j in range(6) if DP_B[j] != 0.0)
+        xdot7, g7, aux7 = full(zn[:NX], Pm)
+        k7 = ca.vertcat(xdot7, work_rates(aux7))
+        ks.append(k7)
+        err = h * sum(DP_E[j] * ks[j] for j in range(7) if DP_E[j] != 0.0)
+        return ca.Function(f"wt_dp_{variant}", [Z, K1, Pm, h], [zn, err, k7, ca.horzcat(*ks), g7, aux7],
+                           ["z", "k1", "p", "h"], ["z_next", "error", "k7", "stages", "guards", "aux"])
 
 
 # compilation and disk cache -----------------------------------------------
@@ -396,6 +451,11 @@ _COMMON_FLAGS = ("-fPIC", "-shared", "-fno-math-errno")
 #: rough compile time per variant on this project's 2-core machine, s (for the notice)
 _ABOUT_S = {"ideal": 8, "ideal_err": 12, "joints": 12, "slide": 25, "qp": 5, "qp1": 15}
 _ABOUT_S.update({f"{v}_err": _ABOUT_S[v] + 5 for v in ("joints", "slide", "qp", "qp1")})
+
+
+#: the hand-written adaptive driver compiled into every variant's library
+DRIVER_C = Path(__file__).with_name("driver.c")
+_DRIVER_SHA = hashlib.sha1(DRIVER_C.read_bytes()).hexdigest()[:12]
 
 
 def cache_dir() -> Path:
@@ -432,7 +492,7 @@ _QUICK_FLAGS = ("-O0",)
 def _library_path(biped, variant: str, flags: tuple[str, ...] | None = None) -> Path:
     flags = " ".join((CFLAGS[variant] if flags is None else flags) + _COMMON_FLAGS)
     key = hashlib.sha1(f"{KERNEL_VERSION}|{variant}|{biped.params!r}|{ca.__version__}|{_compiler()}|{flags}|"
-                       f"{_SX_OPTS}|{_cpu()}".encode()).hexdigest()[:16]
+                       f"{_SX_OPTS}|{_cpu()}|{_DRIVER_SHA}".encode()).hexdigest()[:16]
     return cache_dir() / f"kernels_{variant}_{key}.so"
 
 
@@ -482,7 +542,7 @@ def _compile(biped, jobs: dict[str, tuple[Path, tuple[str, ...]]],
             tmps.append(tmp)
             src = _generate(biped, variant, str(tmp))
             tmp_so = tmp / so.name
-            cmd = cc.split() + list(flags + _COMMON_FLAGS) + [str(src), "-o", str(tmp_so), "-lm"]
+            cmd = cc.split() + list(flags + _COMMON_FLAGS) + _sources(src, variant) + ["-o", str(tmp_so), "-lm"]
             log.info("compiling %s", " ".join(cmd))
             print(f"  {variant}: C generated ({time.perf_counter() - t0:.1f} s), compiling"
                   f"{' (-O0 first)' if variant in background else ''}", file=sys.stderr, flush=True)
@@ -498,7 +558,7 @@ def _compile(biped, jobs: dict[str, tuple[Path, tuple[str, ...]]],
             print(f"  {variant}: compiled ({time.perf_counter() - t0:.1f} s)", file=sys.stderr, flush=True)
         for (variant, _, _, cmd, _), tmp in zip(procs, list(tmps)):
             if variant in background:
-                _spawn(cc, Path(cmd[-4]), tmp, *background[variant])
+                _spawn(cc, tmp / f"wt_{variant}.c", variant, tmp, *background[variant])
                 tmps.remove(tmp)  # the background compiler removes it
     finally:
         for _, _, _, _, proc in procs:
@@ -511,13 +571,19 @@ def _compile(biped, jobs: dict[str, tuple[Path, tuple[str, ...]]],
     print(f"walktune's kernels compiled in {time.perf_counter() - t0:.1f} s{more}", file=sys.stderr, flush=True)
 
 
-def _spawn(cc: str, src: Path, tmp: Path, so: Path, flags: tuple[str, ...]) -> None:
+def _sources(src: Path, variant: str) -> list[str]:
+    """The compiler's source arguments of a variant's library: its generated
+    C and the adaptive driver (`driver.c`, compiled for that variant)."""
+    return [f"-DWT_V={variant}", str(src), str(DRIVER_C)]
+
+
+def _spawn(cc: str, src: Path, variant: str, tmp: Path, so: Path, flags: tuple[str, ...]) -> None:
     """Compile `src` with `flags` into `so` in a detached, niced process
     (atomic rename at the end), then remove `tmp`; its pid goes to
     `so`.building."""
     out = tmp / ("opt-" + so.name)
-    cmd = " ".join(shlex.quote(c) for c in cc.split() + list(flags + _COMMON_FLAGS) + [str(src), "-o", str(out),
-                                                                                          "-lm"])
+    cmd = " ".join(shlex.quote(c) for c in cc.split() + list(flags + _COMMON_FLAGS) + _sources(src, variant)
+                   + ["-o", str(out), "-lm"])
     nice = "nice -n 10 " if shutil.which("nice") else ""
     script = (f"{nice}{cmd} >/dev/null 2>&1 && mv -f {shlex.quote(str(out))} {shlex.quote(str(so))}; "
               f"rm -rf {shlex.quote(str(tmp))} {shlex.quote(str(so) + '.building')}")
@@ -580,6 +646,7 @@ class Kernels:
         self.paths: dict[str, Path] = {}
         #: variant -> optimized library not yet compiled (its -O0 one is loaded)
         self.pending: dict[str, Path] = {}
+        self._drivers: dict = {}
 
     @classmethod
     def for_biped(cls, biped) -> "Kernels":
@@ -637,7 +704,7 @@ class Kernels:
             tmp = Path(tempfile.mkdtemp(dir=so.parent, prefix="build-"))
             try:
                 src = _generate(self.biped, v, str(tmp))
-                _spawn(_check_compiler(), src, tmp, so, CFLAGS[v])
+                _spawn(_check_compiler(), src, v, tmp, so, CFLAGS[v])
             except BaseException:
                 shutil.rmtree(tmp, ignore_errors=True)
                 raise
@@ -657,6 +724,17 @@ class Kernels:
             if so.exists():
                 self._load(v, so)
                 del self.pending[v]
+
+    def driver(self, variant: str):
+        """The adaptive driver of a variant's loaded library (`walktune.sim.adaptive.Driver`)."""
+        from walktune.sim.adaptive import Driver
+
+        self.ensure((variant,))
+        so = self.paths[variant]
+        d = self._drivers.get(variant)
+        if d is None or d[0] != so:
+            d = self._drivers[variant] = (so, Driver(so, variant))
+        return d[1]
 
     def kernel(self, kind: str, variant: str) -> Kernel:
         return Kernel.of(self.function(kind, variant))

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["AUX", "FALL_REASONS", "FORCE_ROWS", "GUARDS", "Entry", "Layout", "P"]
+__all__ = ["AUX", "DRIVER_IO", "FALL_REASONS", "FORCE_ROWS", "GUARDS", "Entry", "Layout", "P"]
 
 
 @dataclass(frozen=True)
@@ -174,3 +174,31 @@ FORCE_ROWS = (0, 1, 2, 3, 8, 9)
 
 #: What each fall guard means, in GUARDS "fall" order.
 FALL_REASONS = ("torso centre of mass too low", "right knee touched the ground", "left knee touched the ground")
+
+#: The io vector of the adaptive driver (`walktune/sim/driver.c`, its enum
+#: IO_*, in this order): scalars in and out of one call of wt_drive_<variant>.
+DRIVER_IO = Layout("driver_io", (
+    Entry("t", 1, "s", "in: time of z; out: time reached"),
+    Entry("h", 1, "s", "in: the step size to try; out: the next one"),
+    Entry("t_stop", 1, "s", "stop time of this call (a breakpoint or the end)"),
+    Entry("rtol", 1, "1", "relative tolerance of the error norm"),
+    Entry("atol", 1, "rad, m, rad/s, m/s", "absolute tolerance of the error norm"),
+    Entry("hmax", 1, "s", "largest step"),
+    Entry("hmin", 1, "s", "a step below this ends the call (code 4)"),
+    Entry("vmax", 1, "m/s or rad/s", "a rate above this is divergence (code 3)"),
+    Entry("nmax", 1, "1", "room in the sample buffers"),
+    Entry("fresh", 1, "1", "1: compute dz/dt at z first (p or z changed); 0: kz holds it (FSAL)"),
+    Entry("record_start", 1, "1", "1: record z itself as the first sample"),
+    Entry("entry_inconsistent", 1, "1", "1: the mode was entered without a consistent choice"),
+    Entry("inconsistent_time", 1, "s", "in/out: time spent with only disarmed guards violated after such an entry"),
+    Entry("n", 1, "1", "out: samples written"),
+    Entry("act", 1, "1", "held set of the mode (bit mask, CONSTRAINTS order): which gap guards are arrivals"),
+    Entry("t_event", 1, "s", "out (code 1): the located event time"),
+    Entry("fired", 1, "1", "out (code 1): the guard that fired (GUARDS index)"),
+    Entry("accepted", 1, "1", "in/out: accepted steps, counted"),
+    Entry("rejected", 1, "1", "in/out: rejected steps, counted"),
+    Entry("evals", 1, "1", "in/out: evaluations of the flow, counted"),
+    Entry("ng", 1, "1", "GUARDS.size"),
+    Entry("naux", 1, "1", "AUX.size"),
+    Entry("wtol", 1, "J", "absolute tolerance of the work integrals in the error norm (0: not in it)"),
+))

@@ -109,14 +109,18 @@ class Metrics(Mapping):
         return replace(self, **changes)
 
 
-def measure(biped, *, t, q, active, events, aux, duration: float, slope: float) -> dict:
+def measure(biped, *, t, q, active, events, aux, duration: float, slope: float, work=None) -> dict:
     """Measured metrics of a trajectory: a dict with the `Metrics` fields
     from speed to stride_spread, `steps`, and `measured` (False when the
     window has too few samples or was not reached: only speed, over the
     whole run, is then measured); `run_speed` is the speed over the whole run.
 
     t: (N,) s; q: (N, 9); active: (N,) bit masks; events: `Event`s;
-    aux: (N, AUX.size) kernel outputs at the samples; duration: s; slope: rad.
+    aux: (N, AUX.size) kernel outputs at the samples; duration: s; slope: rad;
+    work: (N, 3) or None: the work integrals at the samples (J; integrated
+    with the state by the adaptive integrator, `walktune.sim.kernels.work_rates`):
+    the costs of transport are then their differences over the window, else
+    the trapezoid of the sampled powers.
     """
     a, b = window(duration)
     sel = (t >= a - 1e-9) & (t <= b + 1e-9)
@@ -139,9 +143,13 @@ def measure(biped, *, t, q, active, events, aux, duration: float, slope: float) 
     pe = AUX.get(A.T, "tau_el").T * AUX.get(A.T, "omega_el").T
     Mg = biped.params.M * biped.params.g
     denom = Mg * dist if dist > 1e-6 else _NAN
-    m["cot_positive"] = _integral(ts, np.clip(pj, 0, None).sum(1)) / denom
-    m["cot_absolute"] = _integral(ts, np.abs(pj).sum(1)) / denom
-    m["cot_elements"] = _integral(ts, np.clip(pe, 0, None).sum(1)) / denom
+    if work is not None:
+        W = np.asarray(work)[sel]
+        m["cot_positive"], m["cot_absolute"], m["cot_elements"] = ((W[-1] - W[0]) / denom).tolist()
+    else:
+        m["cot_positive"] = _integral(ts, np.clip(pj, 0, None).sum(1)) / denom
+        m["cot_absolute"] = _integral(ts, np.abs(pj).sum(1)) / denom
+        m["cot_elements"] = _integral(ts, np.clip(pe, 0, None).sum(1)) / denom
     act = active[sel]
     both = ((act & 0b0011) > 0) & ((act & 0b1100) > 0)
     dts = np.diff(ts)

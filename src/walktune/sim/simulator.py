@@ -32,7 +32,8 @@ from walktune.sim import kernels as K
 from walktune.sim import reset
 from walktune.sim.flow import Flow
 from walktune.sim.initial import settle_on_ground
-from walktune.sim.layout import AUX, GUARDS
+from walktune.sim.adaptive import NZ, Code
+from walktune.sim.layout import AUX, DRIVER_IO, GUARDS
 from walktune.sim.metrics import measure, metrics_of, window
 from walktune.sim.modes import Mode
 from walktune.sim.result import Event, RolloutResult
@@ -65,7 +66,16 @@ class SimOptions:
     that diverges at dt is run again at dt / 2, down to min_dt (s; RK4 at
     2 ms is accurate for walking gaits, but wild gain sets can blow it up);
     record_events: also record the state just before each reset (at the
-    event time), so that the metrics' integrals end at the event."""
+    event time), so that the metrics' integrals end at the event;
+    integrator: 'dp5' (the default: Dormand-Prince 5(4) with error control,
+    stepped in compiled code, `walktune.sim.adaptive`; the work integrals of
+    the costs of transport are integrated with the state) or 'rk4' (fixed
+    steps of dt; `simulate(dt=...)` selects it); rtol, atol: the error
+    tolerances of 'dp5' (relative, and absolute in rad, m, rad/s, m/s; the
+    defaults hold every metric of bench/reference.json within 0.04 %);
+    hmax: its largest step, s; wtol: absolute tolerance of the work
+    integrals in its error norm, J (0: the state's error alone sets the
+    step; the integrals are then still 5th order where the power is smooth)."""
 
     dt: float = 2e-3
     baumgarte: float = 100.0
@@ -83,6 +93,11 @@ class SimOptions:
     min_dt: float = 5e-4
     record_events: bool = True
     blend_states: bool = True
+    integrator: str = "dp5"
+    rtol: float = 1e-5
+    atol: float = 1e-6
+    hmax: float = 0.02
+    wtol: float = 0.0
 
 
 class _End(Exception):
@@ -101,6 +116,9 @@ class _Rollout:
                  options: SimOptions, duration: float, x0: np.ndarray):
         if options.sliding not in ("qp", "blend"):
             raise ValueError(f"sliding = {options.sliding!r}: expected 'qp' or 'blend'")
+        if options.integrator not in ("dp5", "rk4"):
+            raise ValueError(f"integrator = {options.integrator!r}: expected 'dp5' or 'rk4'")
+        self.adaptive = options.integrator == "dp5"
         self.biped = biped
         self.actuation = actuation
         self.slope = slope
@@ -123,14 +141,34 @@ class _Rollout:
         self.entry_inconsistent = False
         self.wall0 = time.perf_counter()
         self.compile0 = K.Kernels.compile_seconds
-        n_max = int(duration / options.dt * 1.05) + 2 * options.max_events + 10
+        if self.adaptive:  # samples at the accepted steps: grown on demand up to a budget
+            n_max = int(duration / 2e-3) + 2 * options.max_events + 10
+            self.n_cap = int(duration / 1e-4) + 2 * options.max_events + 10
+        else:
+            n_max = int(duration / options.dt * 1.05) + 2 * options.max_events + 10
+            self.n_cap = n_max
         self.n_max = n_max
         self.T = np.empty(n_max)
-        self.X = np.empty((n_max, K.NX))
+        self.Z = np.zeros((n_max, NZ))  # state and work integrals (`walktune.sim.adaptive`)
+        self.X = self.Z[:, :K.NX]
         self.AUXS = np.empty((n_max, AUX.size))
         self.ACT = np.empty(n_max, dtype=np.int64)
         self.FWD = np.empty(n_max, dtype=np.int64)
         self.n = 0
+        self.accepted = 0
+
+    def _grow(self) -> None:
+        """Double the sample buffers (adaptive steps), or end at the step budget."""
+        if self.n_max >= self.n_cap:
+            raise _End(Status.BUDGET, f"step budget ({self.n_cap} steps) exhausted at t = {self.T[self.n - 1]:.3f} s")
+        n_max = min(2 * self.n_max, self.n_cap)
+        for name in ("T", "Z", "AUXS", "ACT", "FWD"):
+            old = getattr(self, name)
+            new = np.zeros((n_max,) + old.shape[1:], dtype=old.dtype)
+            new[:self.n] = old[:self.n]
+            setattr(self, name, new)
+        self.X = self.Z[:, :K.NX]
+        self.n_max = n_max
 
     # the one hook point of the loop -----------------------------------------
     def checkpoint(self, t: float) -> None:
@@ -211,9 +249,91 @@ class _Rollout:
         return x
 
     def record(self, t: float, x: np.ndarray, aux: np.ndarray) -> None:
+        """A sample: t, x (18,) or z (NZ,: with the work integrals), aux."""
         n = self.n
-        self.T[n], self.X[n], self.AUXS[n], self.ACT[n], self.FWD[n] = t, x, aux, self.mode.act, self.mode.fwd
+        if n >= self.n_max:
+            self._grow()
+        self.T[n], self.AUXS[n], self.ACT[n], self.FWD[n] = t, aux, self.mode.act, self.mode.fwd
+        self.Z[n, :len(x)] = x
         self.n = n + 1
+
+    # the adaptive loop (compiled steps between events) ----------------------
+    def _loop_adaptive(self) -> None:
+        opt, flow, duration = self.opt, self.flow, self.duration
+        x, t = self.x0, 0.0
+        start = window(duration)[0]
+        bps = sorted({b for b in self.breakpoints if 0 < b < duration} | ({start} if 0 < start < duration else set()))
+        bps.append(duration)
+        bi = 0
+        self.set_push(0.0)
+        recent: list[float] = []
+        self.set_mode(self.select(x, 0.0), x)
+        armed = (flow.evaluate_current(x)[0] >= -self.thr).astype(float)
+        z = np.zeros(NZ)
+        z[:K.NX] = x
+        h = min(opt.hmax, 1e-3)
+        fresh = True
+        io_names = {k: DRIVER_IO.index(k) for k in DRIVER_IO.names}
+        inconsistent_time = 0.0
+        while True:
+            self.checkpoint(t)
+            while bps[bi] <= t + 1e-12 and bi < len(bps) - 1:
+                bi += 1
+                self.set_push(t)
+                fresh = True
+            if t >= duration - 1e-12 and not fresh:
+                break
+            if self.n_max - self.n < 2:
+                self._grow()
+            drv = flow.driver()
+            io = drv.io
+            io[io_names["t"]], io[io_names["h"]], io[io_names["t_stop"]] = t, h, bps[bi]
+            io[io_names["rtol"]], io[io_names["atol"]], io[io_names["hmax"]] = opt.rtol, opt.atol, opt.hmax
+            io[io_names["hmin"]], io[io_names["vmax"]], io[io_names["wtol"]] = 1e-10, 1e3, opt.wtol
+            io[io_names["nmax"]] = min(self.n_max - self.n, 512)
+            io[io_names["fresh"]] = io[io_names["record_start"]] = float(fresh)
+            io[io_names["entry_inconsistent"]] = float(self.entry_inconsistent)
+            io[io_names["inconsistent_time"]] = inconsistent_time
+            io[io_names["act"]] = self.mode.act
+            io[io_names["accepted"]] = 0
+            code = drv.run(z, flow.p, self.thr, armed, self.T, self.Z, self.AUXS, self.n)
+            k = int(io[io_names["n"]])
+            self.ACT[self.n:self.n + k] = self.mode.act
+            self.FWD[self.n:self.n + k] = self.mode.fwd
+            self.n += k
+            self.accepted += int(io[io_names["accepted"]])
+            t, h = float(io[io_names["t"]]), float(io[io_names["h"]])
+            inconsistent_time = float(io[io_names["inconsistent_time"]])
+            self.inconsistent_time = inconsistent_time
+            fresh = False
+            if code in (Code.STOP, Code.FULL):
+                continue
+            if code == Code.DIVERGED:
+                raise _End(Status.DIVERGED, f"state diverged at t = {t:.3f} s")
+            if code == Code.STEP_TOO_SMALL:
+                raise _End(Status.DIVERGED, f"step size below 1e-10 s at t = {t:.4f} s (no finite solution)")
+            if code != Code.EVENT:
+                raise RuntimeError(f"walktune's compiled driver failed (code {int(code)}) at t = {t:.4f} s")
+            ev = drv.ev
+            t = float(io[io_names["t_event"]])
+            first = int(io[io_names["fired"]])
+            ze = ev[:NZ].copy()
+            ge = ev[NZ:NZ + GUARDS.size].copy()
+            ge[first] = min(ge[first], -2 * self.thr[first])  # the guard that fired
+            if opt.record_events:
+                self.record(t, ze, ev[NZ + GUARDS.size:])  # the state before the reset, at the event
+            x = self.handle(t, ze[:K.NX], ge)
+            armed = self.armed.astype(float)
+            z = ze
+            z[:K.NX] = x
+            fresh = True
+            recent.append(t)
+            if len(self.events) > opt.max_events:
+                raise _End(Status.CHATTERING, f"more than {opt.max_events} events by t = {t:.3f} s")
+            while recent and recent[0] < t - opt.chatter_window:
+                recent.pop(0)
+            if len(recent) > opt.chatter_events:
+                raise _End(Status.CHATTERING, f"{len(recent)} events within {opt.chatter_window} s at t = {t:.3f} s")
 
     # the loop ---------------------------------------------------------------
     def _loop(self) -> None:
@@ -315,7 +435,7 @@ class _Rollout:
         """Carry out the rollout; the result's status is decided by `decide_status`."""
         ended = None
         try:
-            self._loop()
+            self._loop_adaptive() if self.adaptive else self._loop()
         except _End as end:
             ended = (end.status, end.reason)
         n = self.n
@@ -326,7 +446,8 @@ class _Rollout:
         legs = table[inv.ravel()]
         events = tuple(self.events)
         measured = measure(self.biped, t=T, q=X[:, :9], active=ACT, events=events, aux=AUXS,
-                           duration=self.duration, slope=self.slope)
+                           duration=self.duration, slope=self.slope,
+                           work=self.Z[:n, K.NX:] if self.adaptive else None)
         status, reason = decide_status(ended, measured=measured["measured"],
                                        strike_times=[e.t for e in events if e.kind == "strike"],
                                        window_end=window(self.duration)[1], speed=measured.get("speed", math.nan))
@@ -334,7 +455,7 @@ class _Rollout:
         metrics = metrics_of(measured, status=status, reason=reason, actuation=self.actuation, t_end=t_end,
                              impacts=self.n_impacts, inconsistent_modes=self.inconsistent, events=len(events),
                              wall_time=time.perf_counter() - self.wall0, inconsistent_time=self.inconsistent_time,
-                             dt=self.opt.dt)
+                             dt=t_end / self.accepted if self.adaptive and self.accepted else self.opt.dt)
         return RolloutResult(
             status=status, reason=reason, t_end=t_end, actuation=Actuation(self.actuation),
             t=T, q=X[:, :9], qdot=X[:, 9:], u=AUX.get(AUXS.T, "u").T, active=ACT, leg_states=legs,
@@ -390,7 +511,7 @@ def simulate(biped, gains, q0, *, qdot0=None, duration: float = 10.0, slope: flo
         raise ValueError(f"actuation = {actuation!r}: expected one of {', '.join(a.value for a in Actuation)}") from None
     opt = options or SimOptions()
     if dt is not None:
-        opt = SimOptions(**{**opt.__dict__, "dt": float(dt)})
+        opt = SimOptions(**{**opt.__dict__, "dt": float(dt), "integrator": "rk4"})
     if not (duration > 0 and math.isfinite(duration)):
         raise ValueError(f"duration = {duration!r}: expected a positive number of seconds")
     if not (opt.dt > 0 and math.isfinite(opt.dt)):
@@ -402,7 +523,7 @@ def simulate(biped, gains, q0, *, qdot0=None, duration: float = 10.0, slope: flo
         sim = _Rollout(biped, gains, actuation=actuation, slope=float(slope), pushes=tuple(pushes),
                        controller_model=controller_model, options=opt, duration=float(duration), x0=np.r_[q0, qd0])
         res = sim.run()
-        if res.status != Status.DIVERGED or opt.dt / 2 < opt.min_dt * (1 - 1e-9):
+        if res.status != Status.DIVERGED or opt.integrator != "rk4" or opt.dt / 2 < opt.min_dt * (1 - 1e-9):
             return res
         log.debug("diverged at dt = %g s (%s); again at dt = %g s", opt.dt, res.reason, opt.dt / 2)
         opt = SimOptions(**{**opt.__dict__, "dt": opt.dt / 2})
