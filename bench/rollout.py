@@ -74,7 +74,7 @@ def ours(repeat: int) -> dict:
         out[name] = (wall, cpu)
         m = r.metrics
         print(f"  {name:6s} ({gfile}): wall {1e3 * wall:6.1f} ms, CPU {1e3 * cpu:6.1f} ms, "
-              f"{10.0 / wall:5.0f}x real time; status {r.status}, dt {1e3 * m['dt']:g} ms, {len(r.t)} samples, "
+              f"{10.0 / wall:5.0f}x real time; status {r.status}, mean step {1e3 * m['dt']:.2f} ms, {len(r.t)} samples, "
               f"{m['events']} events")
         b = ref[name]
         worst, parts = 0.0, []

@@ -50,7 +50,7 @@ extern int WT_WORK(eval)(wt_int *, wt_int *, wt_int *, wt_int *);
 /* io entries (walktune.sim.layout.DRIVER_IO order) */
 enum { IO_T, IO_H, IO_T_STOP, IO_RTOL, IO_ATOL, IO_HMAX, IO_HMIN, IO_VMAX, IO_NMAX, IO_FRESH, IO_RECORD_START,
        IO_ENTRY_INCONSISTENT, IO_INCONSISTENT_TIME, IO_N, IO_ACT, IO_T_EVENT, IO_FIRED, IO_ACCEPTED, IO_REJECTED,
-       IO_EVALS, IO_NG, IO_NAUX, IO_WTOL, IO_SIZE };
+       IO_EVALS, IO_NG, IO_NAUX, IO_WTOL, IO_ATOL_RATE, IO_SIZE };
 
 typedef struct {
     wt_fun f;
@@ -133,7 +133,7 @@ int WT_DRIVE(double *io, double *z, double *kz, const double *p, const double *t
              double *Z, double *AUXS, double *ev) {
     const int ng = (int)io[IO_NG], naux = (int)io[IO_NAUX], nmax = (int)io[IO_NMAX], act = (int)io[IO_ACT];
     const double rtol = io[IO_RTOL], atol = io[IO_ATOL], hmax = io[IO_HMAX], hmin = io[IO_HMIN];
-    const double vmax = io[IO_VMAX], t_stop = io[IO_T_STOP], wtol = io[IO_WTOL];
+    const double vmax = io[IO_VMAX], t_stop = io[IO_T_STOP], wtol = io[IO_WTOL], atol_rate = io[IO_ATOL_RATE];
     double t = io[IO_T], h = io[IO_H];
     double zn[NZ], ze[NZ], kn[NZ], K[NZ * NSTAGE], xdot[NX];
     double *g, *aux, *gn, *auxn, *viol_g;
@@ -183,7 +183,7 @@ int WT_DRIVE(double *io, double *z, double *kz, const double *p, const double *t
         evals += NSTAGE - 1;
         for (i = 0; i < NX; i++) {
             double zi = fabs(z[i]) > fabs(zn[i]) ? fabs(z[i]) : fabs(zn[i]);
-            double e = ze[i] / (atol + rtol * zi);
+            double e = ze[i] / ((i < NX / 2 ? atol : atol_rate) + rtol * zi);
             err += e * e;
         }
         if (wtol > 0.0) {

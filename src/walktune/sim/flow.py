@@ -73,6 +73,8 @@ class Flow:
         self.calls = 0
         self._geo_x = None
         self._geo = None
+        self._finds: dict = {}
+        self._drivers: dict = {}
 
     def _kernel(self, kind: str, variant: str) -> K.Kernel:
         key = (kind, variant)
@@ -132,8 +134,12 @@ class Flow:
 
     # kernel calls ----------------------------------------------------------
     def driver(self):
-        """The adaptive driver of the current mode's variant (`walktune.sim.adaptive`)."""
-        return self._ks.driver(self.variant)
+        """The adaptive driver of the current mode's variant (`walktune.sim.adaptive`;
+        the library of the rollout's first call, as for every kernel here)."""
+        d = self._drivers.get(self.variant)
+        if d is None:
+            d = self._drivers[self.variant] = self._ks.driver(self.variant)
+        return d
 
     def evaluate(self, x: np.ndarray, mode) -> tuple[np.ndarray, np.ndarray]:
         """(guards (NG,), aux (NAUX,)) at state x in a trial mode (copies)."""
@@ -162,10 +168,13 @@ class Flow:
     def model(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """M (9, 9) and A (10, 9, ROWS order) at x (copies): eq. (5)'s terms."""
         k = self._run("model", self.variant, x, self.p)
+        finds = self._finds.get(self.variant)
+        if finds is None:  # column-major nonzeros of M and A
+            finds = self._finds[self.variant] = [np.asarray(k.fn.sparsity_out(i).find()) for i in (0, 1)]
         out = []
         for i, shape in ((0, (9, 9)), (1, (10, 9))):
             dense = np.zeros(shape[0] * shape[1])
-            dense[k.fn.sparsity_out(i).find()] = k.res[i]  # column-major nonzeros
+            dense[finds[i]] = k.res[i]
             out.append(dense.reshape(shape[1], shape[0]).T)
         return out[0], out[1]
 

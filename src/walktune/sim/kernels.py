@@ -485,7 +485,7 @@ def _cpu() -> str:
 #: they are first compiled at -O0 (seconds) and used at once, while the
 #: optimized library compiles in a detached background process; processes
 #: that start after it appears load it (`Kernels.refresh` for running ones)
-QUICK = frozenset({"ideal_err", "joints", "slide", "qp1", "joints_err", "slide_err", "qp1_err"})
+QUICK = frozenset({"ideal", "ideal_err", "joints", "slide", "qp1", "joints_err", "slide_err", "qp1_err"})
 _QUICK_FLAGS = ("-O0",)
 
 
@@ -735,6 +735,18 @@ class Kernels:
         if d is None or d[0] != so:
             d = self._drivers[variant] = (so, Driver(so, variant))
         return d[1]
+
+    @classmethod
+    def refresh_all(cls) -> list[str]:
+        """`refresh` every biped's kernels loaded in this process: call it
+        between independent runs (a tuning worker between trials). Returns
+        the variants that switched to their optimized library."""
+        switched = []
+        for ks in cls._loaded.values():
+            before = dict(ks.pending)
+            ks.refresh()
+            switched += [v for v in before if v not in ks.pending]
+        return switched
 
     def kernel(self, kind: str, variant: str) -> Kernel:
         return Kernel.of(self.function(kind, variant))

@@ -182,7 +182,7 @@ DRIVER_IO = Layout("driver_io", (
     Entry("h", 1, "s", "in: the step size to try; out: the next one"),
     Entry("t_stop", 1, "s", "stop time of this call (a breakpoint or the end)"),
     Entry("rtol", 1, "1", "relative tolerance of the error norm"),
-    Entry("atol", 1, "rad, m, rad/s, m/s", "absolute tolerance of the error norm"),
+    Entry("atol", 1, "rad, m", "absolute tolerance of the error norm on q"),
     Entry("hmax", 1, "s", "largest step"),
     Entry("hmin", 1, "s", "a step below this ends the call (code 4)"),
     Entry("vmax", 1, "m/s or rad/s", "a rate above this is divergence (code 3)"),
@@ -201,4 +201,5 @@ DRIVER_IO = Layout("driver_io", (
     Entry("ng", 1, "1", "GUARDS.size"),
     Entry("naux", 1, "1", "AUX.size"),
     Entry("wtol", 1, "J", "absolute tolerance of the work integrals in the error norm (0: not in it)"),
+    Entry("atol_rate", 1, "rad/s, m/s", "absolute tolerance of the error norm on qdot"),
 ))

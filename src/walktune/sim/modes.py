@@ -37,12 +37,25 @@ class Mode:
         return leg_state(self.act, 0, self.fwd), leg_state(self.act, 1, self.fwd)
 
     def monitored(self) -> np.ndarray:
-        """1 for held constraints whose force is watched (all but locked knees)."""
+        """1 for held constraints whose force is watched (all but locked knees)
+        (6,); a copy of the mode's cached flags."""
+        return _monitored(self.act, self.fwd).copy()
+
+
+_MON: dict = {}
+
+
+def _monitored(act: int, fwd: int) -> np.ndarray:
+    """`Mode.monitored` (cached per act and fwd; read-only)."""
+    mon = _MON.get((act, fwd))
+    if mon is None:
         mon = np.ones(6)
         for leg in (0, 1):
-            if knee_locked(self.act, leg, self.fwd):
+            if knee_locked(act, leg, fwd):
                 mon[KNEE[leg]] = 0.0
-        return mon
+        mon.flags.writeable = False
+        _MON[(act, fwd)] = mon
+    return mon
 
 
 def _bits(mask: int) -> list[int]:
@@ -99,6 +112,10 @@ def candidate_modes(cand: int, sliding: bool, max_sliding: int = 6, prefer: str 
                         yield mode
 
 
+_FORCE_IDX = np.arange(AUX.slice("lam").start, AUX.slice("lam").stop)[list(FORCE_ROWS)]
+_GDD, _ALPHA, _NU = AUX.slice("gdd"), AUX.slice("alpha"), AUX.slice("nu")
+
+
 def violation(mode: Mode, cand: int, aux: np.ndarray, resolution: str = "qp") -> float:
     """How far a mode is from consistent (0 when consistent).
 
@@ -110,16 +127,16 @@ def violation(mode: Mode, cand: int, aux: np.ndarray, resolution: str = "qp") ->
     resolution a sliding constraint needs a multiplier nu >= 0 (the
     zero-force condition binds) and a release force >= 0 (the controller
     without it would push it into its surface)."""
-    force = AUX.get(aux, "lam")[list(FORCE_ROWS)]
-    gdd = AUX.get(aux, "gdd")
-    alpha = AUX.get(aux, "alpha")
-    mon = mode.monitored()
+    force = aux[_FORCE_IDX].tolist()
+    gdd = aux[_GDD].tolist()
+    alpha = aux[_ALPHA].tolist()
+    nu = aux[_NU].tolist()
+    mon = _monitored(mode.act, mode.fwd)
     v = 0.0
     for i in range(6):
         held = mode.act >> i & 1
         sl = mode.slide >> i & 1
         if held and sl and resolution == "qp":
-            nu = AUX.get(aux, "nu")
             v += max(0.0, -nu[i] - ALPHA_TOL) + 1e-3 * max(0.0, -alpha[i] - FORCE_TOL)
         elif held and sl:
             v += 0.1 * max(0.0, -alpha[i] - ALPHA_TOL, alpha[i] - 1 - ALPHA_TOL)

@@ -39,10 +39,12 @@ def forward_legs(ahead: np.ndarray) -> int:
 class Selection:
     """The outcome of a mode selection: mode, and whether it was consistent."""
 
-    __slots__ = ("consistent", "mode", "violation")
+    __slots__ = ("consistent", "guards", "mode", "violation")
 
-    def __init__(self, mode: Mode | None, consistent: bool, violation: float):
+    def __init__(self, mode: Mode | None, consistent: bool, violation: float, guards: np.ndarray | None = None):
         self.mode, self.consistent, self.violation = mode, consistent, violation
+        #: the guards (NG,) at x in that mode, as `evaluate` returned them
+        self.guards = guards
 
 
 def select_mode(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, np.ndarray]], x: np.ndarray,
@@ -55,17 +57,17 @@ def select_mode(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, np.ndar
 
     evaluate(x, mode) -> (guards, aux) in that mode.
     """
-    best, best_v = None, math.inf
+    best, best_v, best_g = None, math.inf, None
     for mode in candidate_modes(cand, sliding=sliding, max_sliding=max_sliding + 1, prefer=prefer, fwd=fwd):
-        _, aux = evaluate(x, mode)
-        if not np.isfinite(aux).all():
+        g, aux = evaluate(x, mode)
+        if not math.isfinite(aux.sum()):
             continue
         v = violation(mode, cand, aux, resolution)
         if v == 0.0 and mode.slide.bit_count() <= max_sliding:
-            return Selection(mode, True, 0.0)
+            return Selection(mode, True, 0.0, g)
         if v < best_v:
-            best, best_v = mode, v
-    return Selection(best, best is not None and best_v == 0.0, best_v)
+            best, best_v, best_g = mode, v, g
+    return Selection(best, best is not None and best_v == 0.0, best_v, best_g)
 
 
 def apply_impacts(biped, mode: Mode, x: np.ndarray, arrivals: Sequence[int], slope: float,

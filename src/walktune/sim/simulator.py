@@ -98,6 +98,7 @@ class SimOptions:
     atol: float = 1e-6
     hmax: float = 0.02
     wtol: float = 0.0
+    atol_rate: float | None = None
 
 
 class _End(Exception):
@@ -211,6 +212,7 @@ class _Rollout:
         if not sel.consistent:
             log.debug("no consistent mode at t=%.5f (cand %s); least violation %.3g", t, cand, sel.violation)
             self.inconsistent += 1
+        self._selected_guards = sel.guards
         return sel.mode
 
     # events -----------------------------------------------------------------
@@ -243,7 +245,8 @@ class _Rollout:
         self.set_mode(mode, x)
         # guards the new mode violates from the start (no consistent mode
         # existed) stay disarmed until they recover: hysteresis, not chatter
-        g, _ = self.flow.evaluate_current(x)
+        # (the selection evaluated them in this mode at x, with the same p)
+        g = self._selected_guards
         self.armed = g >= -self.thr
         self.events.append(Event(t, kind, detail, x[:9].copy(), x[9:].copy()))
         return x
@@ -290,6 +293,7 @@ class _Rollout:
             io[io_names["t"]], io[io_names["h"]], io[io_names["t_stop"]] = t, h, bps[bi]
             io[io_names["rtol"]], io[io_names["atol"]], io[io_names["hmax"]] = opt.rtol, opt.atol, opt.hmax
             io[io_names["hmin"]], io[io_names["vmax"]], io[io_names["wtol"]] = 1e-10, 1e3, opt.wtol
+            io[io_names["atol_rate"]] = opt.atol if opt.atol_rate is None else opt.atol_rate
             io[io_names["nmax"]] = min(self.n_max - self.n, 512)
             io[io_names["fresh"]] = io[io_names["record_start"]] = float(fresh)
             io[io_names["entry_inconsistent"]] = float(self.entry_inconsistent)

@@ -20,6 +20,7 @@ this one) and ``torso_angle`` (rad, th at the strike).
 """
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -105,7 +106,10 @@ class BipedReturnMap:
         self.names, self.units = self.coords.names, self.coords.units
         self.period_guess = float(period_guess)
         self.touching = tuple(n for n in self.coords.active if n.startswith(("toe", "heel")))
-        self._simulate = simulate or walktune.simulate
+        # fixed RK4 steps: an adaptive step sequence changes with z in jumps of
+        # the local error, which central differences of the map would see
+        self._simulate = simulate or functools.partial(walktune.simulate, options=walktune.SimOptions(
+            integrator="rk4"))
         self.calls = 0
 
     @property

@@ -278,6 +278,13 @@ def run_trial(worker: Worker, spec: StudySpec, trial: Any, rollout: Rollout | No
     rollout raised (the trial is then FAIL with the exception's text).
     Interrupted / KeyboardInterrupt: the trial is told FAIL, then it propagates."""
     worker.note(f"trial {trial.number} started")
+    # a worker started on a new machine runs its first trials on -O0 kernels;
+    # it switches to the optimized ones once they are built, between trials
+    # (never within one: a trial's rollouts stay repeatable)
+    from walktune.sim.kernels import Kernels
+
+    for variant in Kernels.refresh_all():
+        log.info("optimized %s kernels loaded", variant)
     try:
         with _heartbeat(worker, trial):
             params = {p.name: trial.suggest_float(p.name, p.low, p.high, log=p.log) for p in spec.space.parameters}

@@ -1,0 +1,131 @@
+"""The adaptive integrator (Dormand-Prince 5(4) in compiled C, walktune.sim.adaptive):
+its tables against scipy's, its io layout against driver.c, its events, its
+work integrals and its accuracy against fine fixed RK4 steps."""
+import re
+from fractions import Fraction
+
+import numpy as np
+import pytest
+from scipy.integrate._ivp.rk import RK45
+
+import walktune as wt
+from walktune.config.paths import repo_configs_dir
+from walktune.model.symbolic import POINTS
+from walktune.sim import kernels as K
+from walktune.sim.layout import DRIVER_IO
+
+
+def gains(name):
+    return wt.Gains.from_yaml(repo_configs_dir() / "gains" / f"{name}.yaml")
+
+
+def _c_number(expr: str) -> float:
+    """A C constant expression 'a / b' or 'a' of driver.c."""
+    parts = [p.strip().rstrip("0").rstrip(".") or "0" for p in expr.split("/")]
+    v = Fraction(parts[0])
+    for p in parts[1:]:
+        v /= Fraction(p)
+    return float(v)
+
+
+def test_the_tables_are_dormand_prince_as_scipy_has_them():
+    A = np.zeros((6, 5))
+    for i, row in enumerate(K.DP_A):
+        A[i, :len(row)] = row
+    assert np.allclose(A, RK45.A, rtol=1e-15, atol=0)
+    assert np.allclose(K.DP_B, RK45.B, rtol=1e-15, atol=0)
+    assert np.allclose(K.DP_E, RK45.E, rtol=1e-15, atol=0)
+    assert np.allclose(K.DP_C[:6], RK45.C, rtol=1e-15, atol=0)
+    src = K.DRIVER_C.read_text()
+    block = re.search(r"P_DENSE\[NSTAGE\]\[4\] = \{(.*?)\};", src, re.S).group(1)
+    rows = re.findall(r"\{([^{}]*)\}", block)
+    P = np.array([[_c_number(c) for c in r.split(",")] for r in rows])
+    assert P.shape == (7, 4) and np.allclose(P, RK45.P, rtol=1e-15, atol=0)
+
+
+def test_the_io_layout_is_driver_cs_enum():
+    src = K.DRIVER_C.read_text()
+    names = re.search(r"enum \{(.*?)\};", src, re.S).group(1).replace("\n", " ").split(",")
+    names = [n.strip() for n in names]
+    assert names[-1] == "IO_SIZE"
+    assert names[:-1] == ["IO_" + n.upper() for n in DRIVER_IO.names]
+    assert all(e.size == 1 and e.unit and e.doc for e in DRIVER_IO.entries)
+
+
+@pytest.fixture(scope="module")
+def pair(biped):
+    """3 s of Table II from fig4 in `ideal`: the adaptive default and RK4 at 0.25 ms."""
+    q0 = wt.initial_state("fig4", biped)
+    a = wt.simulate(biped, gains("table2"), q0, duration=3.0, actuation="ideal")
+    b = wt.simulate(biped, gains("table2"), q0, duration=3.0, actuation="ideal", dt=2.5e-4)
+    return a, b
+
+
+def test_adaptive_steps_follow_fine_fixed_steps(pair):
+    a, b = pair
+    assert a.metrics["dt"] > 2e-3          # long steps: the point of it
+    assert [e.kind for e in a.events] == [e.kind for e in b.events]
+    ta, tb = np.array([e.t for e in a.events]), np.array([e.t for e in b.events])
+    assert np.abs(ta - tb).max() < 1e-5    # s
+    assert np.abs(a.q[-1] - b.q[-1]).max() < 1e-4
+
+
+def test_arrivals_are_located_on_the_surface(biped, pair):
+    """The event state lies on the guard's surface: the landing point's gap is
+    within the gap threshold (1e-9 m) of zero, on the free side."""
+    a, _ = pair
+    n = 0
+    for e in a.events:
+        if e.kind in ("strike", "touchdown"):
+            gaps = biped.gaps(e.q)
+            for name in e.detail.split(","):
+                if name in POINTS:
+                    assert -2e-9 <= gaps[POINTS.index(name)] < 1e-8, (e, gaps)
+                    n += 1
+    assert n >= 5
+
+
+def test_the_work_integrals_match_the_trapezoid_of_fine_samples(pair):
+    """The costs of transport from the quadrature states against the
+    trapezoid of the powers sampled every 0.25 ms (RK4)."""
+    a, b = pair
+    for key in ("cot_positive", "cot_absolute", "cot_elements"):
+        assert a.metrics[key] == pytest.approx(b.metrics[key], rel=2e-3), key
+
+
+def test_tightening_the_tolerance_converges(biped):
+    q0 = wt.initial_state("fig4", biped)
+    runs = [wt.simulate(biped, gains("tuned_efficient"), q0, duration=1.0, actuation="joints",
+                        options=wt.SimOptions(rtol=r, atol=r / 10)) for r in (1e-5, 1e-6, 1e-8)]
+    e1 = np.abs(runs[0].q[-1] - runs[2].q[-1]).max()
+    e2 = np.abs(runs[1].q[-1] - runs[2].q[-1]).max()
+    assert e1 < 1e-4 and e2 < e1
+    assert len(runs[0].t) < len(runs[1].t) < len(runs[2].t)
+
+
+def test_bad_integrator_is_refused(biped):
+    with pytest.raises(ValueError, match="integrator"):
+        wt.simulate(biped, gains("table2"), wt.initial_state("fig4", biped), duration=0.1,
+                    options=wt.SimOptions(integrator="euler"))
+
+
+def test_refresh_switches_to_a_library_that_appeared(biped, tmp_path):
+    """A process on -O0 kernels switches between runs once the optimized
+    library exists (`Kernels.refresh_all`, called by the tuning worker)."""
+    import shutil
+
+    ks = K.Kernels(biped)
+    ks.ensure(("ideal",))
+    so = ks.paths["ideal"]
+    opt = tmp_path / so.name
+    ks.pending["ideal"] = opt           # as if the optimized one were still compiling
+    K.Kernels._loaded["test-refresh"] = ks
+    try:
+        assert K.Kernels.refresh_all() == [] and ks.paths["ideal"] == so
+        shutil.copy(so, opt)
+        assert K.Kernels.refresh_all() == ["ideal"]
+        assert ks.paths["ideal"] == opt and not ks.pending
+        assert ks.driver("ideal") is ks.driver("ideal")
+        assert ks._drivers["ideal"][0] == opt
+    finally:
+        del K.Kernels._loaded["test-refresh"]
