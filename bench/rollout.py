@@ -14,6 +14,7 @@ Prints, in one run:
   (needs `pip install walktune[bench]`; without it the script says so).
 
     python bench/rollout.py [--repeat 5] [--no-first-run] [--no-mujoco]
+    python bench/rollout.py --agreement 24   # statuses against RK4 at 0.5 ms
 
 Timings on a shared machine are inflated by its load, printed beside them.
 """
@@ -210,12 +211,47 @@ def mujoco_runs(repeat: int, walktune_walls: dict) -> None:
         print(f"  {name:5s}: wall {1e3 * wall:6.0f} ms, CPU {1e3 * cpu:6.0f} ms: {ratios}")
 
 
+def agreement(n: int, seed: int = 0) -> None:
+    """Statuses and speeds of the adaptive default against RK4 at 0.5 ms on
+    n gain sets around tuned_efficient (each k_*, b_* scaled log-uniformly
+    in [0.7, 1.4], seeded), 10 s from fig4 in `joints`."""
+    biped = wt.Biped.default()
+    q0 = wt.initial_state("fig4", biped)
+    base = wt.Gains.from_yaml(repo_configs_dir() / "gains" / "tuned_efficient.yaml")
+    names = [k for k in base.names(per_leg=True) if k.split(".")[-1].startswith(("k_", "b_"))]
+    rng = np.random.default_rng(seed)
+    same, speed_dev, t_ours, t_ref = 0, [], 0.0, 0.0
+    print(f"agreement of the default integrator with RK4 at 0.5 ms on {n} gain sets around tuned_efficient "
+          f"(joints, 10 s from fig4; {_load()}):")
+    for i in range(n):
+        scale = np.exp(rng.uniform(np.log(0.7), np.log(1.4), len(names)))
+        g = base.with_values({k: base.get(k) * f for k, f in zip(names, scale)}, source="agreement")
+        c0 = time.process_time()
+        a = wt.simulate(biped, g, q0, duration=10.0, actuation="joints")
+        c1 = time.process_time()
+        b = wt.simulate(biped, g, q0, duration=10.0, actuation="joints", dt=5e-4)
+        t_ours, t_ref = t_ours + c1 - c0, t_ref + time.process_time() - c1
+        same += a.status == b.status
+        if a.status == b.status == "walking":
+            speed_dev.append(abs(a.metrics["speed"] - b.metrics["speed"]) / b.metrics["speed"])
+        print(f"  {i:3d}: {a.status:10s} {b.status:10s} speed {a.metrics['speed']:.4f} {b.metrics['speed']:.4f}",
+              flush=True)
+    worst = f"{100 * max(speed_dev):.3f} %" if speed_dev else "n/a"
+    print(f"  same status {same}/{n}; walking in both: {len(speed_dev)}, speed within {worst}; CPU "
+          f"{t_ours:.1f} s (default) against {t_ref:.1f} s (RK4 0.5 ms)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--no-first-run", action="store_true", help="skip the empty-cache first run")
     ap.add_argument("--no-mujoco", action="store_true", help="skip MuJoCo")
+    ap.add_argument("--agreement", type=int, default=0, metavar="N",
+                    help="only compare statuses with RK4 at 0.5 ms on N gain sets around tuned_efficient")
     args = ap.parse_args()
+    if args.agreement:
+        agreement(args.agreement)
+        return
     walls = ours(args.repeat)
     if not args.no_first_run:
         first_run()

@@ -96,7 +96,7 @@ class SimOptions:
     integrator: str = "dp5"
     rtol: float = 1e-5
     atol: float = 1e-6
-    hmax: float = 0.02
+    hmax: float = 7e-3
     wtol: float = 0.0
     atol_rate: float | None = None
 
