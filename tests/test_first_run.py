@@ -20,6 +20,7 @@ def _env(cache: Path, **extra) -> dict:
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT / "src") + os.pathsep + env.get("PYTHONPATH", "")
     env["WALKTUNE_CACHE"] = str(cache)
+    env["WALKTUNE_SPECIALIZE"] = "0"  # no mode-specialized kernels (tests/test_sim_adaptive.py has them)
     env.update(extra)
     return env
 
@@ -98,7 +99,11 @@ def test_processes_starting_at_once_compile_once(tmp_path):
     notices = sum("compiling walktune's kernels once" in err for _, err in outs)
     assert notices == 1, [err for _, err in outs]
     assert all(out.strip() for out, _ in outs)
-    assert len(list((tmp_path / "cache").glob("kernels_ideal_*.so"))) == 1
+    # one library at -O0, and (once the one background compiler is done) one optimized
+    deadline = time.time() + 600
+    while list((tmp_path / "cache").glob("kernels_*.building")) and time.time() < deadline:
+        time.sleep(0.5)
+    assert len(list((tmp_path / "cache").glob("kernels_ideal_*.so"))) == 2
 
 
 def test_slow_libraries_start_at_O0_and_the_optimized_ones_follow(tmp_path):

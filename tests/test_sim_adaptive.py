@@ -129,3 +129,34 @@ def test_refresh_switches_to_a_library_that_appeared(biped, tmp_path):
         assert ks._drivers["ideal"][0] == opt
     finally:
         del K.Kernels._loaded["test-refresh"]
+
+
+def test_mode_specialized_kernels_compute_the_generic_flow(biped, tmp_path):
+    """A contact mode's kernels with its flags as constants (compiled as the
+    background compiler does) give the generic kernels' xdot, guards, aux and
+    one Dormand-Prince step, to round-off."""
+    import casadi as ca
+
+    from walktune.sim.flow import Flow
+    from walktune.sim.modes import Mode
+
+    flow = Flow(biped, gains("table2"), actuation="ideal", slope=0.0, baumgarte=100.0, h_min=0.8,
+                blend_states=True, err=None, sliding="qp")
+    q0 = wt.initial_state("fig4", biped)
+    rng = np.random.default_rng(5)
+    x = np.r_[q0, 0.3 * rng.normal(size=9)]
+    mode = Mode(0b100110, 0, 0b01)  # heel_r, toe_l held, left knee at its stop
+    flow.set_mode(mode, x)
+    flags = flow.p[:20].copy()
+    so = tmp_path / "special.so"
+    K.compile_special(biped, "ideal", flags, so)
+    name = K.special_name("ideal", flags)
+    mon = sum(int(v) << i for i, v in enumerate(mode.monitored()))
+    assert name == f"ideal_a{mode.act}s{mode.slide}m{mon}f{mode.fwd}" == "ideal_a38s0m63f1"
+    ks = K.Kernels.for_biped(biped)
+    for kind, args in (("eval", (x, flow.p)), ("dp", (np.r_[x, 0, 0, 0], np.zeros(21), flow.p, 2e-3))):
+        gen = [np.asarray(v) for v in ks.function(kind, "ideal").call(list(args))]
+        spe = [np.asarray(v) for v in ca.external(f"wt_{kind}_{name}", str(so)).call(list(args))]
+        for a, b in zip(gen, spe):
+            assert np.allclose(a, b, rtol=1e-9, atol=1e-9), kind
+    assert ks._special_driver(so, "ideal", flags) is not None  # its driver loads

@@ -134,12 +134,20 @@ class Flow:
 
     # kernel calls ----------------------------------------------------------
     def driver(self):
-        """The adaptive driver of the current mode's variant (`walktune.sim.adaptive`;
-        the library of the rollout's first call, as for every kernel here)."""
-        d = self._drivers.get(self.variant)
-        if d is None:
-            d = self._drivers[self.variant] = self._ks.driver(self.variant)
+        """The adaptive driver of the current mode (`walktune.sim.adaptive`):
+        its specialized kernels (`Kernels.special_driver`) or the variant's;
+        the same for every rollout of this process until `Kernels.refresh_all`."""
+        flags = self.p[_FLAGS]
+        key = (self.variant, flags.tobytes())
+        d = self._drivers.get(key)
+        if d is None:  # the mode's specialized kernels if this process has them, else the variant's
+            d = self._ks.special_driver(self.variant, flags.copy()) or self._ks.driver(self.variant)
+            self._drivers[key] = d
         return d
+
+    def request_special(self) -> None:
+        """Have the specialized kernels of the modes this flow lacked compiled in the background."""
+        self._ks.request_special()
 
     def evaluate(self, x: np.ndarray, mode) -> tuple[np.ndarray, np.ndarray]:
         """(guards (NG,), aux (NAUX,)) at state x in a trial mode (copies)."""

@@ -99,6 +99,19 @@ DP_B = (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84)
 DP_E = (-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40)
 
 
+#: the mode's flags act, slide, mon, fwd: the first entries of P
+_NFLAGS = P.slice("fwd").stop
+assert [P.slice(n).start for n in ("act", "slide", "mon", "fwd")] == [0, 6, 12, 18]
+
+
+def special_name(variant: str, flags) -> str:
+    """The C name of a variant specialized to one mode's flags (20,): the
+    variant and the bit masks act, slide, mon, fwd (e.g. 'joints_a19s0m63f3')."""
+    f = [int(round(float(v))) for v in flags]
+    bits = [sum(f[o + i] << i for i in range(n)) for o, n in ((0, 6), (6, 6), (12, 6), (18, 2))]
+    return "{}_a{}s{}m{}f{}".format(variant, *bits)
+
+
 def work_rates(aux):
     """d/dt of the work integrals (NQ,) from an aux vector (W): sum of
     max(u omega, 0), sum of |u omega| over the six joints, sum of max(tau_el
@@ -361,18 +374,29 @@ class _Builder:
                          gaps, gdot, s, fall[3:5])  # AUX order
         return xdot, guards, aux
 
-    def functions(self, variant: str):
-        """The functions of one variant, in KINDS order."""
+    def functions(self, variant: str, flags=None):
+        """The functions of one variant, in KINDS order; with flags (20,) (the
+        P entries act, slide, mon, fwd of one contact mode) only eval, fq and
+        dp of the variant specialized to that mode (`special_name`): the
+        flags are constants, so the masked rows of eq. (3) drop out of the
+        graph (p's flag entries are then ignored)."""
         x = ca.SX.sym("x", NX)
         p = ca.SX.sym("p", NP)
+        name = variant
+        pf = p
+        if flags is not None:
+            name = special_name(variant, flags)
+            pf = ca.vertcat(ca.DM(np.asarray(flags, float)), p[_NFLAGS:])
         # the stage functions stay SX; the RK4 and DP steps compose them in MX
-        xdot, guards, aux = self.flow(x, p, variant, True)
-        full = ca.Function(f"wt_eval_{variant}", [x, p], [xdot, guards, aux],
+        xdot, guards, aux = self.flow(x, pf, variant, True)
+        full = ca.Function(f"wt_eval_{name}", [x, p], [xdot, guards, aux],
                            ["x", "p"], ["xdot", "guards", "aux"], dict(_SX_OPTS))
         # the stage: z = (x, work integrals), dz/dt (one SX function for both
         # integrators: half the C of two, so a first run compiles faster)
-        fq = ca.Function(f"wt_fq_{variant}", [x, p], [ca.vertcat(xdot, work_rates(aux))], ["x", "p"], ["zdot"],
+        fq = ca.Function(f"wt_fq_{name}", [x, p], [ca.vertcat(xdot, work_rates(aux))], ["x", "p"], ["zdot"],
                          dict(_SX_OPTS))
+        if flags is not None:
+            return [full, fq, self._dormand_prince(name, fq, full)]
 
         def fast(xs, ps):
             return fq(xs, ps)[:NX]
@@ -453,6 +477,9 @@ _ABOUT_S = {"ideal": 8, "ideal_err": 12, "joints": 12, "slide": 25, "qp": 5, "qp
 _ABOUT_S.update({f"{v}_err": _ABOUT_S[v] + 5 for v in ("joints", "slide", "qp", "qp1")})
 
 
+#: compile kernels specialized to each contact mode a rollout visits, in
+#: the background, and use them once there (WALKTUNE_SPECIALIZE=0: never)
+SPECIALIZE = os.environ.get("WALKTUNE_SPECIALIZE", "1") != "0"
 #: the hand-written adaptive driver compiled into every variant's library
 DRIVER_C = Path(__file__).with_name("driver.c")
 _DRIVER_SHA = hashlib.sha1(DRIVER_C.read_bytes()).hexdigest()[:12]
@@ -489,11 +516,12 @@ QUICK = frozenset({"ideal", "ideal_err", "joints", "slide", "qp1", "joints_err",
 _QUICK_FLAGS = ("-O0",)
 
 
-def _library_path(biped, variant: str, flags: tuple[str, ...] | None = None) -> Path:
+def _library_path(biped, variant: str, flags: tuple[str, ...] | None = None, name: str | None = None) -> Path:
     flags = " ".join((CFLAGS[variant] if flags is None else flags) + _COMMON_FLAGS)
-    key = hashlib.sha1(f"{KERNEL_VERSION}|{variant}|{biped.params!r}|{ca.__version__}|{_compiler()}|{flags}|"
+    name = name or variant
+    key = hashlib.sha1(f"{KERNEL_VERSION}|{name}|{biped.params!r}|{ca.__version__}|{_compiler()}|{flags}|"
                        f"{_SX_OPTS}|{_cpu()}|{_DRIVER_SHA}".encode()).hexdigest()[:16]
-    return cache_dir() / f"kernels_{variant}_{key}.so"
+    return cache_dir() / f"{'special' if name != variant else 'kernels'}_{name}_{key}.so"
 
 
 def _check_compiler() -> str:
@@ -514,12 +542,34 @@ def _builder(biped) -> _Builder:
     return _BUILDERS[key]
 
 
-def _generate(biped, variant: str, tmp: str) -> Path:
-    cg = ca.CodeGenerator(f"wt_{variant}.c", {"with_header": False})
-    for fn in _builder(biped).functions(variant):
+def _generate(biped, variant: str, tmp: str, flags=None) -> Path:
+    name = variant if flags is None else special_name(variant, flags)
+    cg = ca.CodeGenerator(f"wt_{name}.c", {"with_header": False})
+    for fn in _builder(biped).functions(variant, flags):
         cg.add(fn)
     cg.generate(tmp + os.sep)
-    return Path(tmp) / f"wt_{variant}.c"
+    return Path(tmp) / f"wt_{name}.c"
+
+
+def compile_special(biped, variant: str, flags, so: Path) -> None:
+    """Generate and compile the library of `variant` specialized to a mode's
+    flags into `so` (atomically; at the variant's optimized flags). Called by
+    the background process of `walktune.sim.specialize`."""
+    if so.exists():
+        return
+    tmp = Path(tempfile.mkdtemp(dir=so.parent, prefix="build-"))
+    try:
+        src = _generate(biped, variant, str(tmp), flags)
+        out = tmp / so.name
+        cmd = _check_compiler().split() + list(CFLAGS[variant] + _COMMON_FLAGS) + [
+            f"-DWT_V={special_name(variant, flags)}", str(src), str(DRIVER_C), "-o", str(out), "-lm"]
+        proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        if proc.returncode != 0:
+            raise CompilerError(f"compiling walktune's {special_name(variant, flags)} kernels failed: "
+                                f"{proc.stderr.strip()[-300:]}", stderr=proc.stderr)
+        os.replace(out, so)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def _compile(biped, jobs: dict[str, tuple[Path, tuple[str, ...]]],
@@ -647,6 +697,9 @@ class Kernels:
         #: variant -> optimized library not yet compiled (its -O0 one is loaded)
         self.pending: dict[str, Path] = {}
         self._drivers: dict = {}
+        #: (variant, flags bytes) -> (library path, Driver or None)
+        self._special: dict = {}
+        self._requests: dict = {}
 
     @classmethod
     def for_biped(cls, biped) -> "Kernels":
@@ -736,6 +789,46 @@ class Kernels:
             d = self._drivers[variant] = (so, Driver(so, variant))
         return d[1]
 
+    def special_driver(self, variant: str, flags: np.ndarray):
+        """The driver of `variant` specialized to a mode's flags (20,), if its
+        library was there when this process first asked (or at the last
+        `refresh`), else None; a missing one is requested (`request_special`)."""
+        key = (variant, flags.tobytes())
+        if key not in self._special:
+            so = _library_path(self.biped, variant, name=special_name(variant, flags))
+            self._special[key] = (so, None)
+            if so.exists():
+                self._special[key] = (so, self._special_driver(so, variant, flags))
+            else:
+                self._requests[key] = (variant, flags.copy(), so)
+        return self._special[key][1]
+
+    def _special_driver(self, so: Path, variant: str, flags):
+        from walktune.sim.adaptive import Driver
+
+        return Driver(so, special_name(variant, flags))
+
+    def request_special(self) -> None:
+        """Start one detached, niced process that compiles the requested
+        specialized libraries (those not there and not being built)."""
+        items = [(v, f, so) for v, f, so in self._requests.values() if not so.exists() and not _building(so)]
+        self._requests.clear()
+        if not items or not SPECIALIZE:
+            return
+        import pickle
+
+        cache_dir().mkdir(parents=True, exist_ok=True)
+        fd, job = tempfile.mkstemp(dir=cache_dir(), prefix="special-", suffix=".job")
+        with os.fdopen(fd, "wb") as fh:
+            pickle.dump({"params": self.biped.params, "items": [(v, f.tolist(), str(so)) for v, f, so in items]}, fh)
+        nice = ["nice", "-n", "10"] if shutil.which("nice") else []
+        proc = subprocess.Popen(nice + [sys.executable, "-m", "walktune.sim.specialize", job],
+                                stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                start_new_session=True, env=dict(os.environ, PYTHONPATH=os.pathsep.join(
+                                    [str(Path(__file__).resolve().parents[2])] + sys.path)))
+        for _, _, so in items:
+            Path(str(so) + ".building").write_text(str(proc.pid))
+
     @classmethod
     def refresh_all(cls) -> list[str]:
         """`refresh` every biped's kernels loaded in this process: call it
@@ -746,6 +839,10 @@ class Kernels:
             before = dict(ks.pending)
             ks.refresh()
             switched += [v for v in before if v not in ks.pending]
+            for key, (so, drv) in list(ks._special.items()):
+                if drv is None and so.exists():
+                    ks._special[key] = (so, ks._special_driver(so, key[0], np.frombuffer(key[1])))
+                    switched.append(so.name)
         return switched
 
     def kernel(self, kind: str, variant: str) -> Kernel:

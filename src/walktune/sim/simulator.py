@@ -442,6 +442,8 @@ class _Rollout:
             self._loop_adaptive() if self.adaptive else self._loop()
         except _End as end:
             ended = (end.status, end.reason)
+        if self.adaptive:
+            self.flow.request_special()
         n = self.n
         T, X, AUXS, ACT, FWD = self.T[:n], self.X[:n], self.AUXS[:n], self.ACT[:n], self.FWD[:n]
         keys, inv = np.unique(ACT * 4 + FWD, return_inverse=True)
