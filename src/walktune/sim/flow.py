@@ -16,6 +16,7 @@ from walktune.sim.layout import GUARDS, P
 __all__ = ["Flow"]
 
 _ANCHORS = P.slice("anchors")
+_TANGENTIAL = AUX_LAYOUT.slice("tangential")
 #: the mode's flags act, slide, mon, fwd: contiguous in P
 _FLAGS = slice(P.slice("act").start, P.slice("fwd").stop)
 assert [P.slice(n) for n in ("act", "slide", "mon", "fwd")] == [
@@ -116,11 +117,13 @@ class Flow:
     def fill(self, p: np.ndarray, mode, x: np.ndarray) -> None:
         """Write a mode's flags into p; no-slip anchors at x for the points
         that mode holds and the current mode does not (the others keep theirs)."""
-        s = AUX_LAYOUT.get(self.geometry(x), "tangential")
-        a0 = _ANCHORS.start
-        for i in range(4):
-            if not (mode.act >> i & 1 and self.act >> i & 1):
-                p[a0 + i] = s[i]
+        both = mode.act & self.act
+        if both & 0b1111 != 0b1111:
+            s = self.geometry(x)[_TANGENTIAL]
+            a0 = _ANCHORS.start
+            for i in range(4):
+                if not both >> i & 1:
+                    p[a0 + i] = s[i]
         p[_FLAGS] = _flags(mode)
 
     def set_mode(self, mode, x: np.ndarray) -> None:

@@ -73,7 +73,20 @@ def _valid(act: int, cand: int, fwd: int) -> bool:
     return True
 
 
+_CANDIDATES: dict = {}
+
+
 def candidate_modes(cand: int, sliding: bool, max_sliding: int = 6, prefer: str = "contacts", fwd: int = 0b11):
+    """Modes to try, in order of preference (an iterator; the order is
+    computed once per argument set, `_candidate_modes`)."""
+    key = (int(cand), bool(sliding), int(max_sliding), prefer, int(fwd))
+    modes = _CANDIDATES.get(key)
+    if modes is None:
+        modes = _CANDIDATES[key] = tuple(_candidate_modes(*key))
+    return iter(modes)
+
+
+def _candidate_modes(cand: int, sliding: bool, max_sliding: int = 6, prefer: str = "contacts", fwd: int = 0b11):
     """Modes to try, in order of preference.
 
     prefer='natural': every mode without sliding constraints first (larger

@@ -278,6 +278,7 @@ class _Rollout:
         fresh = True
         io_names = {k: DRIVER_IO.index(k) for k in DRIVER_IO.names}
         inconsistent_time = 0.0
+        ready: set = set()
         while True:
             self.checkpoint(t)
             while bps[bi] <= t + 1e-12 and bi < len(bps) - 1:
@@ -290,10 +291,12 @@ class _Rollout:
                 self._grow()
             drv = flow.driver()
             io = drv.io
+            if id(drv) not in ready:  # the options, once per driver and rollout
+                ready.add(id(drv))
+                io[io_names["rtol"]], io[io_names["atol"]], io[io_names["hmax"]] = opt.rtol, opt.atol, opt.hmax
+                io[io_names["hmin"]], io[io_names["vmax"]], io[io_names["wtol"]] = 1e-10, 1e3, opt.wtol
+                io[io_names["atol_rate"]] = opt.atol if opt.atol_rate is None else opt.atol_rate
             io[io_names["t"]], io[io_names["h"]], io[io_names["t_stop"]] = t, h, bps[bi]
-            io[io_names["rtol"]], io[io_names["atol"]], io[io_names["hmax"]] = opt.rtol, opt.atol, opt.hmax
-            io[io_names["hmin"]], io[io_names["vmax"]], io[io_names["wtol"]] = 1e-10, 1e3, opt.wtol
-            io[io_names["atol_rate"]] = opt.atol if opt.atol_rate is None else opt.atol_rate
             io[io_names["nmax"]] = min(self.n_max - self.n, 512)
             io[io_names["fresh"]] = io[io_names["record_start"]] = float(fresh)
             io[io_names["entry_inconsistent"]] = float(self.entry_inconsistent)
