@@ -74,9 +74,16 @@ def ours(repeat: int) -> dict:
         wall, cpu, r = _time(one, repeat)
         out[name] = (wall, cpu)
         m = r.metrics
+        from walktune.sim import kernels as K
+
+        special = [d for (v, _), (_, d) in K.Kernels.for_biped(biped)._special.items()
+                   if (v == "ideal") == (actuation == "ideal")]
         print(f"  {name:6s} ({gfile}): wall {1e3 * wall:6.1f} ms, CPU {1e3 * cpu:6.1f} ms, "
               f"{10.0 / wall:5.0f}x real time; status {r.status}, mean step {1e3 * m['dt']:.2f} ms, {len(r.t)} samples, "
               f"{m['events']} events")
+        print(f"    the modes it visits ran on kernels specialized to the mode for "
+              f"{sum(d is not None for d in special)} of {len(special)} (the others on the generic kernels; "
+              f"missing ones compile in the background for later processes)")
         b = ref[name]
         worst, parts = 0.0, []
         for k in METRICS:

@@ -37,7 +37,7 @@ def test_the_tables_are_dormand_prince_as_scipy_has_them():
     assert np.allclose(K.DP_E, RK45.E, rtol=1e-15, atol=0)
     assert np.allclose(K.DP_C[:6], RK45.C, rtol=1e-15, atol=0)
     src = K.DRIVER_C.read_text()
-    block = re.search(r"P_DENSE\[NSTAGE\]\[4\] = \{(.*?)\};", src, re.S).group(1)
+    block = re.search(r"P_DENSE\[NSTAGE\]\[4\] = \{(.*?)\};", src, re.DOTALL).group(1)
     rows = re.findall(r"\{([^{}]*)\}", block)
     P = np.array([[_c_number(c) for c in r.split(",")] for r in rows])
     assert P.shape == (7, 4) and np.allclose(P, RK45.P, rtol=1e-15, atol=0)
@@ -45,7 +45,7 @@ def test_the_tables_are_dormand_prince_as_scipy_has_them():
 
 def test_the_io_layout_is_driver_cs_enum():
     src = K.DRIVER_C.read_text()
-    names = re.search(r"enum \{(.*?)\};", src, re.S).group(1).replace("\n", " ").split(",")
+    names = re.search(r"enum \{(.*?)\};", src, re.DOTALL).group(1).replace("\n", " ").split(",")
     names = [n.strip() for n in names]
     assert names[-1] == "IO_SIZE"
     assert names[:-1] == ["IO_" + n.upper() for n in DRIVER_IO.names]

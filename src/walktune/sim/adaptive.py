@@ -18,7 +18,7 @@ import numpy as np
 
 from walktune.sim.layout import AUX, DRIVER_IO, GUARDS
 
-__all__ = ["Code", "Driver", "NQ", "NZ"]
+__all__ = ["NQ", "NZ", "Code", "Driver"]
 
 NX, NQ = 18, 3
 NZ = NX + NQ

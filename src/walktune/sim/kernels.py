@@ -5,6 +5,14 @@ constraints enter as 0/1 flags that mask the rows of eq. (3), so one C
 library per variant (generated once per biped, only for the variants a
 rollout uses, and cached on disk) covers all 64 modes.
 
+Each library also holds the adaptive driver (`driver.c`: Dormand-Prince
+5(4) with error control and event location, `walktune.sim.adaptive`). For
+each contact mode a rollout visits, a library specialized to that mode (its
+flags as constants: the masked rows drop out, about 2.6x fewer operations
+per evaluation) is compiled by a detached background process
+(`walktune.sim.specialize`) and used from the next process start or
+`Kernels.refresh_all` on; until then the generic kernels serve.
+
 The parameter vector p, the guards and aux are laid out in
 `walktune.sim.layout` (P, GUARDS, AUX): entries with name, size, unit, doc.
 

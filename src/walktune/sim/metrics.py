@@ -61,7 +61,8 @@ class Metrics(Mapping):
     x, and qdot; SI units mixed) between successive same-leg heel strikes,
     0 on a limit cycle; wall_time: s, the rollout's wall time;
     inconsistent_time: s, time spent after a selection with no consistent
-    mode; dt: s, the RK4 step of the rollout (after any halving).
+    mode; dt: s, the RK4 step of the rollout (after any halving), or the
+    adaptive integrator's mean step (simulated time / accepted steps).
     """
 
     status: Status

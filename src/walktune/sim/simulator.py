@@ -1,13 +1,15 @@
 """The event-driven hybrid simulator, `simulate`.
 
 Three parts, as in a hybrid system, each in its own module:
-- flow (`walktune.sim.flow`): the compiled RK4 step in the current mode
-  (eq. (7) with the mode's rows; Q_d of eq. (16) in `ideal`, E u with u of
-  eq. (15) in `joints`);
+- flow (`walktune.sim.flow`): the current mode's compiled flow (eq. (7)
+  with the mode's rows; Q_d of eq. (16) in `ideal`, E u with u of eq. (15)
+  in `joints`), stepped by Dormand-Prince 5(4) with error control in
+  compiled C between events (`walktune.sim.adaptive`; the default), or by
+  fixed RK4 steps (`SimOptions(integrator="rk4")`, `simulate(dt=...)`);
 - guards (`walktune.sim.guards`): per constraint, its gap while free and its
   force while held; the sliding blends; the fall guards. An event is located
-  in time (Illinois' regula falsi on the step length), not only at the next
-  step;
+  in time (Illinois' regula falsi on the step length, on the dense output of
+  the adaptive step), not only at the next step;
 - reset (`walktune.sim.reset`): plastic impacts of eq. (5) at touch-downs and
   knee-stop arrivals, then a consistent mode (`walktune.sim.modes`).
 
@@ -30,9 +32,9 @@ from walktune.controller.model_error import ControllerModel
 from walktune.sim import guards as G
 from walktune.sim import kernels as K
 from walktune.sim import reset
+from walktune.sim.adaptive import NZ, Code
 from walktune.sim.flow import Flow
 from walktune.sim.initial import settle_on_ground
-from walktune.sim.adaptive import NZ, Code
 from walktune.sim.layout import AUX, DRIVER_IO, GUARDS
 from walktune.sim.metrics import measure, metrics_of, window
 from walktune.sim.modes import Mode

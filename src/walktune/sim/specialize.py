@@ -30,8 +30,8 @@ def main(argv: list[str] | None = None) -> int:
         for variant, flags, so in spec["items"]:
             try:
                 compile_special(biped, variant, flags, Path(so))
-            except Exception:  # noqa: BLE001 - a failed one is simply not there; the generic kernels serve
-                pass
+            except Exception as exc:  # noqa: BLE001 - a failed one is simply not there; the generic kernels serve
+                print(f"walktune: specialized kernels {so}: {exc}", file=sys.stderr)
             finally:
                 Path(so + ".building").unlink(missing_ok=True)
     finally:
