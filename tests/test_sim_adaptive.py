@@ -160,3 +160,31 @@ def test_mode_specialized_kernels_compute_the_generic_flow(biped, tmp_path):
         for a, b in zip(gen, spe):
             assert np.allclose(a, b, rtol=1e-9, atol=1e-9), kind
     assert ks._special_driver(so, "ideal", flags) is not None  # its driver loads
+
+
+def test_specialized_kernels_are_queued_and_built_by_one_background_compiler(biped, tmp_path, monkeypatch):
+    """Rollouts queue the modes they visit; one compiler per cache builds
+    them; a later process (or refresh_all) runs on them and walks the same."""
+    import subprocess
+    import sys
+    import time
+
+    code = ("import sys, walktune as wt; from walktune.sim import kernels as K; b = wt.Biped.default(); "
+            "r = wt.simulate(b, wt.Gains.from_yaml(sys.argv[1]), wt.initial_state('fig4', b), duration=2.0, "
+            "actuation='ideal'); s = K.Kernels.for_biped(b)._special.values(); "
+            "print(r.status, repr(float(r.q[-1, 0])), sum(d is not None for _, d in s), len(s))")
+    env = dict(__import__("os").environ, WALKTUNE_CACHE=str(tmp_path), WALKTUNE_SPECIALIZE="1")
+    cmd = [sys.executable, "-c", code, str(repo_configs_dir() / "gains" / "table2.yaml")]
+    first = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600, check=True)
+    status, x1, used, modes = first.stdout.split()
+    assert used == "0" and int(modes) >= 3
+    deadline = time.time() + 600
+    while (list(tmp_path.glob("special-*.job")) or list(tmp_path.glob("*.queued"))
+           or list(tmp_path.glob("*.building"))) and time.time() < deadline:
+        time.sleep(1.0)
+    assert len(list(tmp_path.glob("special_ideal_*.so"))) == int(modes)
+    later = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600, check=True)
+    status2, x2, used2, modes2 = later.stdout.split()
+    assert status2 == status and used2 == modes2 == modes
+    assert abs(float(x2) - float(x1)) < 1e-6   # round-off apart
+    assert not list(tmp_path.glob("build-*"))

@@ -650,6 +650,18 @@ def _spawn(cc: str, src: Path, variant: str, tmp: Path, so: Path, flags: tuple[s
     Path(str(so) + ".building").write_text(str(proc.pid))
 
 
+#: s: a specialized library queued this long ago and still missing is asked for again
+QUEUED_S = 300.0
+
+
+def _queued(so: Path) -> bool:
+    """True while a specialized library was queued less than QUEUED_S ago."""
+    try:
+        return time.time() - Path(str(so) + ".queued").stat().st_mtime < QUEUED_S
+    except OSError:
+        return False
+
+
 def _building(so: Path) -> bool:
     """True while a background compiler of `so` is alive."""
     try:
@@ -817,25 +829,35 @@ class Kernels:
         return Driver(so, special_name(variant, flags))
 
     def request_special(self) -> None:
-        """Start one detached, niced process that compiles the requested
-        specialized libraries (those not there and not being built)."""
-        items = [(v, f, so) for v, f, so in self._requests.values() if not so.exists() and not _building(so)]
+        """Queue the requested specialized libraries (those neither there nor
+        queued lately) as a job file in the cache, and start the background
+        compiler unless one is running (one per cache: `walktune.sim.specialize`)."""
+        items = [(v, f, so) for v, f, so in self._requests.values() if not so.exists() and not _queued(so)]
         self._requests.clear()
         if not items or not SPECIALIZE:
             return
+        import fcntl
         import pickle
 
         cache_dir().mkdir(parents=True, exist_ok=True)
-        fd, job = tempfile.mkstemp(dir=cache_dir(), prefix="special-", suffix=".job")
+        fd, job = tempfile.mkstemp(dir=cache_dir(), prefix="special-", suffix=".job.tmp")
         with os.fdopen(fd, "wb") as fh:
             pickle.dump({"params": self.biped.params, "items": [(v, f.tolist(), str(so)) for v, f, so in items]}, fh)
-        nice = ["nice", "-n", "10"] if shutil.which("nice") else []
-        proc = subprocess.Popen(nice + [sys.executable, "-m", "walktune.sim.specialize", job],
-                                stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                start_new_session=True, env=dict(os.environ, PYTHONPATH=os.pathsep.join(
-                                    [str(Path(__file__).resolve().parents[2])] + sys.path)))
         for _, _, so in items:
-            Path(str(so) + ".building").write_text(str(proc.pid))
+            Path(str(so) + ".queued").write_text(str(os.getpid()))
+        os.replace(job, job[:-len(".tmp")])  # the compiler reads only complete jobs
+        with open(cache_dir() / "special.lock", "w") as lock:
+            try:
+                fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                return  # a compiler is running: it takes this job too
+        nice = ["nice", "-n", "10"] if shutil.which("nice") else []
+        env = dict(os.environ)
+        env["PYTHONPATH"] = os.pathsep.join([str(Path(__file__).resolve().parents[2])]
+                                            + [p for p in (env.get("PYTHONPATH"),) if p])
+        subprocess.Popen(nice + [sys.executable, "-m", "walktune.sim.specialize", str(cache_dir())],
+                         stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                         start_new_session=True, env=env)
 
     @classmethod
     def refresh_all(cls) -> list[str]:
