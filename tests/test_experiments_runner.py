@@ -35,7 +35,7 @@ def test_batch_in_a_pool_keeps_order_and_survives_a_failed_run():
     assert [s.label for s in out] == [t.label for t in tasks]
     assert out[1].status == "error"
     assert out[0].status != "error" and out[2].status != "error"
-    step = wt.SimOptions().dt  # every 10 ms, to one RK4 step
+    step = max(wt.SimOptions().dt, wt.SimOptions().hmax)  # every 10 ms, to one step (RK4 or the largest adaptive)
     assert out[0].t[-1] == pytest.approx(0.2) and np.all(np.diff(out[0].t) > COARSE_DT - step - 1e-4)
     assert out[2].t.size == 0
     same = run_batch([good], workers=1)[0]  # in-process and pooled runs agree exactly
