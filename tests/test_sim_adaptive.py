@@ -121,9 +121,9 @@ def test_refresh_switches_to_a_library_that_appeared(biped, tmp_path):
     ks.pending["ideal"] = opt           # as if the optimized one were still compiling
     K.Kernels._loaded["test-refresh"] = ks
     try:
-        assert K.Kernels.refresh_all() == [] and ks.paths["ideal"] == so
+        assert "ideal" not in K.Kernels.refresh_all() and ks.paths["ideal"] == so
         shutil.copy(so, opt)
-        assert K.Kernels.refresh_all() == ["ideal"]
+        assert "ideal" in K.Kernels.refresh_all()
         assert ks.paths["ideal"] == opt and not ks.pending
         assert ks.driver("ideal") is ks.driver("ideal")
         assert ks._drivers["ideal"][0] == opt

@@ -43,6 +43,10 @@ from walktune.sim.status import Actuation, Status, decide_status
 
 __all__ = ["SimOptions", "simulate"]
 
+_CONTACT = GUARDS.slice("contact")
+#: bit i of constraint i (CONSTRAINTS order), to test which are free in a mode
+_FREE_BITS = np.array([1 << i for i in range(6)])
+
 log = logging.getLogger(__name__)
 
 
@@ -262,6 +266,22 @@ class _Rollout:
         self.Z[n, :len(x)] = x
         self.n = n + 1
 
+    def _arming(self, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(armed (NG,) 0/1, thresholds (NG,)) of the adaptive loop at a mode's
+        entry, guards g there. As `handle`'s arming, except that the gap of a
+        free constraint that starts within touch_gap below its surface (the
+        drift of a just-released held contact: larger with adaptive steps than
+        with 2 ms RK4) stays armed, relative to where it starts: moving
+        further into the surface is an arrival."""
+        armed = g >= -self.thr
+        thr = self.thr.copy()
+        drift = (~armed[_CONTACT]) & (g[_CONTACT] >= -self.opt.touch_gap) & (_FREE_BITS & ~self.mode.act != 0)
+        if drift.any():
+            idx = np.flatnonzero(drift) + _CONTACT.start
+            thr[idx] -= g[idx]
+            armed[idx] = True
+        return armed.astype(float), thr
+
     # the adaptive loop (compiled steps between events) ----------------------
     def _loop_adaptive(self) -> None:
         opt, flow, duration = self.opt, self.flow, self.duration
@@ -273,7 +293,7 @@ class _Rollout:
         self.set_push(0.0)
         recent: list[float] = []
         self.set_mode(self.select(x, 0.0), x)
-        armed = (flow.evaluate_current(x)[0] >= -self.thr).astype(float)
+        armed, thr = self._arming(flow.evaluate_current(x)[0])
         z = np.zeros(NZ)
         z[:K.NX] = x
         h = min(opt.hmax, 1e-3)
@@ -305,7 +325,7 @@ class _Rollout:
             io[io_names["inconsistent_time"]] = inconsistent_time
             io[io_names["act"]] = self.mode.act
             io[io_names["accepted"]] = 0
-            code = drv.run(z, flow.p, self.thr, armed, self.T, self.Z, self.AUXS, self.n)
+            code = drv.run(z, flow.p, thr, armed, self.T, self.Z, self.AUXS, self.n)
             k = int(io[io_names["n"]])
             self.ACT[self.n:self.n + k] = self.mode.act
             self.FWD[self.n:self.n + k] = self.mode.fwd
@@ -332,7 +352,7 @@ class _Rollout:
             if opt.record_events:
                 self.record(t, ze, ev[NZ + GUARDS.size:])  # the state before the reset, at the event
             x = self.handle(t, ze[:K.NX], ge)
-            armed = self.armed.astype(float)
+            armed, thr = self._arming(self._selected_guards)
             z = ze
             z[:K.NX] = x
             fresh = True
