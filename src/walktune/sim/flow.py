@@ -16,6 +16,7 @@ from walktune.sim.layout import GUARDS, P
 __all__ = ["Flow"]
 
 _ANCHORS = P.slice("anchors")
+_TANGENTIAL = AUX_LAYOUT.slice("tangential")
 #: the mode's flags act, slide, mon, fwd: contiguous in P
 _FLAGS = slice(P.slice("act").start, P.slice("fwd").stop)
 assert [P.slice(n) for n in ("act", "slide", "mon", "fwd")] == [
@@ -73,6 +74,8 @@ class Flow:
         self.calls = 0
         self._geo_x = None
         self._geo = None
+        self._finds: dict = {}
+        self._drivers: dict = {}
 
     def _kernel(self, kind: str, variant: str) -> K.Kernel:
         key = (kind, variant)
@@ -114,11 +117,13 @@ class Flow:
     def fill(self, p: np.ndarray, mode, x: np.ndarray) -> None:
         """Write a mode's flags into p; no-slip anchors at x for the points
         that mode holds and the current mode does not (the others keep theirs)."""
-        s = AUX_LAYOUT.get(self.geometry(x), "tangential")
-        a0 = _ANCHORS.start
-        for i in range(4):
-            if not (mode.act >> i & 1 and self.act >> i & 1):
-                p[a0 + i] = s[i]
+        both = mode.act & self.act
+        if both & 0b1111 != 0b1111:
+            s = self.geometry(x)[_TANGENTIAL]
+            a0 = _ANCHORS.start
+            for i in range(4):
+                if not both >> i & 1:
+                    p[a0 + i] = s[i]
         p[_FLAGS] = _flags(mode)
 
     def set_mode(self, mode, x: np.ndarray) -> None:
@@ -131,6 +136,22 @@ class Flow:
         P.put(self.p, "fy", fy)
 
     # kernel calls ----------------------------------------------------------
+    def driver(self):
+        """The adaptive driver of the current mode (`walktune.sim.adaptive`):
+        its specialized kernels (`Kernels.special_driver`) or the variant's;
+        the same for every rollout of this process until `Kernels.refresh_all`."""
+        flags = self.p[_FLAGS]
+        key = (self.variant, flags.tobytes())
+        d = self._drivers.get(key)
+        if d is None:  # the mode's specialized kernels if this process has them, else the variant's
+            d = self._ks.special_driver(self.variant, flags.copy()) or self._ks.driver(self.variant)
+            self._drivers[key] = d
+        return d
+
+    def request_special(self) -> None:
+        """Have the specialized kernels of the modes this flow lacked compiled in the background."""
+        self._ks.request_special()
+
     def evaluate(self, x: np.ndarray, mode) -> tuple[np.ndarray, np.ndarray]:
         """(guards (NG,), aux (NAUX,)) at state x in a trial mode (copies)."""
         p = self.p.copy()
@@ -158,10 +179,13 @@ class Flow:
     def model(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """M (9, 9) and A (10, 9, ROWS order) at x (copies): eq. (5)'s terms."""
         k = self._run("model", self.variant, x, self.p)
+        finds = self._finds.get(self.variant)
+        if finds is None:  # column-major nonzeros of M and A
+            finds = self._finds[self.variant] = [np.asarray(k.fn.sparsity_out(i).find()) for i in (0, 1)]
         out = []
         for i, shape in ((0, (9, 9)), (1, (10, 9))):
             dense = np.zeros(shape[0] * shape[1])
-            dense[k.fn.sparsity_out(i).find()] = k.res[i]  # column-major nonzeros
+            dense[finds[i]] = k.res[i]
             out.append(dense.reshape(shape[1], shape[0]).T)
         return out[0], out[1]
 

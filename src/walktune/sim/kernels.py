@@ -5,6 +5,14 @@ constraints enter as 0/1 flags that mask the rows of eq. (3), so one C
 library per variant (generated once per biped, only for the variants a
 rollout uses, and cached on disk) covers all 64 modes.
 
+Each library also holds the adaptive driver (`driver.c`: Dormand-Prince
+5(4) with error control and event location, `walktune.sim.adaptive`). For
+each contact mode a rollout visits, a library specialized to that mode (its
+flags as constants: the masked rows drop out, about 2.6x fewer operations
+per evaluation) is compiled by a detached background process
+(`walktune.sim.specialize`) and used from the next process start or
+`Kernels.refresh_all` on; until then the generic kernels serve.
+
 The parameter vector p, the guards and aux are laid out in
 `walktune.sim.layout` (P, GUARDS, AUX): entries with name, size, unit, doc.
 
@@ -48,7 +56,7 @@ from walktune.sim.symlinalg import chol_upper, solve_R, solve_RT, spd_solve
 
 log = logging.getLogger(__name__)
 
-KERNEL_VERSION = "18"
+KERNEL_VERSION = "20"
 NP, NG, NAUX = P.size, GUARDS.size, AUX_LAYOUT.size
 NX = 18
 #: aux slices by name (kept for readers of `K.AUX["u"]`)
@@ -59,8 +67,10 @@ BIG = 1e6
 MULTI = 16
 #: the functions of each variant's library: eval (flow, guards, aux at x),
 #: step (one RK4 step), multi (MULTI steps), probe (a step, then the guards
-#: and aux at its end), model (M (9x9) and A (10x9) at x: the impacts)
-KINDS = ("eval", "step", "multi", "probe", "model")
+#: and aux at its end), model (M (9x9) and A (10x9) at x: the impacts),
+#: fq (dz/dt of the adaptive integrator), dp (one Dormand-Prince step); the
+#: library also holds `driver.c`'s wt_drive_<variant> (`walktune.sim.adaptive`)
+KINDS = ("eval", "step", "multi", "probe", "model", "fq", "dp")
 #: kernel variants: ideal (Q_d drives the plant), joints (E u, eq. (15)),
 #: slide (joints with the prototype's Filippov blend on sliding constraints),
 #: qp (joints with eq. (13) under zero force on sliding constraints),
@@ -79,6 +89,44 @@ def _row_flags(act):
         act[0], act[1] * (1 - act[0]), act[2], act[3] * (1 - act[2]),
         act[4], act[5],
     )
+
+
+#: the work integrals integrated beside the state (J): positive and absolute
+#: work of the six joint actuators of eq. (15), positive work of the seven
+#: spring-damper elements of eq. (16) (the costs of transport, `metrics`)
+NQ = 3
+NZ = NX + NQ
+#: Dormand-Prince 5(4) (Dormand & Prince 1980; the coefficients of Hairer,
+#: Norsett & Wanner, Table II.5.2): stage matrix, 5th-order weights, error
+#: weights (b - b_hat, with the FSAL stage k7)
+DP_C = (0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0)
+DP_A = ((), (1 / 5,), (3 / 40, 9 / 40), (44 / 45, -56 / 15, 32 / 9),
+        (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
+        (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656))
+DP_B = (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84)
+DP_E = (-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40)
+
+
+#: the mode's flags act, slide, mon, fwd: the first entries of P
+_NFLAGS = P.slice("fwd").stop
+assert [P.slice(n).start for n in ("act", "slide", "mon", "fwd")] == [0, 6, 12, 18]
+
+
+def special_name(variant: str, flags) -> str:
+    """The C name of a variant specialized to one mode's flags (20,): the
+    variant and the bit masks act, slide, mon, fwd (e.g. 'joints_a19s0m63f3')."""
+    f = [int(round(float(v))) for v in flags]
+    bits = [sum(f[o + i] << i for i in range(n)) for o, n in ((0, 6), (6, 6), (12, 6), (18, 2))]
+    return "{}_a{}s{}m{}f{}".format(variant, *bits)
+
+
+def work_rates(aux):
+    """d/dt of the work integrals (NQ,) from an aux vector (W): sum of
+    max(u omega, 0), sum of |u omega| over the six joints, sum of max(tau_el
+    omega_el, 0) over the seven elements."""
+    pj = AUX_LAYOUT.get(aux, "u") * AUX_LAYOUT.get(aux, "omega")
+    pe = AUX_LAYOUT.get(aux, "tau_el") * AUX_LAYOUT.get(aux, "omega_el")
+    return ca.vertcat(ca.sum1(ca.fmax(pj, 0)), ca.sum1(ca.fabs(pj)), ca.sum1(ca.fmax(pe, 0)))
 
 
 def gain_table(gains) -> np.ndarray:
@@ -334,16 +382,33 @@ class _Builder:
                          gaps, gdot, s, fall[3:5])  # AUX order
         return xdot, guards, aux
 
-    def functions(self, variant: str):
-        """The functions of one variant, in KINDS order."""
+    def functions(self, variant: str, flags=None):
+        """The functions of one variant, in KINDS order; with flags (20,) (the
+        P entries act, slide, mon, fwd of one contact mode) only eval, fq and
+        dp of the variant specialized to that mode (`special_name`): the
+        flags are constants, so the masked rows of eq. (3) drop out of the
+        graph (p's flag entries are then ignored)."""
         x = ca.SX.sym("x", NX)
         p = ca.SX.sym("p", NP)
-        # the stage functions stay SX; the RK4 step composes them in MX
-        fast = ca.Function(f"wt_f_{variant}", [x, p], [self.flow(x, p, variant, False)], ["x", "p"], ["xdot"],
-                           dict(_SX_OPTS))
-        xdot, guards, aux = self.flow(x, p, variant, True)
-        full = ca.Function(f"wt_eval_{variant}", [x, p], [xdot, guards, aux],
+        name = variant
+        pf = p
+        if flags is not None:
+            name = special_name(variant, flags)
+            pf = ca.vertcat(ca.DM(np.asarray(flags, float)), p[_NFLAGS:])
+        # the stage functions stay SX; the RK4 and DP steps compose them in MX
+        xdot, guards, aux = self.flow(x, pf, variant, True)
+        full = ca.Function(f"wt_eval_{name}", [x, p], [xdot, guards, aux],
                            ["x", "p"], ["xdot", "guards", "aux"], dict(_SX_OPTS))
+        # the stage: z = (x, work integrals), dz/dt (one SX function for both
+        # integrators: half the C of two, so a first run compiles faster)
+        fq = ca.Function(f"wt_fq_{name}", [x, p], [ca.vertcat(xdot, work_rates(aux))], ["x", "p"], ["zdot"],
+                         dict(_SX_OPTS))
+        if flags is not None:
+            return [full, fq, self._dormand_prince(name, fq, full)]
+
+        def fast(xs, ps):
+            return fq(xs, ps)[:NX]
+        dp = self._dormand_prince(variant, fq, full)
         X = ca.MX.sym("x", NX)
         Pm = ca.MX.sym("p", NP)
         h = ca.MX.sym("h")
@@ -371,7 +436,29 @@ class _Builder:
                             ["x", "p", "h"], ["x_next", "guards", "aux"])
         M, _, A = self.F_model(x[:9], x[9:], P.get(p, "slope"))[:3]
         model = ca.Function(f"wt_model_{variant}", [x, p], [M, A], ["x", "p"], ["M", "A"], dict(_SX_OPTS))
-        return [full, step, multi, probe, model]
+        return [full, step, multi, probe, model, fq, dp]
+
+    @staticmethod
+    def _dormand_prince(variant: str, fq: ca.Function, full: ca.Function) -> ca.Function:
+        """One Dormand-Prince 5(4) step of the vector z (NZ,) = (x, work
+        integrals) (FSAL: k1 is an input, k7 = dz/dt at the new z, from the
+        full evaluation that also gives the guards and aux there); the
+        stages K (NZ, 7) feed the dense output (`DP_DENSE`)."""
+        Z = ca.MX.sym("z", NZ)
+        K1 = ca.MX.sym("k1", NZ)
+        Pm = ca.MX.sym("p", NP)
+        h = ca.MX.sym("h")
+        ks = [K1]
+        for i in range(1, 6):
+            zi = Z + h * sum(DP_A[i][j] * ks[j] for j in range(i) if DP_A[i][j] != 0.0)
+            ks.append(fq(zi[:NX], Pm))
+        zn = Z + h * sum(DP_B[j] * ks[j] for j in range(6) if DP_B[j] != 0.0)
+        xdot7, g7, aux7 = full(zn[:NX], Pm)
+        k7 = ca.vertcat(xdot7, work_rates(aux7))
+        ks.append(k7)
+        err = h * sum(DP_E[j] * ks[j] for j in range(7) if DP_E[j] != 0.0)
+        return ca.Function(f"wt_dp_{variant}", [Z, K1, Pm, h], [zn, err, k7, ca.horzcat(*ks), g7, aux7],
+                           ["z", "k1", "p", "h"], ["z_next", "error", "k7", "stages", "guards", "aux"])
 
 
 # compilation and disk cache -----------------------------------------------
@@ -396,6 +483,14 @@ _COMMON_FLAGS = ("-fPIC", "-shared", "-fno-math-errno")
 #: rough compile time per variant on this project's 2-core machine, s (for the notice)
 _ABOUT_S = {"ideal": 8, "ideal_err": 12, "joints": 12, "slide": 25, "qp": 5, "qp1": 15}
 _ABOUT_S.update({f"{v}_err": _ABOUT_S[v] + 5 for v in ("joints", "slide", "qp", "qp1")})
+
+
+#: compile kernels specialized to each contact mode a rollout visits, in
+#: the background, and use them once there (WALKTUNE_SPECIALIZE=0: never)
+SPECIALIZE = os.environ.get("WALKTUNE_SPECIALIZE", "1") != "0"
+#: the hand-written adaptive driver compiled into every variant's library
+DRIVER_C = Path(__file__).with_name("driver.c")
+_DRIVER_SHA = hashlib.sha1(DRIVER_C.read_bytes()).hexdigest()[:12]
 
 
 def cache_dir() -> Path:
@@ -425,15 +520,16 @@ def _cpu() -> str:
 #: they are first compiled at -O0 (seconds) and used at once, while the
 #: optimized library compiles in a detached background process; processes
 #: that start after it appears load it (`Kernels.refresh` for running ones)
-QUICK = frozenset({"ideal_err", "joints", "slide", "qp1", "joints_err", "slide_err", "qp1_err"})
+QUICK = frozenset({"ideal", "ideal_err", "joints", "slide", "qp1", "joints_err", "slide_err", "qp1_err"})
 _QUICK_FLAGS = ("-O0",)
 
 
-def _library_path(biped, variant: str, flags: tuple[str, ...] | None = None) -> Path:
+def _library_path(biped, variant: str, flags: tuple[str, ...] | None = None, name: str | None = None) -> Path:
     flags = " ".join((CFLAGS[variant] if flags is None else flags) + _COMMON_FLAGS)
-    key = hashlib.sha1(f"{KERNEL_VERSION}|{variant}|{biped.params!r}|{ca.__version__}|{_compiler()}|{flags}|"
-                       f"{_SX_OPTS}|{_cpu()}".encode()).hexdigest()[:16]
-    return cache_dir() / f"kernels_{variant}_{key}.so"
+    name = name or variant
+    key = hashlib.sha1(f"{KERNEL_VERSION}|{name}|{biped.params!r}|{ca.__version__}|{_compiler()}|{flags}|"
+                       f"{_SX_OPTS}|{_cpu()}|{_DRIVER_SHA}".encode()).hexdigest()[:16]
+    return cache_dir() / f"{'special' if name != variant else 'kernels'}_{name}_{key}.so"
 
 
 def _check_compiler() -> str:
@@ -454,12 +550,34 @@ def _builder(biped) -> _Builder:
     return _BUILDERS[key]
 
 
-def _generate(biped, variant: str, tmp: str) -> Path:
-    cg = ca.CodeGenerator(f"wt_{variant}.c", {"with_header": False})
-    for fn in _builder(biped).functions(variant):
+def _generate(biped, variant: str, tmp: str, flags=None) -> Path:
+    name = variant if flags is None else special_name(variant, flags)
+    cg = ca.CodeGenerator(f"wt_{name}.c", {"with_header": False})
+    for fn in _builder(biped).functions(variant, flags):
         cg.add(fn)
     cg.generate(tmp + os.sep)
-    return Path(tmp) / f"wt_{variant}.c"
+    return Path(tmp) / f"wt_{name}.c"
+
+
+def compile_special(biped, variant: str, flags, so: Path) -> None:
+    """Generate and compile the library of `variant` specialized to a mode's
+    flags into `so` (atomically; at the variant's optimized flags). Called by
+    the background process of `walktune.sim.specialize`."""
+    if so.exists():
+        return
+    tmp = Path(tempfile.mkdtemp(dir=so.parent, prefix="build-"))
+    try:
+        src = _generate(biped, variant, str(tmp), flags)
+        out = tmp / so.name
+        cmd = _check_compiler().split() + list(CFLAGS[variant] + _COMMON_FLAGS) + [
+            f"-DWT_V={special_name(variant, flags)}", str(src), str(DRIVER_C), "-o", str(out), "-lm"]
+        proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        if proc.returncode != 0:
+            raise CompilerError(f"compiling walktune's {special_name(variant, flags)} kernels failed: "
+                                f"{proc.stderr.strip()[-300:]}", stderr=proc.stderr)
+        os.replace(out, so)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def _compile(biped, jobs: dict[str, tuple[Path, tuple[str, ...]]],
@@ -482,7 +600,7 @@ def _compile(biped, jobs: dict[str, tuple[Path, tuple[str, ...]]],
             tmps.append(tmp)
             src = _generate(biped, variant, str(tmp))
             tmp_so = tmp / so.name
-            cmd = cc.split() + list(flags + _COMMON_FLAGS) + [str(src), "-o", str(tmp_so), "-lm"]
+            cmd = cc.split() + list(flags + _COMMON_FLAGS) + _sources(src, variant) + ["-o", str(tmp_so), "-lm"]
             log.info("compiling %s", " ".join(cmd))
             print(f"  {variant}: C generated ({time.perf_counter() - t0:.1f} s), compiling"
                   f"{' (-O0 first)' if variant in background else ''}", file=sys.stderr, flush=True)
@@ -498,7 +616,7 @@ def _compile(biped, jobs: dict[str, tuple[Path, tuple[str, ...]]],
             print(f"  {variant}: compiled ({time.perf_counter() - t0:.1f} s)", file=sys.stderr, flush=True)
         for (variant, _, _, cmd, _), tmp in zip(procs, list(tmps)):
             if variant in background:
-                _spawn(cc, Path(cmd[-4]), tmp, *background[variant])
+                _spawn(cc, tmp / f"wt_{variant}.c", variant, tmp, *background[variant])
                 tmps.remove(tmp)  # the background compiler removes it
     finally:
         for _, _, _, _, proc in procs:
@@ -511,19 +629,37 @@ def _compile(biped, jobs: dict[str, tuple[Path, tuple[str, ...]]],
     print(f"walktune's kernels compiled in {time.perf_counter() - t0:.1f} s{more}", file=sys.stderr, flush=True)
 
 
-def _spawn(cc: str, src: Path, tmp: Path, so: Path, flags: tuple[str, ...]) -> None:
+def _sources(src: Path, variant: str) -> list[str]:
+    """The compiler's source arguments of a variant's library: its generated
+    C and the adaptive driver (`driver.c`, compiled for that variant)."""
+    return [f"-DWT_V={variant}", str(src), str(DRIVER_C)]
+
+
+def _spawn(cc: str, src: Path, variant: str, tmp: Path, so: Path, flags: tuple[str, ...]) -> None:
     """Compile `src` with `flags` into `so` in a detached, niced process
     (atomic rename at the end), then remove `tmp`; its pid goes to
     `so`.building."""
     out = tmp / ("opt-" + so.name)
-    cmd = " ".join(shlex.quote(c) for c in cc.split() + list(flags + _COMMON_FLAGS) + [str(src), "-o", str(out),
-                                                                                          "-lm"])
+    cmd = " ".join(shlex.quote(c) for c in cc.split() + list(flags + _COMMON_FLAGS) + _sources(src, variant)
+                   + ["-o", str(out), "-lm"])
     nice = "nice -n 10 " if shutil.which("nice") else ""
     script = (f"{nice}{cmd} >/dev/null 2>&1 && mv -f {shlex.quote(str(out))} {shlex.quote(str(so))}; "
               f"rm -rf {shlex.quote(str(tmp))} {shlex.quote(str(so) + '.building')}")
     proc = subprocess.Popen(["sh", "-c", script], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, start_new_session=True)
     Path(str(so) + ".building").write_text(str(proc.pid))
+
+
+#: s: a specialized library queued this long ago and still missing is asked for again
+QUEUED_S = 300.0
+
+
+def _queued(so: Path) -> bool:
+    """True while a specialized library was queued less than QUEUED_S ago."""
+    try:
+        return time.time() - Path(str(so) + ".queued").stat().st_mtime < QUEUED_S
+    except OSError:
+        return False
 
 
 def _building(so: Path) -> bool:
@@ -580,6 +716,10 @@ class Kernels:
         self.paths: dict[str, Path] = {}
         #: variant -> optimized library not yet compiled (its -O0 one is loaded)
         self.pending: dict[str, Path] = {}
+        self._drivers: dict = {}
+        #: (variant, flags bytes) -> (library path, Driver or None)
+        self._special: dict = {}
+        self._requests: dict = {}
 
     @classmethod
     def for_biped(cls, biped) -> "Kernels":
@@ -637,7 +777,7 @@ class Kernels:
             tmp = Path(tempfile.mkdtemp(dir=so.parent, prefix="build-"))
             try:
                 src = _generate(self.biped, v, str(tmp))
-                _spawn(_check_compiler(), src, tmp, so, CFLAGS[v])
+                _spawn(_check_compiler(), src, v, tmp, so, CFLAGS[v])
             except BaseException:
                 shutil.rmtree(tmp, ignore_errors=True)
                 raise
@@ -657,6 +797,83 @@ class Kernels:
             if so.exists():
                 self._load(v, so)
                 del self.pending[v]
+
+    def driver(self, variant: str):
+        """The adaptive driver of a variant's loaded library (`walktune.sim.adaptive.Driver`)."""
+        from walktune.sim.adaptive import Driver
+
+        self.ensure((variant,))
+        so = self.paths[variant]
+        d = self._drivers.get(variant)
+        if d is None or d[0] != so:
+            d = self._drivers[variant] = (so, Driver(so, variant))
+        return d[1]
+
+    def special_driver(self, variant: str, flags: np.ndarray):
+        """The driver of `variant` specialized to a mode's flags (20,), if its
+        library was there when this process first asked (or at the last
+        `refresh`), else None; a missing one is requested (`request_special`)."""
+        key = (variant, flags.tobytes())
+        if key not in self._special:
+            so = _library_path(self.biped, variant, name=special_name(variant, flags))
+            self._special[key] = (so, None)
+            if so.exists():
+                self._special[key] = (so, self._special_driver(so, variant, flags))
+            else:
+                self._requests[key] = (variant, flags.copy(), so)
+        return self._special[key][1]
+
+    def _special_driver(self, so: Path, variant: str, flags):
+        from walktune.sim.adaptive import Driver
+
+        return Driver(so, special_name(variant, flags))
+
+    def request_special(self) -> None:
+        """Queue the requested specialized libraries (those neither there nor
+        queued lately) as a job file in the cache, and start the background
+        compiler unless one is running (one per cache: `walktune.sim.specialize`)."""
+        items = [(v, f, so) for v, f, so in self._requests.values() if not so.exists() and not _queued(so)]
+        self._requests.clear()
+        if not items or not SPECIALIZE:
+            return
+        import fcntl
+        import pickle
+
+        cache_dir().mkdir(parents=True, exist_ok=True)
+        fd, job = tempfile.mkstemp(dir=cache_dir(), prefix="special-", suffix=".job.tmp")
+        with os.fdopen(fd, "wb") as fh:
+            pickle.dump({"params": self.biped.params, "items": [(v, f.tolist(), str(so)) for v, f, so in items]}, fh)
+        for _, _, so in items:
+            Path(str(so) + ".queued").write_text(str(os.getpid()))
+        os.replace(job, job[:-len(".tmp")])  # the compiler reads only complete jobs
+        with open(cache_dir() / "special.lock", "w") as lock:
+            try:
+                fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                return  # a compiler is running: it takes this job too
+        nice = ["nice", "-n", "10"] if shutil.which("nice") else []
+        env = dict(os.environ)
+        env["PYTHONPATH"] = os.pathsep.join([str(Path(__file__).resolve().parents[2])]
+                                            + [p for p in (env.get("PYTHONPATH"),) if p])
+        subprocess.Popen(nice + [sys.executable, "-m", "walktune.sim.specialize", str(cache_dir())],
+                         stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                         start_new_session=True, env=env)
+
+    @classmethod
+    def refresh_all(cls) -> list[str]:
+        """`refresh` every biped's kernels loaded in this process: call it
+        between independent runs (a tuning worker between trials). Returns
+        the variants that switched to their optimized library."""
+        switched = []
+        for ks in cls._loaded.values():
+            before = dict(ks.pending)
+            ks.refresh()
+            switched += [v for v in before if v not in ks.pending]
+            for key, (so, drv) in list(ks._special.items()):
+                if drv is None and so.exists():
+                    ks._special[key] = (so, ks._special_driver(so, key[0], np.frombuffer(key[1])))
+                    switched.append(so.name)
+        return switched
 
     def kernel(self, kind: str, variant: str) -> Kernel:
         return Kernel.of(self.function(kind, variant))
