@@ -356,13 +356,18 @@ class _Rollout:
             z = ze
             z[:K.NX] = x
             fresh = True
-            recent.append(t)
-            if len(self.events) > opt.max_events:
-                raise _End(Status.CHATTERING, f"more than {opt.max_events} events by t = {t:.3f} s")
-            while recent and recent[0] < t - opt.chatter_window:
-                recent.pop(0)
-            if len(recent) > opt.chatter_events:
-                raise _End(Status.CHATTERING, f"{len(recent)} events within {opt.chatter_window} s at t = {t:.3f} s")
+            self._count_event(t, recent)
+
+    def _count_event(self, t: float, recent: list[float]) -> None:
+        """Chattering: too many events in all, or within the chatter window before t (s)."""
+        opt = self.opt
+        recent.append(t)
+        if len(self.events) > opt.max_events:
+            raise _End(Status.CHATTERING, f"more than {opt.max_events} events by t = {t:.3f} s")
+        while recent and recent[0] < t - opt.chatter_window:
+            recent.pop(0)
+        if len(recent) > opt.chatter_events:
+            raise _End(Status.CHATTERING, f"{len(recent)} events within {opt.chatter_window} s at t = {t:.3f} s")
 
     # the loop ---------------------------------------------------------------
     def _loop(self) -> None:
@@ -438,14 +443,7 @@ class _Rollout:
                 else:
                     ge = g.copy()
                 x = self.handle(t, x, ge)
-                recent.append(t)
-                if len(self.events) > opt.max_events:
-                    raise _End(Status.CHATTERING, f"more than {opt.max_events} events by t = {t:.3f} s")
-                while recent and recent[0] < t - opt.chatter_window:
-                    recent.pop(0)
-                if len(recent) > opt.chatter_events:
-                    raise _End(Status.CHATTERING,
-                               f"{len(recent)} events within {opt.chatter_window} s at t = {t:.3f} s")
+                self._count_event(t, recent)
                 prev = None
                 continue
             if n >= self.n_max:
