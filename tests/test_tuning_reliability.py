@@ -160,8 +160,10 @@ def test_a_signal_stops_tune_within_a_second_and_keeps_every_finished_trial(tmp_
 
 def test_simulate_stops_within_a_second_on_sigint(tmp_path):
     """The real simulator (issue 12: SIGINT inside CasADi's DM.__array__ became a SystemError)."""
-    # Table II walks in ideal; 3000 s (about 15 s of CPU: still running at 5 s)
-    proc = _start(["simulate", "--duration", "3000", "--actuation", "ideal", "--json"])
+    # Table II walks in ideal; 500 s at a fixed 1 ms RK4 step (about 13 s on a quiet machine: still
+    # running at 5 s; the adaptive default walks that in under 2 s, and a longer run ends at its
+    # 5000-event chattering limit, at about 1064 s)
+    proc = _start(["simulate", "--duration", "500", "--dt", "0.001", "--actuation", "ideal", "--json"])
     time.sleep(5.0)  # past the kernel load, into the rollout loop
     assert proc.poll() is None
     t0 = time.monotonic()
