@@ -22,9 +22,9 @@ from walktune.cli import main
 from walktune.config import repo_configs_dir
 from walktune.tuning.evaluate import FAKE_ROLLOUT_ENV
 from walktune.testing.fake import DELAY_ENV
+from walktune.testing.processes import CLI, start_cli, wait_for
 
 TABLE2 = repo_configs_dir() / "gains" / "table2.yaml"
-CLI = "import sys; from walktune.cli import main; sys.exit(main(sys.argv[1:]))"
 
 
 @pytest.fixture(autouse=True)
@@ -53,23 +53,6 @@ def _trials(url, name="pg"):
     return optuna.load_study(study_name=name, storage=_sa(url)).get_trials(deepcopy=False)
 
 
-def _start(args, delay=None):
-    env = dict(os.environ)
-    if delay is not None:
-        env[DELAY_ENV] = str(delay)
-    return subprocess.Popen([sys.executable, "-c", CLI, *map(str, args)], env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-
-
-def _wait_for(predicate, timeout=60.0, what="condition"):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return
-        time.sleep(0.1)
-    raise AssertionError(f"timed out waiting for {what}")
-
-
 def _running_pids(url):
     """The pids in the leases of the RUNNING trials."""
     try:
@@ -88,7 +71,7 @@ def _has_schema(url):
 def test_workers_started_at_once_on_an_empty_database_share_n_trials(tmp_path, pg_url, capsys):
     study = _study_file(tmp_path, n_trials=16)
     # three processes at the same moment on an empty database (Optuna issue #1092): one with 2 workers
-    procs = [_start(["tune", study, "--storage", pg_url, "--no-progress"] + extra, delay=0.05)
+    procs = [start_cli(["tune", study, "--storage", pg_url, "--no-progress"] + extra, delay=0.05)
              for extra in ([], [], ["--workers", "2"])]
     for p in procs:
         out, err = p.communicate(timeout=240)
@@ -112,9 +95,9 @@ def test_workers_started_at_once_on_an_empty_database_share_n_trials(tmp_path, p
 
 def test_a_worker_killed_mid_study_has_its_trial_failed_and_retried(tmp_path, pg_url):
     study = _study_file(tmp_path, n_trials=12)
-    procs = [_start(["tune", study, "--storage", pg_url, "--no-progress"], delay=1.0) for _ in range(2)]
+    procs = [start_cli(["tune", study, "--storage", pg_url, "--no-progress"], delay=1.0) for _ in range(2)]
     seen = []
-    _wait_for(lambda: len(seen.append(_running_pids(pg_url)) or seen[-1]) == 2, what="two running trials")
+    wait_for(lambda: len(seen.append(_running_pids(pg_url)) or seen[-1]) == 2, what="two running trials")
     victim = next(p for p in procs if p.pid in seen[-1])
     os.kill(victim.pid, signal.SIGKILL)
     victim.communicate()

@@ -21,10 +21,10 @@ from walktune.cli import main
 from walktune.config import repo_configs_dir
 from walktune.tuning.evaluate import FAKE_ROLLOUT_ENV
 from walktune.testing.fake import DELAY_ENV
+from walktune.testing.processes import CLI, start_cli, wait_for
 from walktune.tuning.journal import scan
 
 TABLE2 = repo_configs_dir() / "gains" / "table2.yaml"
-CLI = "import sys; from walktune.cli import main; sys.exit(main(sys.argv[1:]))"
 
 
 @pytest.fixture(autouse=True)
@@ -46,23 +46,6 @@ def _study_file(tmp_path, name="rel", sampler=None, n_trials=6):
 def _trials(log, name="rel"):
     storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(log)))
     return optuna.load_study(study_name=name, storage=storage).get_trials(deepcopy=False)
-
-
-def _start(args, delay=None, **kw):
-    env = dict(os.environ)
-    if delay is not None:
-        env[DELAY_ENV] = str(delay)
-    return subprocess.Popen([sys.executable, "-c", CLI, *map(str, args)], env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, **kw)
-
-
-def _wait_for(predicate, timeout=60.0, what="condition"):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return
-        time.sleep(0.05)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 def _n_state(log, state, name="rel"):
@@ -135,8 +118,8 @@ def test_repair_command_and_a_record_corrupt_in_the_middle(tmp_path, capsys):
 @pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_a_signal_stops_tune_within_a_second_and_keeps_every_finished_trial(tmp_path, sig, status):
     study, log = _study_file(tmp_path, n_trials=50), tmp_path / "s.log"
-    proc = _start(["tune", study, "--storage", log, "--no-progress"], delay=0.4)
-    _wait_for(lambda: _n_state(log, TrialState.COMPLETE) >= 3, what="3 complete trials")
+    proc = start_cli(["tune", study, "--storage", log, "--no-progress"], delay=0.4)
+    wait_for(lambda: _n_state(log, TrialState.COMPLETE) >= 3, what="3 complete trials")
     time.sleep(0.2)  # mid-trial
     t0 = time.monotonic()
     proc.send_signal(sig)
@@ -163,7 +146,7 @@ def test_simulate_stops_within_a_second_on_sigint(tmp_path):
     # Table II walks in ideal; 500 s at a fixed 1 ms RK4 step (about 13 s on a quiet machine: still
     # running at 5 s; the adaptive default walks that in under 2 s, and a longer run ends at its
     # 5000-event chattering limit, at about 1064 s)
-    proc = _start(["simulate", "--duration", "500", "--dt", "0.001", "--actuation", "ideal", "--json"])
+    proc = start_cli(["simulate", "--duration", "500", "--dt", "0.001", "--actuation", "ideal", "--json"])
     time.sleep(5.0)  # past the kernel load, into the rollout loop
     assert proc.poll() is None
     t0 = time.monotonic()
@@ -177,11 +160,11 @@ def test_simulate_stops_within_a_second_on_sigint(tmp_path):
 def test_an_experiment_with_a_process_pool_stops_within_a_second_on_sigint(tmp_path):
     """`push` (as reproduce, uncertainty and sweep: `experiments.runner.run_batch`) with 2 pool
     workers on long real rollouts; SIGINT to the parent alone stops it and its workers at once."""
-    proc = _start(["push", "--actuation", "ideal", "--both-directions", "--sim-duration", "600", "--workers", "2",
+    proc = start_cli(["push", "--actuation", "ideal", "--both-directions", "--sim-duration", "600", "--workers", "2",
                    "--json"], start_new_session=True)
     workers = lambda: subprocess.run(["pgrep", "-s", str(proc.pid), "-f", "spawn_main"],
                                      capture_output=True).stdout.split()
-    _wait_for(lambda: len(workers()) >= 2, what="two pool workers")
+    wait_for(lambda: len(workers()) >= 2, what="two pool workers")
     time.sleep(5.0)  # past the kernel load, into the rollouts
     assert proc.poll() is None, proc.communicate()[1]
     t0 = time.monotonic()
@@ -191,17 +174,17 @@ def test_an_experiment_with_a_process_pool_stops_within_a_second_on_sigint(tmp_p
     assert proc.returncode == 130, err
     assert elapsed < 1.0, f"{elapsed:.2f} s"
     assert "Traceback" not in err
-    _wait_for(lambda: workers() == [], timeout=5.0, what="no pool worker left")
+    wait_for(lambda: workers() == [], timeout=5.0, what="no pool worker left")
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_to_the_parent_alone_stops_the_workers_and_leaves_no_running_trial(tmp_path, sig):
     study, log = _study_file(tmp_path, n_trials=60), tmp_path / "s.log"
     # a new session: the signal goes to the parent only, as `kill PID` does
-    proc = _start(["tune", study, "--storage", log, "--no-progress", "--workers", "2"], delay=0.5,
+    proc = start_cli(["tune", study, "--storage", log, "--no-progress", "--workers", "2"], delay=0.5,
                   start_new_session=True)
-    _wait_for(lambda: _n_state(log, TrialState.COMPLETE) >= 2, what="2 complete trials")
-    _wait_for(lambda: _n_state(log, TrialState.RUNNING) == 2, what="both workers in a trial")
+    wait_for(lambda: _n_state(log, TrialState.COMPLETE) >= 2, what="2 complete trials")
+    wait_for(lambda: _n_state(log, TrialState.RUNNING) == 2, what="both workers in a trial")
     t0 = time.monotonic()
     os.kill(proc.pid, sig)
     out, err = proc.communicate(timeout=60)
@@ -219,9 +202,9 @@ def test_a_signal_to_the_parent_alone_stops_the_workers_and_leaves_no_running_tr
 
 def test_a_killed_run_leaves_a_running_trial_that_the_next_run_fails_and_retries(tmp_path):
     study, log = _study_file(tmp_path, n_trials=8), tmp_path / "s.log"
-    proc = _start(["tune", study, "--storage", log, "--no-progress"], delay=0.3)
-    _wait_for(lambda: _n_state(log, TrialState.COMPLETE) >= 2, what="2 complete trials")
-    _wait_for(lambda: any(t.state == TrialState.RUNNING and len(t.params) == 3 for t in _trials(log)),
+    proc = start_cli(["tune", study, "--storage", log, "--no-progress"], delay=0.3)
+    wait_for(lambda: _n_state(log, TrialState.COMPLETE) >= 2, what="2 complete trials")
+    wait_for(lambda: any(t.state == TrialState.RUNNING and len(t.params) == 3 for t in _trials(log)),
               what="a trial in its rollout")
     proc.kill()
     proc.communicate()
@@ -246,7 +229,7 @@ def test_a_killed_run_leaves_a_running_trial_that_the_next_run_fails_and_retries
                          ids=["tpe", "pycma"])
 def test_two_tune_processes_share_n_trials_and_never_sample_the_same_point(tmp_path, sampler):
     study, log = _study_file(tmp_path, sampler=sampler, n_trials=14), tmp_path / "s.log"
-    procs = [_start(["tune", study, "--storage", log, "--no-progress"], delay=0.05) for _ in range(2)]
+    procs = [start_cli(["tune", study, "--storage", log, "--no-progress"], delay=0.05) for _ in range(2)]
     for p in procs:
         out, err = p.communicate(timeout=180)
         assert p.returncode == 0, err
@@ -266,8 +249,8 @@ def test_two_tune_processes_share_n_trials_and_never_sample_the_same_point(tmp_p
 
 def test_a_dead_worker_is_named_with_how_it_died_and_the_study_still_completes(tmp_path):
     study, log = _study_file(tmp_path, n_trials=12), tmp_path / "s.log"
-    proc = _start(["tune", study, "--storage", log, "--no-progress", "--workers", "2"], delay=0.3)
-    _wait_for(lambda: _n_state(log, TrialState.RUNNING) == 2, what="both workers in a trial")
+    proc = start_cli(["tune", study, "--storage", log, "--no-progress", "--workers", "2"], delay=0.3)
+    wait_for(lambda: _n_state(log, TrialState.RUNNING) == 2, what="both workers in a trial")
     victim = next(t.user_attrs["worker"]["pid"] for t in _trials(log) if t.state == TrialState.RUNNING)
     os.kill(victim, signal.SIGKILL)
     out, err = proc.communicate(timeout=120)

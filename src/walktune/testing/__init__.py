@@ -1,7 +1,10 @@
-"""Testing helpers (not used by walktune itself): a throw-away PostgreSQL server.
+"""Testing helpers (not used by walktune itself).
 
-`walktune.testing.postgres.PostgresServer` runs a real server for the tests
-of database storages (tests/conftest.py)."""
+- `walktune.testing.postgres.PostgresServer` runs a throw-away PostgreSQL
+  server for the tests of database storages (tests/conftest.py);
+- `walktune.testing.fake` is the fast stand-in rollout (WALKTUNE_FAKE_ROLLOUT=1);
+- `walktune.testing.processes` starts real `walktune` processes for the
+  tests of signals and shared storages, and waits on them."""
 from walktune.testing.postgres import PostgresServer
 
 __all__ = ["PostgresServer"]
