@@ -23,7 +23,7 @@ from walktune.tuning.pareto import (
     pareto_front,
     plot_front,
 )
-from walktune.tuning.results import load_study, trial_gains
+from walktune.tuning.results import load_study, study_scenarios, trial_gains
 from walktune.tuning.spec import Constraint, Objective, load_study_spec
 from walktune.tuning.study import run_study
 
@@ -118,7 +118,14 @@ def test_front_of_a_fake_study_and_marks(tiny, tmp_path):
     assert mark.feasible and mark.walked and mark.actuation == "joints"
     ideal = evaluate_mark(study, trial_gains(study, t), label="ideal", actuation="ideal", rollout=fake_rollout)
     assert ideal.values[1] == pytest.approx(mark.values[1] + 0.1)  # the fake rollout's ideal-mode offset
-    out = plot_front(front, tmp_path / "f.png", marks=[mark, ideal])
+    # from one start only: the fake rollout walks 0.02 m/s faster from fig5 than from fig4 (the tiny study's
+    # two starts), so fig5 alone is 0.01 m/s above the mean of both
+    fig5 = evaluate_mark(study, trial_gains(study, t), label="fig5", start="fig5", rollout=fake_rollout)
+    assert fig5.values[1] == pytest.approx(mark.values[1] + 0.01) and fig5.start == "fig5"
+    assert [row["name"] for row in fig5.evaluation.scenarios] == [study_scenarios(study)[1].name]
+    with pytest.raises(ConfigError, match="'fig9' is not a start of study tiny_front .its starts: fig4, fig5"):
+        evaluate_mark(study, trial_gains(study, t), label="x", start="fig9", rollout=fake_rollout)
+    out = plot_front(front, tmp_path / "f.png", marks=[mark, ideal, fig5])
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 5000
 
 
@@ -128,10 +135,11 @@ def test_cli_draws_the_front_and_rejects_bad_input(tiny, tmp_path, capsys, monke
     out = tmp_path / "cli.png"
     table2 = repo_configs_dir() / "gains" / "table2.yaml"
     assert main(["pareto", "tiny_front", "--storage", storage, "--out", str(out),
-                 "--mark", f"Table II={table2}@ideal", "--mark", f"Table II={table2}"]) == 0
+                 "--mark", f"Table II={table2}@ideal", "--mark", f"Table II={table2}",
+                 "--mark", f"Table II fast={table2}@joints@fig5"]) == 0
     text = capsys.readouterr().out
     assert "Pareto front (minimize cot, maximize speed)" in text and "mark Table II" in text and out.is_file()
-    assert "(ideal)" not in text and ", ideal)" in text and ", joints)" in text
+    assert "(ideal)" not in text and ", ideal)" in text and ", joints)" in text and ", joints, from fig5 only)" in text
     cases = [
         (["pareto", "nope", "--storage", storage, "--out", str(tmp_path / "x.png")], "no such study"),
         (["pareto", "tiny_front", "--storage", storage, "--out", str(tmp_path / "x.txt")], "ending in .png"),
@@ -139,6 +147,10 @@ def test_cli_draws_the_front_and_rejects_bad_input(tiny, tmp_path, capsys, monke
          "LABEL=GAINS.yaml"),
         (["pareto", "tiny_front", "--storage", storage, "--out", str(tmp_path / "x.png"), "--mark",
           f"a={tmp_path / 'missing.yaml'}"], "missing.yaml"),
+        (["pareto", "tiny_front", "--storage", storage, "--out", str(tmp_path / "x.png"), "--mark",
+          f"a={table2}@joints@fig9"], "'fig9' is not a start of study tiny_front"),
+        (["pareto", "tiny_front", "--storage", storage, "--out", str(tmp_path / "x.png"), "--mark",
+          f"a={table2}@ideal@joints"], "at most one mode and one start"),
     ]
     for argv, message in cases:
         assert main(argv) == 2, argv

@@ -10,20 +10,25 @@ _DESCRIPTION = (
     "Extract the feasible non-dominated trials of a study with two or more objectives (each objective's "
     "direction respected, infeasible trials excluded), print them, and draw the first two objectives to a PNG. "
     "--mark LABEL=GAINS.yaml evaluates a gain file on the study's own scenarios, target speed and scores and "
-    "places it on the plot; append @ideal or @joints to run it in that actuation mode. STUDY is a study name "
+    "places it on the plot; append @ideal or @joints to run it in that actuation mode, and @START (e.g. @fig5) "
+    "to run it from that one of the study's starts only. STUDY is a study name "
     "or its study file. Example: walktune pareto studies/pareto_cot_push.yaml --out results/front.png "
     "--mark 'Table II=configs/gains/table2.yaml@ideal' --mark 'CMA-ES=configs/gains/tuned_efficient.yaml'."
 )
 
 
-def _mark(text: str) -> tuple[str, str, str | None]:
+def _mark(text: str) -> tuple[str, str, str | None, str | None]:
+    """LABEL=GAINS.yaml[@MODE][@START] -> (label, path, mode or None, start or None)."""
     label, sep, rest = text.partition("=")
     if not sep or not label.strip() or not rest.strip():
-        raise argparse.ArgumentTypeError(f"expected LABEL=GAINS.yaml[@ideal|@joints], got {text!r}")
-    path, at, mode = rest.rpartition("@") if "@" in rest else (rest, "", "")
-    if at and mode not in ("ideal", "joints"):
-        raise argparse.ArgumentTypeError(f"{text!r}: mode after @ must be ideal or joints, got {mode!r}")
-    return label.strip(), path.strip(), (mode or None)
+        raise argparse.ArgumentTypeError(f"expected LABEL=GAINS.yaml[@ideal|@joints][@START], got {text!r}")
+    path, *tags = rest.strip().split("@")
+    modes = [t for t in tags if t in ("ideal", "joints")]
+    starts = [t for t in tags if t not in ("ideal", "joints")]
+    if len(modes) > 1 or len(starts) > 1 or "" in tags or not path:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected LABEL=GAINS.yaml[@ideal|@joints][@START], at most"
+                                         " one mode and one start")
+    return label.strip(), path.strip(), (modes[0] if modes else None), (starts[0] if starts else None)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -31,7 +36,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("pareto", help=_HELP, description=_DESCRIPTION)
     add_study_arguments(parser)
     parser.add_argument("--out", metavar="FILE.png", required=True, help="the plot to write (PNG)")
-    parser.add_argument("--mark", metavar="LABEL=GAINS.yaml[@MODE]", type=_mark, action="append", default=[],
+    parser.add_argument("--mark", metavar="LABEL=GAINS.yaml[@MODE][@START]", type=_mark, action="append", default=[],
                         help="a gain file to evaluate and place on the plot (repeatable); about 30 s each when the"
                              " study scores push_margin or floquet_max")
     parser.add_argument("--title", default="", help="plot title (default: study, trial counts)")
@@ -47,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
     from walktune.controller.gains import Gains
     from walktune.errors import ConfigError
     from walktune.tuning.pareto import evaluate_mark, pareto_front, plot_front
-    from walktune.tuning.results import load_study
+    from walktune.tuning.results import load_study, study_scenarios
 
     if not args.out.lower().endswith(".png"):
         raise ConfigError(f"--out = {args.out!r}: expected a file name ending in .png")
@@ -55,9 +60,14 @@ def run(args: argparse.Namespace) -> int:
     study = load_study(name, storage)
     front = pareto_front(study)  # single objective: ConfigError before any simulation
     gains = []
-    for label, path, mode in args.mark:  # load every mark before running any
-        gains.append((label, path, mode, Gains.from_yaml(path)))
-    marks = [evaluate_mark(study, g, label=label, source=path, actuation=mode) for label, path, mode, g in gains]
+    starts = sorted({sc.initial for sc in study_scenarios(study)})
+    for label, path, mode, start in args.mark:  # check and load every mark before running any
+        if start is not None and start not in starts:
+            raise ConfigError(f"--mark {label}={path}@{start}: {start!r} is not a start of study {name}"
+                              f" (its starts: {', '.join(starts)})")
+        gains.append((label, path, mode, start, Gains.from_yaml(path)))
+    marks = [evaluate_mark(study, g, label=label, source=path, actuation=mode, start=start)
+             for label, path, mode, start, g in gains]
     objectives = ", ".join(f"{d} {m}" for m, d in zip(front.metrics, front.directions))
     print(f"study {front.study}: {len(front.trials)} complete trials, {front.n_feasible} feasible;"
           f" Pareto front ({objectives}) of {len(front.front)}:")
@@ -66,7 +76,9 @@ def run(args: argparse.Namespace) -> int:
     for m in marks:
         state = "feasible" if m.feasible else ("did not walk every start" if not m.walked else "infeasible")
         cons = ", ".join(f"{k} {v:.4g}" for k, v in m.constraints.items())
-        print(f"  mark {m.label} ({m.source}, {m.actuation}): {_fmt(m.values)}; {state}" + (f" ({cons})" if cons else ""))
+        where = f", from {m.start} only" if m.start else ""
+        print(f"  mark {m.label} ({m.source}, {m.actuation}{where}): {_fmt(m.values)}; {state}"
+              + (f" ({cons})" if cons else ""))
     out = plot_front(front, args.out, marks=marks, title=args.title)
     print(f"wrote {out}")
     return 0 if front.front else 1

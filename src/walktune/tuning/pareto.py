@@ -148,7 +148,8 @@ class Mark:
     """A gain set placed on a front: label, source file, actuation mode it was
     run in, values (m,) by objective, feasible under the study's constraints,
     constraints {name: value, <= 0 holds}, walked (every scenario walked to
-    its end), the Evaluation."""
+    its end), start: the one start it was run from (None: all the study's),
+    the Evaluation."""
 
     label: str
     source: str
@@ -158,16 +159,30 @@ class Mark:
     constraints: Mapping[str, float]
     walked: bool
     evaluation: Any = field(repr=False, default=None)
+    start: str | None = None
 
 
 def evaluate_mark(study: Any, gains: Any, *, label: str, source: str = "", actuation: str | None = None,
-                  rollout: Any = None) -> Mark:
+                  start: str | None = None, rollout: Any = None) -> Mark:
     """Evaluate `gains` (a `walktune.Gains`) as the study's trials were
     (module docstring); actuation: None for the study's mode, or 'ideal' /
-    'joints'; rollout: the rollout function (None: the real simulator)."""
+    'joints'; start: None for every start of the study, or the initial state
+    of one of its scenarios (e.g. 'fig5': the paper's joints gait walks only
+    from there), scored on that scenario alone; rollout: the rollout
+    function (None: the real simulator)."""
+    from walktune.errors import ConfigError
     from walktune.tuning.evaluate import STABILITY_SCORES, evaluate
     from walktune.tuning.results import study_scenarios
     from walktune.tuning.spec import Constraint
+
+    scenarios = study_scenarios(study)
+    if start is not None:
+        picked = tuple(sc for sc in scenarios if sc.initial == start)
+        if not picked:
+            starts = ", ".join(sorted({sc.initial for sc in scenarios}))
+            raise ConfigError(f"mark {label!r}: start {start!r} is not a start of study {study.study_name}"
+                              f" (its starts: {starts})")
+        scenarios = picked
 
     identity = _identity(study)
     metrics, _ = _objective_metrics(study)
@@ -175,11 +190,11 @@ def evaluate_mark(study: Any, gains: Any, *, label: str, source: str = "", actua
                    for c in identity.get("constraints", [])]
     named = set(metrics) | {c.metric for c in constraints}
     mode = actuation or identity["actuation"]
-    evaluation = evaluate(gains, study_scenarios(study), actuation=mode, target_speed=identity.get("target_speed"),
+    evaluation = evaluate(gains, scenarios, actuation=mode, target_speed=identity.get("target_speed"),
                           rollout=rollout, scores=[n for n in STABILITY_SCORES if n in named])
     values = {c.name: c.value(evaluation) for c in constraints}
     return Mark(label, source, mode, tuple(float(getattr(evaluation, m)) for m in metrics),
-                all(v <= 0 for v in values.values()), values, evaluation.survived == 1.0, evaluation)
+                all(v <= 0 for v in values.values()), values, evaluation.survived == 1.0, evaluation, start)
 
 
 _LABELS = {"cot": "cot_positive (mean over the starts)", "push_margin": "push margin, N (smaller of fwd/bwd)",
@@ -215,7 +230,8 @@ def plot_front(front: Front, path: str | os.PathLike, *, marks: Sequence[Mark] =
     shown = list(feas)
     for k, m in enumerate(marks):
         state = "" if m.feasible else (" - did not walk every start" if not m.walked else " - infeasible")
-        label = f"{m.label} [{m.actuation}]{state}"
+        where = f", from {m.start} only" if m.start else ""
+        label = f"{m.label} [{m.actuation}{where}]{state}"
         if not m.walked:
             ax.plot([], [], linestyle="none", marker=_MARKERS[k % len(_MARKERS)], color="k", mfc="none",
                     label=label + " (not drawn)")
