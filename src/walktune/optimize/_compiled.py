@@ -43,11 +43,13 @@ __all__ = ["N_FLAGS", "CompiledFlows", "mode_flags"]
 
 #: act (6), slide (6), mon (6), fwd (2): a contact mode as numbers
 N_FLAGS = 20
-#: the generated C is large (ideal 6 MB, joints 9 MB, qp 21 MB): ideal and
-#: joints at -O1 (a few minutes, once); qp, used by few nodes, at -O0, which
-#: compiles several times faster
+#: the generated C is large (ideal 6 MB, joints 9 MB, qp 21 MB), compiled
+#: once at -O1 (a few minutes each; qp 471 s at load 4). qp at -O0 compiled
+#: faster, but its Jacobian ran 5x slower (2.7 against 0.55 ms per node), and
+#: a joints stride has 416 of its 790 nodes in qp phases: the constraint
+#: Jacobian took 7.8 s instead of 1.7 s
 _COMMON = ("-march=native", "-fPIC", "-shared", "-fno-math-errno")
-CFLAGS = {"ideal": ("-O1",) + _COMMON, "joints": ("-O1",) + _COMMON, "qp": ("-O0",) + _COMMON}
+CFLAGS = {"ideal": ("-O1",) + _COMMON, "joints": ("-O1",) + _COMMON, "qp": ("-O1",) + _COMMON}
 _VERSION = "1"
 _LOADED: dict = {}
 
