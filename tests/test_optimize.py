@@ -149,6 +149,21 @@ def test_small_optimisation_lowers_cot_and_verifies(biped, table2):
     assert sim["cot_stride"] == pytest.approx(res.nlp_cot, rel=0.02)
 
 
+def test_verification_rejects_a_gait_outside_the_speed_band(biped, table2, ideal_stride):
+    """Table II in ideal walks 0.789 m/s: it follows its own stride's orbit,
+    and a target band that excludes its speed fails verification by name."""
+    from walktune.optimize.verify import verify
+
+    s = ideal_stride
+    orbit = {"speed": s.stride_length / s.period, "cot_positive": 0.14, "period": s.period, "x0": s.x0}
+    kw = dict(biped=biped, gains=table2, actuation="ideal", initials={"fig4": wt.initial_state("fig4", biped)},
+              start="fig4", nlp_orbit=orbit, signature=s.signature())
+    ok = verify(**kw, speed_band=(0.78, 0.80))
+    assert ok.ok, ok.reasons
+    bad = verify(**kw, speed_band=(0.80, 0.82))
+    assert not bad.ok and len(bad.reasons) == 1 and "outside the target band [0.800, 0.820]" in bad.reasons[0]
+
+
 def test_cli_unknown_gain_in_space_is_one_line_exit_2(tmp_path, capsys):
     space = tmp_path / "space.yaml"
     space.write_text("space:\n  k_d9@1: {low: 1, high: 2}\n")

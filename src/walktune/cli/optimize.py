@@ -41,6 +41,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--objective", choices=("cot", "cot_absolute"), default="cot",
                    help="cot: positive joint work per weight and distance (cot_positive); cot_absolute")
     p.add_argument("--max-iter", type=int, default=30, metavar="N", help="IPOPT iterations (default 30)")
+    p.add_argument("--rounds", type=int, default=1, metavar="N",
+                   help="up to N rounds: each round after the first restarts IPOPT on the simulated gait of the"
+                        " previous round's verified gains; stops at the first round without a better verified"
+                        " gait (default 1)")
     p.add_argument("--max-time", type=positive_float, default=None, metavar="S",
                    help="IPOPT's wall-time budget, s (default: none)")
     p.add_argument("--tol", type=positive_float, default=1e-5, metavar="TOL", help="IPOPT tolerance (default 1e-5)")
@@ -65,6 +69,8 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--speed-tol {args.speed_tol:g}: expected 0 <= tol < --speed {args.speed:g}")
     if args.max_iter < 1:
         raise ConfigError(f"--max-iter {args.max_iter}: expected a positive number of iterations")
+    if args.rounds < 1:
+        raise ConfigError(f"--rounds {args.rounds}: expected a positive number of rounds")
     if args.from_study and args.gains:
         raise ConfigError("--from-study and --gains: give one start, not both")
 
@@ -98,11 +104,22 @@ def run(args: argparse.Namespace) -> int:
     def progress(it, f, viol):
         print(f"iter {it:4d}  objective {f:.6f}  constraint violation {viol:.3e}", flush=True)
 
+    def round_report(r, res):
+        if args.rounds == 1:
+            return
+        if res.verified:
+            sim = res.verification.sim
+            got = (f"verified {res.candidate}: simulated cot_positive {sim['cot_positive']:.4f} (5-10 s),"
+                   f" {sim['cot_stride']:.4f} (last stride) at {sim['speed']:.4f} m/s")
+        else:
+            got = "nothing verified" + (": " + "; ".join(res.verification.reasons) if res.verification else "")
+        print(f"round {r}: IPOPT {res.status} after {res.iterations} iterations; {got}", flush=True)
+
     try:
         res = refine(biped=biped, gains=gains, selection=selection, actuation=args.actuation, q0=q0,
                      start_name=args.initial, speed=args.speed, speed_tol=args.speed_tol, objective=args.objective, max_iter=args.max_iter,
                      tol=args.tol, h=args.step, verify_initials=others, progress=progress,
-                     max_time=args.max_time)
+                     max_time=args.max_time, rounds=args.rounds, round_report=round_report)
     except StartGaitError as exc:
         raise ConfigError(f"--gains {source} from {args.initial}: {exc}") from None
     print(f"IPOPT: {res.status} after {res.iterations} iterations, {res.seconds:.0f} s"

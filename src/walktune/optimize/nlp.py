@@ -66,6 +66,7 @@ MU_STRATEGY = "monotone"
 SCALING = "none"
 HESSIAN = "limited-memory"
 LM_INIT, LM_VAL = "scalar1", 1.0
+LM_HISTORY = 20
 PUSH = 1e-4
 
 
@@ -462,7 +463,7 @@ class StrideNLP:
                 "ipopt.slack_bound_frac": PUSH, "ipopt.bound_mult_init_method": "mu-based",
                 "ipopt.nlp_scaling_method": SCALING,
                 "ipopt.limited_memory_initialization": LM_INIT, "ipopt.limited_memory_init_val": LM_VAL,
-                "ipopt.limited_memory_max_history": 20}
+                "ipopt.limited_memory_max_history": LM_HISTORY}
         if max_time is not None:
             opts["ipopt.max_wall_time"] = float(max_time)
         it_cb = None

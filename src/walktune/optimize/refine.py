@@ -6,6 +6,7 @@ callback, the outcome is a `Refinement`.
 """
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import time
@@ -15,15 +16,18 @@ import numpy as np
 
 from walktune.optimize.nlp import StrideNLP
 from walktune.optimize.selection import GainSelection
-from walktune.optimize.sequence import read_stride
+from walktune.optimize.sequence import StartGaitError, read_stride
 from walktune.optimize.verify import Verification, stride_cot, verify
 
 log = logging.getLogger(__name__)
 
-__all__ = ["CANDIDATE_VIOLATION", "Refinement", "refine"]
+__all__ = ["CANDIDATE_VIOLATION", "SPEED_SLACK", "Refinement", "refine"]
 
 #: NLP points whose constraint violation exceeds this are not simulated
 CANDIDATE_VIOLATION = 0.05
+#: m/s: the simulated speed may leave the NLP's speed band by this much
+#: (with --speed-tol 0: speed +- 2 SPEED_SLACK)
+SPEED_SLACK = 0.005
 
 
 @dataclass
@@ -59,15 +63,69 @@ class Refinement:
 def refine(*, biped, gains, selection: GainSelection, actuation: str, q0, start_name: str, speed: float | None,
            speed_tol: float = 0.0, objective: str = "cot", max_iter: int = 30, tol: float = 1e-5, h: float = 0.0025,
            verify_initials: dict | None = None, progress=None, max_time: float | None = None,
-           n_candidates: int = 4) -> Refinement:
+           n_candidates: int = 4, rounds: int = 1, round_report=None) -> Refinement:
     """Optimise `selection` of `gains` on the periodic gait from q0 (9,)
     (start state `start_name`), then verify by simulation from it and from
     `verify_initials` ({name: q0}). progress(iteration, objective,
     violation) is called per IPOPT iteration; max_time: IPOPT's wall-time
-    budget, s. Candidates: IPOPT's last point and the n_candidates iterates
-    of lowest NLP objective; each is simulated, and the verified one with the
-    lowest simulated cot over its last stride is returned. Raises
-    `sequence.StartGaitError` when the start gait does not walk."""
+    budget, s (over all rounds). Candidates: IPOPT's last point and the
+    n_candidates iterates of lowest NLP objective; each is simulated, and the
+    verified one with the lowest simulated cot over its last stride is
+    returned.
+
+    rounds > 1: each round after the first starts again from the previous
+    round's verified gains, on their own simulated gait (a fresh NLP at an
+    exact orbit, as a trust region would: the quasi-Newton IPOPT drifts off
+    the orbit after some iterations); the rounds stop at the first that
+    verifies nothing better. round_report(round, Refinement) is called
+    after each round. Raises `sequence.StartGaitError` when the start gait
+    does not walk."""
+    t_start = time.perf_counter()
+    best, history, iters, seconds, timing = None, [], 0, 0.0, {}
+    cur_gains, cur_sel = gains, selection
+    for r in range(max(1, rounds)):
+        budget = None if max_time is None else max_time - (time.perf_counter() - t_start)
+        if budget is not None and budget <= 0:
+            break
+        try:
+            res = _one_round(biped=biped, gains=cur_gains, selection=cur_sel, actuation=actuation, q0=q0,
+                             start_name=start_name, speed=speed, speed_tol=speed_tol, objective=objective,
+                             max_iter=max_iter, tol=tol, h=h, verify_initials=verify_initials, progress=progress,
+                             max_time=budget, n_candidates=n_candidates, it0=iters)
+        except StartGaitError:
+            if r == 0:
+                raise
+            log.warning("round %d: the previous round's gait did not give a stride; stopping", r + 1)
+            break
+        history += res.history
+        iters += res.iterations
+        seconds += res.seconds
+        for k, v in res.timing.items():
+            a = timing.get(k, (0.0, 0.0, 0))
+            timing[k] = (a[0] + v[0], a[1] + v[1], a[2] + v[2])
+        if rounds > 1:
+            res.candidate = f"round {r + 1}, {res.candidate}" if res.candidate else ""
+        if round_report is not None:
+            round_report(r + 1, res)
+        improved = res.verified and (best is None or not best.verified
+                                     or res.verification.sim["cot_stride"] < best.verification.sim["cot_stride"])
+        if best is None:
+            best = res
+        elif improved:
+            res.start, res.nlp_start_cot = best.start, best.nlp_start_cot
+            best = res
+        if not improved:
+            break
+        cur_gains = res.gains
+        cur_sel = dataclasses.replace(cur_sel, start=np.clip(res.values, cur_sel.low, cur_sel.high))
+    best.history, best.iterations, best.seconds, best.timing = history, iters, seconds, timing
+    best.per_iteration = seconds / max(iters, 1)
+    return best
+
+
+def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, start_name: str, speed, speed_tol,
+               objective, max_iter, tol, h, verify_initials, progress, max_time, n_candidates, it0) -> Refinement:
+    """One round of `refine`: stride, NLP, IPOPT, verification of the candidates."""
     stride = read_stride(biped=biped, gains=gains, actuation=actuation, q0=q0)
     start = {k: stride.result.metrics.get(k, math.nan) for k in ("speed", "cot_positive", "ground_pull")}
     start["period"] = stride.period
@@ -81,10 +139,10 @@ def refine(*, biped, gains, selection: GainSelection, actuation: str, q0, start_
     history, iterates = [], []
 
     def cb(it, f, viol, w):
-        history.append((it, f, viol))
+        history.append((it0 + it, f, viol))
         iterates.append((it, f, viol, w))
         if progress is not None:
-            progress(it, f, viol)
+            progress(it0 + it, f, viol)
 
     t0 = time.perf_counter()
     sol = nlp.solve(max_iter=max_iter, tol=tol, callback=cb, max_time=max_time)
@@ -95,6 +153,12 @@ def refine(*, biped, gains, selection: GainSelection, actuation: str, q0, start_
     # whose violation is small enough to be near an orbit); the simulator
     # judges each; the verified one of lowest simulated stride cot wins
     cands = [("IPOPT's final point", sol)]
+    # the simulated speed must lie in the target band (the NLP's band on its
+    # discretised orbit, widened by SPEED_SLACK)
+    band = None
+    if speed is not None:
+        half = max(speed_tol + SPEED_SLACK, 2 * SPEED_SLACK)
+        band = (speed - half, speed + half)
     near = sorted((r for r in iterates if r[2] < CANDIDATE_VIOLATION and r[0] > 0), key=lambda r: r[1])
     for it, f, viol, w in near[:n_candidates]:
         cands.append((f"iterate {it}", nlp.solution(w, status=sol.status, iterations=it)))
@@ -107,7 +171,7 @@ def refine(*, biped, gains, selection: GainSelection, actuation: str, q0, start_
         orbit = {"speed": cand.stride_length / cand.period, "cot_positive": cand.objective, "period": cand.period,
                  "x0": cand.X[0][:, 0]}
         v = verify(biped=biped, gains=g, actuation=actuation, initials=initials, start=start_name,
-                   nlp_orbit=orbit, signature=stride.signature())
+                   nlp_orbit=orbit, signature=stride.signature(), speed_band=band)
         log.info("%s: NLP cot %.4f, verified %s", name, cand.objective, v.ok)
         if ver is None:
             ver = v

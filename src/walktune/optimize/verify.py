@@ -73,11 +73,13 @@ class Verification:
 
 
 def verify(*, biped, gains, actuation: str, initials: dict, start: str, nlp_orbit: dict,
-           signature: tuple, duration: float = 10.0) -> Verification:
+           signature: tuple, duration: float = 10.0, speed_band: tuple | None = None) -> Verification:
     """Simulate `gains` (a `Gains`) for `duration` s from each of `initials`
     ({name: q0 (9,)}); the one named `start` is compared with the NLP orbit.
     nlp_orbit: {'speed', 'cot_positive', 'period', 'x0' (18,)} of the NLP;
-    signature: the NLP's mode sequence (`Stride.signature()`)."""
+    signature: the NLP's mode sequence (`Stride.signature()`); speed_band:
+    (low, high) m/s that every simulated gait's speed must lie in (None:
+    any speed)."""
     from walktune.sim.simulator import simulate
 
     v = Verification(ok=True, nlp={k: nlp_orbit[k] for k in ("speed", "cot_positive", "period")})
@@ -92,6 +94,10 @@ def verify(*, biped, gains, actuation: str, initials: dict, start: str, nlp_orbi
             v.ok = False
             v.reasons.append(f"from {name} the gait does not walk {duration:g} s: {res.status} ({res.reason})")
             continue
+        if speed_band is not None and not speed_band[0] <= m["speed"] <= speed_band[1]:
+            v.ok = False
+            v.reasons.append(f"from {name} the gait walks {m['speed']:.4f} m/s, outside the target band"
+                             f" [{speed_band[0]:.3f}, {speed_band[1]:.3f}]")
         if name != start:
             continue
         try:
