@@ -77,7 +77,10 @@ def refine(*, biped, gains, selection: GainSelection, actuation: str, q0, start_
     round's verified gains, on their own simulated gait (a fresh NLP at an
     exact orbit, as a trust region would: the quasi-Newton IPOPT drifts off
     the orbit after some iterations); the rounds stop at the first that
-    verifies nothing better. round_report(round, Refinement) is called
+    verifies nothing better. When the start gait's speed lies outside the
+    target band, the first round only seeks an orbit within the band
+    (objective 'feasibility'), and the next rounds lower the cot from it.
+    round_report(round, Refinement) is called
     after each round. Raises `sequence.StartGaitError` when the start gait
     does not walk."""
     t_start = time.perf_counter()
@@ -91,7 +94,7 @@ def refine(*, biped, gains, selection: GainSelection, actuation: str, q0, start_
             res = _one_round(biped=biped, gains=cur_gains, selection=cur_sel, actuation=actuation, q0=q0,
                              start_name=start_name, speed=speed, speed_tol=speed_tol, objective=objective,
                              max_iter=max_iter, tol=tol, h=h, verify_initials=verify_initials, progress=progress,
-                             max_time=budget, n_candidates=n_candidates, it0=iters)
+                             max_time=budget, n_candidates=n_candidates, it0=iters, reach_speed=r == 0)
         except StartGaitError:
             if r == 0:
                 raise
@@ -124,9 +127,19 @@ def refine(*, biped, gains, selection: GainSelection, actuation: str, q0, start_
 
 
 def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, start_name: str, speed, speed_tol,
-               objective, max_iter, tol, h, verify_initials, progress, max_time, n_candidates, it0) -> Refinement:
-    """One round of `refine`: stride, NLP, IPOPT, verification of the candidates."""
+               objective, max_iter, tol, h, verify_initials, progress, max_time, n_candidates, it0,
+               reach_speed=False) -> Refinement:
+    """One round of `refine`: stride, NLP, IPOPT, verification of the candidates.
+
+    reach_speed: when the start gait's speed lies outside the target band,
+    this round only seeks the nearest orbit in the band (objective
+    'feasibility'; the quasi-Newton steps of a cot round, cut short by the
+    power slacks' bounds, leave the speed constraint violated)."""
     stride = read_stride(biped=biped, gains=gains, actuation=actuation, q0=q0)
+    if reach_speed and speed is not None and abs(stride.stride_length / stride.period - speed) > speed_tol:
+        log.info("start speed %.4f m/s outside %.3f +- %.3f: this round reaches the band first",
+                 stride.stride_length / stride.period, speed, speed_tol)
+        objective = "feasibility"
     start = {k: stride.result.metrics.get(k, math.nan) for k in ("speed", "cot_positive", "ground_pull")}
     start["period"] = stride.period
     t1 = stride.phases[0].t_start
@@ -159,7 +172,8 @@ def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, st
     if speed is not None:
         half = max(speed_tol + SPEED_SLACK, 2 * SPEED_SLACK)
         band = (speed - half, speed + half)
-    near = sorted((r for r in iterates if r[2] < CANDIDATE_VIOLATION and r[0] > 0), key=lambda r: r[1])
+    near = sorted((r for r in iterates if r[2] < CANDIDATE_VIOLATION and r[0] > 0),
+                  key=lambda r: r[2] if objective == "feasibility" else r[1])
     for it, f, viol, w in near[:n_candidates]:
         cands.append((f"iterate {it}", nlp.solution(w, status=sol.status, iterations=it)))
     ver, chosen, label, best = None, None, "", math.inf
@@ -183,7 +197,7 @@ def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, st
             fq = nlp.floquet_max(chosen[1].w)
         except (RuntimeError, ValueError, np.linalg.LinAlgError) as exc:  # a singular system: say so
             log.warning("monodromy failed: %s", exc)
-    label = label if chosen else ""
+    label = (label + (" of the speed-reaching round" if objective == "feasibility" else "")) if chosen else ""
     return Refinement(
         status=sol.status, verified=chosen is not None, gains=chosen[0] if chosen else None,
         values=chosen[1].gains if chosen else None, verification=ver, start=start,
