@@ -21,10 +21,16 @@ from walktune.optimize.verify import Verification, stride_cot, verify
 
 log = logging.getLogger(__name__)
 
-__all__ = ["CANDIDATE_VIOLATION", "SPEED_SLACK", "Refinement", "refine"]
+__all__ = ["CANDIDATE_VIOLATION", "SPEED_SLACK", "STRIDE_DURATION", "Refinement", "refine"]
 
 #: NLP points whose constraint violation exceeds this are not simulated
 CANDIDATE_VIOLATION = 0.05
+#: s: the start gait's stride and the verification's are read off runs this
+#: long (the simulator's metrics keep their 5-10 s window). A joints gait
+#: with a 2 s stride still changed by 0.058 (a joint rate) from its 4th to
+#: its 5th stride: at 10 s the NLP's start was 0.058 off periodic, and the
+#: rounds stopped there
+STRIDE_DURATION = 20.0
 #: m/s: the simulated speed may leave the NLP's speed band by this much
 #: (with --speed-tol 0: speed +- 2 SPEED_SLACK)
 SPEED_SLACK = 0.005
@@ -135,8 +141,9 @@ def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, st
     this round only seeks the nearest orbit in the band (objective
     'feasibility'; the quasi-Newton steps of a cot round, cut short by the
     power slacks' bounds, leave the speed constraint violated)."""
-    stride = read_stride(biped=biped, gains=gains, actuation=actuation, q0=q0)
-    if reach_speed and speed is not None and abs(stride.stride_length / stride.period - speed) > speed_tol:
+    stride = read_stride(biped=biped, gains=gains, actuation=actuation, q0=q0, duration=STRIDE_DURATION)
+    # (1e-3 m/s of slack: a start on the band's edge, as a previous result is, needs no such round)
+    if reach_speed and speed is not None and abs(stride.stride_length / stride.period - speed) > speed_tol + 1e-3:
         log.info("start speed %.4f m/s outside %.3f +- %.3f: this round reaches the band first",
                  stride.stride_length / stride.period, speed, speed_tol)
         objective = "feasibility"
@@ -185,7 +192,7 @@ def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, st
         orbit = {"speed": cand.stride_length / cand.period, "cot_positive": cand.objective, "period": cand.period,
                  "x0": cand.X[0][:, 0]}
         v = verify(biped=biped, gains=g, actuation=actuation, initials=initials, start=start_name,
-                   nlp_orbit=orbit, signature=stride.signature(), speed_band=band)
+                   nlp_orbit=orbit, signature=stride.signature(), speed_band=band, duration=STRIDE_DURATION)
         log.info("%s: NLP cot %.4f, verified %s", name, cand.objective, v.ok)
         if ver is None:
             ver = v

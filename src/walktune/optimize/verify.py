@@ -2,7 +2,7 @@
 
 The NLP's numbers describe its discretised orbit; the gait is what the
 simulator does with the exported gains. `verify` simulates the gains from
-the start state (and any other initial states) for 10 s, reads the
+the start state (and any other initial states) for `duration` s (`refine`: 20 s), reads the
 simulated gait's last stride, and compares it with the NLP's orbit: the mode
 sequence, speed, cot_positive, period and the state after the right heel
 strike. The figures it reports are the simulator's; the NLP's are given
