@@ -13,7 +13,7 @@ own linear algebra), the verified result and the load average (the machine
 is shared: wall times are inflated). The optimiser's compiled flows are
 built on the first run (`walktune.optimize._compiled`) and cached.
 
-    nice -n 19 python bench/optimize.py [--max-iter 14] [--rounds 8] [--gains FILE]
+    nice -n 19 python bench/optimize.py [--max-iter 12] [--rounds 6] [--gains FILE]
 """
 from __future__ import annotations
 
@@ -27,8 +27,8 @@ from walktune.config.paths import repo_configs_dir
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--max-iter", type=int, default=14, help="IPOPT iterations per round (default 14)")
-    ap.add_argument("--rounds", type=int, default=8, help="rounds (default 8)")
+    ap.add_argument("--max-iter", type=int, default=12, help="IPOPT iterations per round (default 12)")
+    ap.add_argument("--rounds", type=int, default=6, help="at most this many rounds (default 6)")
     ap.add_argument("--gains", default=str(repo_configs_dir() / "gains" / "tuned_efficient.yaml"))
     ap.add_argument("--speed-tol", type=float, default=0.02)
     args = ap.parse_args()
