@@ -134,19 +134,26 @@ def test_periodic_orbit_repeats_in_the_hybrid_simulator(biped, table2, ideal_str
 
 @pytest.mark.slow
 def test_small_optimisation_lowers_cot_and_verifies(biped, table2):
-    """Four gains, ideal, 0.81 m/s, a loose tolerance: the simulated gait of
-    the result has a lower cot_positive than the start's NLP orbit and
-    follows the NLP's orbit (`verify`)."""
+    """Four gains, ideal, 0.81 m/s, a loose tolerance, two rounds: the
+    simulated gait of the result has a lower cot_positive than the start's
+    NLP orbit and follows the NLP's orbit (`verify`)."""
     from walktune.optimize.refine import refine
 
     q0 = wt.initial_state("fig4", biped)
+    rounds = []
     res = refine(biped=biped, gains=table2, selection=_four(table2), actuation="ideal", q0=q0, start_name="fig4",
-                 speed=0.81, speed_tol=0.025, max_iter=8, tol=1e-3)
+                 speed=0.81, speed_tol=0.025, max_iter=8, tol=1e-3, rounds=2,
+                 round_report=lambda r, x: rounds.append(x))
     assert res.verified, res.verification.summary() if res.verification else res.status
     sim = res.verification.sim
     assert sim["cot_stride"] < res.start["cot_stride"]
     assert abs(sim["speed"] - 0.81) <= 0.025 + 0.005
     assert sim["cot_stride"] == pytest.approx(res.nlp_cot, rel=0.02)
+    # a second round starts on the simulated gait of the first round's verified gains
+    assert len(rounds) == 2 and rounds[0].verified
+    assert rounds[1].start["cot_stride"] == pytest.approx(rounds[0].verification.sim["cot_stride"], rel=1e-6)
+    assert rounds[1].nlp_start_cot == pytest.approx(rounds[0].verification.sim["cot_stride"], rel=0.02)
+    assert res.iterations == rounds[0].iterations + rounds[1].iterations
 
 
 def test_verification_rejects_a_gait_outside_the_speed_band(biped, table2, ideal_stride):

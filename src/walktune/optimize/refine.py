@@ -120,16 +120,14 @@ def refine(*, biped, gains, selection: GainSelection, actuation: str, q0, start_
                                      or res.verification.sim["cot_stride"] < best.verification.sim["cot_stride"])
         if best is None:
             best = res
-        elif improved:
-            res.start, res.nlp_start_cot = best.start, best.nlp_start_cot
-            best = res
+        elif improved:  # the figures of the whole refinement's start stay those of round 1
+            best = dataclasses.replace(res, start=best.start, nlp_start_cot=best.nlp_start_cot)
         if not improved:
             break
         cur_gains = res.gains
         cur_sel = dataclasses.replace(cur_sel, start=np.clip(res.values, cur_sel.low, cur_sel.high))
-    best.history, best.iterations, best.seconds, best.timing = history, iters, seconds, timing
-    best.per_iteration = seconds / max(iters, 1)
-    return best
+    return dataclasses.replace(best, history=history, iterations=iters, seconds=seconds, timing=timing,
+                               per_iteration=seconds / max(iters, 1))
 
 
 def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, start_name: str, speed, speed_tol,
