@@ -2,7 +2,7 @@
 
 The NLP's numbers describe its discretised orbit; the gait is what the
 simulator does with the exported gains. `verify` simulates the gains from
-the start state (and any other initial states) for 10 s, reads the
+the start state (and any other initial states) for `duration` s (`refine`: 20 s), reads the
 simulated gait's last stride, and compares it with the NLP's orbit: the mode
 sequence, speed, cot_positive, period and the state after the right heel
 strike. The figures it reports are the simulator's; the NLP's are given
@@ -73,11 +73,13 @@ class Verification:
 
 
 def verify(*, biped, gains, actuation: str, initials: dict, start: str, nlp_orbit: dict,
-           signature: tuple, duration: float = 10.0) -> Verification:
+           signature: tuple, duration: float = 10.0, speed_band: tuple | None = None) -> Verification:
     """Simulate `gains` (a `Gains`) for `duration` s from each of `initials`
     ({name: q0 (9,)}); the one named `start` is compared with the NLP orbit.
     nlp_orbit: {'speed', 'cot_positive', 'period', 'x0' (18,)} of the NLP;
-    signature: the NLP's mode sequence (`Stride.signature()`)."""
+    signature: the NLP's mode sequence (`Stride.signature()`); speed_band:
+    (low, high) m/s that every simulated gait's speed must lie in (None:
+    any speed)."""
     from walktune.sim.simulator import simulate
 
     v = Verification(ok=True, nlp={k: nlp_orbit[k] for k in ("speed", "cot_positive", "period")})
@@ -92,6 +94,10 @@ def verify(*, biped, gains, actuation: str, initials: dict, start: str, nlp_orbi
             v.ok = False
             v.reasons.append(f"from {name} the gait does not walk {duration:g} s: {res.status} ({res.reason})")
             continue
+        if speed_band is not None and not speed_band[0] <= m["speed"] <= speed_band[1]:
+            v.ok = False
+            v.reasons.append(f"from {name} the gait walks {m['speed']:.4f} m/s, outside the target band"
+                             f" [{speed_band[0]:.3f}, {speed_band[1]:.3f}]")
         if name != start:
             continue
         try:
