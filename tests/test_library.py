@@ -99,6 +99,10 @@ def test_the_library_file_loads_in_build_order():
     (lambda d: d.update(objectives=[{"maximize": "speed"}]), "minimizes cot"),
     (lambda d: d["verify"]["model_error"].update(walked_min=101), "walked_min"),
     (lambda d: d.update(colour="red"), "colour"),
+    (lambda d: d.update(per_speed={0.65: {"trials": 3}}), "per_speed.0.65"),
+    (lambda d: d.update(per_speed={0.81: {"colour": 1}}), "per_speed.0.81.colour"),
+    (lambda d: d.update(per_speed={0.81: {"trials": 0}}), "per_speed.0.81.trials"),
+    (lambda d: d.update(per_speed={0.9: {"sampler": {"sigma0": "big"}}}), "sigma0"),
 ])
 def test_bad_library_files_are_one_line_errors(tmp_path, edit, message, capsys):
     data = yaml.safe_load(LIBRARY.read_text())
@@ -113,6 +117,28 @@ def test_bad_library_files_are_one_line_errors(tmp_path, edit, message, capsys):
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert not (tmp_path / "results").exists()
+
+
+def test_per_speed_sets_that_speeds_sampler_options_and_trials(tmp_path):
+    """per_speed: overrides the sampler options and the trial count of its
+    speed's generated study only (read back through load_study_spec)."""
+    from walktune.tuning.spec import load_study_spec
+
+    data = yaml.safe_load(LIBRARY.read_text())
+    data["base_gains"] = str(REPO / "configs" / "gains" / "tuned_efficient.yaml")
+    data.update(work_dir=str(tmp_path / "work"), trials_per_speed=50, trials_from_entry=20,
+                per_speed={0.81: {"sampler": {"sigma0": 0.02}, "trials": 7}, 1.2: {"trials": 90}})
+    path = tmp_path / "lib.yaml"
+    path.write_text(yaml.safe_dump(data))
+    lib = load_library_spec(path)
+    base = data["base_gains"]
+    first = load_study_spec(lib.study_file(0.81, base))
+    assert first.n_trials == 7 and first.sampler_options["sigma0"] == 0.02
+    assert first.sampler_options["popsize"] == data["sampler"]["popsize"]   # the shared options kept
+    far = load_study_spec(lib.study_file(1.2, base, from_entry=True))
+    assert far.n_trials == 90 and far.sampler_options["sigma0"] == data["sampler"]["sigma0"]
+    plain = load_study_spec(lib.study_file(0.9, base, from_entry=True))
+    assert plain.n_trials == 20 and plain.sampler_options["sigma0"] == data["sampler"]["sigma0"]
 
 
 def test_model_error_check_stops_at_the_first_fall_it_cannot_take():
@@ -281,6 +307,25 @@ def test_cli_build_prints_each_speed_and_the_time(tmp_path, capsys, monkeypatch)
     assert not (tmp_path / "speeds").exists()
     assert main(["library", str(path), "--report"]) == 0
     assert "2.50 m/s: no feasible trial (4 trials, 0 feasible" in capsys.readouterr().out
+
+
+def test_cli_work_dir_and_out_dir_override_the_file(fake_library, tmp_path, capsys, monkeypatch):
+    """--work-dir and --out-dir: a trial build under other folders, the
+    file's work_dir and out_dir untouched."""
+    from walktune.tuning.evaluate import FAKE_ROLLOUT_ENV
+
+    monkeypatch.setenv(FAKE_ROLLOUT_ENV, "1")
+    data = yaml.safe_load(Path(lib_source(fake_library)).read_text())
+    data.update(speeds=[2.5], first_speed=2.5, trials_per_speed=4)
+    path = tmp_path / "lib2.yaml"
+    path.write_text(yaml.safe_dump(data))
+    work, out = tmp_path / "other_work", tmp_path / "other_out"
+    assert main(["library", str(path), "--no-progress", "--work-dir", str(work), "--out-dir", str(out)]) == 0
+    assert "2.50 m/s: no feasible trial (4 trials" in capsys.readouterr().out
+    assert (work / "library.log").is_file() and (work / "status" / "v2.50.json").is_file()
+    assert not fake_library.work_dir.exists() and not fake_library.out_dir.exists()
+    assert main(["library", str(path), "--report", "--work-dir", str(work), "--out-dir", str(out)]) == 0
+    assert "2.50 m/s: no feasible trial (4 trials" in capsys.readouterr().out
 
 
 def test_library_plots_show_entries_and_the_paper_gaits(fake_library, tmp_path):

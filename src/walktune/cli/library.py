@@ -36,6 +36,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="processes for the candidates of a generation and the checks (default: 1)")
     parser.add_argument("--timeout", type=positive_float, default=None, metavar="S",
                         help="start no new study or check after S seconds")
+    parser.add_argument("--work-dir", metavar="DIR", default=None,
+                        help="the build's study files, storage and records (default: the file's work_dir:)")
+    parser.add_argument("--out-dir", metavar="DIR", default=None,
+                        help="where verified entries are written and looked for (default: the file's out_dir:), e.g."
+                             " a trial build under results/ that leaves configs/gains/speeds alone")
     parser.add_argument("--report", action="store_true", help="print the library's table and stop (no simulation)")
     parser.add_argument("--plot", metavar="DIR", default=None,
                         help="write DIR/cot_vs_speed.png and DIR/double_support_vs_speed.png (the entries beside the"
@@ -52,6 +57,12 @@ def run(args: argparse.Namespace) -> int:
     from walktune.library import build_library, format_report, load_library_spec
 
     lib = load_library_spec(args.library)
+    if args.work_dir is not None or args.out_dir is not None:
+        from dataclasses import replace
+        from pathlib import Path
+
+        lib = replace(lib, work_dir=Path(args.work_dir) if args.work_dir is not None else lib.work_dir,
+                      out_dir=Path(args.out_dir) if args.out_dir is not None else lib.out_dir)
     if args.report:
         print(format_report(lib))
         return 0

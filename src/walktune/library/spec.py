@@ -19,13 +19,17 @@ Layout: a study file (`walktune.tuning.spec`) without `name:`-per-speed,
                                       # storage, verification records
                                       # (relative to the working directory)
     out_dir: ../configs/gains/speeds  # verified entries (relative to THIS file)
+    per_speed:                        # optional, per target speed: its study's
+      0.81: {sampler: {sigma0: 0.03}, trials: 120}   # sampler options (over
+                                      # the shared sampler:) and COMPLETE trials
     verify:                           # the expensive checks, on the best
       candidates: 3                   # feasible trials, cheapest check first
       pushes: {force: 200, duration: 0.2, sim_duration: 25, window: 10}
       model_error: {draws: 100, sigma: 0.1, seed: 0, walked_min: 90, duration: 10, initial: fig4}
 
 The study of speed v is the template with ``name: NAME_vX.XX``,
-``n_trials: trials_per_speed`` (or trials_from_entry), ``base_gains:`` its warm-start file and
+``n_trials: trials_per_speed`` (or trials_from_entry, or per_speed's trials),
+its per_speed sampler options over the shared ones, ``base_gains:`` its warm-start file and
 ``constraints.target_speed: {value: v, tol: speed_tol}``; it is written to
 WORK_DIR/studies/vX.XX.yaml and loaded through `load_study_spec`, so every
 field is validated exactly as for `walktune tune`.
@@ -43,7 +47,8 @@ from walktune.errors import ConfigError
 
 __all__ = ["LibrarySpec", "ModelErrorCheck", "PushCheck", "load_library_spec", "speed_label"]
 
-_OWN_KEYS = ("speeds", "first_speed", "speed_tol", "trials_per_speed", "trials_from_entry", "work_dir", "out_dir", "verify")
+_OWN_KEYS = ("speeds", "first_speed", "speed_tol", "trials_per_speed", "trials_from_entry", "work_dir", "out_dir",
+             "per_speed", "verify")
 _STUDY_KEYS = ("description", "base_gains", "actuation", "seed", "sampler", "space", "scenarios", "objectives",
                "constraints")
 
@@ -100,6 +105,8 @@ class LibrarySpec:
     pushes: PushCheck
     model_error: ModelErrorCheck
     trials_from_entry: int | None = None
+    #: {speed: {"sampler": {...}, "trials": int}} (the file's per_speed:, validated)
+    per_speed: dict[float, dict[str, Any]] = field(default_factory=dict, repr=False)
 
     @property
     def actuation(self) -> str:
@@ -120,12 +127,18 @@ class LibrarySpec:
         lo, hi = sorted((self.first_speed, speed))
         return min((s for s in self.speeds if lo <= s <= hi and s != speed), key=lambda s: abs(s - speed))
 
-    def trials(self, *, from_entry: bool) -> int:
-        """COMPLETE trials of a speed's study: trials_from_entry for a speed
-        started from a verified entry, else trials_per_speed."""
+    def trials(self, *, from_entry: bool, speed: float | None = None) -> int:
+        """COMPLETE trials of a speed's study: per_speed's trials when given,
+        else trials_from_entry for a speed started from a verified entry,
+        else trials_per_speed."""
+        if speed is not None and "trials" in self._override(speed):
+            return int(self._override(speed)["trials"])
         if from_entry and self.trials_from_entry is not None:
             return self.trials_from_entry
         return self.trials_per_speed
+
+    def _override(self, speed: float) -> dict[str, Any]:
+        return next((v for k, v in self.per_speed.items() if abs(k - speed) < 1e-9), {})
 
     def study_file(self, speed: float, base_gains: str | os.PathLike, folder: str | os.PathLike | None = None,
                    *, from_entry: bool = False) -> Path:
@@ -137,7 +150,9 @@ class LibrarySpec:
         study = {"name": self.study_name(speed)}
         study.update(data)
         study["base_gains"] = os.fspath(Path(base_gains).resolve())
-        study["n_trials"] = self.trials(from_entry=from_entry)
+        study["n_trials"] = self.trials(from_entry=from_entry, speed=speed)
+        if "sampler" in self._override(speed):
+            study["sampler"] = {**(study.get("sampler") or {}), **self._override(speed)["sampler"]}
         study["storage"] = self.storage
         study["constraints"] = {"target_speed": {"value": float(speed), "tol": self.speed_tol}, **constraints}
         path = Path(folder if folder is not None else self.work_dir / "studies") / f"{speed_label(speed)}.yaml"
@@ -163,6 +178,34 @@ def _speeds(top: Fields) -> tuple[float, ...]:
 def _sub(fields: Fields, key: str) -> Fields:
     """The sub-mapping `key` of `fields`, empty when absent."""
     return fields.mapping(key) if key in fields else Fields({}, fields.source, fields.path(key))
+
+
+def _per_speed(top: Fields, speeds: tuple[float, ...]) -> dict[float, dict[str, Any]]:
+    """The validated per_speed: mapping {speed: {"sampler": {...}, "trials": int}}."""
+    raw = top.raw("per_speed", None) or {}
+    if not isinstance(raw, dict):
+        raise top.error("per_speed", "expected a mapping {speed: {sampler: {...}, trials: N}}", raw)
+    out = {}
+    for key, value in raw.items():
+        name = f"per_speed.{key}"
+        try:
+            speed = float(key)
+        except (TypeError, ValueError):
+            speed = None
+        if speed is None or not any(abs(speed - s) < 1e-9 for s in speeds):
+            raise top.error(name, f"not one of speeds {list(speeds)}", key)
+        if not isinstance(value, dict) or not value:
+            raise top.error(name, "expected a mapping with sampler: and/or trials:", value)
+        unknown = sorted(set(value) - {"sampler", "trials"})
+        if unknown:
+            raise top.error(f"{name}.{unknown[0]}", "unknown key (expected sampler, trials)")
+        if "sampler" in value and not isinstance(value["sampler"], dict):
+            raise top.error(f"{name}.sampler", "expected a mapping of sampler options", value["sampler"])
+        trials = value.get("trials", 1)
+        if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
+            raise top.error(f"{name}.trials", "expected a whole number >= 1", trials)
+        out[speed] = copy.deepcopy(value)
+    return out
 
 
 def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
@@ -229,17 +272,20 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
                        speed_tol=tol, trials_per_speed=trials,
                        work_dir=Path(top.string("work_dir", default=os.path.join("results", "library"))),
                        out_dir=out_dir, candidates=candidates, pushes=pushes, model_error=model_error,
-                       trials_from_entry=from_entry)
+                       trials_from_entry=from_entry, per_speed=_per_speed(top, speeds))
     import tempfile
 
     from walktune.tuning.spec import load_study_spec
 
     with tempfile.TemporaryDirectory() as tmp:  # validate the template without writing into work_dir
-        generated = spec.study_file(first, template["base_gains"], folder=tmp)
-        try:
-            study = load_study_spec(generated)
-        except ConfigError as exc:  # name the library file, not the generated one
-            raise ConfigError(str(exc).replace(os.fspath(generated), source)) from None
+        studies = {}
+        for speed in dict.fromkeys((first, *spec.per_speed)):  # the first speed's study and every per_speed one
+            generated = spec.study_file(speed, template["base_gains"], folder=tmp)
+            try:
+                studies[speed] = load_study_spec(generated)
+            except ConfigError as exc:  # name the library file, not the generated one
+                raise ConfigError(str(exc).replace(os.fspath(generated), source)) from None
+    study = studies[first]
     if study.multi_objective or study.objectives[0].metric != "cot" or study.directions[0] != "minimize":
         raise top.error("objectives", "the library minimizes cot (cot_positive): give [{minimize: cot}]")
     return spec

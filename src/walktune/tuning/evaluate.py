@@ -36,8 +36,8 @@ exception inside a rollout is scored with a documented finite penalty:
   its objectives and constraints name); None otherwise. A gait without a
   stable fixed point gets the finite penalties of that module.
 - model_error (`walktune.tuning.model_error_score`): the fraction of 20
-  seeded draws of the Fig. 12 model error that walk the first 4 s of the
-  stability scenario (0 when it did not walk). Expensive too (~6 s),
+  seeded draws of the Fig. 12 model error that walk the first 6 s of the
+  stability scenario (0 when it did not walk). Expensive too (~8 s),
   computed only when asked.
 
 What is physics is scored: falls, stalls, divergence and chattering are

@@ -3,10 +3,13 @@
 The fraction (0-1) of `DRAWS` seeded draws of the controller's model error
 that walk from the start of the stability scenario (`walktune.tuning.evaluate`:
 the first scenario without pushes) for its duration, at most `DURATION` s:
-the falls under model error come in the starting steps (the paper's 8 of
-100 all did; tuned_efficient's 2 falls in 10 draws came at 1.8 and 2.7 s,
-a library candidate's 4 in 24 at 1.3-2.3 s), so the screen runs the first
-4 s and the library's check the full 10 s. Twenty draws, not ten: a study
+the falls under model error come in the first steps (the paper's 8 of
+100 all did; tuned_efficient's 2 falls in 10 draws came at 1.8 and 2.7 s),
+but a cheaper library candidate (tuned_efficient with half its stance ankle
+damping) had 10 of its 18 falls in the check's 100 draws at 3.4-4.2 s (4 more
+stalled by 10 s), and a 4 s screen passed it with 20 of 20 where the check found 82 of 100: so the
+screen runs the first 6 s (it caught all 5 falls in 40 draws of that
+candidate) and the library's check the full 10 s. Twenty draws, not ten: a study
 that screened on 10 draws found gains that walked all 10 and only about
 84 % of the check's draws (two candidates, 57 of 68 and 58 of 69). Each draw varies the M and A that
 eq. (15) uses element-wise, M_ij (1 + n1_ij), A_ij (1 + n2_ij),
@@ -24,7 +27,7 @@ fall: the score is physics only. With a fake or injected rollout
 (testing), a deterministic stand-in: the scenario's survival (1.0 when it
 walked).
 
-Cost: about 0.28 s of CPU per draw of 4 s in `joints` (DRAWS = 20: ~6 s a
+Cost: about 0.4 s of CPU per draw of 6 s in `joints` (DRAWS = 20: ~8 s a
 trial), so a study computes it only when it names it, e.g.
 ``constraints: {model_error: {min: 1.0}}``.
 """
@@ -46,7 +49,7 @@ SIGMA = 0.1
 #: Seed of the study score's draws (the library's check uses 0).
 SEED = 1
 #: Longest draw, s (module docstring).
-DURATION = 4.0
+DURATION = 6.0
 #: Sampling step (s) of the nominal rollout for the positive-definite rule.
 _PD_DT = 0.01
 
