@@ -8,11 +8,12 @@
 #   - keep walking under the paper's 10 % model error in >= 90 of 100 seeded
 #     draws (Fig. 12; verified, with early stop). The study screens for it:
 #     its constraint model_error (walktune.tuning.model_error_score) asks all
-#     20 draws of another seed (1) to walk 4 s from fig4, so the 100-draw check
+#     20 draws of another seed (1) to walk 6 s from fig4, so the 100-draw check
 #     (seed 0) is run on draws the search has never seen.
-# One pycma study per speed, started from the configs/gains/tuned_efficient.yaml
-# (the CMA-ES best at 0.81 m/s) for 0.81 m/s, then outwards, each speed from
-# its neighbour's result. Only verified entries are exported, to
+# One pycma study per speed, started for 0.81 m/s from speed_library_base.yaml
+# (configs/gains/tuned_efficient.yaml, the CMA-ES best at 0.81 m/s, with half
+# its stance ankle damping b_d4@1: cot_positive 0.1735 instead of 0.186), with a
+# small step, then outwards, each speed from its neighbour's result. Only verified entries are exported, to
 # configs/gains/speeds/vX.XX.yaml.
 #
 # Run (both cores; it resumes where it stopped, --timeout S bounds the run):
@@ -20,7 +21,7 @@
 #   walktune library studies/speed_library.yaml --report
 name: speed_library
 description: pycma per speed; min cot_positive in joints, walking from fig4/5/6 at the target +- 0.03 m/s, floquet_max <= 0.8
-base_gains: ../configs/gains/tuned_efficient.yaml   # relative to this file's folder
+base_gains: speed_library_base.yaml               # relative to this file's folder
 actuation: joints
 seed: 2010
 speeds: [0.6, 0.7, 0.8, 0.81, 0.9, 1.0, 1.1, 1.2]   # m/s
@@ -33,7 +34,9 @@ out_dir: ../configs/gains/speeds                     # relative to this file's f
 # sigma0: initial step in the unit box (small: a warm start), popsize:
 # candidates per generation (evaluated by the --workers processes).
 sampler: {name: pycma, sigma0: 0.06, popsize: 10}
-space:                                         # tuned_efficient value in brackets
+per_speed:                                     # the first speed starts at a verified-quality gait: a smaller step
+  0.81: {sampler: {sigma0: 0.03}, trials: 100}
+space:                                         # base value in brackets
   k_d2@1: {low: 400, high: 1400}               # N m/rad  stance hip stiffness [831]
   b_d2@1: {low: 100, high: 600, log: true}     # N m s/rad stance hip damping [300]
   th_l@1: {low: 60, high: 80}                  # deg  stance thigh attraction [71.7]
@@ -44,6 +47,8 @@ space:                                         # tuned_efficient value in bracke
   b_d3@3: {low: 0.3, high: 5, log: true}       # N m s/rad swing knee damping [1.26]
   k_d4@1: {low: 5, high: 60, log: true}        # N m/rad  stance ankle stiffness [8.65]
   k_d4@2: {low: 5, high: 60, log: true}        # N m/rad  heel-off ankle stiffness [12.0]
+  b_d4@1: {low: 2, high: 30, log: true}        # N m s/rad stance ankle damping [7.5]
+  b_d4@2: {low: 2, high: 30, log: true}        # N m s/rad heel-off ankle damping [15]
   th_a@3: {low: 0, high: 20}                   # deg  swing ankle attraction [5.9]
   th_b:   {low: 78, high: 92}                  # deg  torso attraction [82.5]
   k_d1:   {low: 150, high: 1500, log: true}    # N m/rad  torso stiffness, every state [400]
@@ -59,6 +64,6 @@ constraints:                                   # the library adds target_speed: 
   floquet_max: {max: 0.8}                      # spectral radius of the stride map at its fixed point
   model_error: {min: 1.0}                      # all 20 screening draws of the Fig. 12 model error walk
 verify:
-  candidates: 5                                # best feasible trials checked per speed, best cot first
+  candidates: 10                               # best feasible trials checked per speed, best cot first
   pushes: {force: 200, duration: 0.2, sim_duration: 25, window: 10}   # N, s, s, s (Fig. 11)
   model_error: {draws: 100, sigma: 0.1, seed: 0, walked_min: 90, duration: 10, initial: fig4}   # Fig. 12
