@@ -35,7 +35,10 @@ out_dir: ../configs/gains/speeds                     # relative to this file's f
 # candidates per generation (evaluated by the --workers processes).
 sampler: {name: pycma, sigma0: 0.06, popsize: 10}
 per_speed:                                     # the first speed starts at a verified-quality gait: a smaller step
-  0.81: {sampler: {sigma0: 0.03}, trials: 100}
+  0.81: {sampler: {sigma0: 0.03}, trials: 100, candidates: 15, min_push_margin: 370}   # must beat Table II (366 / 297 N)
+  0.6: {trials: 100}                           # the ends of the range: more trials (last build: none feasible
+  1.1: {trials: 100}                           # at 0.6 or 1.2 - slow gaits with a heel bounce have no
+  1.2: {trials: 120}                           # period-1 fixed point, the best 1.2 trial walked 1.161-1.168)
 space:                                         # base value in brackets
   k_d2@1: {low: 400, high: 1400}               # N m/rad  stance hip stiffness [831]
   b_d2@1: {low: 100, high: 600, log: true}     # N m s/rad stance hip damping [300]

@@ -309,6 +309,30 @@ def test_cli_build_prints_each_speed_and_the_time(tmp_path, capsys, monkeypatch)
     assert "2.50 m/s: no feasible trial (4 trials, 0 feasible" in capsys.readouterr().out
 
 
+@pytest.mark.parametrize("need, exported", [(150.0, True), (250.0, False)])
+def test_min_push_margin_is_checked_first_and_only_where_asked(fake_library, need, exported):
+    """per_speed min_push_margin (the fake rollout's margin is 200 N for a gait
+    that walks): below it every candidate stops at the push_margin check,
+    before the expensive checks; above it the entry records the check."""
+    data = yaml.safe_load(Path(lib_source(fake_library)).read_text())
+    data["per_speed"] = {0.7: {"min_push_margin": need, "candidates": 2}}
+    Path(lib_source(fake_library)).write_text(yaml.safe_dump(data, sort_keys=False))
+    lib = load_library_spec(lib_source(fake_library))
+    assert lib.min_push_margin(0.7) == need and lib.min_push_margin(0.76) is None and lib.candidates_of(0.7) == 2
+    checks = FakeChecks()
+    [out] = build_library(lib, speeds=[0.7], progress=False, rollout=fake_rollout, checks=checks)
+    names = [[c["name"] for c in cand["checks"]] for cand in out.candidates]
+    assert names and len(out.candidates) <= 2
+    assert all(n[:2] == ["starts", "push_margin"] for n in names if len(n) > 1)
+    margins = [c for cand in out.candidates for c in cand["checks"] if c["name"] == "push_margin"]
+    assert margins and all(c["figures"]["forward"] == 200.0 and c["passed"] == exported for c in margins)
+    if exported:
+        assert out.status == "exported" and checks.calls >= 1
+        assert "push_margin" in {c["name"] for c in load_entry(out.entry)[1]["checks"]}
+    else:
+        assert out.status == "no verified candidate" and checks.calls == 0 and out.entry is None
+
+
 def test_cli_work_dir_and_out_dir_override_the_file(fake_library, tmp_path, capsys, monkeypatch):
     """--work-dir and --out-dir: a trial build under other folders, the
     file's work_dir and out_dir untouched."""

@@ -14,6 +14,7 @@ from walktune.library.verify import (
     CheckResult,
     SimulatorChecks,
     check_model_error,
+    check_push_margin,
     check_pushes,
     measure,
 )
@@ -25,6 +26,7 @@ __all__ = [
     "SpeedOutcome",
     "build_library",
     "check_model_error",
+    "check_push_margin",
     "check_pushes",
     "export_entry",
     "format_report",

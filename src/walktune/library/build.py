@@ -15,7 +15,9 @@ distance from it; `LibrarySpec.speeds`):
    (trials_from_entry when it starts from the neighbour's entry).
 4. Candidates: the best `candidates` feasible trials by cot, distinct
    parameters. Each must have every start within +-speed_tol of the target
-   (from its stored per-start speeds: free), then pass the checks in order
+   (from its stored per-start speeds: free), reach per_speed's
+   min_push_margin when the file asks for one (both push margins of the
+   first start's gait, a few seconds), then pass the checks in order
    (`walktune.library.verify.SimulatorChecks`: pushes, then the model error
    with early stop). Each candidate's outcome is recorded in
    WORK_DIR/verified/vX.XX/trialN.json, so that a resumed build never runs a
@@ -184,9 +186,42 @@ def _per_start_ok(trial: Any, speed: float, tol: float) -> CheckResult:
     return CheckResult("starts", not bad, summary, {})
 
 
-def _verify(lib: LibrarySpec, speed: float, study: Any, trial: Any, checks: Any) -> list[CheckResult]:
+def _margin_check(lib: LibrarySpec, speed: float, study: Any, trial: Any, rollout: Any) -> CheckResult | None:
+    """per_speed's min_push_margin on one candidate (None when not asked):
+    both push margins of the gait of the first start, as the entry's header
+    gives them (`measure`), at least min_push_margin N. Recorded in
+    WORK_DIR/verified/vX.XX/trialN.margin.json."""
+    from walktune.tuning.results import trial_gains
+    from walktune.tuning.spec import load_study_spec
+
+    need = lib.min_push_margin(speed)
+    if need is None:
+        return None
+    record = lib.work_dir / "verified" / speed_label(speed) / f"trial{trial.number}.margin.json"
+    if record.is_file():
+        stored = json.loads(record.read_text())
+        if stored.get("min_push_margin") == need:
+            return CheckResult(**stored["check"])
+    from walktune.library.verify import check_push_margin
+
+    spec = load_study_spec(lib.work_dir / "studies" / f"{speed_label(speed)}.yaml")
+    result = check_push_margin(trial_gains(study, trial), spec.scenarios[0], need, actuation=lib.actuation,
+                               rollout=rollout)
+    write_text_atomic(record, json.dumps({"trial": trial.number, "min_push_margin": need, "check": asdict(result)},
+                                         indent=1))
+    return result
+
+
+def _verify(lib: LibrarySpec, speed: float, study: Any, trial: Any, checks: Any,
+            rollout: Any = None) -> list[CheckResult]:
     """The checks of one candidate, read from its record when a previous build ran them."""
     from walktune.tuning.results import trial_gains
+
+    starts = _per_start_ok(trial, speed, lib.speed_tol)
+    margin = _margin_check(lib, speed, study, trial, rollout) if starts.passed else None
+    if margin is not None and not margin.passed:
+        return [starts, margin]
+    extra = [] if margin is None else [margin]
 
     record = lib.work_dir / "verified" / speed_label(speed) / f"trial{trial.number}.json"
     # the settings the checks ran with: a record made with other settings is run again
@@ -195,13 +230,14 @@ def _verify(lib: LibrarySpec, speed: float, study: Any, trial: Any, checks: Any)
     if record.is_file():
         stored = json.loads(record.read_text())
         if stored.get("settings") == settings:
-            return [CheckResult(**c) for c in stored["checks"]]
-    results = [_per_start_ok(trial, speed, lib.speed_tol)]
+            stored_checks = [CheckResult(**c) for c in stored["checks"]]
+            return stored_checks[:1] + extra + stored_checks[1:]
+    results = [starts]
     if results[0].passed:
         results += checks.run(trial_gains(study, trial))
     write_text_atomic(record, json.dumps({"trial": trial.number, "settings": settings,
                                           "checks": [asdict(c) for c in results]}, indent=1))
-    return results
+    return results[:1] + extra + results[1:]
 
 
 def build_library(lib: LibrarySpec, *, speeds: Sequence[float] | None = None, workers: int = 1,
@@ -252,11 +288,11 @@ def build_library(lib: LibrarySpec, *, speeds: Sequence[float] | None = None, wo
             _save_status(lib, out)
             continue
         out.status = "no feasible trial" if not cands else "no verified candidate"
-        for trial in cands[: lib.candidates]:
+        for trial in cands[: lib.candidates_of(speed)]:
             if timeout is not None and time.monotonic() - start > timeout:
                 out.status = "timeout"
                 break
-            results = _verify(lib, speed, study, trial, checks)
+            results = _verify(lib, speed, study, trial, checks, rollout)
             out.candidates.append({"trial": trial.number, "cot": trial.values[0],
                                    "checks": [asdict(c) for c in results]})
             if all(c.passed for c in results):

@@ -20,8 +20,12 @@ Layout: a study file (`walktune.tuning.spec`) without `name:`-per-speed,
                                       # (relative to the working directory)
     out_dir: ../configs/gains/speeds  # verified entries (relative to THIS file)
     per_speed:                        # optional, per target speed: its study's
-      0.81: {sampler: {sigma0: 0.03}, trials: 120}   # sampler options (over
-                                      # the shared sampler:) and COMPLETE trials
+      0.81: {sampler: {sigma0: 0.03}, trials: 120, candidates: 15, min_push_margin: 370}
+                                      # sampler options (over the shared
+                                      # sampler:), COMPLETE trials, candidates
+                                      # checked, and a push margin (N, both
+                                      # ways, from the first start) that a
+                                      # candidate must reach (checked first)
     verify:                           # the expensive checks, on the best
       candidates: 3                   # feasible trials, cheapest check first
       pushes: {force: 200, duration: 0.2, sim_duration: 25, window: 10}
@@ -105,7 +109,7 @@ class LibrarySpec:
     pushes: PushCheck
     model_error: ModelErrorCheck
     trials_from_entry: int | None = None
-    #: {speed: {"sampler": {...}, "trials": int}} (the file's per_speed:, validated)
+    #: {speed: {"sampler": {...}, "trials": int, "candidates": int, "min_push_margin": N}} (per_speed:, validated)
     per_speed: dict[float, dict[str, Any]] = field(default_factory=dict, repr=False)
 
     @property
@@ -136,6 +140,15 @@ class LibrarySpec:
         if from_entry and self.trials_from_entry is not None:
             return self.trials_from_entry
         return self.trials_per_speed
+
+    def candidates_of(self, speed: float) -> int:
+        """Candidates checked at `speed`: per_speed's candidates, else verify's."""
+        return int(self._override(speed).get("candidates", self.candidates))
+
+    def min_push_margin(self, speed: float) -> float | None:
+        """N: the push margin both ways a candidate at `speed` must reach (per_speed's), or None."""
+        value = self._override(speed).get("min_push_margin")
+        return None if value is None else float(value)
 
     def _override(self, speed: float) -> dict[str, Any]:
         return next((v for k, v in self.per_speed.items() if abs(k - speed) < 1e-9), {})
@@ -195,15 +208,19 @@ def _per_speed(top: Fields, speeds: tuple[float, ...]) -> dict[float, dict[str, 
         if speed is None or not any(abs(speed - s) < 1e-9 for s in speeds):
             raise top.error(name, f"not one of speeds {list(speeds)}", key)
         if not isinstance(value, dict) or not value:
-            raise top.error(name, "expected a mapping with sampler: and/or trials:", value)
-        unknown = sorted(set(value) - {"sampler", "trials"})
+            raise top.error(name, "expected a mapping with sampler:, trials:, candidates:, min_push_margin:", value)
+        unknown = sorted(set(value) - {"sampler", "trials", "candidates", "min_push_margin"})
         if unknown:
-            raise top.error(f"{name}.{unknown[0]}", "unknown key (expected sampler, trials)")
+            raise top.error(f"{name}.{unknown[0]}", "unknown key (expected sampler, trials, candidates, min_push_margin)")
         if "sampler" in value and not isinstance(value["sampler"], dict):
             raise top.error(f"{name}.sampler", "expected a mapping of sampler options", value["sampler"])
-        trials = value.get("trials", 1)
-        if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
-            raise top.error(f"{name}.trials", "expected a whole number >= 1", trials)
+        for key in ("trials", "candidates"):
+            n = value.get(key, 1)
+            if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+                raise top.error(f"{name}.{key}", "expected a whole number >= 1", n)
+        margin = value.get("min_push_margin", 0.0)
+        if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not 0 <= margin < 1e5:
+            raise top.error(f"{name}.min_push_margin", "expected a force in N, >= 0", margin)
         out[speed] = copy.deepcopy(value)
     return out
 

@@ -26,7 +26,8 @@ from typing import Any
 from walktune.config.fields import finite_or_none as _num
 from walktune.library.spec import ModelErrorCheck, PushCheck
 
-__all__ = ["FIGURES", "CheckResult", "SimulatorChecks", "check_model_error", "check_pushes", "measure"]
+__all__ = ["FIGURES", "CheckResult", "SimulatorChecks", "check_model_error", "check_push_margin", "check_pushes",
+           "measure"]
 
 #: The figures of `measure`, with units (the header and the report use them).
 FIGURES = {
@@ -83,6 +84,24 @@ def measure(gains: Any, scenarios: Sequence[Any], *, actuation: str, rollout: An
     for k in ("floquet_max", "push_forward", "push_backward"):
         out[k] = _num(stab.get(k))
     return out
+
+
+def check_push_margin(gains: Any, scenario: Any, need: float, *, actuation: str, rollout: Any = None) -> CheckResult:
+    """Both push margins (N; 0.2 s at mid-stance, `walktune.stability.margins`)
+    of the gait of `scenario`'s rollout, as `measure` computes them for the
+    header, at least `need` N."""
+    from walktune.tuning.evaluate import resolve_rollout, run_scenario, simulate_rollout, stability_of
+
+    row, result = run_scenario(gains, scenario, actuation=actuation, rollout=rollout)
+    fake = resolve_rollout(rollout) is not simulate_rollout
+    stab = stability_of(gains, scenario, result, row, biped=None, actuation=scenario.actuation or actuation,
+                        names=["push_margin"], fake=fake)
+    fwd, bwd = _num(stab.get("push_forward")), _num(stab.get("push_backward"))
+    if fwd is None or bwd is None:  # no stable fixed point (or a fake rollout's single margin)
+        fwd = bwd = _num(stab.get("push_margin")) or 0.0
+    ok = min(fwd, bwd) >= need
+    summary = f"push margins {fwd:.0f} / {bwd:.0f} N (forward / backward; >= {need:g} N needed)"
+    return CheckResult("push_margin", ok, summary, {"forward": fwd, "backward": bwd, "min": need})
 
 
 def check_pushes(gains: Any, check: PushCheck, *, actuation: str, workers: int = 1) -> CheckResult:
