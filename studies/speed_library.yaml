@@ -27,7 +27,7 @@ seed: 2010
 speeds: [0.6, 0.7, 0.8, 0.81, 0.9, 1.0, 1.1, 1.2]   # m/s
 first_speed: 0.81
 speed_tol: 0.03                                      # m/s
-trials_per_speed: 180                                # first speed, or a speed started from a neighbour's best trial
+trials_per_speed: 80                                 # first speed, or a speed started from a neighbour's best trial
 trials_from_entry: 60                                # a speed started from its neighbour's verified entry
 work_dir: results/library                            # relative to the working directory
 out_dir: ../configs/gains/speeds                     # relative to this file's folder
@@ -38,7 +38,7 @@ per_speed:                                     # the first speed starts at a ver
   0.81: {sampler: {sigma0: 0.03}, trials: 100, candidates: 15}
   0.6: {trials: 100}                           # the ends of the range: more trials (last build: none feasible
   1.1: {trials: 100}                           # at 0.6 or 1.2 - slow gaits with a heel bounce have no
-  1.2: {trials: 120}                           # period-1 fixed point, the best 1.2 trial walked 1.161-1.168)
+  1.2: {trials: 80}                            # period-1 fixed point, the best 1.2 trial walked 1.161-1.168)
 space:                                         # base value in brackets
   k_d2@1: {low: 400, high: 1400}               # N m/rad  stance hip stiffness [831]
   b_d2@1: {low: 100, high: 600, log: true}     # N m s/rad stance hip damping [300]

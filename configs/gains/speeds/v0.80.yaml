@@ -1,30 +1,31 @@
 # walktune speed library: 0.80 m/s in `joints` (issue 10). Measured by `walktune library`
-# (re-measured by tests/test_library.py within 1 %): speed (m/s) fig4 0.7939, fig5 0.7947, fig6 0.7886;
-# cot_positive 0.2118, cot_elements 0.2243, double support 0.1981 (means over the starts);
-# floquet_max 0.03557; push margins (0.2 s at mid-stance) forward 500 N, backward 450 N;
-# worst |torque| 193.1 N m.
+# (re-measured by tests/test_library.py within 1 %): speed (m/s) fig4 0.7798, fig5 0.7758, fig6 0.7818;
+# cot_positive 0.1936, cot_elements 0.218, double support 0.1782 (means over the starts);
+# floquet_max 0.1412; push margins (0.2 s at mid-stance) forward 381.2 N, backward 253.1 N;
+# worst |torque| 256.2 N m.
 # check starts: every start within +-0.03 m/s of 0.80
 # check pushes: 6/6 pushes recovered
-# check model_error: 91/100 model-error draws walked (>= 90 needed)
-# made by: walktune library studies/speed_library.yaml --workers 2 --timeout 1680 --no-progress
+# check model_error: 98/100 model-error draws walked (>= 90 needed)
+# made by: walktune library studies/speed_library.yaml --work-dir results/lib3 --out-dir results/lib3/speeds --workers 2 --timeout 4300 --no-progress
 # walktune gain set, laid out like Tables II/III of Braun & Goldfarb (2009):
 # k_d* in N m/rad, b_d* in N m s/rad, angles (th_b, th_l, th_a) in degrees from the +x axis.
 name: speed_library_v0.80
 description: walktune speed library entry for 0.80 m/s in joints
-th_b: 81.39250412740718
+th_b: 80.99614721708936
 states:
-  1: {k_d1: 283.66015100384055, k_d2: 753.7308413914733, k_d3: 47.833720926751575, k_d4: 6.044723675391894,
-    b_d1: 62.37838294172247, b_d2: 198.53862481648582, b_d3: 5, b_d4: 15, th_l: 77.90224396787792, th_a: 0}
-  2: {k_d1: 283.66015100384055, k_d2: 30.539807599773347, k_d3: 30, k_d4: 12.456000276132345, b_d1: 62.37838294172247,
-    b_d2: 1, b_d3: 5, b_d4: 15, th_l: 110.57983675831724, th_a: 0}
-  3: {k_d1: 283.66015100384055, k_d2: 77.37380513517004, k_d3: 0, k_d4: 5, b_d1: 62.37838294172247, b_d2: 1,
-    b_d3: 1.2037582093622032, b_d4: 1, th_l: 122, th_a: 4.481420544009509}
-  4: {k_d1: 283.66015100384055, k_d2: 0, k_d3: 30, k_d4: 5, b_d1: 62.37838294172247, b_d2: 0, b_d3: 5,
+  1: {k_d1: 350.59774919460517, k_d2: 902.7222735785894, k_d3: 25.607035559040806, k_d4: 11.561721665974678,
+    b_d1: 41.845781964894464, b_d2: 299.30114730965215, b_d3: 5, b_d4: 7.522823262803644, th_l: 75.3793619150313,
+    th_a: 0}
+  2: {k_d1: 350.59774919460517, k_d2: 35.71196071154642, k_d3: 30, k_d4: 13.561018042151971, b_d1: 41.845781964894464,
+    b_d2: 1, b_d3: 5, b_d4: 17.04572099935496, th_l: 112.81588236137262, th_a: 0}
+  3: {k_d1: 350.59774919460517, k_d2: 83.77170345466232, k_d3: 0, k_d4: 5, b_d1: 41.845781964894464, b_d2: 1,
+    b_d3: 2.130647929108596, b_d4: 1, th_l: 122, th_a: 6.790818964596989}
+  4: {k_d1: 350.59774919460517, k_d2: 0, k_d3: 30, k_d4: 5, b_d1: 41.845781964894464, b_d2: 0, b_d3: 5,
     b_d4: 1, th_l: null, th_a: 0}
 provenance:
   study: speed_library_v0.80
-  trial: 55
-  storage: results/library/library.log
+  trial: 57
+  storage: results/lib3/library.log
   library_file: studies/speed_library.yaml
   walktune_version: 0.1.0
   library:
@@ -33,21 +34,21 @@ provenance:
     speed_tol: 0.03
     figures:
       per_start:
-        fig4: {status: walking, speed: 0.7939455621353663, cot_positive: 0.2111076559239023, cot_elements: 0.22486046813843663,
-          double_support: 0.2028769269760119, peak_torque: 193.12120938727386}
-        fig5: {status: walking, speed: 0.7947313975728374, cot_positive: 0.21046892039475468, cot_elements: 0.2237459749082959,
-          double_support: 0.2028587619227588, peak_torque: 193.01385234557208}
-        fig6: {status: walking, speed: 0.7886429765127803, cot_positive: 0.2138418243089541, cot_elements: 0.2244179769524892,
-          double_support: 0.1885017193018324, peak_torque: 193.0140667161443}
+        fig4: {status: walking, speed: 0.7798120436529754, cot_positive: 0.18995087242840222, cot_elements: 0.21375275464683027,
+          double_support: 0.1777759656041807, peak_torque: 256.0037052919205}
+        fig5: {status: walking, speed: 0.775815541431975, cot_positive: 0.18855562817145882, cot_elements: 0.20916963824544194,
+          double_support: 0.16223989288893695, peak_torque: 256.02350947197175}
+        fig6: {status: walking, speed: 0.7818152189747348, cot_positive: 0.2021592403823997, cot_elements: 0.23095386084669675,
+          double_support: 0.19460281416750752, peak_torque: 256.1927288109476}
       walked: true
-      speed: 0.7924399787403279
-      cot_positive: 0.21180613354253705
-      cot_elements: 0.2243414733330739
-      double_support: 0.1980791360668677
-      peak_torque: 193.12120938727386
-      floquet_max: 0.035565021212634516
-      push_forward: 500.0
-      push_backward: 450.0
+      speed: 0.7791476013532285
+      cot_positive: 0.1935552469940869
+      cot_elements: 0.217958751246323
+      double_support: 0.1782062242202084
+      peak_torque: 256.1927288109476
+      floquet_max: 0.14118572853081685
+      push_forward: 381.25
+      push_backward: 253.125
     checks:
     - name: starts
       passed: true
@@ -59,6 +60,7 @@ provenance:
       figures: {recovered: 6, total: 6}
     - name: model_error
       passed: true
-      summary: 91/100 model-error draws walked (>= 90 needed)
-      figures: {walked: 91, fell: 9, run: 100, draws: 100, sigma: 0.1, seed: 0}
-    command: walktune library studies/speed_library.yaml --workers 2 --timeout 1680 --no-progress
+      summary: 98/100 model-error draws walked (>= 90 needed)
+      figures: {walked: 98, fell: 2, run: 100, draws: 100, sigma: 0.1, seed: 0}
+    command: walktune library studies/speed_library.yaml --work-dir results/lib3 --out-dir results/lib3/speeds
+      --workers 2 --timeout 4300 --no-progress

@@ -1,30 +1,31 @@
 # walktune speed library: 1.00 m/s in `joints` (issue 10). Measured by `walktune library`
-# (re-measured by tests/test_library.py within 1 %): speed (m/s) fig4 0.9893, fig5 0.9846, fig6 0.9898;
-# cot_positive 0.2287, cot_elements 0.286, double support 0.1896 (means over the starts);
-# floquet_max 0.1717; push margins (0.2 s at mid-stance) forward 246.9 N, backward 362.5 N;
-# worst |torque| 260.2 N m.
+# (re-measured by tests/test_library.py within 1 %): speed (m/s) fig4 0.9709, fig5 0.9704, fig6 0.973;
+# cot_positive 0.2293, cot_elements 0.2594, double support 0.1379 (means over the starts);
+# floquet_max 0.3258; push margins (0.2 s at mid-stance) forward 362.5 N, backward 509.4 N;
+# worst |torque| 294.8 N m.
 # check starts: every start within +-0.03 m/s of 1.00
 # check pushes: 6/6 pushes recovered
-# check model_error: 91/100 model-error draws walked (>= 90 needed)
-# made by: walktune library studies/speed_library.yaml --speeds 0.9,0.7,1.0,0.6 --workers 2 --timeout 1500 --no-progress
+# check model_error: 98/100 model-error draws walked (>= 90 needed)
+# made by: walktune library studies/speed_library.yaml --speeds 0.9,1.0,1.1,1.2 --work-dir results/lib3 --out-dir results/lib3/speeds --workers 2 --timeout 3000 --no-progress
 # walktune gain set, laid out like Tables II/III of Braun & Goldfarb (2009):
 # k_d* in N m/rad, b_d* in N m s/rad, angles (th_b, th_l, th_a) in degrees from the +x axis.
 name: speed_library_v1.00
 description: walktune speed library entry for 1.00 m/s in joints
-th_b: 79.7874681798012
+th_b: 81.01766500352295
 states:
-  1: {k_d1: 398.76822714587837, k_d2: 944.2764462227532, k_d3: 37.48312046925744, k_d4: 7.099879848965424,
-    b_d1: 83.21527231423028, b_d2: 243.49950958350829, b_d3: 5, b_d4: 15, th_l: 74.53661500257328, th_a: 0}
-  2: {k_d1: 398.76822714587837, k_d2: 32.06013403191375, k_d3: 30, k_d4: 11.353164677100356, b_d1: 83.21527231423028,
-    b_d2: 1, b_d3: 5, b_d4: 15, th_l: 106.84903449123546, th_a: 0}
-  3: {k_d1: 398.76822714587837, k_d2: 85.23313977574722, k_d3: 0, k_d4: 5, b_d1: 83.21527231423028, b_d2: 1,
-    b_d3: 1.643467356906656, b_d4: 1, th_l: 122, th_a: 3.699918249390628}
-  4: {k_d1: 398.76822714587837, k_d2: 0, k_d3: 30, k_d4: 5, b_d1: 83.21527231423028, b_d2: 0, b_d3: 5,
+  1: {k_d1: 389.2079715410323, k_d2: 1055.568656525938, k_d3: 48.807481563291354, k_d4: 6.953352120895147,
+    b_d1: 55.72922372846005, b_d2: 281.22695957848873, b_d3: 5, b_d4: 5.677493719846169, th_l: 76.34144887004223,
+    th_a: 0}
+  2: {k_d1: 389.2079715410323, k_d2: 27.458466170611732, k_d3: 30, k_d4: 17.03778688003061, b_d1: 55.72922372846005,
+    b_d2: 1, b_d3: 5, b_d4: 17.777443361844817, th_l: 107.8521493482792, th_a: 0}
+  3: {k_d1: 389.2079715410323, k_d2: 117.36278007716857, k_d3: 0, k_d4: 5, b_d1: 55.72922372846005, b_d2: 1,
+    b_d3: 2.393912627179815, b_d4: 1, th_l: 122, th_a: 6.5027252674185565}
+  4: {k_d1: 389.2079715410323, k_d2: 0, k_d3: 30, k_d4: 5, b_d1: 55.72922372846005, b_d2: 0, b_d3: 5,
     b_d4: 1, th_l: null, th_a: 0}
 provenance:
   study: speed_library_v1.00
-  trial: 175
-  storage: results/library/library.log
+  trial: 30
+  storage: results/lib3/library.log
   library_file: studies/speed_library.yaml
   walktune_version: 0.1.0
   library:
@@ -33,21 +34,21 @@ provenance:
     speed_tol: 0.03
     figures:
       per_start:
-        fig4: {status: walking, speed: 0.9892767807114591, cot_positive: 0.22718203494374656, cot_elements: 0.28394626341548407,
-          double_support: 0.18823192773385636, peak_torque: 260.17482005266766}
-        fig5: {status: walking, speed: 0.984585575425387, cot_positive: 0.22685808275868283, cot_elements: 0.2817194221016435,
-          double_support: 0.17858857045329746, peak_torque: 260.09321023242836}
-        fig6: {status: walking, speed: 0.9898350979128215, cot_positive: 0.23203134480179924, cot_elements: 0.2923283690080873,
-          double_support: 0.20193497027611454, peak_torque: 259.9709153284573}
+        fig4: {status: walking, speed: 0.9708954644438718, cot_positive: 0.2294209820555477, cot_elements: 0.2596234017952,
+          double_support: 0.13793378138724605, peak_torque: 294.7799683537608}
+        fig5: {status: walking, speed: 0.970439007965143, cot_positive: 0.23016426305701024, cot_elements: 0.26053188754412315,
+          double_support: 0.13793034234286683, peak_torque: 294.78466421916823}
+        fig6: {status: walking, speed: 0.9729658301039878, cot_positive: 0.22834108540827713, cot_elements: 0.25809135648353987,
+          double_support: 0.1379321789414023, peak_torque: 294.7813093482445}
       walked: true
-      speed: 0.9878991513498893
-      cot_positive: 0.22869048750140952
-      cot_elements: 0.28599801817507164
-      double_support: 0.18958515615442276
-      peak_torque: 260.17482005266766
-      floquet_max: 0.1717245405584391
-      push_forward: 246.875
-      push_backward: 362.5
+      speed: 0.971433434171001
+      cot_positive: 0.22930877684027837
+      cot_elements: 0.259415548607621
+      double_support: 0.13793210089050506
+      peak_torque: 294.78466421916823
+      floquet_max: 0.3258118899891168
+      push_forward: 362.5
+      push_backward: 509.375
     checks:
     - name: starts
       passed: true
@@ -59,7 +60,7 @@ provenance:
       figures: {recovered: 6, total: 6}
     - name: model_error
       passed: true
-      summary: 91/100 model-error draws walked (>= 90 needed)
-      figures: {walked: 91, fell: 9, run: 100, draws: 100, sigma: 0.1, seed: 0}
-    command: walktune library studies/speed_library.yaml --speeds 0.9,0.7,1.0,0.6 --workers 2 --timeout
-      1500 --no-progress
+      summary: 98/100 model-error draws walked (>= 90 needed)
+      figures: {walked: 98, fell: 2, run: 100, draws: 100, sigma: 0.1, seed: 0}
+    command: walktune library studies/speed_library.yaml --speeds 0.9,1.0,1.1,1.2 --work-dir results/lib3
+      --out-dir results/lib3/speeds --workers 2 --timeout 3000 --no-progress
