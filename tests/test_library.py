@@ -297,6 +297,7 @@ def test_cli_build_prints_each_speed_and_the_time(tmp_path, capsys, monkeypatch)
     data = yaml.safe_load(LIBRARY.read_text())
     data.update(base_gains=str(REPO / "configs" / "gains" / "table2.yaml"), speeds=[2.5], first_speed=2.5,
                 trials_per_speed=4, work_dir=str(tmp_path / "work"), out_dir=str(tmp_path / "speeds"))
+    data.pop("per_speed", None)   # its speeds are the real file's
     data["sampler"]["popsize"] = 4
     path = tmp_path / "lib.yaml"
     path.write_text(yaml.safe_dump(data))
