@@ -36,7 +36,7 @@ out_dir: ../configs/gains/speeds                     # relative to this file's f
 sampler: {name: pycma, sigma0: 0.06, popsize: 10}
 per_speed:                                     # the first speed starts at a verified-quality gait: a smaller step
   0.81: {sampler: {sigma0: 0.03}, trials: 100, candidates: 15}
-  0.6: {trials: 100}                           # the ends of the range: more trials (last build: none feasible
+  0.6: {trials: 85}                            # the ends of the range: more trials (cut from 100 to 85 at the deadline; last build: none feasible
   1.1: {trials: 100}                           # at 0.6 or 1.2 - slow gaits with a heel bounce have no
   1.2: {trials: 80}                            # period-1 fixed point, the best 1.2 trial walked 1.161-1.168)
 space:                                         # base value in brackets
