@@ -39,7 +39,7 @@ from walktune.contact.impact import impact as impact_numeric
 from walktune.optimize._compiled import CompiledFlows, mode_flags
 from walktune.optimize._sim import AUX, BIG, NG, FlowFactory, gain_table
 from walktune.optimize.selection import GainSelection
-from walktune.optimize.sequence import Stride
+from walktune.optimize.sequence import StartGaitError, Stride
 from walktune.sim.layout import GUARDS
 
 log = logging.getLogger(__name__)
@@ -224,8 +224,9 @@ class StrideNLP:
             G = np.array(pd.node.map(pd.n + 1)(X, z0, an)[0])
             # the ending guard: among the candidates, the one nearest 0 at the end
             cand = [c for c in ph.guard_candidates if abs(G[c, -1]) < 0.5 * BIG]
-            if not cand:
-                raise RuntimeError(f"phase {k}: no guard can end it ({ph.end_kind} {ph.end_detail})")
+            if not cand:  # e.g. a 'forward' event of a leg whose knee guard the phase's mode does not arm
+                raise StartGaitError(f"its stride's phase {k} ends at a {ph.end_kind!r} event ({ph.end_detail})"
+                                     " that no guard of the phase's mode expresses; the NLP cannot refine this gait")
             scal = np.array([self._gscale(ph, c) for c in cand])
             pd.end_guard = cand[int(np.argmin(np.abs(G[cand, -1]) * scal))]
             # path constraints: guards that the mode arms (not BIG) and that the reference keeps >= 0
