@@ -51,8 +51,8 @@ def run(args: argparse.Namespace) -> int:
     from walktune.cli._tuning import resolve_study
     from walktune.controller.gains import Gains
     from walktune.errors import ConfigError
-    from walktune.tuning.pareto import evaluate_mark, pareto_front, plot_front
-    from walktune.tuning.results import load_study, study_scenarios
+    from walktune.tuning.pareto import evaluate_mark, mark_scenarios, pareto_front, plot_front
+    from walktune.tuning.results import load_study
 
     if not args.out.lower().endswith(".png"):
         raise ConfigError(f"--out = {args.out!r}: expected a file name ending in .png")
@@ -60,11 +60,8 @@ def run(args: argparse.Namespace) -> int:
     study = load_study(name, storage)
     front = pareto_front(study)  # single objective: ConfigError before any simulation
     gains = []
-    starts = sorted({sc.initial for sc in study_scenarios(study)})
     for label, path, mode, start in args.mark:  # check and load every mark before running any
-        if start is not None and start not in starts:
-            raise ConfigError(f"--mark {label}={path}@{start}: {start!r} is not a start of study {name}"
-                              f" (its starts: {', '.join(starts)})")
+        mark_scenarios(study, start=start, label=label)
         gains.append((label, path, mode, start, Gains.from_yaml(path)))
     marks = [evaluate_mark(study, g, label=label, source=path, actuation=mode, start=start)
              for label, path, mode, start, g in gains]

@@ -214,10 +214,10 @@ def _per_speed(top: Fields, speeds: tuple[float, ...]) -> dict[float, dict[str, 
             raise top.error(f"{name}.{unknown[0]}", "unknown key (expected sampler, trials, candidates, min_push_margin)")
         if "sampler" in value and not isinstance(value["sampler"], dict):
             raise top.error(f"{name}.sampler", "expected a mapping of sampler options", value["sampler"])
-        for key in ("trials", "candidates"):
-            n = value.get(key, 1)
+        for count in ("trials", "candidates"):
+            n = value.get(count, 1)
             if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-                raise top.error(f"{name}.{key}", "expected a whole number >= 1", n)
+                raise top.error(f"{name}.{count}", "expected a whole number >= 1", n)
         margin = value.get("min_push_margin", 0.0)
         if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not 0 <= margin < 1e5:
             raise top.error(f"{name}.min_push_margin", "expected a force in N, >= 0", margin)

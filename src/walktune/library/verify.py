@@ -55,12 +55,7 @@ def measure(gains: Any, scenarios: Sequence[Any], *, actuation: str, rollout: An
     peak_torque}}, 'walked': all starts walked, and the means over the
     starts of speed (m/s), cot_positive, cot_elements, double_support, the
     max of peak_torque (N m), floquet_max, push_forward, push_backward (N)}."""
-    from walktune.tuning.evaluate import (
-        resolve_rollout,
-        run_scenario,
-        simulate_rollout,
-        stability_of,
-    )
+    from walktune.tuning.evaluate import run_scenario
 
     per, results = {}, []
     for sc in scenarios:
@@ -78,24 +73,33 @@ def measure(gains: Any, scenarios: Sequence[Any], *, actuation: str, rollout: An
     torques = [p["peak_torque"] for p in per.values() if p["peak_torque"] is not None]
     out["peak_torque"] = max(torques) if torques else None
     sc, row, result = results[0]
-    fake = resolve_rollout(rollout) is not simulate_rollout
-    stab = stability_of(gains, sc, result, row, biped=None, actuation=sc.actuation or actuation,
-                        names=["floquet_max", "push_margin"], fake=fake)
+    stab = _stability(gains, sc, row, result, actuation=actuation, rollout=rollout,
+                      names=["floquet_max", "push_margin"])
     for k in ("floquet_max", "push_forward", "push_backward"):
         out[k] = _num(stab.get(k))
     return out
+
+
+def _stability(gains: Any, scenario: Any, row: Any, result: Any, *, actuation: str, rollout: Any,
+               names: Sequence[str]) -> dict[str, Any]:
+    """`walktune.tuning.evaluate.stability_of` the scores `names` of the gait
+    of `scenario`'s rollout (row, result), on the fake scores when `rollout`
+    is not the simulator."""
+    from walktune.tuning.evaluate import resolve_rollout, simulate_rollout, stability_of
+
+    fake = resolve_rollout(rollout) is not simulate_rollout
+    return stability_of(gains, scenario, result, row, biped=None, actuation=scenario.actuation or actuation,
+                        names=list(names), fake=fake)
 
 
 def check_push_margin(gains: Any, scenario: Any, need: float, *, actuation: str, rollout: Any = None) -> CheckResult:
     """Both push margins (N; 0.2 s at mid-stance, `walktune.stability.margins`)
     of the gait of `scenario`'s rollout, as `measure` computes them for the
     header, at least `need` N."""
-    from walktune.tuning.evaluate import resolve_rollout, run_scenario, simulate_rollout, stability_of
+    from walktune.tuning.evaluate import run_scenario
 
     row, result = run_scenario(gains, scenario, actuation=actuation, rollout=rollout)
-    fake = resolve_rollout(rollout) is not simulate_rollout
-    stab = stability_of(gains, scenario, result, row, biped=None, actuation=scenario.actuation or actuation,
-                        names=["push_margin"], fake=fake)
+    stab = _stability(gains, scenario, row, result, actuation=actuation, rollout=rollout, names=["push_margin"])
     fwd, bwd = _num(stab.get("push_forward")), _num(stab.get("push_backward"))
     if fwd is None or bwd is None:  # no stable fixed point (or a fake rollout's single margin)
         fwd = bwd = _num(stab.get("push_margin")) or 0.0

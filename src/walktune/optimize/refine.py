@@ -141,9 +141,10 @@ def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, st
     power slacks' bounds, leave the speed constraint violated)."""
     stride = read_stride(biped=biped, gains=gains, actuation=actuation, q0=q0, duration=STRIDE_DURATION)
     # (1e-3 m/s of slack: a start on the band's edge, as a previous result is, needs no such round)
-    if reach_speed and speed is not None and abs(stride.stride_length / stride.period - speed) > speed_tol + 1e-3:
+    start_speed = stride.stride_length / stride.period
+    if reach_speed and speed is not None and abs(start_speed - speed) > speed_tol + 1e-3:
         log.info("start speed %.4f m/s outside %.3f +- %.3f: this round reaches the band first",
-                 stride.stride_length / stride.period, speed, speed_tol)
+                 start_speed, speed, speed_tol)
         objective = "feasibility"
     start = {k: stride.result.metrics.get(k, math.nan) for k in ("speed", "cot_positive", "ground_pull")}
     start["period"] = stride.period

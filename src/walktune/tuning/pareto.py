@@ -32,6 +32,7 @@ __all__ = [
     "FrontPoint",
     "Mark",
     "evaluate_mark",
+    "mark_scenarios",
     "non_dominated",
     "pareto_front",
     "plot_front",
@@ -162,6 +163,24 @@ class Mark:
     start: str | None = None
 
 
+def mark_scenarios(study: Any, *, start: str | None = None, label: str = "") -> tuple[Any, ...]:
+    """The scenarios a mark is scored on: all the study's, or (start given)
+    those from that initial state; ConfigError naming the study's starts
+    when it has none from `start`."""
+    from walktune.errors import ConfigError
+    from walktune.tuning.results import study_scenarios
+
+    scenarios = study_scenarios(study)
+    if start is None:
+        return scenarios
+    picked = tuple(sc for sc in scenarios if sc.initial == start)
+    if not picked:
+        starts = ", ".join(sorted({sc.initial for sc in scenarios}))
+        raise ConfigError(f"mark {label!r}: start {start!r} is not a start of study {study.study_name}"
+                          f" (its starts: {starts})")
+    return picked
+
+
 def evaluate_mark(study: Any, gains: Any, *, label: str, source: str = "", actuation: str | None = None,
                   start: str | None = None, rollout: Any = None) -> Mark:
     """Evaluate `gains` (a `walktune.Gains`) as the study's trials were
@@ -170,19 +189,10 @@ def evaluate_mark(study: Any, gains: Any, *, label: str, source: str = "", actua
     of one of its scenarios (e.g. 'fig5': the paper's joints gait walks only
     from there), scored on that scenario alone; rollout: the rollout
     function (None: the real simulator)."""
-    from walktune.errors import ConfigError
     from walktune.tuning.evaluate import STABILITY_SCORES, evaluate
-    from walktune.tuning.results import study_scenarios
     from walktune.tuning.spec import Constraint
 
-    scenarios = study_scenarios(study)
-    if start is not None:
-        picked = tuple(sc for sc in scenarios if sc.initial == start)
-        if not picked:
-            starts = ", ".join(sorted({sc.initial for sc in scenarios}))
-            raise ConfigError(f"mark {label!r}: start {start!r} is not a start of study {study.study_name}"
-                              f" (its starts: {starts})")
-        scenarios = picked
+    scenarios = mark_scenarios(study, start=start, label=label)
 
     identity = _identity(study)
     metrics, _ = _objective_metrics(study)
