@@ -51,12 +51,18 @@ def test_constraint_jacobian_against_central_differences(biped, table2, ideal_st
     seg = dataclasses.replace(ideal_stride, phases=ideal_stride.phases[:2])
     nlp = StrideNLP(biped=biped, gains=table2, selection=_four(table2), stride=seg, actuation="ideal",
                     speed=0.81, h=0.02)
+    _check_jacobian(nlp, n_phases=2)
+
+
+def _check_jacobian(nlp, *, n_phases):
+    """Columns of the NLP's AD constraint Jacobian at its start point (the
+    gains, the durations, 40 random others) against central differences."""
     g = ca.Function("g", [nlp.w], [nlp.g])
     J = ca.Function("J", [nlp.w], [ca.jacobian(nlp.g, nlp.w)])
     w0 = nlp.w0.copy()
     Jv = np.array(J(w0))
     rng = np.random.default_rng(9)
-    cols = list(range(nlp.nz)) + [nlp._index[f"tau{k}"][0] for k in range(2)]
+    cols = list(range(nlp.nz)) + [nlp._index[f"tau{k}"][0] for k in range(n_phases)]
     cols += list(rng.choice(len(w0), 40, replace=False))
     for c in cols:
         eps = 1e-6 * max(1.0, abs(w0[c]))
@@ -68,16 +74,86 @@ def test_constraint_jacobian_against_central_differences(biped, table2, ideal_st
         assert np.abs(fd - Jv[:, c]).max() <= 1e-5 * scale, f"column {c}"
 
 
-def test_each_phase_mode_replays_the_simulated_gait(biped):
+@pytest.fixture(scope="module")
+def fast_stride(biped):
+    """Table II's fast joints gains: their stride has two 'forward' phases."""
+    from walktune.config.paths import repo_configs_dir
+
+    gains = wt.Gains.from_yaml(repo_configs_dir() / "gains" / "table2_fast.yaml")
+    # (20 s: a joints gait's stride read at 10 s is still ~0.06 off periodic, `refine.STRIDE_DURATION`)
+    return gains, read_stride(biped=biped, gains=gains, actuation="joints", q0=wt.initial_state("fig4", biped),
+                              duration=20.0)
+
+
+def test_a_forward_phase_ends_at_the_guard_that_fired(biped, fast_stride):
+    """The simulator names an event 'forward' when the legs' forward flags
+    differ after it, whichever guard fired. In table2_fast's stride the right
+    toe's slide ends there (its KKT multiplier reaches 0) while the left
+    ankle, its knee short of the stop, has passed the hip unobserved: the
+    forward guards are not armed. The NLP ends the phase at the sliding
+    guard, its start point (the simulated gait) is an orbit to 1e-3, and its
+    AD Jacobian on the segment of that phase and the next (a knee-stop
+    impact) matches central differences."""
+    from walktune.optimize.nlp import StrideNLP
+    from walktune.optimize.selection import GainSelection
+    from walktune.sim.layout import GUARDS
+
+    gains, stride = fast_stride
+    k = next(i for i, p in enumerate(stride.phases) if p.end_kind == "forward")
+    names = ("k_d2@1", "th_l@2", "k_d4@2", "th_b")
+    st = np.array([gains.get(n) for n in names])
+    sel = GainSelection(names, st, 0.8 * st, 1.2 * st, "test")
+    nlp = StrideNLP(biped=biped, gains=gains, selection=sel, stride=stride, actuation="joints", speed=None)
+    assert GUARDS.name_of(nlp.phases[k].end_guard)[0] == "slide_lo"
+    assert nlp.solution(nlp.w0).max_violation < 1e-3
+    seg = dataclasses.replace(stride, phases=stride.phases[k:k + 2])
+    assert seg.phases[1].impact
+    _check_jacobian(StrideNLP(biped=biped, gains=gains, selection=sel, stride=seg, actuation="joints", speed=0.81,
+                              h=0.02), n_phases=2)
+
+
+def test_a_phase_no_guard_of_its_mode_can_end_is_a_start_gait_error(biped, table2, ideal_stride):
+    """A phase whose event no armed guard of its mode is at (here: its end
+    put on the torso-height guard, 0.44 m above the fall height: 4.4
+    scaled) stops with the one-line StartGaitError, not a silently wrong
+    NLP."""
+    from walktune.optimize.sequence import StartGaitError
+    from walktune.sim.layout import GUARDS
+
+    ph = dataclasses.replace(ideal_stride.phases[0], guard_candidates=(GUARDS.index("fall", 0),))
+    seg = dataclasses.replace(ideal_stride, phases=(ph, *ideal_stride.phases[1:2]))
+    with pytest.raises(StartGaitError, match=r"phase 0 ends at a 'liftoff' event .* guard fall\[0\], is 4.4"):
+        StrideNLP(biped=biped, gains=table2, selection=_four(table2), stride=seg, actuation="ideal", speed=0.81,
+                  h=0.02)
+
+
+def test_signature_compares_only_the_forward_flags_that_act():
+    """A stance leg's or a bent swing leg's forward flag changes neither flow
+    nor guards: the mode sequence ignores it (and 'forward' counts as
+    'mode'); a free foot's flag with its knee at the stop does count."""
+    from walktune.optimize._sim import ModeFlags
+    from walktune.optimize.sequence import effective_fwd
+
+    mon = (1.0,) * 6
+    # right foot held, knee locked; left foot free, knee short of its stop
+    assert effective_fwd(ModeFlags(0b010011, 0, 0b01, mon)) == effective_fwd(ModeFlags(0b010011, 0, 0b10, mon)) == 0
+    # left foot free with the knee at its stop: state 4 (forward) or 3
+    assert effective_fwd(ModeFlags(0b110011, 0, 0b10, mon)) == 0b10
+    assert effective_fwd(ModeFlags(0b110011, 0, 0b00, mon)) == 0
+
+
+@pytest.mark.parametrize("name", ["tuned_efficient", "table2_fast"])
+def test_each_phase_mode_replays_the_simulated_gait(biped, name):
     """The mode read for each phase of a joints stride (with its sliding
     set), integrated by RK4 of the symbolic flow from the phase's simulated
     start state, reaches the simulator's own state at the phase's end. A
     wrong sliding set (the heel force kept held where the rollout let it
-    slide) missed it by 0.5."""
+    slide) missed it by 0.5. table2_fast's stride has 'forward' phases (the
+    mode after them freshly selected)."""
     from walktune.config.paths import repo_configs_dir
     from walktune.optimize._sim import FlowFactory, gain_table
 
-    gains = wt.Gains.from_yaml(repo_configs_dir() / "gains" / "tuned_efficient.yaml")
+    gains = wt.Gains.from_yaml(repo_configs_dir() / "gains" / f"{name}.yaml")
     stride = read_stride(biped=biped, gains=gains, actuation="joints", q0=wt.initial_state("fig4", biped))
     assert any(p.mode.slide for p in stride.phases)  # the gait has sliding (qp) phases
     ff, res = FlowFactory(biped), stride.result

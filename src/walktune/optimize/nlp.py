@@ -68,6 +68,11 @@ HESSIAN = "limited-memory"
 LM_INIT, LM_VAL = "scalar1", 1.0
 LM_HISTORY = 20
 PUSH = 1e-4
+#: the guard that ends a phase must be within this (scaled: forces x 1e-2
+#: N, gaps x 10 m) of 0 at the simulator's state at the event (located to
+#: 1e-11 s; the guard that fired is within its threshold there, 1e-6 N or
+#: 1e-9 m); else no guard of the mode is the event (StartGaitError)
+END_GUARD_TOL = 1e-3
 
 
 @dataclass
@@ -222,13 +227,23 @@ class StrideNLP:
             self.X0.append(X)
             self.T0.append(ph.duration)
             G = np.array(pd.node.map(pd.n + 1)(X, z0, an)[0])
-            # the ending guard: among the candidates, the one nearest 0 at the end
-            cand = [c for c in ph.guard_candidates if abs(G[c, -1]) < 0.5 * BIG]
-            if not cand:  # e.g. a 'forward' event of a leg whose knee guard the phase's mode does not arm
+            # the ending guard: among the candidates armed in the mode, the one
+            # nearest 0 at the simulator's own state at the event (a 'forward'
+            # event may end at any force, sliding or forward guard: `sequence`)
+            x_end = X[:, -1] if ph.x_end is None else ph.x_end
+            G_end = np.array(pd.node(x_end, z0, an)[0]).ravel()
+            cand = [c for c in ph.guard_candidates if abs(G_end[c]) < 0.5 * BIG]
+            end = np.array([abs(G_end[c]) * self._gscale(ph, c) for c in cand])
+            j = int(np.argmin(end)) if cand else -1
+            if not cand or end[j] > END_GUARD_TOL:
+                near = (f"; the nearest, guard %s[%d], is {end[j]:.3g} from 0 (scaled)" % GUARDS.name_of(cand[j])
+                        if cand else "")
                 raise StartGaitError(f"its stride's phase {k} ends at a {ph.end_kind!r} event ({ph.end_detail})"
-                                     " that no guard of the phase's mode expresses; the NLP cannot refine this gait")
-            scal = np.array([self._gscale(ph, c) for c in cand])
-            pd.end_guard = cand[int(np.argmin(np.abs(G[cand, -1]) * scal))]
+                                     f" that no guard of the phase's mode expresses{near}; the NLP cannot refine"
+                                     " this gait")
+            pd.end_guard = cand[j]
+            log.debug("phase %d (%s %s): ending guard %s, %.3g (scaled) at the event", k, ph.end_kind,
+                      ph.end_detail, GUARDS.name_of(pd.end_guard), end[j])
             # path constraints: guards that the mode arms (not BIG) and that the reference keeps >= 0
             rows = []
             for i in range(NG):

@@ -7,6 +7,17 @@ a duration and the event that ends it. Events at the end of a phase:
 'strike', 'touchdown', 'knee_stop' (an arrival: a gap guard reaches 0, then
 the plastic impact of eq. (5)), 'liftoff', 'forward', 'mode' (a force, a
 sliding or a forward guard reaches 0; no impact).
+
+A 'forward' event need not be a forward guard's zero. The simulator reads
+the legs' forward flags afresh at every event (`walktune.sim.reset`) and
+names the event 'forward' whenever they differ from before, whichever guard
+fired. A flag changes the dynamics only for a leg whose foot is free with
+its knee at the stop (state 3 or 4, `walktune.controller.leg_state`; the
+forward guard watches exactly those legs); elsewhere a leg crosses its hip
+without an event, and the next event (a sliding constraint starting or
+ending) reports the new flag. So a 'forward' phase may end at any force,
+sliding or forward guard (`_guard_candidates`), and the mode sequence
+compares only the flags that act (`effective_fwd`).
 """
 from __future__ import annotations
 
@@ -23,7 +34,7 @@ from walktune.model.symbolic import CONSTRAINTS
 from walktune.optimize._sim import ModeFlags, select_mode
 from walktune.sim.layout import GUARDS
 
-__all__ = ["Phase", "StartGaitError", "Stride", "read_stride", "stride_of"]
+__all__ = ["Phase", "StartGaitError", "Stride", "effective_fwd", "read_stride", "signature_of", "stride_of"]
 
 #: events whose reset is the impact of eq. (5)
 IMPACT_KINDS = ("strike", "touchdown", "knee_stop")
@@ -42,7 +53,9 @@ class Phase:
     end_kind, end_detail: the event that ends it (`walktune.sim.result.Event`);
     guard_candidates: guard indices (`walktune.sim.layout.GUARDS` order) that the
     ending event can be; impact_names, impact_locked: the constraints of the
-    impact of eq. (5) at its end (empty without an impact).
+    impact of eq. (5) at its end (empty without an impact); x_end (18,): the
+    simulated state at its end, before the event's reset (None where the
+    rollout has no sample at the event).
     """
 
     mode: ModeFlags
@@ -54,6 +67,7 @@ class Phase:
     guard_candidates: tuple
     impact_names: tuple
     impact_locked: tuple
+    x_end: np.ndarray | None = None
 
     @property
     def impact(self) -> bool:
@@ -73,7 +87,28 @@ class Stride:
     result: object
 
     def signature(self) -> tuple:
-        return tuple((p.mode.act, p.mode.slide, p.mode.fwd, p.end_kind) for p in self.phases)
+        """The mode sequence as the dynamics see it (`signature_of`)."""
+        return signature_of(self.phases)
+
+
+def effective_fwd(mode) -> int:
+    """The forward flags of `mode` (bit 0 right, bit 1 left) that change its
+    flow and guards: those of legs with the foot free and the knee held at
+    its stop (state 3 or 4); the other legs' bits are 0."""
+    out = 0
+    for leg in (0, 1):
+        free = not mode.act >> (2 * leg) & 0b11
+        if free and mode.act >> (4 + leg) & 1:
+            out |= mode.fwd & 1 << leg
+    return out
+
+
+def signature_of(phases) -> tuple:
+    """(act, slide, effective fwd, end kind) per phase, with 'forward'
+    counted as 'mode' (both end without an impact or a lost constraint; the
+    modes on either side tell a real forward switch)."""
+    return tuple((p.mode.act, p.mode.slide, effective_fwd(p.mode), "mode" if p.end_kind == "forward" else p.end_kind)
+                 for p in phases)
 
 
 def _guards(name: str) -> tuple:
@@ -88,9 +123,8 @@ def _guard_candidates(kind: str, detail: str, old: ModeFlags, new_act: int) -> t
     if kind == "liftoff":
         lost = [CONSTRAINTS.index(n) for n in detail.split(",") if n]
         return tuple(k for i in lost for k in (contact[i], lo[i], hi[i]))
-    if kind == "forward":
-        return _guards("forward")
-    # 'mode': a sliding constraint starts or ends, or a force guard fires
+    # 'mode' or 'forward' (module docstring): a sliding constraint starts or
+    # ends, a force guard fires, or a watched leg's forward guard does
     return contact + lo + hi + _guards("forward")
 
 
@@ -102,6 +136,13 @@ def _recorded_act(res, t: float) -> int | None:
     if i < 0 or abs(res.t[i] - t) > 1e-12:
         return None
     return int(res.active[i])
+
+
+def _state_before(res, t: float) -> np.ndarray | None:
+    """The state (18,) the rollout recorded at its event at t before the
+    reset (the first sample at t), or None."""
+    i = np.flatnonzero(np.abs(res.t - t) <= 1e-12)
+    return np.r_[res.q[i[0]], res.qdot[i[0]]] if i.size else None
 
 
 def _reported_mode(event) -> tuple[int | None, int | None]:
@@ -131,7 +172,7 @@ def _phases_between(biped, gains, actuation, res, t1, t2):
             names = tuple(CONSTRAINTS[i] for i in range(6) if mode.act >> i & 1 or CONSTRAINTS[i] in arrivals)
             locked = tuple(CONSTRAINTS[4 + leg] for leg in (0, 1) if knee_locked(mode.act, leg, mode.fwd))
         phases.append(Phase(mode, a.t, dur, x, b.kind, b.detail,
-                            _guard_candidates(b.kind, b.detail, mode, new_act), names, locked))
+                            _guard_candidates(b.kind, b.detail, mode, new_act), names, locked, _state_before(res, b.t)))
     return phases
 
 
@@ -159,8 +200,7 @@ def stride_of(*, biped, gains, actuation: str, result) -> Stride:
     t0, t1, t2 = strikes[-3:]
     prev = _phases_between(biped, gains, actuation, res, t0, t1)
     last = _phases_between(biped, gains, actuation, res, t1, t2)
-    sig = lambda ps: [(p.mode.act, p.mode.slide, p.mode.fwd, p.end_kind) for p in ps]
-    if sig(prev) != sig(last):
+    if signature_of(prev) != signature_of(last):
         raise StartGaitError("the start gait has not converged: its last two strides have different mode sequences"
                              f" ({len(prev)} and {len(last)} phases)")
     e1 = next(e for e in res.events if math.isclose(e.t, t1) and e.kind == "strike")
