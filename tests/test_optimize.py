@@ -232,6 +232,23 @@ def test_small_optimisation_lowers_cot_and_verifies(biped, table2):
     assert res.iterations == rounds[0].iterations + rounds[1].iterations
 
 
+def test_candidates_include_the_best_iterates_near_the_orbit():
+    """An IPOPT run that lowers its objective while leaving the orbit: the
+    four lowest objectives lie at violations 2e-2 (their gaits walk
+    elsewhere); the candidates add the four lowest among the iterates within
+    1e-3 of an orbit, each once, and never the start (iteration 0)."""
+    from walktune.optimize.refine import candidate_iterates
+
+    rows = [(0, 0.147, 2e-5)] + [(i, 0.147 - 0.001 * i, 5e-5 * i) for i in range(1, 10)]
+    rows += [(i, 0.13 - 0.001 * i, 2e-2) for i in range(10, 20)]
+    rows = [(*r, np.full(3, r[0])) for r in rows]
+    got = [it for it, w in candidate_iterates(rows, objective="cot", n=4)]
+    assert got == [19, 18, 17, 16, 9, 8, 7, 6]
+    # a feasibility round ranks by violation; an iterate in both lists comes once
+    got = [it for it, w in candidate_iterates(rows, objective="feasibility", n=4)]
+    assert got == [1, 2, 3, 4]
+
+
 def test_verification_rejects_a_gait_outside_the_speed_band(biped, table2, ideal_stride):
     """Table II in ideal walks 0.789 m/s: it follows its own stride's orbit,
     and a target band that excludes its speed fails verification by name."""

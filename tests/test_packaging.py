@@ -34,8 +34,9 @@ def test_configs_are_the_package_data():
     """configs/ (what users read and copy) and walktune/data (what the code reads) are the same files."""
     packaged, configs = _files(data_file()), _files(repo_configs_dir())
     assert sorted(packaged) == sorted(configs) == [
-        "biped.yaml", "gains/optimized_joints.yaml", "gains/table2.yaml", "gains/table2_fast.yaml",
-        "gains/table2_slow.yaml", "gains/table3.yaml", "gains/tuned_efficient.yaml", "initial_states.yaml"]
+        "biped.yaml", "gains/optimized_ideal.yaml", "gains/optimized_joints.yaml", "gains/table2.yaml",
+        "gains/table2_fast.yaml", "gains/table2_slow.yaml", "gains/table3.yaml", "gains/tuned_efficient.yaml",
+        "initial_states.yaml"]
     for name in packaged:
         assert packaged[name] == configs[name], f"configs/{name} differs from src/walktune/data/{name}"
 
@@ -62,7 +63,8 @@ def test_packaged_biped_is_table_one():
 def test_defaults_are_read_from_the_package():
     assert resolve_gains_path(None) == gains_path(DEFAULT_GAINS) == data_file("gains", "table2.yaml")
     assert list(load_initial_states()) == ["fig4", "fig5", "fig6"]
-    assert packaged_gain_names() == ["optimized_joints", "table2", "table2_fast", "table2_slow", "table3", "tuned_efficient"]
+    assert packaged_gain_names() == ["optimized_ideal", "optimized_joints", "table2", "table2_fast", "table2_slow",
+                                     "table3", "tuned_efficient"]
 
 
 def test_bare_gain_names(tmp_path, monkeypatch):
@@ -73,7 +75,8 @@ def test_bare_gain_names(tmp_path, monkeypatch):
     (tmp_path / "table3").write_text("th_b: 1\n")  # a file of that name here wins
     assert resolve_gains_path("table3") == Path("table3")
     with pytest.raises(ConfigError, match=r"^--gains 'tabel2': no such file, and not a packaged gain set "
-                                          r"\(optimized_joints, table2, table2_fast, table2_slow, table3, tuned_efficient\)$"):
+                                          r"\(optimized_ideal, optimized_joints, table2, table2_fast, table2_slow, "
+                                          r"table3, tuned_efficient\)$"):
         resolve_gains_path("tabel2")
 
 

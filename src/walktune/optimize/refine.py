@@ -21,10 +21,16 @@ from walktune.optimize.verify import Verification, stride_cot, verify
 
 log = logging.getLogger(__name__)
 
-__all__ = ["CANDIDATE_VIOLATION", "SPEED_SLACK", "STRIDE_DURATION", "Refinement", "refine"]
+__all__ = ["CANDIDATE_VIOLATION", "NEAR_ORBIT_VIOLATION", "SPEED_SLACK", "STRIDE_DURATION", "Refinement",
+           "candidate_iterates", "refine"]
 
 #: NLP points whose constraint violation exceeds this are not simulated
 CANDIDATE_VIOLATION = 0.05
+#: the candidates also include the iterates of lowest objective among those
+#: this near an orbit: a quasi-Newton run that lowers its objective while
+#: leaving the orbit (violation 1e-2 and more) otherwise offers only points
+#: whose simulated gait walks elsewhere, and the rounds stop
+NEAR_ORBIT_VIOLATION = 1e-3
 #: s: the start gait's stride and the verification's are read off runs this
 #: long (the simulator's metrics keep their 5-10 s window). A joints gait
 #: with a 2 s stride still changed by 0.058 (a joint rate) from its 4th to
@@ -74,10 +80,11 @@ def refine(*, biped, gains, selection: GainSelection, actuation: str, q0, start_
     (start state `start_name`), then verify by simulation from it and from
     `verify_initials` ({name: q0}). progress(iteration, objective,
     violation) is called per IPOPT iteration; max_time: IPOPT's wall-time
-    budget, s (over all rounds). Candidates: IPOPT's last point and the
-    n_candidates iterates of lowest NLP objective; each is simulated, and the
-    verified one with the lowest simulated cot over its last stride is
-    returned.
+    budget, s (over all rounds). Candidates: IPOPT's last point, the
+    n_candidates iterates of lowest NLP objective, and the n_candidates of
+    lowest objective among those within NEAR_ORBIT_VIOLATION of an orbit;
+    each is simulated, and the verified one with the lowest simulated cot
+    over its last stride is returned.
 
     rounds > 1: each round after the first starts again from the previous
     round's verified gains, on their own simulated gait (a fresh NLP at an
@@ -130,6 +137,23 @@ def refine(*, biped, gains, selection: GainSelection, actuation: str, q0, start_
                                per_iteration=seconds / max(iters, 1))
 
 
+def candidate_iterates(iterates, *, objective: str, n: int) -> list:
+    """The IPOPT iterates to simulate, from (iteration, objective,
+    violation, w) rows: the n of lowest objective (of lowest violation in a
+    'feasibility' round) among those within CANDIDATE_VIOLATION, then the n
+    of lowest objective among those within NEAR_ORBIT_VIOLATION, each once;
+    iteration 0 (the start) is never one. Returns [(iteration, w)]."""
+    rank = (lambda r: r[2]) if objective == "feasibility" else (lambda r: r[1])
+    near = sorted((r for r in iterates if r[2] < CANDIDATE_VIOLATION and r[0] > 0), key=rank)[:n]
+    tight = sorted((r for r in iterates if r[2] < NEAR_ORBIT_VIOLATION and r[0] > 0), key=rank)[:n]
+    out, seen = [], set()
+    for it, _, _, w in near + tight:
+        if it not in seen:
+            seen.add(it)
+            out.append((it, w))
+    return out
+
+
 def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, start_name: str, speed, speed_tol,
                objective, max_iter, tol, h, verify_initials, progress, max_time, n_candidates, it0,
                reach_speed=False) -> Refinement:
@@ -178,9 +202,7 @@ def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, st
     if speed is not None:
         half = max(speed_tol + SPEED_SLACK, 2 * SPEED_SLACK)
         band = (speed - half, speed + half)
-    near = sorted((r for r in iterates if r[2] < CANDIDATE_VIOLATION and r[0] > 0),
-                  key=lambda r: r[2] if objective == "feasibility" else r[1])
-    for it, f, viol, w in near[:n_candidates]:
+    for it, w in candidate_iterates(iterates, objective=objective, n=n_candidates):
         cands.append((f"iterate {it}", nlp.solution(w, status=sol.status, iterations=it)))
     ver, chosen, label, best = None, None, "", math.inf
     for name, cand in cands:
