@@ -262,6 +262,13 @@ def test_verification_rejects_a_gait_outside_the_speed_band(biped, table2, ideal
     assert ok.ok, ok.reasons
     bad = verify(**kw, speed_band=(0.80, 0.82))
     assert not bad.ok and len(bad.reasons) == 1 and "outside the target band [0.800, 0.820]" in bad.reasons[0]
+    # another mode sequence (phase 2 of the NLP's with the right heel sliding): the reason names where
+    sig = list(s.signature())
+    sig[2] = (sig[2][0], sig[2][1] | 0b10, *sig[2][2:])
+    other = verify(**{**kw, "signature": tuple(sig)}, speed_band=(0.78, 0.80))
+    assert not other.ok and len(other.reasons) == 1
+    assert f"phase 2: simulated act={sig[2][0]:06b} slide={s.signature()[2][1]:06b}" in other.reasons[0]
+    assert f"the NLP's act={sig[2][0]:06b} slide={sig[2][1]:06b}" in other.reasons[0]
 
 
 def test_cli_unknown_gain_in_space_is_one_line_exit_2(tmp_path, capsys):

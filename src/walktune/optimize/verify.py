@@ -72,6 +72,18 @@ class Verification:
         return "\n".join(lines)
 
 
+def _first_difference(sim: tuple, nlp: tuple) -> str:
+    """Where two mode sequences (`sequence.signature_of`) part first, in words."""
+    def show(p):
+        act, slide, fwd, end = p
+        return f"act={act:06b} slide={slide:06b} fwd={fwd:02b} to {end}"
+    for k, (a, b) in enumerate(zip(sim, nlp)):
+        if a != b:
+            return f"phase {k}: simulated {show(a)}, the NLP's {show(b)}"
+    k = min(len(sim), len(nlp))
+    return f"the same first {k} phases"
+
+
 def verify(*, biped, gains, actuation: str, initials: dict, start: str, nlp_orbit: dict,
            signature: tuple, duration: float = 10.0, speed_band: tuple | None = None) -> Verification:
     """Simulate `gains` (a `Gains`) for `duration` s from each of `initials`
@@ -106,11 +118,12 @@ def verify(*, biped, gains, actuation: str, initials: dict, start: str, nlp_orbi
             v.ok = False
             v.reasons.append(f"from {name}: {exc}")
             continue
-        v.same_sequence = st.signature() == tuple(signature)
+        sim_sig = st.signature()
+        v.same_sequence = sim_sig == tuple(signature)
         if not v.same_sequence:
             v.ok = False
             v.reasons.append(f"from {name} the gait takes another mode sequence ({len(st.phases)} phases,"
-                             f" the NLP's has {len(signature)})")
+                             f" the NLP's has {len(signature)}; {_first_difference(sim_sig, tuple(signature))})")
         d = float(np.max(np.abs(st.x0[1:] - np.asarray(nlp_orbit["x0"])[1:])))
         v.orbit_distance = d
         t1 = st.phases[0].t_start
