@@ -13,7 +13,8 @@
 # floquet_max 0.213 (monodromy of the NLP stride); heel-strike state 2.8e-4 from the NLP's orbit.
 # Start (tuned_efficient.yaml): 0.8098 m/s, 0.1864 (5-10 s), 0.1891 (last stride). Target cot_positive <= 0.149:
 # NOT met; on bounds: th_a@2 = -15 deg, k_d4@2 = 80 (4x Table II), th_l@2 0.1 deg above 107; the speed on the band's
-# lower edge (0.79).
+# lower edge (0.79). Other starts (speeds/v0.81, speeds/v0.80, table2_fast, and this file continued; README, "Several
+# starts") verified nothing lower from fig4, fig5 and fig6.
 # walktune gain set, laid out like Tables II/III of Braun & Goldfarb (2009):
 # k_d* in N m/rad, b_d* in N m s/rad, angles (th_b, th_l, th_a) in degrees from the +x axis.
 name: optimized_joints
