@@ -236,8 +236,10 @@ class StrideNLP:
             end = np.array([abs(G_end[c]) * self._gscale(ph, c) for c in cand])
             j = int(np.argmin(end)) if cand else -1
             if not cand or end[j] > END_GUARD_TOL:
-                near = (f"; the nearest, guard %s[%d], is {end[j]:.3g} from 0 (scaled)" % GUARDS.name_of(cand[j])
-                        if cand else "")
+                near = ""
+                if cand:
+                    entry, i = GUARDS.name_of(cand[j])
+                    near = f"; the nearest, guard {entry}[{i}], is {end[j]:.3g} from 0 (scaled)"
                 raise StartGaitError(f"its stride's phase {k} ends at a {ph.end_kind!r} event ({ph.end_detail})"
                                      f" that no guard of the phase's mode expresses{near}; the NLP cannot refine"
                                      " this gait")
