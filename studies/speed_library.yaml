@@ -35,7 +35,15 @@ out_dir: ../configs/gains/speeds                     # relative to this file's f
 # candidates per generation (evaluated by the --workers processes).
 sampler: {name: pycma, sigma0: 0.06, popsize: 10}
 per_speed:                                     # the first speed starts at a verified-quality gait: a smaller step
-  0.81: {sampler: {sigma0: 0.03}, trials: 100, candidates: 15}
+  0.81:                                        # to dominate Table II's fig5 joints gait (cot 0.1845, push
+    sampler: {sigma0: 0.03}                    # margins 366 / 297 N, 65/100 draws): both margins >= 370 N
+    trials: 60                                 # in the study and before the checks, and a model-error screen
+    candidates: 15                             # that predicts the check: 60 draws of seed 1, 10 s, at most
+    min_push_margin: 370                       # 3 falls (the shared 20 x 6 s one holds none of the hard draws)
+    base_gains: speed_library_start_v0.81.yaml
+    constraints:
+      push_margin: {min: 370}                  # N, the smaller of forward / backward (fig4 gait)
+      model_error: {min: 0.95, draws: 60, seed: 1, duration: 10, early_stop: true}
   0.6: {trials: 85}                            # the ends of the range: more trials (cut from 100 to 85 at the deadline; last build: none feasible
   1.1: {trials: 100}                           # at 0.6 or 1.2 - slow gaits with a heel bounce have no
   1.2: {trials: 80}                            # period-1 fixed point, the best 1.2 trial walked 1.161-1.168)

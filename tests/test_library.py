@@ -36,6 +36,15 @@ REPRODUCED = ("speed", "cot_positive", "cot_elements", "double_support", "peak_t
               "push_forward", "push_backward")
 
 
+def _library_data() -> dict:
+    """studies/speed_library.yaml as data, its per_speed base_gains made absolute (for a copy elsewhere)."""
+    data = yaml.safe_load(LIBRARY.read_text())
+    for value in (data.get("per_speed") or {}).values():
+        if "base_gains" in value:
+            value["base_gains"] = str(LIBRARY.parent / value["base_gains"])
+    return data
+
+
 def assert_reproduces(path: Path, rollout=None) -> None:
     """Re-simulate an exported entry on the three starts: it walks from all
     of them, and every header figure comes back within 1 %."""
@@ -103,9 +112,19 @@ def test_the_library_file_loads_in_build_order():
     (lambda d: d.update(per_speed={0.81: {"colour": 1}}), "per_speed.0.81.colour"),
     (lambda d: d.update(per_speed={0.81: {"trials": 0}}), "per_speed.0.81.trials"),
     (lambda d: d.update(per_speed={0.9: {"sampler": {"sigma0": "big"}}}), "sigma0"),
+    (lambda d: d.update(per_speed={0.81: {"constraints": [1]}}), "per_speed.0.81.constraints = \\[1\\]"),
+    (lambda d: d.update(per_speed={0.81: {"constraints": {"target_speed": {"value": 1, "tol": 1}}}}),
+     "per_speed.0.81.constraints.target_speed: set by the library"),
+    (lambda d: d.update(per_speed={0.81: {"constraints": {"push_margin": {"least": 3}}}}),
+     "constraints.push_margin.least: unknown key"),
+    (lambda d: d.update(per_speed={0.81: {"constraints": {"model_error": {"min": 0.9, "draws": 0}}}}),
+     "constraints.model_error.draws = 0: must be >= 1"),
+    (lambda d: d.update(per_speed={0.81: {"base_gains": "no/such/start.yaml"}}),
+     "per_speed.0.81.base_gains = 'no/such/start.yaml': file not found"),
+    (lambda d: d.update(per_speed={0.81: {"base_gains": 3}}), "per_speed.0.81.base_gains = 3: expected a gain file"),
 ])
 def test_bad_library_files_are_one_line_errors(tmp_path, edit, message, capsys):
-    data = yaml.safe_load(LIBRARY.read_text())
+    data = _library_data()
     data["base_gains"] = str(REPO / "configs" / "gains" / "tuned_efficient.yaml")
     edit(data)
     path = tmp_path / "bad.yaml"
@@ -124,7 +143,7 @@ def test_per_speed_sets_that_speeds_sampler_options_and_trials(tmp_path):
     speed's generated study only (read back through load_study_spec)."""
     from walktune.tuning.spec import load_study_spec
 
-    data = yaml.safe_load(LIBRARY.read_text())
+    data = _library_data()
     data["base_gains"] = str(REPO / "configs" / "gains" / "tuned_efficient.yaml")
     data.update(work_dir=str(tmp_path / "work"), trials_per_speed=50, trials_from_entry=20,
                 per_speed={0.81: {"sampler": {"sigma0": 0.02}, "trials": 7}, 1.2: {"trials": 90}})
@@ -139,6 +158,51 @@ def test_per_speed_sets_that_speeds_sampler_options_and_trials(tmp_path):
     assert far.n_trials == 90 and far.sampler_options["sigma0"] == data["sampler"]["sigma0"]
     plain = load_study_spec(lib.study_file(0.9, base, from_entry=True))
     assert plain.n_trials == 20 and plain.sampler_options["sigma0"] == data["sampler"]["sigma0"]
+
+
+def test_per_speed_constraints_and_base_gains_reach_that_speeds_study_only(tmp_path):
+    """per_speed constraints: go over the shared constraint of the same name
+    (with the model_error screen's options) in that speed's generated study
+    only; per_speed base_gains is read from the library file's folder."""
+    from walktune.tuning.spec import load_study_spec
+
+    data = _library_data()
+    data["base_gains"] = str(REPO / "configs" / "gains" / "tuned_efficient.yaml")
+    (tmp_path / "start.yaml").write_text((REPO / "configs" / "gains" / "table2.yaml").read_text())
+    screen = {"min": 0.95, "draws": 60, "seed": 1, "duration": 10, "early_stop": True}
+    data.update(work_dir=str(tmp_path / "work"),
+                per_speed={0.81: {"constraints": {"push_margin": {"min": 370}, "model_error": screen},
+                                  "base_gains": "start.yaml"}})
+    path = tmp_path / "lib.yaml"
+    path.write_text(yaml.safe_dump(data))
+    lib = load_library_spec(path)
+    assert lib.base_gains_of(0.81) == str(tmp_path / "start.yaml") and lib.base_gains_of(0.9) is None
+    first = load_study_spec(lib.study_file(0.81, lib.base_gains_of(0.81)))
+    bounds = {c.name: c.bound for c in first.constraints}
+    assert bounds["push_margin.min"] == 370 and bounds["model_error.min"] == 0.95
+    assert bounds["floquet_max.max"] == 0.8 and bounds["target_speed"] == lib.speed_tol  # the shared ones kept
+    assert first.model_error_options == {"draws": 60, "seed": 1, "duration": 10.0, "stop_below": 0.95}
+    assert set(first.stability_scores) == {"floquet_max", "push_margin", "model_error"}
+    other = load_study_spec(lib.study_file(0.9, data["base_gains"], from_entry=True))
+    assert {c.name: c.bound for c in other.constraints}["model_error.min"] == 1.0
+    assert other.model_error_options == {} and "push_margin" not in other.stability_scores
+
+
+def test_per_speed_base_gains_is_the_warm_start_of_its_speed(fake_library):
+    """A speed whose per_speed names base_gains starts there (its warm-start
+    file holds those gains), not from the neighbour's result."""
+    from walktune.controller.gains import Gains
+
+    start = Path(lib_source(fake_library)).parent / "start.yaml"
+    start.write_text((REPO / "configs" / "gains" / "tuned_efficient.yaml").read_text())
+    data = yaml.safe_load(Path(lib_source(fake_library)).read_text())
+    data["per_speed"] = {0.76: {"base_gains": "start.yaml", "trials": 4}}
+    Path(lib_source(fake_library)).write_text(yaml.safe_dump(data, sort_keys=False))
+    lib = load_library_spec(lib_source(fake_library))
+    [out] = build_library(lib, speeds=[0.76], progress=False, rollout=fake_rollout, checks=FakeChecks())
+    assert out.warm_from == f"per_speed base gains {start}" and out.trials == 4
+    warm = Gains.from_yaml(lib.work_dir / "warm" / "v0.76.yaml")
+    assert warm.to_dict()["states"] == Gains.from_yaml(start).to_dict()["states"]
 
 
 def test_model_error_check_stops_at_the_first_fall_it_cannot_take():
@@ -294,7 +358,7 @@ def test_cli_build_prints_each_speed_and_the_time(tmp_path, capsys, monkeypatch)
     from walktune.tuning.evaluate import FAKE_ROLLOUT_ENV
 
     monkeypatch.setenv(FAKE_ROLLOUT_ENV, "1")
-    data = yaml.safe_load(LIBRARY.read_text())
+    data = _library_data()
     data.update(base_gains=str(REPO / "configs" / "gains" / "table2.yaml"), speeds=[2.5], first_speed=2.5,
                 trials_per_speed=4, work_dir=str(tmp_path / "work"), out_dir=str(tmp_path / "speeds"))
     data.pop("per_speed", None)   # its speeds are the real file's

@@ -88,3 +88,49 @@ def test_a_draw_that_raised_is_an_error_not_a_fall(monkeypatch):
     monkeypatch.setattr(runner, "run_batch", one_raises)
     with pytest.raises(RolloutError, match="boom"):
         mes.model_error_score(gains, sc, result, {**row, "walked": True}, actuation="joints", draws=2)
+
+
+def test_early_stop_keeps_the_verdict_of_the_full_run_and_stops_at_the_first_fall_it_cannot_take(monkeypatch):
+    """stop_below: the draws run in chunks of CHUNK and stop once the bound
+    cannot be reached; over many fall patterns the trial is feasible (score
+    >= bound) exactly when the full run would be, a feasible score is the
+    full run's, and the draws run end with the chunk of the fall that
+    decided it."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    import walktune.experiments.runner as runner
+    import walktune.tuning.model_error_score as mod
+
+    gains = Gains.from_yaml(GAINS)
+    sc = Scenario("fig4", 1.0)
+    row, result = run_scenario(gains, sc, actuation="joints")
+    pattern: list[bool] = []
+    ran: list[int] = []
+
+    def fake_batch(tasks, workers=1, **kw):
+        start = len(ran)
+        ran.extend(range(start, start + len(tasks)))
+        return [runner.RolloutSummary(t.label, Status.WALKING if pattern[start + i] else Status.FELL, "", 1.0, {})
+                for i, t in enumerate(tasks)]
+
+    monkeypatch.setattr(runner, "run_batch", fake_batch)
+    monkeypatch.setattr(mod, "model_error_tasks", lambda *a, draws, **k: [SimpleNamespace(label=f"d{i}")
+                                                                        for i in range(draws)])
+    rng = np.random.default_rng(0)
+    verdicts = set()
+    for _ in range(200):
+        pattern[:] = list(rng.random(60) > rng.uniform(0.0, 0.15))
+        full = sum(pattern) / 60
+        ran.clear()
+        score = mes.model_error_score(gains, sc, result, {**row, "walked": True}, actuation="joints", draws=60,
+                                      stop_below=0.95)
+        assert (score >= 0.95) == (full >= 0.95)
+        verdicts.add(full >= 0.95)
+        if full >= 0.95:
+            assert score == full and len(ran) == 60
+        else:
+            decisive = [i for i, ok in enumerate(pattern) if not ok][3]   # the 4th fall: 57 of 60 can no longer walk
+            assert len(ran) == min(60, (decisive // mes.CHUNK + 1) * mes.CHUNK) and score <= full
+    assert verdicts == {True, False}

@@ -65,6 +65,28 @@ def test_good_file_fields(tmp_path):
     assert spec.identity() == load_study_spec(_write(tmp_path, dict(GOOD, n_trials=50), "b.yaml")).identity()
 
 
+def test_model_error_screen_options_reach_the_score_and_the_identity(tmp_path):
+    """The model_error constraint's screen options become model_error_score's
+    keywords (stop_below = its min with early_stop), are part of the
+    identity when given, and leave the identity of a study without them as
+    it was (no 'options' key: stored studies still resume)."""
+    import inspect
+
+    from walktune.tuning.model_error_score import model_error_score
+
+    plain = load_study_spec(_write(tmp_path, _with(constraints={"model_error": {"min": 1.0}}), "p.yaml"))
+    assert plain.model_error_options == {}
+    assert all("options" not in c for c in plain.identity()["constraints"])
+    screen = {"min": 0.95, "draws": 100, "seed": 1, "duration": 10, "sigma": 0.1, "early_stop": True}
+    spec = load_study_spec(_write(tmp_path, _with(constraints={"model_error": screen}), "s.yaml"))
+    assert spec.model_error_options == {"draws": 100, "seed": 1, "duration": 10.0, "sigma": 0.1, "stop_below": 0.95}
+    assert set(spec.model_error_options) <= set(inspect.signature(model_error_score).parameters)
+    assert spec.identity()["constraints"][0]["options"] == {k: v for k, v in screen.items() if k != "min"}
+    no_stop = load_study_spec(_write(tmp_path, _with(constraints={"model_error": {**screen, "early_stop": False}}),
+                                     "n.yaml"))
+    assert "stop_below" not in no_stop.model_error_options and no_stop.identity() != spec.identity()
+
+
 def test_relative_base_gains_are_read_from_the_study_folder(tmp_path):
     (tmp_path / "gains").mkdir()
     (tmp_path / "gains" / "base.yaml").write_text(TABLE2.read_text())
@@ -106,6 +128,17 @@ BAD = [
     (_with(objectives=[{"minimize": "cot", "maximize": "speed"}]), "objectives.0: give exactly one"),
     (_with(constraints={"target_speed": {"value": 0.8}}), "constraints.target_speed.tol: missing"),
     (_with(constraints={"speed": {"above": 1}}), "constraints.speed.above: unknown key"),
+    (_with(constraints={"model_error": {"min": 0.9, "draws": 0}}), "constraints.model_error.draws = 0: must be >= 1"),
+    (_with(constraints={"model_error": {"min": 0.9, "draws": 2.5}}), "constraints.model_error.draws = 2.5: expected a"),
+    (_with(constraints={"model_error": {"min": 0.9, "seed": -1}}), "constraints.model_error.seed = -1: must be >= 0"),
+    (_with(constraints={"model_error": {"min": 0.9, "duration": 0}}), "constraints.model_error.duration = 0"),
+    (_with(constraints={"model_error": {"min": 0.9, "sigma": -0.1}}), "constraints.model_error.sigma = -0.1"),
+    (_with(constraints={"model_error": {"min": 0.9, "early_stop": "yes"}}),
+     "constraints.model_error.early_stop = 'yes': expected true or false"),
+    (_with(constraints={"model_error": {"max": 0.9, "early_stop": True}}),
+     "constraints.model_error.early_stop = true: needs min:"),
+    (_with(constraints={"model_error": {"draws": 50}}), "constraints.model_error: give min: and/or max:"),
+    (_with(constraints={"floquet_max": {"max": 0.8, "draws": 50}}), "constraints.floquet_max.draws: unknown key"),
     (_with(n_trials=0), "n_trials = 0: must be >= 1"),
     (_with(seed=1.5), "seed = 1.5: expected a whole number"),
     (_with(actuation="muscles"), "actuation = 'muscles'"),

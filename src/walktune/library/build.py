@@ -6,7 +6,8 @@ distance from it; `LibrarySpec.speeds`):
 1. Skip it when its entry OUT_DIR/vX.XX.yaml exists (a resumed build).
 2. Warm start: WORK_DIR/warm/vX.XX.yaml, written once when the speed is
    first reached and reused after (the study's identity holds its base
-   gains): the library's base gains for the first speed; otherwise the
+   gains): per_speed's base_gains for a speed that names one, else the
+   library's base gains for the first speed; otherwise the
    neighbour's exported entry, else the neighbour study's best trial
    (feasible with the lowest cot, else the least infeasible). A speed whose
    neighbour has no trial yet waits for a later run.
@@ -142,7 +143,9 @@ def _warm_start(lib: LibrarySpec, speed: float) -> tuple[Path | None, str]:
         _, provenance = Gains.load_with_provenance(warm)
         return warm, str(provenance.get("warm_from", "?"))
     neighbour = lib.neighbour(speed)
-    if neighbour is None:
+    if lib.base_gains_of(speed) is not None:
+        gains, source = Gains.from_yaml(lib.base_gains_of(speed)), f"per_speed base gains {lib.base_gains_of(speed)}"
+    elif neighbour is None:
         gains, source = Gains.from_yaml(lib.template["base_gains"]), f"base gains {lib.template['base_gains']}"
     elif entry_path(lib, neighbour).is_file():
         gains, source = load_entry(entry_path(lib, neighbour))[0], f"entry {entry_path(lib, neighbour)}"

@@ -320,13 +320,16 @@ def evaluate(
     target_speed: float | None = None,
     rollout: Rollout | None = None,
     scores: Sequence[str] = (),
+    model_error: Mapping[str, Any] | None = None,
 ) -> Evaluation:
     """Score `gains` (a `walktune.Gains`) on `scenarios`, one rollout each.
 
     biped: a `walktune.Biped` (None: the default one); actuation: the mode of
     scenarios that do not name one; target_speed: m/s, for speed_error;
     rollout: the rollout function (see the module docstring); scores: the
-    expensive STABILITY_SCORES wanted (others are ignored). Deterministic
+    expensive STABILITY_SCORES wanted (others are ignored); model_error: keyword
+    options of `model_error_score` (draws, seed, duration, sigma, stop_below;
+    None: its defaults, `StudySpec.model_error_options`). Deterministic
     when the rollout is. Raises ValueError for an empty scenario list,
     RolloutError when a rollout raised, Interrupted on SIGINT/SIGTERM.
     """
@@ -346,7 +349,8 @@ def evaluate(
             from walktune.tuning.model_error_score import model_error_score
 
             extra["model_error"] = model_error_score(gains, sc, runs[i][1], rows[i],
-                                                     actuation=sc.actuation or actuation, fake=fake)
+                                                     actuation=sc.actuation or actuation, fake=fake,
+                                                     **dict(model_error or {}))
     return aggregate(rows, target_speed=target_speed, stability=extra)
 
 

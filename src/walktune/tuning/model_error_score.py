@@ -27,9 +27,22 @@ fall: the score is physics only. With a fake or injected rollout
 (testing), a deterministic stand-in: the scenario's survival (1.0 when it
 walked).
 
-Cost: about 0.4 s of CPU per draw of 6 s in `joints` (DRAWS = 20: ~8 s a
-trial), so a study computes it only when it names it, e.g.
+Cost: about 0.25 s of CPU per draw of 10 s in `joints` (DRAWS = 20 of 6 s:
+~3 s a trial), so a study computes it only when it names it, e.g.
 ``constraints: {model_error: {min: 1.0}}``.
+
+The defaults screen poorly: the falls under model error come from a few
+hard draws, the same ones for nearby gaits (draws 7, 8, 27, 68, 79 and 96
+of the check's seed 0 felled all three of speed_library_base.yaml and two
+library trials), and the first 20 draws of seed 1 hold none of them: those
+three gaits walked 20 of 20 there and 82, 87 and 88 of the check's 100
+(seed 1's 100 draws: 86 of 100 for the base gait). A study that needs the
+screen to predict the check names more draws, longer, in the constraint:
+``model_error: {min: 0.96, draws: 50, duration: 10, early_stop: true}``
+(`walktune.tuning.spec`), and with early_stop the draws are run in chunks
+of CHUNK and stop as soon as the bound min cannot be reached any more; the
+score is then walked / draws with the draws not run counted as falls (a
+lower bound, so the trial is infeasible exactly when the full run would be).
 """
 from __future__ import annotations
 
@@ -40,7 +53,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["DRAWS", "DURATION", "SEED", "SIGMA", "model_error_score", "model_error_tasks"]
+__all__ = ["CHUNK", "DRAWS", "DURATION", "SEED", "SIGMA", "model_error_score", "model_error_tasks"]
 
 #: Draws of the study score (the library's check runs 100).
 DRAWS = 20
@@ -50,6 +63,8 @@ SIGMA = 0.1
 SEED = 1
 #: Longest draw, s (module docstring).
 DURATION = 6.0
+#: Draws run between two looks at the early-stop bound (module docstring).
+CHUNK = 10
 #: Sampling step (s) of the nominal rollout for the positive-definite rule.
 _PD_DT = 0.01
 
@@ -85,10 +100,11 @@ def _coarse(result: Any) -> np.ndarray:
 
 def model_error_score(gains: Any, scenario: Any, result: Any, row: Mapping[str, Any], *, actuation: str,
                       fake: bool = False, draws: int = DRAWS, sigma: float = SIGMA, seed: int = SEED,
-                      duration: float = DURATION) -> float:
+                      duration: float = DURATION, stop_below: float | None = None) -> float:
     """The fraction of `draws` model-error draws of `gains` that walk
     min(scenario duration, duration) s from its start (module docstring). scenario: a `Scenario`; result: its
-    unperturbed RolloutResult; row: its metrics row (`Evaluation.scenarios`)."""
+    unperturbed RolloutResult; row: its metrics row (`Evaluation.scenarios`); stop_below: a fraction
+    (0-1) or None: stop once it cannot be reached, the draws not run counting as falls."""
     from walktune.experiments.runner import run_batch
     from walktune.sim.status import Status
     from walktune.tuning.evaluate import RolloutError
@@ -101,8 +117,16 @@ def model_error_score(gains: Any, scenario: Any, result: Any, row: Mapping[str, 
                               duration=min(scenario.duration, duration),
                               draws=draws, sigma=sigma, seed=seed, slope=math.radians(scenario.slope_deg),
                               nominal_q=_coarse(result))
-    summaries = run_batch(tasks, workers=1)
-    errors = [s for s in summaries if s.status == Status.ERROR]
-    if errors:
-        raise RolloutError(f"scenario {scenario.name}: model-error draw {errors[0].label} raised: {errors[0].reason}")
-    return sum(s.walked for s in summaries) / len(summaries)
+    step = len(tasks) if stop_below is None else CHUNK
+    walked = 0
+    for start in range(0, len(tasks), step):
+        summaries = run_batch(tasks[start:start + step], workers=1)
+        errors = [s for s in summaries if s.status == Status.ERROR]
+        if errors:
+            raise RolloutError(f"scenario {scenario.name}: model-error draw {errors[0].label} raised:"
+                               f" {errors[0].reason}")
+        walked += sum(s.walked for s in summaries)
+        left = len(tasks) - start - len(summaries)
+        if stop_below is not None and walked + left < stop_below * len(tasks) - 1e-9:
+            break
+    return walked / len(tasks)

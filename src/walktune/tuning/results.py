@@ -241,13 +241,15 @@ def check_export(study: Any, trial: Any, path: str | os.PathLike, *, rollout: An
     from walktune.tuning.evaluate import evaluate
 
     from walktune.tuning.evaluate import STABILITY_SCORES
+    from walktune.tuning.spec import screen_kwargs
 
     identity = _attrs(study)["identity"]
     named = {m for o in identity.get("objectives", []) for m in o.values()}
     named |= {c.get("metric") for c in identity.get("constraints", [])}
     evaluation = evaluate(Gains.from_yaml(path), study_scenarios(study), actuation=identity["actuation"],
                           target_speed=identity["target_speed"], rollout=rollout,
-                          scores=[n for n in STABILITY_SCORES if n in named])
+                          scores=[n for n in STABILITY_SCORES if n in named],
+                          model_error=screen_kwargs(identity.get("constraints", [])))
     # scores stored before the rename of `stability` to `stride_spread`
     stored = {("stride_spread" if k == "stability" else k): v for k, v in trial.user_attrs.get("scores", {}).items()}
     new = evaluation.scores()

@@ -37,6 +37,13 @@ written with it still resumes (its identity keeps the name as written). Constrai
 <= 0: ``target_speed``: speed_error - tol, with speed_error the mean over
 the scenarios of |v_i - value| (a scenario that did not walk counts as
 0 m/s); ``METRIC: {min: a}``: a - METRIC; ``METRIC: {max: b}``: METRIC - b.
+
+The model_error constraint also takes the options of its screen
+(`walktune.tuning.model_error_score`): ``model_error: {min: 0.96, draws: 50,
+seed: 1, duration: 10, sigma: 0.1, early_stop: true}`` (each optional;
+draws >= 1, seed >= 0, duration > 0 s, sigma >= 0; early_stop needs min:
+the draws stop once min cannot be reached). Given options are part of the
+study's identity; a study without them keeps its former identity.
 """
 from __future__ import annotations
 
@@ -64,6 +71,7 @@ __all__ = [
     "Objective",
     "StudySpec",
     "load_study_spec",
+    "screen_kwargs",
 ]
 
 #: Sampler names of a study file.
@@ -114,6 +122,8 @@ class Constraint:
     kind: str
     bound: float
     written: str = ""
+    #: model_error's screen options as written (module docstring), else empty
+    options: Mapping[str, Any] = field(default_factory=dict)
 
     def value(self, evaluation: Evaluation) -> float:
         x = float(getattr(evaluation, self.metric))
@@ -162,6 +172,12 @@ class StudySpec:
         used = {o.metric for o in self.objectives} | {c.metric for c in self.constraints}
         return tuple(n for n in STABILITY_SCORES if n in used)
 
+    @property
+    def model_error_options(self) -> dict[str, Any]:
+        """Keyword options of `model_error_score` from the model_error
+        constraint's screen options (`screen_kwargs`); {} when none."""
+        return screen_kwargs(self.identity()["constraints"])
+
     def identity(self) -> dict[str, Any]:
         """What a study in a storage is bound to (plain data): resuming it from a
         spec whose identity differs is refused. n_trials and storage are not
@@ -176,7 +192,8 @@ class StudySpec:
             "scenarios": [s.to_dict() for s in self.scenarios],
             "objectives": [{o.direction: o.written or o.metric} for o in self.objectives],
             "constraints": [
-                {"name": c.name, "metric": c.written or c.metric, "kind": c.kind, "bound": c.bound}
+                {"name": c.name, "metric": c.written or c.metric, "kind": c.kind, "bound": c.bound,
+                 **({"options": dict(c.options)} if c.options else {})}
                 for c in self.constraints
             ],
             "target_speed": self.target_speed,
@@ -276,14 +293,55 @@ def _constraints(top: Fields) -> tuple[tuple[Constraint, ...], float | None]:
             continue
         metric = _metric(cf, key, key)
         written = key if key in _DEPRECATED else ""
-        entry.check_keys(("min", "max"))
-        if not entry.data:
+        entry.check_keys(("min", "max") + (_SCREEN_KEYS if metric == "model_error" else ()))
+        if not set(entry.data) & {"min", "max"}:
             raise cf.error(key, "give min: and/or max:")
+        options = _screen_options(entry) if metric == "model_error" else {}
         for kind in ("min", "max"):
             if kind in entry:
                 # a deprecated spelling keeps its stored name, so that old studies resume
-                out.append(Constraint(f"{written or metric}.{kind}", metric, kind, entry.number(kind), written))
+                out.append(Constraint(f"{written or metric}.{kind}", metric, kind, entry.number(kind), written,
+                                      options))
     return tuple(out), target
+
+
+def screen_kwargs(constraints: list[Mapping[str, Any]]) -> dict[str, Any]:
+    """Keyword options of `model_error_score` from constraints as a study's
+    identity stores them ({name, metric, kind, bound[, options]}): draws,
+    seed, duration, sigma of the model_error constraint's options, and
+    stop_below (its min bound) when early_stop; {} when it has none."""
+    for c in constraints:
+        if c.get("metric") == "model_error" and c.get("options"):
+            out = {k: v for k, v in c["options"].items() if k != "early_stop"}
+            if c["options"].get("early_stop"):
+                out["stop_below"] = next(float(x["bound"]) for x in constraints
+                                         if x.get("metric") == "model_error" and x.get("kind") == "min")
+            return out
+    return {}
+
+
+#: The screen options of the model_error constraint (module docstring).
+_SCREEN_KEYS = ("draws", "seed", "duration", "sigma", "early_stop")
+
+
+def _screen_options(entry: Fields) -> dict[str, Any]:
+    """The validated screen options of a model_error constraint (as written, typed)."""
+    out: dict[str, Any] = {}
+    for key, minimum in (("draws", 1), ("seed", 0)):
+        if key in entry:
+            out[key] = _integer(entry, key, None, minimum)
+    if "duration" in entry:
+        out["duration"] = entry.number("duration", min=1e-3)
+    if "sigma" in entry:
+        out["sigma"] = entry.number("sigma", min=0.0)
+    if "early_stop" in entry:
+        value = entry.raw("early_stop")
+        if not isinstance(value, bool):
+            raise entry.error("early_stop", "expected true or false", value)
+        if value and "min" not in entry:
+            raise entry.error("early_stop", "needs min: (the bound the draws stop at)", value)
+        out["early_stop"] = value
+    return out
 
 
 def _sampler(top: Fields, n_objectives: int) -> tuple[str, dict[str, Any]]:
