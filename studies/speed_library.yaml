@@ -9,12 +9,16 @@
 #     draws (Fig. 12; verified, with early stop). The study screens for it:
 #     its constraint model_error (walktune.tuning.model_error_score) asks all
 #     20 draws of another seed (1) to walk 6 s from fig4, so the 100-draw check
-#     (seed 0) is run on draws the search has never seen.
-# One pycma study per speed, started for 0.81 m/s from speed_library_base.yaml
-# (configs/gains/tuned_efficient.yaml, the CMA-ES best at 0.81 m/s, with half
-# its stance ankle damping b_d4@1: cot_positive 0.1735 instead of 0.186), with a
-# small step, then outwards, each speed from its neighbour's result. Only verified entries are exported, to
-# configs/gains/speeds/vX.XX.yaml.
+#     (seed 0) is run on draws the search has never seen. That screen's draws hold
+#     none of the hard draws (three 0.81 gaits walked 20/20 there, 82-88/100 in the
+#     check), so 0.81 m/s (per_speed) screens on 60 draws of 10 s, at most 3 falls.
+# One pycma study per speed, 0.81 m/s first, with a small step, then outwards,
+# each speed from its neighbour's result. 0.81 starts from speed_library_start_v0.81.yaml
+# (trial 39 of the previous build's 0.81 study, itself started from
+# speed_library_base.yaml: configs/gains/tuned_efficient.yaml, the CMA-ES best
+# at 0.81 m/s, with half its stance ankle damping b_d4@1) and asks both push
+# margins >= 370 N, to dominate Table II's best joints gait. Only verified
+# entries are exported, to configs/gains/speeds/vX.XX.yaml.
 #
 # Run (both cores; it resumes where it stopped, --timeout S bounds the run):
 #   walktune library studies/speed_library.yaml --workers 2

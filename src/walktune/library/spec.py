@@ -158,7 +158,7 @@ class LibrarySpec:
         return None if value is None else float(value)
 
     def base_gains_of(self, speed: float) -> str | None:
-        """The warm-start gain file (absolute) that per_speed gives `speed`, or None."""
+        """The warm-start gain file that per_speed gives `speed` (resolved against the library file's folder), or None."""
         return self._override(speed).get("base_gains")
 
     def _override(self, speed: float) -> dict[str, Any]:
