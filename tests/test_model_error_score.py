@@ -134,3 +134,41 @@ def test_early_stop_keeps_the_verdict_of_the_full_run_and_stops_at_the_first_fal
             decisive = [i for i, ok in enumerate(pattern) if not ok][3]   # the 4th fall: 57 of 60 can no longer walk
             assert len(ran) == min(60, (decisive // mes.CHUNK + 1) * mes.CHUNK) and score <= full
     assert verdicts == {True, False}
+
+
+def test_a_studys_screen_options_reach_every_scoring_of_it(tmp_path, monkeypatch):
+    """The model_error constraint's screen options go to model_error_score
+    in the study's trials and again, read from the stored identity, when an
+    exported trial is re-checked (`check_export`) or marked on a front
+    (`pareto.evaluate_mark`)."""
+    from walktune.tuning import pareto
+    from walktune.tuning.results import check_export, export_trial, load_study
+    from walktune.tuning.spec import load_study_spec
+    from walktune.tuning.study import run_study
+
+    seen = []
+    real = mes.model_error_score
+
+    def recording(*args, **kwargs):
+        seen.append({k: kwargs.get(k) for k in ("draws", "seed", "duration", "stop_below")})
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(mes, "model_error_score", recording)
+    path = tmp_path / "s.yaml"
+    path.write_text(
+        f"name: screened\nbase_gains: {GAINS}\nn_trials: 2\nsampler: random\nstorage: {tmp_path / 's.log'}\n"
+        "space: {th_b: {low: 80, high: 90}}\nscenarios: [{initial: fig4, duration: 10}]\n"
+        "objectives: [{minimize: cot}, {minimize: floquet_max}]\n"
+        "constraints: {model_error: {min: 0.95, draws: 60, seed: 1, duration: 10, early_stop: true}}\n")
+    spec = load_study_spec(path)
+    run_study(spec, progress=False, rollout=fake_rollout)
+    want = {"draws": 60, "seed": 1, "duration": 10.0, "stop_below": 0.95}
+    assert len(seen) == 2 and all(s == want for s in seen)
+    study = load_study("screened", spec.storage)
+    trial = study.trials[0]
+    out = tmp_path / "t.yaml"
+    export_trial(study, trial, out, rollout=fake_rollout)
+    seen.clear()
+    assert check_export(study, trial, out, rollout=fake_rollout) == {}
+    pareto.evaluate_mark(study, Gains.from_yaml(out), label="t", source=str(out), rollout=fake_rollout)
+    assert seen == [want, want]

@@ -37,8 +37,10 @@ exception inside a rollout is scored with a documented finite penalty:
   stable fixed point gets the finite penalties of that module.
 - model_error (`walktune.tuning.model_error_score`): the fraction of 20
   seeded draws of the Fig. 12 model error that walk the first 6 s of the
-  stability scenario (0 when it did not walk). Expensive too (~8 s),
-  computed only when asked.
+  stability scenario (0 when it did not walk), or of the draws, seed and
+  duration that the study's model_error constraint names
+  (`evaluate(model_error=...)`). Expensive too (seconds), computed only
+  when asked.
 
 What is physics is scored: falls, stalls, divergence and chattering are
 statuses of the RolloutResult. An exception raised inside a rollout is not
