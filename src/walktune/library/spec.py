@@ -333,7 +333,13 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
             try:
                 studies[speed] = load_study_spec(generated)
             except ConfigError as exc:  # name the library file, not the generated one
-                raise ConfigError(str(exc).replace(os.fspath(generated), source)) from None
+                text = str(exc)
+                key = next((k for k in spec._override(speed).get("constraints", {})
+                            if text.startswith(f"{generated}: constraints.{k}")), None)
+                if key is not None:  # a per_speed constraint: name its place in the library file
+                    label = next(k for k in (top.raw("per_speed") or {}) if abs(float(k) - speed) < 1e-9)
+                    text = text.replace(f"{generated}: constraints.", f"{generated}: per_speed.{label}.constraints.", 1)
+                raise ConfigError(text.replace(os.fspath(generated), source)) from None
     study = studies[first]
     if study.multi_objective or study.objectives[0].metric != "cot" or study.directions[0] != "minimize":
         raise top.error("objectives", "the library minimizes cot (cot_positive): give [{minimize: cot}]")
