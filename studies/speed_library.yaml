@@ -78,6 +78,13 @@ constraints:                                   # the library adds target_speed: 
   survival_time: {min: 1.0}                    # every start walks the whole 10 s
   floquet_max: {max: 0.8}                      # spectral radius of the stride map at its fixed point
   model_error: {min: 1.0}                      # all 20 screening draws of the Fig. 12 model error walk
+refine:                                        # each exported entry refined by `walktune optimize` (IPOPT on the
+  rounds: 8                                    # periodic gait), kept only if cheaper and it passes every check
+  max_iter: 4                                  # IPOPT iterations per round
+  space: study                                 # the gains of space: above, each within a trust region
+  trust: 0.2                                   # +-20 % of the entry's value (within space:'s bounds)
+  trust_deg: 3                                 # angles +-3 deg
+  speed_tol: 0.02                              # m/s: the optimiser's band (inside speed_tol's 0.03, which it checks)
 verify:
   candidates: 10                               # best feasible trials checked per speed, best cot first
   pushes: {force: 200, duration: 0.2, sim_duration: 25, window: 10}   # N, s, s, s (Fig. 11)

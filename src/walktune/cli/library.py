@@ -77,7 +77,9 @@ def run(args: argparse.Namespace) -> int:
         if unknown:
             raise ConfigError(f"--speeds = {unknown[0]:g}: not a speed of {args.library}"
                               f" ({', '.join(f'{s:g}' for s in sorted(lib.speeds))})")
-    command = " ".join(["walktune", "library"] + sys.argv[2:]) if sys.argv[1:2] == ["library"] else \
+    # the command as typed (after global options such as -v), else its equivalent
+    at = sys.argv.index("library") if "library" in sys.argv[1:] else -1
+    command = " ".join(["walktune", "library"] + sys.argv[at + 1:]) if at > 0 else \
         f"walktune library {args.library} --workers {args.workers}"
     start = time.monotonic()
     outcomes = build_library(lib, speeds=args.speeds, workers=args.workers, timeout=args.timeout,
@@ -85,6 +87,8 @@ def run(args: argparse.Namespace) -> int:
     for o in outcomes:
         extra = f" -> {o.entry}" if o.entry else ""
         print(f"{o.speed:.2f} m/s: {o.status} ({o.trials} trials, {o.feasible} feasible, {o.elapsed:.0f} s){extra}")
+        if o.refine:
+            print(f"    refine: {o.refine}")
         for c in o.candidates:
             print(f"    trial #{c['trial']} (cot {c['cot']:.4f}): "
                   + "; ".join(f"{k['name']}: {k['summary']}" for k in c["checks"]))

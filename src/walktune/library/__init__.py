@@ -5,6 +5,9 @@
   (Fig. 11 pushes, Fig. 12 model error with early stop).
 - `walktune.library.build`: warm-started studies per speed, candidates,
   verification, export to configs/gains/speeds/vX.XX.yaml.
+- `walktune.library.refine`: the refine stage, an entry refined by
+  `walktune optimize` in a trust region, kept only if cheaper and passing
+  every check.
 - `walktune.library.report`: the table of `walktune library --report`.
 """
 from walktune.library.build import SpeedOutcome, build_library, export_entry, load_entry

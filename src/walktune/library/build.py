@@ -24,6 +24,15 @@ distance from it; `LibrarySpec.speeds`):
    WORK_DIR/verified/vX.XX/trialN.json, so that a resumed build never runs a
    check twice. The first candidate that passes is measured and exported.
 
+5. Refine (when the file's refine: or per_speed's asks,
+   `walktune.library.refine`): the exported entry is refined by `walktune
+   optimize` within a trust region and re-checked; the refined gains
+   replace it only if they cost less and pass every check, and the entry
+   records either outcome (an entry refined with the current settings is
+   not refined again; WORK_DIR/refined/vX.XX.json holds the stage's
+   progress). An entry exported before refine: was set is refined by the
+   next build.
+
 Only verified entries are exported. Every step writes atomically, so an
 interrupted build (Ctrl-C, --timeout) resumes where it stopped.
 """
@@ -53,7 +62,8 @@ class SpeedOutcome:
     'already exported', 'no verified candidate', 'no feasible trial',
     'waiting for neighbour', 'timeout'), study name, COMPLETE trials,
     feasible trials, candidates [{trial, cot, checks: [CheckResult as dict]}],
-    the entry file (or None), elapsed s, warm-start source."""
+    the entry file (or None), elapsed s, warm-start source, refine: what
+    this run's refine stage did to the entry ('' when it did not run)."""
 
     speed: float
     status: str
@@ -64,6 +74,7 @@ class SpeedOutcome:
     entry: str | None = None
     elapsed: float = 0.0
     warm_from: str = ""
+    refine: str = ""
 
 
 def entry_path(lib: LibrarySpec, speed: float) -> Path:
@@ -83,7 +94,7 @@ def _fmt(x: Any, digits: int = 4) -> str:
 
 
 def entry_header(speed: float, actuation: str, figures: dict[str, Any], checks: Sequence[CheckResult],
-                 command: str) -> str:
+                 command: str, refine: dict[str, Any] | None = None) -> str:
     """The comment block at the top of an entry: its measured figures and the command that made it."""
     per = figures["per_start"]
     speeds = ", ".join(f"{name} {_fmt(p['speed'])}" for name, p in per.items())
@@ -97,14 +108,19 @@ def entry_header(speed: float, actuation: str, figures: dict[str, Any], checks: 
         f"worst |torque| {_fmt(figures['peak_torque'])} N m.",
     ]
     lines += [f"check {c.name}: {c.summary}" for c in checks]
+    if refine is not None:
+        from walktune.library.refine import header_line
+
+        lines.append(header_line(refine))
     lines.append(f"made by: {command}")
     return "".join(f"# {line}\n" for line in lines)
 
 
 def export_entry(lib: LibrarySpec, speed: float, gains: Any, figures: dict[str, Any], checks: Sequence[CheckResult],
-                 *, study: str, trial: int, command: str) -> Path:
+                 *, study: str, trial: int, command: str, refine: dict[str, Any] | None = None) -> Path:
     """Write OUT_DIR/vX.XX.yaml atomically: the header, then the gain file
-    with provenance (study, trial, and under 'library' the same figures)."""
+    with provenance (study, trial, and under 'library' the same figures;
+    refine: the refine stage's record, `walktune.library.refine`)."""
     import tempfile
     from dataclasses import replace
 
@@ -117,14 +133,39 @@ def export_entry(lib: LibrarySpec, speed: float, gains: Any, figures: dict[str, 
         "library": {"speed": float(speed), "actuation": lib.actuation, "speed_tol": lib.speed_tol,
                     "figures": figures, "checks": [asdict(c) for c in checks], "command": command},
     }
+    if refine is not None:
+        provenance["library"]["refine"] = {k: v for k, v in refine.items() if k != "start"}
     named = replace(gains, name=f"speed_library_{speed_label(speed)}",
                     description=f"walktune speed library entry for {speed:.2f} m/s in {lib.actuation}")
     with tempfile.TemporaryDirectory() as tmp:
         body = Path(tmp) / "entry.yaml"
         named.to_yaml(body, provenance=provenance)
         text = body.read_text()
-    write_text_atomic(path, entry_header(speed, lib.actuation, figures, checks, command) + text)
+    write_text_atomic(path, entry_header(speed, lib.actuation, figures, checks, command, refine) + text)
     return path
+
+
+def _refine_stage(lib: LibrarySpec, speed: float, checks: Any, rollout: Any, command: str, refiner: Any) -> str:
+    """Run the refine stage on the exported entry of `speed` and export
+    its outcome (the refined gains, or the entry as it was, with the
+    record); returns the record's reason."""
+    import tempfile
+
+    from walktune.controller.gains import Gains
+    from walktune.library.refine import refine_entry
+    from walktune.tuning.spec import load_study_spec
+
+    path = entry_path(lib, speed)
+    with tempfile.TemporaryDirectory() as tmp:  # the speed's scenarios, without touching its study file
+        scenarios = load_study_spec(lib.study_file(speed, path, folder=tmp)).scenarios
+    outcome = refine_entry(lib, speed, entry=path, checks=checks, scenarios=scenarios, refiner=refiner,
+                           rollout=rollout, command=command)
+    _, provenance = Gains.load_with_provenance(path)
+    meta = provenance["library"]
+    export_entry(lib, speed, outcome.gains, outcome.figures, outcome.checks, study=provenance.get("study", ""),
+                 trial=provenance.get("trial", -1), command=meta["command"], refine=outcome.record)
+    return outcome.record["reason"]
+
 
 
 def _best_trial(study: Any) -> Any | None:
@@ -245,7 +286,7 @@ def _verify(lib: LibrarySpec, speed: float, study: Any, trial: Any, checks: Any,
 
 def build_library(lib: LibrarySpec, *, speeds: Sequence[float] | None = None, workers: int = 1,
                   timeout: float | None = None, progress: bool = True, rollout: Any = None, checks: Any = None,
-                  command: str = "walktune library") -> list[SpeedOutcome]:
+                  command: str = "walktune library", refiner: Any = None) -> list[SpeedOutcome]:
     """Build or resume the library (module docstring); returns one outcome per speed.
 
     speeds: a subset of the library's (default: all), built in the library's
@@ -253,8 +294,10 @@ def build_library(lib: LibrarySpec, *, speeds: Sequence[float] | None = None, wo
     after it); rollout: the rollout function of the studies and
     measurements (None: the simulator); checks: an object whose
     run(gains) -> [CheckResult] does the expensive checks (None:
-    `SimulatorChecks` of the file's verify: section).
+    `SimulatorChecks` of the file's verify: section); refiner: the refine
+    stage's optimiser (None: `walktune.library.refine.optimize_refiner`).
     """
+    from walktune.library.refine import done_by
     from walktune.tuning.results import load_study
     from walktune.tuning.spec import load_study_spec
     from walktune.tuning.study import run_study
@@ -271,6 +314,10 @@ def build_library(lib: LibrarySpec, *, speeds: Sequence[float] | None = None, wo
         outcomes.append(out)
         if entry_path(lib, speed).is_file():
             out.status, out.entry = "already exported", os.fspath(entry_path(lib, speed))
+            if not done_by(load_entry(entry_path(lib, speed))[1], lib, speed) and (remaining is None or remaining > 0):
+                out.refine = _refine_stage(lib, speed, checks, rollout, command, refiner)
+                out.elapsed = time.monotonic() - t0
+                _save_status(lib, out)
             continue
         if remaining is not None and remaining <= 0:
             continue
@@ -306,6 +353,8 @@ def build_library(lib: LibrarySpec, *, speeds: Sequence[float] | None = None, wo
                 path = export_entry(lib, speed, gains, figures, results, study=spec.name, trial=trial.number,
                                     command=command)
                 out.status, out.entry = "exported", os.fspath(path)
+                if lib.refine_of(speed) is not None and (timeout is None or time.monotonic() - start < timeout):
+                    out.refine = _refine_stage(lib, speed, checks, rollout, command, refiner)
                 break
         out.elapsed = time.monotonic() - t0
         _save_status(lib, out)

@@ -32,6 +32,16 @@ Layout: a study file (`walktune.tuning.spec`) without `name:`-per-speed,
                                       # the warm start (a gain file relative to
                                       # THIS file's folder) instead of base_gains
                                       # or the neighbour's result
+    refine:                           # optional (false or absent: off): each
+      rounds: 2                       # exported entry refined by `walktune
+      max_iter: 10                    # optimize` (rounds x max_iter IPOPT
+      space: study                    # iterations; study: space:'s gains, or
+      trust: 0.2                      # all) within +-trust of its values,
+      trust_deg: 3                    # angles +-trust_deg, at its speed in a
+      speed_tol: 0.02                 # band (default speed_tol); initial:,
+                                      # max_time: too; kept only if cheaper and
+                                      # passing every check (`walktune.library.refine`);
+                                      # per_speed's refine: false / {...} overrides it
     verify:                           # the expensive checks, on the best
       candidates: 3                   # feasible trials, cheapest check first
       pushes: {force: 200, duration: 0.2, sim_duration: 25, window: 10}
@@ -59,7 +69,7 @@ from walktune.errors import ConfigError
 __all__ = ["LibrarySpec", "ModelErrorCheck", "PushCheck", "load_library_spec", "speed_label"]
 
 _OWN_KEYS = ("speeds", "first_speed", "speed_tol", "trials_per_speed", "trials_from_entry", "work_dir", "out_dir",
-             "per_speed", "verify")
+             "per_speed", "verify", "refine")
 _STUDY_KEYS = ("description", "base_gains", "actuation", "seed", "sampler", "space", "scenarios", "objectives",
                "constraints")
 
@@ -118,6 +128,8 @@ class LibrarySpec:
     trials_from_entry: int | None = None
     #: {speed: {"sampler": {...}, "trials": int, "candidates": int, "min_push_margin": N}} (per_speed:, validated)
     per_speed: dict[float, dict[str, Any]] = field(default_factory=dict, repr=False)
+    #: the refine: block (`walktune.library.refine.RefineSettings`), None when off
+    refine: Any = None
 
     @property
     def actuation(self) -> str:
@@ -155,6 +167,17 @@ class LibrarySpec:
     def min_push_margin(self, speed: float) -> float | None:
         """N: the push margin both ways a candidate at `speed` must reach (per_speed's), or None."""
         value = self._override(speed).get("min_push_margin")
+        return None if value is None else float(value)
+
+    def refine_of(self, speed: float) -> Any:
+        """The refine stage's settings at `speed` (per_speed's refine: over the
+        file's), a `walktune.library.refine.RefineSettings`, or None (off)."""
+        return self._override(speed).get("refine", self.refine)
+
+    def constraint_max(self, speed: float, metric: str) -> float | None:
+        """The `max:` of the study constraint `metric` at `speed` (per_speed's over the file's), or None."""
+        cons = {**(self.template.get("constraints") or {}), **self._override(speed).get("constraints", {})}
+        value = (cons.get(metric) or {}).get("max")
         return None if value is None else float(value)
 
     def base_gains_of(self, speed: float) -> str | None:
@@ -205,10 +228,10 @@ def _sub(fields: Fields, key: str) -> Fields:
     return fields.mapping(key) if key in fields else Fields({}, fields.source, fields.path(key))
 
 
-_PER_SPEED_KEYS = ("sampler", "trials", "candidates", "min_push_margin", "constraints", "base_gains")
+_PER_SPEED_KEYS = ("sampler", "trials", "candidates", "min_push_margin", "constraints", "base_gains", "refine")
 
 
-def _per_speed(top: Fields, speeds: tuple[float, ...]) -> dict[float, dict[str, Any]]:
+def _per_speed(top: Fields, speeds: tuple[float, ...], speed_tol: float, refine: Any) -> dict[float, dict[str, Any]]:
     """The validated per_speed: mapping {speed: {"sampler": {...}, "trials": int, ...}}
     (base_gains resolved against the library file's folder; constraints
     checked again through the generated study, `load_library_spec`)."""
@@ -253,6 +276,11 @@ def _per_speed(top: Fields, speeds: tuple[float, ...]) -> dict[float, dict[str, 
         margin = value.get("min_push_margin", 0.0)
         if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not 0 <= margin < 1e5:
             raise top.error(f"{name}.min_push_margin", "expected a force in N, >= 0", margin)
+        if "refine" in value:  # false: off at this speed; true or a mapping: over the file's refine:
+            from walktune.library.refine import parse_refine
+
+            value["refine"] = parse_refine(value["refine"], source=top.source, where=f"{name}.refine",
+                                           speed_tol=speed_tol, base=refine)
         out[speed] = value
     return out
 
@@ -317,11 +345,14 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
                                   mf.number("duration", default=10.0, min=1.0),
                                   mf.string("initial", default="fig4", choices=list(load_initial_states())))
     order = tuple(sorted(speeds, key=lambda v: (abs(v - first), v)))
+    from walktune.library.refine import parse_refine
+
+    refine = parse_refine(top.raw("refine", None), source=source, where="refine", speed_tol=tol)
     spec = LibrarySpec(name=name, source=source, template=template, speeds=order, first_speed=first,
                        speed_tol=tol, trials_per_speed=trials,
                        work_dir=Path(top.string("work_dir", default=os.path.join("results", "library"))),
                        out_dir=out_dir, candidates=candidates, pushes=pushes, model_error=model_error,
-                       trials_from_entry=from_entry, per_speed=_per_speed(top, speeds))
+                       trials_from_entry=from_entry, per_speed=_per_speed(top, speeds, tol, refine), refine=refine)
     import tempfile
 
     from walktune.tuning.spec import load_study_spec

@@ -1,0 +1,362 @@
+"""The library's refine stage: an exported entry refined by `walktune optimize`, kept only if it still passes.
+
+Issue 10: each speed's search is warm-started from its neighbour's result
+"and then refined by `walktune optimize`". Unconstrained gradient
+refinement trades robustness for efficiency (issue 9: the optimized_joints
+gait, cot 0.1688, fails the library's model-error and push checks), so the
+stage is local and checked:
+
+1. Trust region: the gains of the library's `space:` (or `all`, the
+   optimiser's own selection), each bounded to +-trust (relative) of the
+   entry's value, angles to +-trust_deg, within the space's own bounds;
+   written to WORK_DIR/refined/vX.XX.space.yaml, the `--space` of the
+   equivalent `walktune optimize` command.
+2. The optimiser (`walktune.optimize.refine`) from the entry's gains, at
+   the entry's speed and speed band, `rounds` x `max_iter` IPOPT
+   iterations; its result is recorded in WORK_DIR/refined/vX.XX.json at
+   once, so a resumed build never runs it again.
+3. The refined gains are measured (`verify.measure`) and checked in order,
+   stopping at the first that fails: cost (cot_positive below the
+   entry's), starts (every start walks within +-speed_tol), floquet_max
+   (the library's constraint), push_margin (per_speed's
+   min_push_margin), then the expensive checks (Fig. 11 pushes, Fig. 12
+   model error). All pass: the refined gains replace the entry. Otherwise
+   the entry stays as the study found it. Either way the entry's header
+   and provenance say what was tried, with which settings, and why it
+   was or was not taken.
+
+The refiner is injectable (`walktune.testing.refiner` holds test doubles):
+refiner(gains=, space_file=, speed=, speed_tol=, actuation=, initial=,
+verify_initials=, settings=) -> RefinerResult.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shlex
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from typing import Any
+
+from walktune.config import Fields, dump_yaml, write_text_atomic
+from walktune.errors import ConfigError
+from walktune.library.verify import CheckResult
+
+__all__ = ["RefineOutcome", "RefineSettings", "RefinerResult", "done_by", "header_line", "optimize_refiner",
+           "parse_refine", "refine_entry", "trust_space"]
+
+_KEYS = ("rounds", "max_iter", "trust", "trust_deg", "space", "speed_tol", "initial", "max_time")
+
+
+@dataclass(frozen=True)
+class RefineSettings:
+    """The `refine:` block: rounds and max_iter (IPOPT iterations per round)
+    of `walktune optimize`; trust: relative half-width of each gain's bounds
+    around the entry's value; trust_deg: degrees, for angles; space: 'study'
+    (the library's space: entries) or 'all' (`walktune optimize --space
+    all`); speed_tol: m/s, the optimiser's band (None: the library's);
+    initial: its start state (None: the first scenario's); max_time: s of
+    IPOPT wall time (None: no limit)."""
+
+    rounds: int = 2
+    max_iter: int = 10
+    trust: float = 0.2
+    trust_deg: float = 3.0
+    space: str = "study"
+    speed_tol: float | None = None
+    initial: str | None = None
+    max_time: float | None = None
+
+
+def parse_refine(value: Any, *, source: str, where: str, speed_tol: float,
+                 base: RefineSettings | None = None) -> RefineSettings | None:
+    """The validated `refine:` value at `where` of file `source`: false or
+    absent (None) -> None (off); true -> `base` or the defaults; a mapping
+    of _KEYS -> those over `base` (or the defaults). speed_tol: the
+    library's, the largest band allowed. One-line ConfigError naming file,
+    field and value otherwise."""
+    if value is None or value is False:
+        return None
+    start = base or RefineSettings()
+    if value is True:
+        return start
+    if not isinstance(value, dict) or not value:
+        raise ConfigError(f"{source}: {where} = {value!r}: expected false, true or a mapping with "
+                          f"{', '.join(_KEYS)}")
+    f = Fields(value, source, where)
+    f.check_keys(_KEYS)
+    out = {}
+    for key in ("rounds", "max_iter"):
+        if key in f:
+            n = f.raw(key)
+            if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+                raise f.error(key, "expected a whole number >= 1", n)
+            out[key] = n
+    if "trust" in f:
+        t = f.number("trust", min=0.0)
+        if not 0.0 < t < 1.0:
+            raise f.error("trust", "expected a fraction in (0, 1), e.g. 0.2 for +-20 %", f.raw("trust"))
+        out["trust"] = t
+    if "trust_deg" in f:
+        d = f.number("trust_deg", min=0.0, max=30.0)
+        if d <= 0:
+            raise f.error("trust_deg", "expected degrees > 0, e.g. 3", f.raw("trust_deg"))
+        out["trust_deg"] = d
+    if "space" in f:
+        out["space"] = f.string("space", choices=("study", "all"))
+    if "speed_tol" in f:
+        out["speed_tol"] = f.number("speed_tol", min=0.0, max=speed_tol,
+                                    hint=f"within the library's speed_tol {speed_tol:g} m/s")
+    if "initial" in f:
+        from walktune.config import load_initial_states
+
+        out["initial"] = f.string("initial", choices=list(load_initial_states()))
+    if "max_time" in f:
+        t = f.number("max_time", min=0.0)
+        if t <= 0:
+            raise f.error("max_time", "expected seconds > 0", f.raw("max_time"))
+        out["max_time"] = t
+    from dataclasses import replace
+
+    return replace(start, **out)
+
+
+@dataclass(frozen=True)
+class RefinerResult:
+    """values: the refined entries {flat name: value} (flat units, degrees
+    for angles), None when the optimiser verified nothing; summary: one
+    line; info: plain numbers and text (IPOPT status, iterations, s, ...)."""
+
+    values: dict[str, float] | None
+    summary: str
+    info: dict[str, Any]
+
+
+#: refiner(gains=, space_file=, speed=, speed_tol=, actuation=, initial=, verify_initials=, settings=)
+Refiner = Callable[..., RefinerResult]
+
+
+@dataclass
+class RefineOutcome:
+    """What the stage did to one entry: accepted (the refined gains replace
+    it), gains/figures/checks of the entry to export (refined or the
+    original ones), record: the provenance block (settings, command,
+    refiner, refined figures and checks, reason)."""
+
+    accepted: bool
+    gains: Any
+    figures: dict[str, Any]
+    checks: list[CheckResult]
+    record: dict[str, Any]
+
+
+def trust_space(gains: Any, *, settings: RefineSettings, space: dict[str, Any] | None) -> dict[str, dict[str, float]]:
+    """{name: {low, high}}: each gain of `space` (the library's space:
+    mapping, or None for the optimiser's `all` selection against Table II)
+    bounded to value*(1 +- trust), angles value +- trust_deg, within that
+    space's own bounds. Entries whose bounds collapse (a zero gain) are
+    left out (fixed)."""
+    from walktune.optimize.selection import _is_angle
+
+    if space is None:
+        from walktune.config import repo_configs_dir
+        from walktune.controller.gains import Gains
+        from walktune.optimize.selection import select_all
+
+        sel = select_all(start=gains, reference=Gains.from_yaml(repo_configs_dir() / "gains" / "table2.yaml"))
+        bounds = {n: (lo, hi) for n, lo, hi in zip(sel.names, sel.low, sel.high)}
+    else:
+        bounds = {n: (float(v["low"]), float(v["high"])) for n, v in space.items()}
+    out = {}
+    for name, (lo, hi) in bounds.items():
+        v = float(gains.get(name))
+        if _is_angle(name):
+            a, b = v - settings.trust_deg, v + settings.trust_deg
+        else:
+            a, b = v * (1 - settings.trust), v * (1 + settings.trust)
+        a, b = max(a, lo), min(b, hi)
+        if b - a > 1e-9 * max(1.0, abs(v)):
+            out[name] = {"low": float(a), "high": float(b)}
+    return out
+
+
+def optimize_refiner(*, gains: Any, space_file: str, speed: float, speed_tol: float, actuation: str, initial: str,
+                     verify_initials: Sequence[str], settings: RefineSettings) -> RefinerResult:
+    """`walktune optimize` through its API (`walktune.optimize.refine.refine`):
+    the selection of `space_file`, from `initial`, verified from it and
+    `verify_initials` too."""
+    import logging
+
+    import numpy as np
+
+    import walktune as wt
+    from walktune.config import repo_configs_dir
+    from walktune.controller.gains import Gains
+    from walktune.optimize import StartGaitError, load_selection, refine
+
+    log = logging.getLogger(__name__)
+    table2 = Gains.from_yaml(repo_configs_dir() / "gains" / "table2.yaml")
+    selection = load_selection(spec=space_file, start=gains, reference=table2)
+    others = {n: np.asarray(wt.initial_state(n), float) for n in verify_initials if n != initial}
+
+    def progress(it, f, viol):
+        log.info("refine: iter %d objective %.6f violation %.3e", it, f, viol)
+
+    try:
+        res = refine(biped=wt.Biped.default(), gains=gains, selection=selection, actuation=actuation,
+                     q0=np.asarray(wt.initial_state(initial), float), start_name=initial, speed=speed,
+                     speed_tol=speed_tol, max_iter=settings.max_iter, rounds=settings.rounds,
+                     max_time=settings.max_time, verify_initials=others, progress=progress)
+    except StartGaitError as exc:
+        return RefinerResult(None, f"the entry's gait from {initial} gives no stride to optimise: {exc}", {})
+    info = {"ipopt_status": res.status, "iterations": int(res.iterations), "seconds": float(res.seconds),
+            "nlp_start_cot": float(res.nlp_start_cot), "nlp_cot": float(res.nlp_cot), "candidate": res.candidate,
+            "floquet_max_nlp": float(res.floquet_max)}
+    if "total" in res.timing:
+        info["cpu_seconds"] = float(res.timing["total"][1])
+    if not res.verified:
+        why = "; ".join(res.verification.reasons) if res.verification is not None else "no candidate simulated"
+        return RefinerResult(None, f"IPOPT {res.status} after {res.iterations} iterations; nothing verified ({why})",
+                             info)
+    sim = res.verification.sim
+    info.update(sim_cot_positive=float(sim["cot_positive"]), sim_speed=float(sim["speed"]))
+    values = {n: float(v) for n, v in zip(selection.names, res.values)}
+    return RefinerResult(values, (f"IPOPT {res.status} after {res.iterations} iterations; verified {res.candidate}:"
+                                  f" cot_positive {sim['cot_positive']:.4f} at {sim['speed']:.4f} m/s (from {initial})"),
+                         info)
+
+
+def _check(name: str, ok: bool, summary: str, **figures: Any) -> CheckResult:
+    return CheckResult(name, bool(ok), summary, figures)
+
+
+def _cheap_checks(lib: Any, speed: float, figures: dict[str, Any], entry_cot: float) -> list[CheckResult]:
+    """cost, starts, floquet_max, push_margin from the refined gains' figures, stopping at the first failure."""
+    out = []
+    cot = figures.get("cot_positive")
+    out.append(_check("cost", cot is not None and cot < entry_cot,
+                      f"cot_positive {cot if cot is None else f'{cot:.4f}'} against the entry's {entry_cot:.4f}"
+                      " (must be lower)", cot=cot, entry=entry_cot))
+    if not out[-1].passed:
+        return out
+    tol = lib.speed_tol
+    bad = [f"{n} {p['status']} {p['speed'] or 0:.3f} m/s" for n, p in figures["per_start"].items()
+           if p["status"] != "walking" or p["speed"] is None or abs(p["speed"] - speed) > tol]
+    out.append(_check("starts", not bad, f"every start within +-{tol:g} m/s of {speed:.2f}" if not bad
+                      else f"outside +-{tol:g} m/s of {speed:.2f}: {', '.join(bad)}"))
+    if not out[-1].passed:
+        return out
+    fq_max = lib.constraint_max(speed, "floquet_max")
+    if fq_max is not None:
+        fq = figures.get("floquet_max")
+        out.append(_check("floquet_max", fq is not None and fq <= fq_max,
+                          f"floquet_max {fq if fq is None else f'{fq:.3f}'} (<= {fq_max:g} needed)",
+                          floquet_max=fq, max=fq_max))
+        if not out[-1].passed:
+            return out
+    need = lib.min_push_margin(speed)
+    if need is not None:
+        fwd, bwd = figures.get("push_forward") or 0.0, figures.get("push_backward") or 0.0
+        out.append(_check("push_margin", min(fwd, bwd) >= need,
+                          f"push margins {fwd:.0f} / {bwd:.0f} N (forward / backward; >= {need:g} N needed)",
+                          forward=fwd, backward=bwd, min=need))
+    return out
+
+
+def _command(lib: Any, speed: float, settings: RefineSettings, entry: str, space_file: str, initial: str,
+             others: Sequence[str], speed_tol: float) -> str:
+    """The `walktune optimize` command the stage's optimisation equals."""
+    args = ["walktune", "optimize", "--gains", entry, "--initial", initial, "--actuation", lib.actuation,
+            "--speed", f"{speed:g}", "--speed-tol", f"{speed_tol:g}", "--space", space_file,
+            "--max-iter", str(settings.max_iter), "--rounds", str(settings.rounds)]
+    if settings.max_time is not None:
+        args += ["--max-time", f"{settings.max_time:g}"]
+    if others:
+        args += ["--verify-initials", ",".join(others)]
+    return " ".join(shlex.quote(a) for a in args) + " --out REFINED.yaml"
+
+
+def refine_entry(lib: Any, speed: float, *, entry: str | os.PathLike, checks: Any, scenarios: Sequence[Any],
+                 refiner: Refiner | None = None, rollout: Any = None, command: str = "walktune library"
+                 ) -> RefineOutcome:
+    """The refine stage (module docstring) on the exported entry at `entry`
+    of `speed`, with `lib.refine_of(speed)`'s settings. checks: the
+    library's expensive checks (run(gains) -> [CheckResult]); scenarios: the
+    speed's study scenarios (`measure`); refiner: default
+    `optimize_refiner`. Reads and writes WORK_DIR/refined/vX.XX.json."""
+    from walktune.library.build import load_entry
+    from walktune.library.spec import speed_label
+    from walktune.library.verify import measure
+
+    settings = lib.refine_of(speed)
+    gains, meta = load_entry(entry)
+    figures, entry_checks = meta["figures"], [CheckResult(**c) for c in meta["checks"]]
+    folder = lib.work_dir / "refined"
+    label = speed_label(speed)
+    space = trust_space(gains, settings=settings, space=None if settings.space == "all" else lib.template["space"])
+    space_file = folder / f"{label}.space.yaml"
+    text = f"# the refine stage's trust region around {entry} (walktune library)\n" + dump_yaml({"space": space})
+    if not space_file.is_file() or space_file.read_text() != text:
+        write_text_atomic(space_file, text)
+    initial = settings.initial or scenarios[0].initial
+    others = [s.initial for s in scenarios if s.initial != initial]
+    speed_tol = lib.speed_tol if settings.speed_tol is None else settings.speed_tol
+    start = {n: float(gains.get(n)) for n in space}
+    identity = {"settings": asdict(settings), "speed_tol": speed_tol, "start": start}
+    path = folder / f"{label}.json"
+    record = json.loads(path.read_text()) if path.is_file() else {}
+    if {k: record.get(k) for k in identity} != identity:  # another entry or other settings: start again
+        record = dict(identity)
+    if record.get("checks_by") != type(checks).__name__:  # the refinement stands; its checks are run again
+        record = {k: v for k, v in record.items() if k not in ("accepted", "figures", "checks", "reason")}
+        record["checks_by"] = type(checks).__name__
+    record["command"] = _command(lib, speed, settings, os.fspath(entry), os.fspath(space_file), initial, others,
+                                 speed_tol)
+    record["library_command"] = command
+    if "refiner" not in record:
+        res = (refiner or optimize_refiner)(gains=gains, space_file=os.fspath(space_file), speed=speed,
+                                            speed_tol=speed_tol, actuation=lib.actuation, initial=initial,
+                                            verify_initials=others, settings=settings)
+        record["refiner"] = {"values": res.values, "summary": res.summary, "info": res.info}
+        write_text_atomic(path, json.dumps(record, indent=1))
+    if "accepted" not in record:
+        values = record["refiner"]["values"]
+        if values is None:
+            record.update(accepted=False, figures=None, checks=[],
+                          reason=f"not refined: the optimiser verified nothing ({record['refiner']['summary']})")
+        else:
+            refined = gains.with_values(values, source="walktune library refine")
+            new_fig = measure(refined, scenarios, actuation=lib.actuation, rollout=rollout)
+            results = _cheap_checks(lib, speed, new_fig, float(figures["cot_positive"]))
+            if all(c.passed for c in results):
+                results += checks.run(refined)
+            failed = next((c for c in results if not c.passed), None)
+            record.update(accepted=failed is None, figures=new_fig, checks=[asdict(c) for c in results],
+                          reason=("accepted: every check passed and cot_positive "
+                                  f"{figures['cot_positive']:.4f} -> {new_fig['cot_positive']:.4f}") if failed is None
+                          else f"rejected: {failed.name}: {failed.summary}")
+        write_text_atomic(path, json.dumps(record, indent=1))
+    if record["accepted"]:
+        refined = gains.with_values(record["refiner"]["values"], source="walktune library refine")
+        kept = [CheckResult(**c) for c in record["checks"] if c["name"] != "cost"]
+        return RefineOutcome(True, refined, record["figures"], kept, record)
+    return RefineOutcome(False, gains, figures, entry_checks, record)
+
+
+def header_line(record: dict[str, Any]) -> str:
+    """The entry header's line about the refine stage."""
+    s = record["settings"]
+    how = (f"{s['rounds']} rounds x {s['max_iter']} IPOPT iterations, {len(record['start'])} gains ({s['space']})"
+           f" within +-{s['trust'] * 100:g} % / +-{s['trust_deg']:g} deg, speed band +-{record['speed_tol']:g} m/s")
+    return f"refine ({how}): {record['reason']}; as: {record['command']}"
+
+
+def done_by(meta: dict[str, Any], lib: Any, speed: float) -> bool:
+    """An entry (its 'library' provenance) already went through the refine
+    stage with the library's current settings for `speed`."""
+    settings = lib.refine_of(speed)
+    done = meta.get("refine")
+    if settings is None or not done:
+        return settings is None
+    speed_tol = lib.speed_tol if settings.speed_tol is None else settings.speed_tol
+    return done.get("settings") == asdict(settings) and done.get("speed_tol") == speed_tol
