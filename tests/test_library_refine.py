@@ -173,7 +173,9 @@ def test_refined_gains_that_pass_every_check_replace_the_entry_and_resume(fakeli
     assert meta["figures"]["cot_positive"] < meta0["figures"]["cot_positive"]
     assert meta["command"] == meta0["command"]  # made by the build; refined by this one
     assert meta["refine"]["library_command"] == "walktune library X"
-    assert meta["refine"]["command"].startswith(f"walktune optimize --gains {out.entry} --initial fig4")
+    start = lib.work_dir / "refined" / "v0.70.start.yaml"  # the entry before the stage, the command's --gains
+    assert meta["refine"]["command"].startswith(f"walktune optimize --gains {start} --initial fig4")
+    assert load_entry(start)[0].get("th_l@1") == before.get("th_l@1")
     assert "accepted: every check passed and cot_positive" in Path(out.entry).read_text()
     names = [c["name"] for c in meta["checks"]]
     assert names[0] == "starts" and names[-2:] == ["pushes", "model_error"] and "cost" not in names

@@ -10,7 +10,8 @@ stage is local and checked:
    optimiser's own selection), each bounded to +-trust (relative) of the
    entry's value, angles to +-trust_deg, within the space's own bounds;
    written to WORK_DIR/refined/vX.XX.space.yaml, the `--space` of the
-   equivalent `walktune optimize` command.
+   equivalent `walktune optimize` command (its `--gains`: the entry as it
+   was, copied to WORK_DIR/refined/vX.XX.start.yaml).
 2. The optimiser (`walktune.optimize.refine`) from the entry's gains, at
    the entry's speed and speed band, `rounds` x `max_iter` IPOPT
    iterations; its result is recorded in WORK_DIR/refined/vX.XX.json at
@@ -36,6 +37,7 @@ import os
 import shlex
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
+from pathlib import Path
 from typing import Any
 
 from walktune.config import Fields, dump_yaml, write_text_atomic
@@ -310,10 +312,14 @@ def refine_entry(lib: Any, speed: float, *, entry: str | os.PathLike, checks: An
     if record.get("checks_by") != type(checks).__name__:  # the refinement stands; its checks are run again
         record = {k: v for k, v in record.items() if k not in ("accepted", "figures", "checks", "reason")}
         record["checks_by"] = type(checks).__name__
-    record["command"] = _command(lib, speed, settings, os.fspath(entry), os.fspath(space_file), initial, others,
+    # the entry as it was before the stage (the --gains of its command; the entry itself may be replaced)
+    start_file = folder / f"{label}.start.yaml"
+    if "refiner" not in record or not start_file.is_file():
+        write_text_atomic(start_file, Path(entry).read_text())
+    record["command"] = _command(lib, speed, settings, os.fspath(start_file), os.fspath(space_file), initial, others,
                                  speed_tol)
-    record["library_command"] = command
     if "refiner" not in record:
+        record["library_command"] = command  # the build that ran the optimiser
         res = (refiner or optimize_refiner)(gains=gains, space_file=os.fspath(space_file), speed=speed,
                                             speed_tol=speed_tol, actuation=lib.actuation, initial=initial,
                                             verify_initials=others, settings=settings)
