@@ -102,7 +102,7 @@ def test_refine_defaults_and_per_speed_overrides(fakelib):
     assert lib.refine == RefineSettings(rounds=3, max_iter=10, trust=0.1, trust_deg=3.0, space="study")
     assert lib.refine_of(0.7) is None
     assert lib.refine_of(0.76) == RefineSettings(rounds=3, max_iter=4, trust=0.1)  # over the file's block
-    assert _with_refine(fakelib, True).refine == RefineSettings()
+    assert _with_refine(fakelib, True).refine == _with_refine(fakelib, {}).refine == RefineSettings()
     assert _with_refine(fakelib, False).refine is None
     assert lib.constraint_max(0.7, "floquet_max") == 0.8 and lib.constraint_max(0.7, "speed") is None
 

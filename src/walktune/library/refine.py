@@ -73,8 +73,8 @@ class RefineSettings:
 def parse_refine(value: Any, *, source: str, where: str, speed_tol: float,
                  base: RefineSettings | None = None) -> RefineSettings | None:
     """The validated `refine:` value at `where` of file `source`: false or
-    absent (None) -> None (off); true -> `base` or the defaults; a mapping
-    of _KEYS -> those over `base` (or the defaults). speed_tol: the
+    absent (None) -> None (off); true or {} -> `base` or the defaults; a
+    mapping of _KEYS -> those over `base` (or the defaults). speed_tol: the
     library's, the largest band allowed. One-line ConfigError naming file,
     field and value otherwise."""
     if value is None or value is False:
@@ -82,7 +82,7 @@ def parse_refine(value: Any, *, source: str, where: str, speed_tol: float,
     start = base or RefineSettings()
     if value is True:
         return start
-    if not isinstance(value, dict) or not value:
+    if not isinstance(value, dict):
         raise ConfigError(f"{source}: {where} = {value!r}: expected false, true or a mapping with "
                           f"{', '.join(_KEYS)}")
     f = Fields(value, source, where)
