@@ -9,12 +9,16 @@
 #     draws (Fig. 12; verified, with early stop). The study screens for it:
 #     its constraint model_error (walktune.tuning.model_error_score) asks all
 #     20 draws of another seed (1) to walk 6 s from fig4, so the 100-draw check
-#     (seed 0) is run on draws the search has never seen.
-# One pycma study per speed, started for 0.81 m/s from speed_library_base.yaml
-# (configs/gains/tuned_efficient.yaml, the CMA-ES best at 0.81 m/s, with half
-# its stance ankle damping b_d4@1: cot_positive 0.1735 instead of 0.186), with a
-# small step, then outwards, each speed from its neighbour's result. Only verified entries are exported, to
-# configs/gains/speeds/vX.XX.yaml.
+#     (seed 0) is run on draws the search has never seen. That screen's draws hold
+#     none of the hard draws (three 0.81 gaits walked 20/20 there, 82-88/100 in the
+#     check), so 0.81 m/s (per_speed) screens on 60 draws of 10 s, at most 3 falls.
+# One pycma study per speed, 0.81 m/s first, with a small step, then outwards,
+# each speed from its neighbour's result. 0.81 starts from speed_library_start_v0.81.yaml
+# (trial 39 of the previous build's 0.81 study, itself started from
+# speed_library_base.yaml: configs/gains/tuned_efficient.yaml, the CMA-ES best
+# at 0.81 m/s, with half its stance ankle damping b_d4@1) and asks both push
+# margins >= 370 N, to dominate Table II's best joints gait. Only verified
+# entries are exported, to configs/gains/speeds/vX.XX.yaml.
 #
 # Run (both cores; it resumes where it stopped, --timeout S bounds the run):
 #   walktune library studies/speed_library.yaml --workers 2
@@ -35,7 +39,15 @@ out_dir: ../configs/gains/speeds                     # relative to this file's f
 # candidates per generation (evaluated by the --workers processes).
 sampler: {name: pycma, sigma0: 0.06, popsize: 10}
 per_speed:                                     # the first speed starts at a verified-quality gait: a smaller step
-  0.81: {sampler: {sigma0: 0.03}, trials: 100, candidates: 15}
+  0.81:                                        # to dominate Table II's fig5 joints gait (cot 0.1845, push
+    sampler: {sigma0: 0.03}                    # margins 366 / 297 N, 65/100 draws): both margins >= 370 N
+    trials: 60                                 # in the study and before the checks, and a model-error screen
+    candidates: 15                             # that predicts the check: 60 draws of seed 1, 10 s, at most
+    min_push_margin: 370                       # 3 falls (the shared 20 x 6 s one holds none of the hard draws)
+    base_gains: speed_library_start_v0.81.yaml
+    constraints:
+      push_margin: {min: 370}                  # N, the smaller of forward / backward (fig4 gait)
+      model_error: {min: 0.95, draws: 60, seed: 1, duration: 10, early_stop: true}
   0.6: {trials: 85}                            # the ends of the range: more trials (cut from 100 to 85 at the deadline; last build: none feasible
   1.1: {trials: 100}                           # at 0.6 or 1.2 - slow gaits with a heel bounce have no
   1.2: {trials: 80}                            # period-1 fixed point, the best 1.2 trial walked 1.161-1.168)
@@ -66,6 +78,13 @@ constraints:                                   # the library adds target_speed: 
   survival_time: {min: 1.0}                    # every start walks the whole 10 s
   floquet_max: {max: 0.8}                      # spectral radius of the stride map at its fixed point
   model_error: {min: 1.0}                      # all 20 screening draws of the Fig. 12 model error walk
+refine:                                        # each exported entry refined by `walktune optimize` (IPOPT on the
+  rounds: 8                                    # periodic gait), kept only if cheaper and it passes every check
+  max_iter: 4                                  # IPOPT iterations per round
+  space: study                                 # the gains of space: above, each within a trust region
+  trust: 0.2                                   # +-20 % of the entry's value (within space:'s bounds)
+  trust_deg: 3                                 # angles +-3 deg
+  speed_tol: 0.02                              # m/s: the optimiser's band (inside speed_tol's 0.03, which it checks)
 verify:
   candidates: 10                               # best feasible trials checked per speed, best cot first
   pushes: {force: 200, duration: 0.2, sim_duration: 25, window: 10}   # N, s, s, s (Fig. 11)

@@ -88,3 +88,87 @@ def test_a_draw_that_raised_is_an_error_not_a_fall(monkeypatch):
     monkeypatch.setattr(runner, "run_batch", one_raises)
     with pytest.raises(RolloutError, match="boom"):
         mes.model_error_score(gains, sc, result, {**row, "walked": True}, actuation="joints", draws=2)
+
+
+def test_early_stop_keeps_the_verdict_of_the_full_run_and_stops_at_the_first_fall_it_cannot_take(monkeypatch):
+    """stop_below: the draws run in chunks of CHUNK and stop once the bound
+    cannot be reached; over many fall patterns the trial is feasible (score
+    >= bound) exactly when the full run would be, a feasible score is the
+    full run's, and the draws run end with the chunk of the fall that
+    decided it."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    import walktune.experiments.runner as runner
+    import walktune.tuning.model_error_score as mod
+
+    gains = Gains.from_yaml(GAINS)
+    sc = Scenario("fig4", 1.0)
+    row, result = run_scenario(gains, sc, actuation="joints")
+    pattern: list[bool] = []
+    ran: list[int] = []
+
+    def fake_batch(tasks, workers=1, **kw):
+        start = len(ran)
+        ran.extend(range(start, start + len(tasks)))
+        return [runner.RolloutSummary(t.label, Status.WALKING if pattern[start + i] else Status.FELL, "", 1.0, {})
+                for i, t in enumerate(tasks)]
+
+    monkeypatch.setattr(runner, "run_batch", fake_batch)
+    monkeypatch.setattr(mod, "model_error_tasks", lambda *a, draws, **k: [SimpleNamespace(label=f"d{i}")
+                                                                        for i in range(draws)])
+    rng = np.random.default_rng(0)
+    verdicts = set()
+    for _ in range(200):
+        pattern[:] = list(rng.random(60) > rng.uniform(0.0, 0.15))
+        full = sum(pattern) / 60
+        ran.clear()
+        score = mes.model_error_score(gains, sc, result, {**row, "walked": True}, actuation="joints", draws=60,
+                                      stop_below=0.95)
+        assert (score >= 0.95) == (full >= 0.95)
+        verdicts.add(full >= 0.95)
+        if full >= 0.95:
+            assert score == full and len(ran) == 60
+        else:
+            decisive = [i for i, ok in enumerate(pattern) if not ok][3]   # the 4th fall: 57 of 60 can no longer walk
+            assert len(ran) == min(60, (decisive // mes.CHUNK + 1) * mes.CHUNK) and score <= full
+    assert verdicts == {True, False}
+
+
+def test_a_studys_screen_options_reach_every_scoring_of_it(tmp_path, monkeypatch):
+    """The model_error constraint's screen options go to model_error_score
+    in the study's trials and again, read from the stored identity, when an
+    exported trial is re-checked (`check_export`) or marked on a front
+    (`pareto.evaluate_mark`)."""
+    from walktune.tuning import pareto
+    from walktune.tuning.results import check_export, export_trial, load_study
+    from walktune.tuning.spec import load_study_spec
+    from walktune.tuning.study import run_study
+
+    seen = []
+    real = mes.model_error_score
+
+    def recording(*args, **kwargs):
+        seen.append({k: kwargs.get(k) for k in ("draws", "seed", "duration", "stop_below")})
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(mes, "model_error_score", recording)
+    path = tmp_path / "s.yaml"
+    path.write_text(
+        f"name: screened\nbase_gains: {GAINS}\nn_trials: 2\nsampler: random\nstorage: {tmp_path / 's.log'}\n"
+        "space: {th_b: {low: 80, high: 90}}\nscenarios: [{initial: fig4, duration: 10}]\n"
+        "objectives: [{minimize: cot}, {minimize: floquet_max}]\n"
+        "constraints: {model_error: {min: 0.95, draws: 60, seed: 1, duration: 10, early_stop: true}}\n")
+    spec = load_study_spec(path)
+    run_study(spec, progress=False, rollout=fake_rollout)
+    want = {"draws": 60, "seed": 1, "duration": 10.0, "stop_below": 0.95}
+    assert len(seen) == 2 and all(s == want for s in seen)
+    study = load_study("screened", spec.storage)
+    trial = study.trials[0]
+    out = tmp_path / "t.yaml"
+    export_trial(study, trial, out, rollout=fake_rollout)
+    seen.clear()
+    assert check_export(study, trial, out, rollout=fake_rollout) == {}
+    pareto.evaluate_mark(study, Gains.from_yaml(out), label="t", source=str(out), rollout=fake_rollout)
+    assert seen == [want, want]

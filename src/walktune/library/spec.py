@@ -20,12 +20,28 @@ Layout: a study file (`walktune.tuning.spec`) without `name:`-per-speed,
                                       # (relative to the working directory)
     out_dir: ../configs/gains/speeds  # verified entries (relative to THIS file)
     per_speed:                        # optional, per target speed: its study's
-      0.81: {sampler: {sigma0: 0.03}, trials: 120, candidates: 15, min_push_margin: 370}
+      0.81: {sampler: {sigma0: 0.03}, trials: 120, candidates: 15, min_push_margin: 370,
+             constraints: {push_margin: {min: 370}}, base_gains: start.yaml}
                                       # sampler options (over the shared
                                       # sampler:), COMPLETE trials, candidates
-                                      # checked, and a push margin (N, both
+                                      # checked, a push margin (N, both
                                       # ways, from the first start) that a
-                                      # candidate must reach (checked first)
+                                      # candidate must reach (checked first),
+                                      # study constraints (each over the shared
+                                      # one of its name; not target_speed), and
+                                      # the warm start (a gain file relative to
+                                      # THIS file's folder) instead of base_gains
+                                      # or the neighbour's result
+    refine:                           # optional (false or absent: off): each
+      rounds: 2                       # exported entry refined by `walktune
+      max_iter: 10                    # optimize` (rounds x max_iter IPOPT
+      space: study                    # iterations; study: space:'s gains, or
+      trust: 0.2                      # all) within +-trust of its values,
+      trust_deg: 3                    # angles +-trust_deg, at its speed in a
+      speed_tol: 0.02                 # band (default speed_tol); initial:,
+                                      # max_time: too; kept only if cheaper and
+                                      # passing every check (`walktune.library.refine`);
+                                      # per_speed's refine: false / {...} overrides it
     verify:                           # the expensive checks, on the best
       candidates: 3                   # feasible trials, cheapest check first
       pushes: {force: 200, duration: 0.2, sim_duration: 25, window: 10}
@@ -34,7 +50,8 @@ Layout: a study file (`walktune.tuning.spec`) without `name:`-per-speed,
 The study of speed v is the template with ``name: NAME_vX.XX``,
 ``n_trials: trials_per_speed`` (or trials_from_entry, or per_speed's trials),
 its per_speed sampler options over the shared ones, ``base_gains:`` its warm-start file and
-``constraints.target_speed: {value: v, tol: speed_tol}``; it is written to
+``constraints.target_speed: {value: v, tol: speed_tol}`` with its per_speed
+constraints over the shared ones; it is written to
 WORK_DIR/studies/vX.XX.yaml and loaded through `load_study_spec`, so every
 field is validated exactly as for `walktune tune`.
 """
@@ -52,7 +69,7 @@ from walktune.errors import ConfigError
 __all__ = ["LibrarySpec", "ModelErrorCheck", "PushCheck", "load_library_spec", "speed_label"]
 
 _OWN_KEYS = ("speeds", "first_speed", "speed_tol", "trials_per_speed", "trials_from_entry", "work_dir", "out_dir",
-             "per_speed", "verify")
+             "per_speed", "verify", "refine")
 _STUDY_KEYS = ("description", "base_gains", "actuation", "seed", "sampler", "space", "scenarios", "objectives",
                "constraints")
 
@@ -111,6 +128,8 @@ class LibrarySpec:
     trials_from_entry: int | None = None
     #: {speed: {"sampler": {...}, "trials": int, "candidates": int, "min_push_margin": N}} (per_speed:, validated)
     per_speed: dict[float, dict[str, Any]] = field(default_factory=dict, repr=False)
+    #: the refine: block (`walktune.library.refine.RefineSettings`), None when off
+    refine: Any = None
 
     @property
     def actuation(self) -> str:
@@ -150,6 +169,21 @@ class LibrarySpec:
         value = self._override(speed).get("min_push_margin")
         return None if value is None else float(value)
 
+    def refine_of(self, speed: float) -> Any:
+        """The refine stage's settings at `speed` (per_speed's refine: over the
+        file's), a `walktune.library.refine.RefineSettings`, or None (off)."""
+        return self._override(speed).get("refine", self.refine)
+
+    def constraint_max(self, speed: float, metric: str) -> float | None:
+        """The `max:` of the study constraint `metric` at `speed` (per_speed's over the file's), or None."""
+        cons = {**(self.template.get("constraints") or {}), **self._override(speed).get("constraints", {})}
+        value = (cons.get(metric) or {}).get("max")
+        return None if value is None else float(value)
+
+    def base_gains_of(self, speed: float) -> str | None:
+        """The warm-start gain file that per_speed gives `speed` (resolved against the library file's folder), or None."""
+        return self._override(speed).get("base_gains")
+
     def _override(self, speed: float) -> dict[str, Any]:
         return next((v for k, v in self.per_speed.items() if abs(k - speed) < 1e-9), {})
 
@@ -167,6 +201,7 @@ class LibrarySpec:
         if "sampler" in self._override(speed):
             study["sampler"] = {**(study.get("sampler") or {}), **self._override(speed)["sampler"]}
         study["storage"] = self.storage
+        constraints.update(copy.deepcopy(self._override(speed).get("constraints", {})))
         study["constraints"] = {"target_speed": {"value": float(speed), "tol": self.speed_tol}, **constraints}
         path = Path(folder if folder is not None else self.work_dir / "studies") / f"{speed_label(speed)}.yaml"
         text = (f"# Generated by `walktune library {self.source}` for {speed:.2f} m/s; do not edit.\n"
@@ -193,8 +228,13 @@ def _sub(fields: Fields, key: str) -> Fields:
     return fields.mapping(key) if key in fields else Fields({}, fields.source, fields.path(key))
 
 
-def _per_speed(top: Fields, speeds: tuple[float, ...]) -> dict[float, dict[str, Any]]:
-    """The validated per_speed: mapping {speed: {"sampler": {...}, "trials": int}}."""
+_PER_SPEED_KEYS = ("sampler", "trials", "candidates", "min_push_margin", "constraints", "base_gains", "refine")
+
+
+def _per_speed(top: Fields, speeds: tuple[float, ...], speed_tol: float, refine: Any) -> dict[float, dict[str, Any]]:
+    """The validated per_speed: mapping {speed: {"sampler": {...}, "trials": int, ...}}
+    (base_gains resolved against the library file's folder; constraints
+    checked again through the generated study, `load_library_spec`)."""
     raw = top.raw("per_speed", None) or {}
     if not isinstance(raw, dict):
         raise top.error("per_speed", "expected a mapping {speed: {sampler: {...}, trials: N}}", raw)
@@ -208,10 +248,25 @@ def _per_speed(top: Fields, speeds: tuple[float, ...]) -> dict[float, dict[str, 
         if speed is None or not any(abs(speed - s) < 1e-9 for s in speeds):
             raise top.error(name, f"not one of speeds {list(speeds)}", key)
         if not isinstance(value, dict) or not value:
-            raise top.error(name, "expected a mapping with sampler:, trials:, candidates:, min_push_margin:", value)
-        unknown = sorted(set(value) - {"sampler", "trials", "candidates", "min_push_margin"})
+            raise top.error(name, f"expected a mapping with {':, '.join(_PER_SPEED_KEYS)}:", value)
+        unknown = sorted(set(value) - set(_PER_SPEED_KEYS))
         if unknown:
-            raise top.error(f"{name}.{unknown[0]}", "unknown key (expected sampler, trials, candidates, min_push_margin)")
+            raise top.error(f"{name}.{unknown[0]}", f"unknown key (expected {', '.join(_PER_SPEED_KEYS)})")
+        if "constraints" in value:
+            cons = value["constraints"]
+            if not isinstance(cons, dict) or not cons:
+                raise top.error(f"{name}.constraints", "expected a mapping {METRIC: {min: a}, ...}", cons)
+            if "target_speed" in cons:
+                raise top.error(f"{name}.constraints.target_speed", "set by the library for each speed (use speed_tol:)")
+        value = copy.deepcopy(value)
+        if "base_gains" in value:
+            given = value["base_gains"]
+            if not isinstance(given, str) or not given:
+                raise top.error(f"{name}.base_gains", "expected a gain file path", given)
+            resolved = given if os.path.isabs(given) else os.path.normpath(Path(top.source).parent / given)
+            if not Path(resolved).is_file():
+                raise top.error(f"{name}.base_gains", f"file not found (looked for {resolved})", given)
+            value["base_gains"] = resolved
         if "sampler" in value and not isinstance(value["sampler"], dict):
             raise top.error(f"{name}.sampler", "expected a mapping of sampler options", value["sampler"])
         for count in ("trials", "candidates"):
@@ -221,7 +276,12 @@ def _per_speed(top: Fields, speeds: tuple[float, ...]) -> dict[float, dict[str, 
         margin = value.get("min_push_margin", 0.0)
         if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not 0 <= margin < 1e5:
             raise top.error(f"{name}.min_push_margin", "expected a force in N, >= 0", margin)
-        out[speed] = copy.deepcopy(value)
+        if "refine" in value:  # false: off at this speed; true or a mapping: over the file's refine:
+            from walktune.library.refine import parse_refine
+
+            value["refine"] = parse_refine(value["refine"], source=top.source, where=f"{name}.refine",
+                                           speed_tol=speed_tol, base=refine)
+        out[speed] = value
     return out
 
 
@@ -285,11 +345,14 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
                                   mf.number("duration", default=10.0, min=1.0),
                                   mf.string("initial", default="fig4", choices=list(load_initial_states())))
     order = tuple(sorted(speeds, key=lambda v: (abs(v - first), v)))
+    from walktune.library.refine import parse_refine
+
+    refine = parse_refine(top.raw("refine", None), source=source, where="refine", speed_tol=tol)
     spec = LibrarySpec(name=name, source=source, template=template, speeds=order, first_speed=first,
                        speed_tol=tol, trials_per_speed=trials,
                        work_dir=Path(top.string("work_dir", default=os.path.join("results", "library"))),
                        out_dir=out_dir, candidates=candidates, pushes=pushes, model_error=model_error,
-                       trials_from_entry=from_entry, per_speed=_per_speed(top, speeds))
+                       trials_from_entry=from_entry, per_speed=_per_speed(top, speeds, tol, refine), refine=refine)
     import tempfile
 
     from walktune.tuning.spec import load_study_spec
@@ -297,11 +360,17 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
     with tempfile.TemporaryDirectory() as tmp:  # validate the template without writing into work_dir
         studies = {}
         for speed in dict.fromkeys((first, *spec.per_speed)):  # the first speed's study and every per_speed one
-            generated = spec.study_file(speed, template["base_gains"], folder=tmp)
+            generated = spec.study_file(speed, spec.base_gains_of(speed) or template["base_gains"], folder=tmp)
             try:
                 studies[speed] = load_study_spec(generated)
             except ConfigError as exc:  # name the library file, not the generated one
-                raise ConfigError(str(exc).replace(os.fspath(generated), source)) from None
+                text = str(exc)
+                key = next((k for k in spec._override(speed).get("constraints", {})
+                            if text.startswith(f"{generated}: constraints.{k}")), None)
+                if key is not None:  # a per_speed constraint: name its place in the library file
+                    label = next(k for k in (top.raw("per_speed") or {}) if abs(float(k) - speed) < 1e-9)
+                    text = text.replace(f"{generated}: constraints.", f"{generated}: per_speed.{label}.constraints.", 1)
+                raise ConfigError(text.replace(os.fspath(generated), source)) from None
     study = studies[first]
     if study.multi_objective or study.objectives[0].metric != "cot" or study.directions[0] != "minimize":
         raise top.error("objectives", "the library minimizes cot (cot_positive): give [{minimize: cot}]")

@@ -37,8 +37,10 @@ exception inside a rollout is scored with a documented finite penalty:
   stable fixed point gets the finite penalties of that module.
 - model_error (`walktune.tuning.model_error_score`): the fraction of 20
   seeded draws of the Fig. 12 model error that walk the first 6 s of the
-  stability scenario (0 when it did not walk). Expensive too (~8 s),
-  computed only when asked.
+  stability scenario (0 when it did not walk), or of the draws, seed and
+  duration that the study's model_error constraint names
+  (`evaluate(model_error=...)`). Expensive too (seconds), computed only
+  when asked.
 
 What is physics is scored: falls, stalls, divergence and chattering are
 statuses of the RolloutResult. An exception raised inside a rollout is not
@@ -320,13 +322,16 @@ def evaluate(
     target_speed: float | None = None,
     rollout: Rollout | None = None,
     scores: Sequence[str] = (),
+    model_error: Mapping[str, Any] | None = None,
 ) -> Evaluation:
     """Score `gains` (a `walktune.Gains`) on `scenarios`, one rollout each.
 
     biped: a `walktune.Biped` (None: the default one); actuation: the mode of
     scenarios that do not name one; target_speed: m/s, for speed_error;
     rollout: the rollout function (see the module docstring); scores: the
-    expensive STABILITY_SCORES wanted (others are ignored). Deterministic
+    expensive STABILITY_SCORES wanted (others are ignored); model_error: keyword
+    options of `model_error_score` (draws, seed, duration, sigma, stop_below;
+    None: its defaults, `StudySpec.model_error_options`). Deterministic
     when the rollout is. Raises ValueError for an empty scenario list,
     RolloutError when a rollout raised, Interrupted on SIGINT/SIGTERM.
     """
@@ -346,7 +351,8 @@ def evaluate(
             from walktune.tuning.model_error_score import model_error_score
 
             extra["model_error"] = model_error_score(gains, sc, runs[i][1], rows[i],
-                                                     actuation=sc.actuation or actuation, fake=fake)
+                                                     actuation=sc.actuation or actuation, fake=fake,
+                                                     **dict(model_error or {}))
     return aggregate(rows, target_speed=target_speed, stability=extra)
 
 
