@@ -6,6 +6,7 @@
 # check starts: every start within +-0.03 m/s of 0.60
 # check pushes: 6/6 pushes recovered
 # check model_error: 93/100 model-error draws walked (>= 90 needed)
+# refine (8 rounds x 4 IPOPT iterations, 16 gains (study) within +-20 % / +-3 deg, speed band +-0.02 m/s): rejected: pushes: 5/6 pushes recovered; not: fig6 -200 N @ 5.8 s (fell: torso centre of mass too low at t = 7.581 s); as: walktune optimize --gains results/lib3/refined/v0.60.start.yaml --initial fig4 --actuation joints --speed 0.6 --speed-tol 0.02 --space results/lib3/refined/v0.60.space.yaml --max-iter 4 --rounds 8 --verify-initials fig5,fig6 --out REFINED.yaml
 # made by: walktune library studies/speed_library.yaml --speeds 0.6 --work-dir results/lib3 --out-dir results/lib3/speeds --workers 2 --timeout 720 --no-progress
 # walktune gain set, laid out like Tables II/III of Braun & Goldfarb (2009):
 # k_d* in N m/rad, b_d* in N m s/rad, angles (th_b, th_l, th_a) in degrees from the +x axis.
@@ -64,3 +65,62 @@ provenance:
       figures: {walked: 93, fell: 7, run: 100, draws: 100, sigma: 0.1, seed: 0}
     command: walktune library studies/speed_library.yaml --speeds 0.6 --work-dir results/lib3 --out-dir
       results/lib3/speeds --workers 2 --timeout 720 --no-progress
+    refine:
+      settings: {rounds: 8, max_iter: 4, trust: 0.2, trust_deg: 3.0, space: study, speed_tol: 0.02, initial: null,
+        max_time: null}
+      speed_tol: 0.02
+      checks_by: SimulatorChecks
+      command: walktune optimize --gains results/lib3/refined/v0.60.start.yaml --initial fig4 --actuation
+        joints --speed 0.6 --speed-tol 0.02 --space results/lib3/refined/v0.60.space.yaml --max-iter 4
+        --rounds 8 --verify-initials fig5,fig6 --out REFINED.yaml
+      library_command: walktune library studies/speed_library.yaml --speeds 0.6,0.7,0.8,0.9,1.0,1.1,1.2
+        --work-dir results/lib3 --workers 1 --no-progress
+      refiner:
+        values: {k_d2@1: 915.1907248597296, b_d2@1: 329.749490620197, th_l@1: 77.58342166594092, k_d2@2: 24.441780954517636,
+          th_l@2: 118.21872463081935, k_d2@3: 70.72720517251294, k_d3@1: 25.40596810921898, b_d3@3: 1.5992540474065204,
+          k_d4@1: 11.19632185591354, k_d4@2: 15.639695914109861, b_d4@1: 10.067302847975585, b_d4@2: 27.783192941919175,
+          th_a@3: 9.86175972169719, th_b: 81.75202345597856, k_d1: 495.31881298376607, b_d1: 43.777473775551684}
+        summary: 'IPOPT Maximum_Iterations_Exceeded after 20 iterations; verified round 4, IPOPT''s final
+          point: cot_positive 0.1463 at 0.5931 m/s (from fig4)'
+        info: {ipopt_status: Maximum_Iterations_Exceeded, iterations: 20, seconds: 109.25526237099257,
+          nlp_start_cot: 0.161455300970859, nlp_cot: 0.15511284609949613, candidate: 'round 4, IPOPT''s
+            final point', floquet_max_nlp: 0.19160741218003813, cpu_seconds: 72.0015615210001, sim_cot_positive: 0.14632143066913172,
+          sim_speed: 0.5930763432446948}
+      accepted: false
+      figures:
+        per_start:
+          fig4: {status: walking, speed: 0.5931197810256663, cot_positive: 0.1466911040559258, cot_elements: 0.17619079527871487,
+            double_support: 0.1949453941482341, peak_torque: 272.50655134830254}
+          fig5: {status: walking, speed: 0.5884114573918592, cot_positive: 0.14871341194662674, cot_elements: 0.17539772034380674,
+            double_support: 0.18014325628128702, peak_torque: 272.5053568801818}
+          fig6: {status: walking, speed: 0.5940487210798426, cot_positive: 0.14833351422536298, cot_elements: 0.18185296891452257,
+            double_support: 0.2062844376620605, peak_torque: 276.73410825384184}
+        walked: true
+        speed: 0.5918599864991226
+        cot_positive: 0.14791267674263853
+        cot_elements: 0.1778138281790147
+        double_support: 0.19379102936386053
+        peak_torque: 276.73410825384184
+        floquet_max: 0.1916998810285997
+        push_forward: 318.75
+        push_backward: 65.625
+      checks:
+      - name: cost
+        passed: true
+        summary: cot_positive 0.1479 against the entry's 0.1566 (must be lower)
+        figures: {cot: 0.14791267674263853, entry: 0.15663972018672226}
+      - name: starts
+        passed: true
+        summary: every start within +-0.03 m/s of 0.60
+        figures: {}
+      - name: floquet_max
+        passed: true
+        summary: floquet_max 0.192 (<= 0.8 needed)
+        figures: {floquet_max: 0.1916998810285997, max: 0.8}
+      - name: pushes
+        passed: false
+        summary: '5/6 pushes recovered; not: fig6 -200 N @ 5.8 s (fell: torso centre of mass too low at
+          t = 7.581 s)'
+        figures: {recovered: 5, total: 6}
+      reason: 'rejected: pushes: 5/6 pushes recovered; not: fig6 -200 N @ 5.8 s (fell: torso centre of
+        mass too low at t = 7.581 s)'

@@ -6,6 +6,7 @@
 # check starts: every start within +-0.03 m/s of 1.00
 # check pushes: 6/6 pushes recovered
 # check model_error: 98/100 model-error draws walked (>= 90 needed)
+# refine (8 rounds x 4 IPOPT iterations, 16 gains (study) within +-20 % / +-3 deg, speed band +-0.02 m/s): not refined: the optimiser verified nothing (IPOPT Maximum_Iterations_Exceeded after 4 iterations; nothing verified (no candidate simulated)); as: walktune optimize --gains results/lib3/refined/v1.00.start.yaml --initial fig4 --actuation joints --speed 1 --speed-tol 0.02 --space results/lib3/refined/v1.00.space.yaml --max-iter 4 --rounds 8 --verify-initials fig5,fig6 --out REFINED.yaml
 # made by: walktune library studies/speed_library.yaml --speeds 0.9,1.0,1.1,1.2 --work-dir results/lib3 --out-dir results/lib3/speeds --workers 2 --timeout 3000 --no-progress
 # walktune gain set, laid out like Tables II/III of Braun & Goldfarb (2009):
 # k_d* in N m/rad, b_d* in N m s/rad, angles (th_b, th_l, th_a) in degrees from the +x axis.
@@ -64,3 +65,24 @@ provenance:
       figures: {walked: 98, fell: 2, run: 100, draws: 100, sigma: 0.1, seed: 0}
     command: walktune library studies/speed_library.yaml --speeds 0.9,1.0,1.1,1.2 --work-dir results/lib3
       --out-dir results/lib3/speeds --workers 2 --timeout 3000 --no-progress
+    refine:
+      settings: {rounds: 8, max_iter: 4, trust: 0.2, trust_deg: 3.0, space: study, speed_tol: 0.02, initial: null,
+        max_time: null}
+      speed_tol: 0.02
+      checks_by: SimulatorChecks
+      command: walktune optimize --gains results/lib3/refined/v1.00.start.yaml --initial fig4 --actuation
+        joints --speed 1 --speed-tol 0.02 --space results/lib3/refined/v1.00.space.yaml --max-iter 4 --rounds
+        8 --verify-initials fig5,fig6 --out REFINED.yaml
+      library_command: walktune library studies/speed_library.yaml --speeds 0.6,0.7,0.8,0.9,1.0,1.1,1.2
+        --work-dir results/lib3 --workers 1 --no-progress
+      refiner:
+        values: null
+        summary: IPOPT Maximum_Iterations_Exceeded after 4 iterations; nothing verified (no candidate
+          simulated)
+        info: {ipopt_status: Maximum_Iterations_Exceeded, iterations: 4, seconds: 17.42650655300531, nlp_start_cot: 0.24351701832753359,
+          nlp_cot: 0.24354408308370434, candidate: '', floquet_max_nlp: .nan, cpu_seconds: 7.70459920899998}
+      accepted: false
+      figures: null
+      checks: []
+      reason: 'not refined: the optimiser verified nothing (IPOPT Maximum_Iterations_Exceeded after 4
+        iterations; nothing verified (no candidate simulated))'
