@@ -167,7 +167,6 @@ def _refine_stage(lib: LibrarySpec, speed: float, checks: Any, rollout: Any, com
     return outcome.record["reason"]
 
 
-
 def _best_trial(study: Any) -> Any | None:
     from walktune.tuning.results import best_trials
 

@@ -158,7 +158,7 @@ def trust_space(gains: Any, *, settings: RefineSettings, space: dict[str, Any] |
     bounded to value*(1 +- trust), angles value +- trust_deg, within that
     space's own bounds. Entries whose bounds collapse (a zero gain) are
     left out (fixed)."""
-    from walktune.optimize.selection import _is_angle
+    from walktune.tuning.gain_names import is_angle
 
     if space is None:
         from walktune.config import repo_configs_dir
@@ -172,7 +172,7 @@ def trust_space(gains: Any, *, settings: RefineSettings, space: dict[str, Any] |
     out = {}
     for name, (lo, hi) in bounds.items():
         v = float(gains.get(name))
-        if _is_angle(name):
+        if is_angle(name):
             a, b = v - settings.trust_deg, v + settings.trust_deg
         else:
             a, b = v * (1 - settings.trust), v * (1 + settings.trust)

@@ -22,15 +22,12 @@ import numpy as np
 from walktune.config import Fields, load_yaml
 from walktune.controller.gains import LEG_KEYS, Gains
 from walktune.errors import ConfigError
+from walktune.tuning.gain_names import is_angle
 
 __all__ = ["GainSelection", "load_selection", "select_all", "select_space"]
 
 ALL_FACTOR = (0.25, 4.0)
 ALL_ANGLE_DEG = 15.0
-
-
-def _is_angle(name: str) -> bool:
-    return name.split(".", 1)[-1].startswith(("th_b", "th_l@", "th_a@"))
 
 
 def table_indices(name: str) -> tuple[int, ...]:
@@ -57,7 +54,7 @@ class GainSelection:
 
     @property
     def angle(self) -> np.ndarray:
-        return np.array([_is_angle(n) for n in self.names], bool)
+        return np.array([is_angle(n) for n in self.names], bool)
 
     def _si(self, v):
         v = np.asarray(v, float)
@@ -103,13 +100,13 @@ def select_all(*, start: Gains, reference: Gains) -> GainSelection:
     names, st, lo, hi = [], [], [], []
     for n in reference.names():
         ref = reference.get(n)
-        if ref == 0.0 and not _is_angle(n):
+        if ref == 0.0 and not is_angle(n):
             continue
         try:
             s = start.get(n)
         except ConfigError as exc:
             raise ConfigError(f"--space all: {exc}") from None
-        if _is_angle(n):
+        if is_angle(n):
             a, b = ref - ALL_ANGLE_DEG, ref + ALL_ANGLE_DEG
         else:
             a, b = ALL_FACTOR[0] * ref, ALL_FACTOR[1] * ref
