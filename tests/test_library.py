@@ -127,6 +127,14 @@ def test_bad_library_files_are_one_line_errors(tmp_path, edit, message, capsys):
     data = _library_data()
     data["base_gains"] = str(REPO / "configs" / "gains" / "tuned_efficient.yaml")
     edit(data)
+    assert_one_line_library_error(tmp_path, data, message, capsys)
+    assert not (tmp_path / "results").exists()
+
+
+def assert_one_line_library_error(tmp_path, data, message, capsys):
+    """The library file `data`, written to tmp_path/bad.yaml, is refused with
+    a one-line ConfigError matching `message` that names the file, and
+    `walktune library FILE --report` exits 2 with one line on stderr."""
     path = tmp_path / "bad.yaml"
     path.write_text(yaml.safe_dump(data))
     with pytest.raises(ConfigError, match=message) as exc:
@@ -135,7 +143,6 @@ def test_bad_library_files_are_one_line_errors(tmp_path, edit, message, capsys):
     assert main(["library", str(path), "--report"]) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
-    assert not (tmp_path / "results").exists()
 
 
 def test_per_speed_sets_that_speeds_sampler_options_and_trials(tmp_path):

@@ -12,12 +12,12 @@ from test_library import (  # noqa: F401
     REPO,
     FakeChecks,
     _library_data,
+    assert_one_line_library_error,
     assert_reproduces,
     fake_library,
     lib_source,
 )
 
-from walktune.cli import main
 from walktune.config import Fields
 from walktune.errors import ConfigError
 from walktune.library import build_library, load_entry, load_library_spec
@@ -75,14 +75,7 @@ def test_bad_refine_blocks_are_one_line_errors(tmp_path, refine, message, capsys
     data = _library_data()
     data["base_gains"] = str(REPO / "studies" / "speed_library_base.yaml")
     data["refine"] = refine
-    path = tmp_path / "bad.yaml"
-    path.write_text(yaml.safe_dump(data))
-    with pytest.raises(ConfigError, match=message) as exc:
-        load_library_spec(path)
-    assert str(path) in str(exc.value) and "\n" not in str(exc.value)
-    assert main(["library", str(path), "--report"]) == 2
-    err = capsys.readouterr().err
-    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert_one_line_library_error(tmp_path, data, message, capsys)
 
 
 def test_a_bad_per_speed_refine_names_its_speed(tmp_path):

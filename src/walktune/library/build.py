@@ -221,12 +221,10 @@ def _candidates(study: Any, n: int) -> list[Any]:
 
 
 def _per_start_ok(trial: Any, speed: float, tol: float) -> CheckResult:
+    from walktune.library.verify import starts_verdict
+
     rows = trial.user_attrs.get("scenarios", [])
-    bad = [f"{r['name']} {r.get('speed') or 0:.3f} m/s" for r in rows
-           if r.get("status") != "walking" or abs((r.get("speed") or 0.0) - speed) > tol]
-    summary = (f"every start within +-{tol:g} m/s of {speed:.2f}" if not bad
-               else f"outside +-{tol:g} m/s of {speed:.2f}: {', '.join(bad)}")
-    return CheckResult("starts", not bad, summary, {})
+    return starts_verdict({r["name"]: r for r in rows}, speed=speed, tol=tol)
 
 
 def _margin_check(lib: LibrarySpec, speed: float, study: Any, trial: Any, rollout: Any) -> CheckResult | None:

@@ -42,7 +42,7 @@ from typing import Any
 
 from walktune.config import Fields, dump_yaml, write_text_atomic
 from walktune.errors import ConfigError
-from walktune.library.verify import CheckResult
+from walktune.library.verify import CheckResult, push_margin_verdict, starts_verdict
 
 __all__ = ["RefineOutcome", "RefineSettings", "RefinerResult", "done_by", "header_line", "optimize_refiner",
            "parse_refine", "refine_entry", "trust_space"]
@@ -241,11 +241,7 @@ def _cheap_checks(lib: Any, speed: float, figures: dict[str, Any], entry_cot: fl
                       " (must be lower)", cot=cot, entry=entry_cot))
     if not out[-1].passed:
         return out
-    tol = lib.speed_tol
-    bad = [f"{n} {p['status']} {p['speed'] or 0:.3f} m/s" for n, p in figures["per_start"].items()
-           if p["status"] != "walking" or p["speed"] is None or abs(p["speed"] - speed) > tol]
-    out.append(_check("starts", not bad, f"every start within +-{tol:g} m/s of {speed:.2f}" if not bad
-                      else f"outside +-{tol:g} m/s of {speed:.2f}: {', '.join(bad)}"))
+    out.append(starts_verdict(figures["per_start"], speed=speed, tol=lib.speed_tol))
     if not out[-1].passed:
         return out
     fq_max = lib.constraint_max(speed, "floquet_max")
@@ -258,10 +254,8 @@ def _cheap_checks(lib: Any, speed: float, figures: dict[str, Any], entry_cot: fl
             return out
     need = lib.min_push_margin(speed)
     if need is not None:
-        fwd, bwd = figures.get("push_forward") or 0.0, figures.get("push_backward") or 0.0
-        out.append(_check("push_margin", min(fwd, bwd) >= need,
-                          f"push margins {fwd:.0f} / {bwd:.0f} N (forward / backward; >= {need:g} N needed)",
-                          forward=fwd, backward=bwd, min=need))
+        out.append(push_margin_verdict(figures.get("push_forward") or 0.0, figures.get("push_backward") or 0.0,
+                                       need))
     return out
 
 

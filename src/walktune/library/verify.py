@@ -27,7 +27,7 @@ from walktune.config.fields import finite_or_none as _num
 from walktune.library.spec import ModelErrorCheck, PushCheck
 
 __all__ = ["FIGURES", "CheckResult", "SimulatorChecks", "check_model_error", "check_push_margin", "check_pushes",
-           "measure"]
+           "measure", "push_margin_verdict", "starts_verdict"]
 
 #: The figures of `measure`, with units (the header and the report use them).
 FIGURES = {
@@ -103,9 +103,24 @@ def check_push_margin(gains: Any, scenario: Any, need: float, *, actuation: str,
     fwd, bwd = _num(stab.get("push_forward")), _num(stab.get("push_backward"))
     if fwd is None or bwd is None:  # no stable fixed point (or a fake rollout's single margin)
         fwd = bwd = _num(stab.get("push_margin")) or 0.0
-    ok = min(fwd, bwd) >= need
-    summary = f"push margins {fwd:.0f} / {bwd:.0f} N (forward / backward; >= {need:g} N needed)"
-    return CheckResult("push_margin", ok, summary, {"forward": fwd, "backward": bwd, "min": need})
+    return push_margin_verdict(fwd, bwd, need)
+
+
+def push_margin_verdict(forward: float, backward: float, need: float) -> CheckResult:
+    """The push_margin check on measured margins (N): both at least `need` N."""
+    summary = f"push margins {forward:.0f} / {backward:.0f} N (forward / backward; >= {need:g} N needed)"
+    return CheckResult("push_margin", min(forward, backward) >= need, summary,
+                       {"forward": forward, "backward": backward, "min": need})
+
+
+def starts_verdict(per_start: Mapping[str, Mapping[str, Any]], *, speed: float, tol: float) -> CheckResult:
+    """The starts check: every start ({name: {status, speed (m/s or None)}})
+    walking within +-tol m/s of `speed`."""
+    bad = [f"{name} {p.get('status')} {p.get('speed') or 0:.3f} m/s" for name, p in per_start.items()
+           if p.get("status") != "walking" or p.get("speed") is None or abs(p["speed"] - speed) > tol]
+    summary = (f"every start within +-{tol:g} m/s of {speed:.2f}" if not bad
+               else f"outside +-{tol:g} m/s of {speed:.2f}: {', '.join(bad)}")
+    return CheckResult("starts", not bad, summary, {})
 
 
 def check_pushes(gains: Any, check: PushCheck, *, actuation: str, workers: int = 1) -> CheckResult:
