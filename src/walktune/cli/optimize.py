@@ -24,7 +24,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `optimize` subcommand."""
     p = subparsers.add_parser("optimize", help=_HELP, description=_DESCRIPTION)
     p.add_argument("--gains", metavar="YAML", default=None,
-                   help="start gain file (default: configs/gains/table2.yaml)")
+                   help="start gain file, or a packaged set by name (default: table2, Table II)")
     p.add_argument("--from-study", metavar="NAME", default=None,
                    help="start from a study's best feasible trial instead of --gains")
     p.add_argument("--storage", metavar="URL", default=None, help="the study storage (with --from-study)")
@@ -61,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
     import shlex
     from pathlib import Path
 
-    from walktune.config import repo_configs_dir
+    from walktune.config import gains_path, resolve_gains_path
     from walktune.errors import ConfigError
 
     if Path(args.out).is_dir():
@@ -83,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
     from walktune.optimize.selection import load_selection
     from walktune.optimize.sequence import StartGaitError
 
-    table2 = Gains.from_yaml(repo_configs_dir() / "gains" / "table2.yaml")
+    table2 = Gains.from_yaml(gains_path("table2"))  # the reference of --space all: the packaged Table II
     if args.from_study:
         from walktune.tuning.results import load_study, pick_trial, trial_gains
 
@@ -91,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
         trial = pick_trial(study, None)
         gains, source = trial_gains(study, trial), f"study {args.from_study}, trial {trial.number}"
     else:
-        path = args.gains or str(repo_configs_dir() / "gains" / "table2.yaml")
+        path = str(resolve_gains_path(args.gains))  # a file, or a packaged set by name (default table2)
         gains, source = Gains.from_yaml(path), path
     selection = load_selection(spec=args.space, start=gains, reference=table2)
     biped = wt.Biped.default()

@@ -161,11 +161,11 @@ def trust_space(gains: Any, *, settings: RefineSettings, space: dict[str, Any] |
     from walktune.tuning.gain_names import is_angle
 
     if space is None:
-        from walktune.config import repo_configs_dir
+        from walktune.config import gains_path
         from walktune.controller.gains import Gains
         from walktune.optimize.selection import select_all
 
-        sel = select_all(start=gains, reference=Gains.from_yaml(repo_configs_dir() / "gains" / "table2.yaml"))
+        sel = select_all(start=gains, reference=Gains.from_yaml(gains_path("table2")))
         bounds = {n: (lo, hi) for n, lo, hi in zip(sel.names, sel.low, sel.high)}
     else:
         bounds = {n: (float(v["low"]), float(v["high"])) for n, v in space.items()}
@@ -192,12 +192,12 @@ def optimize_refiner(*, gains: Any, space_file: str, speed: float, speed_tol: fl
     import numpy as np
 
     import walktune as wt
-    from walktune.config import repo_configs_dir
+    from walktune.config import gains_path
     from walktune.controller.gains import Gains
     from walktune.optimize import StartGaitError, load_selection, refine
 
     log = logging.getLogger(__name__)
-    table2 = Gains.from_yaml(repo_configs_dir() / "gains" / "table2.yaml")
+    table2 = Gains.from_yaml(gains_path("table2"))
     selection = load_selection(spec=space_file, start=gains, reference=table2)
     others = {n: np.asarray(wt.initial_state(n), float) for n in verify_initials if n != initial}
 
