@@ -130,6 +130,9 @@ def test_cli_bad_inputs(tmp_path, capsys):
     assert main(["stability", "--gains", str(tmp_path / "missing.yaml")]) == 2
     err = capsys.readouterr().err
     assert "missing.yaml" in err and "Traceback" not in err
+    assert main(["stability", "--gains", "table9"]) == 2       # a bare name: the packaged sets, listed
+    err = capsys.readouterr().err
+    assert "'table9'" in err and "table2_fast" in err and len(err.strip().splitlines()) == 1
     assert main(["stability", "--section", "half"]) == 2
     assert "invalid section 'half'" in capsys.readouterr().err
     # Table II from fig4 falls in joints (README): a clear message, exit 1

@@ -26,7 +26,8 @@ def _section(text: str) -> str:
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `stability` subcommand."""
     p = subparsers.add_parser("stability", help=_HELP, description=_DESCRIPTION)
-    p.add_argument("--gains", metavar="YAML", default=None, help="gain file (default: configs/gains/table2.yaml)")
+    p.add_argument("--gains", metavar="YAML|NAME", default=None,
+                   help="gain file or packaged set name (table2, table2_fast, ...; default: Table II)")
     p.add_argument("--initial", metavar="NAME|YAML", default="fig4",
                    help="initial state the gait starts from (fig4, fig5, fig6 or a YAML file; default: fig4)")
     p.add_argument("--actuation", choices=("joints", "ideal"), default="joints", help="default: joints")
@@ -45,10 +46,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from walktune.cli._common import check_output_dir, jsonable, resolve_initial
-    from walktune.config import repo_configs_dir
+    from walktune.config import resolve_gains_path
     from walktune.controller.gains import Gains
     from walktune.errors import ConfigError
 
@@ -56,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--basin-samples {args.basin_samples}: expected a positive whole number")
     if not args.basin_radius > 0:
         raise ConfigError(f"--basin-radius {args.basin_radius:g}: expected a positive number")
-    gains_path = Path(args.gains) if args.gains else repo_configs_dir() / "gains" / "table2.yaml"
+    gains_path = resolve_gains_path(args.gains)
     gains = Gains.from_yaml(gains_path)
     spec, from_file = resolve_initial(args.initial)
     out = check_output_dir(args.out) if args.out else None
