@@ -13,7 +13,7 @@
 #     none of the hard draws (three 0.81 gaits walked 20/20 there, 82-88/100 in the
 #     check), so 0.81 m/s (per_speed) screens on 60 draws of 10 s, at most 3 falls.
 # One pycma study per speed, 0.81 m/s first, with a small step, then outwards,
-# each speed from its neighbour's result. 0.81 starts from speed_library_start_v0.81.yaml
+# each speed from its neighbour's result, run on (max_trials) while nothing verifies. 0.81 starts from speed_library_start_v0.81.yaml
 # (trial 39 of the previous build's 0.81 study, itself started from
 # speed_library_base.yaml: configs/gains/tuned_efficient.yaml, the CMA-ES best
 # at 0.81 m/s, with half its stance ankle damping b_d4@1) and asks both push
@@ -33,6 +33,10 @@ first_speed: 0.81
 speed_tol: 0.03                                      # m/s
 trials_per_speed: 80                                 # first speed, or a speed started from a neighbour's best trial
 trials_from_entry: 60                                # a speed started from its neighbour's verified entry
+max_trials: 240                                      # a speed whose checks verify no candidate runs on, its trial
+                                                     # count more at a time (10 more candidates checked each round),
+                                                     # up to 240 (a plain build without it left 0.90 with one
+                                                     # feasible trial, failing the model error, and 1.00 with none)
 work_dir: results/library                            # relative to the working directory
 out_dir: ../configs/gains/speeds                     # relative to this file's folder
 # sigma0: initial step in the unit box (small: a warm start), popsize:

@@ -4,6 +4,7 @@ early stop of the model-error check, a whole build on the fake rollout
 exported entry of configs/gains/speeds re-simulated against its header."""
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -104,6 +105,8 @@ def test_the_library_file_loads_in_build_order():
     (lambda d: d.update(first_speed=0.5), "first_speed"),
     (lambda d: d.update(trials_per_speed=0), "trials_per_speed"),
     (lambda d: d.update(trials_from_entry=1.5), "trials_from_entry"),
+    (lambda d: d.update(max_trials=0), "max_trials = 0: expected a whole number >= 1"),
+    (lambda d: d.update(per_speed={0.9: {"max_trials": "many"}}), "per_speed.0.9.max_trials"),
     (lambda d: d["space"].update(nope={"low": 0, "high": 1}), "nope"),
     (lambda d: d.update(objectives=[{"maximize": "speed"}]), "minimizes cot"),
     (lambda d: d["verify"]["model_error"].update(walked_min=101), "walked_min"),
@@ -307,6 +310,54 @@ def test_fake_build_warm_starts_verifies_exports_and_resumes(fake_library):
     report = format_report(lib)
     rows = library_rows(lib)
     assert rows and rows[0]["target"] == 0.7 and f"{rows[0]['cot_positive']:.3f}" in report
+
+
+class ScriptedChecks:
+    """Checks whose first `fail` runs fail and the later ones pass (one
+    scripted 'pushes' result each), counting the runs."""
+
+    def __init__(self, fail):
+        self.fail, self.calls = fail, 0
+
+    def run(self, gains):
+        self.calls += 1
+        return [CheckResult("pushes", self.calls > self.fail, f"scripted run {self.calls}", {})]
+
+
+@pytest.mark.parametrize("max_trials, fail, trials, status", [
+    (None, 3, 16, "no verified candidate"),   # no max_trials: the study stops at its trial count
+    (40, 3, 32, "exported"),                  # one more round of 16 trials, then a new candidate passes
+    (40, 10 ** 6, 40, "no verified candidate"),  # nothing passes: 16, 32, then the cap of 40
+])
+def test_a_speed_that_verifies_nothing_runs_on_to_max_trials(fake_library, max_trials, fail, trials, status):
+    """max_trials: a speed whose candidates all fail runs its study on, its
+    trial count more at a time, checking verify.candidates more candidates
+    each round (a candidate's checks run once), until one passes or the
+    study has max_trials trials."""
+    data = yaml.safe_load(Path(lib_source(fake_library)).read_text())
+    if max_trials is not None:
+        data["max_trials"] = max_trials
+    Path(lib_source(fake_library)).write_text(yaml.safe_dump(data, sort_keys=False))
+    lib = load_library_spec(lib_source(fake_library))
+    checks = ScriptedChecks(fail)
+    [out] = build_library(lib, speeds=[0.7], progress=False, rollout=fake_rollout, checks=checks)
+    assert (out.trials, out.status) == (trials, status), out
+    rounds = {16: 1, 32: 2, 40: 3}[trials]
+    assert out.feasible >= 3 * rounds   # enough feasible trials that every round had new candidates
+    listed = [c["trial"] for c in out.candidates]
+    assert len(listed) == len(set(listed)) and (status == "exported") == (out.entry is not None)
+    if status != "exported":
+        assert len(listed) == 3 * rounds   # verify.candidates more each round, cheapest first
+        assert [c["cot"] for c in out.candidates] == sorted(c["cot"] for c in out.candidates)
+        # the simulator's checks ran once for each recorded candidate within the speed band (the free starts
+        # check first); a cheaper trial of a later round can push an earlier round's candidate off the list
+        records = [json.loads(p.read_text()) for p in (lib.work_dir / "verified" / "v0.70").glob("trial*.json")]
+        assert checks.calls == sum(len(r["checks"]) > 1 for r in records) and len(records) >= len(listed)
+    else:   # round 1 ran (at most) the three failing checks; round 2's first new candidate passed
+        assert [c["checks"][-1]["passed"] for c in out.candidates].count(True) == 1
+        assert out.candidates[-1]["checks"][-1]["summary"] == "scripted run 4"
+        again = build_library(lib, speeds=[0.7], progress=False, rollout=fake_rollout, checks=checks)
+        assert again[0].status == "already exported" and checks.calls == 4
 
 
 def test_fake_build_stops_at_its_timeout_and_resumes_to_the_same_study(fake_library):

@@ -281,6 +281,34 @@ def _verify(lib: LibrarySpec, speed: float, study: Any, trial: Any, checks: Any,
     return results[:1] + extra + results[1:]
 
 
+def _check_candidates(lib: LibrarySpec, speed: float, spec: Any, study: Any, cands: Sequence[Any], checks: Any,
+                      rollout: Any, out: SpeedOutcome, start: float, timeout: float | None, command: str,
+                      refiner: Any) -> bool:
+    """Check `cands` cheapest first (each candidate's checks run once: a
+    recorded outcome is read back); export the first that passes, refine
+    it when asked, and say whether one did. out.candidates gets each
+    candidate's checks; out.status becomes 'exported' or 'timeout'."""
+    out.candidates = []
+    for trial in cands:
+        if timeout is not None and time.monotonic() - start > timeout:
+            out.status = "timeout"
+            return False
+        results = _verify(lib, speed, study, trial, checks, rollout)
+        out.candidates.append({"trial": trial.number, "cot": trial.values[0], "checks": [asdict(c) for c in results]})
+        if all(c.passed for c in results):
+            from walktune.tuning.results import trial_gains
+
+            gains = trial_gains(study, trial)
+            figures = measure(gains, spec.scenarios, actuation=spec.actuation, rollout=rollout)
+            path = export_entry(lib, speed, gains, figures, results, study=spec.name, trial=trial.number,
+                                command=command)
+            out.status, out.entry = "exported", os.fspath(path)
+            if lib.refine_of(speed) is not None and (timeout is None or time.monotonic() - start < timeout):
+                out.refine = _refine_stage(lib, speed, checks, rollout, command, refiner)
+            return True
+    return False
+
+
 def build_library(lib: LibrarySpec, *, speeds: Sequence[float] | None = None, workers: int = 1,
                   timeout: float | None = None, progress: bool = True, rollout: Any = None, checks: Any = None,
                   command: str = "walktune library", refiner: Any = None) -> list[SpeedOutcome]:
@@ -323,36 +351,32 @@ def build_library(lib: LibrarySpec, *, speeds: Sequence[float] | None = None, wo
             out.status = "waiting for neighbour"
             continue
         spec = load_study_spec(lib.study_file(speed, warm, from_entry=out.warm_from.startswith("entry ")))
-        run = run_study(spec, workers=workers, timeout=remaining, progress=progress, rollout=rollout)
-        study = load_study(spec.name, lib.storage)
-        out.trials = run.n_complete
-        cands = _candidates(study, 10 ** 9)
-        out.feasible = len(cands)
-        if run.interrupted:
-            raise KeyboardInterrupt
-        if run.n_complete < spec.n_trials:  # timeout inside the study: resume later
-            out.elapsed = time.monotonic() - t0
-            _save_status(lib, out)
-            continue
-        out.status = "no feasible trial" if not cands else "no verified candidate"
-        for trial in cands[: lib.candidates_of(speed)]:
-            if timeout is not None and time.monotonic() - start > timeout:
+        limit = lib.max_trials_of(speed, spec.n_trials)
+        target, n_checked = spec.n_trials, 0
+        while True:  # a round: the study to `target` trials, then the next candidates' checks
+            remaining = None if timeout is None else timeout - (time.monotonic() - start)
+            if remaining is not None and remaining <= 0:
                 out.status = "timeout"
                 break
-            results = _verify(lib, speed, study, trial, checks, rollout)
-            out.candidates.append({"trial": trial.number, "cot": trial.values[0],
-                                   "checks": [asdict(c) for c in results]})
-            if all(c.passed for c in results):
-                from walktune.tuning.results import trial_gains
-
-                gains = trial_gains(study, trial)
-                figures = measure(gains, spec.scenarios, actuation=spec.actuation, rollout=rollout)
-                path = export_entry(lib, speed, gains, figures, results, study=spec.name, trial=trial.number,
-                                    command=command)
-                out.status, out.entry = "exported", os.fspath(path)
-                if lib.refine_of(speed) is not None and (timeout is None or time.monotonic() - start < timeout):
-                    out.refine = _refine_stage(lib, speed, checks, rollout, command, refiner)
+            run = run_study(spec, n_trials=target, workers=workers, timeout=remaining, progress=progress,
+                            rollout=rollout)
+            study = load_study(spec.name, lib.storage)
+            out.trials = run.n_complete
+            cands = _candidates(study, 10 ** 9)
+            out.feasible = len(cands)
+            if run.interrupted:
+                raise KeyboardInterrupt
+            if run.n_complete < target:  # timeout inside the study: resume later
+                out.status = "timeout"
                 break
+            out.status = "no feasible trial" if not cands else "no verified candidate"
+            n_checked += lib.candidates_of(speed)
+            if _check_candidates(lib, speed, spec, study, cands[:n_checked], checks, rollout, out, start, timeout,
+                                 command, refiner) or out.status == "timeout" or target >= limit:
+                break
+            target = min(limit, target + spec.n_trials)
+            log.info("%.2f m/s: nothing verified; the study runs on to %d trials (max_trials %d)", speed, target,
+                     limit)
         out.elapsed = time.monotonic() - t0
         _save_status(lib, out)
     return outcomes

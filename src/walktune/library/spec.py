@@ -15,16 +15,21 @@ Layout: a study file (`walktune.tuning.spec`) without `name:`-per-speed,
     trials_from_entry: 60             # ... of a speed started from its
                                       # neighbour's verified entry (optional;
                                       # default trials_per_speed)
+    max_trials: 240                   # optional (default: no extension): a
+                                      # speed whose checks verify no candidate
+                                      # runs on, its trial count more at a time,
+                                      # up to max_trials COMPLETE trials
     work_dir: results/library         # generated study files, warm starts,
                                       # storage, verification records
                                       # (relative to the working directory)
     out_dir: ../configs/gains/speeds  # verified entries (relative to THIS file)
     per_speed:                        # optional, per target speed: its study's
-      0.81: {sampler: {sigma0: 0.03}, trials: 120, candidates: 15, min_push_margin: 370,
+      0.81: {sampler: {sigma0: 0.03}, trials: 120, max_trials: 120, candidates: 15, min_push_margin: 370,
              constraints: {push_margin: {min: 370}}, base_gains: start.yaml}
                                       # sampler options (over the shared
-                                      # sampler:), COMPLETE trials, candidates
-                                      # checked, a push margin (N, both
+                                      # sampler:), COMPLETE trials, the most
+                                      # it may run on to, candidates
+                                      # checked (per round), a push margin (N, both
                                       # ways, from the first start) that a
                                       # candidate must reach (checked first),
                                       # study constraints (each over the shared
@@ -68,7 +73,8 @@ from walktune.errors import ConfigError
 
 __all__ = ["LibrarySpec", "ModelErrorCheck", "PushCheck", "load_library_spec", "speed_label"]
 
-_OWN_KEYS = ("speeds", "first_speed", "speed_tol", "trials_per_speed", "trials_from_entry", "work_dir", "out_dir",
+_OWN_KEYS = ("speeds", "first_speed", "speed_tol", "trials_per_speed", "trials_from_entry", "max_trials", "work_dir",
+             "out_dir",
              "per_speed", "verify", "refine")
 _STUDY_KEYS = ("description", "base_gains", "actuation", "seed", "sampler", "space", "scenarios", "objectives",
                "constraints")
@@ -126,6 +132,8 @@ class LibrarySpec:
     pushes: PushCheck
     model_error: ModelErrorCheck
     trials_from_entry: int | None = None
+    #: the most COMPLETE trials a speed's study runs on to while no candidate verifies (None: no extension)
+    max_trials: int | None = None
     #: {speed: {"sampler": {...}, "trials": int, "candidates": int, "min_push_margin": N}} (per_speed:, validated)
     per_speed: dict[float, dict[str, Any]] = field(default_factory=dict, repr=False)
     #: the refine: block (`walktune.library.refine.RefineSettings`), None when off
@@ -159,6 +167,13 @@ class LibrarySpec:
         if from_entry and self.trials_from_entry is not None:
             return self.trials_from_entry
         return self.trials_per_speed
+
+    def max_trials_of(self, speed: float, first: int) -> int:
+        """The most COMPLETE trials the study of `speed` runs on to (in steps of
+        `first`, its trial count) while its checks verify no candidate:
+        per_speed's max_trials, else the file's, never below `first`."""
+        value = self._override(speed).get("max_trials", self.max_trials)
+        return first if value is None else max(first, int(value))
 
     def candidates_of(self, speed: float) -> int:
         """Candidates checked at `speed`: per_speed's candidates, else verify's."""
@@ -228,7 +243,8 @@ def _sub(fields: Fields, key: str) -> Fields:
     return fields.mapping(key) if key in fields else Fields({}, fields.source, fields.path(key))
 
 
-_PER_SPEED_KEYS = ("sampler", "trials", "candidates", "min_push_margin", "constraints", "base_gains", "refine")
+_PER_SPEED_KEYS = ("sampler", "trials", "max_trials", "candidates", "min_push_margin", "constraints", "base_gains",
+                   "refine")
 
 
 def _per_speed(top: Fields, speeds: tuple[float, ...], speed_tol: float, refine: Any) -> dict[float, dict[str, Any]]:
@@ -269,7 +285,7 @@ def _per_speed(top: Fields, speeds: tuple[float, ...], speed_tol: float, refine:
             value["base_gains"] = resolved
         if "sampler" in value and not isinstance(value["sampler"], dict):
             raise top.error(f"{name}.sampler", "expected a mapping of sampler options", value["sampler"])
-        for count in ("trials", "candidates"):
+        for count in ("trials", "max_trials", "candidates"):
             n = value.get(count, 1)
             if isinstance(n, bool) or not isinstance(n, int) or n < 1:
                 raise top.error(f"{name}.{count}", "expected a whole number >= 1", n)
@@ -302,7 +318,9 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
     tol = top.number("speed_tol", default=0.03, min=0.0)
     trials = top.raw("trials_per_speed")
     from_entry = top.raw("trials_from_entry", trials)
-    for key, value in (("trials_per_speed", trials), ("trials_from_entry", from_entry)):
+    max_trials = top.raw("max_trials", None)
+    for key, value in (("trials_per_speed", trials), ("trials_from_entry", from_entry)) + (
+            (("max_trials", max_trials),) if max_trials is not None else ()):
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             raise top.error(key, "expected a whole number >= 1", value)
     cons = raw.get("constraints") or {}
@@ -352,7 +370,7 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
                        speed_tol=tol, trials_per_speed=trials,
                        work_dir=Path(top.string("work_dir", default=os.path.join("results", "library"))),
                        out_dir=out_dir, candidates=candidates, pushes=pushes, model_error=model_error,
-                       trials_from_entry=from_entry, per_speed=_per_speed(top, speeds, tol, refine), refine=refine)
+                       trials_from_entry=from_entry, max_trials=max_trials, per_speed=_per_speed(top, speeds, tol, refine), refine=refine)
     import tempfile
 
     from walktune.tuning.spec import load_study_spec
