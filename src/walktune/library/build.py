@@ -23,6 +23,9 @@ distance from it; `LibrarySpec.speeds`):
    with early stop). Each candidate's outcome is recorded in
    WORK_DIR/verified/vX.XX/trialN.json, so that a resumed build never runs a
    check twice. The first candidate that passes is measured and exported.
+   When none passes and the file sets max_trials, the study runs on, its
+   trial count more at a time, and `candidates` more are checked (the
+   cheapest first), until one passes or the study has max_trials trials.
 
 5. Refine (when the file's refine: or per_speed's asks,
    `walktune.library.refine`): the exported entry is refined by `walktune
