@@ -276,7 +276,11 @@ def fake_library(tmp_path):
 def test_fake_build_warm_starts_verifies_exports_and_resumes(fake_library):
     lib = fake_library
     checks = FakeChecks()
-    outcomes = build_library(lib, progress=False, rollout=fake_rollout, checks=checks, command="walktune library X")
+    reported = []   # each speed's outcome as it is done: before the next speed's study exists
+    outcomes = build_library(lib, progress=False, rollout=fake_rollout, checks=checks, command="walktune library X",
+                             on_outcome=lambda o: reported.append((o, (lib.work_dir / "studies" / "v0.76.yaml")
+                                                                   .is_file())))
+    assert [o for o, _ in reported] == outcomes and [later for _, later in reported] == [False, True]
     by_speed = {o.speed: o for o in outcomes}
     assert [o.speed for o in outcomes] == [0.7, 0.76]
     first, second = by_speed[0.7], by_speed[0.76]
@@ -418,18 +422,18 @@ def test_cli_build_prints_each_speed_and_the_time(tmp_path, capsys, monkeypatch)
     monkeypatch.setenv(FAKE_ROLLOUT_ENV, "1")
     data = _library_data()
     data.update(base_gains=str(REPO / "configs" / "gains" / "table2.yaml"), speeds=[2.5], first_speed=2.5,
-                trials_per_speed=4, work_dir=str(tmp_path / "work"), out_dir=str(tmp_path / "speeds"))
+                trials_per_speed=4, max_trials=8, work_dir=str(tmp_path / "work"), out_dir=str(tmp_path / "speeds"))
     data.pop("per_speed", None)   # its speeds are the real file's
     data["sampler"]["popsize"] = 4
     path = tmp_path / "lib.yaml"
     path.write_text(yaml.safe_dump(data))
     assert main(["library", str(path), "--no-progress"]) == 0
     text = capsys.readouterr().out
-    assert "2.50 m/s: no feasible trial (4 trials, 0 feasible" in text
+    assert "2.50 m/s: no feasible trial (8 trials, 0 feasible" in text   # 4 trials, nothing: 4 more (max_trials)
     assert "library: 0 of 1 speeds have an entry; this run took" in text
     assert not (tmp_path / "speeds").exists()
     assert main(["library", str(path), "--report"]) == 0
-    assert "2.50 m/s: no feasible trial (4 trials, 0 feasible" in capsys.readouterr().out
+    assert "2.50 m/s: no feasible trial (8 trials, 0 feasible" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("need, exported", [(150.0, True), (250.0, False)])

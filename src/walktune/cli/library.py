@@ -83,15 +83,21 @@ def run(args: argparse.Namespace) -> int:
         f"walktune library {args.library} --workers {args.workers}"
     start = time.monotonic()
     outcomes = build_library(lib, speeds=args.speeds, workers=args.workers, timeout=args.timeout,
-                             progress=not args.no_progress, command=command)
-    for o in outcomes:
-        extra = f" -> {o.entry}" if o.entry else ""
-        print(f"{o.speed:.2f} m/s: {o.status} ({o.trials} trials, {o.feasible} feasible, {o.elapsed:.0f} s){extra}")
-        if o.refine:
-            print(f"    refine: {o.refine}")
-        for c in o.candidates:
-            print(f"    trial #{c['trial']} (cot {c['cot']:.4f}): "
-                  + "; ".join(f"{k['name']}: {k['summary']}" for k in c["checks"]))
+                             progress=not args.no_progress, command=command, on_outcome=_print_outcome)
     print(f"library: {sum(o.entry is not None for o in outcomes)} of {len(outcomes)} speeds have an entry;"
           f" this run took {time.monotonic() - start:.0f} s with --workers {args.workers}")
     return 0
+
+
+def _print_outcome(o) -> None:
+    """One speed's lines: its status, the refine stage's outcome, each candidate's checks."""
+    import sys
+
+    extra = f" -> {o.entry}" if o.entry else ""
+    print(f"{o.speed:.2f} m/s: {o.status} ({o.trials} trials, {o.feasible} feasible, {o.elapsed:.0f} s){extra}")
+    if o.refine:
+        print(f"    refine: {o.refine}")
+    for c in o.candidates:
+        print(f"    trial #{c['trial']} (cot {c['cot']:.4f}): "
+              + "; ".join(f"{k['name']}: {k['summary']}" for k in c["checks"]))
+    sys.stdout.flush()

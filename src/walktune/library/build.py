@@ -45,7 +45,7 @@ import json
 import logging
 import os
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -314,7 +314,8 @@ def _check_candidates(lib: LibrarySpec, speed: float, spec: Any, study: Any, can
 
 def build_library(lib: LibrarySpec, *, speeds: Sequence[float] | None = None, workers: int = 1,
                   timeout: float | None = None, progress: bool = True, rollout: Any = None, checks: Any = None,
-                  command: str = "walktune library", refiner: Any = None) -> list[SpeedOutcome]:
+                  command: str = "walktune library", refiner: Any = None,
+                  on_outcome: Callable[[SpeedOutcome], None] | None = None) -> list[SpeedOutcome]:
     """Build or resume the library (module docstring); returns one outcome per speed.
 
     speeds: a subset of the library's (default: all), built in the library's
@@ -323,7 +324,10 @@ def build_library(lib: LibrarySpec, *, speeds: Sequence[float] | None = None, wo
     measurements (None: the simulator); checks: an object whose
     run(gains) -> [CheckResult] does the expensive checks (None:
     `SimulatorChecks` of the file's verify: section); refiner: the refine
-    stage's optimiser (None: `walktune.library.refine.optimize_refiner`).
+    stage's optimiser (None: `walktune.library.refine.optimize_refiner`);
+    on_outcome: called with each speed's outcome as soon as that speed is
+    done (the CLI prints it then, so a long build shows each speed, and an
+    interrupted one the speeds it finished).
     """
     from walktune.library.refine import done_by
     from walktune.tuning.results import load_study
@@ -336,6 +340,8 @@ def build_library(lib: LibrarySpec, *, speeds: Sequence[float] | None = None, wo
     start = time.monotonic()
     outcomes = []
     for speed in wanted:
+        if outcomes and on_outcome is not None:
+            on_outcome(outcomes[-1])
         t0 = time.monotonic()
         remaining = None if timeout is None else timeout - (t0 - start)
         out = SpeedOutcome(speed, "timeout", lib.study_name(speed))
@@ -382,6 +388,8 @@ def build_library(lib: LibrarySpec, *, speeds: Sequence[float] | None = None, wo
                      limit)
         out.elapsed = time.monotonic() - t0
         _save_status(lib, out)
+    if outcomes and on_outcome is not None:
+        on_outcome(outcomes[-1])
     return outcomes
 
 
