@@ -68,7 +68,7 @@ def assert_reproduces(path: Path, rollout=None) -> None:
 @pytest.mark.slow
 @pytest.mark.parametrize("path", ENTRIES, ids=[p.stem for p in ENTRIES])
 def test_exported_entry_reproduces_its_header(path):
-    """Every file of configs/gains/speeds, on the simulator (about 30 s each:
+    """Every file of configs/gains/speeds, on the simulator (about 4 s each here:
     three 10 s rollouts, the Floquet multipliers, both push margins)."""
     assert_reproduces(path)
 

@@ -8,8 +8,8 @@
 # check push_margin: push margins 544 / 412 N (forward / backward; >= 370 N needed)
 # check pushes: 6/6 pushes recovered
 # check model_error: 91/100 model-error draws walked (>= 90 needed)
-# refine (8 rounds x 4 IPOPT iterations, 16 gains (study) within +-20 % / +-3 deg, speed band +-0.02 m/s): accepted: every check passed and cot_positive 0.1795 -> 0.1772; as: walktune optimize --gains results/lib4s/refined/v0.81.start.yaml --initial fig4 --actuation joints --speed 0.81 --speed-tol 0.02 --space results/lib4s/refined/v0.81.space.yaml --max-iter 4 --rounds 8 --verify-initials fig5,fig6 --out REFINED.yaml
-# made by: walktune library studies/speed_library.yaml --speeds 0.81 --work-dir results/lib4 --out-dir results/lib4/speeds --workers 1 --no-progress
+# refine (8 rounds x 4 IPOPT iterations, 16 gains (study) within +-20 % / +-3 deg, speed band +-0.02 m/s): accepted: every check passed and cot_positive 0.1795 -> 0.1772; as: walktune optimize --gains results/libtime/refined/v0.81.start.yaml --initial fig4 --actuation joints --speed 0.81 --speed-tol 0.02 --space results/libtime/refined/v0.81.space.yaml --max-iter 4 --rounds 8 --verify-initials fig5,fig6 --out REFINED.yaml
+# made by: walktune library studies/speed_library.yaml --workers 2 --work-dir results/libtime --out-dir results/libtime/speeds --no-progress
 # walktune gain set, laid out like Tables II/III of Braun & Goldfarb (2009):
 # k_d* in N m/rad, b_d* in N m s/rad, angles (th_b, th_l, th_a) in degrees from the +x axis.
 name: speed_library_v0.81
@@ -28,7 +28,7 @@ states:
 provenance:
   study: speed_library_v0.81
   trial: 45
-  storage: results/lib4s/library.log
+  storage: results/libtime/library.log
   library_file: studies/speed_library.yaml
   walktune_version: 0.1.0
   library:
@@ -73,18 +73,18 @@ provenance:
       passed: true
       summary: 91/100 model-error draws walked (>= 90 needed)
       figures: {walked: 91, fell: 9, run: 100, draws: 100, sigma: 0.1, seed: 0}
-    command: walktune library studies/speed_library.yaml --speeds 0.81 --work-dir results/lib4 --out-dir
-      results/lib4/speeds --workers 1 --no-progress
+    command: walktune library studies/speed_library.yaml --workers 2 --work-dir results/libtime --out-dir
+      results/libtime/speeds --no-progress
     refine:
       settings: {rounds: 8, max_iter: 4, trust: 0.2, trust_deg: 3.0, space: study, speed_tol: 0.02, initial: null,
         max_time: null}
       speed_tol: 0.02
       checks_by: SimulatorChecks
-      command: walktune optimize --gains results/lib4s/refined/v0.81.start.yaml --initial fig4 --actuation
-        joints --speed 0.81 --speed-tol 0.02 --space results/lib4s/refined/v0.81.space.yaml --max-iter
+      command: walktune optimize --gains results/libtime/refined/v0.81.start.yaml --initial fig4 --actuation
+        joints --speed 0.81 --speed-tol 0.02 --space results/libtime/refined/v0.81.space.yaml --max-iter
         4 --rounds 8 --verify-initials fig5,fig6 --out REFINED.yaml
-      library_command: walktune library studies/speed_library.yaml --speeds 0.81 --work-dir results/lib4s
-        --out-dir results/lib4s/speeds --workers 1 --no-progress
+      library_command: walktune library studies/speed_library.yaml --workers 2 --work-dir results/libtime
+        --out-dir results/libtime/speeds --no-progress
       refiner:
         values: {k_d2@1: 906.538510445859, b_d2@1: 325.1324383288058, th_l@1: 73.25702437986263, k_d2@2: 35.852771099795184,
           th_l@2: 108.50169938847169, k_d2@3: 66.22471805942155, k_d3@1: 27.62945229895274, b_d3@3: 1.2077884637158507,
@@ -92,9 +92,9 @@ provenance:
           th_a@3: 6.397630931858644, th_b: 82.8837910340499, k_d1: 375.2731285540967, b_d1: 46.56500222384962}
         summary: 'IPOPT Maximum_Iterations_Exceeded after 8 iterations; verified round 1, iterate 2: cot_positive
           0.1793 at 0.8007 m/s (from fig4)'
-        info: {ipopt_status: Maximum_Iterations_Exceeded, iterations: 8, seconds: 37.4691781549991, nlp_start_cot: 0.17494432356482661,
+        info: {ipopt_status: Maximum_Iterations_Exceeded, iterations: 8, seconds: 44.32358562599984, nlp_start_cot: 0.17494432356482661,
           nlp_cot: 0.17427292210981965, candidate: 'round 1, iterate 2', floquet_max_nlp: 0.03935529343054186,
-          cpu_seconds: 22.358352238000002, sim_cot_positive: 0.179324281738242, sim_speed: 0.8006863378105992}
+          cpu_seconds: 32.631920392, sim_cot_positive: 0.179324281738242, sim_speed: 0.8006863378105992}
       accepted: true
       figures:
         per_start:
