@@ -74,8 +74,7 @@ from walktune.errors import ConfigError
 __all__ = ["LibrarySpec", "ModelErrorCheck", "PushCheck", "load_library_spec", "speed_label"]
 
 _OWN_KEYS = ("speeds", "first_speed", "speed_tol", "trials_per_speed", "trials_from_entry", "max_trials", "work_dir",
-             "out_dir",
-             "per_speed", "verify", "refine")
+             "out_dir", "per_speed", "verify", "refine")
 _STUDY_KEYS = ("description", "base_gains", "actuation", "seed", "sampler", "space", "scenarios", "objectives",
                "constraints")
 
