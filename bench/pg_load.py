@@ -2,7 +2,7 @@
 
 Starts a throw-away PostgreSQL (walktune.testing.postgres), then 4
 `walktune tune` processes at the same moment on one empty database
-(the fake rollout, WALKTUNE_FAKE_ROLLOUT=1: microseconds per trial, so the
+(the fake rollout, `walktune.testing.cli`: microseconds per trial, so the
 wall time is the storage's). Prints every process's exit status, the trial
 counts (COMPLETE must be 200, numbers unique, none RUNNING or FAIL), and the
 storage overhead per trial: the workers' total wall time divided by the
@@ -23,7 +23,7 @@ from pathlib import Path
 
 import yaml
 
-CLI = "import sys; from walktune.cli import main; sys.exit(main(sys.argv[1:]))"
+CLI = "import sys; from walktune.testing.cli import main; sys.exit(main(sys.argv[1:]))"  # on the fake rollout
 
 
 def _run_all(cmds: list[list[str]], env: dict) -> tuple[float, list[tuple[int, str]]]:
@@ -53,8 +53,7 @@ def main() -> int:
     data["sampler"] = {"name": "random"}
     study_file = tmp / "load.yaml"
     study_file.write_text(yaml.safe_dump(data, sort_keys=False))
-    env = {**os.environ, "WALKTUNE_FAKE_ROLLOUT": "1"}
-    env.pop("WALKTUNE_FAKE_DELAY", None)
+    env = dict(os.environ)
     ok = True
     with PostgresServer() as server:
         url = server.url(server.create_database())

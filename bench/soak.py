@@ -1,7 +1,7 @@
 """Soak (not CI): tune with 2 workers, a random signal at a random time, resume; 20 times.
 
 Each cycle starts `walktune tune STUDY --workers 2` on one journal file
-(the fake rollout, WALKTUNE_FAKE_ROLLOUT=1, slowed to --delay s per trial),
+(the fake rollout, `walktune.testing.cli --fake-delay`: --delay s per rollout),
 waits a random 1.5-5 s, sends SIGINT, SIGTERM or SIGKILL to the parent or to
 one of its workers (chosen at random, seeded; a signal to a worker is
 followed 0.5-2 s later by SIGINT to the parent, since the other worker
@@ -30,7 +30,7 @@ from pathlib import Path
 
 import yaml
 
-CLI = "import sys; from walktune.cli import main; sys.exit(main(sys.argv[1:]))"
+CLI = "import sys; from walktune.testing.cli import main; sys.exit(main(sys.argv[1:]))"  # on the fake rollout
 
 
 def _children(pid: int) -> list[int]:
@@ -60,8 +60,8 @@ def main() -> int:
     data["sampler"] = {"name": args.sampler}
     study_file, log = tmp / "soak.yaml", tmp / "studies.log"
     study_file.write_text(yaml.safe_dump(data, sort_keys=False))
-    env = {**os.environ, "WALKTUNE_FAKE_ROLLOUT": "1", "WALKTUNE_FAKE_DELAY": str(args.delay)}
-    cmd = [sys.executable, "-c", CLI, "tune", str(study_file), "--storage", str(log), "--workers", "2",
+    env = dict(os.environ)
+    cmd = [sys.executable, "-c", CLI, "--fake-delay", str(args.delay), "tune", str(study_file), "--storage", str(log), "--workers", "2",
            "--no-progress"]
     exits = collections.Counter()
     t0 = time.monotonic()

@@ -417,9 +417,9 @@ def test_push_check_runs_the_six_pushes_of_fig11():
 def test_cli_build_prints_each_speed_and_the_time(tmp_path, capsys, monkeypatch):
     """`walktune library` end to end on the fake rollout, at a speed the fake
     landscape cannot reach: no feasible trial, so nothing is checked or exported."""
-    from walktune.tuning.evaluate import FAKE_ROLLOUT_ENV
+    from walktune.tuning import evaluate
 
-    monkeypatch.setenv(FAKE_ROLLOUT_ENV, "1")
+    monkeypatch.setattr(evaluate, "ROLLOUT", fake_rollout)
     data = _library_data()
     data.update(base_gains=str(REPO / "configs" / "gains" / "table2.yaml"), speeds=[2.5], first_speed=2.5,
                 trials_per_speed=4, max_trials=8, work_dir=str(tmp_path / "work"), out_dir=str(tmp_path / "speeds"))
@@ -463,9 +463,9 @@ def test_min_push_margin_is_checked_first_and_only_where_asked(fake_library, nee
 def test_cli_work_dir_and_out_dir_override_the_file(fake_library, tmp_path, capsys, monkeypatch):
     """--work-dir and --out-dir: a trial build under other folders, the
     file's work_dir and out_dir untouched."""
-    from walktune.tuning.evaluate import FAKE_ROLLOUT_ENV
+    from walktune.tuning import evaluate
 
-    monkeypatch.setenv(FAKE_ROLLOUT_ENV, "1")
+    monkeypatch.setattr(evaluate, "ROLLOUT", fake_rollout)
     data = yaml.safe_load(Path(lib_source(fake_library)).read_text())
     data.update(speeds=[2.5], first_speed=2.5, trials_per_speed=4)
     path = tmp_path / "lib2.yaml"

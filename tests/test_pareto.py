@@ -15,7 +15,8 @@ from walktune.cli import main
 from walktune.config import repo_configs_dir
 from walktune.controller.gains import Gains
 from walktune.errors import ConfigError
-from walktune.tuning.evaluate import FAKE_ROLLOUT_ENV, Scenario
+from walktune.tuning import evaluate
+from walktune.tuning.evaluate import Scenario
 from walktune.tuning.fake import fake_rollout
 from walktune.tuning.pareto import (
     evaluate_mark,
@@ -130,7 +131,7 @@ def test_front_of_a_fake_study_and_marks(tiny, tmp_path):
 
 
 def test_cli_draws_the_front_and_rejects_bad_input(tiny, tmp_path, capsys, monkeypatch):
-    monkeypatch.setenv(FAKE_ROLLOUT_ENV, "1")
+    monkeypatch.setattr(evaluate, "ROLLOUT", fake_rollout)
     _, storage = tiny
     out = tmp_path / "cli.png"
     table2 = repo_configs_dir() / "gains" / "table2.yaml"

@@ -55,9 +55,10 @@ def test_postfix_appears_in_the_piped_line():
     assert stream.getvalue().splitlines()[-1].endswith(", best cot=0.19 (#1)]")
 
 
-def _walktune(*argv, env=None):
-    env = {**os.environ, "PYTHONPATH": str(REPO / "src"), **(env or {})}
-    code = "import sys; from walktune.cli import main; sys.exit(main())"
+def _walktune(*argv, fake=False):
+    """`walktune ARGV...` as a process (`walktune.testing.cli`: on the fake rollout, when `fake`)."""
+    env = {**os.environ, "PYTHONPATH": str(REPO / "src")}
+    code = f"import sys; from walktune.{'testing.cli' if fake else 'cli'} import main; sys.exit(main())"
     return subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True, timeout=300, env=env,
                           cwd=REPO)
 
@@ -74,7 +75,7 @@ def test_tune_piped_writes_progress_lines(tmp_path):
     """tune's bar (tuning/study.py) follows the same rule: lines, not hidden."""
     storage = tmp_path / "studies.log"
     proc = _walktune("tune", str(REPO / "studies" / "quickstart.yaml"), "--n-trials", "3", "--storage", str(storage),
-                     env={"WALKTUNE_FAKE_ROLLOUT": "1"})
+                     fake=True)
     assert proc.returncode == 0, proc.stderr
     assert "\r" not in proc.stderr
     assert "quickstart: 0/3 trials" in proc.stderr and "quickstart: 3/3 trials" in proc.stderr

@@ -108,7 +108,6 @@ def clone(tmp_path_factory) -> Path:
 
 def _run(clone: Path, argv: list[str], timeout: float = 900) -> subprocess.CompletedProcess:
     env = {**os.environ, "PYTHONPATH": str(clone / "src")}
-    env.pop("WALKTUNE_FAKE_ROLLOUT", None)
     code = "import sys; from walktune.cli import main; sys.exit(main())"
     return subprocess.run([sys.executable, "-c", code, *argv], cwd=clone, env=env, capture_output=True,
                           text=True, timeout=timeout)

@@ -72,10 +72,11 @@ def test_a_falling_gait_gets_finite_penalties(biped, table2):
 
 
 def test_fake_rollout_gives_deterministic_stand_ins(monkeypatch):
-    from walktune.controller.gains import Gains
     from walktune.config.paths import repo_configs_dir
+    from walktune.controller.gains import Gains
+    from walktune.testing.fake import fake_rollout
 
-    monkeypatch.setenv(ev.FAKE_ROLLOUT_ENV, "1")
+    monkeypatch.setattr(ev, "ROLLOUT", fake_rollout)
     g = Gains.from_yaml(repo_configs_dir() / "gains" / "table2.yaml")
     e = ev.evaluate(g, [ev.Scenario("fig4", 10.0)], scores=("floquet_max", "basin"))
     row = e.scenarios[0]

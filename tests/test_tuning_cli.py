@@ -1,5 +1,5 @@
 """The tuning subcommands end to end through `walktune.cli.main`, on the fake
-rollout (the WALKTUNE_FAKE_ROLLOUT=1 testing hook)."""
+rollout (`walktune.tuning.evaluate.ROLLOUT` set to `walktune.testing.fake.fake_rollout`)."""
 from __future__ import annotations
 
 import json
@@ -12,14 +12,15 @@ import yaml
 from walktune.cli import main
 from walktune.config import repo_configs_dir
 from walktune.controller.gains import Gains
-from walktune.tuning.evaluate import FAKE_ROLLOUT_ENV
+from walktune.testing.fake import fake_rollout
+from walktune.tuning import evaluate
 
 TABLE2 = repo_configs_dir() / "gains" / "table2.yaml"
 
 
 @pytest.fixture(autouse=True)
 def fake(monkeypatch):
-    monkeypatch.setenv(FAKE_ROLLOUT_ENV, "1")
+    monkeypatch.setattr(evaluate, "ROLLOUT", fake_rollout)
 
 
 @pytest.fixture

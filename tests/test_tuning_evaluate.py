@@ -149,11 +149,9 @@ def test_fake_rollout_is_deterministic_and_has_falling_regions():
     assert {r["status"] for r in boom.scenarios} == {"diverged"} and _all_finite(boom)
 
 
-def test_rollout_resolution_module_attribute_and_testing_hook(monkeypatch):
-    monkeypatch.delenv(ev.FAKE_ROLLOUT_ENV, raising=False)
+def test_rollout_resolution_module_attribute_and_argument(monkeypatch):
+    monkeypatch.setenv("WALKTUNE_FAKE_ROLLOUT", "1")   # the former environment switch: read by nothing now
     assert ev.resolve_rollout() is ev.simulate_rollout
-    monkeypatch.setenv(ev.FAKE_ROLLOUT_ENV, "1")
-    assert ev.resolve_rollout() is fake_rollout
     sentinel = _scripted({})
     monkeypatch.setattr(ev, "ROLLOUT", sentinel)
     assert ev.resolve_rollout() is sentinel

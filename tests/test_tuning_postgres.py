@@ -2,7 +2,7 @@
 empty database, n_trials global, a worker killed with SIGKILL, pycma as one
 search over two workers, export and compare from the database, bad input.
 The server is a throw-away cluster (tests/conftest.py: postgres, pg_url);
-the rollouts are the fake one (WALKTUNE_FAKE_ROLLOUT=1)."""
+the rollouts are the fake one (`walktune.testing.cli` for the processes)."""
 from __future__ import annotations
 
 import json
@@ -20,8 +20,8 @@ from optuna.trial import TrialState
 
 from walktune.cli import main
 from walktune.config import repo_configs_dir
-from walktune.tuning.evaluate import FAKE_ROLLOUT_ENV
-from walktune.testing.fake import DELAY_ENV
+from walktune.testing.fake import fake_rollout
+from walktune.tuning import evaluate
 from walktune.testing.processes import CLI, start_cli, wait_for
 
 TABLE2 = repo_configs_dir() / "gains" / "table2.yaml"
@@ -29,9 +29,8 @@ TABLE2 = repo_configs_dir() / "gains" / "table2.yaml"
 
 @pytest.fixture(autouse=True)
 def fake(monkeypatch):
-    monkeypatch.setenv(FAKE_ROLLOUT_ENV, "1")
+    monkeypatch.setattr(evaluate, "ROLLOUT", fake_rollout)
     monkeypatch.setenv("WALKTUNE_HEARTBEAT", "1,3")
-    monkeypatch.delenv(DELAY_ENV, raising=False)
     monkeypatch.delenv("WALKTUNE_STORAGE", raising=False)
 
 
@@ -147,9 +146,8 @@ def test_a_worker_on_another_machine_that_stops_beating_is_failed_by_the_heartbe
 
 def test_pycma_with_two_workers_is_one_search(tmp_path, pg_url):
     study = _study_file(tmp_path, sampler={"name": "pycma", "popsize": 4}, n_trials=14)
-    run = subprocess.run([sys.executable, "-c", CLI, "tune", str(study), "--storage", pg_url, "--no-progress",
-                          "--workers", "2"], capture_output=True, text=True, timeout=240,
-                         env={**os.environ, DELAY_ENV: "0.05"})
+    run = subprocess.run([sys.executable, "-c", CLI, "--fake-delay", "0.05", "tune", str(study), "--storage", pg_url,
+                          "--no-progress", "--workers", "2"], capture_output=True, text=True, timeout=240)
     assert run.returncode == 0, run.stderr
     trials = _trials(pg_url)
     assert [t.state for t in trials] == [TrialState.COMPLETE] * 14

@@ -1,8 +1,8 @@
 """Nothing lost, nothing bogus (issue 12): torn journals, real signals to real
 processes, stale RUNNING trials, two `tune` processes on one study, dead
 workers. Every process here is a real `walktune` process on the fake rollout
-(WALKTUNE_FAKE_ROLLOUT=1, slowed by WALKTUNE_FAKE_DELAY so that a signal
-lands mid-trial)."""
+(`walktune.testing.cli`, slowed by --fake-delay so that a signal lands
+mid-trial)."""
 from __future__ import annotations
 
 import json
@@ -19,8 +19,8 @@ from optuna.trial import TrialState
 
 from walktune.cli import main
 from walktune.config import repo_configs_dir
-from walktune.tuning.evaluate import FAKE_ROLLOUT_ENV
-from walktune.testing.fake import DELAY_ENV
+from walktune.testing.fake import fake_rollout
+from walktune.tuning import evaluate
 from walktune.testing.processes import CLI, start_cli, wait_for
 from walktune.tuning.journal import scan
 
@@ -29,8 +29,7 @@ TABLE2 = repo_configs_dir() / "gains" / "table2.yaml"
 
 @pytest.fixture(autouse=True)
 def fake(monkeypatch):
-    monkeypatch.setenv(FAKE_ROLLOUT_ENV, "1")
-    monkeypatch.delenv(DELAY_ENV, raising=False)
+    monkeypatch.setattr(evaluate, "ROLLOUT", fake_rollout)
     monkeypatch.delenv("WALKTUNE_STORAGE", raising=False)
 
 
@@ -158,10 +157,12 @@ def test_simulate_stops_within_a_second_on_sigint(tmp_path):
 
 
 def test_an_experiment_with_a_process_pool_stops_within_a_second_on_sigint(tmp_path):
-    """`push` (as reproduce, uncertainty and sweep: `experiments.runner.run_batch`) with 2 pool
-    workers on long real rollouts; SIGINT to the parent alone stops it and its workers at once."""
-    proc = start_cli(["push", "--actuation", "ideal", "--both-directions", "--sim-duration", "600", "--workers", "2",
-                   "--json"], start_new_session=True)
+    """`sweep` (as reproduce, uncertainty and push: `experiments.runner.run_batch`) with 2 pool
+    workers on real rollouts, far more than it can run before the signal (1599 runs of 30 s: a
+    600 s push pair, which this test ran before, ends in about 5 s on a quiet machine); SIGINT to
+    the parent alone stops it and its workers at once."""
+    proc = start_cli(["sweep", "--actuation", "ideal", "--grid", "k_d2@1=400:1199:0.5", "--sim-duration", "30",
+                      "--workers", "2", "--json"], start_new_session=True)
     workers = lambda: subprocess.run(["pgrep", "-s", str(proc.pid), "-f", "spawn_main"],
                                      capture_output=True).stdout.split()
     wait_for(lambda: len(workers()) >= 2, what="two pool workers")

@@ -2,7 +2,8 @@
 
 - `walktune.testing.postgres.PostgresServer` runs a throw-away PostgreSQL
   server for the tests of database storages (tests/conftest.py);
-- `walktune.testing.fake` is the fast stand-in rollout (WALKTUNE_FAKE_ROLLOUT=1);
+- `walktune.testing.fake` is the fast stand-in rollout, and
+  `python -m walktune.testing.cli ARGS...` runs `walktune ARGS...` on it;
 - `walktune.testing.processes` starts real `walktune` processes for the
   tests of signals and shared storages, and waits on them."""
 from walktune.testing.postgres import PostgresServer

@@ -3,7 +3,7 @@
 `fake_rollout` has the signature of `walktune.tuning.evaluate.simulate_rollout`
 and returns a `RolloutResult` in microseconds, computed from a few entries
 of the gain table by smooth closed-form expressions. It is not physics: it
-gives the tuning tests (and the CLI, when WALKTUNE_FAKE_ROLLOUT=1) a
+gives the tuning tests (and the CLI, through `walktune.testing.cli`) a
 landscape with a walking region, falling regions (a fall scored by how long
 it lasted), a region where the integrator diverges, push scenarios that only
 robust gains survive, and a speed / cost-of-transport trade-off.
@@ -21,9 +21,10 @@ Landscape, with k = k_d2@1 (N m/rad, stance hip stiffness), thl = th_l@1
 """
 from __future__ import annotations
 
+import functools
 import math
-import os
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -31,12 +32,7 @@ import numpy as np
 from walktune.controller import gain_layout as GL
 from walktune.sim.result import RolloutResult
 
-__all__ = ["DELAY_ENV", "fake_rollout", "fake_margin"]
-
-#: Environment variable: seconds of wall time each fake rollout takes, spent
-#: in 10 ms steps that check `walktune.interrupt` as the simulator's loop does
-#: (for the tests that send real signals to real processes).
-DELAY_ENV = "WALKTUNE_FAKE_DELAY"
+__all__ = ["fake_margin", "fake_rollout", "slowed_fake_rollout"]
 
 _INITIAL_SPEED = {"fig4": 0.0, "fig5": 0.02, "fig6": -0.02}
 
@@ -56,19 +52,29 @@ def fake_margin(gains: Any) -> float:
     return 1.0 - ((k - 700.0) / 250.0) ** 2 - ((thl - 68.0) / 10.0) ** 2 - ((thb - 87.5) / 6.0) ** 2
 
 
+def slowed_fake_rollout(delay: float) -> Callable[[Any, Any, Any, str], RolloutResult]:
+    """`fake_rollout` taking `delay` s of wall time per rollout, spent in 10 ms
+    steps that check `walktune.interrupt` as the simulator's loop does (for
+    the tests that send real signals to real processes). Picklable, so a
+    study hands it to its worker processes."""
+    return functools.partial(_slowed, float(delay))
+
+
+def _slowed(delay: float, biped: Any, gains: Any, scenario: Any, actuation: str) -> RolloutResult:
+    from walktune import interrupt
+
+    end = time.monotonic() + delay
+    while time.monotonic() < end:
+        interrupt.check()
+        time.sleep(0.01)
+    return fake_rollout(biped, gains, scenario, actuation)
+
+
 def fake_rollout(biped: Any, gains: Any, scenario: Any, actuation: str) -> RolloutResult:
     """A RolloutResult from closed-form expressions of the gains (module docstring).
 
     biped is ignored; scenario: a `walktune.tuning.evaluate.Scenario`.
     """
-    delay = float(os.environ.get(DELAY_ENV) or 0.0)
-    if delay > 0:
-        from walktune import interrupt
-
-        end = time.monotonic() + delay
-        while time.monotonic() < end:
-            interrupt.check()
-            time.sleep(0.01)
     k, thl, thb, spread = _entries(gains)
     m = fake_margin(gains)
     duration = scenario.duration

@@ -53,16 +53,16 @@ KeyboardInterrupt (CasADi's SystemError), is raised as
 
 The rollout function is injectable: pass ``rollout=`` to `evaluate`, or set
 the module attribute `ROLLOUT`. Left at None it is `simulate_rollout` (the
-real simulator), or `walktune.testing.fake.fake_rollout` when the environment
-variable ``WALKTUNE_FAKE_ROLLOUT=1`` is set: a testing hook (fast end-to-end
-tests of the CLI and of worker processes); nothing else reads it.
+real simulator). A study resolves it once in its own process and hands the
+function itself to its worker processes (`walktune.tuning.study.run_study`),
+so the tests' stand-in (`walktune.testing.fake`, and the fake-rollout CLI
+`python -m walktune.testing.cli`) reaches them without any environment switch.
 """
 from __future__ import annotations
 
 import functools
 import logging
 import math
-import os
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -77,7 +77,6 @@ __all__ = [
     "COT_PENALTY",
     "DOUBLE_SUPPORT_PENALTY",
     "Evaluation",
-    "FAKE_ROLLOUT_ENV",
     "NOT_WALKING_CAP",
     "ROLLOUT",
     "SCORE_NAMES",
@@ -114,8 +113,6 @@ DOUBLE_SUPPORT_PENALTY = 1.0
 #: The aggregate scores of an Evaluation, in `Evaluation.scores()` order.
 SCORE_NAMES = ("survived", "survival_time", "cot", "speed", "speed_error", "stride_spread", "double_support")
 SCORE_NAMES = SCORE_NAMES + STABILITY_SCORES
-#: Environment variable of the testing hook (see the module docstring).
-FAKE_ROLLOUT_ENV = "WALKTUNE_FAKE_ROLLOUT"
 
 class RolloutError(WalktuneError):
     """A rollout raised an exception (a bug or a broken input, not a physics outcome)."""
@@ -275,16 +272,11 @@ def _initial_contacts() -> dict[str, tuple[str, ...]]:
 
 def resolve_rollout(rollout: Rollout | None = None) -> Rollout:
     """The rollout function to use: `rollout`, else the module's `ROLLOUT`,
-    else the fake one if WALKTUNE_FAKE_ROLLOUT=1 (testing hook), else
-    `simulate_rollout`."""
+    else `simulate_rollout`."""
     if rollout is not None:
         return rollout
     if ROLLOUT is not None:
         return ROLLOUT
-    if os.environ.get(FAKE_ROLLOUT_ENV, "") == "1":
-        from walktune.testing.fake import fake_rollout
-
-        return fake_rollout
     return simulate_rollout
 
 

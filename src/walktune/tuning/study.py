@@ -120,6 +120,10 @@ def run_study(
     target = spec.n_trials if n_trials is None else int(n_trials)
     if target < 1:
         raise ConfigError(f"--n-trials = {target}: must be >= 1")
+    if rollout is None:  # the module override (a test's stand-in), handed as such to the worker processes
+        from walktune.tuning import evaluate
+
+        rollout = evaluate.ROLLOUT
     with quiet_optuna():
         return _run(spec, target, workers, storage, timeout, progress, rollout, on_trial)
 

@@ -75,7 +75,7 @@ _CMAES_WARNING = "Constraints have been set, but CmaEsSampler will not use them"
 
 def rollout_identity(rollout: Rollout | None = None) -> str | None:
     """None for the real simulator, else 'fake' (any other rollout function in
-    use, `resolve_rollout`: the fake one of WALKTUNE_FAKE_ROLLOUT, a test's).
+    use, `resolve_rollout`: a test's stand-in, e.g. `walktune.testing.fake`).
     A study records it in its identity, so that its trials are never resumed,
     compared or exported as trials of the real simulator."""
     from walktune.tuning.evaluate import resolve_rollout, simulate_rollout
