@@ -194,6 +194,17 @@ class Fields:
             return None
         return to_number(value, source=self.source, field=self.path(key), min=min, max=max, hint=hint)
 
+    def whole(self, key: Any, *, min: int = 1, default: Any = _MISSING) -> Any:
+        """A whole number (int, not bool) >= min: "expected a whole number >=
+        MIN" otherwise. default: returned as it is when the key is absent
+        (otherwise the key is required)."""
+        if key not in self.data and default is not _MISSING:
+            return default
+        value = self.raw(key)
+        if isinstance(value, bool) or not isinstance(value, int) or value < min:
+            raise self.error(key, f"expected a whole number >= {min}", value)
+        return value
+
     def string(self, key: Any, default: Any = _MISSING, choices: Collection[str] | None = None) -> str:
         """A string (optionally one of `choices`)."""
         if key not in self.data and default is not _MISSING:

@@ -69,6 +69,10 @@ class RefineSettings:
     initial: str | None = None
     max_time: float | None = None
 
+    def band(self, library_tol: float) -> float:
+        """m/s: the optimiser's speed band, speed_tol, else the library's."""
+        return library_tol if self.speed_tol is None else self.speed_tol
+
 
 def parse_refine(value: Any, *, source: str, where: str, speed_tol: float,
                  base: RefineSettings | None = None) -> RefineSettings | None:
@@ -90,10 +94,7 @@ def parse_refine(value: Any, *, source: str, where: str, speed_tol: float,
     out = {}
     for key in ("rounds", "max_iter"):
         if key in f:
-            n = f.raw(key)
-            if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-                raise f.error(key, "expected a whole number >= 1", n)
-            out[key] = n
+            out[key] = f.whole(key)
     if "trust" in f:
         t = f.number("trust", min=0.0)
         if not 0.0 < t < 1.0:
@@ -296,7 +297,7 @@ def refine_entry(lib: Any, speed: float, *, entry: str | os.PathLike, checks: An
         write_text_atomic(space_file, text)
     initial = settings.initial or scenarios[0].initial
     others = [s.initial for s in scenarios if s.initial != initial]
-    speed_tol = lib.speed_tol if settings.speed_tol is None else settings.speed_tol
+    speed_tol = settings.band(lib.speed_tol)
     start = {n: float(gains.get(n)) for n in space}
     identity = {"settings": asdict(settings), "speed_tol": speed_tol, "start": start}
     path = folder / f"{label}.json"
@@ -358,5 +359,4 @@ def done_by(meta: dict[str, Any], lib: Any, speed: float) -> bool:
     done = meta.get("refine")
     if settings is None or not done:
         return settings is None
-    speed_tol = lib.speed_tol if settings.speed_tol is None else settings.speed_tol
-    return done.get("settings") == asdict(settings) and done.get("speed_tol") == speed_tol
+    return done.get("settings") == asdict(settings) and done.get("speed_tol") == settings.band(lib.speed_tol)

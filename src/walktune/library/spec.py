@@ -285,9 +285,7 @@ def _per_speed(top: Fields, speeds: tuple[float, ...], speed_tol: float, refine:
         if "sampler" in value and not isinstance(value["sampler"], dict):
             raise top.error(f"{name}.sampler", "expected a mapping of sampler options", value["sampler"])
         for count in ("trials", "max_trials", "candidates"):
-            n = value.get(count, 1)
-            if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-                raise top.error(f"{name}.{count}", "expected a whole number >= 1", n)
+            Fields(value, top.source, top.path(name)).whole(count, default=None)
         margin = value.get("min_push_margin", 0.0)
         if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not 0 <= margin < 1e5:
             raise top.error(f"{name}.min_push_margin", "expected a force in N, >= 0", margin)
@@ -315,13 +313,9 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
     if first not in speeds:
         raise top.error("first_speed", f"must be one of speeds {list(speeds)}", first)
     tol = top.number("speed_tol", default=0.03, min=0.0)
-    trials = top.raw("trials_per_speed")
-    from_entry = top.raw("trials_from_entry", trials)
-    max_trials = top.raw("max_trials", None)
-    for key, value in (("trials_per_speed", trials), ("trials_from_entry", from_entry)) + (
-            (("max_trials", max_trials),) if max_trials is not None else ()):
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise top.error(key, "expected a whole number >= 1", value)
+    trials = top.whole("trials_per_speed")
+    from_entry = top.whole("trials_from_entry", default=trials)
+    max_trials = top.whole("max_trials", default=None)
     cons = raw.get("constraints") or {}
     if not isinstance(cons, dict):
         raise top.error("constraints", "expected a mapping", cons)
@@ -336,9 +330,7 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
     out_dir = out if out.is_absolute() else Path(os.path.normpath(Path(source).parent / out))
     verify = _sub(top, "verify")
     verify.check_keys(("candidates", "pushes", "model_error"))
-    candidates = verify.raw("candidates", 3)
-    if isinstance(candidates, bool) or not isinstance(candidates, int) or candidates < 1:
-        raise verify.error("candidates", "expected a whole number >= 1", candidates)
+    candidates = verify.whole("candidates", default=3)
     pf = _sub(verify, "pushes")
     pf.check_keys(("force", "duration", "sim_duration", "window"))
     pushes = PushCheck(pf.number("force", default=200.0, min=0.0), pf.number("duration", default=0.2, min=1e-3),
@@ -348,12 +340,8 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
                        pushes.window)
     mf = _sub(verify, "model_error")
     mf.check_keys(("draws", "sigma", "seed", "walked_min", "duration", "initial"))
-    draws = mf.raw("draws", 100)
-    walked_min = mf.raw("walked_min", 90)
-    seed = mf.raw("seed", 0)
-    for key, value in (("draws", draws), ("walked_min", walked_min), ("seed", seed)):
-        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-            raise mf.error(key, "expected a whole number >= 0", value)
+    draws, walked_min, seed = (mf.whole(key, min=0, default=d) for key, d in
+                               (("draws", 100), ("walked_min", 90), ("seed", 0)))
     if not 1 <= walked_min <= draws:
         raise mf.error("walked_min", f"must be in [1, draws = {draws}]", walked_min)
     from walktune.config import load_initial_states
@@ -369,7 +357,8 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
                        speed_tol=tol, trials_per_speed=trials,
                        work_dir=Path(top.string("work_dir", default=os.path.join("results", "library"))),
                        out_dir=out_dir, candidates=candidates, pushes=pushes, model_error=model_error,
-                       trials_from_entry=from_entry, max_trials=max_trials, per_speed=_per_speed(top, speeds, tol, refine), refine=refine)
+                       trials_from_entry=from_entry, max_trials=max_trials,
+                       per_speed=_per_speed(top, speeds, tol, refine), refine=refine)
     import tempfile
 
     from walktune.tuning.spec import load_study_spec

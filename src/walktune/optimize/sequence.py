@@ -28,7 +28,7 @@ from itertools import pairwise
 
 import numpy as np
 
-from walktune.controller.leg_state import knee_locked
+from walktune.controller.leg_state import knee_locked, leg_state
 from walktune.errors import WalktuneError
 from walktune.model.symbolic import CONSTRAINTS
 from walktune.optimize._sim import ModeFlags, select_mode
@@ -97,8 +97,7 @@ def effective_fwd(mode) -> int:
     its stop (state 3 or 4); the other legs' bits are 0."""
     out = 0
     for leg in (0, 1):
-        free = not mode.act >> (2 * leg) & 0b11
-        if free and mode.act >> (4 + leg) & 1:
+        if leg_state(mode.act, leg) == 4:  # foot free, knee at its stop (4 if forward, else 3)
             out |= mode.fwd & 1 << leg
     return out
 
