@@ -43,3 +43,31 @@ def test_side_by_side_counts_falls_and_pushes():
     assert pushes.split()[-3:] == ["4/4", "0/4", "0/4"]
     speed = next(line for line in lines if "mean speed" in line)
     assert speed.split()[-1] == "-"  # nothing walked: no speed, not 0.000
+
+
+def test_target_speed_adds_the_speed_error_row():
+    fallen = TABLE2.with_values({"k_d2@1": 450.0, "th_b": 95.0})  # falls everywhere
+    scs = comparison_scenarios(("fig4", "fig6"), duration=8.0)
+    runs = run_comparison([("table2", TABLE2), ("fallen", fallen)], scs, rollout=fake_rollout, target_speed=0.8)
+    lines = format_comparison(runs, scs).splitlines()
+    row = next(line for line in lines if line.strip().startswith("speed error from 0.8 (m/s)"))
+    walked = runs[0].evaluation.scenarios
+    expected = sum(abs(r["speed"] - 0.8) for r in walked) / len(walked)
+    assert row.split()[-2:] == [f"{expected:.3f}", "0.800"]  # a fall counts as the whole target
+    plain = format_comparison(run_comparison([("table2", TABLE2)], scs, rollout=fake_rollout), scs)
+    assert "speed error" not in plain
+
+
+def test_compare_command_prints_the_speed_error_row():
+    import subprocess
+    import sys
+
+    table3 = repo_configs_dir() / "gains" / "table3.yaml"
+    table2 = repo_configs_dir() / "gains" / "table2.yaml"
+    done = subprocess.run([sys.executable, "-m", "walktune.testing.cli", "compare", str(table2), str(table3),
+                           "--scenarios", "fig4", "--duration", "3", "--target-speed", "0.8"],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    speeds = next(line for line in done.stdout.splitlines() if "mean speed (walked)" in line).split()[-2:]
+    errors = next(line for line in done.stdout.splitlines() if "speed error from 0.8 (m/s)" in line).split()[-2:]
+    assert errors == [f"{abs(float(v) - 0.8):.3f}" for v in speeds]

@@ -49,12 +49,15 @@ PUSH_FORCE, PUSH_DURATION = 200.0, 0.2
 @dataclass(frozen=True)
 class GainSetRun:
     """One gain set's rollouts: label, evaluation (per-scenario metrics and
-    aggregates), traces {scenario name: (t (N,) s, forward velocity (N,) m/s)}."""
+    aggregates), traces {scenario name: (t (N,) s, forward velocity (N,) m/s)};
+    target_speed: m/s, the speed that the summary's speed_error is measured
+    from (None: no target, speed_error 0)."""
 
     label: str
     evaluation: Evaluation
     traces: dict[str, tuple[np.ndarray, np.ndarray]]
     stability: dict[str, float] | None = None
+    target_speed: float | None = None
 
     def summary(self, scenarios: Sequence[Scenario]) -> dict[str, Any]:
         """falls, pushes survived, walked, the aggregate scores (with their
@@ -124,7 +127,7 @@ def run_comparison(
                                fake=resolve_rollout(rollout) is not simulate_rollout)
             extra = {"floquet_max": got.get("floquet_max"), "push_forward": got.get("push_forward"),
                      "push_backward": got.get("push_backward")}
-        runs.append(GainSetRun(label, aggregate(rows, target_speed=target_speed), traces, extra))
+        runs.append(GainSetRun(label, aggregate(rows, target_speed=target_speed), traces, extra, target_speed))
     return runs
 
 
@@ -153,6 +156,10 @@ def format_comparison(runs: Sequence[GainSetRun], scenarios: Sequence[Scenario])
         lines.append(["", "pushes survived"] + [f"{s['pushes_survived']}/{s['pushes']}" for s in sums])
     lines.append(["", "mean speed (walked)"] + [_num(s["speed"]) if s["walked"] else "-" for s in sums])
     lines.append(["", "mean cot (walked)"] + [_num(s["cot"]) if s["walked"] else "-" for s in sums])
+    targets = {r.target_speed for r in runs if r.target_speed is not None}
+    if targets:  # evaluate.aggregate: mean |v - V| over all scenarios, a fall counting as |V|
+        target = f"{targets.pop():g}" if len(targets) == 1 else "V"
+        lines.append(["", f"speed error from {target} (m/s)"] + [_num(s["speed_error"]) for s in sums])
     lines.append(["", "stride spread (walked)"] + [_num(s["stride_spread_walked"], ".3g") for s in sums])
     if any(r.stability for r in runs):
         lines.append(["", "floquet_max"] + [_num(s.get("floquet_max"), ".3f") for s in sums])
