@@ -9,6 +9,7 @@ rollouts check between kernel calls).
 from __future__ import annotations
 
 import argparse
+import difflib
 import importlib
 import logging
 import sys
@@ -36,10 +37,34 @@ _DESCRIPTION = (
 
 
 class _Parser(argparse.ArgumentParser):
-    """ArgumentParser whose usage errors are one line (exit status 2)."""
+    """ArgumentParser whose usage errors are one line (exit status 2), and
+    which suggests the closest option or subcommand for a mistyped one
+    ("did you mean --n-trials?"; Python 3.14's suggest_on_error, by difflib).
+    Subcommand parsers are of this class too (add_subparsers uses the
+    parent's class), so an unknown option is reported by the subcommand that
+    got it, with that subcommand's options to choose from."""
 
     def error(self, message: str):  # type: ignore[override]
         self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see '{self.prog} --help')\n")
+
+    def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
+        namespace, extras = super().parse_known_args(args, namespace)
+        for arg in extras:
+            if arg.startswith("-") and len(arg) > 1 and not arg[1].isdigit() and arg != "--":
+                name = arg.split("=", 1)[0]
+                options = [o for o in self._option_string_actions if o.startswith("--")]
+                close = difflib.get_close_matches(name, options, n=1, cutoff=0.75)
+                self.error(f"unrecognized arguments: {name}" + (f"; did you mean {close[0]}?" if close else ""))
+        return namespace, extras
+
+    def _check_value(self, action, value):  # a mistyped subcommand or choice
+        try:
+            super()._check_value(action, value)
+        except argparse.ArgumentError as exc:
+            close = difflib.get_close_matches(str(value), [str(c) for c in action.choices or ()], n=1)
+            if close:
+                raise argparse.ArgumentError(action, f"{exc.message}; did you mean {close[0]}?") from None
+            raise
 
 
 class _Version(argparse.Action):
