@@ -47,6 +47,7 @@ study's identity; a study without them keeps its former identity.
 """
 from __future__ import annotations
 
+import difflib
 import inspect
 import logging
 import os
@@ -249,9 +250,15 @@ def _scenarios(top: Fields, initial_names: list[str]) -> tuple[Scenario, ...]:
     return tuple(out)
 
 
-def _metric(fields: Fields, key: Any, value: Any) -> str:
+def _metric(fields: Fields, key: Any, value: Any, *, also: tuple[str, ...] = ()) -> str:
+    """The score that `value` (a metric name, or a deprecated alias) names;
+    `also`: other names valid at this place, listed in the error (a
+    constraint may also be target_speed)."""
     if not isinstance(value, str) or _ALIASES.get(value, value) not in SCORE_NAMES:
-        raise fields.error(key, f"unknown metric (one of {', '.join(SCORE_NAMES)})", value)
+        names = also + SCORE_NAMES
+        close = difflib.get_close_matches(str(value), names, n=1)
+        hint = f"; did you mean {close[0]}?" if close else ""
+        raise fields.error(key, f"unknown metric (one of {', '.join(names)}){hint}", value)
     if value in _DEPRECATED:
         log.warning("%s: %s: metric %r is deprecated, it is now called %r (the same quantity); rename it in"
                     " the file (a study stored under the old name still resumes)", fields.source,
@@ -291,7 +298,7 @@ def _constraints(top: Fields) -> tuple[tuple[Constraint, ...], float | None]:
             tol = entry.number("tol", min=0.0)
             out.append(Constraint("target_speed", "speed_error", "max", tol))
             continue
-        metric = _metric(cf, key, key)
+        metric = _metric(cf, key, key, also=("target_speed",))
         written = key if key in _DEPRECATED else ""
         entry.check_keys(("min", "max") + (_SCREEN_KEYS if metric == "model_error" else ()))
         if not set(entry.data) & {"min", "max"}:
