@@ -74,6 +74,55 @@ def test_halving_the_fd_step_changes_the_multipliers_little(gait):
     assert fl.floquet_max < 1
 
 
+def test_modes_are_eigenvectors_of_dp_scaled_by_the_stride_ranges(gait):
+    from walktune.stability.floquet import modes, stride_ranges, zero_multiplier
+
+    P, fp = gait
+    fl = floquet(P, fp.z, linearization=fp.linearization)
+    first = P.rollout(fp.z, fp.period)
+    scale = stride_ranges(np.c_[first.q[:, list(P.coords.q_ind)], first.qdot[:, list(P.coords.qd_ind)]])
+    assert scale[P.names.index("dth3")] > 100 * scale[P.names.index("th")]   # why raw vectors all read 'dth3'
+    got = modes(fl, scale)
+    A = fl.linearization.A
+    tol = zero_multiplier(fl.step_change)
+    assert [m["negligible"] for m in got] == [abs(mu) <= tol for mu in fl.multipliers]
+    assert sum(m["negligible"] for m in got) >= 1 and not got[0]["negligible"]
+    for mode, mu in zip(got, fl.multipliers):
+        v = np.array([complex(*mode["vector"][n]) for n in P.names])
+        w = np.array([complex(*mode["scaled"][n]) for n in P.names])
+        assert np.linalg.norm(v) == pytest.approx(1) and np.linalg.norm(w) == pytest.approx(1)
+        ratio = (v / scale) / w                      # the same direction, rescaled
+        assert np.allclose(ratio, ratio[0], rtol=1e-9)
+        if mode["negligible"]:
+            assert mode["leading"] == []
+            continue
+        assert np.abs(A @ v - mu * v).max() < 1e-8                 # an eigenvector of DP at z*
+        big = max(P.names, key=lambda n: abs(complex(*mode["scaled"][n])))
+        assert mode["leading"][0] == big and abs(mode["scaled"][big][1]) < 1e-12 and mode["scaled"][big][0] > 0
+    assert {m["leading"][0] for m in got if not m["negligible"]} != {"dth3"}
+
+
+def test_cli_quick_shows_and_writes_the_eigenvectors(capsys):
+    argv = ["stability", "--gains", "table2", "--initial", "fig4", "--actuation", "ideal", "--quick"]
+    assert main(argv + ["--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert len(d["eigenvectors"]) == 6 and list(d["coordinate_scale"]) == d["coordinates"]
+    assert [m["multiplier"] for m in d["eigenvectors"]] == d["multipliers"]
+    assert all(list(m["vector"]) == d["coordinates"] for m in d["eigenvectors"])
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    rows = [line for line in out.splitlines() if line.startswith("  ") and "i   |" in line]
+    assert len(rows) == 6
+    scale = d["coordinate_scale"]
+    assert f"th {scale['th']:.3g} rad" in out and f"dth3 {scale['dth3']:.3g} rad/s" in out
+    for row, mode in zip(rows, d["eigenvectors"]):
+        shown = row.split("|")[-1].strip()
+        if mode["negligible"]:
+            assert shown.startswith("~0 (below the FD Jacobian's accuracy")
+        elif mode["multiplier"][1] == 0:
+            assert shown == ", ".join(f"{mode['scaled'][n][0]:+.2f} {n}" for n in mode["leading"])
+
+
 def test_floquet_max_predicts_the_measured_decay_and_z_star_holds(gait):
     P, fp = gait
     fl = floquet(P, fp.z, linearization=fp.linearization, check_step=False)

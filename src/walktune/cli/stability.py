@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 
 _HELP = "stability of a gait: fixed point, Floquet multipliers, GSN, push margins, basin"
@@ -105,6 +106,26 @@ def _f(x, fmt):
     return "n/a" if x is None else format(x, fmt)
 
 
+def _units(names):
+    return ["rad/s" if n.startswith("d") else "rad" for n in names]
+
+
+def _leading(mode: dict) -> str:
+    """The mode's leading scaled components: '+0.71 th, -0.37 th3, ...' (a complex
+    pair: modulus and phase, '0.71 th, 0.37 th3 @-40 deg'), or why there are none."""
+    if mode["negligible"]:
+        return "~0 (below the FD Jacobian's accuracy: a collapsed direction, no mode)"
+    parts = []
+    for name in mode["leading"]:
+        re, im = mode["scaled"][name]
+        if mode["multiplier"][1] == 0.0:
+            parts.append(f"{re:+.2f} {name}")
+        else:
+            parts.append(f"{math.hypot(re, im):.2f} {name}" + (f" @{math.degrees(math.atan2(im, re)):+.0f} deg"
+                                                              if abs(im) > 5e-3 else ""))
+    return ", ".join(parts)
+
+
 def _format(rep, data) -> str:
     if rep.status != "ok":
         return f"status                 {rep.status}\nreason                 {rep.reason}"
@@ -113,10 +134,12 @@ def _format(rep, data) -> str:
              f"period                 {rep.period:.4f} s   step length {rep.step_length:.4f} m",
              (f"FD step                {rep.fd_step:g}   (multipliers change by {_f(data['fd_step_change'], '.2g')}"
               " when it is halved)"),
-             "multipliers (modulus, dominant coordinates):"]
-    for m, names in zip(rep.multipliers, rep.eigen_names):
-        dom = ", ".join(f"{k}" for d in names for k in d)
-        lines.append(f"  {m.real:+.5f} {m.imag:+.5f}i   |{abs(m):.5f}|   {dom}")
+             "multipliers (modulus; the eigenvector's leading components, in units of each coordinate's range"
+             " over a stride:",
+             "  " + ", ".join(f"{n} {v:.3g} {u}" for n, v, u in
+                                       zip(rep.names, rep.coordinate_scale, _units(rep.names))) + ")"]
+    for m, mode in zip(rep.multipliers, rep.modes):
+        lines.append(f"  {m.real:+.5f} {m.imag:+.5f}i   |{abs(m):.5f}|   {_leading(mode)}")
     lines.append(f"floquet_max            {rep.floquet_max:.4f}")
     for k, v in data["gsn"].items():
         unit = "m" if k == "floor_step" else "N s"

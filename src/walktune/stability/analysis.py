@@ -42,7 +42,8 @@ class StabilityReport:
     period: float = math.nan
     step_length: float = math.nan
     multipliers: Any = None
-    eigen_names: list = field(default_factory=list)
+    modes: list = field(default_factory=list)
+    coordinate_scale: Any = None
     floquet_max: float = math.nan
     fd_step: float = math.nan
     step_change: float | None = None
@@ -64,7 +65,9 @@ class StabilityReport:
             "fixed_point_residual": f(self.fixed_point_residual), "iterations": self.iterations,
             "period": f(self.period), "step_length": f(self.step_length),
             "multipliers": mult, "moduli": [math.hypot(a, b) for a, b in mult],
-            "eigenvectors": self.eigen_names,
+            "eigenvectors": list(self.modes),
+            "coordinate_scale": None if self.coordinate_scale is None else
+            {n: float(v) for n, v in zip(self.names, self.coordinate_scale)},
             "floquet_max": f(self.floquet_max), "fd_step": f(self.fd_step), "fd_step_change": f(self.step_change),
             "gsn": {k: f(v) for k, v in self.gsn.items()},
             "push_margin": {k: f(v) for k, v in self.push_margin.items()},
@@ -98,7 +101,7 @@ def analyze(biped, gains, q0, *, actuation: str, touching=None, slope: float = 0
     from walktune.stability.basin import basin_sample
     from walktune.stability.decay import measure_decay
     from walktune.stability.fixed_point import find_fixed_point
-    from walktune.stability.floquet import floquet
+    from walktune.stability.floquet import floquet, modes, stride_ranges
     from walktune.stability.gsn import DISTURBANCES, gait_sensitivity
     from walktune.stability.margins import mid_stance, push_margin
 
@@ -119,12 +122,16 @@ def analyze(biped, gains, q0, *, actuation: str, touching=None, slope: float = 0
     t1 = time.perf_counter()
     fl = floquet(P, fp.z, linearization=fp.linearization, check_step=True)
     rep.multipliers, rep.floquet_max, rep.fd_step, rep.step_change = fl.multipliers, fl.floquet_max, fl.h, fl.step_change
-    rep.eigen_names = [[{n: round(v, 3)} for n, v in fl.dominant_coordinates(k)] for k in range(len(fl.multipliers))]
-    timings["floquet"] = time.perf_counter() - t1
     period_stride = fp.period if section == "stride" else 2 * fp.period
+    first = P.rollout(fp.z, period_stride * 1.05)
+    # the eigenvectors in units of each coordinate's range over the stride (floquet.modes)
+    one = first.t <= period_stride
+    rep.coordinate_scale = stride_ranges(np.c_[first.q[one][:, list(P.coords.q_ind)],
+                                               first.qdot[one][:, list(P.coords.qd_ind)]])
+    rep.modes = modes(fl, rep.coordinate_scale)
+    timings["floquet"] = time.perf_counter() - t1
     t_push = None
     if "gsn" in parts or "push_margin" in parts or "decay" in parts:
-        first = P.rollout(fp.z, period_stride * 1.05)
         t_push = mid_stance(first.events, period_stride)
     if "gsn" in parts:
         t1 = time.perf_counter()
