@@ -95,6 +95,25 @@ def test_simulate_animate_writes_the_same_kind_of_file(capsys, tmp_path):
     assert stdout.startswith("status") and f"wrote {out}" in stdout
 
 
+@pytest.mark.parametrize("command", ["animate", "simulate"])
+def test_size_sets_the_frame_and_the_drawing_scales_with_it(capsys, tmp_path, command):
+    out = tmp_path / "big.gif"
+    where = ["--out", str(out)] if command == "animate" else ["--animate", str(out), "--fps", "10"]
+    code, stdout, err = run_main(capsys, command, "--gains", TABLE2, "--duration", "0.2", "--actuation", "ideal",
+                                 "--size", "800x500", *where)
+    assert code == 0, err
+    frames, _ = _frames(out)
+    assert frames[0].shape == (500, 800, 3) and "at 20 fps, 800x500," in stdout or "at 10 fps, 800x500," in stdout
+    small = tmp_path / "small.gif"
+    assert run_main(capsys, "animate", "--gains", TABLE2, "--duration", "0.2", "--actuation", "ideal",
+                    "--out", str(small))[0] == 0
+    default, _ = _frames(small)
+    assert default[0].shape == (250, 400, 3)
+    for colour in (RIGHT_COLOUR, LEFT_COLOUR):   # twice the height: about four times the pixels of each leg
+        ratio = _near(frames[0], colour).sum() / _near(default[0], colour).sum()
+        assert 3 < ratio < 5, ratio
+
+
 def test_mp4_without_ffmpeg_is_one_line_and_exit_2(capsys, tmp_path, monkeypatch):
     import matplotlib
 
@@ -112,11 +131,21 @@ def test_mp4_without_ffmpeg_is_one_line_and_exit_2(capsys, tmp_path, monkeypatch
     (("--out", "gait.gif", "--duration", "-1"), "expected a number > 0"),
     (("--out", "gait.gif", "--initial", "fig9"), "unknown initial state"),
     ((), "the following arguments are required: --out"),
+    (("--out", "gait.gif", "--size", "800"), "argument --size: expected WIDTHxHEIGHT in pixels such as 800x500"),
+    (("--out", "gait.gif", "--size", "32x32"), "argument --size: expected each side from 64 to 4096 pixels"),
+    (("--out", "gait.gif", "--size=-8x100"), "argument --size: expected WIDTHxHEIGHT"),
 ])
 def test_animate_bad_input(capsys, tmp_path, monkeypatch, argv, message):
     monkeypatch.chdir(tmp_path)
     code, _, err = run_main(capsys, "animate", *argv)
     assert code == 2 and err.count("\n") == 1 and message in err, err
+    assert not list(tmp_path.iterdir())
+
+
+def test_an_mp4_needs_even_sides(capsys, tmp_path):
+    # checked before ffmpeg is looked for: the same line with or without it
+    code, _, err = run_main(capsys, "animate", "--size", "801x500", "--out", str(tmp_path / "gait.mp4"))
+    assert code == 2 and err.count("\n") == 1 and "--size 801x500: an MP4 frame needs an even width and height" in err
     assert not list(tmp_path.iterdir())
 
 

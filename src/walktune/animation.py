@@ -68,14 +68,18 @@ def ffmpeg_available() -> bool:
     return animation.writers.is_available("ffmpeg")
 
 
-def check_animation_path(path: str | os.PathLike, *, fps: int = DEFAULT_FPS, option: str = "--out") -> Path:
+def check_animation_path(path: str | os.PathLike, *, fps: int = DEFAULT_FPS, option: str = "--out",
+                         size: tuple[int, int] = DEFAULT_SIZE) -> Path:
     """The output file of an animation, checked before any simulation:
     suffix .gif or .mp4, ffmpeg present for .mp4, a GIF fps that divides 100,
-    a writable folder. Raises a one-line ConfigError naming `option`."""
+    an MP4 frame of even sides (H.264's 4:2:0 chroma), a writable folder.
+    Raises a one-line ConfigError naming `option`."""
     out = Path(path)
     suffix = out.suffix.lower()
     if suffix not in FORMATS:
         raise ConfigError(f"{option} {os.fspath(path)}: expected a .gif or .mp4 file")
+    if suffix == ".mp4" and (size[0] % 2 or size[1] % 2):
+        raise ConfigError(f"--size {size[0]}x{size[1]}: an MP4 frame needs an even width and height")
     if not (isinstance(fps, int) and 1 <= fps <= 100):
         raise ConfigError(f"--fps {fps}: expected a whole number of frames per second from 1 to 100")
     if suffix == ".gif" and 100 % fps:
@@ -131,13 +135,15 @@ def render_animation(
     order (m, rad); active: (N,) bit masks of the held constraints (bit 0
     toe_r, 1 heel_r, 2 toe_l, 3 heel_l, 4 knee_r, 5 knee_l); pushes: objects
     with t_start, duration (s), fx, fy (N); slope: ground angle, rad; title:
-    a line above the counter; size: (width, height) pixels.
+    a line above the counter; size: (width, height) pixels. The drawing
+    scales with the height (lines and text keep their proportions; a wider
+    frame shows more ground).
     """
     from matplotlib import animation
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    out = check_animation_path(path, fps=fps)
+    out = check_animation_path(path, fps=fps, size=size)
     t = np.asarray(t, dtype=float)
     q = np.asarray(q, dtype=float)
     active = np.asarray(active, dtype=np.int64)
@@ -147,7 +153,8 @@ def render_animation(
     times = frame_times(t, fps)
     idx = _sample(t, times)
 
-    fig = Figure(figsize=(size[0] / _DPI, size[1] / _DPI), dpi=_DPI)
+    dpi = _DPI * size[1] / DEFAULT_SIZE[1]  # points scale with the frame's height
+    fig = Figure(figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi)
     FigureCanvasAgg(fig)
     ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
     ax.set_axis_off()
@@ -173,7 +180,7 @@ def render_animation(
     tmp = out.with_name(f".{out.stem}.partial{out.suffix}")
     out.parent.mkdir(parents=True, exist_ok=True)
     try:
-        with writer.saving(fig, os.fspath(tmp), dpi=_DPI):
+        with writer.saving(fig, os.fspath(tmp), dpi=dpi):
             for time, i in zip(times, idx):
                 pts = biped.points(q[i])
                 hip_x = float(pts["hip"][0])

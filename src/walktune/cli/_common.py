@@ -30,6 +30,7 @@ __all__ = [
     "positive_float",
     "nonnegative_float",
     "push_spec",
+    "frame_size",
     "add_run_arguments",
     "add_gait_arguments",
     "load_gait",
@@ -115,6 +116,22 @@ def push_spec(text: str) -> tuple[float, float, float, float]:
     if len(values) == 3:
         values.append(0.0)
     return tuple(values)  # type: ignore[return-value]
+
+
+#: The frame sizes accepted by --size, pixels (each side).
+FRAME_SIDE = (64, 4096)
+
+
+def frame_size(text: str) -> tuple[int, int]:
+    """WxH -> (width, height) pixels, each side from 64 to 4096."""
+    parts = text.lower().split("x")
+    if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT in pixels such as 800x500, got {text!r}")
+    w, h = (int(p) for p in parts)
+    lo, hi = FRAME_SIDE
+    if not (lo <= w <= hi and lo <= h <= hi):
+        raise argparse.ArgumentTypeError(f"expected each side from {lo} to {hi} pixels, got {text!r}")
+    return w, h
 
 
 # ---- the arguments of a rollout ---------------------------------------------------

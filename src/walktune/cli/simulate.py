@@ -16,6 +16,8 @@ from walktune.cli._common import (
     positive_int,
 )
 
+from walktune.cli.animate import add_size_argument
+
 log = logging.getLogger(__name__)
 
 _HELP = "simulate one walk and print its metrics"
@@ -40,6 +42,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                              " as `walktune animate`")
     parser.add_argument("--fps", type=positive_int, default=20, metavar="N",
                         help="frames per second of --animate (default: 20; a GIF needs one that divides 100)")
+    add_size_argument(parser, " of --animate")
     parser.set_defaults(func=run)
 
 
@@ -76,13 +79,13 @@ def run(args: argparse.Namespace) -> int:
 
     inputs = load_run_inputs(args)
     out = check_output_dir(args.out) if args.out else None
-    animation = check_animate_argument(args.animate, args.fps, option="--animate") if args.animate else None
+    animation = check_animate_argument(args.animate, args.fps, option="--animate", size=args.size) if args.animate else None
     biped, result = rollout(inputs)
     text = metrics_json(result.metrics, result.reason)
     if out is not None:
         _write_outputs(out, result, text, biped, inputs, args)
     if animation is not None:
-        note = animate_result(biped, result, inputs, animation, args.fps)
+        note = animate_result(biped, result, inputs, animation, args.fps, size=args.size)
     if args.json:
         print(text)
     else:
