@@ -245,3 +245,75 @@ def test_simulate_end_to_end_json_and_out(capsys, tmp_path):
         assert traj["t"][-1] == pytest.approx(data["t_end"])
     assert (out_dir / "stick_figure.png").read_bytes()[:4] == b"\x89PNG"
     assert (out_dir / "gains.yaml").is_file()
+
+
+def test_csv_and_plot_of_a_run_match_the_recorded_trajectory(capsys, tmp_path):
+    import numpy as np
+    from PIL import Image
+
+    from walktune.sim.trajectory_table import COLUMN_UNITS, read_csv
+
+    out_dir, csv_path, png = tmp_path / "run", tmp_path / "csv" / "run.csv", tmp_path / "run.png"
+    code, out, err = run_main(capsys, "simulate", "--gains", "tuned_efficient", "--initial", "fig4",
+                              "--duration", "3", "--out", str(out_dir), "--csv", str(csv_path), "--plot", str(png))
+    assert code == 0, err
+    assert f"wrote {csv_path}" in out and f"wrote {png}" in out
+    assert (out_dir / "trajectory.csv").read_bytes() == csv_path.read_bytes()
+    units, cols = read_csv(csv_path)
+    assert list(units) == list(COLUMN_UNITS) and units == COLUMN_UNITS
+    assert csv_path.read_text().splitlines()[0].startswith("t [s],x [m],y [m],th [rad],th1 [rad]")
+    with np.load(out_dir / "trajectory.npz") as traj:
+        recorded = {k: traj[k] for k in traj.files}
+    # every column is the recorded array, to the last bit
+    assert np.array_equal(cols["t"], recorded["t"])
+    names_q = ["x", "y", "th", "th1", "th2", "th3", "th4", "th5", "th6"]
+    assert np.array_equal(np.c_[[cols[n] for n in names_q]].T, recorded["q"])
+    assert np.array_equal(np.c_[[cols["d" + n] for n in names_q]].T, recorded["qdot"])
+    joints = ["hip_r", "knee_r", "ankle_r", "hip_l", "knee_l", "ankle_l"]
+    assert np.array_equal(np.c_[[cols["u_" + j] for j in joints]].T, recorded["u"])
+    points = ["toe_r", "heel_r", "toe_l", "heel_l"]
+    forces = np.c_[[cols["fn_" + p] for p in points] + [cols["ft_" + p] for p in points]
+                   + [cols["knee_r"], cols["knee_l"]]].T
+    assert np.array_equal(forces, recorded["forces"])
+    assert np.array_equal(cols["active"], recorded["active"])
+    assert np.array_equal(np.c_[cols["leg_state_r"], cols["leg_state_l"]], recorded["leg_states"])
+    # the forces are the contact forces: held points push (>= 0), free ones carry none
+    held = (recorded["active"][:, None] >> np.arange(4)) & 1
+    assert np.all(recorded["forces"][:, :4][held == 0] == 0) and recorded["forces"][:, :4].min() > -1e-3
+    assert np.all(recorded["forces"][:, 4:8][held == 0] == 0)
+    for path in (png, out_dir / "time_series.png"):
+        with Image.open(path) as im:
+            assert im.format == "PNG" and im.size == (800, 900)
+            im.verify()
+        with Image.open(path) as im:
+            rgb = np.asarray(im.convert("RGB"), dtype=int)
+        assert (np.abs(rgb - [214, 39, 40]).max(axis=2) < 40).sum() > 500   # the right leg's curves (tab:red)
+
+
+def test_contact_forces_carry_the_weight():
+    """Over a walking window the ground's normal forces average to the weight,
+    less the share that the heel-strike impulses of eq. (5) carry."""
+    import numpy as np
+
+    import walktune as wt
+
+    biped = wt.Biped.default()
+    gains = wt.Gains.from_yaml(repo_configs_dir() / "gains" / "tuned_efficient.yaml")
+    res = wt.simulate(biped, gains, wt.initial_state("fig4", biped), duration=8.0, touching=("heel_r", "toe_l"))
+    assert res.status == "walking"
+    sel = res.t >= 4.0
+    t, fn = res.t[sel], res.forces[sel][:, :4].sum(axis=1)
+    mean = float(np.sum(0.5 * (fn[1:] + fn[:-1]) * np.diff(t)) / (t[-1] - t[0]))
+    weight = biped.params.M * biped.params.g
+    assert 0.85 * weight < mean < weight
+
+
+@pytest.mark.parametrize("argv, expected", [
+    (["--plot", "run.jpg"], "--plot run.jpg: expected a .png file"),
+    (["--csv", "."], "--csv .: is a directory"),
+])
+def test_csv_and_plot_bad_paths_fail_before_simulating(capsys, tmp_path, monkeypatch, argv, expected):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run_main(capsys, "simulate", *argv)
+    assert code == 2 and out == "" and err.count("\n") == 1 and expected in err, err
+    assert not list(tmp_path.iterdir())

@@ -17,7 +17,7 @@ import numpy as np
 
 from walktune.config import atomic_write
 
-__all__ = ["stick_figure", "time_series", "phase_portrait", "frame_indices"]
+__all__ = ["stick_figure", "time_series", "phase_portrait", "frame_indices", "run_time_series"]
 
 RIGHT_COLOUR = "tab:red"
 LEFT_COLOUR = "tab:blue"
@@ -124,6 +124,66 @@ def time_series(
     series: {label: (t (N,), y (N,))}; ylabel, xlabel with units. Returns the path.
     """
     return _curves(path, series, (7, 3), xlabel, ylabel, title)
+
+
+#: (joint, i, j, offset): the right leg's joint angle q[i] - q[j] + offset (rad), as Fig. 9 (the left: i, j + 3)
+_JOINTS = (("hip", 3, 2, 0.0), ("knee", 4, 3, 0.0), ("ankle", 5, 4, math.pi / 2))
+
+
+def run_time_series(
+    path: str | os.PathLike,
+    *,
+    t: np.ndarray,
+    q: np.ndarray,
+    qdot: np.ndarray,
+    u: np.ndarray,
+    forces: np.ndarray | None,
+    title: str | None = None,
+) -> Path:
+    """One run against time, as the paper's Figs. 7-8 and more, in four stacked panels:
+    the forward speed of the torso CoM (m/s); the torso angle th and the six
+    relative joint angles (deg; hip th1 - th, knee th2 - th1, ankle
+    th3 - th2 + 90 as Fig. 9, the left leg's alike); the joint torques u of eq. (15) (N m); the
+    ground's normal force on each contact point (N; eq. (7)'s multipliers,
+    `RolloutResult.forces`). Right leg red, left leg blue (solid: hip /
+    toe, dashed: knee / heel, dotted: ankle).
+
+    t: (N,) s; q, qdot: (N, 9) in model.md's order; u: (N, 6)
+    [hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l]; forces: (N, 10) in
+    ROWS order, or None (the panel says so). Returns the PNG's path.
+    """
+    t, q, qdot, u = (np.asarray(a, dtype=float) for a in (t, q, qdot, u))
+    fig = _figure((8, 9))
+    axes = fig.subplots(4, 1, sharex=True)
+    axes[0].plot(t, qdot[:, 0], color=TORSO_COLOUR, linewidth=0.8)
+    axes[0].set_ylabel("forward speed (m/s)")
+    axes[1].plot(t, np.degrees(q[:, 2]) - 90.0, color=TORSO_COLOUR, linewidth=0.8, label="torso th - 90")
+    styles = ("-", "--", ":")
+    for side, colour, shift in (("r", RIGHT_COLOUR, 0), ("l", LEFT_COLOUR, 3)):
+        for k, ((joint, i, j, offset), style) in enumerate(zip(_JOINTS, styles)):
+            parent = q[:, 2] if j == 2 else q[:, j + shift]    # the hip's parent is the torso, for both legs
+            axes[1].plot(t, np.degrees(q[:, i + shift] - parent + offset), color=colour, linestyle=style,
+                         linewidth=0.8, label=f"{joint}_{side}")
+            axes[2].plot(t, u[:, shift + k], color=colour, linestyle=style, linewidth=0.8, label=f"{joint}_{side}")
+    axes[1].set_ylabel("angle (deg)")
+    axes[2].set_ylabel("joint torque u (N m)")
+    if forces is None:
+        axes[3].text(0.5, 0.5, "no contact forces recorded", transform=axes[3].transAxes, ha="center")
+    else:
+        f = np.asarray(forces, dtype=float)
+        for k, (point, colour, style) in enumerate((("toe_r", RIGHT_COLOUR, "-"), ("heel_r", RIGHT_COLOUR, "--"),
+                                                   ("toe_l", LEFT_COLOUR, "-"), ("heel_l", LEFT_COLOUR, "--"))):
+            axes[3].plot(t, f[:, k], color=colour, linestyle=style, linewidth=0.8, label=point)
+        axes[3].legend(fontsize=7, ncol=4, loc="upper right")
+    axes[3].set_ylabel("normal force (N)")
+    axes[3].set_xlabel("t (s)")
+    axes[1].legend(fontsize=7, ncol=4, loc="upper right")
+    axes[2].legend(fontsize=7, ncol=3, loc="upper right")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    if title:
+        axes[0].set_title(title, fontsize=9)
+    return _save(fig, path, dpi=100)
 
 
 def phase_portrait(

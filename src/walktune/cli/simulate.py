@@ -35,8 +35,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_run_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object of the metrics (NaN as null)")
     parser.add_argument("--out", metavar="DIR", default=None,
-                        help="also write DIR/trajectory.npz (t, q, qdot, u, active, leg_states), DIR/metrics.json,"
-                             " DIR/stick_figure.png and DIR/gains.yaml (the gains used)")
+                        help="also write DIR/trajectory.npz (t, q, qdot, u, forces, active, leg_states),"
+                             " DIR/trajectory.csv (the same, one named column with its unit each), DIR/metrics.json,"
+                             " DIR/stick_figure.png, DIR/time_series.png (as --plot) and DIR/gains.yaml (the gains"
+                             " used)")
+    parser.add_argument("--csv", metavar="FILE", default=None,
+                        help="also write the recorded trajectory as CSV: t, q, qdot, the joint torques u, the contact"
+                             " forces, the held constraints and leg states, with a header of names and units")
+    parser.add_argument("--plot", metavar="FILE.png", default=None,
+                        help="also plot the run against time: forward speed, torso and joint angles, joint torques"
+                             " and the contact points' normal forces (as the paper's Figs. 7-8)")
     parser.add_argument("--animate", metavar="FILE", default=None,
                         help="also write the walk as an animation, FILE.gif (Pillow) or FILE.mp4 (needs ffmpeg);"
                              " as `walktune animate`")
@@ -77,13 +85,29 @@ def run(args: argparse.Namespace) -> int:
     """Validate, simulate, report; returns the exit status."""
     from walktune.cli.animate import animate_result, check_animate_argument
 
+    from walktune.config.atomic import check_writable
+    from walktune.errors import ConfigError
+
     inputs = load_run_inputs(args)
     out = check_output_dir(args.out) if args.out else None
+    if args.plot and not args.plot.lower().endswith(".png"):
+        raise ConfigError(f"--plot {args.plot}: expected a .png file")
+    for option, path in (("--csv", args.csv), ("--plot", args.plot)):
+        if path is not None:
+            if Path(path).is_dir():
+                raise ConfigError(f"{option} {path}: is a directory; give a file name")
+            check_writable(path, option=option)
     animation = check_animate_argument(args.animate, args.fps, option="--animate", size=args.size) if args.animate else None
     biped, result = rollout(inputs)
     text = metrics_json(result.metrics, result.reason)
     if out is not None:
         _write_outputs(out, result, text, biped, inputs, args)
+    if args.csv:
+        from walktune.sim.trajectory_table import write_csv
+
+        write_csv(result, args.csv)
+    if args.plot:
+        _plot_run(args.plot, result, inputs)
     if animation is not None:
         note = animate_result(biped, result, inputs, animation, args.fps, size=args.size)
     if args.json:
@@ -91,11 +115,30 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(format_metrics(result.metrics, result.reason))
         if out is not None:
-            print(f"wrote {out}/trajectory.npz, metrics.json, stick_figure.png, gains.yaml")
+            print(f"wrote {out}/trajectory.npz, trajectory.csv, metrics.json, stick_figure.png, time_series.png,"
+                  " gains.yaml")
+        for path in (args.csv, args.plot):
+            if path:
+                print(f"wrote {path}")
         if animation is not None:
             print(note)
     sys.stdout.flush()
     return 0
+
+
+def _title(result, inputs: RunInputs) -> str:
+    speed = result.metrics.get("speed")
+    title = f"{inputs.gains.name or inputs.gains_path.stem} from {inputs.initial.name}: {result.status}"
+    if isinstance(speed, float) and speed == speed:
+        title += f", {speed:.2f} m/s"
+    return title
+
+
+def _plot_run(path, result, inputs: RunInputs) -> None:
+    from walktune import plots
+
+    plots.run_time_series(path, t=result.t, q=result.q, qdot=result.qdot, u=result.u, forces=result.forces,
+                          title=f"{_title(result, inputs)} ({inputs.actuation})")
 
 
 def _write_outputs(out: Path, result, metrics_text: str, biped, inputs: RunInputs, args) -> None:
@@ -104,16 +147,19 @@ def _write_outputs(out: Path, result, metrics_text: str, biped, inputs: RunInput
 
     from walktune import plots
     from walktune.config import atomic_write, write_text_atomic
+    from walktune.sim.trajectory_table import write_csv
 
+    arrays = dict(t=result.t, q=result.q, qdot=result.qdot, u=result.u, active=result.active,
+                  leg_states=result.leg_states)
+    if result.forces is not None:
+        arrays["forces"] = result.forces
     with atomic_write(out / "trajectory.npz", "wb") as handle:
-        np.savez_compressed(handle, t=result.t, q=result.q, qdot=result.qdot, u=result.u,
-                            active=result.active, leg_states=result.leg_states)
+        np.savez_compressed(handle, **arrays)
+    write_csv(result, out / "trajectory.csv")
     write_text_atomic(out / "metrics.json", metrics_text + "\n")
-    speed = result.metrics.get("speed")
-    title = f"{inputs.gains.name or inputs.gains_path.stem} from {inputs.initial.name}: {result.status}"
-    if isinstance(speed, float) and speed == speed:
-        title += f", {speed:.2f} m/s"
-    plots.stick_figure(biped, result.t, result.q, out / "stick_figure.png", title=title, slope=inputs.slope)
+    plots.stick_figure(biped, result.t, result.q, out / "stick_figure.png", title=_title(result, inputs),
+                       slope=inputs.slope)
+    _plot_run(out / "time_series.png", result, inputs)
     inputs.gains.to_yaml(out / "gains.yaml", provenance={
         "command": "walktune simulate",
         "gains_file": str(inputs.gains_path),

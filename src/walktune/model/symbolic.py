@@ -35,6 +35,9 @@ ROWS = (
     "t_toe_r", "t_heel_r", "t_toe_l", "t_heel_l",
     "knee_r", "knee_l",
 )
+#: Names of q (model.md's order) and of qdot.
+Q_NAMES = ("x", "y", "th", "th1", "th2", "th3", "th4", "th5", "th6")
+QD_NAMES = tuple("d" + n for n in Q_NAMES)
 #: Index of q entries.
 IX, IY, ITH = 0, 1, 2
 ITH1, ITH2, ITH3, ITH4, ITH5, ITH6 = 3, 4, 5, 6, 7, 8

@@ -61,7 +61,12 @@ class RolloutResult:
     1 heel_r, 2 toe_l, 3 heel_l, 4 knee_r, 5 knee_l); leg_states: (N, 2)
     leg state 1-4 of the right and left leg; events: tuple of Event;
     metrics: `walktune.sim.metrics.Metrics` (a read-only mapping; any
-    mapping of the same keys for test doubles).
+    mapping of the same keys for test doubles); forces: (N, 10) the
+    constraint forces of eq. (7) at each sample, in `ROWS` order
+    (walktune.model.symbolic): the ground's normal force on toe_r, heel_r,
+    toe_l, heel_l (N, pushing away from the ground), their no-slip forces
+    along the ground (N, positive forward), the knee stops' torques (N m);
+    zero where a constraint is not held (None from a test double).
     status: `Status`; actuation: `Actuation` (both compare equal to their words).
     """
 
@@ -77,6 +82,7 @@ class RolloutResult:
     leg_states: np.ndarray
     events: tuple[Event, ...]
     metrics: Mapping[str, Any] = field(default_factory=dict)
+    forces: np.ndarray | None = None
 
     @property
     def fell(self) -> bool:

@@ -488,7 +488,7 @@ class _Rollout:
         return RolloutResult(
             status=status, reason=reason, t_end=t_end, actuation=Actuation(self.actuation),
             t=T, q=X[:, :9], qdot=X[:, 9:], u=AUX.get(AUXS.T, "u").T, active=ACT, leg_states=legs,
-            events=events, metrics=metrics,
+            events=events, metrics=metrics, forces=AUX.get(AUXS.T, "lam").T,
         )
 
 

@@ -37,13 +37,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from walktune.errors import SimulationError
-from walktune.model.symbolic import CONSTRAINTS
+from walktune.model.symbolic import CONSTRAINTS, QD_NAMES, Q_NAMES
 
 __all__ = ["Q_NAMES", "QD_NAMES", "ReducedCoordinates", "active_at", "mirror"]
 
-#: Names of q (model.md's order) and of qdot.
-Q_NAMES = ("x", "y", "th", "th1", "th2", "th3", "th4", "th5", "th6")
-QD_NAMES = tuple("d" + n for n in Q_NAMES)
 #: Preference order of the solved (dependent) coordinates after y / xd, yd.
 _DEP_ORDER = (8, 7, 6, 5, 4, 3, 2)
 #: A constraint whose gap is below this at a crossing is active (m, rad).
