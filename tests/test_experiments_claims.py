@@ -10,8 +10,8 @@ from walktune.experiments.runner import ModelDraw, RolloutSummary
 from walktune.experiments.speeds import GaitRun, GaitsResult
 
 
-def summary(status="walking", speed=0.8):
-    return RolloutSummary("x", status, "", 10.0, {"speed": speed})
+def summary(status="walking", speed=0.8, cot=None):
+    return RolloutSummary("x", status, "", 10.0, {"speed": speed, **({"cot_positive": cot} if cot else {})})
 
 
 def test_the_claims_are_the_papers_numbers():
@@ -32,8 +32,10 @@ def test_the_claims_are_the_papers_numbers():
                                           "th_l@3": 128.0, "th_a@3": 15.0}
 
 
-def _gaits(mode_speeds: dict[str, float | None]) -> GaitsResult:
-    runs = tuple(GaitRun(GAITS[k], "ideal", summary("fell", 0.0) if v is None else summary(speed=v))
+def _gaits(mode_speeds: dict[str, float | None], cost: float = 1.0) -> GaitsResult:
+    """Gaits at these speeds, each at `cost` times the paper's c_mt."""
+    runs = tuple(GaitRun(GAITS[k], "ideal", summary("fell", 0.0) if v is None else
+                         summary(speed=v, cot=cost * GAITS[k].paper["cot"]))
                  for k, v in mode_speeds.items())
     return GaitsResult("speeds", 10.0, ("ideal",), runs)
 
@@ -46,7 +48,10 @@ def test_speed_verdicts():
     v = speeds.verdict(swapped, "ideal")
     assert v.passed is False and v.text.endswith("not in order")
     slow = _gaits({"slow": 0.70, "normal": 0.70, "fast": 0.95})  # normal 14 % slow
-    assert "normal: differs by -14 %" in speeds.verdict(slow, "ideal").text
+    assert "normal: speed differs by -14 %, c_mt matches (+0 %)" in speeds.verdict(slow, "ideal").text
+    cheap = _gaits({"slow": 0.70, "normal": 0.80, "fast": 0.95}, cost=0.75)  # the right speeds, a quarter cheaper
+    v = speeds.verdict(cheap, "ideal")
+    assert v.passed is False and "normal: speed matches (-1 %), c_mt differs by -25 %" in v.text
     t3 = GaitsResult("table3", 10.0, ("ideal",), (GaitRun(GAITS["table3"], "ideal", summary(speed=1.0)),))
     assert table3.verdict(t3, "ideal").text == "matches (+3 %)"
 

@@ -14,8 +14,8 @@ from walktune.experiments.speeds import GaitRun
 from walktune.experiments.suite import EXPERIMENTS, Settings, parse_modes, parse_only, reproduce
 
 
-def fake_run(key, status="walking", speed=0.81, reason=""):
-    metrics = {"speed": speed, "cot_positive": 0.2, "double_support": 0.15, "ground_pull": 0.0}
+def fake_run(key, status="walking", speed=0.81, reason="", cot=0.2):
+    metrics = {"speed": speed, "cot_positive": cot, "cot_elements": 0.19, "double_support": 0.15, "ground_pull": 0.0}
     return GaitRun(GAITS[key], "ideal", RolloutSummary(key, status, reason, 10.0, metrics))
 
 
@@ -24,8 +24,13 @@ def test_verdicts_against_the_paper():
         v = gait_verdict(run)
         return v.passed, v.text
 
-    assert verdict_gait(fake_run("normal", speed=0.81 * 1.09)) == (True, "matches (+9 %)")
-    assert verdict_gait(fake_run("normal", speed=0.81 * 0.85)) == (False, "differs by -15 %")
+    # the normal gait: the paper's 0.81 m/s and c_mt 0.19; c_mt is cot_positive, not cot_elements
+    assert verdict_gait(fake_run("normal", speed=0.81 * 1.09)) == (True, "speed matches (+9 %), c_mt matches (+5 %)")
+    assert verdict_gait(fake_run("normal", speed=0.81 * 0.85)) == (False, "speed differs by -15 %, c_mt matches (+5 %)")
+    assert verdict_gait(fake_run("normal", speed=0.79, cot=0.143)) == (False,
+                                                                     "speed matches (-2 %), c_mt differs by -25 %")
+    assert verdict_gait(fake_run("normal", cot=float("nan"))) == (False, "speed matches (+0 %), c_mt not measured")
+    assert verdict_gait(fake_run("table3", speed=1.0, cot=0.5)) == (True, "matches (+3 %)")   # no c_mt in the paper
     passed, text = verdict_gait(fake_run("normal", "fell", 0.1, "torso too low"))
     assert passed is False and text.startswith("fails (fell")
     assert verdict_gait(fake_run("fast", "stalled", 0.0)) == (False, "fails (stalls)")

@@ -16,11 +16,22 @@ from walktune.experiments.criteria import Verdict
 from walktune.experiments.gaits import SPEED_GAITS, GaitSpec, initial_contact, initial_q, load_gains, relative_error
 from walktune.experiments.runner import RolloutSummary, RolloutTask, find_run, run_batch
 
-__all__ = ["GaitRun", "GaitsResult", "run_gaits", "run_speeds", "SPEED_TOLERANCE", "METRIC_KEYS", "PAPER",
+__all__ = ["GaitRun", "GaitsResult", "run_gaits", "run_speeds", "SPEED_TOLERANCE", "COST_TOLERANCE", "COST_METRIC",
+           "METRIC_KEYS", "PAPER",
            "paper_gait", "paper_order", "gait_verdict", "order_verdict", "verdict", "DEFINITION"]
 
-#: The issue's target: speeds within 10 % of the paper's.
+#: The target: speeds within 10 % of the paper's.
 SPEED_TOLERANCE = 0.10
+#: The paper's c_mt is our cot_positive: the positive mechanical work of the
+#: six joint actuators (the eq. (15) torques) / (M g distance). The paper
+#: defines c_mt as mechanical energy / (weight x distance) and compares it with
+#: Asimo's 1.6 and the Cornell walker's 0.05 from Collins et al. (2005), its
+#: ref. [14], which count the actuators' positive work. (cot_elements, the
+#: spring-dampers' positive work, happens to lie closer to the paper's numbers
+#: but is not the actuators' energy.)
+COST_METRIC = "cot_positive"
+#: ... and a cost matches within the speeds' 10 % of the paper's c_mt.
+COST_TOLERANCE = 0.10
 #: The paper's claim (Figs. 4-7): the three Table II gaits walk at these
 #: speeds (m/s), which rise with k_d2 in state 1 in this order.
 PAPER = {
@@ -30,7 +41,10 @@ PAPER = {
 #: How a gait is judged (the report's definitions).
 DEFINITION = (
     "Speeds: mean forward speed of the torso CoM over [5, 10] s (Fig. 7's T1, T2); a gait counts when it walks "
-    f"the whole run; 'matches' = within {100 * SPEED_TOLERANCE:.0f} % of the paper."
+    f"the whole run; 'matches' = within {100 * SPEED_TOLERANCE:.0f} % of the paper. Costs: c_mt = {COST_METRIC} "
+    f"(the actuators' positive work, as the paper's ref. [14] counts it) over the same window; it matches within "
+    f"{100 * COST_TOLERANCE:.0f} % of the paper's c_mt. A gait matches when its speed and (where the paper gives "
+    "one) its c_mt both match."
 )
 #: Metrics reported for every gait.
 METRIC_KEYS = ("speed", "cot_positive", "cot_absolute", "cot_elements", "double_support", "ground_pull",
@@ -55,10 +69,20 @@ class GaitRun:
         """(ours - paper) / paper of the speed; NaN when not walking or no paper value."""
         return relative_error(self.speed, self.spec.paper.get("speed"))
 
+    def cost_error(self) -> float:
+        """(ours - paper) / paper of c_mt (COST_METRIC); NaN when not walking or no paper value."""
+        return relative_error(self.summary.metric(COST_METRIC), self.spec.paper.get("cot"))
+
     def within_tolerance(self) -> bool:
-        """Walked the whole run with a speed within SPEED_TOLERANCE of the paper's."""
+        """Walked the whole run with a speed within SPEED_TOLERANCE of the
+        paper's and, where the paper gives a c_mt, a cost within COST_TOLERANCE."""
         err = self.speed_error()
-        return self.summary.walked and math.isfinite(err) and abs(err) <= SPEED_TOLERANCE
+        if not (self.summary.walked and math.isfinite(err) and abs(err) <= SPEED_TOLERANCE):
+            return False
+        if "cot" not in self.spec.paper:
+            return True
+        cost = self.cost_error()
+        return math.isfinite(cost) and abs(cost) <= COST_TOLERANCE
 
 
 @dataclass(frozen=True)
@@ -142,18 +166,26 @@ def paper_order() -> str:
     return " < ".join(f"{PAPER['speed'][k]:.2f}" for k in PAPER["order"])
 
 
+def _judged(err: float, tol: float) -> str:
+    return f"matches ({signed_percent(err)})" if abs(err) <= tol else f"differs by {signed_percent(err)}"
+
+
 def gait_verdict(run: GaitRun) -> Verdict:
-    """'matches (+3 %)' (walks, speed within SPEED_TOLERANCE of the paper's),
-    'differs by +15 %', 'walks' (no paper speed) or 'fails (fell at ...)'."""
+    """The speed against the paper's ('matches (+3 %)' within SPEED_TOLERANCE,
+    'differs by +15 %') and, where the paper gives a c_mt, the cost too
+    ('speed matches (-2 %), c_mt differs by -25 %'); 'walks' (no paper
+    speed) or 'fails (fell at ...)'. Passed: both match."""
     s = run.summary
     if not s.walked:
         return Verdict(False, f"fails ({status_text(s)})")
     err = run.speed_error()
     if not math.isfinite(err):
         return Verdict(None, "walks")
-    if abs(err) <= SPEED_TOLERANCE:
-        return Verdict(True, f"matches ({signed_percent(err)})")
-    return Verdict(False, f"differs by {signed_percent(err)}")
+    if "cot" not in run.spec.paper:
+        return Verdict(abs(err) <= SPEED_TOLERANCE, _judged(err, SPEED_TOLERANCE))
+    cost = run.cost_error()
+    cost_text = _judged(cost, COST_TOLERANCE) if math.isfinite(cost) else "not measured"
+    return Verdict(run.within_tolerance(), f"speed {_judged(err, SPEED_TOLERANCE)}, c_mt {cost_text}")
 
 
 def order_verdict(result: GaitsResult, mode: str) -> Verdict:
