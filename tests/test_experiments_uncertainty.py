@@ -74,3 +74,45 @@ def test_run_uncertainty_rejects_bad_arguments():
         run_uncertainty(trials=0)
     with pytest.raises(ValueError, match="sigma"):
         run_uncertainty(trials=1, sigma=-0.1)
+
+
+def _run(status: str, v: np.ndarray, t: np.ndarray):
+    from walktune.experiments.runner import RolloutSummary
+
+    qdot = np.zeros((t.size, 9))
+    qdot[:, 0] = v
+    return RolloutSummary("x", status, "", float(t[-1]), {}, t=t, q=np.zeros((t.size, 9)), qdot=qdot)
+
+
+def test_fig12_axis_shows_the_walking_runs_and_marks_the_falls(tmp_path):
+    from PIL import Image
+
+    from walktune.experiments.figures import speed_axis, uncertainty_figures
+    from walktune.experiments.uncertainty import Trial, UncertaintyResult
+
+    t = np.linspace(0.0, 10.0, 501)
+    walking = [_run("walking", 0.8 + 0.1 * k * np.sin(3 * t) * (t > 1), t) for k in range(1, 4)]
+    tf = t[t <= 3.5]
+    falling = [_run("fell", np.where(tf < 2.5, 0.8, 0.8 - 5.3 * (tf - 2.5)), tf),   # tumbles to -4.5 m/s
+               _run("fell", np.where(tf < 3.0, 0.8, 0.8 + 2.0 * (tf - 3.0)), tf)]   # pitches forward to 1.8
+    trials = tuple(Trial(i, None, 0, math.nan, s) for i, s in enumerate(walking + falling))
+    res = UncertaintyResult("joints", None, 0.1, 0, 10.0, walking[0], trials)
+    lo, hi = speed_axis(res)
+    v_walk = np.concatenate([s.qdot[:, 0] for s in walking])
+    assert lo <= 0.0 and lo < v_walk.min() and hi > v_walk.max()
+    assert lo > -0.5 and hi < 1.5     # not stretched by the falls (-4.5 and 1.8 m/s)
+    (path,) = uncertainty_figures({"joints": res}, tmp_path)
+    with Image.open(path) as im:
+        assert im.format == "PNG"
+        rgb = np.asarray(im.convert("RGB"), dtype=int)
+    faint = 0.35 * np.array([31, 119, 180]) + 0.65 * 255             # the walking runs: tab:blue, alpha 0.35 on white
+    blue = np.abs(rgb - faint).max(axis=2) < 25
+    red = np.abs(rgb - [214, 39, 40]).max(axis=2) < 40
+    rows = np.nonzero(blue.any(axis=1))[0]
+    assert rows.size and rows.max() - rows.min() > 0.25 * rgb.shape[0]   # the walking band fills the axis
+    assert red.sum() > 10                                            # the falls and their end marks
+    # all runs fell, the nominal one too: nothing to fit the axis to
+    fell = UncertaintyResult("joints", None, 0.1, 0, 10.0, falling[0],
+                             tuple(Trial(i, None, 0, math.nan, s) for i, s in enumerate(falling)))
+    assert speed_axis(fell) is None
+    assert uncertainty_figures({"joints": fell}, tmp_path / "fell")[0].stat().st_size > 0

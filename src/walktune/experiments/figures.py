@@ -17,7 +17,7 @@ import numpy as np
 from walktune.experiments.criteria import right_heel_strikes
 
 __all__ = ["speeds_figures", "table3_figures", "pushes_figures", "uncertainty_figures", "slopes_figures",
-           "last_cycle", "joint_angles"]
+           "last_cycle", "joint_angles", "speed_axis"]
 
 _STICK = {"normal": "fig4", "fast": "fig5", "slow": "fig6", "table3": "fig10"}
 _SLOPE_STICK = {"uphill": "fig13", "downhill": "fig14"}
@@ -149,24 +149,53 @@ def uncertainty_figures(results, out: Path) -> list[Path]:
     return paths
 
 
+def speed_axis(res, pad: float = 0.15) -> tuple[float, float] | None:
+    """The speed axis of Fig. 12, m/s: the range of the runs that did not
+    fall (walked or stalled), or of the nominal run if all fell, widened by
+    `pad` (a fraction of the range) and always showing 0; None when no run
+    that stayed up has samples. A fall's tumble (down to -4.5 m/s) would
+    otherwise stretch the axis over the walking runs."""
+    upright = [t.summary for t in res.trials if not t.summary.fell and t.summary.t.size]
+    if not upright and not res.nominal.fell and res.nominal.t.size:
+        upright = [res.nominal]
+    if not upright:
+        return None
+    lo = min(0.0, min(float(s.qdot[:, 0].min()) for s in upright))
+    hi = max(float(s.qdot[:, 0].max()) for s in upright)
+    span = max(hi - lo, 0.1)
+    return lo - pad * span, hi + pad * span
+
+
 def _traces(path: Path, res) -> Path:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
     from walktune.config import atomic_write
 
-    fig = Figure(figsize=(7, 3), dpi=100)
+    fig = Figure(figsize=(7, 3.2), dpi=100)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
+    limits = speed_axis(res)
+    ends = []
     for trial in res.trials:
         s = trial.summary
         if s.t.size:
             colour = "tab:red" if s.fell else ("tab:blue" if s.walked else "0.5")
             ax.plot(s.t, s.qdot[:, 0], color=colour, linewidth=0.5, alpha=0.8 if s.fell else 0.35)
+            if s.fell:
+                ends.append((s.t[-1], s.qdot[-1, 0]))
+    note = ""
+    if limits is not None:
+        ax.set_ylim(*limits)
+        if ends:  # where each fall ended, held inside the axis: a red x on its edge when off it
+            t_end, v_end = np.array(ends).T
+            off = int(((v_end < limits[0]) | (v_end > limits[1])).sum())
+            ax.plot(t_end, np.clip(v_end, *limits), "x", color="tab:red", markersize=4, clip_on=False)
+            note = "\nx: where each fall ended" + (f" ({off} off the axis: clipped to its edge)" if off else "")
     ax.set_xlabel("t (s)")
-    ax.set_ylabel("forward speed of the torso CoM (m/s)")
+    ax.set_ylabel("forward speed of the\ntorso CoM (m/s)")
     ax.set_title(f"Fig. 12 ({res.mode}): {len(res.trials)} runs, sigma = {res.sigma:g}; "
-                 f"{res.walked} walked, {res.stalled} stalled (grey), {res.falls} fell (red)", fontsize=9)
+                 f"{res.walked} walked, {res.stalled} stalled (grey), {res.falls} fell (red){note}", fontsize=8)
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
     with atomic_write(path, "wb") as handle:

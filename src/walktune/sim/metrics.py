@@ -3,7 +3,7 @@
 Costs of transport are work / (M g distance) (the paper's specific
 mechanical cost of transport c_mt, adapted from the specific resistance):
 - cot_positive: positive work of the six joint actuators of eq. (15)
-  (Collins et al. 2005), the headline;
+  (Collins et al. 2005, the paper's ref. [14]), the headline and the paper's c_mt;
 - cot_absolute: absolute work of the six actuators;
 - cot_elements: positive work of the seven spring-damper elements of eq. (16).
 """
