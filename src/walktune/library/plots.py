@@ -34,7 +34,7 @@ def plot_library(lib: LibrarySpec, out_dir: str | os.PathLike, *, gaits: Any = N
         gaits = run_speeds(modes=("ideal", "joints"), duration=10.0, workers=workers)
     out = []
     for metric, paper_key, fname, ylabel in (
-        ("cot_positive", "cot", "cot_vs_speed.png", "cot_positive (paper: c_mt)"),
+        ("cot_positive", "cot", "cot_vs_speed.png", "c_mt = cot_positive (actuators' positive work)"),
         ("double_support", "double_support", "double_support_vs_speed.png", "double support fraction"),
     ):
         fig = _figure((6.4, 5.2))
