@@ -35,6 +35,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--compare-with", metavar="GAINS.yaml", action="append", default=[],
                         help="then compare the best trial with this gain file on the study's scenarios"
                              " (repeatable)")
+    parser.add_argument("--report", metavar="DIR", default=None,
+                        help="then write the study's report, DIR/report.html (as `walktune report`)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
 
@@ -54,6 +56,10 @@ def run(args: argparse.Namespace) -> int:
     others = [(Path(p).stem, Gains.from_yaml(p)) for p in args.compare_with]  # bad files fail before the run
     if args.export is not None:
         check_output_file(args.export, "--export")
+    if args.report is not None:
+        from walktune.report import check_out_dir
+
+        check_out_dir(args.report, "--report")
     storage = args.storage if args.storage is not None else spec.storage
 
     result = run_study(spec, n_trials=args.n_trials, workers=args.workers, storage=args.storage,
@@ -72,6 +78,11 @@ def run(args: argparse.Namespace) -> int:
             print(f"walktune: error: worker {line}", file=sys.stderr)
         return 1
 
+    if args.report is not None:
+        from walktune.report import build_report
+
+        path = build_report(spec.name, out=args.report, storage=storage, progress=not args.no_progress)
+        print(f"wrote {path}")
     if not args.export and not others:
         return 0
     best = pick_trial(study, None)

@@ -34,6 +34,7 @@ __all__ = [
     "GainSetRun",
     "PAPER_PUSH_TIMES",
     "comparison_json",
+    "comparison_rows",
     "comparison_scenarios",
     "format_comparison",
     "plot_velocities",
@@ -138,6 +139,15 @@ def _status(row: dict) -> str:
 
 def format_comparison(runs: Sequence[GainSetRun], scenarios: Sequence[Scenario]) -> str:
     """A side-by-side text table: one column per gain set."""
+    header, lines = comparison_rows(runs, scenarios)
+    widths = [max(len(row[j]) for row in [header] + lines) for j in range(len(header))]
+    fmt = lambda row: "  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip()  # noqa: E731
+    return "\n".join([fmt(header), fmt(["-" * w for w in widths])] + [fmt(r) for r in lines])
+
+
+def comparison_rows(runs: Sequence[GainSetRun], scenarios: Sequence[Scenario]) -> tuple[list[str], list[list[str]]]:
+    """(header, rows) of the side-by-side table, as text cells: scenario,
+    metric, then one cell per gain set (`format_comparison`, the report's table)."""
     header = ["scenario", "metric"] + [r.label for r in runs]
     lines: list[list[str]] = []
     for i, sc in enumerate(scenarios):
@@ -158,9 +168,7 @@ def format_comparison(runs: Sequence[GainSetRun], scenarios: Sequence[Scenario])
         lines.append(["", "floquet_max"] + [_num(s.get("floquet_max"), ".3f") for s in sums])
         lines.append(["", "push margin fwd (N)"] + [_num(s.get("push_forward"), ".0f") for s in sums])
         lines.append(["", "push margin bwd (N)"] + [_num(s.get("push_backward"), ".0f") for s in sums])
-    widths = [max(len(row[j]) for row in [header] + lines) for j in range(len(header))]
-    fmt = lambda row: "  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip()  # noqa: E731
-    return "\n".join([fmt(header), fmt(["-" * w for w in widths])] + [fmt(r) for r in lines])
+    return header, lines
 
 
 def comparison_json(runs: Sequence[GainSetRun], scenarios: Sequence[Scenario]) -> dict[str, Any]:
