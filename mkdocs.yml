@@ -1,0 +1,57 @@
+site_name: walktune
+site_description: A workbench for dynamic walking controllers, Braun & Goldfarb (2009) reimplemented, with tunable gains
+docs_dir: docs
+site_dir: results/site
+strict: true
+exclude_docs: |
+  _hooks/
+hooks:
+  - docs/_hooks/generated_pages.py
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - content.code.copy
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
+markdown_extensions:
+  - tables
+  - admonition
+  - toc:
+      permalink: true
+  - pymdownx.highlight
+  - pymdownx.superfences
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [src]
+          options:
+            docstring_style: null
+            show_source: false
+            members_order: source
+            show_signature_annotations: true
+            separate_signature: true
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - A tour: tour.md
+  - The paper against walktune: paper.md
+  - The physics: physics.md
+  - The model's conventions: model.md
+  - Reproduction report: reproduction/REPORT.md
+  - Tuning: tuning.md
+  - Study reports: report.md
+  - Stability: stability.md
+  - Optimisation: optimisation.md
+  - Pareto fronts: pareto.md
+  - Speed library: speed-library.md
+  - Scale-out on PostgreSQL: scale-out.md
+  - Benchmarks: benchmarks.md
+  - Developer guide: developer.md
+  - Command-line reference: cli.md
+  - Python API: api.md
