@@ -1,9 +1,12 @@
-"""The README holds on a fresh clone.
+"""The README and the documentation pages hold on a fresh clone.
 
-Its commands are extracted (each line of its ```bash blocks, split at
+Their commands are extracted (each line of their ```bash blocks, split at
 `&&`, and each inline `walktune ...` code span that is not a synopsis with
-placeholders) and run in the README's order in a copy of the repository's
-files (what a clone has: no results/, no studies), with shorter durations.
+placeholders) and run in order, the README's first, then the pages' in the
+order of the site's nav (mkdocs.yml; a command already run is not run
+again), in a copy of the repository's files (what a clone has: no results/,
+no studies), with shorter durations. A block shown and not to be run is
+fenced as ```text (or any language but bash).
 Not run: `pip install ...` (this environment is installed already) and
 `python -m pytest -q` (this run). The Python API block runs as a script there.
 """
@@ -21,8 +24,19 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 README = REPO / "README.md"
+
 _MODE = "MODE"  # the README writes `--actuation MODE` for "either mode": both are run
 _NOT_RUN = ("pip install", "python -m pytest")
+
+
+def doc_pages() -> list[Path]:
+    """The documentation pages written in docs/, in the order of the site's nav
+    (the generated pages, cli.md and api.md, are not files)."""
+    import yaml
+
+    nav = yaml.safe_load((REPO / "mkdocs.yml").read_text())["nav"]
+    pages = [REPO / "docs" / page for entry in nav for page in entry.values()]
+    return [p for p in pages if p.is_file()]
 
 
 def _spans(text: str) -> list[tuple[int, str]]:
@@ -48,10 +62,12 @@ def _is_synopsis(command: str) -> bool:
     return any(c in command for c in "[]|") or "..." in command or any(re.search(r"[A-Z]", w) for w in words)
 
 
-def readme_commands() -> list[str]:
-    """The README's runnable commands, in order, `MODE` expanded to ideal and joints; each `a && b` split."""
+def readme_commands(sources: list[Path] | None = None) -> list[str]:
+    """The runnable commands of `sources` (default: the README alone), in order, `MODE` expanded to ideal
+    and joints; each `a && b` split; each command once."""
     out: list[str] = []
-    for _, text in _spans(README.read_text()):
+    texts = [text for source in (sources or [README]) for _, text in _spans(source.read_text())]
+    for text in texts:
         for part in (p.strip() for p in text.split("&&")):
             if part.startswith(_NOT_RUN) or not part.startswith("walktune ") or _is_synopsis(part):
                 continue
@@ -130,10 +146,18 @@ def test_the_commands_found_are_the_ones_expected():
     assert tune_cmaes < export  # the README makes the study before exporting from it
 
 
+def test_the_pages_add_commands_of_their_own():
+    """The pages' extraction sees their commands (the report, the study commands of the tuning page)."""
+    shown = readme_commands([README, *doc_pages()])
+    assert shown[:len(readme_commands())] == readme_commands()
+    assert "walktune report quickstart --out results/quickstart/report" in shown
+    assert "walktune best quickstart" in shown[len(readme_commands()):]
+
+
 @pytest.mark.slow
-def test_every_readme_command_runs_on_a_fresh_clone_in_order(clone):
+def test_every_command_shown_runs_on_a_fresh_clone_in_order(clone):
     failures = []
-    for command in readme_commands():
+    for command in readme_commands([README, *doc_pages()]):
         argv = shortened(command)
         proc = _run(clone, argv)
         if proc.returncode != 0:
@@ -161,7 +185,10 @@ def test_no_path_outside_the_repository_is_cited():
     for target in re.findall(r"\]\(([^)#]+)\)", text):  # every link and image exists in the repository
         if "://" not in target:
             assert (REPO / target).exists(), target
-    for _, code in _spans(text):
+    spans = [code for source in [README, *doc_pages()] for _, code in _spans(source.read_text())]
+    for page in doc_pages():  # the pages' own links: mkdocs build --strict (tests/test_docs.py)
+        assert not re.search(r"(?<![\w.])(shared/|/work/)", page.read_text()), page
+    for code in spans:
         for word in shlex.split(code.replace("\\|", " ")):
             if re.match(r"^(configs|studies|docs|tests)/[\w./-]+\.\w+$", word):
                 assert (REPO / word).exists(), (code, word)
