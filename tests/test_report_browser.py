@@ -70,7 +70,8 @@ def test_the_report_references_nothing_on_the_network(report):
     assert page.count("<script") >= 5  # plotly's bundle, then one per plot
 
 
-def test_the_report_renders_in_headless_chromium(report, tmp_path):
+def _open(report: Path, tmp_path: Path) -> dict:
+    """Open `report` in headless Chromium with the network off; what the page did and shows."""
     from playwright.sync_api import sync_playwright
 
     messages, requests, failed = [], [], []
@@ -87,22 +88,32 @@ def test_the_report_renders_in_headless_chromium(report, tmp_path):
             page.goto(report.as_uri(), wait_until="load")
             page.wait_for_function(_RENDERED, timeout=60_000)
             page.wait_for_function("() => Array.from(document.images).every(i => i.complete)", timeout=60_000)
-            plots = page.evaluate(_PLOTS)
-            images = page.evaluate("() => Array.from(document.images).map(i => [i.id, i.naturalWidth, i.naturalHeight])")
-            links = page.evaluate(_LINKS)
-            shot = tmp_path / "report.png"
-            page.screenshot(path=str(shot), full_page=True)
+            got = {"plots": page.evaluate(_PLOTS), "links": page.evaluate(_LINKS),
+                   "images": page.evaluate("() => Array.from(document.images).map(i => [i.id, i.naturalWidth,"
+                                           " i.naturalHeight])")}
+            page.screenshot(path=str(tmp_path / "report.png"), full_page=True)
         finally:
             browser.close()
+    errors = [m for m in messages if m[0] in ("error", "pageerror")]
+    return {**got, "errors": errors, "failed": failed, "requests": requests, "shot": tmp_path / "report.png"}
 
-    assert not [m for m in messages if m[0] in ("error", "pageerror")], messages
-    assert not failed, failed
-    assert {u.split(":", 1)[0] for u in requests} <= {"file", "data"}, requests
-    assert not links, links
+
+def _check_common(got: dict) -> None:
+    assert not got["errors"], got["errors"]
+    assert not got["failed"], got["failed"]
+    assert {u.split(":", 1)[0] for u in got["requests"]} <= {"file", "data"}, got["requests"]
+    assert not got["links"], got["links"]
+    assert got["plots"]
+    for p in got["plots"]:
+        assert p["svg"] and p["paths"] > 5 and p["width"] > 100 and p["height"] > 100, p
+
+
+def test_the_report_renders_in_headless_chromium(report, tmp_path):
+    got = _open(report, tmp_path)
+    _check_common(got)
+    plots, images, shot = got["plots"], got["images"], got["shot"]
     ids = [p["id"] for p in plots]
     assert ids[:4] == ["plot-0", "plot-1", "plot-2", "plot-3"] and "floquet-0" in ids, plots
-    for p in plots:
-        assert p["svg"] and p["paths"] > 5 and p["width"] > 100 and p["height"] > 100, p
     assert images and all(w > 0 and h > 0 for _, w, h in images), images
     assert any(i == "animation-0" for i, _, _ in images)
 
@@ -112,3 +123,24 @@ def test_the_report_renders_in_headless_chromium(report, tmp_path):
         assert im.width == 1200 and im.height > 2000
         colours = im.convert("L").resize((60, 200)).getcolors(maxcolors=100_000)
         assert len(colours) > 20  # text, plots and the animation, not a blank page
+
+
+def test_a_multi_objective_report_renders_in_headless_chromium(tmp_path):
+    """Two objectives (the fake rollout, a real process: walktune.testing.cli): the Pareto front, the
+    hypervolume history and the per-objective plots all render."""
+    from walktune.testing.processes import CLI
+
+    data = yaml.safe_load((repo_configs_dir().parent / "studies" / "quickstart.yaml").read_text())
+    data.update(name="multi", base_gains=str(repo_configs_dir() / "gains" / "table2.yaml"), n_trials=10,
+                objectives=[{"minimize": "cot"}, {"maximize": "speed"}], sampler={"name": "nsga2",
+                                                                                 "population_size": 4})
+    study = tmp_path / "multi.yaml"
+    study.write_text(yaml.safe_dump(data, sort_keys=False))
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")}
+    proc = subprocess.run([sys.executable, "-c", CLI, "tune", str(study), "--storage", str(tmp_path / "s.log"),
+                           "--no-progress", "--report", str(tmp_path / "out")],
+                          capture_output=True, text=True, env=env, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    got = _open(tmp_path / "out" / "report.html", tmp_path)
+    _check_common(got)
+    assert len(got["plots"]) == 8  # Pareto front, hypervolume history, 3 per objective
