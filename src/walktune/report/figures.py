@@ -101,14 +101,12 @@ def figure_plan(study: Any, objectives: tuple[tuple[str, str], ...]) -> list[tup
 
 def study_figures(study: Any, objectives: tuple[tuple[str, str], ...], *, step: Any = None) -> list[Figure]:
     """Draw every plot of `figure_plan`; step(): called after each (progress)."""
-    import logging
     import warnings
 
     out = []
     for title, caption, draw in figure_plan(study, objectives):
         with warnings.catch_warnings():  # Optuna's ExperimentalWarning for some plots
             warnings.simplefilter("ignore")
-            logging.getLogger("optuna").setLevel(logging.ERROR)
             got = draw()
         out.append(Figure(title, caption, note=got) if isinstance(got, str) else Figure(title, caption, got))
         if step is not None:

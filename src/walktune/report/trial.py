@@ -18,9 +18,8 @@ multipliers and the animation say so instead.
 from __future__ import annotations
 
 import math
-import os
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -67,7 +66,6 @@ class TrialReport:
     floquet_note: str = ""
     gif: bytes | None = None
     animation_note: str = ""
-    notes: list[str] = field(default_factory=list)
 
 
 def gain_changes(study: Any, trial: Any) -> list[GainChange]:
