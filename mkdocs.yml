@@ -24,6 +24,8 @@ markdown_extensions:
       permalink: true
   - pymdownx.highlight
   - pymdownx.superfences
+  - mdx_truly_sane_lists:   # nested lists indented by 2 spaces, as the README writes them
+      nested_indent: 2
 plugins:
   - search
   - mkdocstrings:
