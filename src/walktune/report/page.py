@@ -146,7 +146,7 @@ def _facts_section(facts: Any) -> str:
     import yaml
 
     spec = yaml.safe_dump(ident, sort_keys=False, default_flow_style=None, width=100)
-    return ("<h2 id=\"study\">The study</h2>" + _table(["", ""], rows, numeric_from=99)
+    return ("<h2 id=\"study\">The study</h2>" + _table(["what", "value"], rows, numeric_from=99)
             + "<h3>Search space</h3>" + _table(["gain", "low", "high", "log"], space_rows)
             + f"<h3>Commands</h3><p>The command that made the study:</p><pre><code>{_e(facts.tune_command)}</code></pre>"
             + f"<details><summary>The stored spec (the study's identity)</summary><pre>{_e(spec)}</pre></details>")
@@ -236,8 +236,10 @@ def render_page(*, facts: Any, figures: list[Any], trials: list[Any], best: list
     if omitted:
         body.append("<p>Not in full (a larger --max-trials shows them): "
                     + _e(", ".join(f"#{t.number}" for t in omitted)) + ".</p>")
+    made_by = " ".join(["walktune", "report", facts.name, *(["--storage", facts.storage] if storage else []),
+                        "--out", "DIR"])
     body.append(f"<footer>walktune {_e(version())}, Optuna {_e(optuna.__version__)}, plotly"
-                f" {_e(plotly.__version__)}; made by <code>walktune report {_e(facts.name)}</code></footer>")
+                f" {_e(plotly.__version__)}; made by <code>{_e(made_by)}</code></footer>")
     js = plotly.offline.get_plotlyjs()
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<title>walktune report: {_e(facts.name)}</title><style>{_CSS}</style>"
