@@ -173,3 +173,17 @@ def test_progress_lines_when_piped(tmp_path, capsys):
     assert main(["report", "rep", "--storage", log, "--out", str(tmp_path / "out")]) == 0
     err = capsys.readouterr().err.splitlines()
     assert err[0].startswith("report rep: 0/") and re.match(r"report rep: (\d+)/\1 parts", err[-1]), err
+
+
+def test_report_of_a_study_on_postgresql_hides_the_password(tmp_path, capsys, pg_url):
+    """A real throw-away PostgreSQL server (walktune.testing.postgres): the page names the storage, its
+    commands included, with the password replaced by ***."""
+    from walktune.testing.postgres import PASSWORD
+
+    assert main(["tune", _study(tmp_path, "pg", n_trials=3), "--storage", pg_url, "--no-progress"]) == 0
+    assert main(["report", "pg", "--storage", pg_url, "--out", str(tmp_path / "out"), "--no-progress"]) == 0
+    page = _page(tmp_path / "out" / "report.html")
+    assert PASSWORD not in page
+    text = _text(page)
+    assert "postgresql://walktune:***@127.0.0.1" in text and "trials by state COMPLETE 3" in text
+    assert re.search(r"walktune export pg --storage 'postgresql://walktune:\*\*\*@127\.0\.0\.1:\d+/\w+'", text)
