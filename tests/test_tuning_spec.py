@@ -157,6 +157,72 @@ def test_bad_study_files_are_one_line_errors_naming_file_and_field(tmp_path, dat
     assert expected in message, message
 
 
+BAD_SAMPLER_OPTIONS = [
+    ("tpe", "n_startup_trials", "ten", "expected a whole number >= 0"),
+    ("tpe", "n_startup_trials", -5, "out of range: expected a whole number >= 0"),
+    ("tpe", "n_startup_trials", float("nan"), "expected a whole number >= 0"),
+    ("tpe", "n_startup_trials", 2.5, "expected a whole number >= 0"),
+    ("tpe", "multivariate", "yes", "expected true or false"),
+    ("tpe", "prior_weight", 0, "out of range: expected a number > 0"),
+    ("cmaes", "sigma0", float("nan"), "expected a finite number > 0 and <= 1"),
+    ("cmaes", "sigma0", 0, "out of range"),
+    ("cmaes", "sigma0", "ten", "expected a finite number"),
+    ("cmaes", "popsize", 1, "out of range: expected a whole number >= 2"),
+    ("cmaes", "n_startup_trials", True, "expected a whole number"),
+    ("nsga2", "population_size", 1, "out of range: expected a whole number >= 2"),
+    ("nsga2", "crossover_prob", 1.5, "out of range: expected a number >= 0 and <= 1"),
+    ("nsga2", "mutation_prob", float("inf"), "expected a finite number"),
+    ("pycma", "sigma0", float("nan"), "expected a finite number >= 1e-06 and <= 1"),
+    ("pycma", "popsize", "12", "expected a whole number >= 2"),
+    ("random", "n_startup_trials", 3, "unknown option: the random sampler takes no options"),
+    ("tpe", "n_startup", 3, "unknown option of the tpe sampler (allowed: n_startup_trials"),
+    ("cmaes", "gamma", 3, "unknown option of the cmaes sampler"),
+]
+
+
+@pytest.mark.parametrize("sampler, key, value, expected", BAD_SAMPLER_OPTIONS,
+                         ids=[f"{s}-{k}-{v}" for s, k, v, _ in BAD_SAMPLER_OPTIONS])
+def test_a_sampler_option_of_the_wrong_type_or_range_is_one_line_naming_file_field_value(
+        tmp_path, sampler, key, value, expected):
+    path = _write(tmp_path, _with(sampler={"name": sampler, key: value}))
+    with pytest.raises(ConfigError) as info:
+        load_study_spec(path)
+    message = str(info.value)
+    assert "\n" not in message
+    assert message.startswith(f"{path}: sampler.{key}"), message
+    assert expected in message, message
+    if "unknown" not in expected:
+        from walktune.config import show_value
+        assert f"sampler.{key} = {show_value(value)}:" in message, message
+
+
+def test_a_misspelt_sampler_option_says_did_you_mean(tmp_path):
+    path = _write(tmp_path, _with(sampler={"name": "tpe", "n_startup_trial": 3}))
+    with pytest.raises(ConfigError, match="did you mean n_startup_trials"):
+        load_study_spec(path)
+
+
+def test_every_declared_sampler_option_is_a_keyword_optuna_takes_and_a_valid_set_builds(tmp_path):
+    import inspect
+
+    from walktune.tuning.sampler_options import SAMPLER_OPTIONS
+    from walktune.tuning.samplers import make_sampler, optuna_sampler_class
+
+    valid = {"tpe": {"n_startup_trials": 0, "n_ei_candidates": 1, "prior_weight": 0.5, "multivariate": True,
+                     "group": True, "constant_liar": False},
+             "nsga2": {"population_size": 2, "mutation_prob": None, "crossover_prob": 1.0, "swapping_prob": 0.0},
+             "cmaes": {"sigma0": 1.0, "n_startup_trials": 0, "popsize": 2, "use_separable_cma": True},
+             "random": {}, "pycma": {"sigma0": 1e-6, "popsize": 2}}
+    for name, options in SAMPLER_OPTIONS.items():
+        if name != "pycma":
+            params = inspect.signature(optuna_sampler_class(name)).parameters
+            assert set(options) <= set(params), name
+        spec = load_study_spec(_write(tmp_path, _with(sampler={"name": name, **valid[name]}), f"{name}.yaml"))
+        assert dict(spec.sampler_options) == valid[name]
+        if name != "pycma":
+            assert make_sampler(spec, 0) is not None
+
+
 def test_missing_and_malformed_study_files(tmp_path):
     with pytest.raises(ConfigError, match="file not found"):
         load_study_spec(tmp_path / "nope.yaml")

@@ -47,7 +47,6 @@ study's identity; a study without them keeps its former identity.
 """
 from __future__ import annotations
 
-import inspect
 import logging
 import os
 import re
@@ -60,6 +59,7 @@ from walktune.config import Fields, load_yaml, load_initial_states
 from walktune.errors import ConfigError
 from walktune.sim.result import Push
 from walktune.sim.status import Actuation
+from walktune.tuning.sampler_options import SAMPLER_OPTIONS, check_sampler_options
 from walktune.tuning.evaluate import SCORE_NAMES, STABILITY_SCORES, Evaluation, Scenario
 
 _ACTUATIONS = tuple(a.value for a in Actuation)
@@ -79,7 +79,7 @@ SAMPLERS = ("tpe", "nsga2", "cmaes", "random", "pycma")
 #: Samplers that handle a single objective only.
 SINGLE_OBJECTIVE_SAMPLERS = ("cmaes", "pycma")
 #: Options of the pycma sampler: sigma0 (initial step in the unit box), popsize.
-PYCMA_OPTIONS = ("sigma0", "popsize")
+PYCMA_OPTIONS = tuple(SAMPLER_OPTIONS["pycma"])
 
 _TOP_KEYS = (
     "name", "description", "base_gains", "actuation", "seed", "n_trials", "sampler", "storage",
@@ -351,34 +351,14 @@ def _sampler(top: Fields, n_objectives: int) -> tuple[str, dict[str, Any]]:
         name = sf.string("name", choices=SAMPLERS)
         options = {k: v for k, v in sf.data.items() if k != "name"}
     else:
-        sf, name, options = None, top.string("sampler", default="tpe", choices=SAMPLERS), {}
+        name, options = top.string("sampler", default="tpe", choices=SAMPLERS), {}
     if name in SINGLE_OBJECTIVE_SAMPLERS and n_objectives > 1:
         raise ConfigError(
             f"{top.source}: sampler = {name!r}: handles one objective only, the study has {n_objectives};"
             " use nsga2, tpe or random for a Pareto front"
         )
-    allowed = _sampler_option_names(name)
-    for key in options:
-        if key not in allowed:
-            raise ConfigError(
-                f"{top.source}: sampler.{key}: unknown option of the {name} sampler"
-                f" (allowed: {', '.join(allowed) or 'none'})"
-            )
-    if sf is not None and name == "pycma":
-        if "sigma0" in options:
-            sf.number("sigma0", min=1e-6, max=1.0)
-        if "popsize" in options:
-            _integer(sf, "popsize", None, 2)
-    return name, options
-
-
-def _sampler_option_names(name: str) -> tuple[str, ...]:
-    if name == "pycma":
-        return PYCMA_OPTIONS
-    from walktune.tuning.samplers import optuna_sampler_class
-
-    params = inspect.signature(optuna_sampler_class(name)).parameters
-    return tuple(p for p in params if p not in ("seed", "constraints_func", "self"))
+    # each option declared with its type and bounds (`walktune.tuning.sampler_options`)
+    return name, check_sampler_options(name, options, source=top.source)
 
 
 def load_study_spec(path: str | os.PathLike) -> StudySpec:
