@@ -107,6 +107,12 @@ def test_the_library_file_loads_in_build_order():
     (lambda d: d.update(trials_from_entry=1.5), "trials_from_entry"),
     (lambda d: d.update(max_trials=0), "max_trials = 0: expected a whole number >= 1"),
     (lambda d: d.update(per_speed={0.9: {"max_trials": "many"}}), "per_speed.0.9.max_trials"),
+    (lambda d: d.update(trials_per_speed=80, max_trials=40), "max_trials = 40: below trials_per_speed \\(80\\)"),
+    (lambda d: d.update(trials_per_speed=20, trials_from_entry=60, max_trials=40),
+     "max_trials = 40: below trials_from_entry \\(60\\)"),
+    (lambda d: (d.pop("max_trials", None), d.update(trials_per_speed=20, trials_from_entry=20,
+                                                    per_speed={0.9: {"trials": 30, "max_trials": 25}})),
+     "per_speed.0.9.max_trials = 25: below per_speed.0.9.trials \\(30\\)"),
     (lambda d: d["space"].update(nope={"low": 0, "high": 1}), "nope"),
     (lambda d: d.update(objectives=[{"maximize": "speed"}]), "minimizes cot"),
     (lambda d: d["verify"]["model_error"].update(walked_min=101), "walked_min"),
@@ -495,3 +501,30 @@ def test_library_plots_show_entries_and_the_paper_gaits(fake_library, tmp_path):
     paths = plot_library(fake_library, tmp_path / "plots", gaits=GaitsResult("speeds", 10.0, ("ideal", "joints"), runs))
     assert [p.name for p in paths] == ["cot_vs_speed.png", "double_support_vs_speed.png"]
     assert all(p.read_bytes()[:4] == b"\x89PNG" and p.stat().st_size > 5000 for p in paths)
+
+
+@pytest.mark.parametrize("text, problem", [
+    ('{"speed": 0.7, "status": "exp', "not JSON"),
+    ("", "not JSON"),
+    ("[1, 2]", "a JSON list, expected an object"),
+    ('{"speed": 0.7}', "no 'status'"),
+    ('{"speed": 0.7, "status": "exported", "colour": 1}', "unknown key 'colour'"),
+])
+def test_a_damaged_status_record_is_one_line_naming_the_file_on_report(fake_library, text, problem, capsys):
+    """`walktune library FILE --report` on a work folder whose status record
+    of a speed was damaged outside walktune: exit 2, one line naming the
+    record and saying what to do, no traceback."""
+    status = fake_library.work_dir / "status" / "v0.70.json"
+    status.parent.mkdir(parents=True)
+    status.write_text(text)
+    assert main(["library", lib_source(fake_library), "--report"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
+    assert f"{status}: a damaged status record" in err and problem in err and "delete it" in err, err
+
+
+def test_a_status_record_written_by_a_build_reads_back(fake_library, capsys):
+    """The check of the records does not refuse what a build writes."""
+    build_library(fake_library, speeds=[0.7], progress=False, rollout=fake_rollout, checks=ScriptedChecks(10 ** 6))
+    assert main(["library", lib_source(fake_library), "--report"]) == 0
+    assert "0.70 m/s: no verified candidate (16 trials" in capsys.readouterr().out

@@ -51,6 +51,8 @@ from pathlib import Path
 from typing import Any
 
 from walktune.config import write_text_atomic
+from walktune.errors import ConfigError
+from walktune.library.records import read_record
 from walktune.library.spec import LibrarySpec, speed_label
 from walktune.library.verify import CheckResult, SimulatorChecks, measure
 
@@ -243,7 +245,7 @@ def _margin_check(lib: LibrarySpec, speed: float, study: Any, trial: Any, rollou
         return None
     record = lib.work_dir / "verified" / speed_label(speed) / f"trial{trial.number}.margin.json"
     if record.is_file():
-        stored = json.loads(record.read_text())
+        stored = read_record(record, what="push-margin record", required=("check",))
         if stored.get("min_push_margin") == need:
             return CheckResult(**stored["check"])
     from walktune.library.verify import check_push_margin
@@ -272,7 +274,7 @@ def _verify(lib: LibrarySpec, speed: float, study: Any, trial: Any, checks: Any,
     settings = {"speed_tol": lib.speed_tol, "pushes": asdict(lib.pushes), "model_error": asdict(lib.model_error),
                 "checks": type(checks).__name__}
     if record.is_file():
-        stored = json.loads(record.read_text())
+        stored = read_record(record, what="verification record", required=("checks",))
         if stored.get("settings") == settings:
             stored_checks = [CheckResult(**c) for c in stored["checks"]]
             return stored_checks[:1] + extra + stored_checks[1:]
@@ -403,6 +405,13 @@ def load_status(lib: LibrarySpec) -> dict[float, dict[str, Any]]:
     for speed in lib.speeds:
         path = lib.work_dir / "status" / f"{speed_label(speed)}.json"
         if path.is_file():
-            out[speed] = json.loads(path.read_text())
+            record = read_record(path, what="status record", required=("speed", "status"))
+            try:
+                SpeedOutcome(**record)
+            except TypeError:
+                unknown = sorted(set(record) - set(SpeedOutcome.__dataclass_fields__))
+                raise ConfigError(f"{path}: a damaged status record (unknown key {unknown[0]!r}); delete it, the"
+                                  " next `walktune library` run writes it again") from None
+            out[speed] = {**asdict(SpeedOutcome(speed=speed, status="")), **record}
     return out
 

@@ -42,6 +42,7 @@ from typing import Any
 
 from walktune.config import Fields, dump_yaml, write_text_atomic
 from walktune.errors import ConfigError
+from walktune.library.records import read_record
 from walktune.library.verify import CheckResult, push_margin_verdict, starts_verdict
 
 __all__ = ["RefineOutcome", "RefineSettings", "RefinerResult", "done_by", "header_line", "optimize_refiner",
@@ -301,7 +302,7 @@ def refine_entry(lib: Any, speed: float, *, entry: str | os.PathLike, checks: An
     start = {n: float(gains.get(n)) for n in space}
     identity = {"settings": asdict(settings), "speed_tol": speed_tol, "start": start}
     path = folder / f"{label}.json"
-    record = json.loads(path.read_text()) if path.is_file() else {}
+    record = read_record(path, what="refine record") if path.is_file() else {}
     if {k: record.get(k) for k in identity} != identity:  # another entry or other settings: start again
         record = dict(identity)
     if record.get("checks_by") != type(checks).__name__:  # the refinement stands; its checks are run again
