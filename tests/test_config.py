@@ -54,7 +54,13 @@ def test_load_yaml_reads_a_mapping_and_floats_without_a_dot(tmp_path):
         ("just text\n", "top level is a single str"),
         ("", "empty file"),
         (b"a: \xff\xfe\n", "not a UTF-8 text file"),
+        ("a: " + "9" * 5000 + "\n", "malformed YAML at line 1, column 4: an integer of 5000 characters"),
+        ("k_d1: 1" + "0" * 4400 + "\n", "more than Python reads (4300 digits)"),
+        ("a: " + "[" * 20000 + "]" * 20000 + "\n", "malformed YAML: nested too deeply"),
+        ("a: " + "{b: " * 20000 + "1" + "}" * 20000 + "\n", "malformed YAML: nested too deeply"),
+        ("x: [" + ", ".join(["1.5"] * 100000) + "]\n", "too large for a walktune YAML file (488 KiB, at most 256 KiB"),
     ],
+    ids=lambda v: v if isinstance(v, str) and len(v) < 40 else None,
 )
 def test_load_yaml_errors_name_the_file(tmp_path, content, expected):
     path = tmp_path / "bad.yaml"
@@ -67,6 +73,32 @@ def test_load_yaml_errors_name_the_file(tmp_path, content, expected):
     message = one_line_error(excinfo)
     assert message.startswith(f"{path}: ")
     assert expected in message
+
+
+def test_the_size_bound_holds_before_parsing_and_a_file_at_the_bound_loads(tmp_path):
+    """MAX_YAML_BYTES is checked on the size before a byte is parsed (a 12 MB
+    file is refused at once); a file of exactly that size still loads, and a
+    device that never ends is read only up to the bound."""
+    import time
+
+    from walktune.config._yaml import MAX_YAML_BYTES
+
+    head = "a: 1\n"
+    at_bound = tmp_path / "at.yaml"
+    at_bound.write_text(head + "#" * (MAX_YAML_BYTES - len(head) - 1) + "\n")
+    assert at_bound.stat().st_size == MAX_YAML_BYTES and load_yaml(at_bound) == {"a": 1}
+    over = tmp_path / "over.yaml"
+    over.write_text(head + "#" * (MAX_YAML_BYTES - len(head)) + "\n")
+    with pytest.raises(ConfigError, match="too large for a walktune YAML file"):
+        load_yaml(over)
+    huge = tmp_path / "huge.yaml"
+    huge.write_text("x: [" + ", ".join(["1.5"] * 3_000_000) + "]\n")   # 14 MB
+    t0 = time.perf_counter()
+    with pytest.raises(ConfigError, match=r"huge.yaml: too large for a walktune YAML file \(14648 KiB"):
+        load_yaml(huge)
+    assert time.perf_counter() - t0 < 0.5
+    with pytest.raises(ConfigError, match=r"/dev/zero: too large for a walktune YAML file \(more than 256 KiB"):
+        load_yaml("/dev/zero")
 
 
 def test_load_yaml_rejects_a_directory(tmp_path):

@@ -26,6 +26,8 @@ if TYPE_CHECKING:
 
 __all__ = [
     "positive_int",
+    "seed_int",
+    "MAX_SEED",
     "finite_float",
     "positive_float",
     "nonnegative_float",
@@ -66,6 +68,18 @@ def positive_int(text: str) -> int:
     value = _parse(text, int, "a whole number")
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return value
+
+
+#: The largest seed of the command line (numpy's 32-bit seeds: 0 to 2**32 - 1).
+MAX_SEED = 2 ** 32 - 1
+
+
+def seed_int(text: str) -> int:
+    """A seed: a whole number from 0 to MAX_SEED (numpy refuses a negative one)."""
+    value = _parse(text, int, "a whole number")
+    if not 0 <= value <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f"expected a seed from 0 to {MAX_SEED}, got {text!r}")
     return value
 
 

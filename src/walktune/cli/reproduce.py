@@ -5,7 +5,7 @@ import argparse
 import logging
 import sys
 
-from walktune.cli._common import positive_int
+from walktune.cli._common import positive_int, seed_int
 from walktune.errors import ConfigError
 
 log = logging.getLogger(__name__)
@@ -36,7 +36,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="processes for the batches (default: 2)")
     parser.add_argument("--trials", type=positive_int, default=None, metavar="N",
                         help="uncertainty runs (default: 100, or 3 with --quick)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the uncertainty draws (default: 0)")
+    parser.add_argument("--seed", type=seed_int, metavar="N", default=0, help="seed of the uncertainty draws (default: 0)")
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
     parser.set_defaults(func=run)

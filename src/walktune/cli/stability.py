@@ -6,6 +6,8 @@ import argparse
 import json
 import sys
 
+from walktune.cli._common import seed_int
+
 _HELP = "stability of a gait: fixed point, Floquet multipliers, GSN, push margins, basin"
 _DESCRIPTION = (
     "Find the gait's period-one fixed point on a Poincare section (Newton-Raphson on the simulator's "
@@ -37,7 +39,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--basin-samples", type=int, default=12, metavar="N", help="basin sample size (default 12)")
     p.add_argument("--basin-radius", type=float, default=0.05, metavar="R",
                    help="norm of the basin perturbations, reduced units (default 0.05)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the basin sample (default 0)")
+    p.add_argument("--seed", type=seed_int, metavar="N", default=0, help="seed of the basin sample (default 0)")
     p.add_argument("--quick", action="store_true", help="fixed point and multipliers only")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--out", metavar="DIR", default=None,

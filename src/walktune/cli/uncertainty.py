@@ -13,6 +13,7 @@ from walktune.cli._common import (
     modes_of,
     nonnegative_float,
     positive_int,
+    seed_int,
 )
 from walktune.errors import ConfigError
 
@@ -36,7 +37,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--trials", type=positive_int, default=100, metavar="N", help="runs (default: 100)")
     parser.add_argument("--sigma", type=nonnegative_float, default=0.1,
                         help="standard deviation of the relative errors n (default: 0.1)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the draws (default: 0)")
+    parser.add_argument("--seed", type=seed_int, metavar="N", default=0, help="seed of the draws (default: 0)")
     parser.add_argument("--workers", type=positive_int, default=2, metavar="N", help="processes (default: 2)")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
     parser.add_argument("--out", metavar="DIR", default=None,

@@ -4,11 +4,19 @@ PyYAML does the parsing. Two adjustments to its safe loader:
 - duplicate keys in a mapping are an error (PyYAML silently keeps the last);
 - floats written without a dot, such as ``1e3`` or ``2E-4``, are floats
   (YAML 1.1, which PyYAML follows, would read them as strings).
+
+Bounds, each a one-line ConfigError naming the file before any work: a file
+larger than MAX_YAML_BYTES is refused before it is read (PyYAML's pure-Python
+loader needs seconds and hundreds of MB per MB: a 12 MB file never
+finished; walktune's largest file has 8 KB), an integer longer than Python's
+digit limit and nesting deeper than Python's recursion limit are malformed
+YAML (not a ValueError or RecursionError traceback).
 """
 from __future__ import annotations
 
 import os
 import re
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -16,7 +24,11 @@ import yaml
 
 from walktune.errors import ConfigError
 
-__all__ = ["load_yaml", "dump_yaml", "parse_yaml"]
+__all__ = ["MAX_YAML_BYTES", "load_yaml", "dump_yaml", "parse_yaml"]
+
+#: The largest YAML text walktune reads, bytes (its largest file, a gain
+#: table with its provenance, has 8 KB; PyYAML parses this bound in ~1-5 s).
+MAX_YAML_BYTES = 256 * 1024
 
 
 class _Loader(yaml.SafeLoader):
@@ -39,6 +51,17 @@ class _Loader(yaml.SafeLoader):
             seen.add(key)
         return super().construct_mapping(node, deep=deep)
 
+    def construct_yaml_int(self, node: yaml.ScalarNode) -> int:
+        try:
+            return super().construct_yaml_int(node)
+        except ValueError:  # more digits than int() converts (sys.get_int_max_str_digits)
+            raise yaml.constructor.ConstructorError(
+                None, None, f"an integer of {len(str(node.value))} characters, more than Python reads"
+                f" ({sys.get_int_max_str_digits()} digits)", node.start_mark) from None
+
+
+_Loader.add_constructor("tag:yaml.org,2002:int", _Loader.construct_yaml_int)
+
 
 _Loader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
@@ -56,8 +79,13 @@ def parse_yaml(text: str, source: str = "<string>") -> Any:
 
     Returns whatever the document holds (None for an empty document).
     """
+    if len(text) > MAX_YAML_BYTES:
+        raise ConfigError(_too_large(source, len(text.encode("utf-8", "replace"))))
     try:
         return yaml.load(text, Loader=_Loader)  # noqa: S506 (_Loader is a SafeLoader)
+    except RecursionError:
+        raise ConfigError(f"{source}: malformed YAML: nested too deeply (lists or mappings hundreds of levels"
+                          " deep; no walktune file nests more than a few)") from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
@@ -67,12 +95,19 @@ def parse_yaml(text: str, source: str = "<string>") -> Any:
         raise ConfigError(f"{source}: malformed YAML: {_one_line(exc)}") from None
 
 
+def _too_large(source: str, size: int | None) -> str:
+    got = f"{size / 1024:.0f} KiB, at most" if size is not None else "more than"
+    return (f"{source}: too large for a walktune YAML file ({got} {MAX_YAML_BYTES // 1024} KiB; the largest"
+            " shipped file has 8 KiB): is it the right file?")
+
+
 def load_yaml(path: str | os.PathLike) -> dict:
     """Read a YAML file whose top level is a mapping, and return that mapping.
 
     Raises ConfigError "FILE: ..." (one line) when the file is missing, is a
-    directory, cannot be read, is not UTF-8 text, is malformed YAML, has a
-    duplicate key, or its top level is not a mapping.
+    directory, is larger than MAX_YAML_BYTES, cannot be read, is not UTF-8
+    text, is malformed YAML, has a duplicate key, or its top level is not a
+    mapping.
     """
     source = os.fspath(path)
     p = Path(path)
@@ -81,7 +116,14 @@ def load_yaml(path: str | os.PathLike) -> dict:
     if p.is_dir():
         raise ConfigError(f"{source}: is a directory, expected a YAML file")
     try:
-        text = p.read_text(encoding="utf-8")
+        size = p.stat().st_size
+        if size > MAX_YAML_BYTES:  # refused before reading (a FIFO or device has size 0: read bounded below)
+            raise ConfigError(_too_large(source, size))
+        with open(p, "rb") as f:
+            raw = f.read(MAX_YAML_BYTES + 1)
+        if len(raw) > MAX_YAML_BYTES:
+            raise ConfigError(_too_large(source, None))
+        text = raw.decode("utf-8")
     except UnicodeDecodeError:
         raise ConfigError(f"{source}: not a UTF-8 text file, expected YAML") from None
     except OSError as exc:
