@@ -27,9 +27,12 @@ if TYPE_CHECKING:
 __all__ = [
     "positive_int",
     "seed_int",
+    "worker_count",
     "MAX_SEED",
     "finite_float",
     "positive_float",
+    "duration_s",
+    "step_s",
     "nonnegative_float",
     "push_spec",
     "add_run_arguments",
@@ -71,6 +74,17 @@ def positive_int(text: str) -> int:
     return value
 
 
+def worker_count(text: str) -> int:
+    """A number of worker processes: 1 to `walktune.processes.max_workers()`."""
+    from walktune.processes import workers_problem
+
+    value = _parse(text, int, "a whole number")
+    problem = workers_problem(value)
+    if problem is not None:
+        raise argparse.ArgumentTypeError(f"{problem}, got {text!r}")
+    return value
+
+
 #: The largest seed of the command line (numpy's 32-bit seeds: 0 to 2**32 - 1).
 MAX_SEED = 2 ** 32 - 1
 
@@ -106,6 +120,28 @@ def positive_float(text: str) -> float:
 def nonnegative_float(text: str) -> float:
     """A finite number >= 0."""
     return _float_above(text, 0.0, strict=False)
+
+
+def duration_s(text: str) -> float:
+    """A simulated time, s: > 0 and at most `walktune.sim.run_length.MAX_DURATION`."""
+    from walktune.sim.run_length import MAX_DURATION
+
+    value = positive_float(text)
+    if value > MAX_DURATION:
+        raise argparse.ArgumentTypeError(f"expected at most {MAX_DURATION:g} s of simulated time (the paper's runs"
+                                         f" are 10-25 s), got {text!r}")
+    return value
+
+
+def step_s(text: str) -> float:
+    """A fixed integration step, s: at least `walktune.sim.run_length.MIN_DT`."""
+    from walktune.sim.run_length import MIN_DT
+
+    value = positive_float(text)
+    if value < MIN_DT:
+        raise argparse.ArgumentTypeError(f"expected a step of at least {MIN_DT:g} s (the default is 2 ms),"
+                                         f" got {text!r}")
+    return value
 
 
 def push_spec(text: str) -> tuple[float, float, float, float]:
@@ -147,14 +183,14 @@ def _add_gains_and_initial(parser: argparse.ArgumentParser) -> None:
 def add_run_arguments(parser: argparse.ArgumentParser, duration: float = 10.0) -> None:
     """Add --gains, --initial, --duration, --actuation, --slope, --dt, --push, --biped."""
     _add_gains_and_initial(parser)
-    parser.add_argument("--duration", type=positive_float, default=duration, metavar="S",
+    parser.add_argument("--duration", type=duration_s, default=duration, metavar="S",
                         help=f"simulated time, s (default: {duration:g})")
     parser.add_argument("--actuation", choices=("joints", "ideal"), default="joints",
                         help="joints: torques u of eq. (15) drive the joints (the paper); ideal: Q_d drives"
                              " the model directly (default: joints)")
     parser.add_argument("--slope", type=finite_float, default=0.0, metavar="DEG",
                         help="ground slope, degrees, positive uphill (default: 0)")
-    parser.add_argument("--dt", type=positive_float, default=None, metavar="S",
+    parser.add_argument("--dt", type=step_s, default=None, metavar="S",
                         help="integration step, s (default: the simulator's)")
     parser.add_argument("--push", type=push_spec, action="append", default=[], metavar="T:DUR:FX[:FY]",
                         help="a push on the torso CoM starting at T s for DUR s with force FX (and FY) N;"
@@ -173,7 +209,7 @@ def add_gait_arguments(parser: argparse.ArgumentParser, sim_duration: float) -> 
     parser.add_argument("--actuation", choices=ACTUATION_CHOICES, default="joints",
                         help="joints: eq. (15) torques drive the joints; ideal: Q_d drives the model; both"
                              " (default: joints)")
-    parser.add_argument("--sim-duration", type=positive_float, default=sim_duration, metavar="S",
+    parser.add_argument("--sim-duration", type=duration_s, default=sim_duration, metavar="S",
                         help=f"simulated time of each run, s (default: {sim_duration:g})")
 
 
@@ -259,6 +295,11 @@ def load_run_inputs(args: argparse.Namespace) -> RunInputs:
                           f" {MAX_SLOPE_DEG:g} degrees")
     if args.dt is not None and args.dt >= args.duration:
         raise ConfigError(f"--dt {args.dt:g}: the step must be smaller than --duration {args.duration:g}")
+    from walktune.sim.run_length import run_length_problem
+
+    problem = run_length_problem(args.duration, args.dt)
+    if problem is not None:  # e.g. 1e6 steps: refused before the trajectory's buffers are allocated
+        raise ConfigError(f"--duration {args.duration:g}" + (f" --dt {args.dt:g}" if args.dt else "") + f": {problem}")
     for push in args.push:
         if push[0] >= args.duration:
             raise ConfigError(f"--push {push[0]:g}:{push[1]:g}:{push[2]:g}: starts at or after the end of the"

@@ -53,6 +53,20 @@ def check_output_file(path: str, option: str) -> None:
         raise ConfigError(f"{option} {path}: exists and is not writable")
 
 
+def check_png_file(path: str, option: str) -> None:
+    """A plot file: walktune's plots are PNG images, so the name must end in
+    .png (x.txt or x.pdf would hold a PNG under a name that says otherwise);
+    then `check_output_file`."""
+    from walktune.errors import ConfigError
+
+    suffix = Path(path).suffix
+    if suffix.lower() != ".png":
+        got = f"ends in {suffix!r}" if suffix else "has no suffix"
+        raise ConfigError(f"{option} {path}: the name {got}; walktune writes plots as PNG images: give a"
+                          " FILE.png")
+    check_output_file(path, option)
+
+
 def dashboard_hint(storage: str | None) -> str:
     """The optuna-dashboard command for a storage (password left out)."""
     from walktune.tuning.storage import is_postgres, redact, storage_label

@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from walktune.cli._common import positive_float
+from walktune.cli._common import duration_s, positive_float
 from walktune.cli._tuning import add_storage_argument
 
 _HELP = "compare gain sets side by side on the same scenarios"
@@ -34,7 +34,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--pushes", action="store_true",
                         help="also the forward and backward 200 N, 0.2 s pushes of Fig. 11 from each state"
                              " (at 4 s from fig4, 5.1 s from fig5, 5.8 s from fig6)")
-    parser.add_argument("--duration", type=positive_float, default=10.0, metavar="S",
+    parser.add_argument("--duration", type=duration_s, default=10.0, metavar="S",
                         help="simulated time of every scenario, s (default: 10)")
     parser.add_argument("--actuation", choices=("joints", "ideal"), default="joints",
                         help="actuation mode of the rollouts (default: joints)")

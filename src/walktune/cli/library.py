@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from walktune.cli._common import positive_float, positive_int
+from walktune.cli._common import positive_float, worker_count
 
 _HELP = "build the speed library (verified gains per target speed) or print its table"
 _DESCRIPTION = (
@@ -32,7 +32,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("library", metavar="LIBRARY.yaml", help="the speed-library file")
     parser.add_argument("--speeds", type=_speeds, default=None, metavar="V,V",
                         help="build only these of the file's speeds, m/s (default: all, nearest first_speed first)")
-    parser.add_argument("--workers", type=positive_int, default=1, metavar="K",
+    parser.add_argument("--workers", type=worker_count, default=1, metavar="K",
                         help="processes for the candidates of a generation and the checks (default: 1)")
     parser.add_argument("--timeout", type=positive_float, default=None, metavar="S",
                         help="start no new study or check after S seconds")

@@ -15,7 +15,7 @@ from walktune.cli._common import (
     load_gait,
     modes_of,
     positive_float,
-    positive_int,
+    worker_count,
 )
 from walktune.errors import ConfigError
 
@@ -45,7 +45,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="also push with the opposite force (forward and backward, as in Fig. 11)")
     parser.add_argument("--window", type=positive_float, default=10.0, metavar="S",
                         help="recovery is judged over the last S seconds of the run (default: 10)")
-    parser.add_argument("--workers", type=positive_int, default=2, metavar="N", help="processes (default: 2)")
+    parser.add_argument("--workers", type=worker_count, default=2, metavar="N", help="processes (default: 2)")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     parser.add_argument("--out", metavar="DIR", default=None,
                         help="also write DIR/push.png (forward speed of the runs) and DIR/push.json")

@@ -5,7 +5,7 @@ import argparse
 import logging
 import sys
 
-from walktune.cli._common import positive_int, seed_int
+from walktune.cli._common import positive_int, seed_int, worker_count
 from walktune.errors import ConfigError
 
 log = logging.getLogger(__name__)
@@ -32,7 +32,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="actuation modes, comma-separated: ideal, joints (default: ideal,joints)")
     parser.add_argument("--quick", action="store_true",
                         help="smoke test: 2-3 s runs, 3 uncertainty runs, a two-point sweep (not the paper's numbers)")
-    parser.add_argument("--workers", type=positive_int, default=2, metavar="N",
+    parser.add_argument("--workers", type=worker_count, default=2, metavar="N",
                         help="processes for the batches (default: 2)")
     parser.add_argument("--trials", type=positive_int, default=None, metavar="N",
                         help="uncertainty runs (default: 100, or 3 with --quick)")

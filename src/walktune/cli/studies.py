@@ -33,11 +33,11 @@ def run(args: argparse.Namespace) -> int:
     from walktune.tuning.results import list_studies
     from walktune.tuning.storage import storage_label
 
-    from walktune.cli._tuning import check_output_file, dashboard_hint
+    from walktune.cli._tuning import check_png_file, dashboard_hint
     from walktune.tuning.storage import is_journal, redact
 
     if args.plot:
-        check_output_file(args.plot, "--plot")
+        check_png_file(args.plot, "--plot")
     label = redact(storage_label(args.storage))
     if args.storage is None and is_journal(None) and not Path(label).exists():
         print(f"no studies yet: {label} does not exist (walktune tune STUDY.yaml creates it)")

@@ -7,7 +7,7 @@ import logging
 import math
 import sys
 
-from walktune.cli._common import add_gait_arguments, load_gait, modes_of, positive_int
+from walktune.cli._common import add_gait_arguments, load_gait, modes_of, worker_count
 from walktune.errors import ConfigError
 
 log = logging.getLogger(__name__)
@@ -22,7 +22,6 @@ _DESCRIPTION = (
     "k_d2@1=400:1200:100 --grid th_b=80:95:2.5. Names are the flat gain names (th_b, k_d2@1, ...; angles in "
     "degrees); NAME+NAME=... sets several together (k_d4@1+k_d4@2=5:40:5). Exit status 0, 2 for bad input."
 )
-MAX_POINTS = 2000
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -31,13 +30,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_gait_arguments(parser, sim_duration=10.0)
     parser.add_argument("--grid", action="append", default=[], metavar="NAME=START:STOP:STEP",
                         help="an axis of the grid (repeatable): NAME=START:STOP:STEP or NAME=V1,V2,...")
-    parser.add_argument("--workers", type=positive_int, default=2, metavar="N", help="processes (default: 2)")
+    parser.add_argument("--workers", type=worker_count, default=2, metavar="N", help="processes (default: 2)")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Validate, simulate, report; returns the exit status."""
+    from walktune.experiments.speed_range import MAX_GRID_POINTS as MAX_POINTS
     from walktune.experiments.speed_range import Sweep, parse_grid, run_speed_range
 
     if not args.grid:
@@ -48,10 +48,12 @@ def run(args: argparse.Namespace) -> int:
             axes.append(parse_grid(text))
         except ValueError as exc:
             raise ConfigError(f"--grid {exc}") from None
-    sweep = Sweep(" x ".join(a[0] for a in axes), tuple(axes))
-    n = len(sweep.points())
+    import math
+
+    n = math.prod(len(values) for _, _, values in axes)  # counted, not built: 2000 x 2000 is refused at once
     if n > MAX_POINTS:
         raise ConfigError(f"--grid: {n} points; at most {MAX_POINTS} (use coarser steps)")
+    sweep = Sweep(" x ".join(a[0] for a in axes), tuple(axes))
     spec = load_gait(args)
     for point in sweep.points()[:1]:
         load_gains_check(spec, point)  # bad names fail here, before any rollout

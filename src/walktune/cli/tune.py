@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from walktune.cli._common import positive_float
+from walktune.cli._common import positive_float, worker_count
 from walktune.cli._tuning import add_storage_argument, format_best, positive_int
 
 _HELP = "run or resume a tuning study (studies/*.yaml)"
@@ -25,7 +25,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("study", metavar="STUDY.yaml", help="the study file")
     parser.add_argument("--n-trials", type=positive_int, default=None, metavar="N",
                         help="total number of complete trials wanted (default: the study's n_trials)")
-    parser.add_argument("--workers", type=positive_int, default=1, metavar="K",
+    parser.add_argument("--workers", type=worker_count, default=1, metavar="K",
                         help="worker processes on the same storage (default: 1)")
     add_storage_argument(parser)
     parser.add_argument("--timeout", type=positive_float, default=None, metavar="S",

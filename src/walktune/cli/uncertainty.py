@@ -13,6 +13,7 @@ from walktune.cli._common import (
     modes_of,
     nonnegative_float,
     positive_int,
+    worker_count,
     seed_int,
 )
 from walktune.errors import ConfigError
@@ -38,7 +39,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--sigma", type=nonnegative_float, default=0.1,
                         help="standard deviation of the relative errors n (default: 0.1)")
     parser.add_argument("--seed", type=seed_int, metavar="N", default=0, help="seed of the draws (default: 0)")
-    parser.add_argument("--workers", type=positive_int, default=2, metavar="N", help="processes (default: 2)")
+    parser.add_argument("--workers", type=worker_count, default=2, metavar="N", help="processes (default: 2)")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
     parser.add_argument("--out", metavar="DIR", default=None,
                         help="also write DIR/fig12_MODE.png (forward speed of every run) and DIR/uncertainty.json")

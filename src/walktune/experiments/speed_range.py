@@ -58,11 +58,26 @@ class Sweep:
         return [label for label, _, _ in self.axes]
 
 
+class GridTooLarge(ValueError):
+    """A sweep axis with more than MAX_GRID_POINTS values."""
+
+
+#: The most points of a sweep's grid (the product of its axes): each is a
+#: rollout per mode, and the default sweeps have 64 + 7 + 8
+MAX_GRID_POINTS = 2000
+
+
 def sweep_values(start: float, stop: float, step: float) -> tuple[float, ...]:
-    """start, start + step, ... <= stop (inclusive, rounded to 1e-9)."""
+    """start, start + step, ... <= stop (inclusive, rounded to 1e-9), at
+    most MAX_GRID_POINTS of them: counted before any is made (0:1e9:1 is
+    refused at once, not built)."""
     if not step > 0 or stop < start:
         raise ValueError(f"sweep {start:g}:{stop:g}:{step:g}: expected step > 0 and stop >= start")
-    n = int(math.floor((stop - start) / step + 1e-9)) + 1
+    count = math.floor((stop - start) / step + 1e-9) + 1
+    if not count <= MAX_GRID_POINTS:
+        raise GridTooLarge(f"{count:.3g} values, more than a grid may have (at most {MAX_GRID_POINTS}; use a"
+                         " coarser step)")
+    n = int(count)
     return tuple(round(start + i * step, 9) for i in range(n))
 
 
@@ -91,6 +106,8 @@ def parse_grid(text: str) -> tuple[str, tuple[str, ...], tuple[float, ...]]:
             values = sweep_values(*parts)
         else:
             values = tuple(float(p) for p in right.split(","))
+    except GridTooLarge as exc:
+        raise ValueError(f"{text!r}: {exc}") from None
     except ValueError as exc:
         detail = f": {exc}" if str(exc) else ""
         raise ValueError(f"{text!r}: values must be START:STOP:STEP or a comma list of numbers{detail}") from None

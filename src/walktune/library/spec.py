@@ -69,6 +69,7 @@ from pathlib import Path
 from typing import Any
 
 from walktune.config import Fields, dump_yaml, load_yaml, write_text_atomic
+from walktune.sim.run_length import MAX_DURATION
 from walktune.errors import ConfigError
 
 __all__ = ["LibrarySpec", "ModelErrorCheck", "PushCheck", "load_library_spec", "speed_label"]
@@ -346,7 +347,7 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
     pf = _sub(verify, "pushes")
     pf.check_keys(("force", "duration", "sim_duration", "window"))
     pushes = PushCheck(pf.number("force", default=200.0, min=0.0), pf.number("duration", default=0.2, min=1e-3),
-                       pf.number("sim_duration", default=25.0, min=6.0), pf.number("window", default=10.0, min=1.0))
+                       pf.number("sim_duration", default=25.0, min=6.0, max=MAX_DURATION), pf.number("window", default=10.0, min=1.0))
     if pushes.window > pushes.sim_duration - 5.8 - pushes.duration:
         raise pf.error("window", f"must end after the last push (at most {pushes.sim_duration - 6.0:g} s)",
                        pushes.window)
@@ -359,7 +360,7 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
     from walktune.config import load_initial_states
 
     model_error = ModelErrorCheck(draws, mf.number("sigma", default=0.1, min=0.0), seed, walked_min,
-                                  mf.number("duration", default=10.0, min=1.0),
+                                  mf.number("duration", default=10.0, min=1.0, max=MAX_DURATION),
                                   mf.string("initial", default="fig4", choices=list(load_initial_states())))
     order = tuple(sorted(speeds, key=lambda v: (abs(v - first), v)))
     from walktune.library.refine import parse_refine

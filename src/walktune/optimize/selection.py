@@ -132,13 +132,17 @@ def select_space(*, start: Gains, fields: Fields, how: str) -> GainSelection:
 
 def load_selection(*, spec: str, start: Gains, reference: Gains) -> GainSelection:
     """`all` or a YAML file with a `space:` mapping (a study file, or a file
-    with only `space:`). Unknown gain names: ConfigError naming file and field."""
+    with only `space:`). Unknown gain names and top-level keys that a study
+    file does not have: ConfigError naming file and field."""
     if spec == "all":
         return select_all(start=start, reference=reference)
     if not os.path.exists(spec):
         raise ConfigError(f"--space {spec}: no such file (give a YAML file with a space: mapping, or 'all')")
     data = load_yaml(spec)
     top = Fields(data, os.fspath(spec))
+    from walktune.tuning.spec import STUDY_KEYS
+
+    top.check_keys(STUDY_KEYS)  # a typo ("spaec:") or a stray key is an error, not silently ignored
     if "space" not in top:
         raise ConfigError(f"{spec}: space: missing (a mapping of gain names to {{low, high}})")
     return select_space(start=start, fields=top.mapping("space"), how=os.fspath(spec))

@@ -39,6 +39,7 @@ from walktune.sim.layout import AUX, DRIVER_IO, GUARDS
 from walktune.sim.metrics import measure, metrics_of, window
 from walktune.sim.modes import Mode
 from walktune.sim.result import Event, RolloutResult
+from walktune.sim.run_length import MAX_SAMPLES, run_length_problem
 from walktune.sim.status import Actuation, Status, decide_status
 
 __all__ = ["SimOptions", "simulate"]
@@ -150,7 +151,7 @@ class _Rollout:
         self.compile0 = K.Kernels.compile_seconds
         if self.adaptive:  # samples at the accepted steps: grown on demand up to a budget
             n_max = int(duration / 2e-3) + 2 * options.max_events + 10
-            self.n_cap = int(duration / 1e-4) + 2 * options.max_events + 10
+            self.n_cap = int(min(duration / 1e-4, MAX_SAMPLES)) + 2 * options.max_events + 10
         else:
             n_max = int(duration / options.dt * 1.05) + 2 * options.max_events + 10
             self.n_cap = n_max
@@ -545,6 +546,9 @@ def simulate(biped, gains, q0, *, qdot0=None, duration: float = 10.0, slope: flo
         raise ValueError(f"duration = {duration!r}: expected a positive number of seconds")
     if not (opt.dt > 0 and math.isfinite(opt.dt)):
         raise ValueError(f"dt = {opt.dt!r}: expected a positive number of seconds")
+    problem = run_length_problem(float(duration), opt.dt if opt.integrator == "rk4" else None)
+    if problem is not None:  # the buffers are sized from duration / dt: refused before allocating them
+        raise ValueError(problem)
     q0 = _state_arg("q0", q0)
     qd0 = _state_arg("qdot0", qdot0, default_zero=True)
     q0 = settle_on_ground(biped, q0, touching or ("toe_r", "heel_r", "toe_l", "heel_l"), slope)

@@ -58,6 +58,7 @@ from typing import Any
 from walktune.config import Fields, load_yaml, load_initial_states
 from walktune.errors import ConfigError
 from walktune.sim.result import Push
+from walktune.sim.run_length import MAX_DURATION
 from walktune.sim.status import Actuation
 from walktune.tuning.sampler_options import SAMPLER_OPTIONS, check_sampler_options
 from walktune.tuning.evaluate import SCORE_NAMES, STABILITY_SCORES, Evaluation, Scenario
@@ -67,6 +68,7 @@ from walktune.tuning.space import SearchSpace, load_space
 
 __all__ = [
     "SAMPLERS",
+    "STUDY_KEYS",
     "Constraint",
     "Objective",
     "StudySpec",
@@ -85,6 +87,8 @@ _TOP_KEYS = (
     "name", "description", "base_gains", "actuation", "seed", "n_trials", "sampler", "storage",
     "space", "scenarios", "objectives", "constraints",
 )
+#: The top-level keys of a study file (an optimize --space file may be one).
+STUDY_KEYS = _TOP_KEYS
 _SCENARIO_KEYS = ("name", "initial", "duration", "slope", "pushes", "actuation")
 _PUSH_KEYS = ("at", "duration", "force")
 _ALIASES = {"survival": "survival_time", "stability": "stride_spread"}
@@ -225,7 +229,8 @@ def _scenarios(top: Fields, initial_names: list[str]) -> tuple[Scenario, ...]:
         sc = Fields(item, top.source, top.path("scenarios") + f".{i}")
         sc.check_keys(_SCENARIO_KEYS, required=("initial",))
         initial = sc.string("initial", choices=initial_names)
-        duration = sc.number("duration", default=10.0)
+        duration = sc.number("duration", default=10.0, max=MAX_DURATION,
+                             hint="the longest simulated run, `walktune.sim.run_length`")
         if not duration > 0:
             raise sc.error("duration", "must be > 0 s", duration)
         slope = sc.number("slope", default=0.0, min=-30.0, max=30.0)
@@ -331,7 +336,7 @@ def _screen_options(entry: Fields) -> dict[str, Any]:
         if key in entry:
             out[key] = _integer(entry, key, None, minimum)
     if "duration" in entry:
-        out["duration"] = entry.number("duration", min=1e-3)
+        out["duration"] = entry.number("duration", min=1e-3, max=MAX_DURATION)
     if "sigma" in entry:
         out["sigma"] = entry.number("sigma", min=0.0)
     if "early_stop" in entry:

@@ -115,8 +115,10 @@ def run_study(
     with each finished FrozenTrial (in-process runs only; tests use it to
     interrupt). A worker process that dies is named in RunResult.failures.
     """
-    if workers < 1:
-        raise ConfigError(f"--workers = {workers}: must be >= 1")
+    from walktune.processes import workers_problem
+
+    if workers_problem(workers) is not None:  # checked before any process starts
+        raise ConfigError(f"--workers = {workers}: {workers_problem(workers)}")
     target = spec.n_trials if n_trials is None else int(n_trials)
     if target < 1:
         raise ConfigError(f"--n-trials = {target}: must be >= 1")
