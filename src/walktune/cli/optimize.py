@@ -27,6 +27,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="start gain file, or a packaged set by name (default: table2, Table II)")
     p.add_argument("--from-study", metavar="NAME", default=None,
                    help="start from a study's best feasible trial instead of --gains")
+    p.add_argument("--trial", type=int, default=None, metavar="N",
+                   help="with --from-study: start from this trial (default: its best feasible one; a study with"
+                        " several objectives needs one)")
     p.add_argument("--storage", metavar="URL", default=None, help="the study storage (with --from-study)")
     p.add_argument("--initial", metavar="NAME", default="fig4",
                    help="start state (configs/initial_states.yaml: fig4, fig5, fig6; default fig4)")
@@ -74,6 +77,8 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--rounds {args.rounds}: expected a positive number of rounds")
     if args.from_study and args.gains:
         raise ConfigError("--from-study and --gains: give one start, not both")
+    if args.trial is not None and not args.from_study:
+        raise ConfigError(f"--trial {args.trial}: picks a trial of --from-study STUDY; give the study too")
 
     import numpy as np
 
@@ -88,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
         from walktune.tuning.results import load_study, pick_trial, trial_gains
 
         study = load_study(args.from_study, args.storage)
-        trial = pick_trial(study, None)
+        trial = pick_trial(study, args.trial)
         gains, source = trial_gains(study, trial), f"study {args.from_study}, trial {trial.number}"
     else:
         path = str(resolve_gains_path(args.gains))  # a file, or a packaged set by name (default table2)

@@ -43,7 +43,7 @@ class Verification:
     """ok: the gait walks from every initial state and follows the NLP's
     orbit from the start state; reasons: why not; runs: {initial: metrics of
     the simulator}; sim: the start state's simulated figures (speed,
-    cot_positive, period, ground_pull, stability, heel-strike state);
+    cot_positive, period, ground_pull, stride_spread, heel-strike state);
     nlp: the NLP orbit's figures; orbit_distance: inf-norm of the
     difference of the heel-strike states; same_sequence: the simulated last
     stride has the NLP's mode sequence."""
@@ -66,7 +66,7 @@ class Verification:
         lines.append(f"mode sequence: {'the NLP' + chr(39) + 's' if self.same_sequence else 'OTHER than the NLP' + chr(39) + 's'}")
         for name, m in self.runs.items():
             lines.append(f"  from {name}: {m['status']}, speed {m['speed']:.4f} m/s, cot_positive {m['cot_positive']:.4f},"
-                         f" ground_pull {m['ground_pull']:.3g}, stability {m['stability']:.3g}")
+                         f" ground_pull {m['ground_pull']:.3g}, stride_spread {m['stride_spread']:.3g}")
         if not self.ok:
             lines.append("NOT VERIFIED: " + "; ".join(self.reasons))
         return "\n".join(lines)
@@ -98,7 +98,7 @@ def verify(*, biped, gains, actuation: str, initials: dict, start: str, nlp_orbi
     v.nlp["cot_stride"] = nlp_orbit["cot_positive"]
     for name, q0 in initials.items():
         res = simulate(biped, gains, q0, duration=duration, actuation=actuation)
-        m = {k: res.metrics.get(k, math.nan) for k in ("speed", "cot_positive", "ground_pull", "stability",
+        m = {k: res.metrics.get(k, math.nan) for k in ("speed", "cot_positive", "ground_pull", "stride_spread",
                                                       "step_period")}
         m["status"] = res.status
         v.runs[name] = m
@@ -129,7 +129,7 @@ def verify(*, biped, gains, actuation: str, initials: dict, start: str, nlp_orbi
         t1 = st.phases[0].t_start
         v.sim = {"speed": m["speed"], "cot_positive": m["cot_positive"], "period": st.period,
                  "cot_stride": stride_cot(biped, res, t1, t1 + st.period),
-                 "ground_pull": m["ground_pull"], "stability": m["stability"], "x0": st.x0}
+                 "ground_pull": m["ground_pull"], "stride_spread": m["stride_spread"], "x0": st.x0}
         if d > ORBIT_TOL:
             v.ok = False
             v.reasons.append(f"the heel-strike state is {d:.3g} from the NLP's orbit (tolerance {ORBIT_TOL})")
