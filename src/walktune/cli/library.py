@@ -72,6 +72,14 @@ def run(args: argparse.Namespace) -> int:
         for path in plot_library(lib, args.plot, workers=args.workers):
             print(f"wrote {path}")
         return 0
+    from walktune.config import check_writable
+
+    # before any work: the entries' and the records' folders can be written (or made)
+    for folder, option in ((lib.out_dir, "--out-dir" if args.out_dir is not None else f"{args.library}: out_dir:"),
+                           (lib.work_dir, "--work-dir" if args.work_dir is not None else f"{args.library}: work_dir:")):
+        if folder.exists() and not folder.is_dir():
+            raise ConfigError(f"{option} {folder}: exists and is not a directory")
+        check_writable(folder, option=option, folder=True)
     if args.speeds is not None:
         unknown = [v for v in args.speeds if not any(abs(v - s) < 1e-9 for s in lib.speeds)]
         if unknown:

@@ -50,7 +50,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         " previous round's verified gains; stops at the first round without a better verified"
                         " gait (default 1)")
     p.add_argument("--max-time", type=positive_float, default=None, metavar="S",
-                   help="IPOPT's wall-time budget, s (default: none)")
+                   help="wall-time budget of the whole command, s: start gait, compile of the flows (refused at"
+                        " once when its measured time does not fit), initial guess, IPOPT and verification"
+                        " (default: none)")
     p.add_argument("--tol", type=positive_float, default=1e-5, metavar="TOL", help="IPOPT tolerance (default 1e-5)")
     p.add_argument("--step", type=positive_float, default=0.0025, metavar="S",
                    help="RK4 step of the NLP, s (default 0.0025)")
@@ -60,15 +62,39 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+#: m/s: the fastest --speed: the walking limit of this biped, sqrt(g l) for
+#: its 0.88 m leg (Froude number 1), is 2.9 m/s
+MAX_SPEED = 3.0
+#: s: the RK4 step of the NLP: at most a few steps per phase of the
+#: shortest phases (0.1 s) above, an NLP 25 times the default's below
+STEP_RANGE = (1e-4, 0.05)
+
+
 def run(args: argparse.Namespace) -> int:
     import shlex
     from pathlib import Path
 
-    from walktune.config import gains_path, resolve_gains_path
+    from walktune.cli._tuning import check_output_file
+    from walktune.config import gains_path, load_initial_states, resolve_gains_path
     from walktune.errors import ConfigError
+    from walktune.optimize.budget import Deadline
 
-    if Path(args.out).is_dir():
-        raise ConfigError(f"--out {args.out}: is a directory, expected a .yaml file path")
+    deadline = Deadline.after(args.max_time)  # --max-time bounds the whole command, from here
+    # every argument is checked before any work: the output first (a read-only folder
+    # would otherwise discard a verified result after minutes of IPOPT)
+    check_output_file(args.out, "--out")
+    if args.speed > MAX_SPEED:
+        raise ConfigError(f"--speed {args.speed:g}: expected a walking speed of at most {MAX_SPEED:g} m/s (this"
+                          " biped's walking limit, sqrt(g l) with its 0.88 m leg, is 2.9 m/s)")
+    if not STEP_RANGE[0] <= args.step <= STEP_RANGE[1]:
+        raise ConfigError(f"--step {args.step:g}: expected an RK4 step from {STEP_RANGE[0]:g} to"
+                          f" {STEP_RANGE[1]:g} s (default 0.0025)")
+    known = load_initial_states()
+    for option, names in (("--initial", [args.initial]),
+                          ("--verify-initials", [n for n in args.verify_initials.split(",") if n])):
+        for name in names:
+            if name not in known:
+                raise ConfigError(f"{option} {name}: unknown initial state; known: {', '.join(known)}")
     if not 0.0 <= args.speed_tol < args.speed:
         raise ConfigError(f"--speed-tol {args.speed_tol:g}: expected 0 <= tol < --speed {args.speed:g}")
     if args.max_iter < 1:
@@ -125,7 +151,7 @@ def run(args: argparse.Namespace) -> int:
         res = refine(biped=biped, gains=gains, selection=selection, actuation=args.actuation, q0=q0,
                      start_name=args.initial, speed=args.speed, speed_tol=args.speed_tol, objective=args.objective, max_iter=args.max_iter,
                      tol=args.tol, h=args.step, verify_initials=others, progress=progress,
-                     max_time=args.max_time, rounds=args.rounds, round_report=round_report)
+                     deadline=deadline, rounds=args.rounds, round_report=round_report)
     except StartGaitError as exc:
         raise ConfigError(f"--gains {source} from {args.initial}: {exc}") from None
     print(f"IPOPT: {res.status} after {res.iterations} iterations, {res.seconds:.0f} s"

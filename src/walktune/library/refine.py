@@ -59,7 +59,8 @@ class RefineSettings:
     (the library's space: entries) or 'all' (`walktune optimize --space
     all`); speed_tol: m/s, the optimiser's band (None: the library's);
     initial: its start state (None: the first scenario's); max_time: s of
-    IPOPT wall time (None: no limit)."""
+    wall time for the whole refinement (start gait, compile, guess, IPOPT,
+    verification; None: no limit)."""
 
     rounds: int = 2
     max_iter: int = 10
@@ -197,6 +198,7 @@ def optimize_refiner(*, gains: Any, space_file: str, speed: float, speed_tol: fl
     from walktune.config import gains_path
     from walktune.controller.gains import Gains
     from walktune.optimize import StartGaitError, load_selection, refine
+    from walktune.optimize.budget import Deadline, TimeBudgetExceeded
 
     log = logging.getLogger(__name__)
     table2 = Gains.from_yaml(gains_path("table2"))
@@ -210,9 +212,12 @@ def optimize_refiner(*, gains: Any, space_file: str, speed: float, speed_tol: fl
         res = refine(biped=wt.Biped.default(), gains=gains, selection=selection, actuation=actuation,
                      q0=np.asarray(wt.initial_state(initial), float), start_name=initial, speed=speed,
                      speed_tol=speed_tol, max_iter=settings.max_iter, rounds=settings.rounds,
-                     max_time=settings.max_time, verify_initials=others, progress=progress)
+                     deadline=Deadline.after(settings.max_time, label="refine.max_time"), verify_initials=others,
+                     progress=progress)
     except StartGaitError as exc:
         return RefinerResult(None, f"the entry's gait from {initial} gives no stride to optimise: {exc}", {})
+    except TimeBudgetExceeded as exc:  # the entry stands as it is
+        return RefinerResult(None, str(exc), {})
     info = {"ipopt_status": res.status, "iterations": int(res.iterations), "seconds": float(res.seconds),
             "nlp_start_cot": float(res.nlp_start_cot), "nlp_cot": float(res.nlp_cot), "candidate": res.candidate,
             "floquet_max_nlp": float(res.floquet_max)}

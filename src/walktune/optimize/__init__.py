@@ -5,6 +5,8 @@
 - `nlp`: the multiple-shooting NLP of the stride (CasADi, IPOPT);
 - `verify`: the result simulated by the hybrid simulator, compared with the orbit;
 - `refine`: the three together (what `walktune optimize` runs);
+- `budget`: the whole command's --max-time as one deadline; `compile_time`:
+  the measured time of compiling the flows, printed before a compile;
 - `_sim`: the one adapter to the simulator's internals.
 """
 from walktune.optimize.refine import Refinement, refine

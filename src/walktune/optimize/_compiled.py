@@ -35,7 +35,9 @@ import casadi as ca
 import numpy as np
 
 from walktune.errors import CompilerError
+from walktune.optimize import compile_time
 from walktune.optimize._sim import AUX, NX, FlowFactory, cache_dir, check_compiler
+from walktune.optimize.budget import BudgetTooShort, Deadline, TimeBudgetExceeded
 
 log = logging.getLogger(__name__)
 
@@ -94,14 +96,18 @@ class CompiledFlows:
         self.flow, self.node, self.path = flow, node, path
 
     @classmethod
-    def for_variant(cls, biped, variant: str, factory: FlowFactory | None = None) -> "CompiledFlows":
+    def for_variant(cls, biped, variant: str, factory: FlowFactory | None = None, *,
+                    deadline: Deadline | None = None) -> "CompiledFlows":
+        """deadline: the command's time budget (`budget.Deadline`): a compile
+        whose measured time (`compile_time`) does not fit is refused before
+        it starts, and the compiler is stopped when the budget ends."""
         key0 = (repr(biped.params), variant)
         if key0 not in _LOADED:
-            _LOADED[key0] = cls._build(biped, variant, factory or FlowFactory(biped))
+            _LOADED[key0] = cls._build(biped, variant, factory or FlowFactory(biped), deadline or Deadline())
         return _LOADED[key0]
 
     @classmethod
-    def _build(cls, biped, variant, ff: FlowFactory) -> "CompiledFlows":
+    def _build(cls, biped, variant, ff: FlowFactory, deadline: Deadline) -> "CompiledFlows":
         x, table = ca.SX.sym("x", NX), ca.SX.sym("table", ff.n_table)
         an, fl = ca.SX.sym("anchors", 4), ca.SX.sym("flags", N_FLAGS)
         p = ff.parameters_of(fl, table, an)
@@ -119,19 +125,31 @@ class CompiledFlows:
             digest.update(f.serialize().encode())
         so = cache_dir() / f"optimize_{variant}_{digest.hexdigest()[:16]}.so"
         if not so.exists():
+            seconds, measured = compile_time.estimate(so.parent, variant)
+            if seconds > deadline.remaining():
+                raise BudgetTooShort(
+                    f"{deadline.label} {deadline.max_time:g}: too short for this run: the optimiser's {variant} flows"
+                    f" must first be compiled for this machine, {compile_time.describe(seconds, measured)};"
+                    " run once with a longer --max-time or none (the compile is cached)")
+            print(f"compiling the optimiser's {variant} flows once for this machine:"
+                  f" {compile_time.describe(seconds, measured)}; cached in {so.parent}", file=sys.stderr, flush=True)
             so.parent.mkdir(parents=True, exist_ok=True)
             with open(so.with_suffix(".lock"), "w") as lock:
                 fcntl.flock(lock, fcntl.LOCK_EX)
                 if not so.exists():
-                    _compile([g for f in base for g in (f, _jacobian(f))], so, cc, variant, flags)
+                    t0 = time.perf_counter()
+                    _compile([g for f in base for g in (f, _jacobian(f))], so, cc, variant, flags, deadline)
+                    compile_time.record(so.parent, variant, time.perf_counter() - t0)
+        else:
+            print(f"the optimiser's {variant} flows: compiled before, cached in {so.parent}", file=sys.stderr,
+                  flush=True)
         return cls(ca.external(fname, str(so)), ca.external(nname, str(so)), so)
 
 
-def _compile(fns: list, so: Path, cc: str, variant: str, flags: tuple) -> None:
-    """Generate C for `fns` and compile it into `so` (atomic rename)."""
+def _compile(fns: list, so: Path, cc: str, variant: str, flags: tuple, deadline: Deadline) -> None:
+    """Generate C for `fns` and compile it into `so` (atomic rename); the
+    compiler is stopped when `deadline` passes (TimeBudgetExceeded)."""
     t0 = time.perf_counter()
-    print(f"compiling the optimiser's {variant} flows once for this machine (a few minutes under"
-          f" load; cached in {so.parent})", file=sys.stderr, flush=True)
     tmp = Path(tempfile.mkdtemp(dir=so.parent, prefix="build-opt-"))
     try:
         cg = ca.CodeGenerator(f"wt_opt_{variant}.c", {"with_header": False})
@@ -141,7 +159,12 @@ def _compile(fns: list, so: Path, cc: str, variant: str, flags: tuple) -> None:
         src, out = tmp / f"wt_opt_{variant}.c", tmp / so.name
         cmd = cc.split() + list(flags) + [str(src), "-o", str(out), "-lm"]
         log.info("compiling %s", " ".join(cmd))
-        proc = subprocess.run(cmd, capture_output=True, text=True)
+        deadline.check(f"the compiler of the optimiser's {variant} flows started")
+        try:
+            proc = subprocess.run(cmd, capture_output=True, text=True, timeout=min(deadline.remaining(), 1e9))
+        except subprocess.TimeoutExpired:  # the compiler is killed; nothing is cached
+            raise TimeBudgetExceeded(f"{deadline.label} {deadline.max_time:g} s ran out while compiling the optimiser's"
+                                     f" {variant} flows (stopped; nothing cached, nothing written)") from None
         if proc.returncode != 0:
             tail = " | ".join(line.strip() for line in proc.stderr.strip().splitlines()[-3:])
             raise CompilerError(f"compiling the optimiser's {variant} flows failed ({cmd[0]} exit status "

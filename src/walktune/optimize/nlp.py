@@ -34,10 +34,12 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from walktune import interrupt
 from walktune.contact.constraints import active_rows
 from walktune.contact.impact import impact as impact_numeric
 from walktune.optimize._compiled import CompiledFlows, mode_flags
 from walktune.optimize._sim import AUX, BIG, NG, FlowFactory, gain_table
+from walktune.optimize.budget import Deadline
 from walktune.optimize.selection import GainSelection
 from walktune.optimize.sequence import StartGaitError, Stride
 from walktune.sim.layout import GUARDS
@@ -126,12 +128,15 @@ class StrideNLP:
     or 'joints'; speed: target average speed, m/s (None: free); speed_tol:
     0 (the speed equals the target) or the half-width of a band, m/s; h: target
     RK4 step, s; objective: one of OBJECTIVES; gains_fixed: hold the gains
-    at their start values (for the monodromy and the tests).
+    at their start values (for the monodromy and the tests); deadline: the
+    command's time budget (`budget.Deadline`), checked by the compile and
+    between the guess's phases. SIGINT / SIGTERM stop the construction
+    between kernel calls (`walktune.interrupt`).
     """
 
     def __init__(self, *, biped, gains, selection: GainSelection, stride: Stride, actuation: str,
                  speed: float | None, speed_tol: float = 0.0, h: float = 0.0025, objective: str = "cot",
-                 factory: FlowFactory | None = None):
+                 factory: FlowFactory | None = None, deadline: Deadline | None = None):
         if objective not in OBJECTIVES:
             raise ValueError(f"objective = {objective!r}: expected one of {', '.join(OBJECTIVES)}")
         self.biped, self.gains, self.sel, self.stride = biped, gains, selection, stride
@@ -147,13 +152,15 @@ class StrideNLP:
         self.table0, self.P, self.scale = table0, P, selection.scale
         self.z0 = selection.to_z(selection.start)
         self.phases: list[_PhaseData] = []
+        self.deadline = deadline or Deadline()
         x, z, an = ca.SX.sym("x", 18), ca.SX.sym("z", nz), ca.SX.sym("anchors", 4)
         table = ca.DM(table0) + ca.DM(P) @ (ca.DM(self.scale) * z)
         xm, zm, anm, hm = ca.MX.sym("x", 18), ca.MX.sym("z", nz), ca.MX.sym("anchors", 4), ca.MX.sym("h")
         for k, ph in enumerate(stride.phases):
             variant = ph.mode.variant(actuation)
             n = max(3, math.ceil(ph.duration / h))
-            comp = CompiledFlows.for_variant(biped, variant, self.ff)
+            interrupt.check()
+            comp = CompiledFlows.for_variant(biped, variant, self.ff, deadline=self.deadline)
             flags = ca.DM(mode_flags(ph.mode))
             step = ca.Function(f"wt_opt_step{k}", [xm, zm, anm, hm], [_rk4(comp.flow, xm, self.table_of(zm), anm,
                                                                            flags, hm)],
@@ -218,10 +225,12 @@ class StrideNLP:
         z0 = self.z0
         self.X0, self.T0 = [], []
         for k, (ph, pd) in enumerate(zip(self.stride.phases, self.phases)):
+            self.deadline.check(f"the NLP's initial guess was done (phase {k} of {len(self.phases)})")
             hk = ph.duration / pd.n
             xs = [np.asarray(ph.x_start, float)]
             an = np.array(self.anchors(xs[0])).ravel()
             for _ in range(pd.n):
+                interrupt.check()  # SIGINT / SIGTERM: stop between kernel calls (exit 130 / 143)
                 xs.append(np.array(pd.step(xs[-1], z0, an, hk)).ravel())
             X = np.array(xs).T
             self.X0.append(X)
@@ -275,6 +284,7 @@ class StrideNLP:
                     if i < _CONTACT.stop and not ph.mode.act >> (i - _CONTACT.start) & 1:
                         pd.lift.append(i - _CONTACT.start)
             if ph.impact:
+                interrupt.check()
                 pd.reset, pd.n_imp, pd.n_sep = self._impact_function(k, X[:, -1])
 
     def _gscale(self, ph, i):

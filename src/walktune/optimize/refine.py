@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from walktune.optimize.budget import Deadline, TimeBudgetExceeded
 from walktune.optimize.nlp import StrideNLP
 from walktune.optimize.selection import GainSelection
 from walktune.optimize.sequence import StartGaitError, read_stride
@@ -37,6 +38,10 @@ NEAR_ORBIT_VIOLATION = 1e-3
 #: its 5th stride: at 10 s the NLP's start was 0.058 off periodic, and the
 #: rounds stopped there
 STRIDE_DURATION = 20.0
+#: the verification's time reserve against --max-time: this many times
+#: the start gait's simulation per start state (the candidate's runs, its
+#: stride, and the margin of a loaded machine)
+VERIFY_MARGIN = 3.0
 #: m/s: the simulated speed may leave the NLP's speed band by this much
 #: (with --speed-tol 0: speed +- 2 SPEED_SLACK)
 SPEED_SLACK = 0.005
@@ -75,12 +80,14 @@ class Refinement:
 def refine(*, biped, gains, selection: GainSelection, actuation: str, q0, start_name: str, speed: float | None,
            speed_tol: float = 0.0, objective: str = "cot", max_iter: int = 30, tol: float = 1e-5, h: float = 0.0025,
            verify_initials: dict | None = None, progress=None, max_time: float | None = None,
-           n_candidates: int = 4, rounds: int = 1, round_report=None) -> Refinement:
+           n_candidates: int = 4, rounds: int = 1, round_report=None, deadline: Deadline | None = None) -> Refinement:
     """Optimise `selection` of `gains` on the periodic gait from q0 (9,)
     (start state `start_name`), then verify by simulation from it and from
     `verify_initials` ({name: q0}). progress(iteration, objective,
-    violation) is called per IPOPT iteration; max_time: IPOPT's wall-time
-    budget, s (over all rounds). Candidates: IPOPT's last point, the
+    violation) is called per IPOPT iteration; max_time: the wall-time
+    budget of the whole refinement, s (all rounds: start gait, compile,
+    guess, IPOPT, verification; `budget`), or deadline: the caller's
+    (`budget.Deadline`, e.g. one that started with the command). Candidates: IPOPT's last point, the
     n_candidates iterates of lowest NLP objective, and the n_candidates of
     lowest objective among those within NEAR_ORBIT_VIOLATION of an orbit;
     each is simulated, and the verified one with the lowest simulated cot
@@ -95,23 +102,29 @@ def refine(*, biped, gains, selection: GainSelection, actuation: str, q0, start_
     (objective 'feasibility'), and the next rounds lower the cot from it.
     round_report(round, Refinement) is called
     after each round. Raises `sequence.StartGaitError` when the start gait
-    does not walk."""
-    t_start = time.perf_counter()
+    does not walk; `budget.TimeBudgetExceeded` when the budget ends before
+    the first round has a result (a later round cut short keeps the
+    earlier rounds' result)."""
+    deadline = deadline or Deadline.after(max_time)
     best, history, iters, seconds, timing = None, [], 0, 0.0, {}
     cur_gains, cur_sel = gains, selection
     for r in range(max(1, rounds)):
-        budget = None if max_time is None else max_time - (time.perf_counter() - t_start)
-        if budget is not None and budget <= 0:
+        if r > 0 and deadline.expired:
             break
         try:
             res = _one_round(biped=biped, gains=cur_gains, selection=cur_sel, actuation=actuation, q0=q0,
                              start_name=start_name, speed=speed, speed_tol=speed_tol, objective=objective,
                              max_iter=max_iter, tol=tol, h=h, verify_initials=verify_initials, progress=progress,
-                             max_time=budget, n_candidates=n_candidates, it0=iters, reach_speed=r == 0)
+                             deadline=deadline, n_candidates=n_candidates, it0=iters, reach_speed=r == 0)
         except StartGaitError:
             if r == 0:
                 raise
             log.warning("round %d: the previous round's gait did not give a stride; stopping", r + 1)
+            break
+        except TimeBudgetExceeded as exc:
+            if r == 0:
+                raise
+            log.warning("round %d: %s; the earlier rounds' result stands", r + 1, exc)
             break
         history += res.history
         iters += res.iterations
@@ -155,7 +168,7 @@ def candidate_iterates(iterates, *, objective: str, n: int) -> list:
 
 
 def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, start_name: str, speed, speed_tol,
-               objective, max_iter, tol, h, verify_initials, progress, max_time, n_candidates, it0,
+               objective, max_iter, tol, h, verify_initials, progress, deadline: Deadline, n_candidates, it0,
                reach_speed=False) -> Refinement:
     """One round of `refine`: stride, NLP, IPOPT, verification of the candidates.
 
@@ -163,7 +176,10 @@ def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, st
     this round only seeks the nearest orbit in the band (objective
     'feasibility'; the quasi-Newton steps of a cot round, cut short by the
     power slacks' bounds, leave the speed constraint violated)."""
+    deadline.check("the start gait was simulated")
+    t_sim = time.perf_counter()
     stride = read_stride(biped=biped, gains=gains, actuation=actuation, q0=q0, duration=STRIDE_DURATION)
+    t_sim = time.perf_counter() - t_sim  # one STRIDE_DURATION run: the unit of the verification's cost
     # (1e-3 m/s of slack: a start on the band's edge, as a previous result is, needs no such round)
     start_speed = stride.stride_length / stride.period
     if reach_speed and speed is not None and abs(start_speed - speed) > speed_tol + 1e-3:
@@ -175,7 +191,7 @@ def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, st
     t1 = stride.phases[0].t_start
     start["cot_stride"] = stride_cot(biped, stride.result, t1, t1 + stride.period)
     nlp = StrideNLP(biped=biped, gains=gains, selection=selection, stride=stride, actuation=actuation,
-                    speed=speed, speed_tol=speed_tol, h=h, objective=objective)
+                    speed=speed, speed_tol=speed_tol, h=h, objective=objective, deadline=deadline)
     sizes = {"variables": int(nlp.w.shape[0]), "constraints": int(nlp.g.shape[0]), "phases": len(nlp.phases),
              "nodes": int(sum(p.n + 1 for p in nlp.phases)), "gains": len(selection.names)}
     nlp_start = nlp.solution(nlp.w0)
@@ -187,8 +203,16 @@ def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, st
         if progress is not None:
             progress(it0 + it, f, viol)
 
+    # IPOPT gets what is left after the verification of one candidate from every start state
+    n_starts = 1 + len(verify_initials or {})
+    reserve = VERIFY_MARGIN * n_starts * t_sim
+    ipopt_time = None if deadline.max_time is None else deadline.remaining() - reserve
+    if ipopt_time is not None and ipopt_time <= 0:
+        raise TimeBudgetExceeded(f"{deadline.label} {deadline.max_time:g} s: too little left for IPOPT after the"
+                                 f" start gait, the compile and the guess (the verification needs about"
+                                 f" {reserve:.0f} s); nothing written")
     t0 = time.perf_counter()
-    sol = nlp.solve(max_iter=max_iter, tol=tol, callback=cb, max_time=max_time)
+    sol = nlp.solve(max_iter=max_iter, tol=tol, callback=cb, max_time=ipopt_time)
     seconds = time.perf_counter() - t0
     its = max(sol.iterations, 1)
     initials = {start_name: q0, **(verify_initials or {})}
@@ -205,7 +229,10 @@ def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, st
     for it, w in candidate_iterates(iterates, objective=objective, n=n_candidates):
         cands.append((f"iterate {it}", nlp.solution(w, status=sol.status, iterations=it)))
     ver, chosen, label, best = None, None, "", math.inf
-    for name, cand in cands:
+    for i, (name, cand) in enumerate(cands):
+        if i > 0 and deadline.expired:  # IPOPT's own point is always simulated
+            log.warning("%s ran out: %d of %d candidates not simulated", deadline.label, len(cands) - i, len(cands))
+            break
         if cand.max_violation > CANDIDATE_VIOLATION:
             log.info("%s: constraint violation %.3g: not simulated", name, cand.max_violation)
             continue
@@ -220,7 +247,9 @@ def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, st
         if v.ok and v.sim["cot_stride"] < best:
             chosen, label, ver, best = (g, cand), name, v, v.sim["cot_stride"]
     fq = math.nan
-    if chosen is not None:
+    if chosen is not None and deadline.expired:
+        log.warning("%s ran out: the monodromy (floquet_max) is not computed", deadline.label)
+    elif chosen is not None:
         try:
             fq = nlp.floquet_max(chosen[1].w)
         except (RuntimeError, ValueError, np.linalg.LinAlgError) as exc:  # a singular system: say so
