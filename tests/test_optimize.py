@@ -303,3 +303,100 @@ def test_space_file_and_all(table2, tmp_path):
     i = sel.names.index("th_l@2")
     assert (sel.low[i], sel.high[i]) == (107.0, 137.0)
     assert np.allclose(sel.from_z(sel.to_z(sel.start)), sel.start)
+
+
+# ---- checked before any work ------------------------------------------------------------
+
+
+@pytest.mark.parametrize("args, expected", [
+    (["--speed", "1e9"], "--speed 1e+09: expected a walking speed of at most 3 m/s"),
+    (["--step", "10"], "--step 10: expected an RK4 step from 0.0001 to 0.05 s"),
+    (["--step", "1e-6"], "--step 1e-06: expected an RK4 step from 0.0001"),
+    (["--initial", "fig9"], "--initial fig9: unknown initial state; known: fig4, fig5, fig6"),
+    (["--verify-initials", "fig5,fig7"], "--verify-initials fig7: unknown initial state"),
+    (["--trial", "3"], "--trial 3: picks a trial of --from-study STUDY"),
+])
+def test_cli_bad_ranges_are_refused_before_any_work(tmp_path, args, expected):
+    """`--speed 1e9` and `--step 10` ran (a start gait, a compile, IPOPT)
+    before failing: each is one line, exit 2, within seconds, nothing written."""
+    import subprocess
+    import sys
+    import time
+
+    t0 = time.monotonic()
+    proc = subprocess.run([sys.executable, "-m", "walktune.testing.cli", "optimize", *args, "--out",
+                           str(tmp_path / "o.yaml")], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    err = proc.stderr.strip()
+    assert len(err.splitlines()) == 1 and expected in err, err
+    assert time.monotonic() - t0 < 60
+    assert not any(tmp_path.iterdir())
+
+
+def _readonly_folder(path):
+    """A read-only tmpfs at `path` (root only; skip otherwise): a folder even root cannot write."""
+    import subprocess
+
+    path.mkdir()
+    proc = subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=64k", "tmpfs", str(path)], capture_output=True,
+                          text=True)
+    if proc.returncode != 0:
+        pytest.skip(f"cannot mount a read-only tmpfs here: {proc.stderr.strip() or proc.returncode}")
+    return path
+
+
+def test_cli_out_in_a_read_only_folder_is_refused_before_any_work(tmp_path, capsys):
+    """A read-only --out discarded a verified result after minutes of IPOPT:
+    now it is refused first (optimize --out, library --out-dir / work_dir)."""
+    import subprocess
+
+    ro = _readonly_folder(tmp_path / "ro")
+    try:
+        assert main(["optimize", "--actuation", "ideal", "--out", str(ro / "o.yaml")]) == 2
+        err = capsys.readouterr().err
+        assert f"--out {ro / 'o.yaml'}: cannot write there" in err and len(err.strip().splitlines()) == 1, err
+        library = wt.config.repo_configs_dir().parent / "studies" / "speed_library.yaml"
+        assert main(["library", str(library), "--out-dir", str(ro / "speeds"), "--speeds", "0.81"]) == 2
+        err = capsys.readouterr().err
+        assert f"--out-dir {ro / 'speeds'}: cannot write there" in err, err
+        assert main(["library", str(library), "--work-dir", str(ro / "work"), "--out-dir", str(tmp_path / "e"),
+                     "--speeds", "0.81"]) == 2
+        assert f"--work-dir {ro / 'work'}: cannot write there" in capsys.readouterr().err
+    finally:
+        subprocess.run(["umount", str(ro)], check=True)
+    assert not (tmp_path / "e").exists()
+
+
+def test_cli_out_below_a_file_is_refused_before_any_work(tmp_path, capsys):
+    (tmp_path / "file").write_text("")
+    assert main(["optimize", "--out", str(tmp_path / "file" / "o.yaml")]) == 2
+    assert "cannot write there" in capsys.readouterr().err
+
+
+def test_from_study_errors_suggest_the_trial_option_that_exists(tmp_path, capsys, monkeypatch):
+    """A study without a feasible trial says "pass --trial N": optimize has
+    --trial now, and it picks the study's trial (checked before any work)."""
+    import yaml
+
+    from walktune.testing.fake import fake_rollout
+    from walktune.tuning import evaluate
+
+    monkeypatch.setattr(evaluate, "ROLLOUT", fake_rollout)
+    repo = wt.config.repo_configs_dir().parent
+    data = yaml.safe_load((repo / "studies" / "quickstart.yaml").read_text())
+    data.update(name="nofeasible", base_gains=str(repo / "configs" / "gains" / "table2.yaml"), n_trials=3,
+                sampler="random", scenarios=[{"initial": "fig4", "duration": 6}])
+    data["constraints"]["target_speed"] = {"value": 2.5, "tol": 0.01}  # no gait walks 2.5 m/s
+    study = tmp_path / "s.yaml"
+    study.write_text(yaml.safe_dump(data))
+    log = str(tmp_path / "s.log")
+    assert main(["tune", str(study), "--storage", log, "--no-progress"]) == 0
+    capsys.readouterr()
+    out = str(tmp_path / "o.yaml")
+    assert main(["optimize", "--from-study", "nofeasible", "--storage", log, "--out", out]) == 2
+    err = capsys.readouterr().err
+    assert "no feasible trial" in err and "pass --trial N" in err, err
+    assert main(["optimize", "--help"]) == 0
+    assert "--trial N" in capsys.readouterr().out
+    assert main(["optimize", "--from-study", "nofeasible", "--storage", log, "--trial", "99", "--out", out]) == 2
+    assert "--trial = 99: study 'nofeasible' has no trial 99" in capsys.readouterr().err
