@@ -400,3 +400,87 @@ def test_from_study_errors_suggest_the_trial_option_that_exists(tmp_path, capsys
     assert "--trial N" in capsys.readouterr().out
     assert main(["optimize", "--from-study", "nofeasible", "--storage", log, "--trial", "99", "--out", out]) == 2
     assert "--trial = 99: study 'nofeasible' has no trial 99" in capsys.readouterr().err
+
+
+# ---- signals and the time budget: real processes ----------------------------------------
+
+
+def _optimize_process(tmp_path, *args, verbose=True):
+    """`walktune [-v] optimize ARGS --out tmp/o.yaml` as a real process (its own session)."""
+    import subprocess
+    import sys
+
+    return subprocess.Popen([sys.executable, "-m", "walktune.testing.cli", *(["-v"] if verbose else []),
+                             "optimize", *args, "--out",
+                             str(tmp_path / "o.yaml")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+
+
+def _wait_for_line(proc, text, timeout):
+    """Read proc's stderr until a line holds `text` (the lines read so far)."""
+    import selectors
+    import time
+
+    lines, sel, end = [], selectors.DefaultSelector(), time.monotonic() + timeout
+    sel.register(proc.stderr, selectors.EVENT_READ)
+    while time.monotonic() < end:
+        if sel.select(timeout=1.0):
+            line = proc.stderr.readline()
+            if not line:
+                break
+            lines.append(line)
+            if text in line:
+                return lines
+    proc.kill()
+    raise AssertionError(f"no line with {text!r} within {timeout} s: {''.join(lines)[-2000:]}")
+
+
+@pytest.mark.parametrize("actuation, gains", [
+    ("ideal", "table2"),
+    pytest.param("joints", "tuned_efficient", marks=pytest.mark.slow),   # the joints and qp flows: minutes once
+])
+@pytest.mark.parametrize("signame", ["SIGINT", "SIGTERM"])
+def test_a_signal_during_the_initial_guess_ends_optimize_at_once(tmp_path, actuation, gains, signame):
+    """SIGINT / SIGTERM while the NLP's initial guess runs (it ignored both
+    for over 60 s): the process ends within seconds with 130 / 143, says
+    so in one line, writes nothing and leaves no process behind."""
+    import signal
+    import time
+
+    proc = _optimize_process(tmp_path, "--actuation", actuation, "--gains", gains, "--max-iter", "2")
+    try:
+        _wait_for_line(proc, "the NLP's initial guess", timeout=1500)
+        sent = time.monotonic()
+        proc.send_signal(getattr(signal, signame))
+        _, err = proc.communicate(timeout=60)
+        took = time.monotonic() - sent
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 128 + getattr(signal, signame), err[-2000:]
+    assert took < 10, took
+    assert err.strip().splitlines()[-1] == "walktune: interrupted" and "Traceback" not in err, err[-2000:]
+    assert not (tmp_path / "o.yaml").exists()
+
+
+def test_max_time_bounds_the_whole_command(tmp_path):
+    """--max-time bounded only IPOPT: now the whole command (start gait,
+    compile, guess, IPOPT, verification) ends within it plus one stage's
+    overrun, with one line and nothing written: status 1 when the budget
+    ran out, 2 when it cannot even hold the compile (refused before it)."""
+    import time
+
+    t0 = time.monotonic()
+    proc = _optimize_process(tmp_path, "--actuation", "ideal", "--max-time", "8", verbose=False)
+    out, err = proc.communicate(timeout=300)
+    took = time.monotonic() - t0
+    assert "Traceback" not in err, err[-2000:]
+    if proc.returncode == 2:   # the ideal flows not compiled yet here: refused before the compile
+        assert "--max-time 8: too short for this run: the optimiser's ideal flows must first be compiled" in err
+    else:
+        assert proc.returncode == 1, (out[-2000:], err[-2000:])
+        assert "walktune: error: --max-time 8 s ran out before" in err or "walktune: --max-time 8 s ran out:" in err, err
+        assert "nothing written" in out + err
+    # one stage's overrun: under load an IPOPT iteration of this NLP took 43 s (3 s of CPU)
+    assert took < 8 + 90, took
+    assert not (tmp_path / "o.yaml").exists()

@@ -164,8 +164,10 @@ def run(args: argparse.Namespace) -> int:
           f" (5-10 s), {res.start['cot_stride']:.4f} (last stride); NLP at the start {res.nlp_start_cot:.4f}")
     if res.verification is not None:
         print(res.verification.summary())
+    if res.note:  # what the time budget cut short
+        print(f"walktune: {res.note}", file=sys.stderr)
     if not res.verified:
-        print("no verified gain set: nothing written" + ("" if res.verification else
+        print("no verified gain set: nothing written" + ("" if res.verification or res.note else
               " (no candidate was feasible enough to simulate)"))
         return 1
     sim = res.verification.sim

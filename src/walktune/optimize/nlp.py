@@ -224,6 +224,7 @@ class StrideNLP:
         end the phases and the guards the path constraints keep."""
         z0 = self.z0
         self.X0, self.T0 = [], []
+        log.info("the NLP's initial guess: %d phases, %d nodes", len(self.phases), sum(p.n for p in self.phases))
         for k, (ph, pd) in enumerate(zip(self.stride.phases, self.phases)):
             self.deadline.check(f"the NLP's initial guess was done (phase {k} of {len(self.phases)})")
             hk = ph.duration / pd.n
@@ -330,6 +331,7 @@ class StrideNLP:
         period = sum(t * T0 for t, T0 in zip(Ts, self.T0))
         work = 0
         for k, pd in enumerate(self.phases):
+            interrupt.check()
             ph = self.stride.phases[k]
             X, T = Xs[k], Ts[k] * self.T0[k]
             hk = T / pd.n

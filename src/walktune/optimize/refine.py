@@ -75,6 +75,8 @@ class Refinement:
     candidate: str = ""
     #: IPOPT's time per callback: name -> (wall s, CPU s, evaluations) (`nlp.NLPSolution.timing`)
     timing: dict = field(default_factory=dict)
+    #: what the time budget cut short ('' when nothing): IPOPT, candidates not simulated, the monodromy
+    note: str = ""
 
 
 def refine(*, biped, gains, selection: GainSelection, actuation: str, q0, start_name: str, speed: float | None,
@@ -228,10 +230,13 @@ def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, st
         band = (speed - half, speed + half)
     for it, w in candidate_iterates(iterates, objective=objective, n=n_candidates):
         cands.append((f"iterate {it}", nlp.solution(w, status=sol.status, iterations=it)))
+    cut = []
+    if deadline.max_time is not None and sol.status == "Maximum_WallTime_Exceeded":
+        cut.append(f"IPOPT stopped after {sol.iterations} iterations")
     ver, chosen, label, best = None, None, "", math.inf
     for i, (name, cand) in enumerate(cands):
-        if i > 0 and deadline.expired:  # IPOPT's own point is always simulated
-            log.warning("%s ran out: %d of %d candidates not simulated", deadline.label, len(cands) - i, len(cands))
+        if deadline.expired:
+            cut.append(f"{len(cands) - i} of {len(cands)} candidates not simulated")
             break
         if cand.max_violation > CANDIDATE_VIOLATION:
             log.info("%s: constraint violation %.3g: not simulated", name, cand.max_violation)
@@ -248,7 +253,7 @@ def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, st
             chosen, label, ver, best = (g, cand), name, v, v.sim["cot_stride"]
     fq = math.nan
     if chosen is not None and deadline.expired:
-        log.warning("%s ran out: the monodromy (floquet_max) is not computed", deadline.label)
+        cut.append("floquet_max not computed")
     elif chosen is not None:
         try:
             fq = nlp.floquet_max(chosen[1].w)
@@ -260,4 +265,5 @@ def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, st
         values=chosen[1].gains if chosen else None, verification=ver, start=start,
         nlp_start_cot=nlp_start.objective, nlp_cot=chosen[1].objective if chosen else sol.objective,
         floquet_max=fq, iterations=sol.iterations, seconds=seconds, per_iteration=seconds / its,
-        history=history, sizes=sizes, candidate=label, timing=sol.timing)
+        history=history, sizes=sizes, candidate=label, timing=sol.timing,
+        note=f"{deadline.label} {deadline.max_time:g} s ran out: {', '.join(cut)}" if cut else "")
