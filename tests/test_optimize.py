@@ -435,21 +435,30 @@ def _wait_for_line(proc, text, timeout):
     raise AssertionError(f"no line with {text!r} within {timeout} s: {''.join(lines)[-2000:]}")
 
 
-@pytest.mark.parametrize("actuation, gains", [
-    ("ideal", "table2"),
-    pytest.param("joints", "tuned_efficient", marks=pytest.mark.slow),   # the joints and qp flows: minutes once
+_GUESS, _BUILD = "the NLP's initial guess", "building IPOPT's problem"
+
+
+@pytest.mark.parametrize("actuation, gains, stage, signame", [
+    ("ideal", "table2", _GUESS, "SIGINT"),
+    ("ideal", "table2", _BUILD, "SIGTERM"),
+    # joints: its IPOPT problem takes 15-30 s to build in one C++ call (and its flows minutes to compile once)
+    pytest.param("joints", "tuned_efficient", _GUESS, "SIGTERM", marks=pytest.mark.slow),
+    pytest.param("joints", "tuned_efficient", _BUILD, "SIGINT", marks=pytest.mark.slow),
 ])
-@pytest.mark.parametrize("signame", ["SIGINT", "SIGTERM"])
-def test_a_signal_during_the_initial_guess_ends_optimize_at_once(tmp_path, actuation, gains, signame):
-    """SIGINT / SIGTERM while the NLP's initial guess runs (it ignored both
-    for over 60 s): the process ends within seconds with 130 / 143, says
-    so in one line, writes nothing and leaves no process behind."""
+def test_a_signal_while_the_nlp_is_built_ends_optimize_at_once(tmp_path, actuation, gains, stage, signame):
+    """SIGINT / SIGTERM while the NLP's initial guess runs and while CasADi
+    builds IPOPT's problem right after it (both were ignored for over 60 s:
+    the build never returns to Python): the process ends within seconds
+    with 130 / 143, says so in one line, writes nothing and leaves no
+    process behind."""
     import signal
     import time
 
     proc = _optimize_process(tmp_path, "--actuation", actuation, "--gains", gains, "--max-iter", "2")
     try:
-        _wait_for_line(proc, "the NLP's initial guess", timeout=1500)
+        _wait_for_line(proc, stage, timeout=1500)
+        if stage == _BUILD:
+            time.sleep(1.0)  # inside the C++ call
         sent = time.monotonic()
         proc.send_signal(getattr(signal, signame))
         _, err = proc.communicate(timeout=60)
@@ -461,6 +470,10 @@ def test_a_signal_during_the_initial_guess_ends_optimize_at_once(tmp_path, actua
     assert took < 10, took
     assert err.strip().splitlines()[-1] == "walktune: interrupted" and "Traceback" not in err, err[-2000:]
     assert not (tmp_path / "o.yaml").exists()
+    import subprocess
+
+    left = subprocess.run(["pgrep", "-s", str(proc.pid)], capture_output=True, text=True).stdout.split()
+    assert left == [], left   # its session (start_new_session) holds no process
 
 
 def test_max_time_bounds_the_whole_command(tmp_path):

@@ -34,6 +34,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from walktune import interrupt
 from walktune.errors import CompilerError
 from walktune.optimize import compile_time
 from walktune.optimize._sim import AUX, NX, FlowFactory, cache_dir, check_compiler
@@ -138,7 +139,9 @@ class CompiledFlows:
                 fcntl.flock(lock, fcntl.LOCK_EX)
                 if not so.exists():
                     t0 = time.perf_counter()
-                    _compile([g for f in base for g in (f, _jacobian(f))], so, cc, variant, flags, deadline)
+                    with interrupt.native_section():  # the exact Jacobians: long C++ calls
+                        fns = [g for f in base for g in (f, _jacobian(f))]
+                    _compile(fns, so, cc, variant, flags, deadline)
                     compile_time.record(so.parent, variant, time.perf_counter() - t0)
         else:
             print(f"the optimiser's {variant} flows: compiled before, cached in {so.parent}", file=sys.stderr,

@@ -439,10 +439,11 @@ class StrideNLP:
         import scipy.sparse as sp
         import scipy.sparse.linalg as spla
 
-        if not hasattr(self, "_jac_fn"):
-            self._jac_fn = ca.Function("wt_opt_jac", [self.w], [ca.jacobian(self.g, self.w),
-                                                               ca.jacobian(self.xpost_expr, self.w)])
-        Jg, Jx = (ca.DM(v).sparse() for v in self._jac_fn(wv))
+        with interrupt.native_section():  # the Jacobian of the whole NLP: one long C++ call
+            if not hasattr(self, "_jac_fn"):
+                self._jac_fn = ca.Function("wt_opt_jac", [self.w], [ca.jacobian(self.g, self.w),
+                                                                   ca.jacobian(self.xpost_expr, self.w)])
+            Jg, Jx = (ca.DM(v).sparse() for v in self._jac_fn(wv))
         Jg, Jx = sp.csc_matrix(Jg), sp.csc_matrix(Jx)
         drop = np.zeros(len(self.lbg), bool)
         for tag, start, n in self._tags:
@@ -502,9 +503,16 @@ class StrideNLP:
             opts["iteration_callback"] = it_cb
         # the objective x 100 (cot ~ 0.1): a barrier on the power slacks then
         # keeps them near their bounds (s ~ mu / d f / d s)
-        solver = ca.nlpsol("wt_optimize", "ipopt", {"x": self.w, "f": _OBJ_SCALE * self.f, "g": self.g}, opts)
+        # building the problem (its derivatives over the whole stride) is one C++ call of 15-30 s that
+        # never returns to Python: a signal in it ends the process (`interrupt.native_section`)
+        log.info("building IPOPT's problem (%d variables, %d constraints)", self.w.shape[0], self.g.shape[0])
+        with interrupt.native_section():
+            solver = ca.nlpsol("wt_optimize", "ipopt", {"x": self.w, "f": _OBJ_SCALE * self.f, "g": self.g}, opts)
+        interrupt.check()
         wall0, cpu0 = time.perf_counter(), time.process_time()
-        sol = solver(x0=self.w0, lbx=self.lbw, ubx=self.ubw, lbg=self.lbg, ubg=self.ubg)
+        with interrupt.native_section():
+            sol = solver(x0=self.w0, lbx=self.lbw, ubx=self.ubw, lbg=self.lbg, ubg=self.ubg)
+        interrupt.check()  # a signal that CasADi's own check turned into IPOPT's stop
         wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
         stats = solver.stats()
         wv = np.array(sol["x"]).ravel()
@@ -517,8 +525,9 @@ class StrideNLP:
         return out
 
     def solution(self, wv, *, status="initial", success=False, iterations=0, lam_g=None) -> NLPSolution:
-        cot, L, T = (float(v) for v in self.aux_fn(wv))
-        gv = np.array(ca.Function("g", [self.w], [self.g])(wv)).ravel()
+        with interrupt.native_section():
+            cot, L, T = (float(v) for v in self.aux_fn(wv))
+            gv = np.array(ca.Function("g", [self.w], [self.g])(wv)).ravel()
         z = self.unpack(wv, "z").ravel()
         return NLPSolution(
             status=status, success=success, gains=self.sel.from_z(z),
