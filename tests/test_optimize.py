@@ -469,6 +469,7 @@ def test_a_signal_while_the_nlp_is_built_ends_optimize_at_once(tmp_path, actuati
     assert proc.returncode == 128 + getattr(signal, signame), err[-2000:]
     assert took < 10, took
     assert err.strip().splitlines()[-1] == "walktune: interrupted" and "Traceback" not in err, err[-2000:]
+    assert "KeyboardInterrupt" not in err, err[-2000:]   # no CasADi warning about it either
     assert not (tmp_path / "o.yaml").exists()
     import subprocess
 

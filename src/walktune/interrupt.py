@@ -46,6 +46,7 @@ HARD_GRACE = 2.0
 
 _pending: int | None = None  # the signal number, once one arrived
 _installed = False
+_native = False  # inside a `native_section`
 
 
 class Interrupted(KeyboardInterrupt):
@@ -62,14 +63,17 @@ class Interrupted(KeyboardInterrupt):
 
 def _on_signal(signum: int, frame: object) -> None:
     global _pending
-    if _pending is not None:  # the second one: stop now
+    if _pending is not None and not _native:  # the second one: stop now
         raise Interrupted(signum)
-    _pending = signum
+    if _pending is None:
+        _pending = signum
     signal.setitimer(signal.ITIMER_REAL, GRACE)
 
 
 def _on_alarm(signum: int, frame: object) -> None:
-    if _pending is not None:
+    # inside a native section the watchdog ends the process: an exception raised
+    # here would surface inside the native code (CasADi turns it into a warning)
+    if _pending is not None and not _native:
         raise Interrupted(_pending)
 
 
@@ -156,13 +160,16 @@ def native_section(grace: float = HARD_GRACE) -> Iterator[None]:
         os.close(write_end)
         yield
         return
+    global _native
     watchdog = threading.Thread(target=watch, name="walktune-native-section", daemon=True)
     watchdog.start()
     try:
         if _pending is not None:  # a signal before the section: act on it now
             _raise()
+        _native = True
         yield
     finally:
+        _native = False
         done.set()
         signal.set_wakeup_fd(previous)
         os.close(write_end)   # the watchdog's read returns b"" and it ends

@@ -19,9 +19,9 @@ __all__ = ["COMPILE_TIMES", "FIRST_ESTIMATE", "estimate", "record", "describe"]
 
 #: the file in the cache folder that holds {variant: seconds} of the last compiles
 COMPILE_TIMES = "optimize_compile_seconds.json"
-#: s: first compiles on the development machine (graph, derivatives, C, gcc -O1): ideal 229, joints 235,
-#: qp about 600 (471 s of gcc alone at load 4)
-FIRST_ESTIMATE = {"ideal": 230.0, "joints": 240.0, "qp": 600.0}
+#: s: first compiles on the development machine, 2 cores (derivatives, C, gcc -O1): at load 4-8 ideal
+#: 276, joints 414, qp 471; at load 11 ideal 229, joints 235, qp 743
+FIRST_ESTIMATE = {"ideal": 280.0, "joints": 420.0, "qp": 750.0}
 
 
 def _read(folder: Path) -> dict:
