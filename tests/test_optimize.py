@@ -498,3 +498,30 @@ def test_max_time_bounds_the_whole_command(tmp_path):
     # one stage's overrun: under load an IPOPT iteration of this NLP took 43 s (3 s of CPU)
     assert took < 8 + 90, took
     assert not (tmp_path / "o.yaml").exists()
+
+
+def test_the_compile_is_announced_with_its_measured_time_and_refused_when_the_budget_cannot_hold_it(
+        tmp_path, monkeypatch, biped, capsys):
+    """Before compiling the flows one line says how long it takes (the last
+    compile's time here, recorded in the cache) or that they are cached; a
+    --max-time that cannot hold the compile is refused before it starts
+    (nothing compiled, nothing left in the cache folder)."""
+    from walktune.optimize import _compiled, compile_time
+    from walktune.optimize.budget import BudgetTooShort, Deadline
+
+    monkeypatch.setattr(_compiled, "_LOADED", {})   # this process's loaded libraries: none yet
+    _compiled.CompiledFlows.for_variant(biped, "ideal")   # cached by the tests above
+    assert "the optimiser's ideal flows: compiled before, cached in" in capsys.readouterr().err
+
+    monkeypatch.setenv("WALKTUNE_CACHE", str(tmp_path))   # an empty cache: the flows must be compiled
+    monkeypatch.setattr(_compiled, "_LOADED", {})
+    assert compile_time.estimate(tmp_path, "ideal") == (compile_time.FIRST_ESTIMATE["ideal"], False)
+    compile_time.record(tmp_path, "ideal", 123.4)
+    assert compile_time.estimate(tmp_path, "ideal") == (123.4, True)
+    with pytest.raises(BudgetTooShort, match=r"--max-time 5: too short for this run: the optimiser's ideal flows"
+                                             r" must first be compiled for this machine, about 2 min \(the last"
+                                             r" compile here took 123 s\)"):
+        _compiled.CompiledFlows.for_variant(biped, "ideal", deadline=Deadline.after(5))
+    assert sorted(p.name for p in tmp_path.iterdir()) == [compile_time.COMPILE_TIMES]
+    (tmp_path / compile_time.COMPILE_TIMES).write_text("{not json")   # a damaged record: the first estimate
+    assert compile_time.estimate(tmp_path, "ideal") == (compile_time.FIRST_ESTIMATE["ideal"], False)
