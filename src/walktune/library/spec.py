@@ -247,8 +247,8 @@ _PER_SPEED_KEYS = ("sampler", "trials", "max_trials", "candidates", "min_push_ma
                    "refine")
 
 
-def _per_speed(top: Fields, speeds: tuple[float, ...], speed_tol: float, refine: Any, *, trials: int,
-               from_entry: int) -> dict[float, dict[str, Any]]:
+def _per_speed(top: Fields, speeds: tuple[float, ...], speed_tol: float, refine: Any, *,
+               trials: int) -> dict[float, dict[str, Any]]:
     """The validated per_speed: mapping {speed: {"sampler": {...}, "trials": int, ...}}
     (base_gains resolved against the library file's folder; constraints
     checked again through the generated study, `load_library_spec`)."""
@@ -289,9 +289,9 @@ def _per_speed(top: Fields, speeds: tuple[float, ...], speed_tol: float, refine:
         for count in ("trials", "max_trials", "candidates"):
             Fields(value, top.source, top.path(name)).whole(count, default=None)
         if "max_trials" in value:  # the most this speed runs on to: not below the trials it starts with
-            own = value.get("trials", max(trials, from_entry))
+            own = value.get("trials", trials)
             if value["max_trials"] < own:
-                what = f"{name}.trials" if "trials" in value else "trials_per_speed / trials_from_entry"
+                what = f"{name}.trials" if "trials" in value else "trials_per_speed"
                 raise top.error(f"{name}.max_trials", f"below {what} ({own}): give at least {own}, or leave it"
                                                       " out", value["max_trials"])
         margin = value.get("min_push_margin", 0.0)
@@ -324,11 +324,10 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
     trials = top.whole("trials_per_speed")
     from_entry = top.whole("trials_from_entry", default=trials)
     max_trials = top.whole("max_trials", default=None)
-    for key, count in (("trials_per_speed", trials), ("trials_from_entry", from_entry)):
-        if max_trials is not None and max_trials < count:
-            raise top.error("max_trials", f"below {key} ({count}): max_trials is the most COMPLETE trials a"
-                                          f" speed's study runs on to; give at least {count}, or leave it out",
-                            max_trials)
+    if max_trials is not None and max_trials < trials:
+        raise top.error("max_trials", f"below trials_per_speed ({trials}): max_trials is the most COMPLETE trials"
+                                      f" a speed's study runs on to; give at least {trials}, or leave it out",
+                        max_trials)
     cons = raw.get("constraints") or {}
     if not isinstance(cons, dict):
         raise top.error("constraints", "expected a mapping", cons)
@@ -371,7 +370,7 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
                        work_dir=Path(top.string("work_dir", default=os.path.join("results", "library"))),
                        out_dir=out_dir, candidates=candidates, pushes=pushes, model_error=model_error,
                        trials_from_entry=from_entry, max_trials=max_trials,
-                       per_speed=_per_speed(top, speeds, tol, refine, trials=trials, from_entry=from_entry),
+                       per_speed=_per_speed(top, speeds, tol, refine, trials=trials),
                        refine=refine)
     import tempfile
 
