@@ -29,7 +29,7 @@ def read_record(path: str | os.PathLike, *, what: str, required: tuple[str, ...]
     except UnicodeDecodeError:
         raise ConfigError(f"{os.fspath(path)}: a damaged {what} (not UTF-8 text); {fix}") from None
     except json.JSONDecodeError as exc:
-        raise ConfigError(f"{os.fspath(path)}: a damaged {what} (not JSON: {exc.msg} at line {exc.lineno},"
+        raise ConfigError(f"{os.fspath(path)}: a damaged {what} (not JSON: {exc.msg}, line {exc.lineno},"
                           f" column {exc.colno}); {fix}") from None
     except OSError as exc:
         raise ConfigError(f"{os.fspath(path)}: cannot read the {what}: {exc.strerror or exc}") from None
