@@ -10,6 +10,8 @@ Layout (every key is checked; unknown keys are errors)::
     n_trials: 48                      # total finished trials wanted
     sampler: tpe                      # tpe | nsga2 | cmaes | random | pycma,
                                       # or {name: tpe, OPTION: VALUE, ...}
+                                      # (options, types, bounds:
+                                      # walktune.tuning.sampler_options)
     storage: null                     # optional; default results/studies.log
     space:                            # see walktune.tuning.space
       k_d2@1: {low: 500, high: 900}
