@@ -303,3 +303,225 @@ def test_space_file_and_all(table2, tmp_path):
     i = sel.names.index("th_l@2")
     assert (sel.low[i], sel.high[i]) == (107.0, 137.0)
     assert np.allclose(sel.from_z(sel.to_z(sel.start)), sel.start)
+
+
+# ---- checked before any work ------------------------------------------------------------
+
+
+@pytest.mark.parametrize("args, expected", [
+    (["--speed", "1e9"], "--speed 1e+09: expected a walking speed of at most 3 m/s"),
+    (["--step", "10"], "--step 10: expected an RK4 step from 0.0001 to 0.05 s"),
+    (["--step", "1e-6"], "--step 1e-06: expected an RK4 step from 0.0001"),
+    (["--initial", "fig9"], "--initial fig9: unknown initial state; known: fig4, fig5, fig6"),
+    (["--verify-initials", "fig5,fig7"], "--verify-initials fig7: unknown initial state"),
+    (["--trial", "3"], "--trial 3: picks a trial of --from-study STUDY"),
+])
+def test_cli_bad_ranges_are_refused_before_any_work(tmp_path, args, expected):
+    """`--speed 1e9` and `--step 10` ran (a start gait, a compile, IPOPT)
+    before failing: each is one line, exit 2, within seconds, nothing written."""
+    import subprocess
+    import sys
+    import time
+
+    t0 = time.monotonic()
+    proc = subprocess.run([sys.executable, "-m", "walktune.testing.cli", "optimize", *args, "--out",
+                           str(tmp_path / "o.yaml")], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    err = proc.stderr.strip()
+    assert len(err.splitlines()) == 1 and expected in err, err
+    assert time.monotonic() - t0 < 60
+    assert not any(tmp_path.iterdir())
+
+
+def _readonly_folder(path):
+    """A read-only tmpfs at `path` (root only; skip otherwise): a folder even root cannot write."""
+    import subprocess
+
+    path.mkdir()
+    proc = subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=64k", "tmpfs", str(path)], capture_output=True,
+                          text=True)
+    if proc.returncode != 0:
+        pytest.skip(f"cannot mount a read-only tmpfs here: {proc.stderr.strip() or proc.returncode}")
+    return path
+
+
+def test_cli_out_in_a_read_only_folder_is_refused_before_any_work(tmp_path, capsys):
+    """A read-only --out discarded a verified result after minutes of IPOPT:
+    now it is refused first (optimize --out, library --out-dir / work_dir)."""
+    import subprocess
+
+    ro = _readonly_folder(tmp_path / "ro")
+    try:
+        assert main(["optimize", "--actuation", "ideal", "--out", str(ro / "o.yaml")]) == 2
+        err = capsys.readouterr().err
+        assert f"--out {ro / 'o.yaml'}: cannot write there" in err and len(err.strip().splitlines()) == 1, err
+        library = wt.config.repo_configs_dir().parent / "studies" / "speed_library.yaml"
+        assert main(["library", str(library), "--out-dir", str(ro / "speeds"), "--speeds", "0.81"]) == 2
+        err = capsys.readouterr().err
+        assert f"--out-dir {ro / 'speeds'}: cannot write there" in err, err
+        assert main(["library", str(library), "--work-dir", str(ro / "work"), "--out-dir", str(tmp_path / "e"),
+                     "--speeds", "0.81"]) == 2
+        assert f"--work-dir {ro / 'work'}: cannot write there" in capsys.readouterr().err
+    finally:
+        subprocess.run(["umount", str(ro)], check=True)
+    assert not (tmp_path / "e").exists()
+
+
+def test_cli_out_below_a_file_is_refused_before_any_work(tmp_path, capsys):
+    (tmp_path / "file").write_text("")
+    assert main(["optimize", "--out", str(tmp_path / "file" / "o.yaml")]) == 2
+    assert "cannot write there" in capsys.readouterr().err
+
+
+def test_from_study_errors_suggest_the_trial_option_that_exists(tmp_path, capsys, monkeypatch):
+    """A study without a feasible trial says "pass --trial N": optimize has
+    --trial now, and it picks the study's trial (checked before any work)."""
+    import yaml
+
+    from walktune.testing.fake import fake_rollout
+    from walktune.tuning import evaluate
+
+    monkeypatch.setattr(evaluate, "ROLLOUT", fake_rollout)
+    repo = wt.config.repo_configs_dir().parent
+    data = yaml.safe_load((repo / "studies" / "quickstart.yaml").read_text())
+    data.update(name="nofeasible", base_gains=str(repo / "configs" / "gains" / "table2.yaml"), n_trials=3,
+                sampler="random", scenarios=[{"initial": "fig4", "duration": 6}])
+    data["constraints"]["target_speed"] = {"value": 2.5, "tol": 0.01}  # no gait walks 2.5 m/s
+    study = tmp_path / "s.yaml"
+    study.write_text(yaml.safe_dump(data))
+    log = str(tmp_path / "s.log")
+    assert main(["tune", str(study), "--storage", log, "--no-progress"]) == 0
+    capsys.readouterr()
+    out = str(tmp_path / "o.yaml")
+    assert main(["optimize", "--from-study", "nofeasible", "--storage", log, "--out", out]) == 2
+    err = capsys.readouterr().err
+    assert "no feasible trial" in err and "pass --trial N" in err, err
+    assert main(["optimize", "--help"]) == 0
+    assert "--trial N" in capsys.readouterr().out
+    assert main(["optimize", "--from-study", "nofeasible", "--storage", log, "--trial", "99", "--out", out]) == 2
+    assert "--trial = 99: study 'nofeasible' has no trial 99" in capsys.readouterr().err
+
+
+# ---- signals and the time budget: real processes ----------------------------------------
+
+
+def _optimize_process(tmp_path, *args, verbose=True):
+    """`walktune [-v] optimize ARGS --out tmp/o.yaml` as a real process (its own session)."""
+    import subprocess
+    import sys
+
+    return subprocess.Popen([sys.executable, "-m", "walktune.testing.cli", *(["-v"] if verbose else []),
+                             "optimize", *args, "--out",
+                             str(tmp_path / "o.yaml")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+
+
+def _wait_for_line(proc, text, timeout):
+    """Read proc's stderr until a line holds `text` (the lines read so far)."""
+    import selectors
+    import time
+
+    lines, sel, end = [], selectors.DefaultSelector(), time.monotonic() + timeout
+    sel.register(proc.stderr, selectors.EVENT_READ)
+    while time.monotonic() < end:
+        if sel.select(timeout=1.0):
+            line = proc.stderr.readline()
+            if not line:
+                break
+            lines.append(line)
+            if text in line:
+                return lines
+    proc.kill()
+    raise AssertionError(f"no line with {text!r} within {timeout} s: {''.join(lines)[-2000:]}")
+
+
+_GUESS, _BUILD = "the NLP's initial guess", "building IPOPT's problem"
+
+
+@pytest.mark.parametrize("actuation, gains, stage, signame", [
+    ("ideal", "table2", _GUESS, "SIGINT"),
+    ("ideal", "table2", _BUILD, "SIGTERM"),
+    # joints: its IPOPT problem takes 15-30 s to build in one C++ call (and its flows minutes to compile once)
+    pytest.param("joints", "tuned_efficient", _GUESS, "SIGTERM", marks=pytest.mark.slow),
+    pytest.param("joints", "tuned_efficient", _BUILD, "SIGINT", marks=pytest.mark.slow),
+])
+def test_a_signal_while_the_nlp_is_built_ends_optimize_at_once(tmp_path, actuation, gains, stage, signame):
+    """SIGINT / SIGTERM while the NLP's initial guess runs and while CasADi
+    builds IPOPT's problem right after it (both were ignored for over 60 s:
+    the build never returns to Python): the process ends within seconds
+    with 130 / 143, says so in one line, writes nothing and leaves no
+    process behind."""
+    import signal
+    import time
+
+    proc = _optimize_process(tmp_path, "--actuation", actuation, "--gains", gains, "--max-iter", "2")
+    try:
+        _wait_for_line(proc, stage, timeout=1500)
+        if stage == _BUILD:
+            time.sleep(1.0)  # inside the C++ call
+        sent = time.monotonic()
+        proc.send_signal(getattr(signal, signame))
+        _, err = proc.communicate(timeout=60)
+        took = time.monotonic() - sent
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 128 + getattr(signal, signame), err[-2000:]
+    assert took < 10, took
+    assert err.strip().splitlines()[-1] == "walktune: interrupted" and "Traceback" not in err, err[-2000:]
+    assert "KeyboardInterrupt" not in err, err[-2000:]   # no CasADi warning about it either
+    assert not (tmp_path / "o.yaml").exists()
+    import subprocess
+
+    left = subprocess.run(["pgrep", "-s", str(proc.pid)], capture_output=True, text=True).stdout.split()
+    assert left == [], left   # its session (start_new_session) holds no process
+
+
+def test_max_time_bounds_the_whole_command(tmp_path):
+    """--max-time bounded only IPOPT: now the whole command (start gait,
+    compile, guess, IPOPT, verification) ends within it plus one stage's
+    overrun, with one line and nothing written: status 1 when the budget
+    ran out, 2 when it cannot even hold the compile (refused before it)."""
+    import time
+
+    t0 = time.monotonic()
+    proc = _optimize_process(tmp_path, "--actuation", "ideal", "--max-time", "8", verbose=False)
+    out, err = proc.communicate(timeout=300)
+    took = time.monotonic() - t0
+    assert "Traceback" not in err, err[-2000:]
+    if proc.returncode == 2:   # the ideal flows not compiled yet here: refused before the compile
+        assert "--max-time 8: too short for this run: the optimiser's ideal flows must first be compiled" in err
+    else:
+        assert proc.returncode == 1, (out[-2000:], err[-2000:])
+        assert "walktune: error: --max-time 8 s ran out before" in err or "walktune: --max-time 8 s ran out:" in err, err
+        assert "nothing written" in out + err
+    # one stage's overrun: under load an IPOPT iteration of this NLP took 43 s (3 s of CPU)
+    assert took < 8 + 90, took
+    assert not (tmp_path / "o.yaml").exists()
+
+
+def test_the_compile_is_announced_with_its_measured_time_and_refused_when_the_budget_cannot_hold_it(
+        tmp_path, monkeypatch, biped, capsys):
+    """Before compiling the flows one line says how long it takes (the last
+    compile's time here, recorded in the cache) or that they are cached; a
+    --max-time that cannot hold the compile is refused before it starts
+    (nothing compiled, nothing left in the cache folder)."""
+    from walktune.optimize import _compiled, compile_time
+    from walktune.optimize.budget import BudgetTooShort, Deadline
+
+    monkeypatch.setattr(_compiled, "_LOADED", {})   # this process's loaded libraries: none yet
+    _compiled.CompiledFlows.for_variant(biped, "ideal")   # cached by the tests above
+    assert "the optimiser's ideal flows: compiled before, cached in" in capsys.readouterr().err
+
+    monkeypatch.setenv("WALKTUNE_CACHE", str(tmp_path))   # an empty cache: the flows must be compiled
+    monkeypatch.setattr(_compiled, "_LOADED", {})
+    assert compile_time.estimate(tmp_path, "ideal") == (compile_time.FIRST_ESTIMATE["ideal"], False)
+    compile_time.record(tmp_path, "ideal", 123.4)
+    assert compile_time.estimate(tmp_path, "ideal") == (123.4, True)
+    with pytest.raises(BudgetTooShort, match=r"--max-time 5: too short for this run: the optimiser's ideal flows"
+                                             r" must first be compiled for this machine, about 2 min \(the last"
+                                             r" compile here took 123 s\)"):
+        _compiled.CompiledFlows.for_variant(biped, "ideal", deadline=Deadline.after(5))
+    assert sorted(p.name for p in tmp_path.iterdir()) == [compile_time.COMPILE_TIMES]
+    (tmp_path / compile_time.COMPILE_TIMES).write_text("{not json")   # a damaged record: the first estimate
+    assert compile_time.estimate(tmp_path, "ideal") == (compile_time.FIRST_ESTIMATE["ideal"], False)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from walktune.cli._common import positive_float, positive_int
+from walktune.cli._common import positive_float, worker_count
 
 _HELP = "build the speed library (verified gains per target speed) or print its table"
 _DESCRIPTION = (
@@ -32,7 +32,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("library", metavar="LIBRARY.yaml", help="the speed-library file")
     parser.add_argument("--speeds", type=_speeds, default=None, metavar="V,V",
                         help="build only these of the file's speeds, m/s (default: all, nearest first_speed first)")
-    parser.add_argument("--workers", type=positive_int, default=1, metavar="K",
+    parser.add_argument("--workers", type=worker_count, default=1, metavar="K",
                         help="processes for the candidates of a generation and the checks (default: 1)")
     parser.add_argument("--timeout", type=positive_float, default=None, metavar="S",
                         help="start no new study or check after S seconds")
@@ -72,6 +72,14 @@ def run(args: argparse.Namespace) -> int:
         for path in plot_library(lib, args.plot, workers=args.workers):
             print(f"wrote {path}")
         return 0
+    from walktune.config import check_writable
+
+    # before any work: the entries' and the records' folders can be written (or made)
+    for folder, option in ((lib.out_dir, "--out-dir" if args.out_dir is not None else f"{args.library}: out_dir:"),
+                           (lib.work_dir, "--work-dir" if args.work_dir is not None else f"{args.library}: work_dir:")):
+        if folder.exists() and not folder.is_dir():
+            raise ConfigError(f"{option} {folder}: exists and is not a directory")
+        check_writable(folder, option=option, folder=True)
     if args.speeds is not None:
         unknown = [v for v in args.speeds if not any(abs(v - s) < 1e-9 for s in lib.speeds)]
         if unknown:

@@ -27,6 +27,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="start gain file, or a packaged set by name (default: table2, Table II)")
     p.add_argument("--from-study", metavar="NAME", default=None,
                    help="start from a study's best feasible trial instead of --gains")
+    p.add_argument("--trial", type=int, default=None, metavar="N",
+                   help="with --from-study: start from this trial (default: its best feasible one; a study with"
+                        " several objectives needs one)")
     p.add_argument("--storage", metavar="URL", default=None, help="the study storage (with --from-study)")
     p.add_argument("--initial", metavar="NAME", default="fig4",
                    help="start state (configs/initial_states.yaml: fig4, fig5, fig6; default fig4)")
@@ -47,7 +50,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         " previous round's verified gains; stops at the first round without a better verified"
                         " gait (default 1)")
     p.add_argument("--max-time", type=positive_float, default=None, metavar="S",
-                   help="IPOPT's wall-time budget, s (default: none)")
+                   help="wall-time budget of the whole command, s: start gait, compile of the flows (refused at"
+                        " once when its measured time does not fit), initial guess, IPOPT and verification"
+                        " (default: none)")
     p.add_argument("--tol", type=positive_float, default=1e-5, metavar="TOL", help="IPOPT tolerance (default 1e-5)")
     p.add_argument("--step", type=positive_float, default=0.0025, metavar="S",
                    help="RK4 step of the NLP, s (default 0.0025)")
@@ -57,15 +62,39 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+#: m/s: the fastest --speed: the walking limit of this biped, sqrt(g l) for
+#: its 0.88 m leg (Froude number 1), is 2.9 m/s
+MAX_SPEED = 3.0
+#: s: the RK4 step of the NLP: at most a few steps per phase of the
+#: shortest phases (0.1 s) above, an NLP 25 times the default's below
+STEP_RANGE = (1e-4, 0.05)
+
+
 def run(args: argparse.Namespace) -> int:
     import shlex
     from pathlib import Path
 
-    from walktune.config import gains_path, resolve_gains_path
+    from walktune.cli._tuning import check_output_file
+    from walktune.config import gains_path, load_initial_states, resolve_gains_path
     from walktune.errors import ConfigError
+    from walktune.optimize.budget import Deadline
 
-    if Path(args.out).is_dir():
-        raise ConfigError(f"--out {args.out}: is a directory, expected a .yaml file path")
+    deadline = Deadline.after(args.max_time)  # --max-time bounds the whole command, from here
+    # every argument is checked before any work: the output first (a read-only folder
+    # would otherwise discard a verified result after minutes of IPOPT)
+    check_output_file(args.out, "--out")
+    if args.speed > MAX_SPEED:
+        raise ConfigError(f"--speed {args.speed:g}: expected a walking speed of at most {MAX_SPEED:g} m/s (this"
+                          " biped's walking limit, sqrt(g l) with its 0.88 m leg, is 2.9 m/s)")
+    if not STEP_RANGE[0] <= args.step <= STEP_RANGE[1]:
+        raise ConfigError(f"--step {args.step:g}: expected an RK4 step from {STEP_RANGE[0]:g} to"
+                          f" {STEP_RANGE[1]:g} s (default 0.0025)")
+    known = load_initial_states()
+    for option, names in (("--initial", [args.initial]),
+                          ("--verify-initials", [n for n in args.verify_initials.split(",") if n])):
+        for name in names:
+            if name not in known:
+                raise ConfigError(f"{option} {name}: unknown initial state; known: {', '.join(known)}")
     if not 0.0 <= args.speed_tol < args.speed:
         raise ConfigError(f"--speed-tol {args.speed_tol:g}: expected 0 <= tol < --speed {args.speed:g}")
     if args.max_iter < 1:
@@ -74,6 +103,8 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--rounds {args.rounds}: expected a positive number of rounds")
     if args.from_study and args.gains:
         raise ConfigError("--from-study and --gains: give one start, not both")
+    if args.trial is not None and not args.from_study:
+        raise ConfigError(f"--trial {args.trial}: picks a trial of --from-study STUDY; give the study too")
 
     import numpy as np
 
@@ -88,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
         from walktune.tuning.results import load_study, pick_trial, trial_gains
 
         study = load_study(args.from_study, args.storage)
-        trial = pick_trial(study, None)
+        trial = pick_trial(study, args.trial)
         gains, source = trial_gains(study, trial), f"study {args.from_study}, trial {trial.number}"
     else:
         path = str(resolve_gains_path(args.gains))  # a file, or a packaged set by name (default table2)
@@ -120,7 +151,7 @@ def run(args: argparse.Namespace) -> int:
         res = refine(biped=biped, gains=gains, selection=selection, actuation=args.actuation, q0=q0,
                      start_name=args.initial, speed=args.speed, speed_tol=args.speed_tol, objective=args.objective, max_iter=args.max_iter,
                      tol=args.tol, h=args.step, verify_initials=others, progress=progress,
-                     max_time=args.max_time, rounds=args.rounds, round_report=round_report)
+                     deadline=deadline, rounds=args.rounds, round_report=round_report)
     except StartGaitError as exc:
         raise ConfigError(f"--gains {source} from {args.initial}: {exc}") from None
     print(f"IPOPT: {res.status} after {res.iterations} iterations, {res.seconds:.0f} s"
@@ -133,8 +164,10 @@ def run(args: argparse.Namespace) -> int:
           f" (5-10 s), {res.start['cot_stride']:.4f} (last stride); NLP at the start {res.nlp_start_cot:.4f}")
     if res.verification is not None:
         print(res.verification.summary())
+    if res.note:  # what the time budget cut short
+        print(f"walktune: {res.note}", file=sys.stderr)
     if not res.verified:
-        print("no verified gain set: nothing written" + ("" if res.verification else
+        print("no verified gain set: nothing written" + ("" if res.verification or res.note else
               " (no candidate was feasible enough to simulate)"))
         return 1
     sim = res.verification.sim

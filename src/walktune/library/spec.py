@@ -69,6 +69,7 @@ from pathlib import Path
 from typing import Any
 
 from walktune.config import Fields, dump_yaml, load_yaml, write_text_atomic
+from walktune.sim.run_length import MAX_DURATION
 from walktune.errors import ConfigError
 
 __all__ = ["LibrarySpec", "ModelErrorCheck", "PushCheck", "load_library_spec", "speed_label"]
@@ -246,7 +247,8 @@ _PER_SPEED_KEYS = ("sampler", "trials", "max_trials", "candidates", "min_push_ma
                    "refine")
 
 
-def _per_speed(top: Fields, speeds: tuple[float, ...], speed_tol: float, refine: Any) -> dict[float, dict[str, Any]]:
+def _per_speed(top: Fields, speeds: tuple[float, ...], speed_tol: float, refine: Any, *,
+               trials: int) -> dict[float, dict[str, Any]]:
     """The validated per_speed: mapping {speed: {"sampler": {...}, "trials": int, ...}}
     (base_gains resolved against the library file's folder; constraints
     checked again through the generated study, `load_library_spec`)."""
@@ -286,6 +288,12 @@ def _per_speed(top: Fields, speeds: tuple[float, ...], speed_tol: float, refine:
             raise top.error(f"{name}.sampler", "expected a mapping of sampler options", value["sampler"])
         for count in ("trials", "max_trials", "candidates"):
             Fields(value, top.source, top.path(name)).whole(count, default=None)
+        if "max_trials" in value:  # the most this speed runs on to: not below the trials it starts with
+            own = value.get("trials", trials)
+            if value["max_trials"] < own:
+                what = f"{name}.trials" if "trials" in value else "trials_per_speed"
+                raise top.error(f"{name}.max_trials", f"below {what} ({own}): give at least {own}, or leave it"
+                                                      " out", value["max_trials"])
         margin = value.get("min_push_margin", 0.0)
         if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not 0 <= margin < 1e5:
             raise top.error(f"{name}.min_push_margin", "expected a force in N, >= 0", margin)
@@ -316,6 +324,10 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
     trials = top.whole("trials_per_speed")
     from_entry = top.whole("trials_from_entry", default=trials)
     max_trials = top.whole("max_trials", default=None)
+    if max_trials is not None and max_trials < trials:
+        raise top.error("max_trials", f"below trials_per_speed ({trials}): max_trials is the most COMPLETE trials"
+                                      f" a speed's study runs on to; give at least {trials}, or leave it out",
+                        max_trials)
     cons = raw.get("constraints") or {}
     if not isinstance(cons, dict):
         raise top.error("constraints", "expected a mapping", cons)
@@ -334,7 +346,7 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
     pf = _sub(verify, "pushes")
     pf.check_keys(("force", "duration", "sim_duration", "window"))
     pushes = PushCheck(pf.number("force", default=200.0, min=0.0), pf.number("duration", default=0.2, min=1e-3),
-                       pf.number("sim_duration", default=25.0, min=6.0), pf.number("window", default=10.0, min=1.0))
+                       pf.number("sim_duration", default=25.0, min=6.0, max=MAX_DURATION), pf.number("window", default=10.0, min=1.0))
     if pushes.window > pushes.sim_duration - 5.8 - pushes.duration:
         raise pf.error("window", f"must end after the last push (at most {pushes.sim_duration - 6.0:g} s)",
                        pushes.window)
@@ -347,7 +359,7 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
     from walktune.config import load_initial_states
 
     model_error = ModelErrorCheck(draws, mf.number("sigma", default=0.1, min=0.0), seed, walked_min,
-                                  mf.number("duration", default=10.0, min=1.0),
+                                  mf.number("duration", default=10.0, min=1.0, max=MAX_DURATION),
                                   mf.string("initial", default="fig4", choices=list(load_initial_states())))
     order = tuple(sorted(speeds, key=lambda v: (abs(v - first), v)))
     from walktune.library.refine import parse_refine
@@ -358,7 +370,8 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
                        work_dir=Path(top.string("work_dir", default=os.path.join("results", "library"))),
                        out_dir=out_dir, candidates=candidates, pushes=pushes, model_error=model_error,
                        trials_from_entry=from_entry, max_trials=max_trials,
-                       per_speed=_per_speed(top, speeds, tol, refine), refine=refine)
+                       per_speed=_per_speed(top, speeds, tol, refine, trials=trials),
+                       refine=refine)
     import tempfile
 
     from walktune.tuning.spec import load_study_spec

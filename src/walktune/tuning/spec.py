@@ -10,6 +10,8 @@ Layout (every key is checked; unknown keys are errors)::
     n_trials: 48                      # total finished trials wanted
     sampler: tpe                      # tpe | nsga2 | cmaes | random | pycma,
                                       # or {name: tpe, OPTION: VALUE, ...}
+                                      # (options, types, bounds:
+                                      # walktune.tuning.sampler_options)
     storage: null                     # optional; default results/studies.log
     space:                            # see walktune.tuning.space
       k_d2@1: {low: 500, high: 900}
@@ -48,7 +50,6 @@ study's identity; a study without them keeps its former identity.
 from __future__ import annotations
 
 import difflib
-import inspect
 import logging
 import os
 import re
@@ -60,7 +61,9 @@ from typing import Any
 from walktune.config import Fields, load_yaml, load_initial_states
 from walktune.errors import ConfigError
 from walktune.sim.result import Push
+from walktune.sim.run_length import MAX_DURATION
 from walktune.sim.status import Actuation
+from walktune.tuning.sampler_options import SAMPLER_OPTIONS, check_sampler_options
 from walktune.tuning.evaluate import SCORE_NAMES, STABILITY_SCORES, Evaluation, Scenario
 
 _ACTUATIONS = tuple(a.value for a in Actuation)
@@ -68,6 +71,7 @@ from walktune.tuning.space import SearchSpace, load_space
 
 __all__ = [
     "SAMPLERS",
+    "STUDY_KEYS",
     "Constraint",
     "Objective",
     "StudySpec",
@@ -80,12 +84,14 @@ SAMPLERS = ("tpe", "nsga2", "cmaes", "random", "pycma")
 #: Samplers that handle a single objective only.
 SINGLE_OBJECTIVE_SAMPLERS = ("cmaes", "pycma")
 #: Options of the pycma sampler: sigma0 (initial step in the unit box), popsize.
-PYCMA_OPTIONS = ("sigma0", "popsize")
+PYCMA_OPTIONS = tuple(SAMPLER_OPTIONS["pycma"])
 
 _TOP_KEYS = (
     "name", "description", "base_gains", "actuation", "seed", "n_trials", "sampler", "storage",
     "space", "scenarios", "objectives", "constraints",
 )
+#: The top-level keys of a study file (an optimize --space file may be one).
+STUDY_KEYS = _TOP_KEYS
 _SCENARIO_KEYS = ("name", "initial", "duration", "slope", "pushes", "actuation")
 _PUSH_KEYS = ("at", "duration", "force")
 _ALIASES = {"survival": "survival_time", "stability": "stride_spread"}
@@ -226,7 +232,8 @@ def _scenarios(top: Fields, initial_names: list[str]) -> tuple[Scenario, ...]:
         sc = Fields(item, top.source, top.path("scenarios") + f".{i}")
         sc.check_keys(_SCENARIO_KEYS, required=("initial",))
         initial = sc.string("initial", choices=initial_names)
-        duration = sc.number("duration", default=10.0)
+        duration = sc.number("duration", default=10.0, max=MAX_DURATION,
+                             hint="the longest simulated run, `walktune.sim.run_length`")
         if not duration > 0:
             raise sc.error("duration", "must be > 0 s", duration)
         slope = sc.number("slope", default=0.0, min=-30.0, max=30.0)
@@ -338,7 +345,7 @@ def _screen_options(entry: Fields) -> dict[str, Any]:
         if key in entry:
             out[key] = _integer(entry, key, None, minimum)
     if "duration" in entry:
-        out["duration"] = entry.number("duration", min=1e-3)
+        out["duration"] = entry.number("duration", min=1e-3, max=MAX_DURATION)
     if "sigma" in entry:
         out["sigma"] = entry.number("sigma", min=0.0)
     if "early_stop" in entry:
@@ -358,34 +365,14 @@ def _sampler(top: Fields, n_objectives: int) -> tuple[str, dict[str, Any]]:
         name = sf.string("name", choices=SAMPLERS)
         options = {k: v for k, v in sf.data.items() if k != "name"}
     else:
-        sf, name, options = None, top.string("sampler", default="tpe", choices=SAMPLERS), {}
+        name, options = top.string("sampler", default="tpe", choices=SAMPLERS), {}
     if name in SINGLE_OBJECTIVE_SAMPLERS and n_objectives > 1:
         raise ConfigError(
             f"{top.source}: sampler = {name!r}: handles one objective only, the study has {n_objectives};"
             " use nsga2, tpe or random for a Pareto front"
         )
-    allowed = _sampler_option_names(name)
-    for key in options:
-        if key not in allowed:
-            raise ConfigError(
-                f"{top.source}: sampler.{key}: unknown option of the {name} sampler"
-                f" (allowed: {', '.join(allowed) or 'none'})"
-            )
-    if sf is not None and name == "pycma":
-        if "sigma0" in options:
-            sf.number("sigma0", min=1e-6, max=1.0)
-        if "popsize" in options:
-            _integer(sf, "popsize", None, 2)
-    return name, options
-
-
-def _sampler_option_names(name: str) -> tuple[str, ...]:
-    if name == "pycma":
-        return PYCMA_OPTIONS
-    from walktune.tuning.samplers import optuna_sampler_class
-
-    params = inspect.signature(optuna_sampler_class(name)).parameters
-    return tuple(p for p in params if p not in ("seed", "constraints_func", "self"))
+    # each option declared with its type and bounds (`walktune.tuning.sampler_options`)
+    return name, check_sampler_options(name, options, source=top.source)
 
 
 def load_study_spec(path: str | os.PathLike) -> StudySpec:
