@@ -11,7 +11,7 @@
 # The same study with CMA-ES: studies/efficient_walking_cmaes.yaml.
 name: efficient_walking
 description: TPE; min cot_positive at 0.81 +- 0.05 m/s, walking from fig4/5/6 and recovering from +-200 N pushes
-base_gains: ../configs/gains/table2.yaml   # relative to this file's folder
+base_gains: table2                      # the packaged Table II (or a file, relative to this file's folder)
 actuation: joints
 seed: 2009
 n_trials: 600
@@ -41,5 +41,5 @@ objectives:
 constraints:
   target_speed: {value: 0.81, tol: 0.05}   # m/s: mean of |v - 0.81| over the scenarios (a fall counts as 0 m/s)
   survival_time: {min: 1.0}                # every scenario walks the whole 10 s
-  stability: {max: 0.5}                    # a limit cycle: mean change of the state between successive
+  stride_spread: {max: 0.5}                # a limit cycle: mean change of the state between successive
                                            # heel strikes of the same leg over 5-10 s (Table II, ideal: 0.002)

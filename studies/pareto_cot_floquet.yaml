@@ -17,7 +17,7 @@
 #       --mark "CMA-ES best (tuned_efficient)=configs/gains/tuned_efficient.yaml"
 name: pareto_cot_floquet
 description: NSGA-II; min cot_positive, min floquet_max at 0.81 +- 0.03 m/s in joints, walking from fig4/5/6
-base_gains: ../configs/gains/tuned_efficient.yaml   # relative to this file's folder
+base_gains: tuned_efficient             # the packaged set (or a file, relative to this file's folder)
 actuation: joints
 seed: 11
 n_trials: 48

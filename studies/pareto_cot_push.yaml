@@ -16,7 +16,7 @@
 #       --mark "CMA-ES best (tuned_efficient)=configs/gains/tuned_efficient.yaml"
 name: pareto_cot_push
 description: NSGA-II; min cot_positive, max push_margin at 0.81 +- 0.03 m/s in joints, walking from fig4/5/6
-base_gains: ../configs/gains/tuned_efficient.yaml   # relative to this file's folder
+base_gains: tuned_efficient             # the packaged set (or a file, relative to this file's folder)
 actuation: joints
 seed: 10
 n_trials: 48

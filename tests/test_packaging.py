@@ -12,12 +12,14 @@ import pytest
 
 from walktune.config import (
     DEFAULT_GAINS,
+    REPO_COPIES,
     data_file,
     gains_path,
     load_initial_states,
     packaged_gain_names,
-    repo_configs_dir,
+    packaged_study_names,
     resolve_gains_path,
+    resolve_study_path,
 )
 from walktune.errors import ConfigError
 
@@ -25,20 +27,39 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _files(folder: Path) -> dict[str, bytes]:
-    """The YAML files under folder; not configs/gains/speeds/, the speed library's built entries (no package data)."""
-    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*.yaml"))
-            if not p.relative_to(folder).as_posix().startswith("gains/speeds/")}
+    """The YAML files under folder (any depth), by their relative path."""
+    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*.yaml"))}
 
 
-def test_configs_are_the_package_data():
-    """configs/ (what users read and copy) and walktune/data (what the code reads) are the same files."""
-    packaged, configs = _files(data_file()), _files(repo_configs_dir())
-    assert sorted(packaged) == sorted(configs) == [
-        "biped.yaml", "gains/optimized_ideal.yaml", "gains/optimized_joints.yaml", "gains/table2.yaml",
-        "gains/table2_fast.yaml", "gains/table2_slow.yaml", "gains/table3.yaml", "gains/tuned_efficient.yaml",
-        "initial_states.yaml"]
-    for name in packaged:
-        assert packaged[name] == configs[name], f"configs/{name} differs from src/walktune/data/{name}"
+def _mirrored() -> dict[str, tuple[Path, Path]]:
+    """{package-relative name: (packaged file, repository copy)} of every file REPO_COPIES mirrors, and the
+    repository files under a mirrored folder that have no packaged twin (packaged file None)."""
+    out: dict[str, tuple[Path | None, Path]] = {}
+    package = data_file().parent
+    for packaged, repo in REPO_COPIES:
+        src, dst = package / packaged, ROOT / repo
+        if src.is_file() or dst.is_file():
+            out[packaged] = (src, dst)
+            continue
+        for name in sorted(set(_files(src)) | set(_files(dst))):
+            out[f"{packaged}/{name}"] = (src / name, dst / name)
+    return out
+
+
+def test_repository_copies_are_the_package_data():
+    """configs/ and studies/ (what users read, copy and the README names) and walktune/data (what the code
+    reads) are the same files, byte for byte: one is never edited without the other."""
+    pairs = _mirrored()
+    assert {"data/biped.yaml", "data/initial_states.yaml", "data/gains/table2.yaml", "data/gains/speeds/v0.81.yaml",
+            "data/studies/quickstart.yaml", "data/studies/efficient_walking_cmaes.yaml"} <= set(pairs)
+    assert len([n for n in pairs if n.startswith("data/gains/speeds/")]) == 8
+    assert len([n for n in pairs if n.startswith("data/studies/")]) == len(list((ROOT / "studies").glob("*.yaml")))
+    for name, (packaged, repo) in pairs.items():
+        rel = repo.relative_to(ROOT)
+        assert packaged.is_file(), f"{rel} has no packaged copy: cp {rel} src/walktune/{name}"
+        assert repo.is_file(), f"src/walktune/{name} has no repository copy: cp src/walktune/{name} {rel}"
+        assert packaged.read_bytes() == repo.read_bytes(), (
+            f"{rel} differs from src/walktune/{name}: edit one, then copy it over the other")
 
 
 def test_package_data_is_declared_in_pyproject():
@@ -60,24 +81,38 @@ def test_packaged_biped_is_table_one():
     assert BipedParams.from_yaml(data_file("biped.yaml")) == BipedParams()
 
 
+_GAIN_NAMES = ("optimized_ideal, optimized_joints, table2, table2_fast, table2_slow, table3, tuned_efficient, v0.60,"
+               " v0.70, v0.80, v0.81, v0.90, v1.00, v1.10, v1.20")
+
+
 def test_defaults_are_read_from_the_package():
-    assert resolve_gains_path(None) == gains_path(DEFAULT_GAINS) == data_file("gains", "table2.yaml")
+    assert DEFAULT_GAINS == "v0.81"
+    assert resolve_gains_path(None) == gains_path(DEFAULT_GAINS) == data_file("gains", "speeds", "v0.81.yaml")
     assert list(load_initial_states()) == ["fig4", "fig5", "fig6"]
-    assert packaged_gain_names() == ["optimized_ideal", "optimized_joints", "table2", "table2_fast", "table2_slow",
-                                     "table3", "tuned_efficient"]
+    assert ", ".join(packaged_gain_names()) == _GAIN_NAMES
+    assert {"quickstart", "efficient_walking", "efficient_walking_cmaes", "pareto_cot_floquet"} <= set(
+        packaged_study_names())
 
 
 def test_bare_gain_names(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert resolve_gains_path("table3") == data_file("gains", "table3.yaml")
+    assert resolve_gains_path("v0.81") == data_file("gains", "speeds", "v0.81.yaml")
     assert resolve_gains_path("configs/gains/x.yaml") == Path("configs/gains/x.yaml")  # a path: itself
     assert resolve_gains_path("mine.yaml") == Path("mine.yaml")
     (tmp_path / "table3").write_text("th_b: 1\n")  # a file of that name here wins
     assert resolve_gains_path("table3") == Path("table3")
-    with pytest.raises(ConfigError, match=r"^--gains 'tabel2': no such file, and not a packaged gain set "
-                                          r"\(optimized_ideal, optimized_joints, table2, table2_fast, table2_slow, "
-                                          r"table3, tuned_efficient\)$"):
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "table2").write_text("th_b: 1\n")  # ... and in the folder relative paths are read from
+    assert resolve_gains_path("table2", folder=tmp_path / "sub") == tmp_path / "sub" / "table2"
+    assert resolve_gains_path("table2", folder=tmp_path) == data_file("gains", "table2.yaml")
+    with pytest.raises(ConfigError, match=rf"^--gains 'tabel2': no such file, and not a packaged gain set "
+                                          rf"\({_GAIN_NAMES}\)$"):
         resolve_gains_path("tabel2")
+    assert resolve_study_path("quickstart") == data_file("studies", "quickstart.yaml")
+    with pytest.raises(ConfigError, match=r"^STUDY 'quickstrat': no such file, and not a packaged study "
+                                          r"\(efficient_walking, efficient_walking_cmaes, .*quickstart.*\)$"):
+        resolve_study_path("quickstrat")
 
 
 def test_cli_takes_a_bare_gain_name(tmp_path, monkeypatch, capsys):

@@ -26,7 +26,7 @@ __all__ = ["main", "build_parser", "SUBCOMMANDS"]
 # subcommand silently left out.
 # Every listed module is imported for `walktune --help`: keep heavy imports
 # (numpy, casadi, optuna, matplotlib, the simulator) inside the run function.
-SUBCOMMANDS = ("simulate", "animate", "tune", "studies", "best", "export", "compare", "reproduce", "push", "uncertainty",
+SUBCOMMANDS = ("init", "simulate", "animate", "tune", "studies", "best", "export", "compare", "reproduce", "push", "uncertainty",
                "sweep", "stability", "storage", "optimize", "pareto", "library")
 
 _DESCRIPTION = (

@@ -75,13 +75,15 @@ def resolve_study(arg: str, storage: str | None) -> tuple[str, str | None]:
     return arg, storage
 
 
-def load_gain_argument(arg: str, storage: str | None) -> tuple[str, Any]:
-    """A GAINS argument: a gain file, or study:NAME[#TRIAL] read from the storage
-    (the best feasible trial, or trial TRIAL) -> (label, Gains)."""
+def load_gain_argument(arg: str, storage: str | None, *, option: str = "GAINS") -> tuple[str, Any]:
+    """A GAINS argument: a gain file, a packaged set by name (table2, v0.81), or
+    study:NAME[#TRIAL] read from the storage (the best feasible trial, or
+    trial TRIAL) -> (label, Gains)."""
     if not arg.startswith("study:"):
+        from walktune.config import resolve_gains_path
         from walktune.controller.gains import Gains
 
-        return Path(arg).stem, Gains.from_yaml(arg)
+        return Path(arg).stem, Gains.from_yaml(resolve_gains_path(arg, option=option))
     from walktune.errors import ConfigError
     from walktune.tuning.results import load_study, pick_trial, trial_gains
 

@@ -49,6 +49,7 @@ def _fmt(values) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from walktune.cli._tuning import resolve_study
+    from walktune.config import resolve_gains_path
     from walktune.controller.gains import Gains
     from walktune.errors import ConfigError
     from walktune.tuning.pareto import evaluate_mark, mark_scenarios, pareto_front, plot_front
@@ -62,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
     gains = []
     for label, path, mode, start in args.mark:  # check and load every mark before running any
         mark_scenarios(study, start=start, label=label)
-        gains.append((label, path, mode, start, Gains.from_yaml(path)))
+        gains.append((label, path, mode, start, Gains.from_yaml(resolve_gains_path(path, option="--mark"))))
     marks = [evaluate_mark(study, g, label=label, source=path, actuation=mode, start=start)
              for label, path, mode, start, g in gains]
     objectives = ", ".join(f"{d} {m}" for m, d in zip(front.metrics, front.directions))

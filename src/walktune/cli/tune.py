@@ -22,7 +22,8 @@ _DESCRIPTION = (
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `tune` subcommand."""
     parser = subparsers.add_parser("tune", help=_HELP, description=_DESCRIPTION)
-    parser.add_argument("study", metavar="STUDY.yaml", help="the study file")
+    parser.add_argument("study", metavar="STUDY.yaml", help="the study file, or the name of a packaged study ("
+                        "quickstart, efficient_walking_cmaes, ...; `walktune init DIR` copies them)")
     parser.add_argument("--n-trials", type=positive_int, default=None, metavar="N",
                         help="total number of complete trials wanted (default: the study's n_trials)")
     parser.add_argument("--workers", type=positive_int, default=1, metavar="K",
@@ -33,8 +34,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--export", metavar="FILE.yaml", default=None,
                         help="then write the best trial's complete gain file (with provenance) to FILE.yaml")
     parser.add_argument("--compare-with", metavar="GAINS.yaml", action="append", default=[],
-                        help="then compare the best trial with this gain file on the study's scenarios"
-                             " (repeatable)")
+                        help="then compare the best trial with this gain file (or packaged set: table2, v0.81)"
+                             " on the study's scenarios (repeatable)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
 
@@ -44,14 +45,15 @@ def run(args: argparse.Namespace) -> int:
     import sys
 
     from walktune import interrupt
-    from walktune.cli._tuning import check_output_file
-    from walktune.controller.gains import Gains
+    from walktune.cli._tuning import check_output_file, load_gain_argument
+    from walktune.config import resolve_study_path
     from walktune.tuning.results import export_trial, load_study, pick_trial, trial_gains
     from walktune.tuning.spec import load_study_spec
     from walktune.tuning.study import run_study
 
-    spec = load_study_spec(args.study)
-    others = [(Path(p).stem, Gains.from_yaml(p)) for p in args.compare_with]  # bad files fail before the run
+    spec = load_study_spec(resolve_study_path(args.study))  # a file, or a packaged study by name
+    # bad files fail before the run; a packaged set by name (table2) is a file too
+    others = [load_gain_argument(p, None, option="--compare-with") for p in args.compare_with]
     if args.export is not None:
         check_output_file(args.export, "--export")
     storage = args.storage if args.storage is not None else spec.storage

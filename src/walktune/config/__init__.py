@@ -7,8 +7,9 @@
 - `atomic_write`, `write_text_atomic`: files that are never half-written;
   `check_writable`: an output path checked before any work.
 - `finite_or_none`: the lenient reading of a result number (NaN, inf -> None).
-- `data_file`, `gains_path`, `resolve_gains_path`, `DEFAULT_GAINS`: the
-  packaged defaults (walktune/data, read with importlib.resources);
+- `data_file`, `gains_path`, `resolve_gains_path`, `resolve_study_path`,
+  `DEFAULT_GAINS`: the packaged defaults, gain sets and studies
+  (walktune/data, read with importlib.resources), usable by name;
   `repo_configs_dir()`: the repository's configs/ folder (their user copies).
 - `load_initial_states`, `InitialStateSpec`: the paper's initial states.
 """
@@ -32,17 +33,23 @@ from walktune.config.initial_states import (
 )
 from walktune.config.paths import (
     DEFAULT_GAINS,
+    REPO_COPIES,
     data_file,
     gains_path,
+    is_bare_name,
     packaged_gain_names,
+    packaged_study_names,
     repo_configs_dir,
+    repo_root,
     resolve_gains_path,
+    resolve_study_path,
 )
 
 __all__ = [
     "CONTACT_POINTS",
     "DEFAULT_GAINS",
     "NONNEGATIVE_HINT",
+    "REPO_COPIES",
     "Fields",
     "InitialStateSpec",
     "atomic_write",
@@ -54,13 +61,17 @@ __all__ = [
     "field_path",
     "finite_or_none",
     "gains_path",
+    "is_bare_name",
     "load_initial_state_file",
     "load_initial_states",
     "load_yaml",
     "packaged_gain_names",
+    "packaged_study_names",
     "parse_yaml",
     "repo_configs_dir",
+    "repo_root",
     "resolve_gains_path",
+    "resolve_study_path",
     "show_value",
     "to_number",
     "write_text_atomic",

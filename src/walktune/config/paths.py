@@ -1,15 +1,20 @@
-"""Where walktune's files are: the packaged defaults and the repository's configs/.
+"""Where walktune's files are: the packaged defaults and the repository's configs/ and studies/.
 
-The defaults (the Table I biped, the paper's initial states, the gain sets
-of Tables II-III and the tuned set) ship inside the package, in
-`walktune/data/`, and are read through `importlib.resources`, so that an
-installed wheel has them (`data_file`). The repository's `configs/` folder
-holds the same files for users to read and copy (the README's commands name
-configs/gains/table2.yaml); tests/test_packaging.py checks that the two are
-identical, so edit both together.
+The defaults ship inside the package, in `walktune/data/`, and are read
+through `importlib.resources`, so that an installed wheel has them
+(`data_file`): the Table I biped, the paper's initial states, the gain sets
+(Tables II-III, the tuned and optimised sets in `gains/`, the speed library's
+entries in `gains/speeds/`) and the study files (`studies/`). The
+repository's `configs/` and `studies/` folders hold the same files for users
+to read and copy (the README's commands name configs/gains/table2.yaml and
+studies/quickstart.yaml). They are byte-identical copies, never edited
+apart: tests/test_packaging.py fails on any difference and prints the `cp`
+that syncs them (`REPO_COPIES` says which folder mirrors which).
 
-`resolve_gains_path` is the one place the default gain file and the bare
-gain-set names (`--gains table2`) are resolved.
+Packaged files are usable by name wherever a file is taken: a gain set by
+its file stem (``table2``, ``tuned_efficient``, ``v0.81``; `resolve_gains_path`)
+and a study by its file stem (``quickstart``; `resolve_study_path`). An
+unknown name is one ConfigError line listing the known ones.
 """
 from __future__ import annotations
 
@@ -21,15 +26,30 @@ from walktune.errors import ConfigError
 
 __all__ = [
     "DEFAULT_GAINS",
+    "REPO_COPIES",
     "data_file",
     "gains_path",
+    "is_bare_name",
     "packaged_gain_names",
+    "packaged_study_names",
     "resolve_gains_path",
+    "resolve_study_path",
     "repo_configs_dir",
+    "repo_root",
 ]
 
-#: The gain set used when none is given: the paper's Table II (Fig. 4).
-DEFAULT_GAINS = "table2"
+#: The gain set used when none is given: the speed library's 0.81 m/s entry,
+#: which walks in the default `joints` mode from fig4, fig5 and fig6 (Table II
+#: falls there at 4.59 s; it walks in `ideal`).
+DEFAULT_GAINS = "v0.81"
+
+#: The packaged folders and the repository folders that mirror them
+#: (package-relative, repository-relative); the repository's copies are the
+#: ones the README names, the package's the ones the code reads.
+REPO_COPIES = (("data/biped.yaml", "configs/biped.yaml"),
+               ("data/initial_states.yaml", "configs/initial_states.yaml"),
+               ("data/gains", "configs/gains"),
+               ("data/studies", "studies"))
 
 
 def data_file(*parts: str) -> Path:
@@ -41,34 +61,78 @@ def data_file(*parts: str) -> Path:
     return Path(os.fspath(resources.files("walktune").joinpath("data", *parts)))
 
 
+def _packaged_gain_files() -> dict[str, Path]:
+    """name -> file of every packaged gain set: data/gains/*.yaml and the speed library's data/gains/speeds/*.yaml."""
+    files = sorted(data_file("gains").glob("*.yaml")) + sorted(data_file("gains", "speeds").glob("*.yaml"))
+    return {p.stem: p for p in files}
+
+
 def packaged_gain_names() -> list[str]:
-    """The names of the packaged gain sets (file stems of data/gains), sorted."""
-    return sorted(p.stem for p in data_file("gains").glob("*.yaml"))
+    """The names of the packaged gain sets (file stems of data/gains and data/gains/speeds), sorted."""
+    return sorted(_packaged_gain_files())
+
+
+def packaged_study_names() -> list[str]:
+    """The names of the packaged study files (file stems of data/studies), sorted."""
+    return sorted(p.stem for p in data_file("studies").glob("*.yaml"))
 
 
 def gains_path(name: str = DEFAULT_GAINS) -> Path:
-    """The packaged gain file of a named set ('table2', 'table3', ...)."""
-    return data_file("gains", f"{name}.yaml")
+    """The packaged gain file of a named set ('table2', 'table3', 'v0.81', ...)."""
+    found = _packaged_gain_files().get(name)
+    return found if found is not None else data_file("gains", f"{name}.yaml")
 
 
-def resolve_gains_path(spec: str | os.PathLike | None) -> Path:
-    """The gain file a command-line --gains names.
+def is_bare_name(text: str) -> bool:
+    """A name, not a path: no folder and no .yaml/.yml ending (``table2``, ``v0.81``)."""
+    return os.sep not in text and "/" not in text and not text.endswith((".yaml", ".yml"))
 
-    None: the packaged Table II. A bare name without a folder or a .yaml/.yml
-    ending that is not a file here (``table2``, ``table3``, ``table2_fast``,
-    ``tuned_efficient``): the packaged set of that name (an unknown one is a
-    ConfigError listing the known ones). Anything else: that file.
+
+def resolve_gains_path(spec: str | os.PathLike | None, *, option: str = "--gains",
+                       folder: str | os.PathLike | None = None) -> Path:
+    """The gain file that a command-line argument or a file's field names.
+
+    None: the packaged default (DEFAULT_GAINS). A file (relative paths read
+    from `folder` when given, e.g. a study file's folder, else the working
+    directory): that file. A bare name (`is_bare_name`) that is not a file
+    there: the packaged set of that name; an unknown one is a ConfigError
+    "OPTION 'NAME': no such file, and not a packaged gain set (NAMES)".
+    Any other path is returned as given (the loader says it is missing).
     """
     if spec is None:
         return gains_path(DEFAULT_GAINS)
     text = os.fspath(spec)
-    bare = os.sep not in text and "/" not in text and not text.endswith((".yaml", ".yml"))
-    if not bare or Path(text).is_file():
-        return Path(text)
-    known = packaged_gain_names()
+    path = Path(text)
+    if folder is not None and not path.is_absolute():
+        path = Path(os.path.normpath(Path(folder) / path))
+    if not is_bare_name(text) or path.is_file():
+        return path
+    known = _packaged_gain_files()
     if text not in known:
-        raise ConfigError(f"--gains {text!r}: no such file, and not a packaged gain set ({', '.join(known)})")
-    return gains_path(text)
+        raise ConfigError(f"{option} {text!r}: no such file, and not a packaged gain set ({', '.join(sorted(known))})")
+    return known[text]
+
+
+def resolve_study_path(spec: str | os.PathLike, *, option: str = "STUDY") -> Path:
+    """The study file a command-line argument names: a file, or a packaged
+    study by name (``quickstart``; `is_bare_name` and not a file here). An
+    unknown name is a ConfigError listing the packaged ones."""
+    text = os.fspath(spec)
+    if not is_bare_name(text) or Path(text).is_file():
+        return Path(text)
+    known = packaged_study_names()
+    if text not in known:
+        raise ConfigError(f"{option} {text!r}: no such file, and not a packaged study ({', '.join(known)})")
+    return data_file("studies", f"{text}.yaml")
+
+
+def repo_root() -> Path | None:
+    """The checkout this walktune runs from (the parent holding pyproject.toml,
+    configs/ and studies/), or None for an installed wheel."""
+    for parent in Path(__file__).resolve().parents:
+        if (parent / "pyproject.toml").is_file() and (parent / "configs").is_dir():
+            return parent
+    return None
 
 
 def repo_configs_dir() -> Path:

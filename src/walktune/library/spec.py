@@ -68,7 +68,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from walktune.config import Fields, dump_yaml, load_yaml, write_text_atomic
+from walktune.config import Fields, dump_yaml, load_yaml, resolve_gains_path, write_text_atomic
 from walktune.errors import ConfigError
 
 __all__ = ["LibrarySpec", "ModelErrorCheck", "PushCheck", "load_library_spec", "speed_label"]
@@ -242,6 +242,11 @@ def _sub(fields: Fields, key: str) -> Fields:
     return fields.mapping(key) if key in fields else Fields({}, fields.source, fields.path(key))
 
 
+def _gain_file(given: str, option: str, source: str) -> Path:
+    """A base_gains value: a gain file relative to the library file's folder, or a packaged set by name."""
+    return resolve_gains_path(given, option=option, folder=Path(source).parent)
+
+
 _PER_SPEED_KEYS = ("sampler", "trials", "max_trials", "candidates", "min_push_margin", "constraints", "base_gains",
                    "refine")
 
@@ -278,7 +283,7 @@ def _per_speed(top: Fields, speeds: tuple[float, ...], speed_tol: float, refine:
             given = value["base_gains"]
             if not isinstance(given, str) or not given:
                 raise top.error(f"{name}.base_gains", "expected a gain file path", given)
-            resolved = given if os.path.isabs(given) else os.path.normpath(Path(top.source).parent / given)
+            resolved = os.fspath(_gain_file(given, f"{top.source}: {top.path(name)}.base_gains", top.source))
             if not Path(resolved).is_file():
                 raise top.error(f"{name}.base_gains", f"file not found (looked for {resolved})", given)
             value["base_gains"] = resolved
@@ -323,7 +328,7 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
         raise top.error("constraints.target_speed", "set by the library for each speed (use speed_tol:)")
     template = {k: copy.deepcopy(raw[k]) for k in _STUDY_KEYS if k in raw}
     base = Path(top.string("base_gains"))
-    template["base_gains"] = os.fspath(base) if base.is_absolute() else os.path.normpath(Path(source).parent / base)
+    template["base_gains"] = os.fspath(_gain_file(os.fspath(base), f"{source}: base_gains", source))
     if not Path(template["base_gains"]).is_file():
         raise top.error("base_gains", f"file not found (looked for {template['base_gains']})", str(base))
     out = Path(top.string("out_dir", default="../configs/gains/speeds"))

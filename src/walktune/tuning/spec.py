@@ -4,7 +4,8 @@ Layout (every key is checked; unknown keys are errors)::
 
     name: quickstart                  # the study's name in its storage
     description: ...                  # optional
-    base_gains: ../configs/gains/table2.yaml   # relative to THIS file's folder
+    base_gains: table2                # a packaged set by name, or a gain file
+                                      # (relative to THIS file's folder)
     actuation: joints                 # joints (default) | ideal
     seed: 1                           # default 0
     n_trials: 48                      # total finished trials wanted
@@ -56,7 +57,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from walktune.config import Fields, load_yaml, load_initial_states
+from walktune.config import Fields, load_initial_states, load_yaml, resolve_gains_path
 from walktune.errors import ConfigError
 from walktune.sim.result import Push
 from walktune.sim.status import Actuation
@@ -398,9 +399,10 @@ def load_study_spec(path: str | os.PathLike) -> StudySpec:
     from walktune.controller.gains import Gains
 
     base_raw = top.string("base_gains")
-    base_path = Path(base_raw)
-    if not base_path.is_absolute():
-        base_path = Path(os.path.normpath(Path(source).parent / base_path))
+    try:  # a file (relative to the study file's folder) or a packaged set by name (table2)
+        base_path = resolve_gains_path(base_raw, option="base_gains", folder=Path(source).parent)
+    except ConfigError as exc:
+        raise ConfigError(f"{source}: {exc}") from None
     if not base_path.is_file():
         raise top.error("base_gains", f"file not found (looked for {os.fspath(base_path)}; relative paths"
                                       " are read from the study file's folder)", base_raw)
