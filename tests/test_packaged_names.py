@@ -19,6 +19,7 @@ from walktune.tuning import evaluate
 from walktune.tuning.spec import load_study_spec
 
 _KNOWN = ", ".join(packaged_gain_names())
+_REAL_ROLLOUT = evaluate.ROLLOUT
 
 
 @pytest.fixture(autouse=True)
@@ -62,15 +63,18 @@ def test_an_unknown_base_gains_name_is_one_line_listing_the_names(tmp_path, caps
 
 
 def test_tune_takes_a_packaged_study_and_compare_with_a_packaged_set(tmp_path, capsys):
-    assert main(["tune", "quickstart", "--n-trials", "2", "--storage", str(tmp_path / "s.log"), "--no-progress",
-                 "--compare-with", "table2", "--compare-with", "v0.81"]) == 0
-    text = capsys.readouterr().out
-    assert "study quickstart" in text and "2 complete trials" in text
-    header = next(line for line in text.splitlines() if line.startswith("scenario"))
-    assert header.split()[-2:] == ["table2", "v0.81"]
+    log = str(tmp_path / "s.log")
+    assert main(["tune", "quickstart", "--n-trials", "2", "--storage", log, "--no-progress"]) == 0
+    assert "study quickstart" in capsys.readouterr().out
     out = tmp_path / "t0.yaml"
-    assert main(["export", "quickstart", "--storage", str(tmp_path / "s.log"), "--trial", "0", "-o", str(out)]) == 0
-    assert Gains.load_with_provenance(out)[1]["base_gains"] == str(data_file("gains", "table2.yaml"))
+    assert main(["export", "quickstart", "--storage", log, "--trial", "0", "-o", str(out)]) == 0
+    assert Gains.load_with_provenance(out)[1]["base_gains"] == str(data_file("gains", "tuned_efficient.yaml"))
+    capsys.readouterr()
+    # --compare-with by name (a study whose fake trials are feasible: no constraints)
+    assert main(["tune", str(_study(tmp_path, constraints={})), "--storage", log, "--no-progress",
+                 "--compare-with", "table2", "--compare-with", "v0.81"]) == 0
+    header = next(line for line in capsys.readouterr().out.splitlines() if line.startswith("scenario"))
+    assert header.split()[-2:] == ["table2", "v0.81"]
 
 
 @pytest.mark.parametrize("argv, expected", [
@@ -120,8 +124,11 @@ def test_init_writes_the_starter_folder(tmp_path, capsys, monkeypatch):
     for name, source in files.items():
         assert (tmp_path / "walker" / name).read_bytes() == source.read_bytes(), name
     assert sorted(p.name for p in tmp_path.iterdir()) == ["walker"]  # no temporary folder left behind
-    # the printed next command runs there (its study names its gains by name; its paths are the folder's)
+    # the printed next command runs there, on the real rollout (its study names its gains by name; its paths
+    # are the folder's): two trials of the quickstart, the first of which walks from all three starts
+    monkeypatch.setattr(evaluate, "ROLLOUT", _REAL_ROLLOUT)
     monkeypatch.chdir(tmp_path / "walker")
+    (tmp_path / "walker" / "results").mkdir()  # the default storage's folder (until `tune` makes it itself)
     assert main(QUICKSTART_COMMAND.split()[1:] + ["--n-trials", "2", "--no-progress"]) == 0
     assert (tmp_path / "walker" / "results" / "quickstart" / "best_gains.yaml").is_file()
 

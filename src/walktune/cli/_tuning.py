@@ -83,7 +83,8 @@ def load_gain_argument(arg: str, storage: str | None, *, option: str = "GAINS") 
         from walktune.config import resolve_gains_path
         from walktune.controller.gains import Gains
 
-        return Path(arg).stem, Gains.from_yaml(resolve_gains_path(arg, option=option))
+        path = resolve_gains_path(arg, option=option)
+        return path.stem, Gains.from_yaml(path)
     from walktune.errors import ConfigError
     from walktune.tuning.results import load_study, pick_trial, trial_gains
 
