@@ -199,7 +199,7 @@ def test_run_inputs_convert_units():
     args = parser.parse_args(["--slope", "5", "--push", "5.1:0.2:200", "--initial", "fig5", "--dt", "0.002"])
     inputs = _common.load_run_inputs(args)
     assert inputs.slope == pytest.approx(math.radians(5))
-    assert inputs.gains.name == "table2" and inputs.gains_path.name == "table2.yaml"  # the default gains
+    assert inputs.gains.name == "speed_library_v0.81" and inputs.gains_path.name == "v0.81.yaml"  # the default gains
     assert inputs.initial.name == "fig5" and inputs.pushes == ((5.1, 0.2, 200.0, 0.0),)
     assert inputs.duration == 10.0 and inputs.dt == 0.002 and inputs.actuation == "joints"
 
@@ -245,3 +245,26 @@ def test_simulate_end_to_end_json_and_out(capsys, tmp_path):
         assert traj["t"][-1] == pytest.approx(data["t_end"])
     assert (out_dir / "stick_figure.png").read_bytes()[:4] == b"\x89PNG"
     assert (out_dir / "gains.yaml").is_file()
+
+
+def test_the_default_walk_walks_and_a_fall_says_what_to_try(tmp_path, monkeypatch, capsys):
+    """`walktune simulate` with no options walks (the library's v0.81 in joints, 10 s from fig4); Table II in
+    joints falls there, and one stderr line says what to try (stdout stays the metrics, e.g. JSON)."""
+    import json
+
+    from walktune.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["simulate", "--json"]) == 0
+    captured = capsys.readouterr()
+    metrics = json.loads(captured.out)
+    assert metrics["status"] == "walking" and metrics["t_end"] == 10.0 and 0.77 < metrics["speed"] < 0.83
+    assert captured.err == ""
+    assert main(["simulate", "--gains", "table2", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["status"] == "fell"
+    assert captured.err == ("walktune: hint: table2 from fig4 in joints: fell: try --actuation ideal (where the paper's"
+                            " gains walk), or a gain set tuned for joints: --gains v0.81 (the speed library's 0.81"
+                            " m/s entry; v0.60 ... v1.20) or --gains tuned_efficient\n")
+    assert main(["simulate", "--gains", "table2", "--actuation", "ideal", "--duration", "3"]) == 0
+    assert capsys.readouterr().err == ""

@@ -123,8 +123,9 @@ def push_spec(text: str) -> tuple[float, float, float, float]:
 def _add_gains_and_initial(parser: argparse.ArgumentParser) -> None:
     """--gains and --initial (the gait and its start), for both argument sets below."""
     parser.add_argument("--gains", metavar="YAML", default=None,
-                        help="gain file, or the name of a packaged set such as table3 (default: table2,"
-                             " the paper's Table II)")
+                        help="gain file, or the name of a packaged set: table2 (the paper's Table II; walks in"
+                             " ideal), table3, tuned_efficient, v0.60 ... v1.20 (the speed library) (default:"
+                             " v0.81, the library's 0.81 m/s gait, which walks in joints)")
     parser.add_argument("--initial", metavar="NAME|YAML", default="fig4",
                         help="initial state: a name from configs/initial_states.yaml (fig4, fig5, fig6)"
                              " or a YAML file with q: (default: fig4)")

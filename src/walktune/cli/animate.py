@@ -57,6 +57,7 @@ def animate_result(biped, result, inputs: RunInputs, path: Path, fps: int, title
 
 def run(args: argparse.Namespace) -> int:
     """Validate, simulate, render; returns the exit status."""
+    from walktune.cli._hints import print_fall_hint
     from walktune.cli.simulate import rollout
 
     inputs = load_run_inputs(args)
@@ -64,4 +65,5 @@ def run(args: argparse.Namespace) -> int:
     biped, result = rollout(inputs)
     print(animate_result(biped, result, inputs, path, args.fps, args.title))
     sys.stdout.flush()
+    print_fall_hint(result, inputs)
     return 0

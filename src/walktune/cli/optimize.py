@@ -91,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
         trial = pick_trial(study, None)
         gains, source = trial_gains(study, trial), f"study {args.from_study}, trial {trial.number}"
     else:
-        path = str(resolve_gains_path(args.gains))  # a file, or a packaged set by name (default table2)
+        path = str(resolve_gains_path(args.gains or "table2"))  # a file, or a packaged set by name (default table2)
         gains, source = Gains.from_yaml(path), path
     selection = load_selection(spec=args.space, start=gains, reference=table2)
     biped = wt.Biped.default()

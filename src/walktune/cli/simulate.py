@@ -21,9 +21,11 @@ log = logging.getLogger(__name__)
 _HELP = "simulate one walk and print its metrics"
 _DESCRIPTION = (
     "Simulate the seven-link biped under a gain set from an initial state and print the metrics "
-    "(status, speed, cost of transport, steps, ...). Example: walktune simulate "
-    "--gains configs/gains/table2.yaml --initial fig4 --duration 10. Exit status 0 when the run was "
-    "carried out (also when the biped fell: the status says so), 2 for bad input."
+    "(status, speed, cost of transport, steps, ...). With no options: the speed library's 0.81 m/s gait "
+    "(v0.81) from fig4 for 10 s in joints, which walks. Example: walktune simulate "
+    "--gains configs/gains/table2.yaml --initial fig4 --duration 10 --actuation ideal. Exit status 0 when the run "
+    "was carried out (also when the biped fell: the status says so, and one line on stderr what to try), 2 for "
+    "bad input."
 )
 
 
@@ -72,6 +74,7 @@ def rollout(inputs: RunInputs):
 
 def run(args: argparse.Namespace) -> int:
     """Validate, simulate, report; returns the exit status."""
+    from walktune.cli._hints import print_fall_hint
     from walktune.cli.animate import animate_result, check_animate_argument
 
     inputs = load_run_inputs(args)
@@ -92,6 +95,7 @@ def run(args: argparse.Namespace) -> int:
         if animation is not None:
             print(note)
     sys.stdout.flush()
+    print_fall_hint(result, inputs)
     return 0
 
 

@@ -27,7 +27,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `stability` subcommand."""
     p = subparsers.add_parser("stability", help=_HELP, description=_DESCRIPTION)
     p.add_argument("--gains", metavar="YAML|NAME", default=None,
-                   help="gain file or packaged set name (table2, table2_fast, ...; default: Table II)")
+                   help="gain file or packaged set name (table2, table2_fast, v0.81, ...; default: v0.81, the"
+                        " speed library's 0.81 m/s gait)")
     p.add_argument("--initial", metavar="NAME|YAML", default="fig4",
                    help="initial state the gait starts from (fig4, fig5, fig6 or a YAML file; default: fig4)")
     p.add_argument("--actuation", choices=("joints", "ideal"), default="joints", help="default: joints")
