@@ -120,12 +120,20 @@ def push_spec(text: str) -> tuple[float, float, float, float]:
 # ---- the arguments of a rollout ---------------------------------------------------
 
 
-def _add_gains_and_initial(parser: argparse.ArgumentParser) -> None:
-    """--gains and --initial (the gait and its start), for both argument sets below."""
+#: The default of --gains: for one rollout (simulate, animate), the speed library's v0.81, which walks in the
+#: default joints mode; for the paper's experiments (push, uncertainty, sweep), the paper's Table II.
+_GAINS_DEFAULTS = {"run": "v0.81, the library's 0.81 m/s gait, which walks in joints",
+                   "gait": "table2, the paper's Table II, as in its experiments"}
+EXPERIMENT_GAINS = "table2"
+
+
+def _add_gains_and_initial(parser: argparse.ArgumentParser, default: str) -> None:
+    """--gains and --initial (the gait and its start), for both argument sets below; default: a key of
+    _GAINS_DEFAULTS."""
     parser.add_argument("--gains", metavar="YAML", default=None,
                         help="gain file, or the name of a packaged set: table2 (the paper's Table II; walks in"
                              " ideal), table3, tuned_efficient, v0.60 ... v1.20 (the speed library) (default:"
-                             " v0.81, the library's 0.81 m/s gait, which walks in joints)")
+                             f" {_GAINS_DEFAULTS[default]})")
     parser.add_argument("--initial", metavar="NAME|YAML", default="fig4",
                         help="initial state: a name from configs/initial_states.yaml (fig4, fig5, fig6)"
                              " or a YAML file with q: (default: fig4)")
@@ -133,7 +141,7 @@ def _add_gains_and_initial(parser: argparse.ArgumentParser) -> None:
 
 def add_run_arguments(parser: argparse.ArgumentParser, duration: float = 10.0) -> None:
     """Add --gains, --initial, --duration, --actuation, --slope, --dt, --push, --biped."""
-    _add_gains_and_initial(parser)
+    _add_gains_and_initial(parser, "run")
     parser.add_argument("--duration", type=positive_float, default=duration, metavar="S",
                         help=f"simulated time, s (default: {duration:g})")
     parser.add_argument("--actuation", choices=("joints", "ideal"), default="joints",
@@ -156,7 +164,7 @@ ACTUATION_CHOICES = ("joints", "ideal", "both")
 
 def add_gait_arguments(parser: argparse.ArgumentParser, sim_duration: float) -> None:
     """--gains, --initial, --actuation, --sim-duration (the gait of an experiment)."""
-    _add_gains_and_initial(parser)
+    _add_gains_and_initial(parser, "gait")
     parser.add_argument("--actuation", choices=ACTUATION_CHOICES, default="joints",
                         help="joints: eq. (15) torques drive the joints; ideal: Q_d drives the model; both"
                              " (default: joints)")
@@ -170,7 +178,7 @@ def load_gait(args: argparse.Namespace):
     from walktune.controller.gains import Gains
     from walktune.experiments.gaits import GaitSpec
 
-    gains_path = resolve_gains_path(args.gains)
+    gains_path = resolve_gains_path(args.gains if args.gains is not None else EXPERIMENT_GAINS)
     gains = Gains.from_yaml(gains_path)
     initial, _ = resolve_initial(args.initial)
     return GaitSpec(key="custom", figure="", gains=gains_path.stem, initial=initial.name,

@@ -14,6 +14,7 @@ __all__ = [
     "add_study_arguments",
     "check_output_file",
     "dashboard_hint",
+    "report_export",
     "positive_int",
     "resolve_study",
     "format_trial",
@@ -73,6 +74,22 @@ def resolve_study(arg: str, storage: str | None) -> tuple[str, str | None]:
         spec = load_study_spec(arg)
         return spec.name, storage if storage is not None else spec.storage
     return arg, storage
+
+
+def report_export(path: str, provenance: dict[str, Any]) -> None:
+    """After an export to `path` (its provenance: `walktune.tuning.results.export_trial`): one stderr
+    warning when the trial is infeasible (the constraints it violates), and the one-line verdict of the
+    written set (`walktune.tuning.verdict`: its walks from fig4, fig5 and fig6, stride_spread) on stdout."""
+    import sys
+
+    from walktune.controller.gains import Gains
+    from walktune.tuning.verdict import export_verdict, format_verdict
+
+    if not provenance["feasible"]:
+        violated = {k: v for k, v in provenance["constraints"].items() if v > 0}
+        print(f"walktune: warning: trial #{provenance['trial']} is infeasible: it violates "
+              + ", ".join(f"{k} (by {_num(v)})" for k, v in violated.items()), file=sys.stderr)
+    print(format_verdict(export_verdict(Gains.from_yaml(path), actuation=provenance["actuation"])))
 
 
 def load_gain_argument(arg: str, storage: str | None, *, option: str = "GAINS") -> tuple[str, Any]:

@@ -9,8 +9,10 @@ _HELP = "write a trial's complete gain file (configs/gains layout) with provenan
 _DESCRIPTION = (
     "Write the gains of a trial (default: the best feasible one) as a complete gain file in the "
     "configs/gains layout, with a provenance: block (study, storage, trial, scores, seed, sampler, "
-    "scenarios, walktune version). Simulating the file on the study's scenarios reproduces the trial's "
-    "scores exactly; --check does it. Example: walktune export quickstart -o results/quickstart/best_gains.yaml."
+    "scenarios, walktune version), then print a one-line verdict of the written set (does it walk 10 s from "
+    "fig4, fig5 and fig6, on a limit cycle: stride_spread <= 0.5?) and a warning on stderr when the trial is "
+    "infeasible. Simulating the file on the study's scenarios reproduces the trial's scores exactly; --check "
+    "does it. Example: walktune export quickstart -o results/quickstart/best_gains.yaml."
 )
 
 
@@ -30,7 +32,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from walktune.cli._tuning import resolve_study
+    from walktune.cli._tuning import report_export, resolve_study
     from walktune.errors import ConfigError
     from walktune.tuning.results import export_trial, load_study, pick_trial
 
@@ -42,6 +44,7 @@ def run(args: argparse.Namespace) -> int:
     provenance = export_trial(study, trial, args.output, storage=storage)
     print(f"wrote {args.output}: trial #{trial.number} of {name}, scores "
           + ", ".join(f"{k} {v:.5g}" for k, v in provenance["scores"].items()))
+    report_export(args.output, provenance)  # the infeasible warning and the verdict
     if args.check:
         from walktune.tuning.results import check_export
 

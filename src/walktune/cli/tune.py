@@ -32,7 +32,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--timeout", type=positive_float, default=None, metavar="S",
                         help="stop starting new trials after S seconds")
     parser.add_argument("--export", metavar="FILE.yaml", default=None,
-                        help="then write the best trial's complete gain file (with provenance) to FILE.yaml")
+                        help="then write the best trial's complete gain file (with provenance) to FILE.yaml and"
+                             " print its verdict: does it walk 10 s from fig4, fig5 and fig6, on a limit cycle?")
     parser.add_argument("--compare-with", metavar="GAINS.yaml", action="append", default=[],
                         help="then compare the best trial with this gain file (or packaged set: table2, v0.81)"
                              " on the study's scenarios (repeatable)")
@@ -45,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
     import sys
 
     from walktune import interrupt
-    from walktune.cli._tuning import check_output_file, load_gain_argument
+    from walktune.cli._tuning import check_output_file, load_gain_argument, report_export
     from walktune.config import resolve_study_path
     from walktune.tuning.results import export_trial, load_study, pick_trial, trial_gains
     from walktune.tuning.spec import load_study_spec
@@ -78,8 +79,9 @@ def run(args: argparse.Namespace) -> int:
         return 0
     best = pick_trial(study, None)
     if args.export:
-        export_trial(study, best, args.export, storage=storage)
+        provenance = export_trial(study, best, args.export, storage=storage)
         print(f"wrote {args.export} (trial #{best.number} of {spec.name})")
+        report_export(args.export, provenance)  # the verdict (and a warning if infeasible)
     if others:
         from walktune.tuning.compare import format_comparison, run_comparison
 
