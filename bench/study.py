@@ -37,7 +37,9 @@ def _walktune() -> list[str]:
 def _study_copy(folder: Path, trials: int, workers: int) -> Path:
     spec = yaml.safe_load(STUDY.read_text())
     spec["name"] = f"bench_efficient_walking_w{workers}"
-    spec["base_gains"] = str((STUDY.parent / spec["base_gains"]).resolve())
+    from walktune.config import resolve_gains_path
+
+    spec["base_gains"] = str(resolve_gains_path(spec["base_gains"], option="base_gains", folder=STUDY.parent).resolve())
     spec["n_trials"] = trials
     path = folder / f"bench_w{workers}.yaml"
     path.write_text(yaml.safe_dump(spec, sort_keys=False))

@@ -7,12 +7,12 @@ import json
 import threading
 import urllib.request
 from dataclasses import replace
+from pathlib import Path
 from wsgiref.simple_server import WSGIRequestHandler, make_server
 
 import pytest
 from optuna.trial import TrialState
 
-from walktune.config import repo_configs_dir
 from walktune.tuning.dashboard_compat import named_constraints
 from walktune.tuning.evaluate import Scenario
 from walktune.tuning.fake import fake_rollout
@@ -21,7 +21,7 @@ from walktune.tuning.spec import load_study_spec
 from walktune.tuning.storage import open_storage
 from walktune.tuning.study import run_study
 
-QUICKSTART = repo_configs_dir().parent / "studies" / "quickstart.yaml"
+QUICKSTART = Path(__file__).parent / "data" / "template_study.yaml"
 
 
 class _Quiet(WSGIRequestHandler):

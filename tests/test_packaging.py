@@ -136,17 +136,33 @@ def _kernel_cache() -> str:
     return str(cache_dir())
 
 
-@pytest.mark.slow  # 10 s on a quiet machine, 26 s at load 6; pip fetches the build backend
+def _venv_that_sees_this_interpreters_packages(venv: Path, run) -> Path:
+    """A fresh venv whose Python also finds the packages of the interpreter running the tests (casadi,
+    numpy, optuna, ...): a .pth file in the venv's site-packages lists `site.getsitepackages()` of this
+    interpreter. `--system-site-packages` would not do: from inside a venv it gives the base Python's
+    packages, not the venv's. Those folders come after the venv's own, and their .pth files are not
+    processed, so an editable walktune there is not seen. Returns the venv's python."""
+    import site
+
+    run(sys.executable, "-m", "venv", str(venv), cwd=venv.parent)
+    py = venv / "bin" / "python"
+    purelib = run(str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])", cwd=venv.parent).strip()
+    outer = [*site.getsitepackages()] + ([site.getusersitepackages()] if site.ENABLE_USER_SITE else [])
+    (Path(purelib) / "walktune_test_outer_site.pth").write_text("".join(f"{d}\n" for d in outer if Path(d).is_dir()))
+    return py
+
+
+@pytest.mark.slow  # about 60 s on a quiet machine (the quickstart, a compare, a verdict); pip fetches setuptools
 def test_wheel_installs_and_runs_from_another_folder(tmp_path):
-    """Build the wheel, install it (no deps) into a fresh venv that sees the
-    system's casadi and numpy, and simulate with the packaged gains and
-    initial state from a folder that is not the checkout (pip fetches the
-    build backend, setuptools, into its isolated build env)."""
+    """Build the wheel, install it (no deps) into a fresh venv that sees this interpreter's casadi and numpy
+    (in a venv or not), and, from folders that are not the checkout, use it as a new user would: simulate
+    with a packaged gain set by name (nothing written there); then `walktune init`, the quickstart (2 trials),
+    `export --check`, `compare table2 v0.81`, `simulate` with no options (it walks) and `animate`."""
     src = tmp_path / "src_copy"  # build from a copy: the checkout gets no build/ or egg-info
     shutil.copytree(ROOT / "src", src / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
     for name in ("pyproject.toml", "README.md"):
         shutil.copy(ROOT / name, src / name)
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV")}
     env["WALKTUNE_CACHE"] = _kernel_cache()  # the compiled kernels are keyed by the model: no recompile
 
     def run(*cmd, cwd):
@@ -158,15 +174,33 @@ def test_wheel_installs_and_runs_from_another_folder(tmp_path):
     run(sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(src), cwd=tmp_path)
     (wheel,) = wheels.glob("walktune-*.whl")
     venv = tmp_path / "venv"
-    run(sys.executable, "-m", "venv", "--system-site-packages", str(venv), cwd=tmp_path)
-    py = venv / "bin" / "python"
+    py = _venv_that_sees_this_interpreters_packages(venv, run)
     run(str(py), "-m", "pip", "install", "--no-deps", "-q", str(wheel), cwd=tmp_path)
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
     where = run(str(py), "-c", "import walktune; print(walktune.__file__)", cwd=elsewhere).strip()
     assert Path(where).is_relative_to(venv), where  # the wheel, not the editable checkout
-    out = run(str(venv / "bin" / "walktune"), "simulate", "--gains", "table2", "--initial", "fig4", "--duration", "1",
-              "--json", cwd=elsewhere)
+    walktune = str(venv / "bin" / "walktune")
+    out = run(walktune, "simulate", "--gains", "table2", "--initial", "fig4", "--duration", "1", "--json",
+              cwd=elsewhere)
     metrics = json.loads(out)
     assert metrics["t_end"] == 1.0 and metrics["status"] == "walking", metrics
     assert sorted(p.name for p in elsewhere.iterdir()) == []  # nothing written where it ran
+
+    # first use: a starter folder, the quickstart, its export checked, a comparison, the default walk, a GIF
+    out = run(walktune, "init", "walker", cwd=elsewhere)
+    assert out.splitlines()[-1].startswith("next: cd walker && walktune tune studies/quickstart.yaml")
+    here = elsewhere / "walker"
+    (here / "results").mkdir()  # the default storage's folder (until `tune` makes missing folders itself)
+    out = run(walktune, *out.splitlines()[-1].split("&& ", 1)[1].split()[1:], "--n-trials", "2", "--no-progress",
+              cwd=here)
+    assert "wrote results/quickstart/best_gains.yaml" in out
+    assert "verdict: walks 10 s from fig4, fig5, fig6 in joints" in out, out
+    out = run(walktune, "export", "quickstart", "-o", "results/again.yaml", "--check", cwd=here)
+    assert "check: re-simulating the file reproduces the trial's scores exactly" in out, out
+    data = json.loads(run(walktune, "compare", "table2", "v0.81", "--duration", "4", "--json", cwd=here))
+    assert [g["label"] for g in data["gain_sets"]] == ["table2", "v0.81"]
+    metrics = json.loads(run(walktune, "simulate", "--json", cwd=here))
+    assert metrics["status"] == "walking" and metrics["t_end"] == 10.0, metrics
+    run(walktune, "animate", "--duration", "1", "--out", "results/walk.gif", cwd=here)
+    assert (here / "results" / "walk.gif").stat().st_size > 1000

@@ -4,6 +4,7 @@ and the same call with keywords works."""
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 
 import pytest
 
@@ -20,7 +21,7 @@ SCENARIOS = (Scenario("fig4", 6.0),)
 
 @pytest.fixture
 def spec():
-    base = load_study_spec(repo_configs_dir().parent / "studies" / "quickstart.yaml")
+    base = load_study_spec(Path(__file__).parent / "data" / "template_study.yaml")
     return replace(base, name="api", scenarios=SCENARIOS, sampler_options={})
 
 

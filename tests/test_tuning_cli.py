@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 import yaml
@@ -25,7 +26,7 @@ def fake(monkeypatch):
 
 @pytest.fixture
 def study(tmp_path):
-    data = yaml.safe_load((repo_configs_dir().parent / "studies" / "quickstart.yaml").read_text())
+    data = yaml.safe_load((Path(__file__).parent / "data" / "template_study.yaml").read_text())
     data.update(name="cli", base_gains=str(TABLE2), n_trials=6, scenarios=[{"initial": "fig4", "duration": 6}])
     data["sampler"] = {"name": "tpe", "n_startup_trials": 3}
     path = tmp_path / "cli.yaml"

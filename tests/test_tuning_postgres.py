@@ -11,6 +11,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import optuna
 import psycopg
@@ -35,7 +36,7 @@ def fake(monkeypatch):
 
 
 def _study_file(tmp_path, name="pg", sampler=None, n_trials=10, duration=6):
-    data = yaml.safe_load((repo_configs_dir().parent / "studies" / "quickstart.yaml").read_text())
+    data = yaml.safe_load((Path(__file__).parent / "data" / "template_study.yaml").read_text())
     data.update(name=name, base_gains=str(TABLE2), n_trials=n_trials,
                 scenarios=[{"initial": "fig4", "duration": duration}])
     data["sampler"] = sampler or {"name": "tpe", "n_startup_trials": 4}

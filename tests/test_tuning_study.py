@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from pathlib import Path
 
 import optuna
 import pytest
 from optuna.trial import TrialState
 
-from walktune.config import repo_configs_dir
 from walktune.controller.gains import Gains
 from walktune.errors import ConfigError, WalktuneError
 from walktune.tuning.dashboard_compat import named_constraints
@@ -29,7 +29,7 @@ from walktune.tuning.results import (
 from walktune.tuning.spec import Objective, load_study_spec
 from walktune.tuning.study import PENALTY_WEIGHT, run_study
 
-QUICKSTART = repo_configs_dir().parent / "studies" / "quickstart.yaml"
+QUICKSTART = Path(__file__).parent / "data" / "template_study.yaml"
 
 
 @pytest.fixture
