@@ -51,7 +51,8 @@ def test_a_study_names_its_base_gains(tmp_path):
     spec = load_study_spec(_study(tmp_path, base_gains="v0.81"))
     assert spec.base_gains_path == str(data_file("gains", "speeds", "v0.81.yaml"))
     (tmp_path / "mine" / "own.yaml").write_bytes(data_file("gains", "table3.yaml").read_bytes())
-    assert load_study_spec(_study(tmp_path, base_gains="own.yaml")).base_gains_path == str(tmp_path / "mine" / "own.yaml")
+    own = load_study_spec(_study(tmp_path, base_gains="own.yaml"))  # a file beside the study file wins
+    assert own.base_gains_path == str(tmp_path / "mine" / "own.yaml")
 
 
 def test_an_unknown_base_gains_name_is_one_line_listing_the_names(tmp_path, capsys):

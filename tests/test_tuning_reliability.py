@@ -146,7 +146,8 @@ def test_simulate_stops_within_a_second_on_sigint(tmp_path):
     # Table II walks in ideal; 500 s at a fixed 1 ms RK4 step (about 13 s on a quiet machine: still
     # running at 5 s; the adaptive default walks that in under 2 s, and a longer run ends at its
     # 5000-event chattering limit, at about 1064 s)
-    proc = start_cli(["simulate", "--duration", "500", "--dt", "0.001", "--actuation", "ideal", "--json"])
+    proc = start_cli(["simulate", "--gains", "table2", "--duration", "500", "--dt", "0.001", "--actuation", "ideal",
+                      "--json"])
     time.sleep(5.0)  # past the kernel load, into the rollout loop
     assert proc.poll() is None
     t0 = time.monotonic()
