@@ -180,6 +180,9 @@ def test_wheel_installs_and_runs_from_another_folder(tmp_path):
     elsewhere.mkdir()
     where = run(str(py), "-c", "import walktune; print(walktune.__file__)", cwd=elsewhere).strip()
     assert Path(where).is_relative_to(venv), where  # the wheel, not the editable checkout
+    import casadi  # the venv's dependencies are this interpreter's (in a venv: that venv's, not the base Python's)
+
+    assert run(str(py), "-c", "import casadi; print(casadi.__file__)", cwd=elsewhere).strip() == casadi.__file__
     walktune = str(venv / "bin" / "walktune")
     out = run(walktune, "simulate", "--gains", "table2", "--initial", "fig4", "--duration", "1", "--json",
               cwd=elsewhere)
