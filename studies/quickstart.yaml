@@ -1,7 +1,8 @@
-# walktune's quick start: a small tuning study that finishes in about half a
+# walktune's quick start: a small tuning study that finishes in about a
 # minute on two cores (README: `walktune tune studies/quickstart.yaml
 # --export results/quickstart/best_gains.yaml --compare-with configs/gains/table2.yaml`;
-# measured 29 s with --workers 2 at load 8, once the kernels are compiled).
+# measured with --workers 2 and compiled kernels on a shared 2-core machine:
+# 29 s at load 8, 54 s at load 12, export and comparison included).
 #
 # It varies the three gains the paper names for the walking speed (Section
 # IV-B): the stance hip stiffness k_d2 in state 1, the thigh attraction angle
