@@ -13,7 +13,8 @@ _DESCRIPTION = (
     "the paper's +-200 N, 0.2 s pushes of Fig. 11) and print their metrics side by side: status, speed, "
     "cot_positive, double support, falls, pushes survived. --out DIR also writes overlaid forward-velocity "
     "plots (DIR/velocity_<scenario>.png) and DIR/comparison.json. Example: walktune compare "
-    "configs/gains/table2.yaml results/quickstart/best_gains.yaml --pushes. A GAINS argument study:NAME[#TRIAL] "
+    "configs/gains/table2.yaml results/quickstart/best_gains.yaml --pushes, or by name: walktune compare table2 "
+    "v0.81. A GAINS argument study:NAME[#TRIAL] "
     "reads a trial's gains from --storage (default: the best feasible trial)."
 )
 
@@ -28,7 +29,9 @@ def _initials(text: str) -> tuple[str, ...]:
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `compare` subcommand."""
     parser = subparsers.add_parser("compare", help=_HELP, description=_DESCRIPTION)
-    parser.add_argument("gains", nargs="+", metavar="GAINS.yaml", help="gain files (or study:NAME[#TRIAL]) to compare")
+    parser.add_argument("gains", nargs="+", metavar="GAINS.yaml",
+                        help="gain files, packaged sets by name (table2, tuned_efficient, v0.81, ...) or"
+                             " study:NAME[#TRIAL], to compare")
     parser.add_argument("--scenarios", type=_initials, default=("fig4", "fig5", "fig6"), metavar="NAMES",
                         help="initial states, comma-separated (default: fig4,fig5,fig6)")
     parser.add_argument("--pushes", action="store_true",
