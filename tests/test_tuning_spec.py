@@ -7,7 +7,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from walktune.config import repo_configs_dir
+from walktune.config import data_file, repo_configs_dir
+from walktune.controller.gains import Gains
 from walktune.errors import ConfigError
 from walktune.sim.result import Push
 from walktune.tuning.spec import load_study_spec
@@ -41,12 +42,16 @@ def test_shipped_studies_load(name):
     assert spec.name == name and spec.actuation == "joints"
     assert spec.objectives[0].metric == "cot" and spec.objectives[0].direction == "minimize"
     assert spec.target_speed == 0.81
-    expected = {"target_speed", "survival_time.min"} | ({"stability.max"} if name != "quickstart" else set())
-    assert {c.name for c in spec.constraints} == expected
-    assert Path(spec.base_gains_path).resolve() == TABLE2.resolve()
-    if name == "quickstart":
+    assert {c.name for c in spec.constraints} == {"target_speed", "survival_time.min", "stride_spread.max"}
+    base = "tuned_efficient" if name == "quickstart" else "table2"  # by name: the packaged set
+    assert Path(spec.base_gains_path) == data_file("gains", f"{base}.yaml")
+    assert spec.base_gains == Gains.from_yaml(TABLE2.parent / f"{base}.yaml")  # = the configs/ copy
+    if name == "quickstart":  # walks from all three starts, around tuned_efficient
         assert spec.space.dimension == 3 and spec.sampler == "tpe" and 40 <= spec.n_trials <= 60
-        assert len(spec.scenarios) == 1 and 6 <= spec.scenarios[0].duration <= 8
+        assert [s.initial for s in spec.scenarios] == ["fig4", "fig5", "fig6"]
+        assert all(6 <= s.duration <= 8 and not s.pushes for s in spec.scenarios)
+        for p in spec.space.parameters:
+            assert p.low <= spec.base_gains.get(p.name) <= p.high, p.name
     else:
         assert 8 <= spec.space.dimension <= 12
         assert {s.initial for s in spec.scenarios} == {"fig4", "fig5", "fig6"}
