@@ -268,3 +268,15 @@ def test_the_default_walk_walks_and_a_fall_says_what_to_try(tmp_path, monkeypatc
                             " m/s entry; v0.60 ... v1.20) or --gains tuned_efficient\n")
     assert main(["simulate", "--gains", "table2", "--actuation", "ideal", "--duration", "3"]) == 0
     assert capsys.readouterr().err == ""
+
+
+def test_the_fall_hint_names_what_to_try_in_each_mode():
+    from walktune.cli._hints import fall_hint
+
+    assert fall_hint(status="walking", actuation="joints", gains_name="table2", initial="fig4") is None
+    joints = fall_hint(status="stalled", actuation="joints", gains_name="mine", initial="fig6")
+    assert joints.startswith("mine from fig6 in joints: stalled: try --actuation ideal, or a gain set tuned for"
+                             " joints: --gains v0.81") and "\n" not in joints
+    ideal = fall_hint(status="fell", actuation="ideal", gains_name="v0.81", initial="fig5")
+    assert ideal == ("v0.81 from fig5 in ideal: fell: try another start (--initial fig4, fig5 or fig6), or --gains"
+                     " table2, which walks from fig4 in ideal")
