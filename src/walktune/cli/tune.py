@@ -46,15 +46,17 @@ def run(args: argparse.Namespace) -> int:
     import sys
 
     from walktune import interrupt
-    from walktune.cli._tuning import check_output_file, load_gain_argument, report_export
-    from walktune.config import resolve_study_path
+    from walktune.cli._tuning import check_output_file, report_export
+    from walktune.config import resolve_gains_path, resolve_study_path
+    from walktune.controller.gains import Gains
     from walktune.tuning.results import export_trial, load_study, pick_trial, trial_gains
     from walktune.tuning.spec import load_study_spec
     from walktune.tuning.study import run_study
 
     spec = load_study_spec(resolve_study_path(args.study))  # a file, or a packaged study by name
-    # bad files fail before the run; a packaged set by name (table2) is a file too
-    others = [load_gain_argument(p, None, option="--compare-with") for p in args.compare_with]
+    # bad files fail before the run; a packaged set by name (table2, v0.81) is a file too
+    paths = [resolve_gains_path(p, option="--compare-with") for p in args.compare_with]
+    others = [(path.stem, Gains.from_yaml(path)) for path in paths]
     if args.export is not None:
         check_output_file(args.export, "--export")
     storage = args.storage if args.storage is not None else spec.storage
