@@ -40,7 +40,6 @@ from walktune.config.paths import (
     packaged_gain_names,
     packaged_study_names,
     repo_configs_dir,
-    repo_root,
     resolve_gains_path,
     resolve_study_path,
 )
@@ -69,7 +68,6 @@ __all__ = [
     "packaged_study_names",
     "parse_yaml",
     "repo_configs_dir",
-    "repo_root",
     "resolve_gains_path",
     "resolve_study_path",
     "show_value",

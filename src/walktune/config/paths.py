@@ -35,7 +35,6 @@ __all__ = [
     "resolve_gains_path",
     "resolve_study_path",
     "repo_configs_dir",
-    "repo_root",
 ]
 
 #: The gain set used when none is given: the speed library's 0.81 m/s entry,
@@ -124,15 +123,6 @@ def resolve_study_path(spec: str | os.PathLike, *, option: str = "STUDY") -> Pat
     if text not in known:
         raise ConfigError(f"{option} {text!r}: no such file, and not a packaged study ({', '.join(known)})")
     return data_file("studies", f"{text}.yaml")
-
-
-def repo_root() -> Path | None:
-    """The checkout this walktune runs from (the parent holding pyproject.toml,
-    configs/ and studies/), or None for an installed wheel."""
-    for parent in Path(__file__).resolve().parents:
-        if (parent / "pyproject.toml").is_file() and (parent / "configs").is_dir():
-            return parent
-    return None
 
 
 def repo_configs_dir() -> Path:
