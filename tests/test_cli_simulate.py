@@ -199,7 +199,7 @@ def test_run_inputs_convert_units():
     args = parser.parse_args(["--slope", "5", "--push", "5.1:0.2:200", "--initial", "fig5", "--dt", "0.002"])
     inputs = _common.load_run_inputs(args)
     assert inputs.slope == pytest.approx(math.radians(5))
-    assert inputs.gains.name == "table2" and inputs.gains_path.name == "table2.yaml"  # the default gains
+    assert inputs.gains.name == "speed_library_v0.81" and inputs.gains_path.name == "v0.81.yaml"  # the default gains
     assert inputs.initial.name == "fig5" and inputs.pushes == ((5.1, 0.2, 200.0, 0.0),)
     assert inputs.duration == 10.0 and inputs.dt == 0.002 and inputs.actuation == "joints"
 
@@ -317,3 +317,38 @@ def test_csv_and_plot_bad_paths_fail_before_simulating(capsys, tmp_path, monkeyp
     code, out, err = run_main(capsys, "simulate", *argv)
     assert code == 2 and out == "" and err.count("\n") == 1 and expected in err, err
     assert not list(tmp_path.iterdir())
+
+
+def test_the_default_walk_walks_and_a_fall_says_what_to_try(tmp_path, monkeypatch, capsys):
+    """`walktune simulate` with no options walks (the library's v0.81 in joints, 10 s from fig4); Table II in
+    joints falls there, and one stderr line says what to try (stdout stays the metrics, e.g. JSON)."""
+    import json
+
+    from walktune.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["simulate", "--json"]) == 0
+    captured = capsys.readouterr()
+    metrics = json.loads(captured.out)
+    assert metrics["status"] == "walking" and metrics["t_end"] == 10.0 and 0.77 < metrics["speed"] < 0.83
+    assert captured.err == ""
+    assert main(["simulate", "--gains", "table2", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["status"] == "fell"
+    assert captured.err == ("walktune: hint: table2 from fig4 in joints: fell: try --actuation ideal (where the paper's"
+                            " gains walk), or a gain set tuned for joints: --gains v0.81 (the speed library's 0.81"
+                            " m/s entry; v0.60 ... v1.20) or --gains tuned_efficient\n")
+    assert main(["simulate", "--gains", "table2", "--actuation", "ideal", "--duration", "3"]) == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_the_fall_hint_names_what_to_try_in_each_mode():
+    from walktune.cli._hints import fall_hint
+
+    assert fall_hint(status="walking", actuation="joints", gains_name="table2", initial="fig4") is None
+    joints = fall_hint(status="stalled", actuation="joints", gains_name="mine", initial="fig6")
+    assert joints.startswith("mine from fig6 in joints: stalled: try --actuation ideal, or a gain set tuned for"
+                             " joints: --gains v0.81") and "\n" not in joints
+    ideal = fall_hint(status="fell", actuation="ideal", gains_name="v0.81", initial="fig5")
+    assert ideal == ("v0.81 from fig5 in ideal: fell: try another start (--initial fig4, fig5 or fig6), or --gains"
+                     " table2, which walks from fig4 in ideal")

@@ -27,8 +27,8 @@ __all__ = ["main", "build_parser", "SUBCOMMANDS"]
 # subcommand silently left out.
 # Every listed module is imported for `walktune --help`: keep heavy imports
 # (numpy, casadi, optuna, matplotlib, the simulator) inside the run function.
-SUBCOMMANDS = ("simulate", "animate", "tune", "studies", "best", "export", "compare", "reproduce", "push", "uncertainty",
-               "sweep", "stability", "storage", "optimize", "pareto", "library", "report")
+SUBCOMMANDS = ("init", "simulate", "animate", "tune", "studies", "best", "export", "compare", "reproduce", "push",
+               "uncertainty", "sweep", "stability", "storage", "optimize", "pareto", "library", "report")
 
 _DESCRIPTION = (
     "walktune: a workbench for the dynamic walking controller of Braun & Goldfarb (2009): "

@@ -14,6 +14,7 @@ __all__ = [
     "add_study_arguments",
     "check_output_file",
     "dashboard_hint",
+    "report_export",
     "positive_int",
     "resolve_study",
     "format_trial",
@@ -89,13 +90,32 @@ def resolve_study(arg: str, storage: str | None) -> tuple[str, str | None]:
     return arg, storage
 
 
-def load_gain_argument(arg: str, storage: str | None) -> tuple[str, Any]:
-    """A GAINS argument: a gain file, or study:NAME[#TRIAL] read from the storage
-    (the best feasible trial, or trial TRIAL) -> (label, Gains)."""
+def report_export(path: str, provenance: dict[str, Any]) -> None:
+    """After an export to `path` (its provenance: `walktune.tuning.results.export_trial`): one stderr
+    warning when the trial is infeasible (the constraints it violates), and the one-line verdict of the
+    written set (`walktune.tuning.verdict`: its walks from fig4, fig5 and fig6, stride_spread) on stdout."""
+    import sys
+
+    from walktune.controller.gains import Gains
+    from walktune.tuning.verdict import export_verdict, format_verdict
+
+    if not provenance["feasible"]:
+        violated = {k: v for k, v in provenance["constraints"].items() if v > 0}
+        print(f"walktune: warning: trial #{provenance['trial']} is infeasible: it violates "
+              + ", ".join(f"{k} (by {_num(v)})" for k, v in violated.items()), file=sys.stderr)
+    print(format_verdict(export_verdict(Gains.from_yaml(path), actuation=provenance["actuation"])))
+
+
+def load_gain_argument(arg: str, storage: str | None, *, option: str = "GAINS") -> tuple[str, Any]:
+    """A GAINS argument: a gain file, a packaged set by name (table2, v0.81), or
+    study:NAME[#TRIAL] read from the storage (the best feasible trial, or
+    trial TRIAL) -> (label, Gains)."""
     if not arg.startswith("study:"):
+        from walktune.config import resolve_gains_path
         from walktune.controller.gains import Gains
 
-        return Path(arg).stem, Gains.from_yaml(arg)
+        path = resolve_gains_path(arg, option=option)
+        return path.stem, Gains.from_yaml(path)
     from walktune.errors import ConfigError
     from walktune.tuning.results import load_study, pick_trial, trial_gains
 

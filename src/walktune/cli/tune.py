@@ -22,7 +22,8 @@ _DESCRIPTION = (
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `tune` subcommand."""
     parser = subparsers.add_parser("tune", help=_HELP, description=_DESCRIPTION)
-    parser.add_argument("study", metavar="STUDY.yaml", help="the study file")
+    parser.add_argument("study", metavar="STUDY.yaml", help="the study file, or the name of a packaged study ("
+                        "quickstart, efficient_walking_cmaes, ...; `walktune init DIR` copies them)")
     parser.add_argument("--n-trials", type=positive_int, default=None, metavar="N",
                         help="total number of complete trials wanted (default: the study's n_trials)")
     parser.add_argument("--workers", type=worker_count, default=1, metavar="K",
@@ -31,10 +32,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--timeout", type=positive_float, default=None, metavar="S",
                         help="stop starting new trials after S seconds")
     parser.add_argument("--export", metavar="FILE.yaml", default=None,
-                        help="then write the best trial's complete gain file (with provenance) to FILE.yaml")
+                        help="then write the best trial's complete gain file (with provenance) to FILE.yaml and"
+                             " print its verdict: does it walk 10 s from fig4, fig5 and fig6, on a limit cycle?")
     parser.add_argument("--compare-with", metavar="GAINS.yaml", action="append", default=[],
-                        help="then compare the best trial with this gain file on the study's scenarios"
-                             " (repeatable)")
+                        help="then compare the best trial with this gain file (or packaged set: table2, v0.81)"
+                             " on the study's scenarios (repeatable)")
     parser.add_argument("--report", metavar="DIR", default=None,
                         help="then write the study's report, DIR/report.html (as `walktune report`)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -46,14 +48,17 @@ def run(args: argparse.Namespace) -> int:
     import sys
 
     from walktune import interrupt
-    from walktune.cli._tuning import check_output_file
+    from walktune.cli._tuning import check_output_file, report_export
+    from walktune.config import resolve_gains_path, resolve_study_path
     from walktune.controller.gains import Gains
     from walktune.tuning.results import export_trial, load_study, pick_trial, trial_gains
     from walktune.tuning.spec import load_study_spec
     from walktune.tuning.study import run_study
 
-    spec = load_study_spec(args.study)
-    others = [(Path(p).stem, Gains.from_yaml(p)) for p in args.compare_with]  # bad files fail before the run
+    spec = load_study_spec(resolve_study_path(args.study))  # a file, or a packaged study by name
+    # bad files fail before the run; a packaged set by name (table2, v0.81) is a file too
+    paths = [resolve_gains_path(p, option="--compare-with") for p in args.compare_with]
+    others = [(path.stem, Gains.from_yaml(path)) for path in paths]
     if args.export is not None:
         check_output_file(args.export, "--export")
     if args.report is not None:
@@ -87,8 +92,9 @@ def run(args: argparse.Namespace) -> int:
         return 0
     best = pick_trial(study, None)
     if args.export:
-        export_trial(study, best, args.export, storage=storage)
+        provenance = export_trial(study, best, args.export, storage=storage)
         print(f"wrote {args.export} (trial #{best.number} of {spec.name})")
+        report_export(args.export, provenance)  # the verdict (and a warning if infeasible)
     if others:
         from walktune.tuning.compare import format_comparison, run_comparison
 
