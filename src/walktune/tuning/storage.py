@@ -29,20 +29,25 @@ Other storages:
 
 `storage_lock` is the lock a worker holds while it counts the trials and
 creates one (so that ``n_trials`` is a global total): a PostgreSQL advisory
-lock, or an flock on ``FILE.walktune-lock`` beside a journal or SQLite file.
+lock, or an flock on ``FILE.walktune-lock`` beside a journal or SQLite file
+(another database: a lock in the user's private folder,
+`walktune.tuning.lockfile`). A writer (`open_storage` with create=True,
+`storage_lock`) makes a missing folder of a journal or SQLite file, with
+one line on stderr; a reader of a missing file gets a one-line error.
 """
 from __future__ import annotations
 
 import contextlib
-import fcntl
-import hashlib
+import logging
 import os
-import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 from walktune.errors import ConfigError
+from walktune.tuning.redaction import redact, scrub
+
+log = logging.getLogger(__name__)
 
 __all__ = [
     "CONNECT_TIMEOUT",
@@ -93,17 +98,6 @@ def is_postgres(url: str | None) -> bool:
     return storage_label(url).split("://", 1)[0].split("+", 1)[0] in ("postgresql", "postgres")
 
 
-def redact(url: str) -> str:
-    """The URL with its password replaced by ***."""
-    if "://" not in url or "@" not in url:
-        return url
-    scheme, rest = url.split("://", 1)
-    cred, host = rest.rsplit("@", 1)
-    if ":" in cred:
-        cred = cred.split(":", 1)[0] + ":***"
-    return f"{scheme}://{cred}@{host}"
-
-
 def heartbeat_settings() -> tuple[int, int]:
     """(heartbeat interval s, grace period s): WALKTUNE_HEARTBEAT or the defaults."""
     text = os.environ.get(_HEARTBEAT_ENV, "")
@@ -121,15 +115,16 @@ def heartbeat_settings() -> tuple[int, int]:
 
 def _postgres_url(url: str, source: str) -> tuple[str, str]:
     """(SQLAlchemy URL with the psycopg driver, libpq URL) of a postgresql:// URL; malformed: ConfigError."""
-    from urllib.parse import urlsplit
+    from urllib.parse import quote, unquote, urlsplit
 
     shown = redact(url)
     try:
         parts = urlsplit(url)
         port = parts.port
     except ValueError as exc:
-        raise ConfigError(f"{source} = {shown!r}: malformed URL ({exc});"
-                          " expected postgresql://USER[:PASS]@HOST[:PORT]/DB") from None
+        raise ConfigError(f"{source} = {shown!r}: malformed URL ({scrub(str(exc), url)});"
+                          " expected postgresql://USER[:PASS]@HOST[:PORT]/DB (percent-encode / ? # in the"
+                          " password: %2F %3F %23)") from None
     scheme = parts.scheme
     if scheme not in ("postgresql", "postgres", "postgresql+psycopg"):
         raise ConfigError(f"{source} = {shown!r}: driver {scheme!r} not supported; use postgresql://"
@@ -149,14 +144,19 @@ def _postgres_url(url: str, source: str) -> tuple[str, str]:
     if problems:
         raise ConfigError(f"{source} = {shown!r}: malformed URL ({', '.join(problems)});"
                           " expected postgresql://USER[:PASS]@HOST[:PORT]/DB")
-    rest = url.split("://", 1)[1]
+    # USER and PASS percent-encoded again, so that an unescaped @ or : in the
+    # password is read by libpq and SQLAlchemy as urlsplit read it (never as the host)
+    cred = quote(unquote(parts.username), safe="")
+    if parts.password is not None:
+        cred += ":" + quote(unquote(parts.password), safe="")
+    rest = f"{cred}@{parts.netloc.rsplit('@', 1)[1]}{parts.path}"
     return f"postgresql+psycopg://{rest}", f"postgresql://{rest}"
 
 
 _pg_connections: dict[str, Any] = {}
 
 
-def _pg_connect(libpq_url: str, shown: str, source: str) -> Any:
+def _pg_connect(libpq_url: str, shown: str, source: str, *, url: str) -> Any:
     """A cached autocommit psycopg connection (for the advisory locks); errors as one-line ConfigError."""
     conn = _pg_connections.get(libpq_url)
     if conn is not None and not conn.closed:
@@ -169,10 +169,15 @@ def _pg_connect(libpq_url: str, shown: str, source: str) -> Any:
     try:
         conn = psycopg.connect(libpq_url, connect_timeout=CONNECT_TIMEOUT, autocommit=True)
     except psycopg.Error as exc:
-        text = " ".join(str(exc).split()) or type(exc).__name__
+        text = " ".join(scrub(str(exc), url).split()) or type(exc).__name__
         raise ConfigError(f"{source} = {shown!r}: cannot connect: {text[:300]}") from None
     _pg_connections[libpq_url] = conn
     return conn
+
+
+def _error_text(exc: BaseException, url: str) -> str:
+    """A driver's error as one line of at most 200 characters, without any piece of `url`'s secrets."""
+    return " ".join(scrub(str(exc), url).split())[:200]
 
 
 def _has_schema(conn: Any) -> bool:
@@ -190,9 +195,27 @@ def _advisory(conn: Any, key: int) -> Iterator[None]:
 
 def _sqlite_path(url: str) -> Path | None:
     if url.startswith("sqlite:///"):
-        rest = url[len("sqlite:///"):]
+        rest = url[len("sqlite:///"):].split("?", 1)[0]
         return Path(rest) if rest and rest != ":memory:" else None
     return None
+
+
+def _make_folder(path: Path, source: str, url: str) -> None:
+    """Make the folder of a writer's storage file if missing, saying so in one line (log warning)."""
+    folder = path.parent
+    if folder.is_dir():
+        return
+    try:
+        folder.mkdir(parents=True)
+    except FileExistsError:  # another worker made it meanwhile, or it is a file
+        if folder.is_dir():
+            return
+        raise ConfigError(f"{source} = {redact(url)!r}: cannot create its folder: {folder} exists and is not a"
+                          " folder") from None
+    except OSError as exc:
+        raise ConfigError(f"{source} = {redact(url)!r}: cannot create its folder {folder}:"
+                          f" {exc.strerror or exc}") from None
+    log.warning("made the folder %s for the storage %s", folder, redact(url))
 
 
 def _missing(source: str, url: str) -> ConfigError:
@@ -222,10 +245,7 @@ def open_storage(url: str | None = None, *, create: bool = True, source: str = "
         if not path.exists():
             if not create:
                 raise _missing(source, url)
-            try:
-                path.parent.mkdir(parents=True, exist_ok=True)
-            except OSError as exc:
-                raise ConfigError(f"{source} = {url!r}: cannot create its folder: {exc.strerror or exc}") from None
+            _make_folder(path, source, url)
         elif create:
             journal.ensure_appendable(path)
         else:
@@ -240,7 +260,7 @@ def open_storage(url: str | None = None, *, create: bool = True, source: str = "
                               " (walktune storage check)") from None
     if "://" not in url:
         raise ConfigError(
-            f"{source} = {url!r}: expected a path ending in .log (journal file) or a database URL such as"
+            f"{source} = {redact(url)!r}: expected a path ending in .log (journal file) or a database URL such as"
             " postgresql://USER:PASS@HOST/DB or sqlite:///results/studies.db"
         )
     import optuna
@@ -254,7 +274,7 @@ def open_storage(url: str | None = None, *, create: bool = True, source: str = "
     shown = redact(url)
     if is_postgres(url):
         sa_url, libpq_url = _postgres_url(url, source)
-        conn = _pg_connect(libpq_url, shown, source)
+        conn = _pg_connect(libpq_url, shown, source, url=url)
         if not create and not _has_schema(conn):
             raise ConfigError(f"{source} = {shown!r}: the database holds no studies (no Optuna schema yet:"
                               " walktune storage init URL, or walktune tune STUDY.yaml --storage URL)")
@@ -263,16 +283,16 @@ def open_storage(url: str | None = None, *, create: bool = True, source: str = "
             with _advisory(conn, _SCHEMA_LOCK):  # one creator at a time (Optuna issue #1092)
                 return optuna.storages.RDBStorage(sa_url, engine_kwargs=engine, **kwargs)
         except Exception as exc:
-            raise ConfigError(f"{source} = {shown!r}: cannot open: {' '.join(str(exc).split())[:200]}") from None
+            raise ConfigError(f"{source} = {shown!r}: cannot open: {_error_text(exc, url)}") from None
     sqlite = _sqlite_path(url)
     if sqlite is not None:
         if not sqlite.exists() and not create:
             raise _missing(source, url)
-        sqlite.parent.mkdir(parents=True, exist_ok=True)
+        _make_folder(sqlite, source, url)
     try:
         return optuna.storages.RDBStorage(url, **kwargs)
     except Exception as exc:  # bad URL, missing driver, unreachable server
-        raise ConfigError(f"{source} = {shown!r}: cannot open: {' '.join(str(exc).split())[:200]}") from None
+        raise ConfigError(f"{source} = {shown!r}: cannot open: {_error_text(exc, url)}") from None
 
 
 def init_storage(url: str | None, *, source: str = "URL") -> str:
@@ -281,7 +301,7 @@ def init_storage(url: str | None, *, source: str = "URL") -> str:
     existed = os.path.exists(url) if is_journal(url) else None
     if is_postgres(url):
         sa_url, libpq_url = _postgres_url(url, source)
-        existed = _has_schema(_pg_connect(libpq_url, redact(url), source))
+        existed = _has_schema(_pg_connect(libpq_url, redact(url), source, url=url))
     storage = open_storage(url, create=True, source=source)
     if is_journal(url):
         Path(url).touch()
@@ -297,22 +317,21 @@ def storage_lock(url: str | None) -> Iterator[None]:
     url = storage_label(url)
     if is_postgres(url):
         _, libpq_url = _postgres_url(url, "--storage")
-        with _advisory(_pg_connect(libpq_url, redact(url), "--storage"), _CLAIM_LOCK):
+        with _advisory(_pg_connect(libpq_url, redact(url), "--storage", url=url), _CLAIM_LOCK):
             yield
         return
+    from walktune.tuning.lockfile import held, lock_path_for
+
     if is_journal(url):
-        lock_path = url + ".walktune-lock"
+        _make_folder(Path(url), "--storage", url)
+        lock_path = Path(url + ".walktune-lock")
     elif _sqlite_path(url) is not None:
-        lock_path = os.fspath(_sqlite_path(url)) + ".walktune-lock"
-    else:  # another database: this machine only
-        digest = hashlib.sha1(url.encode()).hexdigest()[:16]
-        lock_path = os.path.join(tempfile.gettempdir(), f"walktune-{digest}.lock")
-    fd = os.open(lock_path, os.O_RDWR | os.O_CREAT, 0o644)
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX)
+        _make_folder(_sqlite_path(url), "--storage", url)
+        lock_path = Path(os.fspath(_sqlite_path(url)) + ".walktune-lock")
+    else:  # another database: this machine only, in the user's private folder
+        lock_path = lock_path_for(url)
+    with held(lock_path):
         yield
-    finally:
-        os.close(fd)  # releases the flock (also when the process dies)
 
 
 def trial_counts(url: str | None, study_id: int) -> dict[str, int] | None:
@@ -323,7 +342,7 @@ def trial_counts(url: str | None, study_id: int) -> dict[str, int] | None:
         return None
     url = storage_label(url)
     _, libpq_url = _postgres_url(url, "--storage")
-    rows = _pg_connect(libpq_url, redact(url), "--storage").execute(
+    rows = _pg_connect(libpq_url, redact(url), "--storage", url=url).execute(
         "SELECT state::text, count(*) FROM trials WHERE study_id = %s GROUP BY state", (study_id,)).fetchall()
     return {str(state): int(n) for state, n in rows}
 
