@@ -171,7 +171,10 @@ def render_animation(
     writer_cls = animation.PillowWriter if out.suffix.lower() == ".gif" else animation.FFMpegWriter
     writer = writer_cls(fps=fps)
     tmp = out.with_name(f".{out.stem}.partial{out.suffix}")
-    out.parent.mkdir(parents=True, exist_ok=True)
+    from walktune.config.atomic import is_no_room, no_room, write_error
+
+    with no_room(out):
+        out.parent.mkdir(parents=True, exist_ok=True)
     try:
         with writer.saving(fig, os.fspath(tmp), dpi=_DPI):
             for time, i in zip(times, idx):
@@ -206,7 +209,9 @@ def render_animation(
                 counter.set_text((title + "\n" if title else "") + f"t {time:5.2f} s  speed {speed_text}")
                 writer.grab_frame()
         os.replace(tmp, out)
-    except BaseException:
+    except BaseException as exc:
         tmp.unlink(missing_ok=True)
+        if is_no_room(exc):  # a full disk: one line naming the file, nothing half-written
+            raise write_error(out, exc) from None
         raise
     return out

@@ -31,3 +31,10 @@ class CompilerError(WalktuneError, RuntimeError):
 
 class NoCompilerError(CompilerError, ConfigError):
     """No C compiler on PATH: a setup problem the user fixes (CLI exit status 2)."""
+
+
+class WriteError(WalktuneError, OSError):
+    """A file could not be written for lack of room or permission (a full
+    disk, a quota, a read-only filesystem). The message is one line: what
+    could not be written, why, and that what was stored before is intact.
+    The CLI prints it and exits with status 1."""

@@ -2,7 +2,9 @@
 
 The CLI only parses and dispatches. Exit status: 0 done, 1 a run that failed
 (where a subcommand says so, or a SimulationError), 2 bad input (usage
-errors and ConfigError, printed as one line), 130 / 143 interrupted by
+errors and ConfigError, printed as one line), 1 also for a write that found
+no room (a full disk, a quota, a read-only filesystem: one line saying what
+could not be written and that what was stored before is intact), 130 / 143 interrupted by
 SIGINT / SIGTERM (`walktune.interrupt`: the signal sets a flag that the
 rollouts check between kernel calls).
 """
@@ -74,6 +76,14 @@ def _exit_code(code: object) -> int:
     return code if isinstance(code, int) else 2
 
 
+def no_room_message(exc: OSError) -> str:
+    """One line: what could not be written, why, and that what was written before survived."""
+    what = f"cannot write {exc.filename}" if exc.filename else "cannot write a file"
+    return (f"{what}: {exc.strerror or exc}; the data already stored (study trials, files written before) is"
+            " intact and no file was left half-written: free some space (or use a writable folder) and run the"
+            " command again")
+
+
 def _print_error(exc: BaseException) -> None:
     print(f"walktune: error: {' '.join(str(exc).split())}", file=sys.stderr)
 
@@ -107,6 +117,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("walktune: interrupted", file=sys.stderr)
         return interrupt.exit_status()
+    except OSError as exc:
+        from walktune.config.atomic import is_no_room
+
+        if not is_no_room(exc):
+            raise
+        print(f"walktune: error: {no_room_message(exc)}", file=sys.stderr)
+        return 1
     except BrokenPipeError:  # e.g. `walktune studies | head`: the reader left
         import os
 

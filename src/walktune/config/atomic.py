@@ -3,9 +3,13 @@
 The data goes to a temporary file in the target's folder, which then replaces
 the target with `os.replace` (atomic on POSIX and Windows). If the writer
 raises, the temporary file is removed and the target is left as it was.
+A write that finds no room (a full disk, a quota, a read-only filesystem:
+`is_no_room`) raises WriteError, one line naming the target and saying that
+nothing was half-written.
 """
 from __future__ import annotations
 
+import errno
 import os
 import tempfile
 from collections.abc import Iterator
@@ -13,9 +17,35 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import IO
 
-from walktune.errors import ConfigError
+from walktune.errors import ConfigError, WriteError
 
-__all__ = ["atomic_write", "check_writable", "write_text_atomic"]
+__all__ = ["NO_ROOM", "atomic_write", "check_writable", "is_no_room", "no_room", "write_error", "write_text_atomic"]
+
+#: The errors of a write that found no room or no permission on its filesystem (full, over quota, read-only).
+NO_ROOM = (errno.ENOSPC, errno.EDQUOT, errno.EROFS)
+
+
+def is_no_room(exc: BaseException) -> bool:
+    """True for an OSError of NO_ROOM (a full disk, a quota, a read-only filesystem)."""
+    return isinstance(exc, OSError) and not isinstance(exc, WriteError) and exc.errno in NO_ROOM
+
+
+def write_error(path: str | os.PathLike, exc: OSError) -> WriteError:
+    """The one-line WriteError of a write of `path` that found no room."""
+    return WriteError(f"{os.fspath(path)}: cannot write: {exc.strerror or exc}; nothing was half-written (the file"
+                      " as it was, if any, is unchanged) and the data stored before is intact: free some space"
+                      " (or write to another folder) and run the command again")
+
+
+@contextmanager
+def no_room(path: str | os.PathLike) -> Iterator[None]:
+    """Turn a write of `path` that finds no room (`is_no_room`) into `write_error`."""
+    try:
+        yield
+    except OSError as exc:
+        if not is_no_room(exc):
+            raise
+        raise write_error(path, exc) from None
 
 
 def _umask() -> int:
@@ -39,20 +69,38 @@ def atomic_write(path: str | os.PathLike, mode: str = "w") -> Iterator[IO]:
         target.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
     except OSError as exc:
+        if is_no_room(exc):
+            raise write_error(path, exc) from None
         raise ConfigError(f"{os.fspath(path)}: cannot write: {exc.strerror or exc}") from None
     try:
         os.chmod(tmp, 0o666 & ~_umask())
-        with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8"})) as handle:
+        handle = os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8"}))
+        try:
             yield handle
             handle.flush()
             os.fsync(handle.fileno())
+        finally:
+            _close(handle)
         os.replace(tmp, target)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except FileNotFoundError:
             pass
+        if is_no_room(exc):
+            raise write_error(path, exc) from None
         raise
+
+
+def _close(handle: IO) -> None:
+    """Close `handle`; a buffer that cannot be flushed any more (a full disk) is dropped, never raised twice."""
+    try:
+        handle.close()
+    except OSError:
+        try:
+            os.close(handle.fileno())
+        except (OSError, ValueError):
+            pass
 
 
 def write_text_atomic(path: str | os.PathLike, text: str) -> Path:

@@ -44,7 +44,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from walktune.errors import ConfigError
+from walktune.errors import ConfigError, WalktuneError
 from walktune.tuning.redaction import redact, scrub
 
 log = logging.getLogger(__name__)
@@ -251,11 +251,14 @@ def open_storage(url: str | None = None, *, create: bool = True, source: str = "
         else:
             journal.ensure_readable(path)
         from optuna.storages import JournalStorage
-        from optuna.storages.journal import JournalFileBackend
 
-        try:
-            return JournalStorage(JournalFileBackend(os.fspath(path)))
-        except (ValueError, KeyError, TypeError) as exc:  # a record Optuna cannot replay
+        from walktune.tuning.journal_backend import reader_backend, writer_backend
+
+        try:  # a reader's backend never takes the write lock: nothing is written (read-only media work)
+            return JournalStorage(writer_backend(path) if create else reader_backend(path))
+        except WalktuneError:
+            raise
+        except Exception as exc:  # a record Optuna cannot replay (scan found none: a change since)
             raise ConfigError(f"{source} = {url!r}: unreadable journal: {' '.join(str(exc).split())[:200]}"
                               " (walktune storage check)") from None
     if "://" not in url:

@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from walktune import interrupt
+from walktune.errors import WriteError
 from walktune.tuning.lease import fail_stale
 from walktune.tuning.pycma_loop import run_pycma
 from walktune.tuning.storage import storage_lock
@@ -65,7 +66,7 @@ def _worker_main(spec: Any, storage: str | None, target: int, timeout: float | N
         sys.exit(143)
 
     def note(message: str) -> None:
-        with open(message_file, "a") as f:
+        with contextlib.suppress(OSError), open(message_file, "a") as f:  # a full disk loses a message, not the run
             f.write(" ".join(message.split()) + "\n")
 
     deadline = None if timeout is None else time.monotonic() + timeout
@@ -91,12 +92,19 @@ def _work(spec: Any, storage: str | None, target: int, deadline: float | None, r
     except KeyboardInterrupt:
         note("stopped by KeyboardInterrupt")
         sys.exit(130)
+    except WriteError as exc:  # a full disk: the parent reports it as the run's one error line
+        note(f"{_NO_ROOM}{exc}")
+        sys.exit(1)
     except WalktuneError as exc:
         note(f"error: {exc}")
         sys.exit(1)
     except BaseException as exc:
         note(f"crashed: {type(exc).__name__}: {exc}")
         raise
+
+
+#: The message prefix of a worker that stopped on a write that found no room (a full disk).
+_NO_ROOM = "no room: "
 
 
 def _last_message(path: Path) -> str:
@@ -172,8 +180,10 @@ def run_workers(study: Any, spec: Any, storage: str | None, target: int, workers
         for p in procs:
             p.join(timeout=0)
     poll()
-    failures = []
+    failures, no_room = [], []
     for p, path in zip(procs, files):
+        if p.exitcode != 0 and _last_message(path).startswith(_NO_ROOM):
+            no_room.append(_last_message(path)[len(_NO_ROOM):])
         if p.exitcode != 0:
             failures.append(f"{p.name} (pid {p.pid}) {_how(p.exitcode)}; its last message: {_last_message(path)}")
     for path in files:
@@ -182,6 +192,12 @@ def run_workers(study: Any, spec: Any, storage: str | None, target: int, workers
     with contextlib.suppress(OSError):
         folder.rmdir()
     if failures:  # a dead worker's trial may still be RUNNING
-        with storage_lock(storage if storage is not None else spec.storage):
-            fail_stale(study, retry=spec.sampler != "pycma", heartbeat=False)
+        try:
+            with storage_lock(storage if storage is not None else spec.storage):
+                fail_stale(study, retry=spec.sampler != "pycma", heartbeat=False)
+        except WriteError:  # no room for it either: the next run fails the trial (its worker is gone)
+            if not no_room:
+                raise
+    if no_room:
+        raise WriteError(no_room[0])
     return failures
