@@ -75,3 +75,172 @@ def test_readers_of_a_missing_storage_give_one_line_and_create_nothing(tmp_path)
             err = _one_error_line(_run(argv, tmp_path))
             assert f"'{storage}': no such storage" in err, err
     assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+# ---- a full disk: a real tmpfs of 2 MB ------------------------------------------------
+
+
+def _mount(args):
+    """Run mount(8) (we run as root in CI); the reason when it cannot, else None."""
+    import shutil
+
+    if shutil.which("mount") is None:
+        return "no mount(8) here"
+    run = subprocess.run(["mount", *map(str, args)], capture_output=True, text=True)
+    return None if run.returncode == 0 else f"cannot mount ({' '.join(run.stderr.split()) or 'not root'})"
+
+
+def _umount(path):
+    subprocess.run(["umount", "-l", str(path)], capture_output=True)
+
+
+class Disk:
+    """A tmpfs of 2 MB mounted at `path`; `fill(leave)` fills it to `leave` bytes of room."""
+
+    def __init__(self, path):
+        self.path = path
+
+    def fill(self, leave=0):
+        import os
+
+        filler = self.path / "filler"
+        fd = os.open(filler, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o600)
+        try:
+            for chunk in (65536, 4096, 1):  # unbuffered: every byte the disk takes, then nothing
+                try:
+                    while True:
+                        os.write(fd, b"\0" * chunk)
+                except OSError:
+                    pass
+        finally:
+            os.close(fd)
+        if leave:
+            os.truncate(filler, max(0, filler.stat().st_size - leave))
+
+    def free(self):
+        (self.path / "filler").unlink(missing_ok=True)
+
+    def leftovers(self):
+        """Temporary or partial files left on the disk (names starting with '.', or .torn-* of 0 bytes)."""
+        found = []
+        for p in self.path.rglob("*"):
+            if p.name.startswith(".") or (".torn-" in p.name and p.stat().st_size == 0):
+                found.append(p.name)
+        return found
+
+
+@pytest.fixture
+def disk(tmp_path):
+    mount_point = tmp_path / "full"
+    mount_point.mkdir()
+    reason = _mount(["-t", "tmpfs", "-o", "size=2m", "tmpfs", mount_point])
+    if reason:
+        pytest.skip(f"a full disk needs a real tmpfs: {reason}")
+    try:
+        yield Disk(mount_point)
+    finally:
+        _umount(mount_point)
+
+
+def _no_room_line(run, *, where):
+    """The run ended on the full disk with ONE line naming a file under `where`; returns it."""
+    err = run.stderr
+    lines = [line for line in err.splitlines() if line.startswith("walktune: error:")]
+    assert run.returncode == 1, (run.returncode, run.stdout[-500:], err[-2000:])
+    assert "Traceback" not in err and "During handling" not in err, err
+    assert len(lines) == 1, err
+    others = [line for line in err.splitlines() if line and line not in lines and "elapsed" not in line]
+    assert not others, err  # nothing but the one line (and progress bars)
+    line = lines[0]
+    assert str(where) in line and "No space left on device" in line and "intact" in line, line
+    return line
+
+
+def _count(log, name="flt"):
+    import optuna
+
+    storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(log)))
+    states = [t.state.name for t in optuna.load_study(study_name=name, storage=storage).trials]
+    return states.count("COMPLETE"), states.count("RUNNING")
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+@pytest.mark.parametrize("leave", [0, 24 * 1024])  # full before the run, or full during it
+def test_tune_on_a_full_disk_is_one_line_and_keeps_every_trial(tmp_path, disk, workers, leave):
+    log = disk.path / "studies.log"
+    study = _study(tmp_path, n_trials=2)
+    assert _run(["tune", study, "--storage", log, "--no-progress"], tmp_path).returncode == 0
+    before = log.read_bytes()
+    disk.fill(leave)
+    run = _run(["--fake-delay", "0.02", "tune", study, "--storage", log, "--no-progress", "--n-trials", "400",
+                "--workers", workers], tmp_path)
+    line = _no_room_line(run, where=log)
+    # the append that found the disk full, or (a worker after another's cut append) the repair that cannot
+    # keep the cut record aside: either way the journal is named and said intact
+    assert "cannot append to the journal" in line or "the journal is unchanged" in line, line
+    assert log.read_bytes().startswith(before)  # every record stored before is there, byte for byte
+    assert not disk.leftovers()
+    # with room again, the study resumes where it stopped, and ends with exactly the trials asked for
+    disk.free()
+    complete_then, _ = _count(log) if leave else (2, 0)
+    assert complete_then >= 2
+    run = _run(["tune", study, "--storage", log, "--no-progress", "--n-trials", complete_then + 3,
+                "--workers", workers], tmp_path)
+    assert run.returncode == 0, run.stderr
+    assert _count(log) == (complete_then + 3, 0)
+    check = _run(["storage", "check", log], tmp_path)
+    assert check.returncode == 0 and "ok" in check.stdout, check.stdout
+
+
+def test_repair_on_a_full_disk_leaves_no_partial_backup(tmp_path, disk):
+    log = disk.path / "studies.log"
+    study = _study(tmp_path, n_trials=2)
+    assert _run(["tune", study, "--storage", log, "--no-progress"], tmp_path).returncode == 0
+    good = log.read_bytes()
+    log.write_bytes(good + b'{"op_code": 4, "worker_id": "cut-by-the-dis')  # a record cut by a full disk
+    torn = log.read_bytes()
+    disk.fill(0)
+    for argv in (["storage", "repair", log], ["tune", study, "--storage", log, "--no-progress", "--n-trials", 3]):
+        run = _run(argv, tmp_path)
+        line = _no_room_line(run, where=log)
+        assert "cannot keep the bad last line" in line and "the journal is unchanged" in line, line
+        assert log.read_bytes() == torn and not list(disk.path.glob("*.torn-*")), list(disk.path.iterdir())
+    disk.free()
+    run = _run(["storage", "repair", log], tmp_path)
+    assert run.returncode == 0 and "moved it to" in run.stdout, run.stdout
+    [backup] = disk.path.glob("studies.log.torn-*")
+    assert backup.read_bytes() == torn[len(good):] and log.read_bytes() == good
+
+
+def _writers(tmp_path, full):
+    """(name, argv) of every command that writes, each writing onto the full disk `full`."""
+    import yaml as _yaml
+
+    log = tmp_path / "studies.log"
+    lib = _yaml.safe_load((repo_configs_dir().parent / "studies" / "speed_library.yaml").read_text())
+    lib.update(base_gains=str(TABLE2), speeds=[2.5], first_speed=2.5, trials_per_speed=2, max_trials=2,
+               work_dir=str(full / "work"), out_dir=str(full / "speeds"))
+    lib.pop("per_speed", None)
+    lib["sampler"]["popsize"] = 4
+    (tmp_path / "lib.yaml").write_text(_yaml.safe_dump(lib))
+    return {
+        "simulate --out": ["simulate", "--duration", "1", "--out", full / "sim"],
+        "animate": ["animate", "--duration", "0.3", "--out", full / "walk.gif"],
+        "compare --out": ["compare", TABLE2, "--duration", "1", "--scenarios", "fig4", "--out", full / "cmp"],
+        "export": ["export", "flt", "--storage", log, "--trial", "0", "-o", full / "best.yaml"],
+        "studies --plot": ["studies", "--storage", log, "--plot", full / "convergence.png"],
+        "stability --out": ["stability", "--quick", "--out", full / "stab"],
+        "push --out": ["push", "--sim-duration", "5", "--window", "0.5", "--out", full / "push"],
+        "library": ["library", tmp_path / "lib.yaml", "--no-progress"],
+    }
+
+
+@pytest.mark.parametrize("name", ["simulate --out", "animate", "compare --out", "export", "studies --plot",
+                                  "stability --out", "push --out", "library"])
+def test_every_writer_on_a_full_disk_is_one_line(tmp_path, disk, name):
+    assert _run(["tune", _study(tmp_path, n_trials=2), "--storage", tmp_path / "studies.log", "--no-progress"],
+                tmp_path).returncode == 0
+    argv = _writers(tmp_path, disk.path)[name]
+    disk.fill(0)
+    _no_room_line(_run(argv, tmp_path, timeout=300), where=disk.path)
+    assert not disk.leftovers(), disk.leftovers()
