@@ -244,3 +244,125 @@ def test_every_writer_on_a_full_disk_is_one_line(tmp_path, disk, name):
     disk.fill(0)
     _no_room_line(_run(argv, tmp_path, timeout=300), where=disk.path)
     assert not disk.leftovers(), disk.leftovers()
+
+
+# ---- a read-only filesystem: a real read-only bind mount ------------------------------
+
+
+@pytest.fixture
+def archive(tmp_path):
+    """A folder holding a journal with a study, bind-mounted read-only at tmp_path/'ro'."""
+    source, ro = tmp_path / "src", tmp_path / "ro"
+    source.mkdir()
+    ro.mkdir()
+    study = _study(tmp_path, n_trials=3)
+    assert _run(["tune", study, "--storage", source / "studies.log", "--no-progress"], tmp_path).returncode == 0
+    (source / "studies.log.walktune-lock").unlink()
+    reason = _mount(["--bind", source, ro])
+    if reason:
+        pytest.skip(f"a read-only filesystem needs a bind mount: {reason}")
+    try:
+        reason = _mount(["-o", "remount,ro,bind", ro])
+        if reason:
+            pytest.skip(f"a read-only filesystem needs a read-only remount: {reason}")
+        probe = subprocess.run(["touch", ro / "probe"], capture_output=True)
+        assert probe.returncode != 0  # really read-only, also for root
+        yield ro / "studies.log", study
+    finally:
+        _umount(ro)
+
+
+def test_a_journal_on_a_read_only_filesystem_lists_shows_and_exports(tmp_path, archive):
+    log, study = archive
+    before = sorted(p.name for p in log.parent.iterdir())
+    run = _run(["studies", "--storage", log], tmp_path)
+    assert run.returncode == 0 and "flt" in run.stdout and run.stderr == "", run.stderr
+    run = _run(["best", "flt", "--storage", log], tmp_path)
+    assert run.returncode == 0 and "trial #" in run.stdout, run.stderr
+    run = _run(["export", "flt", "--storage", log, "--trial", "0", "-o", tmp_path / "out.yaml"], tmp_path)
+    assert run.returncode == 0 and (tmp_path / "out.yaml").is_file(), run.stderr
+    run = _run(["storage", "check", log], tmp_path)
+    assert run.returncode == 0 and "ok, " in run.stdout and "1 studies readable" in run.stdout, run.stderr
+    assert sorted(p.name for p in log.parent.iterdir()) == before
+    # writers say in one line that they cannot write there
+    for argv in (["storage", "repair", log], ["tune", study, "--storage", log, "--no-progress", "--n-trials", 5]):
+        run = _run(argv, tmp_path)
+        err = run.stderr.strip()
+        assert run.returncode == 1 and "\n" not in err and "Traceback" not in err, err
+        assert "Read-only file system" in err and str(log) in err, err
+
+
+# ---- journal records the reader would reject ------------------------------------------
+
+from walktune.testing.journal_faults import FAULTS  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def good_journal(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("good")
+    study = _study(folder, n_trials=3)
+    assert _run(["tune", study, "--storage", folder / "studies.log", "--no-progress"], folder).returncode == 0
+    return (folder / "studies.log").read_bytes(), study
+
+
+def _bad_line_number(good: bytes, damaged: bytes) -> int:
+    """The 1-based number of the first line of `damaged` that is not the good file's."""
+    ours, theirs = good.split(b"\n")[:-1], damaged.split(b"\n")
+    theirs = theirs[:-1] if theirs[-1] == b"" else theirs
+    differ = [i for i, line in enumerate(theirs) if i >= len(ours) or line != ours[i]]
+    return differ[0] + 1 if differ else len(theirs)  # the same lines: only the last newline is missing
+
+
+@pytest.mark.parametrize("fault", FAULTS, ids=[f.name for f in FAULTS])
+def test_check_finds_every_record_a_reader_rejects_and_readers_name_the_line(tmp_path, good_journal, fault):
+    good, study = good_journal
+    log = tmp_path / "studies.log"
+    damaged = fault.apply(good)
+    log.write_bytes(damaged)
+    line = _bad_line_number(good, damaged)
+    readers = (["studies", "--storage", log], ["best", "flt", "--storage", log],
+               ["export", "flt", "--storage", log, "--trial", "0", "-o", tmp_path / "out.yaml"])
+    check = _run(["storage", "check", log], tmp_path)
+    assert check.returncode == 1 and "Traceback" not in check.stderr, (check.stdout, check.stderr)
+    assert f"{log}: line {line}" in check.stdout and "ok" not in check.stdout.split(":")[1], check.stdout
+    for argv in readers:
+        run = _run(argv, tmp_path)
+        if fault.readable:
+            assert run.returncode == 0, run.stderr
+            continue
+        err = _one_error_line(run)
+        assert f"{log}: line {line}" in err, err
+        assert ("walktune storage repair" in err) == fault.tail, err
+    assert log.read_bytes() == damaged  # no reader wrote anything
+    repair = _run(["storage", "repair", log], tmp_path)
+    if not fault.tail:  # corrupt in the middle: nothing to repair without losing records, said by every tool
+        err = _one_error_line(repair)
+        assert f"{log}: line {line}: not a journal record" in err and "corrupt in the middle" in err, err
+        err = _one_error_line(_run(["tune", study, "--storage", log, "--no-progress"], tmp_path))
+        assert f"{log}: line {line}" in err
+        assert log.read_bytes() == damaged
+        return
+    assert repair.returncode == 0 and "1 studies readable" in repair.stdout, (repair.stdout, repair.stderr)
+    kept = log.read_bytes()
+    assert kept == (good if fault.readable or damaged.startswith(good) else damaged[:damaged.rfind(b"\n") + 1])
+    backups = list(tmp_path.glob("studies.log.torn-*"))
+    assert [b.read_bytes() for b in backups] == ([] if fault.readable else [damaged[len(kept):]])
+    after = _run(["storage", "check", log], tmp_path)
+    assert after.returncode == 0 and "ok" in after.stdout, after.stdout
+    for argv in readers:
+        assert _run(argv, tmp_path).returncode == 0
+
+
+@pytest.mark.parametrize("fault", [f for f in FAULTS if f.tail and not f.readable], ids=lambda f: f.name)
+def test_a_writer_moves_a_bad_last_line_aside_and_continues(tmp_path, good_journal, fault):
+    good, study = good_journal
+    log = tmp_path / "studies.log"
+    damaged = fault.apply(good)
+    log.write_bytes(damaged)
+    run = _run(["tune", study, "--storage", log, "--no-progress", "--n-trials", 5], tmp_path)
+    assert run.returncode == 0 and "5 complete trials" in run.stdout, run.stderr
+    warning = [line for line in run.stderr.splitlines() if "moved it to" in line]
+    assert len(warning) == 1 and "Traceback" not in run.stderr, run.stderr
+    assert _run(["storage", "check", log], tmp_path).returncode == 0
+    assert log.read_bytes().startswith(damaged[:damaged.rfind(b"\n", 0, len(damaged) - 1) + 1]
+                                       if not damaged.startswith(good) else good)

@@ -78,10 +78,11 @@ def _exit_code(code: object) -> int:
 
 def no_room_message(exc: OSError) -> str:
     """One line: what could not be written, why, and that what was written before survived."""
+    from walktune.config.atomic import no_room_hint
+
     what = f"cannot write {exc.filename}" if exc.filename else "cannot write a file"
     return (f"{what}: {exc.strerror or exc}; the data already stored (study trials, files written before) is"
-            " intact and no file was left half-written: free some space (or use a writable folder) and run the"
-            " command again")
+            f" intact and no file was left half-written: {no_room_hint(exc)}")
 
 
 def _print_error(exc: BaseException) -> None:

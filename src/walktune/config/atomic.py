@@ -19,7 +19,7 @@ from typing import IO
 
 from walktune.errors import ConfigError, WriteError
 
-__all__ = ["NO_ROOM", "atomic_write", "check_writable", "is_no_room", "no_room", "write_error", "write_text_atomic"]
+__all__ = ["NO_ROOM", "atomic_write", "check_writable", "is_no_room", "no_room", "no_room_hint", "write_error", "write_text_atomic"]
 
 #: The errors of a write that found no room or no permission on its filesystem (full, over quota, read-only).
 NO_ROOM = (errno.ENOSPC, errno.EDQUOT, errno.EROFS)
@@ -30,11 +30,17 @@ def is_no_room(exc: BaseException) -> bool:
     return isinstance(exc, OSError) and not isinstance(exc, WriteError) and exc.errno in NO_ROOM
 
 
+def no_room_hint(exc: OSError) -> str:
+    """What to do after a write that found no room: free space, or write elsewhere (a read-only filesystem)."""
+    if exc.errno == errno.EROFS:
+        return "write to a folder on a writable filesystem"
+    return "free some space (or write to another folder) and run the command again"
+
+
 def write_error(path: str | os.PathLike, exc: OSError) -> WriteError:
     """The one-line WriteError of a write of `path` that found no room."""
     return WriteError(f"{os.fspath(path)}: cannot write: {exc.strerror or exc}; nothing was half-written (the file"
-                      " as it was, if any, is unchanged) and the data stored before is intact: free some space"
-                      " (or write to another folder) and run the command again")
+                      f" as it was, if any, is unchanged) and the data stored before is intact: {no_room_hint(exc)}")
 
 
 @contextmanager

@@ -18,7 +18,7 @@ from typing import Any
 from optuna.storages.journal import BaseJournalBackend, JournalFileBackend
 from optuna.storages.journal._file import BaseJournalFileLock
 
-from walktune.config.atomic import is_no_room
+from walktune.config.atomic import is_no_room, no_room_hint
 from walktune.errors import WriteError
 
 __all__ = ["reader_backend", "writer_backend"]
@@ -34,7 +34,7 @@ class _WriterBackend(JournalFileBackend):
             raise WriteError(
                 f"{self._file_path}: cannot append to the journal: {exc.strerror or exc}; the records already in it"
                 " are intact (a record the full disk cut is moved aside by the next run, or by `walktune storage"
-                " repair`): free some space and run the command again") from None
+                f" repair`): {no_room_hint(exc)}") from None
 
 
 class _NoWriteLock(BaseJournalFileLock):
