@@ -71,8 +71,8 @@ FAULTS: tuple[Fault, ...] = (
     Fault("torn last record", _torn, tail=True),
     Fault("garbage last line", lambda d: d + b"garbage left by a bad copy\n", tail=True),
     Fault("unknown op_code, last", lambda d: d + b'{"op_code": 99, "worker_id": "w"}\n', tail=True),
-    Fault("missing key, last", lambda d: d + _without(_lines(d)[_state_index(_lines(d))], "trial_id") + b"\n",
-          tail=True),
+    Fault("missing key, last", lambda d: d + b'{"op_code": 6, "worker_id": "w", "state": 1, "values": [1.0],'
+          b' "datetime_complete": null}\n', tail=True),  # a trial's state, without its trial_id
     Fault("unknown op_code, middle", lambda d: _join(_lines(d)[:2] + [b'{"op_code": 99, "worker_id": "w"}']
                                                    + _lines(d)[2:]), tail=False),
     Fault("missing key, middle", lambda d: _middle(_lines(d), 0, _without(_lines(d)[0], "study_name")), tail=False),
