@@ -5,7 +5,10 @@
 - `walktune.testing.fake` is the fast stand-in rollout, and
   `python -m walktune.testing.cli ARGS...` runs `walktune ARGS...` on it;
 - `walktune.testing.processes` starts real `walktune` processes for the
-  tests of signals and shared storages, and waits on them."""
+  tests of signals and shared storages, and waits on them;
+- `walktune.testing.journal_faults` damages a journal the ways a crash, a
+  full disk or a foreign tool does (the tests of `walktune storage check`
+  and the readers, and bench/soak.py)."""
 from walktune.testing.postgres import PostgresServer
 
 __all__ = ["PostgresServer"]

@@ -213,6 +213,10 @@ def _make_folder(path: Path, source: str, url: str) -> None:
         raise ConfigError(f"{source} = {redact(url)!r}: cannot create its folder: {folder} exists and is not a"
                           " folder") from None
     except OSError as exc:
+        from walktune.config.atomic import is_no_room, write_error
+
+        if is_no_room(exc):
+            raise write_error(folder, exc) from None
         raise ConfigError(f"{source} = {redact(url)!r}: cannot create its folder {folder}:"
                           f" {exc.strerror or exc}") from None
     log.warning("made the folder %s for the storage %s", folder, redact(url))
