@@ -12,6 +12,7 @@ import pytest
 import yaml
 
 from walktune.config import repo_configs_dir
+from walktune.testing.journal_faults import FAULTS
 from walktune.testing.processes import CLI
 
 TABLE2 = repo_configs_dir() / "gains" / "table2.yaml"
@@ -293,9 +294,6 @@ def test_a_journal_on_a_read_only_filesystem_lists_shows_and_exports(tmp_path, a
 
 
 # ---- journal records the reader would reject ------------------------------------------
-
-from walktune.testing.journal_faults import FAULTS  # noqa: E402
-
 
 @pytest.fixture(scope="module")
 def good_journal(tmp_path_factory):

@@ -79,7 +79,8 @@ def _files_text(folder) -> str:
             parts.append(name)
         for name in files:
             try:
-                parts.append(open(os.path.join(root, name), "rb").read().decode("utf-8", "replace"))
+                with open(os.path.join(root, name), "rb") as f:
+                    parts.append(f.read().decode("utf-8", "replace"))
             except OSError:
                 pass
     return "\n".join(parts)

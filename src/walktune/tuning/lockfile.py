@@ -42,7 +42,7 @@ def private_dir() -> Path:
     except OSError as exc:
         raise ConfigError(f"{folder}: cannot create the private lock folder: {exc.strerror or exc}") from None
     info = os.lstat(folder)
-    fix = f"remove it, or set TMPDIR to a folder of your own"
+    fix = "remove it, or set TMPDIR to a folder of your own"
     if stat.S_ISLNK(info.st_mode) or not stat.S_ISDIR(info.st_mode):
         raise ConfigError(f"{folder}: the private lock folder is not a folder (a symbolic link or a file): {fix}")
     if info.st_uid != uid:
