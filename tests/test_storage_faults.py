@@ -5,6 +5,7 @@ command runs as a real `walktune` process on the fake rollout
 (`walktune.testing.cli`)."""
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -30,7 +31,7 @@ def _study(folder, name="flt", storage=None, n_trials=3):
 
 
 def _run(argv, cwd, timeout=180):
-    env = {k: v for k, v in __import__("os").environ.items() if k != "WALKTUNE_STORAGE"}
+    env = {k: v for k, v in os.environ.items() if k != "WALKTUNE_STORAGE"}
     return subprocess.run([sys.executable, "-c", CLI, *map(str, argv)], capture_output=True, text=True,
                           timeout=timeout, cwd=cwd, env=env)
 
@@ -252,7 +253,8 @@ def test_every_writer_on_a_full_disk_is_one_line(tmp_path, disk, name):
 
 @pytest.fixture
 def archive(tmp_path):
-    """A folder holding a journal with a study, bind-mounted read-only at tmp_path/'ro'."""
+    """A folder holding a journal with a study, bind-mounted read-only at tmp_path/'ro' (as root, where
+    chmod does not stop writes), or closed to writing with chmod (a user who cannot mount)."""
     source, ro = tmp_path / "src", tmp_path / "ro"
     source.mkdir()
     ro.mkdir()
@@ -260,6 +262,13 @@ def archive(tmp_path):
     assert _run(["tune", study, "--storage", source / "studies.log", "--no-progress"], tmp_path).returncode == 0
     (source / "studies.log.walktune-lock").unlink()
     reason = _mount(["--bind", source, ro])
+    if reason and os.geteuid() != 0:  # a user who cannot mount: a folder closed to writing is the same test
+        source.chmod(0o555)
+        try:
+            yield source / "studies.log", study, "Permission denied"
+        finally:
+            source.chmod(0o755)
+        return
     if reason:
         pytest.skip(f"a read-only filesystem needs a bind mount: {reason}")
     try:
@@ -268,13 +277,13 @@ def archive(tmp_path):
             pytest.skip(f"a read-only filesystem needs a read-only remount: {reason}")
         probe = subprocess.run(["touch", ro / "probe"], capture_output=True)
         assert probe.returncode != 0  # really read-only, also for root
-        yield ro / "studies.log", study
+        yield ro / "studies.log", study, "Read-only file system"
     finally:
         _umount(ro)
 
 
 def test_a_journal_on_a_read_only_filesystem_lists_shows_and_exports(tmp_path, archive):
-    log, study = archive
+    log, study, why = archive
     before = sorted(p.name for p in log.parent.iterdir())
     run = _run(["studies", "--storage", log], tmp_path)
     assert run.returncode == 0 and "flt" in run.stdout and run.stderr == "", run.stderr
@@ -290,7 +299,7 @@ def test_a_journal_on_a_read_only_filesystem_lists_shows_and_exports(tmp_path, a
         run = _run(argv, tmp_path)
         err = run.stderr.strip()
         assert run.returncode == 1 and "\n" not in err and "Traceback" not in err, err
-        assert "Read-only file system" in err and str(log) in err, err
+        assert why in err and str(log) in err, err
 
 
 # ---- journal records the reader would reject ------------------------------------------

@@ -121,6 +121,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as exc:
         from walktune.config.atomic import is_no_room
 
+        if isinstance(exc, PermissionError) and exc.filename:  # e.g. a storage in a folder of another user
+            print(f"walktune: error: cannot use {exc.filename}: {exc.strerror} (a file or folder this user may"
+                  " not write: use another one)", file=sys.stderr)
+            return 1
         if not is_no_room(exc):
             raise
         print(f"walktune: error: {no_room_message(exc)}", file=sys.stderr)
