@@ -2,7 +2,9 @@
 
 The CLI only parses and dispatches. Exit status: 0 done, 1 a run that failed
 (where a subcommand says so, or a SimulationError), 2 bad input (usage
-errors and ConfigError, printed as one line), 130 / 143 interrupted by
+errors and ConfigError, printed as one line), 1 also for a write that found
+no room (a full disk, a quota, a read-only filesystem: one line saying what
+could not be written and that what was stored before is intact), 130 / 143 interrupted by
 SIGINT / SIGTERM (`walktune.interrupt`: the signal sets a flag that the
 rollouts check between kernel calls).
 """
@@ -99,6 +101,15 @@ def _exit_code(code: object) -> int:
     return code if isinstance(code, int) else 2
 
 
+def no_room_message(exc: OSError) -> str:
+    """One line: what could not be written, why, and that what was written before survived."""
+    from walktune.config.atomic import no_room_hint
+
+    what = f"cannot write {exc.filename}" if exc.filename else "cannot write a file"
+    return (f"{what}: {exc.strerror or exc}; the data already stored (study trials, files written before) is"
+            f" intact and no file was left half-written: {no_room_hint(exc)}")
+
+
 def _print_error(exc: BaseException) -> None:
     print(f"walktune: error: {' '.join(str(exc).split())}", file=sys.stderr)
 
@@ -132,6 +143,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("walktune: interrupted", file=sys.stderr)
         return interrupt.exit_status()
+    except OSError as exc:
+        from walktune.config.atomic import is_no_room
+
+        if isinstance(exc, PermissionError) and exc.filename:  # e.g. a storage in a folder of another user
+            print(f"walktune: error: cannot use {exc.filename}: {exc.strerror} (a file or folder this user may"
+                  " not write: use another one)", file=sys.stderr)
+            return 1
+        if not is_no_room(exc):
+            raise
+        print(f"walktune: error: {no_room_message(exc)}", file=sys.stderr)
+        return 1
     except BrokenPipeError:  # e.g. `walktune studies | head`: the reader left
         import os
 
