@@ -20,7 +20,7 @@ def _env(cache: Path, **extra) -> dict:
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT / "src") + os.pathsep + env.get("PYTHONPATH", "")
     env["WALKTUNE_CACHE"] = str(cache)
-    env["WALKTUNE_SPECIALIZE"] = "0"  # no mode-specialized kernels (tests/test_sim_adaptive.py has them)
+    env["WALKTUNE_SPECIALIZE"] = "0"  # no background compiler (tests/test_sim_adaptive.py has it)
     env.update(extra)
     return env
 
@@ -91,7 +91,7 @@ def test_processes_starting_at_once_compile_once(tmp_path):
             "r = wt.simulate(b, wt.Gains.from_yaml(sys.argv[1]), wt.initial_state('fig4', b), duration=0.2, "
             "actuation='ideal'); print(r.status)")
     cmd = [sys.executable, "-c", "import sys; " + code, str(ROOT / "configs/gains/table2.yaml")]
-    env = _env(tmp_path / "cache")
+    env = _env(tmp_path / "cache", WALKTUNE_SPECIALIZE="1")
     procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
              for _ in range(2)]
     outs = [p.communicate(timeout=600) for p in procs]
@@ -115,7 +115,7 @@ def test_slow_libraries_start_at_O0_and_the_optimized_ones_follow(tmp_path):
             "actuation='joints'); ks = K.Kernels.for_biped(b); "
             "print(r.status, repr(float(r.q[-1, 0])), sorted(ks.pending))")
     cmd = [sys.executable, "-c", code, str(ROOT / "configs/gains/table2_fast.yaml")]
-    env = _env(tmp_path / "cache")
+    env = _env(tmp_path / "cache", WALKTUNE_SPECIALIZE="1")
     first = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600, check=False)
     assert first.returncode == 0, first.stderr
     assert "compiling in the background" in first.stderr
@@ -125,8 +125,50 @@ def test_slow_libraries_start_at_O0_and_the_optimized_ones_follow(tmp_path):
     while list((tmp_path / "cache").glob("*.building")) and time.time() < deadline:
         time.sleep(1.0)
     later = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600, check=False)
-    assert later.returncode == 0 and "compiling" not in later.stderr, later.stderr
+    assert later.returncode == 0 and "compiling walktune's kernels" not in later.stderr, later.stderr
     status2, x_end2, pending2 = later.stdout.split(" ", 2)
     assert pending2.strip() == "[]"                     # the optimized libraries
     assert status2 == status and abs(float(x_end2) - float(x_end)) < 1e-6
     assert not list((tmp_path / "cache").glob("build-*"))  # the background compiler cleaned up
+
+
+def test_specialize_0_runs_nothing_in_the_background(tmp_path):
+    """WALKTUNE_SPECIALIZE=0 (as the message of the background compiler says)
+    turns it off: the optimized libraries are compiled at once, no job is
+    queued and no process is left behind."""
+    r = subprocess.run(CMD + ["--actuation", "ideal"], capture_output=True, text=True, cwd=tmp_path, timeout=600,
+                       check=False, env=_env(tmp_path / "cache"))
+    assert r.returncode == 0, r.stderr
+    assert "in the background" not in r.stderr
+    cache = tmp_path / "cache"
+    assert len(list(cache.glob("kernels_ideal_*.so"))) == 1
+    assert not list(cache.glob("*.building")) and not list(cache.glob("special*.job"))
+
+
+def test_the_background_compiler_says_where_it_runs_and_how_to_turn_it_off(tmp_path):
+    r = subprocess.run(CMD + ["--actuation", "ideal"], capture_output=True, text=True, cwd=tmp_path, timeout=600,
+                       check=False, env=_env(tmp_path / "cache", WALKTUNE_SPECIALIZE="1"))
+    assert r.returncode == 0, r.stderr
+    lines = [ln for ln in r.stderr.splitlines() if "in the background" in ln]
+    assert len(lines) == 1, r.stderr  # one line, however many compilers start
+    assert str(tmp_path / "cache") in lines[0] and "WALKTUNE_SPECIALIZE=0" in lines[0]
+    assert "walktune cache info" in lines[0]
+    _wait_idle(tmp_path / "cache")
+
+
+def _wait_idle(cache: Path, timeout: float = 600) -> None:
+    """Until the cache's background compilers are done (a test leaves none behind)."""
+    import fcntl
+
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        busy = bool(list(cache.glob("*.building")) or list(cache.glob("special-*.job")))
+        if not busy and (cache / "special.lock").exists():
+            with open(cache / "special.lock", "w") as fh:
+                try:
+                    fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                except OSError:
+                    busy = True
+        if not busy:
+            return
+        time.sleep(0.5)

@@ -16,7 +16,9 @@ convention, which `ca.external` finds); the flags are constants of a
 phase, so their Jacobian block is declared structurally zero.
 
 Libraries are cached in the simulator's cache folder, keyed by a hash of
-the functions' serialized expression graphs, the compiler and its flags.
+the functions' serialized expression graphs, the compiler and its flags,
+and sealed and checked before loading as the simulator's are
+(`walktune.sim.cache`: a private folder; a damaged library is built again).
 """
 from __future__ import annotations
 
@@ -35,6 +37,7 @@ import casadi as ca
 import numpy as np
 
 from walktune.errors import CompilerError
+from walktune.sim.cache import private_dir, seal, touch, valid
 from walktune.optimize._sim import AUX, NX, FlowFactory, cache_dir, check_compiler
 
 log = logging.getLogger(__name__)
@@ -117,13 +120,13 @@ class CompiledFlows:
         digest = hashlib.sha1(f"{_VERSION}|{ca.__version__}|{cc}|{' '.join(flags)}".encode())
         for f in base:
             digest.update(f.serialize().encode())
-        so = cache_dir() / f"optimize_{variant}_{digest.hexdigest()[:16]}.so"
-        if not so.exists():
-            so.parent.mkdir(parents=True, exist_ok=True)
+        so = private_dir(cache_dir()) / f"optimize_{variant}_{digest.hexdigest()[:16]}.so"
+        if not valid(so):
             with open(so.with_suffix(".lock"), "w") as lock:
                 fcntl.flock(lock, fcntl.LOCK_EX)
-                if not so.exists():
+                if not valid(so):
                     _compile([g for f in base for g in (f, _jacobian(f))], so, cc, variant, flags)
+        touch(so)
         return cls(ca.external(fname, str(so)), ca.external(nname, str(so)), so)
 
 
@@ -146,7 +149,7 @@ def _compile(fns: list, so: Path, cc: str, variant: str, flags: tuple) -> None:
             tail = " | ".join(line.strip() for line in proc.stderr.strip().splitlines()[-3:])
             raise CompilerError(f"compiling the optimiser's {variant} flows failed ({cmd[0]} exit status "
                                 f"{proc.returncode}): {tail or 'no output'}", stderr=proc.stderr)
-        os.replace(out, so)
+        seal(out, so)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     print(f"the optimiser's {variant} flows compiled in {time.perf_counter() - t0:.0f} s", file=sys.stderr,

@@ -50,6 +50,7 @@ from walktune.controller.feedback import S as S_PHI
 from walktune.controller.feedback import elements
 from walktune.errors import CompilerError, NoCompilerError
 from walktune.model.symbolic import build_expressions, joint_matrix
+from walktune.sim.cache import cache_dir, private_dir, seal, touch, valid
 from walktune.sim.layout import AUX as AUX_LAYOUT
 from walktune.sim.layout import FORCE_ROWS, GUARDS, P
 from walktune.sim.symlinalg import chol_upper, solve_R, solve_RT, spd_solve
@@ -493,11 +494,37 @@ DRIVER_C = Path(__file__).with_name("driver.c")
 _DRIVER_SHA = hashlib.sha1(DRIVER_C.read_bytes()).hexdigest()[:12]
 
 
-def cache_dir() -> Path:
-    """Where compiled kernels live: $WALKTUNE_CACHE, else $XDG_CACHE_HOME/walktune (~/.cache/walktune)."""
-    d = os.environ.get("WALKTUNE_CACHE") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "walktune")
-    return Path(d)
+def _child_env() -> dict:
+    """The environment of a detached helper process: this walktune first on PYTHONPATH."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(Path(__file__).resolve().parents[2])]
+                                        + [p for p in (env.get("PYTHONPATH"),) if p])
+    return env
+
+
+#: the log of the detached background compilers (their stderr), in the cache
+BACKGROUND_LOG = "background.log"
+_LOG_MAX = 1 << 20
+_told_background = False
+
+
+def _background_log():
+    """The background compilers' stderr: the cache's BACKGROUND_LOG (emptied beyond 1 MB)."""
+    log_path = cache_dir() / BACKGROUND_LOG
+    with contextlib.suppress(OSError):
+        if log_path.stat().st_size > _LOG_MAX:
+            log_path.unlink()
+    return open(log_path, "a")
+
+
+def _tell_background(what: str) -> None:
+    """One line on stderr, once per process: a detached compiler runs (and may outlive the command)."""
+    global _told_background
+    if _told_background:
+        return
+    _told_background = True
+    print(f"walktune: {what} compiling in the background (niced; it may outlive this command) in {cache_dir()}:"
+          " see `walktune cache info`; WALKTUNE_SPECIALIZE=0 turns it off", file=sys.stderr, flush=True)
 
 
 def _compiler() -> str:
@@ -563,7 +590,7 @@ def compile_special(biped, variant: str, flags, so: Path) -> None:
     """Generate and compile the library of `variant` specialized to a mode's
     flags into `so` (atomically; at the variant's optimized flags). Called by
     the background process of `walktune.sim.specialize`."""
-    if so.exists():
+    if valid(so):
         return
     tmp = Path(tempfile.mkdtemp(dir=so.parent, prefix="build-"))
     try:
@@ -575,7 +602,7 @@ def compile_special(biped, variant: str, flags, so: Path) -> None:
         if proc.returncode != 0:
             raise CompilerError(f"compiling walktune's {special_name(variant, flags)} kernels failed: "
                                 f"{proc.stderr.strip()[-300:]}", stderr=proc.stderr)
-        os.replace(out, so)
+        seal(out, so)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 
@@ -612,7 +639,7 @@ def _compile(biped, jobs: dict[str, tuple[Path, tuple[str, ...]]],
                 tail = " | ".join(line.strip() for line in err.strip().splitlines()[-3:])
                 raise CompilerError(f"compiling walktune's {variant} kernels failed ({cmd[0]} exit status "
                                     f"{proc.returncode}): {tail or 'no output'}", stderr=err)
-            os.replace(tmp_so, so)  # atomic: concurrent workers never see half a file
+            seal(tmp_so, so)  # atomic: concurrent workers never see half a file
             print(f"  {variant}: compiled ({time.perf_counter() - t0:.1f} s)", file=sys.stderr, flush=True)
         for (variant, _, _, cmd, _), tmp in zip(procs, list(tmps)):
             if variant in background:
@@ -625,8 +652,9 @@ def _compile(biped, jobs: dict[str, tuple[Path, tuple[str, ...]]],
                 proc.wait()
         for tmp in tmps:
             shutil.rmtree(tmp, ignore_errors=True)
-    more = f"; optimized {', '.join(background)} compiling in the background" if background else ""
-    print(f"walktune's kernels compiled in {time.perf_counter() - t0:.1f} s{more}", file=sys.stderr, flush=True)
+    print(f"walktune's kernels compiled in {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
+    if background:
+        _tell_background(f"optimized {', '.join(background)} kernels")
 
 
 def _sources(src: Path, variant: str) -> list[str]:
@@ -643,10 +671,12 @@ def _spawn(cc: str, src: Path, variant: str, tmp: Path, so: Path, flags: tuple[s
     cmd = " ".join(shlex.quote(c) for c in cc.split() + list(flags + _COMMON_FLAGS) + _sources(src, variant)
                    + ["-o", str(out), "-lm"])
     nice = "nice -n 10 " if shutil.which("nice") else ""
-    script = (f"{nice}{cmd} >/dev/null 2>&1 && mv -f {shlex.quote(str(out))} {shlex.quote(str(so))}; "
+    seal_cmd = " ".join(shlex.quote(c) for c in (sys.executable, "-m", "walktune.sim.cache", "seal", str(out), str(so)))
+    script = (f"{nice}{cmd} >/dev/null && {seal_cmd}; "
               f"rm -rf {shlex.quote(str(tmp))} {shlex.quote(str(so) + '.building')}")
-    proc = subprocess.Popen(["sh", "-c", script], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
+    with _background_log() as err:
+        proc = subprocess.Popen(["sh", "-c", script], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                stderr=err, start_new_session=True, env=_child_env())
     Path(str(so) + ".building").write_text(str(proc.pid))
 
 
@@ -739,24 +769,25 @@ class Kernels:
                 raise ValueError(f"kernel variant {v!r}: expected one of {', '.join(VARIANTS)}")
         import fcntl
 
+        private_dir()
         paths = {v: _library_path(self.biped, v) for v in need}
-        quick = {v: _library_path(self.biped, v, _QUICK_FLAGS) for v in need if v in QUICK}
-        missing = [v for v in need if not paths[v].exists() and not (v in quick and quick[v].exists())]
+        # WALKTUNE_SPECIALIZE=0: no background compiler: the optimized libraries at once
+        quick = {v: _library_path(self.biped, v, _QUICK_FLAGS) for v in need if v in QUICK and SPECIALIZE}
+        missing = [v for v in need if not valid(paths[v]) and not (v in quick and valid(quick[v]))]
         if missing:
-            cache_dir().mkdir(parents=True, exist_ok=True)
             # one compiler per library per machine: concurrent workers wait, then load
             with contextlib.ExitStack() as stack:
                 for v in sorted(missing):  # a fixed order: no deadlock between processes
                     lock = stack.enter_context(open(paths[v].with_suffix(".lock"), "w"))
                     fcntl.flock(lock, fcntl.LOCK_EX)
-                todo = [v for v in missing if not paths[v].exists() and not (v in quick and quick[v].exists())]
+                todo = [v for v in missing if not valid(paths[v]) and not (v in quick and valid(quick[v]))]
                 if todo:
                     t0 = time.perf_counter()
                     jobs = {v: (quick[v], _QUICK_FLAGS) if v in quick else (paths[v], CFLAGS[v]) for v in todo}
                     _compile(self.biped, jobs, {v: (paths[v], CFLAGS[v]) for v in todo if v in quick})
                     Kernels.compile_seconds += time.perf_counter() - t0
         for v in need:
-            if paths[v].exists():
+            if valid(paths[v]):
                 self._load(v, paths[v])
             else:  # the -O0 library until the optimized one is there
                 self._load(v, quick[v])
@@ -772,7 +803,7 @@ class Kernels:
                 fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError:
                 return
-            if so.exists() or _building(so):
+            if valid(so) or _building(so):
                 return
             tmp = Path(tempfile.mkdtemp(dir=so.parent, prefix="build-"))
             try:
@@ -783,6 +814,7 @@ class Kernels:
                 raise
 
     def _load(self, v: str, so: Path) -> None:
+        touch(so)
         for kind in KINDS:
             self.fns[(kind, v)] = ca.external(f"wt_{kind}_{v}", str(so))
         self.paths[v] = so
@@ -794,7 +826,7 @@ class Kernels:
         only); a long-running caller may call this between independent runs
         (kernels already handed out stay)."""
         for v, so in list(self.pending.items()):
-            if so.exists():
+            if valid(so):
                 self._load(v, so)
                 del self.pending[v]
 
@@ -817,7 +849,7 @@ class Kernels:
         if key not in self._special:
             so = _library_path(self.biped, variant, name=special_name(variant, flags))
             self._special[key] = (so, None)
-            if so.exists():
+            if valid(so):
                 self._special[key] = (so, self._special_driver(so, variant, flags))
             else:
                 self._requests[key] = (variant, flags.copy(), so)
@@ -826,6 +858,7 @@ class Kernels:
     def _special_driver(self, so: Path, variant: str, flags):
         from walktune.sim.adaptive import Driver
 
+        touch(so)
         return Driver(so, special_name(variant, flags))
 
     def request_special(self) -> None:
@@ -837,27 +870,30 @@ class Kernels:
         if not items or not SPECIALIZE:
             return
         import fcntl
-        import pickle
 
-        cache_dir().mkdir(parents=True, exist_ok=True)
-        fd, job = tempfile.mkstemp(dir=cache_dir(), prefix="special-", suffix=".job.tmp")
-        with os.fdopen(fd, "wb") as fh:
-            pickle.dump({"params": self.biped.params, "items": [(v, f.tolist(), str(so)) for v, f, so in items]}, fh)
+        from walktune.sim.cache import write_json
+        from walktune.sim.specialize import params_to_data
+
+        import secrets
+
+        cache = private_dir()
+        job = cache / f"special-{secrets.token_hex(8)}.job"
         for _, _, so in items:
             Path(str(so) + ".queued").write_text(str(os.getpid()))
-        os.replace(job, job[:-len(".tmp")])  # the compiler reads only complete jobs
+        # plain data (JSON), written atomically: the compiler reads only complete jobs, never code
+        write_json(job, {"params": params_to_data(self.biped.params),
+                               "items": [[v, [int(x) for x in f.tolist()]] for v, f, _ in items]})
         with open(cache_dir() / "special.lock", "w") as lock:
             try:
                 fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError:
                 return  # a compiler is running: it takes this job too
         nice = ["nice", "-n", "10"] if shutil.which("nice") else []
-        env = dict(os.environ)
-        env["PYTHONPATH"] = os.pathsep.join([str(Path(__file__).resolve().parents[2])]
-                                            + [p for p in (env.get("PYTHONPATH"),) if p])
-        subprocess.Popen(nice + [sys.executable, "-m", "walktune.sim.specialize", str(cache_dir())],
-                         stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                         start_new_session=True, env=env)
+        with _background_log() as err:
+            subprocess.Popen(nice + [sys.executable, "-m", "walktune.sim.specialize", str(cache)],
+                             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=err,
+                             start_new_session=True, env=_child_env())
+        _tell_background("specialized kernels")
 
     @classmethod
     def refresh_all(cls) -> list[str]:
@@ -870,7 +906,7 @@ class Kernels:
             ks.refresh()
             switched += [v for v in before if v not in ks.pending]
             for key, (so, drv) in list(ks._special.items()):
-                if drv is None and so.exists():
+                if drv is None and valid(so):
                     ks._special[key] = (so, ks._special_driver(so, key[0], np.frombuffer(key[1])))
                     switched.append(so.name)
         return switched

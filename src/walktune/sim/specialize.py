@@ -3,27 +3,92 @@
 A rollout asks for the kernels of each contact mode it visits, specialized
 to that mode (the flags act, slide, mon, fwd as constants: the masked rows
 of eq. (3) drop out; about 2.6x fewer operations per flow evaluation). The
-requests are job files in the kernel cache (`special-*.job`: a pickle of
-the biped's parameters and (variant, flags, library path) items). One
+requests are job files in the kernel cache (`special-*.job`: JSON, plain
+data only, `read_job`: the biped's parameters and (variant, flags) items;
+the library paths are derived from them, never read from the file). One
 detached, niced compiler per cache (a file lock, `special.lock`) takes the
 jobs one after another until none is left, and compiles each missing
-library (`walktune.sim.kernels.compile_special`); a process picks them up at
-its next start or `Kernels.refresh_all` (between tuning trials), never
-within a rollout.
+library (`walktune.sim.kernels.compile_special`, sealed:
+`walktune.sim.cache`); a process picks them up at its next start or
+`Kernels.refresh_all` (between tuning trials), never within a rollout. A
+job file that is not such data is removed and reported (on the compiler's
+stderr: `background.log` in the cache), never run. The compiler refuses a
+cache folder that is not private (`walktune.sim.cache.private_dir`).
 """
 from __future__ import annotations
 
+import dataclasses
 import fcntl
-import pickle
+import json
+import math
 import sys
 from pathlib import Path
 
-__all__ = ["main"]
+__all__ = ["BadJob", "main", "params_from_data", "params_to_data", "read_job"]
+
+
+class BadJob(ValueError):
+    """A job file that is not a walktune job (removed, never run)."""
+
+
+def params_to_data(params) -> dict:
+    """A `BipedParams` as plain JSON data (nested dicts of numbers)."""
+    return dataclasses.asdict(params)
+
+
+def _number(v, where: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise BadJob(f"{where}: expected a finite number, got {v!r:.40}")
+    return v
+
+
+def params_from_data(data) -> object:
+    """The `BipedParams` of `params_to_data` (BadJob for anything else)."""
+    from walktune.model.params import BipedParams, Segment
+
+    names = {f.name: f for f in dataclasses.fields(BipedParams)}
+    if not isinstance(data, dict) or set(data) != set(names):
+        raise BadJob(f"params: expected the keys {sorted(names)}")
+    kw = {}
+    for name, value in data.items():
+        if isinstance(names[name].default, Segment):
+            seg = [f.name for f in dataclasses.fields(Segment)]
+            if not isinstance(value, dict) or set(value) != set(seg):
+                raise BadJob(f"params.{name}: expected the keys {seg}")
+            kw[name] = Segment(**{k: _number(value[k], f"params.{name}.{k}") for k in seg})
+        else:
+            kw[name] = _number(value, f"params.{name}")
+    try:
+        return BipedParams(**kw)
+    except ValueError as exc:
+        raise BadJob(str(exc)) from None
+
+
+def read_job(path: Path) -> tuple[object, list[tuple[str, list[float]]]]:
+    """(BipedParams, [(variant, flags (20 numbers 0/1))]) of a job file; BadJob if it is anything else."""
+    from walktune.sim.kernels import VARIANTS
+
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read(1 << 20)
+        spec = json.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError) as exc:
+        raise BadJob(f"not JSON ({type(exc).__name__})") from None
+    if not isinstance(spec, dict) or set(spec) != {"params", "items"} or not isinstance(spec["items"], list):
+        raise BadJob("expected a mapping with the keys 'params' and 'items' (a list)")
+    params = params_from_data(spec["params"])
+    items = []
+    for i, item in enumerate(spec["items"]):
+        if not (isinstance(item, list) and len(item) == 2 and item[0] in VARIANTS and isinstance(item[1], list)
+                and len(item[1]) == 20 and all(v in (0, 1) and not isinstance(v, bool) for v in item[1])):
+            raise BadJob(f"items[{i}]: expected [variant, 20 flags 0/1]")
+        items.append((item[0], [float(v) for v in item[1]]))
+    return params, items
 
 
 def _run_jobs(cache: Path) -> None:
     from walktune.model.biped import Biped
-    from walktune.sim.kernels import compile_special
+    from walktune.sim.kernels import _library_path, compile_special, special_name
 
     bipeds: dict = {}
     while True:
@@ -32,25 +97,36 @@ def _run_jobs(cache: Path) -> None:
             return
         for job in jobs:
             try:
-                with open(job, "rb") as fh:
-                    spec = pickle.load(fh)
-            except (OSError, pickle.PickleError, EOFError):
+                params, items = read_job(job)
+            except OSError:
                 job.unlink(missing_ok=True)
                 continue
-            key = repr(spec["params"])
-            biped = bipeds.get(key) or bipeds.setdefault(key, Biped(spec["params"]))
-            for variant, flags, so in spec["items"]:
+            except BadJob as exc:
+                print(f"walktune: removed the bad job file {job} (not run): {exc}", file=sys.stderr, flush=True)
+                job.unlink(missing_ok=True)
+                continue
+            key = repr(params)
+            biped = bipeds.get(key) or bipeds.setdefault(key, Biped(params))
+            for variant, flags in items:
+                so = _library_path(biped, variant, name=special_name(variant, flags))
                 try:
-                    compile_special(biped, variant, flags, Path(so))
+                    compile_special(biped, variant, flags, so)
                 except Exception as exc:  # noqa: BLE001 - a failed one is simply not there; the generic kernels serve
-                    print(f"walktune: specialized kernels {so}: {exc}", file=sys.stderr)
+                    print(f"walktune: specialized kernels {so}: {exc}", file=sys.stderr, flush=True)
                 finally:
-                    Path(so + ".queued").unlink(missing_ok=True)
+                    Path(str(so) + ".queued").unlink(missing_ok=True)
             job.unlink(missing_ok=True)
 
 
 def main(argv: list[str] | None = None) -> int:
+    from walktune.sim.cache import UnsafeCacheError, private_dir
+
     cache = Path((argv if argv is not None else sys.argv[1:])[0])
+    try:
+        private_dir(cache)
+    except UnsafeCacheError as exc:
+        print(f"walktune: error: {exc}", file=sys.stderr)
+        return 2
     while True:
         with open(cache / "special.lock", "w") as lock:
             try:

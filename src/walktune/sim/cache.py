@@ -1,0 +1,215 @@
+"""The kernel cache: a private folder of compiled libraries, each sealed.
+
+walktune loads compiled C from this folder (`ca.external`, `ctypes.CDLL`),
+so whoever can write to it can run code as the user: it is treated as a
+security boundary, as a well-kept tool treats its cache.
+
+- Where: $WALKTUNE_CACHE, else $XDG_CACHE_HOME/walktune (~/.cache/walktune).
+- Private: made 0700; a folder that is not owned by the user, or that group
+  or others may write, is refused (`UnsafeCacheError`, one line: what to do).
+- Sealed: a library is written under a temporary name, then its size and
+  SHA-256 go to a sidecar (`NAME.so.json`), then it is renamed into place
+  (`seal`). Before a library is loaded, `valid` checks it against its
+  sidecar; a library without one, truncated, zero-byte or changed is not
+  loaded: it is removed and built again (`discard`).
+- Plain data: job files are JSON (`write_json`), never pickle.
+- Bounded: after each build the least recently used libraries beyond
+  `max_bytes()` are removed (`evict`; a load marks a library used).
+
+`python -m walktune.sim.cache seal TMP LIB` seals a library built by the
+detached background compiler (a shell command).
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import stat
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from walktune.errors import ConfigError
+
+__all__ = ["DEFAULT_MAX_MB", "UnsafeCacheError", "cache_dir", "discard", "entries", "evict", "max_bytes",
+           "private_dir", "seal", "touch", "valid", "write_json"]
+
+#: MB the cache may hold before its least recently used libraries go
+#: (WALKTUNE_CACHE_MAX_MB overrides). A quickstart, `reproduce` and the
+#: optimiser's three flows fill about 60 MB (the generic kernels about 5 MB,
+#: up to a few hundred specialised modes of 0.1-0.5 MB each, the optimiser's
+#: libraries a few MB each): 256 MB keeps all of that with room to spare and
+#: still stops the growth of a cache that serves many bipeds or versions.
+DEFAULT_MAX_MB = 256
+SIDECAR = ".json"
+
+
+class UnsafeCacheError(ConfigError):
+    """The kernel cache folder is not private to the user (CLI exit status 2)."""
+
+
+def cache_dir() -> Path:
+    """Where compiled kernels live: $WALKTUNE_CACHE, else $XDG_CACHE_HOME/walktune (~/.cache/walktune)."""
+    d = os.environ.get("WALKTUNE_CACHE") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "walktune")
+    return Path(d)
+
+
+def private_dir(path: Path | None = None) -> Path:
+    """The cache folder, made 0700 if missing; UnsafeCacheError when it is
+    not a folder owned by this user, or group or others may write to it."""
+    path = Path(path or cache_dir())
+    if not path.exists():
+        path.mkdir(mode=0o700, parents=True, exist_ok=True)
+        os.chmod(path, 0o700)  # the mode is exact whatever the umask
+    st = os.stat(path)
+    fix = "or set WALKTUNE_CACHE to a private folder of yours"
+    if not stat.S_ISDIR(st.st_mode):
+        raise UnsafeCacheError(f"kernel cache {path}: not a folder; remove it, {fix}")
+    if st.st_uid != os.geteuid():
+        raise UnsafeCacheError(f"kernel cache {path}: owned by uid {st.st_uid}, not by you (uid {os.geteuid()}): "
+                               f"walktune runs the libraries it finds there; {fix}")
+    if st.st_mode & 0o022:
+        who = " and ".join(w for w, bit in (("group", 0o020), ("others", 0o002)) if st.st_mode & bit)
+        raise UnsafeCacheError(f"kernel cache {path}: writable by {who} "
+                               f"(mode {stat.S_IMODE(st.st_mode):04o}): another user could plant code that walktune "
+                               f"runs; check its files, then chmod 700 {path}, {fix}")
+    return path
+
+
+def _sidecar(lib: Path) -> Path:
+    return lib.with_name(lib.name + SIDECAR)
+
+
+def _digest(path: Path) -> tuple[int, str]:
+    h = hashlib.sha256()
+    size = 0
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+            size += len(block)
+    return size, h.hexdigest()
+
+
+def write_json(path: Path, data: object) -> None:
+    """Write `data` as JSON to `path` atomically (a temporary file in the same folder, mode 0600, then a rename)."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as fh:
+            json.dump(data, fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def seal(tmp: Path, lib: Path) -> None:
+    """Move a freshly built library `tmp` to `lib`: its size and SHA-256 are
+    recorded in the sidecar first, then `lib` appears atomically (a reader
+    never sees a library without its sidecar), then the cache is bounded."""
+    size, sha = _digest(tmp)
+    if size == 0:
+        raise OSError(f"{tmp}: the compiler wrote an empty library")
+    write_json(_sidecar(lib), {"size": size, "sha256": sha, "built": time.time()})
+    os.replace(tmp, lib)
+    evict(keep=lib)
+
+
+def valid(lib: Path) -> bool:
+    """True if `lib` is there and matches the size and SHA-256 of its
+    sidecar; a library that is there but does not match is discarded
+    (then missing: the caller builds it again)."""
+    try:
+        st = os.stat(lib)
+    except OSError:
+        return False
+    try:
+        with open(_sidecar(lib)) as fh:
+            seal_ = json.load(fh)
+        ok = (isinstance(seal_, dict) and seal_.get("size") == st.st_size > 0
+              and _digest(lib) == (seal_["size"], seal_.get("sha256")))
+    except (OSError, ValueError):
+        ok = False
+    if not ok:
+        print(f"walktune: kernel library {lib} is damaged or unsealed (size {st.st_size} B): removed, it is "
+              "built again", file=sys.stderr, flush=True)
+        discard(lib)
+    return ok
+
+
+def discard(lib: Path) -> None:
+    """Remove a library and its sidecar."""
+    for p in (lib, _sidecar(lib)):
+        p.unlink(missing_ok=True)
+
+
+def touch(lib: Path) -> None:
+    """Mark a library used now (its sidecar's mtime: `evict` removes the least recently used first)."""
+    try:
+        os.utime(_sidecar(lib))
+    except OSError:
+        pass
+
+
+def max_bytes() -> int:
+    """The cache's size bound, B: WALKTUNE_CACHE_MAX_MB (MB), else DEFAULT_MAX_MB."""
+    raw = os.environ.get("WALKTUNE_CACHE_MAX_MB", "")
+    try:
+        mb = float(raw) if raw else DEFAULT_MAX_MB
+    except ValueError:
+        raise ConfigError(f"WALKTUNE_CACHE_MAX_MB={raw!r}: expected a number of MB (default {DEFAULT_MAX_MB})")
+    if not mb > 0:
+        raise ConfigError(f"WALKTUNE_CACHE_MAX_MB={raw!r}: expected a number of MB > 0 (default {DEFAULT_MAX_MB})")
+    return int(mb * 1e6)
+
+
+def entries(path: Path | None = None) -> list[tuple[Path, int, float]]:
+    """The libraries of the cache: (path, bytes, last used), least recently used first."""
+    out = []
+    for lib in Path(path or cache_dir()).glob("*.so"):
+        try:
+            size = lib.stat().st_size
+            used = _sidecar(lib).stat().st_mtime if _sidecar(lib).exists() else lib.stat().st_mtime
+        except OSError:
+            continue
+        out.append((lib, size, used))
+    return sorted(out, key=lambda e: (e[2], e[0].name))
+
+
+def evict(*, keep: Path | None = None, cap: int | None = None, path: Path | None = None) -> list[Path]:
+    """Remove the least recently used libraries (and their lock and marker
+    files) until the cache holds at most `cap` B (default `max_bytes()`);
+    `keep` is never removed. Returns the removed libraries. A process that
+    has a removed library loaded keeps using it (the file lives on until
+    unmapped); the next one builds it again."""
+    cap = max_bytes() if cap is None else cap
+    libs = entries(path or (keep.parent if keep else None))
+    total = sum(size for _, size, _ in libs)
+    removed = []
+    for lib, size, _ in libs:
+        if total <= cap:
+            break
+        if keep is not None and lib == keep:
+            continue
+        discard(lib)
+        for suffix in (".lock", ".so.queued", ".so.building"):
+            Path(str(lib)[:-3] + suffix).unlink(missing_ok=True)
+        total -= size
+        removed.append(lib)
+    return removed
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = sys.argv[1:] if argv is None else argv
+    if len(args) != 3 or args[0] != "seal":
+        print("usage: python -m walktune.sim.cache seal TMP LIB", file=sys.stderr)
+        return 2
+    seal(Path(args[1]), Path(args[2]))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,218 @@
+"""The kernel cache as a security boundary: a private folder, plain-data job
+files, sealed libraries (walktune.sim.cache); its bound and `walktune cache`."""
+import fcntl
+import json
+import os
+import pickle
+import pwd
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+_ENTRY = [sys.executable, "-c", "import sys; from walktune.cli import main; sys.exit(main())"]
+SIM = _ENTRY + ["simulate", "--gains", str(ROOT / "configs/gains/table2.yaml"), "--initial", "fig4",
+                "--duration", "0.5", "--actuation", "ideal"]
+
+
+def _env(cache: Path, **extra) -> dict:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(ROOT / "src") + os.pathsep + env.get("PYTHONPATH", "")
+    env["WALKTUNE_CACHE"] = str(cache)
+    env["WALKTUNE_SPECIALIZE"] = "0"
+    env.update(extra)
+    return env
+
+
+def _run(cmd, cache: Path, **extra) -> subprocess.CompletedProcess:
+    return subprocess.run(cmd, capture_output=True, text=True, env=_env(cache, **extra), timeout=900, check=False)
+
+
+def _one_error(r: subprocess.CompletedProcess) -> str:
+    assert "Traceback" not in r.stderr, r.stderr
+    lines = [ln for ln in r.stderr.splitlines() if ln.startswith("walktune: error:")]
+    assert len(lines) == 1, r.stderr
+    return lines[0]
+
+
+# a private folder ----------------------------------------------------------
+def test_a_new_cache_is_made_0700_whatever_the_umask(tmp_path):
+    cache = tmp_path / "deep" / "cache"
+    r = subprocess.run(SIM, capture_output=True, text=True, env=_env(cache), timeout=900, check=False,
+                       preexec_fn=lambda: os.umask(0o002))
+    assert r.returncode == 0, r.stderr
+    assert oct(cache.stat().st_mode & 0o777) == oct(0o700)
+
+
+@pytest.mark.parametrize("mode", [0o777, 0o770, 0o1777])
+def test_a_cache_that_others_may_write_is_refused(tmp_path, mode):
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    os.chmod(cache, mode)
+    r = _run(SIM, cache)
+    assert r.returncode == 2, r.stderr
+    line = _one_error(r)
+    assert str(cache) in line and "writable by" in line and f"chmod 700 {cache}" in line and "WALKTUNE_CACHE" in line
+    assert not list(cache.iterdir())  # nothing compiled, nothing loaded
+
+
+_OTHER = "wt-cache-other"
+
+
+@pytest.fixture
+def other_user():
+    """A real second user (made with useradd, removed afterwards)."""
+    if os.geteuid() != 0:
+        pytest.skip("needs root to create a second user (useradd) and give it a folder")
+    if shutil.which("useradd") is None:
+        pytest.skip("useradd is not installed")
+    made = False
+    try:
+        pwd.getpwnam(_OTHER)
+    except KeyError:
+        subprocess.run(["useradd", "--no-create-home", "--shell", "/usr/sbin/nologin", _OTHER], check=True)
+        made = True
+    try:
+        yield pwd.getpwnam(_OTHER)
+    finally:
+        if made:
+            subprocess.run(["userdel", _OTHER], check=False)
+
+
+def test_a_cache_owned_by_another_user_is_refused(tmp_path, other_user):
+    cache = tmp_path / "cache"
+    cache.mkdir(mode=0o700)
+    os.chown(cache, other_user.pw_uid, other_user.pw_gid)
+    r = _run(SIM, cache)
+    assert r.returncode == 2, r.stderr
+    line = _one_error(r)
+    assert str(cache) in line and f"owned by uid {other_user.pw_uid}" in line and "not by you" in line
+    assert not list(cache.iterdir())
+
+
+def test_the_background_compiler_refuses_an_unsafe_cache(tmp_path):
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    os.chmod(cache, 0o777)
+    (cache / "special-x.job").write_text("{}")
+    r = _run([sys.executable, "-m", "walktune.sim.specialize", str(cache)], cache)
+    assert r.returncode == 2 and "writable by group and others" in r.stderr
+    assert (cache / "special-x.job").exists()  # nothing in an unsafe folder is read
+
+
+# plain-data job files ------------------------------------------------------
+class _Payload:
+    """A pickle that, when loaded, creates a file (what a planted job would do)."""
+
+    def __init__(self, marker: Path):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (os.system, (f"touch {self.marker}",))
+
+
+def _private(tmp_path: Path) -> Path:
+    cache = tmp_path / "cache"
+    cache.mkdir(mode=0o700)
+    return cache
+
+
+def test_a_planted_pickle_job_is_not_run_and_is_removed(tmp_path):
+    cache = _private(tmp_path)
+    marker = tmp_path / "pwned"
+    with open(cache / "special-evil.job", "wb") as fh:
+        pickle.dump({"params": _Payload(marker), "items": []}, fh)
+    (cache / "special-list.job").write_text("[1, 2, 3]")       # not a mapping
+    (cache / "special-garbage.job").write_bytes(os.urandom(200))
+    (cache / "special-path.job").write_text(json.dumps(          # no path is ever taken from a job
+        {"params": {}, "items": [["ideal", [0] * 20, "/tmp/x.so"]]}))
+    r = _run([sys.executable, "-m", "walktune.sim.specialize", str(cache)], cache)
+    assert r.returncode == 0, r.stderr
+    assert not marker.exists()
+    assert not list(cache.glob("special-*.job"))
+    reported = [ln for ln in r.stderr.splitlines() if "removed the bad job file" in ln]
+    assert len(reported) == 4 and all("(not run)" in ln for ln in reported), r.stderr
+    assert "not JSON" in r.stderr and "expected a mapping" in r.stderr
+
+
+def test_a_bad_job_does_not_block_the_good_ones(tmp_path):
+    """The good job after a bad one is built (before, a bad one raised and stayed, and nothing was built again)."""
+    import walktune as wt
+    from walktune.sim import kernels as K
+    from walktune.sim.specialize import params_to_data
+
+    cache = _private(tmp_path)
+    (cache / "special-0bad.job").write_text("[]")
+    os.utime(cache / "special-0bad.job", (time.time() - 10, time.time() - 10))  # the older one: read first
+    flags = [1, 1, 0, 0, 0, 0] + [0] * 6 + [1, 1, 0, 0, 0, 0] + [1, 0]
+    (cache / "special-1good.job").write_text(json.dumps(
+        {"params": params_to_data(wt.Biped.default().params), "items": [["ideal", flags]]}))
+    r = _run([sys.executable, "-m", "walktune.sim.specialize", str(cache)], cache)
+    assert r.returncode == 0, r.stderr
+    name = K.special_name("ideal", flags)
+    built = list(cache.glob(f"special_{name}_*.so"))
+    assert len(built) == 1 and (cache / (built[0].name + ".json")).exists()
+    assert not list(cache.glob("special-*.job"))
+
+
+def test_job_files_are_json_of_plain_data():
+    import walktune as wt
+    from walktune.sim.specialize import BadJob, params_from_data, params_to_data
+
+    params = wt.Biped.default().params
+    data = json.loads(json.dumps(params_to_data(params)))
+    assert repr(params_from_data(data)) == repr(params)  # the same library names
+    for bad in ([], {"L": 1}, dict(data, L="1.8"), dict(data, L=float("nan")), dict(data, torso=[1, 2])):
+        with pytest.raises(BadJob):
+            params_from_data(bad)
+
+
+# sealed libraries ----------------------------------------------------------
+@pytest.mark.parametrize("damage", ["empty", "truncated", "flipped", "no sidecar"])
+def test_a_damaged_library_is_built_again_and_the_rollout_works(tmp_path, damage):
+    cache = _private(tmp_path)
+    first = _run(SIM + ["--json"], cache)
+    assert first.returncode == 0, first.stderr
+    (lib,) = cache.glob("kernels_ideal_*.so")
+    data = lib.read_bytes()
+    if damage == "empty":
+        lib.write_bytes(b"")
+    elif damage == "truncated":
+        lib.write_bytes(data[: len(data) // 2])
+    elif damage == "flipped":  # same size, other bytes
+        lib.write_bytes(data[:1000] + bytes([data[1000] ^ 0xFF]) + data[1001:])
+    else:
+        (cache / (lib.name + ".json")).unlink()
+    again = _run(SIM + ["--json"], cache)
+    assert again.returncode == 0, again.stderr
+    assert "Cannot load shared library" not in again.stderr and "Traceback" not in again.stderr
+    assert f"kernel library {lib} is damaged or unsealed" in again.stderr and "built again" in again.stderr
+    assert json.loads(again.stdout)["status"] == json.loads(first.stdout)["status"]
+    assert lib.read_bytes() == data  # rebuilt: the same library
+    seal = json.loads((cache / (lib.name + ".json")).read_text())
+    assert seal["size"] == len(data)
+
+
+def test_a_damaged_specialized_library_is_not_loaded(tmp_path, monkeypatch):
+    """In process: a truncated specialized library is discarded and requested again, the generic one serves."""
+    import numpy as np
+
+    import walktune as wt
+    from walktune.sim import cache as C
+    from walktune.sim import kernels as K
+
+    cache = _private(tmp_path)
+    monkeypatch.setenv("WALKTUNE_CACHE", str(cache))
+    biped = wt.Biped.default()
+    flags = np.array([1, 1, 0, 0, 0, 0] + [0] * 6 + [1, 1, 0, 0, 0, 0] + [1, 0], float)
+    so = K._library_path(biped, "ideal", name=K.special_name("ideal", flags))
+    K.compile_special(biped, "ideal", flags, so)
+    assert C.valid(so)
+    so.write_bytes(so.read_bytes()[:4096])
+    ks = K.Kernels(biped)
+    assert ks.special_driver("ideal", flags) is None   # not loaded: no "Cannot load shared library"
+    assert not so.exists() and list(ks._requests)       # removed, and asked for again
