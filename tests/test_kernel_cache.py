@@ -216,3 +216,91 @@ def test_a_damaged_specialized_library_is_not_loaded(tmp_path, monkeypatch):
     ks = K.Kernels(biped)
     assert ks.special_driver("ideal", flags) is None   # not loaded: no "Cannot load shared library"
     assert not so.exists() and list(ks._requests)       # removed, and asked for again
+
+
+# the bound and `walktune cache info|clear` -----------------------------------
+CACHE = _ENTRY + ["cache"]
+
+
+def _fake_lib(tmp: Path, name: str, size: int) -> Path:
+    p = tmp / name
+    p.write_bytes(os.urandom(size))
+    return p
+
+
+def test_the_least_recently_used_libraries_go_beyond_the_cap(tmp_path, monkeypatch):
+    from walktune.sim import cache as C
+
+    cache = _private(tmp_path)
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.setenv("WALKTUNE_CACHE_MAX_MB", "1")
+    libs = []
+    for i in range(3):
+        lib = cache / f"special_ideal_a{i}s0m0f0_0123456789abcdef.so"
+        (cache / f"special_ideal_a{i}s0m0f0_0123456789abcdef.so.queued").write_text("1")
+        C.seal(_fake_lib(work, f"t{i}", 400_000), lib)
+        os.utime(cache / (lib.name + ".json"), (time.time() - 100 + i, time.time() - 100 + i))
+        libs.append(lib)
+    # 1.2 MB > 1 MB: the least recently used (the first) went when the third came
+    assert [p.exists() for p in libs] == [False, True, True]
+    assert not (cache / (libs[0].name + ".json")).exists() and not Path(str(libs[0]) + ".queued").exists()
+    assert C.valid(libs[1])  # a load (checked before it) marks it used now
+    fourth = cache / "kernels_ideal_fedcba9876543210.so"
+    C.seal(_fake_lib(work, "t3", 400_000), fourth)
+    assert [p.exists() for p in libs[1:]] == [True, False] and fourth.exists()
+    assert sum(size for _, size, _ in C.entries(cache)) <= 1_000_000
+    big = cache / "optimize_qp_0000000000000000.so"  # one larger than the cap is kept: it was just built
+    C.seal(_fake_lib(work, "t4", 1_200_000), big)
+    assert big.exists() and C.valid(big) and [lib for lib, _, _ in C.entries(cache)] == [big]
+
+
+def test_a_bad_cap_is_one_line():
+    r = subprocess.run(CACHE + ["info"], capture_output=True, text=True, timeout=120, check=False,
+                       env=dict(_env(Path("/nonexistent/cache")), WALKTUNE_CACHE_MAX_MB="lots"))
+    assert r.returncode == 2 and "WALKTUNE_CACHE_MAX_MB='lots'" in _one_error(r)
+
+
+def test_cache_info_and_clear(tmp_path):
+    cache = _private(tmp_path)
+    (cache / "notes.txt").write_text("mine")
+    assert _run(SIM, cache).returncode == 0
+    info = _run(CACHE + ["info", "--json"], cache)
+    assert info.returncode == 0, info.stderr
+    data = json.loads(info.stdout)
+    assert data["path"] == str(cache) and data["private"] is None and data["compilers"] == []
+    assert data["libraries"]["kernels"] >= 1 and data["bytes"] >= sum(p.stat().st_size for p in cache.glob("*.so"))
+    text = _run(CACHE + ["info"], cache).stdout
+    assert f"path        {cache}" in text and "background  not running" in text and "of at most 256.0 MB" in text
+    cleared = _run(CACHE + ["clear"], cache)
+    assert cleared.returncode == 0 and cleared.stdout.startswith(f"cleared {cache}: "), cleared.stderr
+    assert sorted(p.name for p in cache.iterdir()) == ["notes.txt"]  # only walktune's own files went
+    assert json.loads(_run(CACHE + ["info", "--json"], cache).stdout)["libraries"] == {}
+    assert _run(SIM, cache).returncode == 0  # and they are compiled again
+
+
+def test_cache_clear_is_refused_while_a_background_compiler_runs(tmp_path):
+    import walktune as wt
+    from walktune.sim import cache as C
+    from walktune.sim.specialize import params_to_data
+
+    cache = _private(tmp_path)
+    flags = [1, 1, 0, 0, 0, 0] + [0] * 6 + [1, 1, 0, 0, 0, 0] + [0, 1]
+    (cache / "special-a.job").write_text(json.dumps(
+        {"params": params_to_data(wt.Biped.default().params), "items": [["ideal", flags]]}))
+    proc = subprocess.Popen([sys.executable, "-m", "walktune.sim.specialize", str(cache)], env=_env(cache),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.time() + 60
+        while not C.compilers(cache) and time.time() < deadline and proc.poll() is None:
+            time.sleep(0.05)
+        assert C.compilers(cache) == [proc.pid]
+        info = _run(CACHE + ["info"], cache)
+        assert f"background  compiling now (pid {proc.pid})" in info.stdout
+        r = _run(CACHE + ["clear"], cache)
+        assert r.returncode == 1 and f"kill {proc.pid}" in _one_error(r)
+        assert (cache / "special-a.job").exists() or list(cache.glob("special_ideal_*"))
+    finally:
+        proc.communicate(timeout=600)
+    assert proc.returncode == 0
+    assert _run(CACHE + ["clear"], cache).returncode == 0 and not list(cache.glob("*.so"))

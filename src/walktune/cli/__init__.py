@@ -27,7 +27,7 @@ __all__ = ["main", "build_parser", "SUBCOMMANDS"]
 # Every listed module is imported for `walktune --help`: keep heavy imports
 # (numpy, casadi, optuna, matplotlib, the simulator) inside the run function.
 SUBCOMMANDS = ("simulate", "animate", "tune", "studies", "best", "export", "compare", "reproduce", "push", "uncertainty",
-               "sweep", "stability", "storage", "optimize", "pareto", "library")
+               "sweep", "stability", "storage", "optimize", "pareto", "library", "cache")
 
 _DESCRIPTION = (
     "walktune: a workbench for the dynamic walking controller of Braun & Goldfarb (2009): "

@@ -30,10 +30,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from walktune.errors import ConfigError
+from walktune.errors import ConfigError, WalktuneError
 
-__all__ = ["DEFAULT_MAX_MB", "UnsafeCacheError", "cache_dir", "discard", "entries", "evict", "max_bytes",
-           "private_dir", "seal", "touch", "valid", "write_json"]
+__all__ = ["DEFAULT_MAX_MB", "UnsafeCacheError", "cache_dir", "clear", "compilers", "discard", "entries", "evict",
+           "info", "max_bytes", "private_dir", "seal", "touch", "valid", "write_json"]
 
 #: MB the cache may hold before its least recently used libraries go
 #: (WALKTUNE_CACHE_MAX_MB overrides). A quickstart, `reproduce` and the
@@ -133,7 +133,9 @@ def valid(lib: Path) -> bool:
               and _digest(lib) == (seal_["size"], seal_.get("sha256")))
     except (OSError, ValueError):
         ok = False
-    if not ok:
+    if ok:
+        touch(lib)
+    else:
         print(f"walktune: kernel library {lib} is damaged or unsealed (size {st.st_size} B): removed, it is "
               "built again", file=sys.stderr, flush=True)
         discard(lib)
@@ -200,6 +202,97 @@ def evict(*, keep: Path | None = None, cap: int | None = None, path: Path | None
         total -= size
         removed.append(lib)
     return removed
+
+
+#: the background compilers' stderr, in the cache
+BACKGROUND_LOG = "background.log"
+#: the files walktune makes in the cache (`clear` removes these, nothing else)
+_OURS = ("*.so", "*.so.json", "*.lock", "*.so.queued", "*.so.building", "special-*.job", "special-*.job.*.tmp",
+         "background.log")
+#: the lock the one background compiler of mode-specialized kernels holds (its pid inside)
+SPECIAL_LOCK = "special.lock"
+
+
+def compilers(path: Path | None = None) -> list[int]:
+    """The pids of the background compilers working in the cache now."""
+    path = Path(path or cache_dir())
+    pids = []
+    for marker in path.glob("*.so.building"):
+        try:
+            pid = int(marker.read_text())
+            os.kill(pid, 0)
+        except (OSError, ValueError):
+            continue
+        pids.append(pid)
+    lock = path / SPECIAL_LOCK
+    if lock.exists():
+        import fcntl
+
+        with open(lock, "a+") as fh:
+            try:
+                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:  # held: the compiler of specialized kernels runs
+                fh.seek(0)
+                text = fh.read().strip()
+                pids.append(int(text) if text.isdigit() else -1)
+    return sorted(set(pids))
+
+
+def info(path: Path | None = None) -> dict:
+    """Plain data about the cache: path, exists, private (None, or why not),
+    bytes (walktune's files), libraries (count per kind: kernels, special,
+    optimize), jobs (queued), max_bytes, compilers (pids of the running
+    background compilers), log (the background compilers' log, if any)."""
+    path = Path(path or cache_dir())
+    out: dict = {"path": str(path), "exists": path.is_dir(), "private": None, "bytes": 0, "libraries": {},
+                 "jobs": 0, "max_bytes": max_bytes(), "compilers": [], "log": None}
+    if not out["exists"]:
+        return out
+    try:
+        private_dir(path)
+    except UnsafeCacheError as exc:
+        out["private"] = str(exc)
+    files = {p for pattern in _OURS for p in path.glob(pattern) if p.is_file()}
+    out["bytes"] = sum(p.stat().st_size for p in files) + sum(
+        f.stat().st_size for d in path.glob("build-*") for f in d.rglob("*") if f.is_file())
+    for lib, _, _ in entries(path):
+        kind = lib.name.split("_", 1)[0]
+        out["libraries"][kind] = out["libraries"].get(kind, 0) + 1
+    out["jobs"] = len(list(path.glob("special-*.job")))
+    out["compilers"] = compilers(path)
+    if (path / BACKGROUND_LOG).exists():
+        out["log"] = str(path / BACKGROUND_LOG)
+    return out
+
+
+class BusyCacheError(WalktuneError):
+    """`clear` while a background compiler works in the cache."""
+
+
+def clear(path: Path | None = None) -> tuple[int, int]:
+    """Remove walktune's files from the cache (libraries, sidecars, locks,
+    markers, jobs, build folders, the log; nothing else): (files, bytes)
+    removed. BusyCacheError while a background compiler runs."""
+    import shutil
+
+    path = private_dir(path)
+    pids = compilers(path)
+    if pids:
+        shown = " ".join(str(p) for p in pids if p > 0)
+        raise BusyCacheError(f"kernel cache {path}: a background compiler is running"
+                             f"{f' (pid {shown})' if shown else ''}: wait until `walktune cache info` shows none"
+                             f"{f', or stop it (kill {shown})' if shown else ''}, then clear again")
+    n = size = 0
+    for p in sorted({p for pattern in _OURS + (SPECIAL_LOCK,) for p in path.glob(pattern) if p.is_file()}):
+        size += p.stat().st_size
+        p.unlink(missing_ok=True)
+        n += 1
+    for d in path.glob("build-*"):
+        if d.is_dir():
+            size += sum(f.stat().st_size for f in d.rglob("*") if f.is_file())
+            shutil.rmtree(d, ignore_errors=True)
+            n += 1
+    return n, size
 
 
 def main(argv: list[str] | None = None) -> int:

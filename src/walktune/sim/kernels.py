@@ -50,7 +50,7 @@ from walktune.controller.feedback import S as S_PHI
 from walktune.controller.feedback import elements
 from walktune.errors import CompilerError, NoCompilerError
 from walktune.model.symbolic import build_expressions, joint_matrix
-from walktune.sim.cache import cache_dir, private_dir, seal, touch, valid
+from walktune.sim.cache import BACKGROUND_LOG, cache_dir, private_dir, seal, touch, valid
 from walktune.sim.layout import AUX as AUX_LAYOUT
 from walktune.sim.layout import FORCE_ROWS, GUARDS, P
 from walktune.sim.symlinalg import chol_upper, solve_R, solve_RT, spd_solve
@@ -502,8 +502,6 @@ def _child_env() -> dict:
     return env
 
 
-#: the log of the detached background compilers (their stderr), in the cache
-BACKGROUND_LOG = "background.log"
 _LOG_MAX = 1 << 20
 _told_background = False
 
@@ -883,7 +881,7 @@ class Kernels:
         # plain data (JSON), written atomically: the compiler reads only complete jobs, never code
         write_json(job, {"params": params_to_data(self.biped.params),
                                "items": [[v, [int(x) for x in f.tolist()]] for v, f, _ in items]})
-        with open(cache_dir() / "special.lock", "w") as lock:
+        with open(cache / "special.lock", "a") as lock:
             try:
                 fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError:

@@ -21,6 +21,7 @@ import dataclasses
 import fcntl
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -119,7 +120,7 @@ def _run_jobs(cache: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from walktune.sim.cache import UnsafeCacheError, private_dir
+    from walktune.sim.cache import SPECIAL_LOCK, UnsafeCacheError, private_dir
 
     cache = Path((argv if argv is not None else sys.argv[1:])[0])
     try:
@@ -128,11 +129,14 @@ def main(argv: list[str] | None = None) -> int:
         print(f"walktune: error: {exc}", file=sys.stderr)
         return 2
     while True:
-        with open(cache / "special.lock", "w") as lock:
+        with open(cache / SPECIAL_LOCK, "a") as lock:
             try:
                 fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError:
                 return 0  # another compiler runs and takes the jobs
+            lock.truncate(0)
+            lock.write(str(os.getpid()))  # for `walktune cache info`
+            lock.flush()
             _run_jobs(cache)
         # a job queued while the lock was about to be released: take it too
         if not any(cache.glob("special-*.job")):
