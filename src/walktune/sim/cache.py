@@ -36,11 +36,11 @@ __all__ = ["DEFAULT_MAX_MB", "UnsafeCacheError", "cache_dir", "clear", "compiler
            "info", "max_bytes", "private_dir", "seal", "touch", "valid", "write_json"]
 
 #: MB the cache may hold before its least recently used libraries go
-#: (WALKTUNE_CACHE_MAX_MB overrides). A quickstart, `reproduce` and the
-#: optimiser's three flows fill about 60 MB (the generic kernels about 5 MB,
-#: up to a few hundred specialised modes of 0.1-0.5 MB each, the optimiser's
-#: libraries a few MB each): 256 MB keeps all of that with room to spare and
-#: still stops the growth of a cache that serves many bipeds or versions.
+#: (WALKTUNE_CACHE_MAX_MB overrides). A quickstart and `reproduce` filled
+#: 52 MB (the generic kernels about 5 MB, a few hundred specialised modes of
+#: 0.1-0.5 MB each), the optimiser's libraries are 2-4 MB each: 256 MB keeps
+#: all of that about five times over, and still stops the growth of a cache
+#: that serves many bipeds, compilers or walktune versions.
 DEFAULT_MAX_MB = 256
 SIDECAR = ".json"
 
