@@ -123,10 +123,14 @@ def test_refresh_switches_to_a_library_that_appeared(biped, tmp_path):
     try:
         assert "ideal" not in K.Kernels.refresh_all() and ks.paths["ideal"] == so
         shutil.copy(so, opt)
+        assert "ideal" not in K.Kernels.refresh_all()  # unsealed: not loaded
+        assert not opt.exists()  # and removed
+        shutil.copy(so, opt)
+        shutil.copy(so.with_name(so.name + ".json"), opt.with_name(opt.name + ".json"))  # sealed
         assert "ideal" in K.Kernels.refresh_all()
         assert ks.paths["ideal"] == opt and not ks.pending
         assert ks.driver("ideal") is ks.driver("ideal")
-        assert ks._drivers["ideal"][0] == opt
+        assert opt in ks._drivers
     finally:
         del K.Kernels._loaded["test-refresh"]
 

@@ -9,8 +9,9 @@ _HELP = "write a trial's complete gain file (configs/gains layout) with provenan
 _DESCRIPTION = (
     "Write the gains of a trial (default: the best feasible one) as a complete gain file in the "
     "configs/gains layout, with a provenance: block (study, storage, trial, scores, seed, sampler, "
-    "scenarios, walktune version). Simulating the file on the study's scenarios reproduces the trial's "
-    "scores exactly; --check does it. Example: walktune export quickstart -o results/quickstart/best_gains.yaml."
+    "scenarios, walktune version). Simulating the file on the study's scenarios, with the compiled "
+    "kernels that scored the trial (recorded with it), reproduces the trial's scores exactly; --check does it "
+    "(and says why, if it cannot use those kernels). Example: walktune export quickstart -o results/quickstart/best_gains.yaml."
 )
 
 
@@ -22,8 +23,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="the trial number (default: the best feasible trial)")
     parser.add_argument("-o", "--output", metavar="FILE.yaml", required=True, help="the gain file to write")
     parser.add_argument("--check", action="store_true",
-                        help="re-simulate the written file on the study's scenarios and compare the scores"
-                             " (exit status 1 if they differ)")
+                        help="re-simulate the written file on the study's scenarios, with the kernels that scored the"
+                             " trial, and compare the scores exactly (exit status 1 if they differ)")
     parser.set_defaults(func=run)
 
 
@@ -43,12 +44,16 @@ def run(args: argparse.Namespace) -> int:
     print(f"wrote {args.output}: trial #{trial.number} of {name}, scores "
           + ", ".join(f"{k} {v:.5g}" for k, v in provenance["scores"].items()))
     if args.check:
-        from walktune.tuning.results import check_export
+        from walktune.tuning.results import check_report
 
-        diffs = check_export(study, trial, args.output)
-        if diffs:
-            print("check FAILED: re-simulating the file gives other scores: "
-                  + ", ".join(f"{k} {a!r} != {b!r}" for k, (a, b) in diffs.items()))
+        report = check_report(study, trial, args.output)
+        how = {True: " with the kernels that scored the trial", False: " with this machine's kernels",
+               None: ""}[report.pinned]
+        for note in report.notes:
+            print(f"check: note: {note}")
+        if report.diffs:
+            print(f"check FAILED: re-simulating the file{how} gives other scores: "
+                  + ", ".join(f"{k} {a!r} != {b!r}" for k, (a, b) in report.diffs.items()))
             return 1
-        print("check: re-simulating the file reproduces the trial's scores exactly")
+        print(f"check: re-simulating the file{how} reproduces the trial's scores exactly")
     return 0

@@ -737,6 +737,52 @@ class Kernels:
     _loaded: dict = {}
     #: s spent compiling in this process (rollouts exclude it from their wall budget)
     compile_seconds: float = 0.0
+    #: the names of the libraries whose kernels ran, while `recording`
+    _used: set | None = None
+    #: while `pinned`: the only libraries that may run (names, `recording`'s record)
+    _pin: frozenset | None = None
+
+    @classmethod
+    @contextlib.contextmanager
+    def recording(cls):
+        """Collect the names of the libraries whose kernels run inside (a set):
+        which kernels scored a result (generic -O0 or optimized, and the
+        contact modes run on specialized ones). The same names, `pinned`,
+        reproduce the result bit for bit on this machine."""
+        outer, cls._used = cls._used, set()
+        try:
+            yield cls._used
+        finally:
+            used = cls._used
+            cls._used = outer
+            if outer is not None:
+                outer |= used
+
+    @classmethod
+    @contextlib.contextmanager
+    def pinned(cls, names):
+        """Run exactly the libraries `names` (a `recording`'s record) inside:
+        a variant's generic library of the recorded kind (-O0 or optimized),
+        the specialized library for exactly the recorded modes (the generic
+        one for the others), each built now if missing. Raises ConfigError
+        first if a name is not one this machine builds (`foreign`)."""
+        names = frozenset(names)
+        bad = foreign(names)
+        if bad:
+            from walktune.errors import ConfigError
+
+            raise ConfigError(f"kernels {', '.join(sorted(bad)[:3])}{' ...' if len(bad) > 3 else ''}: not built by "
+                              "this machine's walktune, compiler, CPU and casadi, so they cannot be run here")
+        outer, cls._pin = cls._pin, names
+        try:
+            yield
+        finally:
+            cls._pin = outer
+
+    @classmethod
+    def _note(cls, so: Path) -> None:
+        if cls._used is not None:
+            cls._used.add(so.name)
 
     def __init__(self, biped):
         self.biped = biped
@@ -812,10 +858,40 @@ class Kernels:
                 raise
 
     def _load(self, v: str, so: Path) -> None:
-        touch(so)
-        for kind in KINDS:
-            self.fns[(kind, v)] = ca.external(f"wt_{kind}_{v}", str(so))
+        self._functions(v, so)
         self.paths[v] = so
+
+    def _functions(self, v: str, so: Path) -> dict:
+        """{kind: ca.Function} of a variant's library `so` (loaded once)."""
+        fns = self.fns.get(so)
+        if fns is None:
+            touch(so)
+            fns = self.fns[so] = {kind: ca.external(f"wt_{kind}_{v}", str(so)) for kind in KINDS}
+        return fns
+
+    def _library(self, v: str) -> Path:
+        """The generic library of variant v that runs: the loaded one, or
+        while `pinned`, the pinned one (built now if missing)."""
+        self.ensure((v,))
+        if Kernels._pin is None:
+            return self.paths[v]
+        for so, flags in ((_library_path(self.biped, v), CFLAGS[v]), (_library_path(self.biped, v, _QUICK_FLAGS),
+                                                                     _QUICK_FLAGS)):
+            if so.name in Kernels._pin:
+                if not valid(so):
+                    self._build_now(v, so, flags)
+                return so
+        return self.paths[v]  # not used by the pinned record: any (it does not run)
+
+    def _build_now(self, v: str, so: Path, flags) -> None:
+        import fcntl
+
+        with open(so.with_suffix(".lock"), "a") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            if not valid(so):
+                t0 = time.perf_counter()
+                _compile(self.biped, {v: (so, flags)})
+                Kernels.compile_seconds += time.perf_counter() - t0
 
     def refresh(self) -> None:
         """Switch to the optimized libraries that appeared since they were
@@ -832,18 +908,20 @@ class Kernels:
         """The adaptive driver of a variant's loaded library (`walktune.sim.adaptive.Driver`)."""
         from walktune.sim.adaptive import Driver
 
-        self.ensure((variant,))
-        so = self.paths[variant]
-        d = self._drivers.get(variant)
-        if d is None or d[0] != so:
-            d = self._drivers[variant] = (so, Driver(so, variant))
-        return d[1]
+        so = self._library(variant)
+        d = self._drivers.get(so)
+        if d is None:
+            d = self._drivers[so] = Driver(so, variant)
+        Kernels._note(so)
+        return d
 
     def special_driver(self, variant: str, flags: np.ndarray):
         """The driver of `variant` specialized to a mode's flags (20,), if its
         library was there when this process first asked (or at the last
         `refresh`), else None; a missing one is requested (`request_special`)."""
         key = (variant, flags.tobytes())
+        if Kernels._pin is not None:
+            return self._pinned_special(variant, flags)
         if key not in self._special:
             so = _library_path(self.biped, variant, name=special_name(variant, flags))
             self._special[key] = (so, None)
@@ -851,7 +929,27 @@ class Kernels:
                 self._special[key] = (so, self._special_driver(so, variant, flags))
             else:
                 self._requests[key] = (variant, flags.copy(), so)
-        return self._special[key][1]
+        so, drv = self._special[key]
+        if drv is not None:
+            Kernels._note(so)
+        return drv
+
+    def _pinned_special(self, variant: str, flags: np.ndarray):
+        so = _library_path(self.biped, variant, name=special_name(variant, flags))
+        if so.name not in Kernels._pin:
+            return None
+        drv = self._drivers.get(so)
+        if drv is None:
+            if not valid(so):
+                t0 = time.perf_counter()
+                print(f"compiling the specialized kernels {special_name(variant, flags)} that scored the result",
+                      file=sys.stderr, flush=True)
+                private_dir()
+                compile_special(self.biped, variant, flags, so)
+                Kernels.compile_seconds += time.perf_counter() - t0
+            drv = self._drivers[so] = self._special_driver(so, variant, flags)
+        Kernels._note(so)
+        return drv
 
     def _special_driver(self, so: Path, variant: str, flags):
         from walktune.sim.adaptive import Driver
@@ -913,5 +1011,33 @@ class Kernels:
         return Kernel.of(self.function(kind, variant))
 
     def function(self, kind: str, variant: str) -> ca.Function:
-        self.ensure((variant,))
-        return self.fns[(kind, variant)]
+        so = self._library(variant)
+        Kernels._note(so)
+        return self._functions(variant, so)[kind]
+
+
+def foreign(names) -> set[str]:
+    """The library names among `names` that this machine's walktune would
+    not build for the default biped's variants and modes (another walktune,
+    compiler, CPU, casadi, biped, or not a kernel library at all)."""
+    import re
+    from types import SimpleNamespace
+
+    from walktune.model.params import BipedParams
+
+    biped = SimpleNamespace(params=BipedParams())  # the library names need only its parameters
+    out = set()
+    for name in names:
+        m = re.fullmatch(r"special_(\w+?)_a(\d+)s(\d+)m(\d+)f(\d+)_[0-9a-f]{16}\.so", name)
+        g = re.fullmatch(r"kernels_(\w+)_[0-9a-f]{16}\.so", name)
+        if m and m.group(1) in VARIANTS:
+            bits = [int(m.group(i)) for i in range(2, 6)]
+            flags = [float(b >> i & 1) for b, n in zip(bits, (6, 6, 6, 2)) for i in range(n)]
+            if _library_path(biped, m.group(1), name=special_name(m.group(1), flags)).name == name:
+                continue
+        elif g and g.group(1) in VARIANTS:
+            v = g.group(1)
+            if name in (_library_path(biped, v).name, _library_path(biped, v, _QUICK_FLAGS).name):
+                continue
+        out.add(name)
+    return out

@@ -60,6 +60,7 @@ so the tests' stand-in (`walktune.testing.fake`, and the fake-rollout CLI
 """
 from __future__ import annotations
 
+import dataclasses
 import functools
 import logging
 import math
@@ -214,6 +215,9 @@ class Evaluation:
     push_margin: float | None = None
     basin: float | None = None
     model_error: float | None = None
+    #: the compiled kernels that scored it (`Kernels.recording`: library
+    #: names), None for another rollout than the real simulator
+    kernels: tuple[str, ...] | None = field(default=None, compare=False)
 
     def scores(self) -> dict[str, float]:
         """The aggregate scores by name (SCORE_NAMES order; the stability
@@ -315,6 +319,7 @@ def evaluate(
     rollout: Rollout | None = None,
     scores: Sequence[str] = (),
     model_error: Mapping[str, Any] | None = None,
+    kernels: Sequence[str] | None = None,
 ) -> Evaluation:
     """Score `gains` (a `walktune.Gains`) on `scenarios`, one rollout each.
 
@@ -323,12 +328,35 @@ def evaluate(
     rollout: the rollout function (see the module docstring); scores: the
     expensive STABILITY_SCORES wanted (others are ignored); model_error: keyword
     options of `model_error_score` (draws, seed, duration, sigma, stop_below;
-    None: its defaults, `StudySpec.model_error_options`). Deterministic
-    when the rollout is. Raises ValueError for an empty scenario list,
-    RolloutError when a rollout raised, Interrupted on SIGINT/SIGTERM.
+    None: its defaults, `StudySpec.model_error_options`); kernels: run
+    exactly these compiled kernels (an Evaluation's `kernels`, from this
+    machine: `Kernels.pinned`), None: the ones this process has (the
+    Evaluation records which ran). Deterministic when the rollout is (and,
+    for the real simulator, the kernels are the same). Raises ValueError for
+    an empty scenario list, RolloutError when a rollout raised, Interrupted
+    on SIGINT/SIGTERM, ConfigError for kernels this machine does not build.
     """
     if not scenarios:
         raise ValueError("evaluate: no scenarios")
+    if resolve_rollout(rollout) is not simulate_rollout:
+        return _evaluate(gains, scenarios, biped=biped, actuation=actuation, target_speed=target_speed,
+                         rollout=rollout, scores=scores, model_error=model_error)
+    import contextlib
+
+    from walktune.sim.kernels import Kernels
+
+    with contextlib.ExitStack() as stack:
+        if kernels is not None:
+            stack.enter_context(Kernels.pinned(kernels))
+        used = stack.enter_context(Kernels.recording())
+        evaluation = _evaluate(gains, scenarios, biped=biped, actuation=actuation, target_speed=target_speed,
+                               rollout=rollout, scores=scores, model_error=model_error)
+    return dataclasses.replace(evaluation, kernels=tuple(sorted(used)))
+
+
+def _evaluate(gains: Any, scenarios: Sequence[Scenario], *, biped: Any, actuation: str,
+              target_speed: float | None, rollout: Rollout | None, scores: Sequence[str],
+              model_error: Mapping[str, Any] | None) -> Evaluation:
     runs = [run_scenario(gains, sc, biped=biped, actuation=actuation, rollout=rollout) for sc in scenarios]
     rows = tuple(row for row, _ in runs)
     wanted = [n for n in STABILITY_SCORES if n in scores]

@@ -27,7 +27,9 @@ from walktune.tuning.storage import open_storage, redact, storage_label
 __all__ = [
     "StudyRow",
     "best_trials",
+    "CheckReport",
     "check_export",
+    "check_report",
     "convergence",
     "export_trial",
     "is_feasible",
@@ -233,27 +235,53 @@ def export_trial(study: Any, trial: Any, path: str | os.PathLike, *, storage: st
     return provenance
 
 
-def check_export(study: Any, trial: Any, path: str | os.PathLike, *, rollout: Any = None) -> dict[str, tuple]:
-    """Re-simulate an exported gain file on the study's scenarios and compare
-    with the trial: {score name: (stored, re-simulated)} for every score that
-    differs (exact comparison); {} when the file reproduces the trial."""
-    from walktune.controller.gains import Gains
-    from walktune.tuning.evaluate import evaluate
+@dataclass(frozen=True)
+class CheckReport:
+    """The outcome of `check_report`: diffs {score name: (stored,
+    re-simulated)} of every score that differs (exact comparison; {}: the
+    file reproduces the trial), pinned (re-simulated with exactly the
+    kernels that scored the trial; None: not the real simulator), notes (why it may differ:
+    `walktune.tuning.scored_by.notes`)."""
 
-    from walktune.tuning.evaluate import STABILITY_SCORES
+    diffs: dict[str, tuple]
+    pinned: bool | None
+    notes: tuple[str, ...]
+
+
+def check_report(study: Any, trial: Any, path: str | os.PathLike, *, rollout: Any = None) -> CheckReport:
+    """Re-simulate an exported gain file on the study's scenarios, with the
+    kernels that scored the trial (its `scored_by` record, this machine's
+    when they cannot be run here), and compare with the trial's scores."""
+    from walktune.controller.gains import Gains
+    from walktune.tuning.evaluate import STABILITY_SCORES, evaluate, resolve_rollout, simulate_rollout
+    from walktune.tuning.scored_by import ATTR, notes, runnable_here
     from walktune.tuning.spec import screen_kwargs
 
     identity = _attrs(study)["identity"]
     named = {m for o in identity.get("objectives", []) for m in o.values()}
     named |= {c.get("metric") for c in identity.get("constraints", [])}
+    real = resolve_rollout(rollout) is simulate_rollout
+    stored_by = trial.user_attrs.get(ATTR)
+    why = tuple(notes(stored_by)) if real else ()
+    pin = stored_by["kernels"] if real and runnable_here(stored_by) else None
     evaluation = evaluate(Gains.from_yaml(path), study_scenarios(study), actuation=identity["actuation"],
                           target_speed=identity["target_speed"], rollout=rollout,
                           scores=[n for n in STABILITY_SCORES if n in named],
-                          model_error=screen_kwargs(identity.get("constraints", [])))
+                          model_error=screen_kwargs(identity.get("constraints", [])), kernels=pin)
     # scores stored before the rename of `stability` to `stride_spread`
     stored = {("stride_spread" if k == "stability" else k): v for k, v in trial.user_attrs.get("scores", {}).items()}
     new = evaluation.scores()
-    return {k: (stored.get(k), new.get(k)) for k in sorted(set(stored) | set(new)) if stored.get(k) != new.get(k)}
+    diffs = {k: (stored.get(k), new.get(k)) for k in sorted(set(stored) | set(new)) if stored.get(k) != new.get(k)}
+    return CheckReport(diffs=diffs, pinned=(pin is not None) if real else None, notes=why)
+
+
+def check_export(study: Any, trial: Any, path: str | os.PathLike, *, rollout: Any = None) -> dict[str, tuple]:
+    """Re-simulate an exported gain file on the study's scenarios and compare
+    with the trial: {score name: (stored, re-simulated)} for every score that
+    differs (exact comparison); {} when the file reproduces the trial
+    (`check_report`, which also says with which kernels and why a
+    difference may be round-off)."""
+    return check_report(study, trial, path, rollout=rollout).diffs
 
 
 def convergence(study: Any) -> tuple[list[int], list[float]]:

@@ -14,7 +14,9 @@ on the study's scenarios, and records:
   ``constraints_func``; TPE and NSGA-II use them, `study.best_trial(s)`
   keeps feasible trials only);
 - user attrs: 'scores' (the Evaluation's aggregate scores, unpenalized),
-  'scenarios' (per-scenario metrics), 'violation'.
+  'scenarios' (per-scenario metrics), 'violation', 'scored_by' (the
+  kernels, walktune version and simulator options that scored it:
+  `walktune.tuning.scored_by`; real simulator only).
 """
 from __future__ import annotations
 
@@ -56,6 +58,10 @@ def record_evaluation(trial: Any, spec: StudySpec, evaluation: Evaluation) -> li
     trial.set_user_attr("scores", evaluation.scores())
     trial.set_user_attr("scenarios", list(evaluation.scenarios))
     trial.set_user_attr("violation", violation)
+    if evaluation.kernels is not None:  # which kernels scored it: `export --check` runs the same
+        from walktune.tuning.scored_by import ATTR, record
+
+        trial.set_user_attr(ATTR, record(evaluation.kernels))
     for name, value in constraints.items():
         trial.set_constraint(name, value)
     record_dashboard_constraints(trial, constraints)  # the list optuna-dashboard reads (tuning.dashboard_compat)
