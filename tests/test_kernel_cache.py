@@ -304,3 +304,14 @@ def test_cache_clear_is_refused_while_a_background_compiler_runs(tmp_path):
         proc.communicate(timeout=600)
     assert proc.returncode == 0
     assert _run(CACHE + ["clear"], cache).returncode == 0 and not list(cache.glob("*.so"))
+
+
+def test_tune_refuses_an_unsafe_cache_before_any_trial(tmp_path):
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    os.chmod(cache, 0o777)
+    log = tmp_path / "s.log"
+    r = _run(_ENTRY + ["tune", str(ROOT / "studies" / "quickstart.yaml"), "--storage", str(log), "--n-trials", "2",
+                       "--workers", "2", "--no-progress"], cache)
+    assert r.returncode == 2 and "writable by group and others" in _one_error(r)
+    assert "FAIL" not in r.stderr + r.stdout and not log.exists()  # no trial was scored, nothing recorded

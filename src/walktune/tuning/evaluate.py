@@ -301,6 +301,10 @@ def run_scenario(
     try:
         result = run(biped, gains, scenario, mode)
     except Exception as exc:  # not physics: never a scored rollout
+        from walktune.sim.cache import UnsafeCacheError
+
+        if isinstance(exc, UnsafeCacheError):  # a setup error of the machine, not of the gains
+            raise
         signum = interrupt.requested()
         if signum is not None or isinstance(exc.__context__, KeyboardInterrupt):
             raise interrupt.Interrupted(signum if signum is not None else 2) from exc

@@ -124,6 +124,10 @@ def run_study(
         from walktune.tuning import evaluate
 
         rollout = evaluate.ROLLOUT
+    if rollout is None:  # the real simulator: a kernel cache it may not use is refused before any trial
+        from walktune.sim.cache import private_dir
+
+        private_dir()
     with quiet_optuna():
         return _run(spec, target, workers, storage, timeout, progress, rollout, on_trial)
 
