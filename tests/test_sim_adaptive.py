@@ -119,7 +119,8 @@ def test_refresh_switches_to_a_library_that_appeared(biped, tmp_path):
     so = ks.paths["ideal"]
     opt = tmp_path / so.name
     ks.pending["ideal"] = opt           # as if the optimized one were still compiling
-    K.Kernels._loaded["test-refresh"] = ks
+    loaded = K.Kernels._loaded
+    K.Kernels._loaded = {"test-refresh": ks}  # this one alone (others may switch too on a new cache)
     try:
         assert "ideal" not in K.Kernels.refresh_all() and ks.paths["ideal"] == so
         shutil.copy(so, opt)
@@ -132,7 +133,7 @@ def test_refresh_switches_to_a_library_that_appeared(biped, tmp_path):
         assert ks.driver("ideal") is ks.driver("ideal")
         assert opt in ks._drivers
     finally:
-        del K.Kernels._loaded["test-refresh"]
+        K.Kernels._loaded = loaded
 
 
 def test_mode_specialized_kernels_compute_the_generic_flow(biped, tmp_path):

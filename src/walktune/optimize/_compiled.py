@@ -53,7 +53,7 @@ N_FLAGS = 20
 #: Jacobian took 7.8 s instead of 1.7 s
 _COMMON = ("-march=native", "-fPIC", "-shared", "-fno-math-errno")
 CFLAGS = {"ideal": ("-O1",) + _COMMON, "joints": ("-O1",) + _COMMON, "qp": ("-O1",) + _COMMON}
-_VERSION = "1"
+_VERSION = "2"  # 2: sealed libraries (walktune.sim.cache)
 _LOADED: dict = {}
 
 

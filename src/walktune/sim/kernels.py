@@ -57,7 +57,7 @@ from walktune.sim.symlinalg import chol_upper, solve_R, solve_RT, spd_solve
 
 log = logging.getLogger(__name__)
 
-KERNEL_VERSION = "20"
+KERNEL_VERSION = "21"  # 21: libraries sealed (walktune.sim.cache); older unsealed ones are never looked at
 NP, NG, NAUX = P.size, GUARDS.size, AUX_LAYOUT.size
 NX = 18
 #: aux slices by name (kept for readers of `K.AUX["u"]`)
