@@ -315,3 +315,42 @@ def test_tune_refuses_an_unsafe_cache_before_any_trial(tmp_path):
                        "--workers", "2", "--no-progress"], cache)
     assert r.returncode == 2 and "writable by group and others" in _one_error(r)
     assert "FAIL" not in r.stderr + r.stdout and not log.exists()  # no trial was scored, nothing recorded
+
+
+def _tiny_build(tmp: Path, calls: list) -> Path:
+    """A real C library (gcc), as the optimiser's build writes one into its temporary folder."""
+    calls.append(tmp)
+    src = tmp / "tiny.c"
+    src.write_text("double wt_tiny(double x) { return 2.0 * x + 1.0; }\n")
+    out = tmp / "tiny.so"
+    subprocess.run(["gcc", "-shared", "-fPIC", str(src), "-o", str(out)], check=True)
+    return out
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc to build a real library")
+@pytest.mark.parametrize("damage", ["empty", "truncated"])
+def test_the_optimisers_cache_rebuilds_a_damaged_library(tmp_path, damage):
+    """The optimiser's compiled flows go through `build_once` (seal, check, rebuild), like this library."""
+    import ctypes
+
+    from walktune.sim.cache import UnsafeCacheError, build_once
+
+    cache = _private(tmp_path)
+    lib = cache / "optimize_tiny_0123456789abcdef.so"
+    calls: list = []
+    build_once(lib, lambda tmp: _tiny_build(tmp, calls))
+    assert len(calls) == 1 and not calls[0].exists()  # built once, its folder removed
+    build_once(lib, lambda tmp: _tiny_build(tmp, calls))
+    assert len(calls) == 1  # checked and found good: not built again
+    good = lib.read_bytes()
+    lib.write_bytes(b"" if damage == "empty" else good[: len(good) // 3])
+    build_once(lib, lambda tmp: _tiny_build(tmp, calls))
+    assert len(calls) == 2
+    fn = ctypes.CDLL(str(lib)).wt_tiny
+    fn.restype, fn.argtypes = ctypes.c_double, [ctypes.c_double]
+    assert fn(3.0) == 7.0
+    os.chmod(cache, 0o775)
+    with pytest.raises(UnsafeCacheError, match="writable by group"):
+        build_once(lib, lambda tmp: _tiny_build(tmp, calls))
+    assert len(calls) == 2
+

@@ -22,14 +22,11 @@ and sealed and checked before loading as the simulator's are
 """
 from __future__ import annotations
 
-import fcntl
 import hashlib
 import logging
 import os
-import shutil
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -37,7 +34,7 @@ import casadi as ca
 import numpy as np
 
 from walktune.errors import CompilerError
-from walktune.sim.cache import private_dir, seal, touch, valid
+from walktune.sim.cache import build_once
 from walktune.optimize._sim import AUX, NX, FlowFactory, cache_dir, check_compiler
 
 log = logging.getLogger(__name__)
@@ -120,38 +117,29 @@ class CompiledFlows:
         digest = hashlib.sha1(f"{_VERSION}|{ca.__version__}|{cc}|{' '.join(flags)}".encode())
         for f in base:
             digest.update(f.serialize().encode())
-        so = private_dir(cache_dir()) / f"optimize_{variant}_{digest.hexdigest()[:16]}.so"
-        if not valid(so):
-            with open(so.with_suffix(".lock"), "w") as lock:
-                fcntl.flock(lock, fcntl.LOCK_EX)
-                if not valid(so):
-                    _compile([g for f in base for g in (f, _jacobian(f))], so, cc, variant, flags)
-        touch(so)
+        so = cache_dir() / f"optimize_{variant}_{digest.hexdigest()[:16]}.so"
+        fns = [g for f in base for g in (f, _jacobian(f))]
+        build_once(so, lambda tmp: _compile(fns, tmp, so.name, cc, variant, flags))
         return cls(ca.external(fname, str(so)), ca.external(nname, str(so)), so)
 
 
-def _compile(fns: list, so: Path, cc: str, variant: str, flags: tuple) -> None:
-    """Generate C for `fns` and compile it into `so` (atomic rename)."""
+def _compile(fns: list, tmp: Path, name: str, cc: str, variant: str, flags: tuple) -> Path:
+    """Generate C for `fns` and compile it in the folder `tmp`; returns the library's path there."""
     t0 = time.perf_counter()
     print(f"compiling the optimiser's {variant} flows once for this machine (a few minutes under"
-          f" load; cached in {so.parent})", file=sys.stderr, flush=True)
-    tmp = Path(tempfile.mkdtemp(dir=so.parent, prefix="build-opt-"))
-    try:
-        cg = ca.CodeGenerator(f"wt_opt_{variant}.c", {"with_header": False})
-        for f in fns:
-            cg.add(f)
-        cg.generate(str(tmp) + os.sep)
-        src, out = tmp / f"wt_opt_{variant}.c", tmp / so.name
-        cmd = cc.split() + list(flags) + [str(src), "-o", str(out), "-lm"]
-        log.info("compiling %s", " ".join(cmd))
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-        if proc.returncode != 0:
-            tail = " | ".join(line.strip() for line in proc.stderr.strip().splitlines()[-3:])
-            raise CompilerError(f"compiling the optimiser's {variant} flows failed ({cmd[0]} exit status "
-                                f"{proc.returncode}): {tail or 'no output'}", stderr=proc.stderr)
-        seal(out, so)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+          f" load; cached in {tmp.parent})", file=sys.stderr, flush=True)
+    cg = ca.CodeGenerator(f"wt_opt_{variant}.c", {"with_header": False})
+    for f in fns:
+        cg.add(f)
+    cg.generate(str(tmp) + os.sep)
+    src, out = tmp / f"wt_opt_{variant}.c", tmp / name
+    cmd = cc.split() + list(flags) + [str(src), "-o", str(out), "-lm"]
+    log.info("compiling %s", " ".join(cmd))
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        tail = " | ".join(line.strip() for line in proc.stderr.strip().splitlines()[-3:])
+        raise CompilerError(f"compiling the optimiser's {variant} flows failed ({cmd[0]} exit status "
+                            f"{proc.returncode}): {tail or 'no output'}", stderr=proc.stderr)
     print(f"the optimiser's {variant} flows compiled in {time.perf_counter() - t0:.0f} s", file=sys.stderr,
           flush=True)
-
+    return out

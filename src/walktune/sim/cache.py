@@ -32,7 +32,7 @@ from pathlib import Path
 
 from walktune.errors import ConfigError, WalktuneError
 
-__all__ = ["DEFAULT_MAX_MB", "UnsafeCacheError", "cache_dir", "clear", "compilers", "discard", "entries", "evict",
+__all__ = ["DEFAULT_MAX_MB", "UnsafeCacheError", "build_once", "cache_dir", "clear", "compilers", "discard", "entries", "evict",
            "info", "max_bytes", "private_dir", "seal", "touch", "valid", "write_json"]
 
 #: MB the cache may hold before its least recently used libraries go
@@ -154,6 +154,29 @@ def touch(lib: Path) -> None:
         os.utime(_sidecar(lib))
     except OSError:
         pass
+
+
+def build_once(lib: Path, build) -> Path:
+    """`lib`, checked (`valid`), else built once: `build(tmp)` writes the
+    library into a temporary folder `tmp` of the cache and returns its path,
+    which is then sealed into `lib`; concurrent processes wait on a file
+    lock (LIB.lock) and the later ones load the first one's. The cache folder
+    is checked first (`private_dir`). Returns `lib`."""
+    import fcntl
+    import shutil
+
+    private_dir(lib.parent)
+    if valid(lib):
+        return lib
+    with open(lib.with_suffix(".lock"), "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not valid(lib):
+            tmp = Path(tempfile.mkdtemp(dir=lib.parent, prefix="build-"))
+            try:
+                seal(Path(build(tmp)), lib)
+            finally:
+                shutil.rmtree(tmp, ignore_errors=True)
+    return lib
 
 
 def max_bytes() -> int:
