@@ -121,15 +121,14 @@ def test_slow_libraries_start_at_O0_and_the_optimized_ones_follow(tmp_path):
     assert "compiling in the background" in first.stderr
     status, x_end, pending = first.stdout.split(" ", 2)
     assert "joints" in pending
-    deadline = time.time() + 600
-    while list((tmp_path / "cache").glob("*.building")) and time.time() < deadline:
-        time.sleep(1.0)
+    _wait_idle(tmp_path / "cache")
     later = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600, check=False)
     assert later.returncode == 0 and "compiling walktune's kernels" not in later.stderr, later.stderr
     status2, x_end2, pending2 = later.stdout.split(" ", 2)
     assert pending2.strip() == "[]"                     # the optimized libraries
     assert status2 == status and abs(float(x_end2) - float(x_end)) < 1e-6
-    assert not list((tmp_path / "cache").glob("build-*"))  # the background compiler cleaned up
+    _wait_idle(tmp_path / "cache")
+    assert not list((tmp_path / "cache").glob("build-*"))  # the background compilers cleaned up
 
 
 def test_specialize_0_runs_nothing_in_the_background(tmp_path):
