@@ -6,6 +6,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -97,6 +98,21 @@ def test_export_check_passes_on_an_empty_cache_while_kernels_compile(tmp_path, n
     assert report.pinned and report.diffs and "cot" in report.diffs, report
     assert check_report(study, trial, best).diffs == {}  # the file itself, in this process too
 
+    # with the cache cleared (or its libraries aged out), the recorded kernels are built again
+    from walktune.sim.cache import clear, compilers
+
+    for pid in compilers(cache):
+        if pid > 0:
+            os.killpg(pid, signal.SIGTERM)
+    deadline = time.time() + 60
+    while compilers(cache) and time.time() < deadline:
+        time.sleep(0.2)
+    clear(cache)
+    r = subprocess.run(_ENTRY + ["export", "newmachine", "--storage", log, "-o", str(best), "--check"],
+                       cwd=tmp_path, capture_output=True, text=True, env=dict(_env(cache), WALKTUNE_SPECIALIZE="0"),
+                       timeout=1800, check=False)
+    assert r.returncode == 0 and "with the kernels that scored the trial reproduces" in r.stdout, r.stdout + r.stderr
+
 
 class _Default:
     """The default biped's parameters (the library names need only them)."""
@@ -105,3 +121,36 @@ class _Default:
         from walktune.model.params import BipedParams
 
         self.params = BipedParams()
+
+
+@pytest.mark.slow  # compiles the specialized kernels of the modes a short walk visits
+def test_pinned_kernels_reproduce_each_kind_bit_for_bit(tmp_path, monkeypatch):
+    """One gain set scored on the generic kernels, then (once its modes'
+    specialized kernels are built) on those: the two differ in the last
+    digits, and each record, pinned, gives its own scores again exactly."""
+    import numpy as np
+
+    import walktune as wt
+    from walktune.sim import kernels as K
+    from walktune.tuning.evaluate import Scenario, evaluate
+
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("WALKTUNE_CACHE", str(cache))
+    monkeypatch.setattr(K, "SPECIALIZE", False)  # this test builds the specialized kernels itself
+    monkeypatch.setattr(K.Kernels, "_loaded", {})  # this process's kernels start from the empty cache
+    gains = wt.Gains.from_yaml(ROOT / "configs/gains/table2.yaml")
+    scenarios = [Scenario("fig4", 3.0, actuation="ideal")]
+    generic = evaluate(gains, scenarios)
+    assert generic.kernels and not any(n.startswith("special_") for n in generic.kernels)
+    ks = K.Kernels.for_biped(wt.Biped.default())
+    missing = [(key, so) for key, (so, drv) in ks._special.items() if drv is None]
+    assert missing  # the modes it visited, without their specialized kernels
+    for (variant, flags), so in missing:
+        K.compile_special(ks.biped, variant, np.frombuffer(flags), so)
+    K.Kernels.refresh_all()
+    special = evaluate(gains, scenarios)
+    assert any(n.startswith("special_") for n in special.kernels)
+    assert special.scores() != generic.scores()  # round-off apart: not the same code
+    for ev in (generic, special, generic):
+        again = evaluate(gains, scenarios, kernels=ev.kernels)
+        assert again.scores() == ev.scores() and again.kernels == ev.kernels
