@@ -12,6 +12,7 @@ security boundary, as a well-kept tool treats its cache.
   (`seal`). Before a library is loaded, `valid` checks it against its
   sidecar; a library without one, truncated, zero-byte or changed is not
   loaded: it is removed and built again (`discard`).
+  `build_once` does it all for one library (the optimiser's flows).
 - Plain data: job files are JSON (`write_json`), never pickle.
 - Bounded: after each build the least recently used libraries beyond
   `max_bytes()` are removed (`evict`; a load marks a library used).

@@ -11,7 +11,14 @@ each contact mode a rollout visits, a library specialized to that mode (its
 flags as constants: the masked rows drop out, about 2.6x fewer operations
 per evaluation) is compiled by a detached background process
 (`walktune.sim.specialize`) and used from the next process start or
-`Kernels.refresh_all` on; until then the generic kernels serve.
+`Kernels.refresh_all` on; until then the generic kernels serve
+(WALKTUNE_SPECIALIZE=0: no background compiler at all, the optimized
+generic libraries compiled at once). Which libraries ran can be recorded
+and pinned (`Kernels.recording`, `Kernels.pinned`): a tuning trial records
+them, and `export --check` runs the same (`walktune.tuning.scored_by`).
+
+The cache folder is private and every library in it sealed and checked
+before it is loaded (`walktune.sim.cache`).
 
 The parameter vector p, the guards and aux are laid out in
 `walktune.sim.layout` (P, GUARDS, AUX): entries with name, size, unit, doc.
