@@ -119,16 +119,21 @@ def test_refresh_switches_to_a_library_that_appeared(biped, tmp_path):
     so = ks.paths["ideal"]
     opt = tmp_path / so.name
     ks.pending["ideal"] = opt           # as if the optimized one were still compiling
-    K.Kernels._loaded["test-refresh"] = ks
+    loaded = K.Kernels._loaded
+    K.Kernels._loaded = {"test-refresh": ks}  # this one alone (others may switch too on a new cache)
     try:
         assert "ideal" not in K.Kernels.refresh_all() and ks.paths["ideal"] == so
         shutil.copy(so, opt)
+        assert "ideal" not in K.Kernels.refresh_all()  # unsealed: not loaded
+        assert not opt.exists()  # and removed
+        shutil.copy(so, opt)
+        shutil.copy(so.with_name(so.name + ".json"), opt.with_name(opt.name + ".json"))  # sealed
         assert "ideal" in K.Kernels.refresh_all()
         assert ks.paths["ideal"] == opt and not ks.pending
         assert ks.driver("ideal") is ks.driver("ideal")
-        assert ks._drivers["ideal"][0] == opt
+        assert opt in ks._drivers
     finally:
-        del K.Kernels._loaded["test-refresh"]
+        K.Kernels._loaded = loaded
 
 
 def test_mode_specialized_kernels_compute_the_generic_flow(biped, tmp_path):

@@ -16,18 +16,17 @@ convention, which `ca.external` finds); the flags are constants of a
 phase, so their Jacobian block is declared structurally zero.
 
 Libraries are cached in the simulator's cache folder, keyed by a hash of
-the functions' serialized expression graphs, the compiler and its flags.
+the functions' serialized expression graphs, the compiler and its flags,
+and sealed and checked before loading as the simulator's are
+(`walktune.sim.cache`: a private folder; a damaged library is built again).
 """
 from __future__ import annotations
 
-import fcntl
 import hashlib
 import logging
 import os
-import shutil
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -37,6 +36,7 @@ import numpy as np
 from walktune import interrupt
 from walktune.errors import CompilerError
 from walktune.optimize import compile_time
+from walktune.sim.cache import build_once, valid
 from walktune.optimize._sim import AUX, NX, FlowFactory, cache_dir, check_compiler
 from walktune.optimize.budget import BudgetTooShort, Deadline, TimeBudgetExceeded
 
@@ -53,7 +53,7 @@ N_FLAGS = 20
 #: Jacobian took 7.8 s instead of 1.7 s
 _COMMON = ("-march=native", "-fPIC", "-shared", "-fno-math-errno")
 CFLAGS = {"ideal": ("-O1",) + _COMMON, "joints": ("-O1",) + _COMMON, "qp": ("-O1",) + _COMMON}
-_VERSION = "1"
+_VERSION = "2"  # 2: sealed libraries (walktune.sim.cache)
 _LOADED: dict = {}
 
 
@@ -125,7 +125,7 @@ class CompiledFlows:
         for f in base:
             digest.update(f.serialize().encode())
         so = cache_dir() / f"optimize_{variant}_{digest.hexdigest()[:16]}.so"
-        if not so.exists():
+        if not valid(so):
             seconds, measured = compile_time.estimate(so.parent, variant)
             if seconds > deadline.remaining():
                 raise BudgetTooShort(
@@ -134,47 +134,43 @@ class CompiledFlows:
                     " run once with a longer --max-time or none (the compile is cached)")
             print(f"compiling the optimiser's {variant} flows once for this machine:"
                   f" {compile_time.describe(seconds, measured)}; cached in {so.parent}", file=sys.stderr, flush=True)
-            so.parent.mkdir(parents=True, exist_ok=True)
-            with open(so.with_suffix(".lock"), "w") as lock:
-                fcntl.flock(lock, fcntl.LOCK_EX)
-                if not so.exists():
-                    t0 = time.perf_counter()
-                    with interrupt.native_section():  # the exact Jacobians: long C++ calls
-                        fns = [g for f in base for g in (f, _jacobian(f))]
-                    _compile(fns, so, cc, variant, flags, deadline)
-                    compile_time.record(so.parent, variant, time.perf_counter() - t0)
+
+            def build(tmp: Path) -> Path:
+                t0 = time.perf_counter()
+                with interrupt.native_section():  # the exact Jacobians: long C++ calls
+                    fns = [g for f in base for g in (f, _jacobian(f))]
+                out = _compile(fns, tmp, so.name, cc, variant, flags, deadline)
+                seconds = time.perf_counter() - t0
+                compile_time.record(so.parent, variant, seconds)
+                print(f"the optimiser's {variant} flows compiled in {seconds:.0f} s", file=sys.stderr, flush=True)
+                return out
+
+            build_once(so, build)
         else:
             print(f"the optimiser's {variant} flows: compiled before, cached in {so.parent}", file=sys.stderr,
                   flush=True)
         return cls(ca.external(fname, str(so)), ca.external(nname, str(so)), so)
 
 
-def _compile(fns: list, so: Path, cc: str, variant: str, flags: tuple, deadline: Deadline) -> None:
-    """Generate C for `fns` and compile it into `so` (atomic rename); the
-    compiler is stopped when `deadline` passes (TimeBudgetExceeded)."""
-    t0 = time.perf_counter()
-    tmp = Path(tempfile.mkdtemp(dir=so.parent, prefix="build-opt-"))
+def _compile(fns: list, tmp: Path, name: str, cc: str, variant: str, flags: tuple, deadline: Deadline) -> Path:
+    """Generate C for `fns` and compile it in the folder `tmp`; returns the
+    library's path there. The compiler is stopped when `deadline` passes
+    (TimeBudgetExceeded; nothing is cached)."""
+    cg = ca.CodeGenerator(f"wt_opt_{variant}.c", {"with_header": False})
+    for f in fns:
+        cg.add(f)
+    cg.generate(str(tmp) + os.sep)
+    src, out = tmp / f"wt_opt_{variant}.c", tmp / name
+    cmd = cc.split() + list(flags) + [str(src), "-o", str(out), "-lm"]
+    log.info("compiling %s", " ".join(cmd))
+    deadline.check(f"the compiler of the optimiser's {variant} flows started")
     try:
-        cg = ca.CodeGenerator(f"wt_opt_{variant}.c", {"with_header": False})
-        for f in fns:
-            cg.add(f)
-        cg.generate(str(tmp) + os.sep)
-        src, out = tmp / f"wt_opt_{variant}.c", tmp / so.name
-        cmd = cc.split() + list(flags) + [str(src), "-o", str(out), "-lm"]
-        log.info("compiling %s", " ".join(cmd))
-        deadline.check(f"the compiler of the optimiser's {variant} flows started")
-        try:
-            proc = subprocess.run(cmd, capture_output=True, text=True, timeout=min(deadline.remaining(), 1e9))
-        except subprocess.TimeoutExpired:  # the compiler is killed; nothing is cached
-            raise TimeBudgetExceeded(f"{deadline.label} {deadline.max_time:g} s ran out while compiling the optimiser's"
-                                     f" {variant} flows (stopped; nothing cached, nothing written)") from None
-        if proc.returncode != 0:
-            tail = " | ".join(line.strip() for line in proc.stderr.strip().splitlines()[-3:])
-            raise CompilerError(f"compiling the optimiser's {variant} flows failed ({cmd[0]} exit status "
-                                f"{proc.returncode}): {tail or 'no output'}", stderr=proc.stderr)
-        os.replace(out, so)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-    print(f"the optimiser's {variant} flows compiled in {time.perf_counter() - t0:.0f} s", file=sys.stderr,
-          flush=True)
-
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=min(deadline.remaining(), 1e9))
+    except subprocess.TimeoutExpired:  # the compiler is killed; nothing is cached
+        raise TimeBudgetExceeded(f"{deadline.label} {deadline.max_time:g} s ran out while compiling the optimiser's"
+                                 f" {variant} flows (stopped; nothing cached, nothing written)") from None
+    if proc.returncode != 0:
+        tail = " | ".join(line.strip() for line in proc.stderr.strip().splitlines()[-3:])
+        raise CompilerError(f"compiling the optimiser's {variant} flows failed ({cmd[0]} exit status "
+                            f"{proc.returncode}): {tail or 'no output'}", stderr=proc.stderr)
+    return out
