@@ -200,7 +200,7 @@ def test_wheel_installs_and_runs_from_another_folder(tmp_path):
     assert "wrote results/quickstart/best_gains.yaml" in out
     assert "verdict: walks 10 s from fig4, fig5, fig6 in joints" in out, out
     out = run(walktune, "export", "quickstart", "-o", "results/again.yaml", "--check", cwd=here)
-    assert "check: re-simulating the file reproduces the trial's scores exactly" in out, out
+    assert "check: re-simulating the file with the kernels that scored the trial reproduces the trial's scores exactly" in out, out
     data = json.loads(run(walktune, "compare", "table2", "v0.81", "--duration", "4", "--json", cwd=here))
     assert [g["label"] for g in data["gain_sets"]] == ["table2", "v0.81"]
     metrics = json.loads(run(walktune, "simulate", "--json", cwd=here))

@@ -185,10 +185,10 @@ def test_cli_bad_inputs(tmp_path, capsys):
     assert main(["stability", "--section", "half"]) == 2
     assert "invalid section 'half'" in capsys.readouterr().err
     # Table II from fig4 falls in joints (README): a clear message, exit 1
-    assert main(["stability", "--initial", "fig4", "--actuation", "joints", "--quick"]) == 1
+    assert main(["stability", "--gains", "table2", "--initial", "fig4", "--actuation", "joints", "--quick"]) == 1
     err = capsys.readouterr().err
     assert "does not walk" in err and "fell" in err and "Traceback" not in err
-    assert main(["stability", "--actuation", "joints", "--quick", "--json"]) == 1
+    assert main(["stability", "--gains", "table2", "--actuation", "joints", "--quick", "--json"]) == 1
     data = json.loads(capsys.readouterr().out)
     assert data["status"] == "not_walking" and data["floquet_max"] is None
 

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import hashlib
 import logging
+import math
 import os
 import subprocess
 import sys
@@ -152,6 +153,13 @@ class CompiledFlows:
         return cls(ca.external(fname, str(so)), ca.external(nname, str(so)), so)
 
 
+def _timeout(deadline: Deadline) -> float | None:
+    """The compiler's time limit, s: what is left of the budget, None without one
+    (subprocess's poll takes no infinite or very large timeout)."""
+    left = deadline.remaining()
+    return None if math.isinf(left) else max(left, 0.0)
+
+
 def _compile(fns: list, tmp: Path, name: str, cc: str, variant: str, flags: tuple, deadline: Deadline) -> Path:
     """Generate C for `fns` and compile it in the folder `tmp`; returns the
     library's path there. The compiler is stopped when `deadline` passes
@@ -165,7 +173,7 @@ def _compile(fns: list, tmp: Path, name: str, cc: str, variant: str, flags: tupl
     log.info("compiling %s", " ".join(cmd))
     deadline.check(f"the compiler of the optimiser's {variant} flows started")
     try:
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=min(deadline.remaining(), 1e9))
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=_timeout(deadline))
     except subprocess.TimeoutExpired:  # the compiler is killed; nothing is cached
         raise TimeBudgetExceeded(f"{deadline.label} {deadline.max_time:g} s ran out while compiling the optimiser's"
                                  f" {variant} flows (stopped; nothing cached, nothing written)") from None
