@@ -136,14 +136,18 @@ def test_the_two_setup_commands_come_first():
 
 
 def test_the_commands_found_are_the_ones_expected():
-    """The extraction sees the README's commands (a guard against a parser that finds nothing)."""
-    commands = readme_commands()
+    """The extraction sees the README's tour and the pages' commands (a guard against a parser that finds
+    nothing)."""
+    readme = readme_commands()
+    assert readme[0].startswith("walktune tune studies/quickstart.yaml")
+    tour = {"simulate", "tune", "compare", "export", "stability", "library", "animate", "report", "init"}
+    assert tour <= {shlex.split(c)[1] for c in readme}
+    commands = readme_commands([README, *doc_pages()])
     subs = [shlex.split(c)[1] for c in commands]
-    assert subs[0] == "tune" and "studies/quickstart.yaml" in commands[0]
     assert {"tune", "export", "simulate", "animate", "compare", "reproduce", "uncertainty", "studies"} <= set(subs)
     tune_cmaes = next(i for i, c in enumerate(commands) if "efficient_walking_cmaes.yaml" in c)
     export = next(i for i, c in enumerate(commands) if c.startswith("walktune export efficient_walking_cmaes"))
-    assert tune_cmaes < export  # the README makes the study before exporting from it
+    assert tune_cmaes < export  # the study is made before it is exported from
 
 
 def test_the_pages_add_commands_of_their_own():
@@ -170,7 +174,9 @@ def test_every_command_shown_runs_on_a_fresh_clone_in_order(clone):
 
 
 def test_the_python_api_block_runs_on_a_fresh_clone(clone):
-    code = re.search(r"```python\n(.*?)```", README.read_text(), re.S).group(1)
+    """The first Python block of the README and the pages (the tour's Python API)."""
+    text = "\n".join(source.read_text() for source in [README, *doc_pages()])
+    code = re.search(r"```python\n(.*?)```", text, re.S).group(1)
     env = {**os.environ, "PYTHONPATH": str(clone / "src")}
     proc = subprocess.run([sys.executable, "-c", code], cwd=clone, env=env, capture_output=True, text=True,
                           timeout=600)
