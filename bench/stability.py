@@ -1,5 +1,5 @@
 """Benchmark: wall time of `walktune stability`'s full analysis and of
-floquet_max alone, per gait; prints the numbers of the README's Stability table.
+floquet_max alone, per gait; prints the numbers of the Stability table (docs/stability.md).
 
 Gaits: the paper's four in `ideal` (Table II from fig4, fig5, fig6 with
 k_d2 = 700, 800, 600; Table III from fig4: `walktune.experiments.gaits`)

@@ -4,7 +4,7 @@ from __future__ import annotations
 __all__ = ["fall_hint", "print_fall_hint"]
 
 #: The packaged gain sets that walk in `joints` from fig4, fig5 and fig6 (the speed library's entries and the
-#: CMA-ES tuned set); Table II's sets (table2, table3, ...) walk in `ideal` (README, Fig. 4).
+#: CMA-ES tuned set); Table II's sets (table2, table3, ...) walk in `ideal` (docs/paper.md, Fig. 4).
 _JOINTS_SETS = "--gains v0.81 (the speed library's 0.81 m/s entry; v0.60 ... v1.20) or --gains tuned_efficient"
 
 

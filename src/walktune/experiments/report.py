@@ -354,7 +354,8 @@ def render_report(rep, out: Path) -> str:
              "(what a robot would do; contact conflicts resolved by eq. (13) under a ground that cannot pull, "
              "`SimOptions.sliding = 'qp'`). In `joints` the paper's hand-tuned gains mostly fall: the net moment of "
              "the inertial-frame torso and thigh springs must come from the centre of pressure under the foot. "
-             "Gains tuned for `joints` are compared in the README (configs/gains/tuned_efficient.yaml).", ""]
+             "Gains tuned for `joints` are compared on the documentation's tuning page "
+             "(configs/gains/tuned_efficient.yaml).", ""]
     modes = list(s.modes)
     table = _table(["experiment", "paper's figure", "paper"] + [f"ours, {m}" for m in modes] + ["verdict"], _rows(rep))
     parts = ["\n".join(head), "## Summary\n\n" + table]

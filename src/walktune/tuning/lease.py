@@ -18,7 +18,7 @@ process killed before it could record one (or by an older walktune).
 With ``retry=True`` a trial failed here is re-queued the same way (a
 WAITING copy with the same parameters, `RetryHeartbeatStaleTrialCallback` (Optuna 5: the former RetryFailedTrialCallback)). A
 RUNNING trial of a worker on another host is left alone on a journal (no
-way to tell; the README says so).
+way to tell; docs/scale-out.md says so).
 
 Worker slots: a worker claims the smallest slot number not held by a live
 worker (study user attrs 'worker_slot:K'); its sampler seed derives from the
