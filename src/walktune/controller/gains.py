@@ -4,13 +4,13 @@ Units inside walktune are SI with radians: stiffness k in N m/rad, damping b
 in N m s/rad, attraction angles in rad (absolute from the world +x axis,
 model.md). The paper writes k "in N m" and angles in degrees; the gain files
 (`walktune.controller.gains_io`) and the flat names of the tuning studies
-(`walktune.tuning.gain_names`) keep the paper's degrees.
+(`walktune.controller.gain_names`) keep the paper's degrees.
 
 This module holds the frozen dataclasses and the facts about their fields:
 the unset-thigh rule (Table II's "-"), the angle limits, and the numeric
 views in the layout of `walktune.controller.gain_layout`. The methods
 `from_yaml`, `to_yaml`, `from_dict`, `to_dict`, `load_with_provenance`
-(gains_io) and `names`, `get`, `with_values` (tuning.gain_names) are thin
+(gains_io) and `names`, `get`, `with_values` (controller.gain_names) are thin
 entries into those modules.
 """
 from __future__ import annotations
@@ -237,22 +237,22 @@ class Gains:
 
         write_gains(self, path, provenance=provenance)
 
-    # ---- entries into tuning.gain_names (flat names, degrees) ---------------
+    # ---- entries into controller.gain_names (flat names, degrees) -----------
 
     def names(self, per_leg: bool = False) -> list[str]:
-        """See `walktune.tuning.gain_names.flat_names`."""
-        from walktune.tuning.gain_names import flat_names
+        """See `walktune.controller.gain_names.flat_names`."""
+        from walktune.controller.gain_names import flat_names
 
         return flat_names(self, per_leg=per_leg)
 
     def get(self, name: str) -> float:
-        """See `walktune.tuning.gain_names.get_value` (angles in DEGREES)."""
-        from walktune.tuning.gain_names import get_value
+        """See `walktune.controller.gain_names.get_value` (angles in DEGREES)."""
+        from walktune.controller.gain_names import get_value
 
         return get_value(self, name)
 
     def with_values(self, values: Mapping[str, float | None], source: str = "with_values") -> Gains:
-        """See `walktune.tuning.gain_names.with_values` (angles in DEGREES)."""
-        from walktune.tuning.gain_names import with_values
+        """See `walktune.controller.gain_names.with_values` (angles in DEGREES)."""
+        from walktune.controller.gain_names import with_values
 
         return with_values(self, values, source=source)

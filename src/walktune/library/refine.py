@@ -161,7 +161,7 @@ def trust_space(gains: Any, *, settings: RefineSettings, space: dict[str, Any] |
     bounded to value*(1 +- trust), angles value +- trust_deg, within that
     space's own bounds. Entries whose bounds collapse (a zero gain) are
     left out (fixed)."""
-    from walktune.tuning.gain_names import is_angle
+    from walktune.controller.gain_names import is_angle
 
     if space is None:
         from walktune.config import gains_path

@@ -22,7 +22,7 @@ import numpy as np
 from walktune.config import Fields, load_yaml
 from walktune.controller.gains import LEG_KEYS, Gains
 from walktune.errors import ConfigError
-from walktune.tuning.gain_names import is_angle
+from walktune.controller.gain_names import is_angle
 
 __all__ = ["GainSelection", "load_selection", "select_all", "select_space"]
 

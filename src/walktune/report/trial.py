@@ -2,7 +2,7 @@
 gains, its Floquet multipliers and its animation.
 
 - gains: each tuned entry (the study's space, flat names of
-  `walktune.tuning.gain_names`: N m/rad, N m s/rad, degrees), base and trial
+  `walktune.controller.gain_names`: N m/rad, N m s/rad, degrees), base and trial
   value, relative change;
 - metrics: the trial's and the base gains' rollouts on the study's
   scenarios (`walktune.tuning.compare.run_comparison`, the rollout and

@@ -27,7 +27,7 @@ from walktune.config import NONNEGATIVE_HINT, Fields
 from walktune.errors import ConfigError
 from walktune.controller.gains import ANGLE_LIMIT_DEG
 from walktune.controller.gains_io import ANGLE_HINT
-from walktune.tuning.gain_names import is_angle as _is_angle
+from walktune.controller.gain_names import is_angle as _is_angle
 
 __all__ = ["Parameter", "SearchSpace", "load_space"]
 
