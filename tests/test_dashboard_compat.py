@@ -15,7 +15,7 @@ from optuna.trial import TrialState
 
 from walktune.tuning.dashboard_compat import named_constraints
 from walktune.tuning.evaluate import Scenario
-from walktune.tuning.fake import fake_rollout
+from walktune.testing.fake import fake_rollout
 from walktune.tuning.results import is_feasible, load_study, trial_summary
 from walktune.tuning.spec import load_study_spec
 from walktune.tuning.storage import open_storage

@@ -26,7 +26,7 @@ from walktune.library import (
 )
 from walktune.library.spec import ModelErrorCheck
 from walktune.tuning.evaluate import Scenario
-from walktune.tuning.fake import fake_margin, fake_rollout
+from walktune.testing.fake import fake_margin, fake_rollout
 from walktune.tuning.results import load_study
 
 REPO = repo_configs_dir().parent

@@ -17,7 +17,7 @@ from walktune.controller.gains import Gains
 from walktune.errors import ConfigError
 from walktune.tuning import evaluate
 from walktune.tuning.evaluate import Scenario
-from walktune.tuning.fake import fake_rollout
+from walktune.testing.fake import fake_rollout
 from walktune.tuning.pareto import (
     evaluate_mark,
     non_dominated,

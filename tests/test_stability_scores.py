@@ -90,7 +90,7 @@ def test_compare_shows_floquet_max_and_push_margins_when_asked():
     from walktune.config.paths import repo_configs_dir
     from walktune.controller.gains import Gains
     from walktune.tuning.compare import comparison_scenarios, format_comparison, run_comparison
-    from walktune.tuning.fake import fake_rollout
+    from walktune.testing.fake import fake_rollout
 
     g = Gains.from_yaml(repo_configs_dir() / "gains" / "table2.yaml")
     scs = comparison_scenarios(("fig4",), pushes=True, duration=8.0)
@@ -107,7 +107,7 @@ def test_compare_shows_floquet_max_and_push_margins_when_asked():
 def test_study_with_stability_objective_and_constraint_end_to_end(tmp_path):
     """A Pareto study (cot, push_margin) under floquet_max <= 0.8, on the fake
     rollout and its stand-in scores; then resumed from the same file."""
-    from walktune.tuning.fake import fake_rollout
+    from walktune.testing.fake import fake_rollout
     from walktune.tuning.study import run_study
 
     spec = _spec(tmp_path, "[{minimize: cot}, {maximize: push_margin}]", "constraints: {floquet_max: {max: 0.8}}")
@@ -129,7 +129,7 @@ def test_study_with_stability_objective_and_constraint_end_to_end(tmp_path):
 
 
 def test_old_study_file_runs_and_resumes(tmp_path):
-    from walktune.tuning.fake import fake_rollout
+    from walktune.testing.fake import fake_rollout
     from walktune.tuning.results import load_study
     from walktune.tuning.study import run_study
 
