@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from walktune.cli._common import RunInputs, add_run_arguments, frame_size, load_run_inputs, positive_int
+from walktune.cli._rollout import rollout
 
 log = logging.getLogger(__name__)
 
@@ -69,7 +70,6 @@ def animate_result(biped, result, inputs: RunInputs, path: Path, fps: int, title
 def run(args: argparse.Namespace) -> int:
     """Validate, simulate, render; returns the exit status."""
     from walktune.cli._hints import print_fall_hint
-    from walktune.cli.simulate import rollout
 
     inputs = load_run_inputs(args)
     path = check_animate_argument(args.out, args.fps, size=args.size)

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import argparse
-import logging
 import sys
 from pathlib import Path
 
@@ -15,10 +14,8 @@ from walktune.cli._common import (
     metrics_json,
     positive_int,
 )
-
+from walktune.cli._rollout import rollout
 from walktune.cli.animate import add_size_argument
-
-log = logging.getLogger(__name__)
 
 _HELP = "simulate one walk and print its metrics"
 _DESCRIPTION = (
@@ -54,33 +51,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="frames per second of --animate (default: 20; a GIF needs one that divides 100)")
     add_size_argument(parser, " of --animate")
     parser.set_defaults(func=run)
-
-
-def rollout(inputs: RunInputs):
-    """Simulate the validated inputs; returns (biped, RolloutResult)."""
-    import numpy as np
-
-    import walktune as wt
-    from walktune.sim.result import Push
-
-    biped = wt.Biped.from_yaml(inputs.biped_path) if inputs.biped_path else wt.Biped.default()
-    spec = inputs.initial
-    q0 = np.asarray(spec.q, dtype=float) if inputs.from_file else np.asarray(wt.initial_state(spec.name), dtype=float)
-    kwargs = {"touching": spec.contact} if spec.contact else {}
-    log.info("simulating %s from %s for %g s", inputs.gains_path, spec.name, inputs.duration)
-    result = wt.simulate(
-        biped,
-        inputs.gains,
-        q0,
-        qdot0=np.asarray(spec.qdot, dtype=float),
-        duration=inputs.duration,
-        slope=inputs.slope,
-        actuation=inputs.actuation,
-        pushes=tuple(Push(*p) for p in inputs.pushes),
-        dt=inputs.dt,
-        **kwargs,
-    )
-    return biped, result
 
 
 def run(args: argparse.Namespace) -> int:
