@@ -11,7 +11,8 @@ from walktune.experiments.report import gait_cell
 from walktune.experiments.speeds import gait_verdict
 from walktune.experiments.runner import RolloutSummary
 from walktune.experiments.speeds import GaitRun
-from walktune.experiments.suite import EXPERIMENTS, Settings, parse_modes, parse_only, reproduce
+from walktune.experiments.names import EXPERIMENTS
+from walktune.experiments.suite import Settings, parse_modes, parse_only, reproduce
 
 
 def fake_run(key, status="walking", speed=0.81, reason="", cot=0.2):

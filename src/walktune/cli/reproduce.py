@@ -7,6 +7,7 @@ import sys
 
 from walktune.cli._common import positive_int, seed_int, worker_count
 from walktune.errors import ConfigError
+from walktune.experiments.names import EXPERIMENTS
 
 log = logging.getLogger(__name__)
 
@@ -18,14 +19,13 @@ _DESCRIPTION = (
     "as PNG. The full run takes 10-30 minutes on 2 cores; --quick is a smoke test with short horizons. "
     "Exit status 0 when the report was written (whatever the verdicts), 2 for bad input."
 )
-_EXPERIMENTS = ("speeds", "table3", "pushes", "uncertainty", "slopes", "speed_range")  # = suite.EXPERIMENTS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `reproduce` subcommand."""
     parser = subparsers.add_parser("reproduce", help=_HELP, description=_DESCRIPTION)
     parser.add_argument("--only", metavar="NAME,...", default=None,
-                        help=f"run only these experiments (comma-separated; default all: {', '.join(_EXPERIMENTS)})")
+                        help=f"run only these experiments (comma-separated; default all: {', '.join(EXPERIMENTS)})")
     parser.add_argument("--out", metavar="DIR", default="results/reproduction",
                         help="output folder (default: results/reproduction)")
     parser.add_argument("--modes", metavar="MODE,...", default="ideal,joints",

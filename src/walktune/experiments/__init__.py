@@ -9,8 +9,9 @@
 - `figures`: the figures as PNG; `report`: REPORT.md and summary.json;
   `suite`: all of them (`walktune reproduce`)
 
-Shared parts: `gaits` (the paper's gaits), `runner` (rollouts as picklable
-tasks, the process pool), `criteria` (periodic, stable, recovered).
+Shared parts: `names` (the experiments in the report's order), `gaits`
+(the paper's gaits), `runner` (rollouts as picklable tasks, the process
+pool), `criteria` (periodic, stable, recovered).
 Every experiment runs in both actuation modes ('ideal', 'joints') and
 returns a typed result; none prints.
 """

@@ -31,6 +31,7 @@ from walktune.experiments._format import relative as _rel
 from walktune.experiments._format import signed_percent as _signed_pct
 from walktune.experiments._format import status_text as _status
 from walktune.experiments.findings import findings as _finding_notes
+from walktune.experiments.names import EXPERIMENTS
 
 __all__ = ["write_report", "render_report", "summary_data", "gait_cell"]
 
@@ -344,7 +345,7 @@ def render_report(rep, out: Path) -> str:
     if s.quick:
         head += ["**Quick run (smoke test): short horizons, not the paper's experiments; the numbers below do not "
                  "compare with the paper.**", ""]
-    cmd = "walktune reproduce" + (f" --only {','.join(s.only)}" if tuple(s.only) != _all() else "") + (
+    cmd = "walktune reproduce" + (f" --only {','.join(s.only)}" if tuple(s.only) != EXPERIMENTS else "") + (
         f" --modes {','.join(s.modes)}" if tuple(s.modes) != ("ideal", "joints") else "") + (
         " --quick" if s.quick else "")
     head += [f"Generated {when} by `{cmd}` (git {_git_commit()}); wall time "
@@ -380,12 +381,6 @@ def render_report(rep, out: Path) -> str:
     if rep.figures:
         parts.append(_figures_section(rep, out))
     return "\n\n".join(parts) + "\n"
-
-
-def _all() -> tuple[str, ...]:
-    from walktune.experiments.suite import EXPERIMENTS
-
-    return EXPERIMENTS
 
 
 def _metrics(summary) -> dict[str, Any]:

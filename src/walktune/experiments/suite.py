@@ -12,16 +12,13 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from walktune.experiments.names import EXPERIMENTS, MODES
 from walktune.experiments.pushes import PAPER_PUSH_TIMES
 from walktune.experiments.speed_range import DEFAULT_SWEEPS, QUICK_SWEEPS, Sweep
 
 log = logging.getLogger(__name__)
 
-__all__ = ["EXPERIMENTS", "MODES", "Settings", "Reproduction", "reproduce", "parse_only", "parse_modes"]
-
-#: The experiments, in the report's order (Section IV-B 1-6; the figures, 7, come with them).
-EXPERIMENTS = ("speeds", "table3", "pushes", "uncertainty", "slopes", "speed_range")
-MODES = ("ideal", "joints")
+__all__ = ["Settings", "Reproduction", "reproduce", "parse_only", "parse_modes"]
 
 
 @dataclass(frozen=True)
