@@ -142,7 +142,7 @@ def test_a_bad_job_does_not_block_the_good_ones(tmp_path):
     """The good job after a bad one is built (before, a bad one raised and stayed, and nothing was built again)."""
     import walktune as wt
     from walktune.sim import kernels as K
-    from walktune.sim.specialize import params_to_data
+    from walktune.sim.job_data import params_to_data
 
     cache = _private(tmp_path)
     (cache / "special-0bad.job").write_text("[]")
@@ -160,7 +160,7 @@ def test_a_bad_job_does_not_block_the_good_ones(tmp_path):
 
 def test_job_files_are_json_of_plain_data():
     import walktune as wt
-    from walktune.sim.specialize import BadJob, params_from_data, params_to_data
+    from walktune.sim.job_data import BadJob, params_from_data, params_to_data
 
     params = wt.Biped.default().params
     data = json.loads(json.dumps(params_to_data(params)))
@@ -281,7 +281,7 @@ def test_cache_info_and_clear(tmp_path):
 def test_cache_clear_is_refused_while_a_background_compiler_runs(tmp_path):
     import walktune as wt
     from walktune.sim import cache as C
-    from walktune.sim.specialize import params_to_data
+    from walktune.sim.job_data import params_to_data
 
     cache = _private(tmp_path)
     flags = [1, 1, 0, 0, 0, 0] + [0] * 6 + [1, 1, 0, 0, 0, 0] + [0, 1]

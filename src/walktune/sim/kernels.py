@@ -58,6 +58,7 @@ from walktune.controller.feedback import elements
 from walktune.errors import CompilerError, NoCompilerError
 from walktune.model.symbolic import build_expressions, joint_matrix
 from walktune.sim.cache import BACKGROUND_LOG, cache_dir, private_dir, seal, touch, valid
+from walktune.sim.job_data import params_to_data
 from walktune.sim.layout import AUX as AUX_LAYOUT
 from walktune.sim.layout import FORCE_ROWS, GUARDS, P
 from walktune.sim.symlinalg import chol_upper, solve_R, solve_RT, spd_solve
@@ -975,7 +976,6 @@ class Kernels:
         import fcntl
 
         from walktune.sim.cache import write_json
-        from walktune.sim.specialize import params_to_data
 
         import secrets
 

@@ -17,52 +17,15 @@ cache folder that is not private (`walktune.sim.cache.private_dir`).
 """
 from __future__ import annotations
 
-import dataclasses
 import fcntl
 import json
-import math
 import os
 import sys
 from pathlib import Path
 
-__all__ = ["BadJob", "main", "params_from_data", "params_to_data", "read_job"]
+from walktune.sim.job_data import BadJob, params_from_data
 
-
-class BadJob(ValueError):
-    """A job file that is not a walktune job (removed, never run)."""
-
-
-def params_to_data(params) -> dict:
-    """A `BipedParams` as plain JSON data (nested dicts of numbers)."""
-    return dataclasses.asdict(params)
-
-
-def _number(v, where: str) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise BadJob(f"{where}: expected a finite number, got {v!r:.40}")
-    return v
-
-
-def params_from_data(data) -> object:
-    """The `BipedParams` of `params_to_data` (BadJob for anything else)."""
-    from walktune.model.params import BipedParams, Segment
-
-    names = {f.name: f for f in dataclasses.fields(BipedParams)}
-    if not isinstance(data, dict) or set(data) != set(names):
-        raise BadJob(f"params: expected the keys {sorted(names)}")
-    kw = {}
-    for name, value in data.items():
-        if isinstance(names[name].default, Segment):
-            seg = [f.name for f in dataclasses.fields(Segment)]
-            if not isinstance(value, dict) or set(value) != set(seg):
-                raise BadJob(f"params.{name}: expected the keys {seg}")
-            kw[name] = Segment(**{k: _number(value[k], f"params.{name}.{k}") for k in seg})
-        else:
-            kw[name] = _number(value, f"params.{name}")
-    try:
-        return BipedParams(**kw)
-    except ValueError as exc:
-        raise BadJob(str(exc)) from None
+__all__ = ["main", "read_job"]
 
 
 def read_job(path: Path) -> tuple[object, list[tuple[str, list[float]]]]:
