@@ -4,7 +4,7 @@ from __future__ import annotations
 import math
 
 from walktune.experiments import pushes, slopes, speed_range, speeds, table3, uncertainty
-from walktune.experiments.criteria import Recovery
+from walktune.stability.criteria import Recovery
 from walktune.experiments.gaits import GAITS
 from walktune.experiments.runner import ModelDraw, RolloutSummary
 from walktune.experiments.speeds import GaitRun, GaitsResult

@@ -177,7 +177,7 @@ def test_sweep_says_why_each_point_was_rejected(capsys):
     carries the judged number; the summary counts match the points."""
     import re
 
-    from walktune.experiments.criteria import PERIODIC_SPREAD, stride_spread
+    from walktune.stability.criteria import PERIODIC_SPREAD, stride_spread
     from walktune.experiments.speed_range import REJECTIONS, Sweep, judged_window, run_speed_range
 
     grid = ("k_d2@1", ("k_d2@1",), (700.0, 800.0, 1200.0))

@@ -227,7 +227,7 @@ def test_push_margin_brackets_the_recovery_criterion(gait):
     experiment's own criterion on fresh rollouts."""
     from types import SimpleNamespace
 
-    from walktune.experiments.criteria import recovery
+    from walktune.stability.criteria import recovery
     from walktune.sim.result import Push
     from walktune.stability import margins
 

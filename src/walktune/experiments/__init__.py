@@ -11,7 +11,8 @@
 
 Shared parts: `names` (the experiments in the report's order), `gaits`
 (the paper's gaits), `runner` (rollouts as picklable tasks, the process
-pool), `criteria` (periodic, stable, recovered).
+pool), `verdict` (a verdict against the paper's claim); what counts as
+periodic, stable, recovered is `walktune.stability.criteria`.
 Every experiment runs in both actuation modes ('ideal', 'joints') and
 returns a typed result; none prints.
 """

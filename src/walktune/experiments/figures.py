@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from walktune.experiments.criteria import right_heel_strikes
+from walktune.stability.criteria import right_heel_strikes
 
 __all__ = ["speeds_figures", "table3_figures", "pushes_figures", "uncertainty_figures", "slopes_figures",
            "last_cycle", "joint_angles", "speed_axis"]

@@ -5,7 +5,7 @@ and backward, at 5.1 s on the 0.92 m/s gait (fast), 4 s on the 0.81 m/s
 gait (normal) and 5.8 s on the 0.68 m/s gait (slow): six runs, each against
 the same gait unpushed. The paper recovered all six.
 
-Recovered (`walktune.experiments.criteria.recovery`): no fall, and periodic
+Recovered (`walktune.stability.criteria.recovery`): no fall, and periodic
 again over the last `window` seconds of the run (stride spread at the right
 heel strikes at most max(0.05, 3 x the unpushed run's over the same
 window)). The runs last 25 s and the window is their last 10 s, [15, 25] s:
@@ -19,16 +19,16 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 from walktune.experiments._format import status_text
-from walktune.experiments.criteria import (
-    PERIODIC_SPREAD,
-    REFERENCE_FACTOR,
-    Recovery,
-    Verdict,
-    recovery,
-)
 from walktune.experiments.gaits import GAITS, GaitSpec
 from walktune.experiments.runner import RolloutSummary, run_batch
 from walktune.experiments.speeds import gait_task
+from walktune.experiments.verdict import Verdict
+from walktune.stability.criteria import (
+    PERIODIC_SPREAD,
+    REFERENCE_FACTOR,
+    Recovery,
+    recovery,
+)
 
 __all__ = ["PushCase", "PushRun", "PushesResult", "PAPER_PUSH_TIMES", "paper_cases", "fig4_cases", "run_pushes", "push_case_runs",
            "speed_change", "PAPER", "paper_claim", "verdict", "definition", "findings"]

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from walktune.experiments._format import status_text
-from walktune.experiments.criteria import Verdict
+from walktune.experiments.verdict import Verdict
 from walktune.experiments.gaits import initial_q
 from walktune.experiments.runner import RolloutSummary, RolloutTask, find_run, run_batch
 

@@ -18,7 +18,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from walktune.experiments._format import relative, signed_percent
-from walktune.experiments.criteria import PERIODIC_SPREAD, Verdict, is_stable, stride_spread
+from walktune.experiments.verdict import Verdict
+from walktune.stability.criteria import PERIODIC_SPREAD, is_stable, stride_spread
 from walktune.experiments.gaits import GAITS, GaitSpec
 from walktune.experiments.runner import RolloutSummary, run_batch
 from walktune.experiments.speeds import SPEED_TOLERANCE, gait_task

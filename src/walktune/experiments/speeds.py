@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from walktune.experiments._format import signed_percent, status_text
-from walktune.experiments.criteria import Verdict
+from walktune.experiments.verdict import Verdict
 from walktune.experiments.gaits import SPEED_GAITS, GaitSpec, initial_contact, initial_q, load_gains, relative_error
 from walktune.experiments.runner import RolloutSummary, RolloutTask, find_run, run_batch
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from walktune.experiments.criteria import Verdict
+from walktune.experiments.verdict import Verdict
 from walktune.experiments.gaits import TABLE3_GAIT
 from walktune.experiments.speeds import GaitsResult, gait_verdict, run_gaits
 

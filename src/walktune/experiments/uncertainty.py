@@ -33,7 +33,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from walktune.experiments._format import status_text
-from walktune.experiments.criteria import Verdict
+from walktune.experiments.verdict import Verdict
 from walktune.experiments.gaits import GAITS, GaitSpec
 from walktune.experiments.runner import ModelDraw, RolloutSummary, run_batch
 from walktune.experiments.speeds import gait_task

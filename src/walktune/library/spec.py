@@ -90,7 +90,7 @@ class PushCheck:
     """The Fig. 11 pushes: +-force N for duration s on the torso, at the
     paper's times (5.1 s from fig5, 4.0 s from fig4, 5.8 s from fig6); runs
     of sim_duration s, recovered when periodic over the last window s
-    (`walktune.experiments.criteria.recovery`)."""
+    (`walktune.stability.criteria.recovery`)."""
 
     force: float = 200.0
     duration: float = 0.2

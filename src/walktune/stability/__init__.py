@@ -5,7 +5,8 @@ One concept per module: `coordinates` (reduced coordinates of a section),
 `return_map` (the Poincare map P, generic protocol and the biped's),
 `fixed_point` (Newton-Raphson, FD Jacobian), `floquet` (multipliers),
 `gsn` (Hobbelen & Wisse 2007), `margins` (push margins), `basin`,
-`decay` (measured decay in the simulator), `analysis` (all of it for a gait).
+`decay` (measured decay in the simulator), `analysis` (all of it for a gait),
+`criteria` (when a gait counts as periodic, stable, recovered).
 """
 from walktune.stability.analysis import PARTS, StabilityReport, analyze, prepare
 from walktune.stability.coordinates import ReducedCoordinates, mirror

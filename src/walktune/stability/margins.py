@@ -4,7 +4,7 @@ A horizontal force on the torso CoM for 0.2 s (the paper's Fig. 11 pushes),
 starting at mid-stance of the right leg (halfway between the right heel
 strike and the right toe-off of the fixed-point stride), applied to the
 gait started at its fixed point. Recovered is the push experiment's
-criterion (`walktune.experiments.criteria.recovery`): no fall, and the
+criterion (`walktune.stability.criteria.recovery`): no fall, and the
 stride spread at the right heel strikes over the final window at most
 max(0.05, 3 x the unpushed run's). The run lasts `RUN` s after the push,
 the window is its last `WINDOW` s. The force is bracketed by doubling from
@@ -17,7 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from types import SimpleNamespace
 
-from walktune.experiments.criteria import recovery
+from walktune.stability.criteria import recovery
 
 __all__ = ["PUSH_DURATION", "RESOLUTION", "PushMargin", "mid_stance", "push_margin"]
 

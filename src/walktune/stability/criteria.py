@@ -1,4 +1,4 @@
-"""When a gait counts as periodic, stable, recovered (the report's definitions).
+"""When a gait counts as periodic, stable, recovered (the definitions of the report and the push margins).
 
 The state at successive right heel strikes is the Poincare section of the
 gait: on a limit cycle it repeats. `stride_spread` measures how far it is
@@ -21,7 +21,6 @@ __all__ = [
     "Recovery",
     "recovery",
     "is_stable",
-    "Verdict",
 ]
 
 #: A gait is periodic when its stride spread is at most this (the unit mix of
@@ -48,21 +47,6 @@ def stride_spread(strikes: Sequence, t_from: float = -math.inf, t_to: float = ma
         return math.nan
     S = np.array([np.r_[e.q[1:], e.qdot] for e in sel])
     return float(np.mean(np.linalg.norm(np.diff(S, axis=0), axis=1)))
-
-
-@dataclass(frozen=True)
-class Verdict:
-    """An experiment's verdict in one mode against the paper's claim.
-
-    passed: the claim holds (None when it cannot be judged, e.g. the gait
-    does not walk with the exact model); text: the verdict as the report
-    prints it ('matches (+3 %)', 'differs: 4 of 6', ...)."""
-
-    passed: bool | None
-    text: str
-
-    def __str__(self) -> str:
-        return self.text
 
 
 @dataclass(frozen=True)

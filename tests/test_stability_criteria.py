@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from walktune.experiments.criteria import (
+from walktune.stability.criteria import (
     PERIODIC_SPREAD,
     REFERENCE_FACTOR,
     is_stable,
