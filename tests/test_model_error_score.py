@@ -10,7 +10,8 @@ from walktune.controller.gains import Gains
 from walktune.sim.status import Status
 from walktune.testing.fake import fake_rollout
 from walktune.tuning import model_error_score as mes
-from walktune.tuning.evaluate import RolloutError, Scenario, evaluate, run_scenario
+from walktune.errors import RolloutError
+from walktune.tuning.evaluate import Scenario, evaluate, run_scenario
 
 GAINS = repo_configs_dir() / "gains" / "tuned_efficient.yaml"
 

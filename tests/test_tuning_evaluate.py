@@ -12,7 +12,7 @@ import pytest
 
 from walktune.config import Fields, repo_configs_dir
 from walktune.controller.gains import Gains
-from walktune.errors import ConfigError, SimulationError
+from walktune.errors import ConfigError, RolloutError, SimulationError
 from walktune.sim.result import Push, RolloutResult
 from walktune import interrupt
 from walktune.tuning import evaluate as ev
@@ -90,7 +90,7 @@ def test_nan_metrics_of_a_walking_rollout_become_penalties():
 def test_an_exception_in_a_rollout_is_an_error_never_a_scored_fall():
     scs = [Scenario("fig4", 8.0, name="a"), Scenario("fig5", 8.0, name="b")]
     rollout = _scripted({"a": SimulationError("integrator blew up"), "b": _result("walking", 8.0, **WALK)})
-    with pytest.raises(ev.RolloutError, match=r"^scenario a: the rollout raised SimulationError: integrator blew up$"):
+    with pytest.raises(RolloutError, match=r"^scenario a: the rollout raised SimulationError: integrator blew up$"):
         evaluate(TABLE2, scs, target_speed=0.8, rollout=rollout)
 
 

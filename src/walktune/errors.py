@@ -17,6 +17,10 @@ class SimulationError(WalktuneError, RuntimeError):
     """A simulation could not be carried out (not a fall: falls are results)."""
 
 
+class RolloutError(WalktuneError):
+    """A rollout raised an exception (a bug or a broken input, not a physics outcome)."""
+
+
 class CompilerError(WalktuneError, RuntimeError):
     """The C compiler that builds the simulator's kernels is missing or failed.
 

@@ -70,7 +70,7 @@ from typing import Any
 
 from walktune import interrupt
 from walktune.config.fields import finite_or_none as _finite
-from walktune.errors import WalktuneError
+from walktune.errors import RolloutError
 from walktune.sim.result import WALKED, Push, RolloutResult
 from walktune.sim.status import Actuation, Status
 
@@ -85,7 +85,6 @@ __all__ = [
     "STABILITY_SCORES",
     "STRIDE_SPREAD_PENALTY",
     "Rollout",
-    "RolloutError",
     "Scenario",
     "aggregate",
     "evaluate",
@@ -114,10 +113,6 @@ DOUBLE_SUPPORT_PENALTY = 1.0
 #: The aggregate scores of an Evaluation, in `Evaluation.scores()` order.
 SCORE_NAMES = ("survived", "survival_time", "cot", "speed", "speed_error", "stride_spread", "double_support")
 SCORE_NAMES = SCORE_NAMES + STABILITY_SCORES
-
-class RolloutError(WalktuneError):
-    """A rollout raised an exception (a bug or a broken input, not a physics outcome)."""
-
 
 #: A rollout function: (biped or None, gains, scenario, actuation) -> RolloutResult.
 Rollout = Callable[[Any, Any, "Scenario", str], RolloutResult]

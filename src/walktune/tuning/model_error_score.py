@@ -107,7 +107,7 @@ def model_error_score(gains: Any, scenario: Any, result: Any, row: Mapping[str, 
     (0-1) or None: stop once it cannot be reached, the draws not run counting as falls."""
     from walktune.experiments.runner import run_batch
     from walktune.sim.status import Status
-    from walktune.tuning.evaluate import RolloutError
+    from walktune.errors import RolloutError
 
     if fake:
         return float(row["survival"]) if row["walked"] else 0.0

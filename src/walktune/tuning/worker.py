@@ -39,8 +39,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from walktune import interrupt
-from walktune.errors import ConfigError, WalktuneError
-from walktune.tuning.evaluate import Rollout, RolloutError
+from walktune.errors import ConfigError, RolloutError, WalktuneError
+from walktune.tuning.evaluate import Rollout
 from walktune.tuning.lease import LEASE_ATTR, claim_slot, fail_stale
 from walktune.tuning.samplers import make_sampler, sampler_seed
 from walktune.tuning.spec import StudySpec
