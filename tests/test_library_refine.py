@@ -21,7 +21,8 @@ from test_library import (  # noqa: F401
 from walktune.config import Fields
 from walktune.errors import ConfigError
 from walktune.library import build_library, load_entry, load_library_spec
-from walktune.library.refine import RefineSettings, trust_space
+from walktune.library.refine import trust_space
+from walktune.library.refine_settings import RefineSettings
 from walktune.testing.fake import fake_rollout
 from walktune.testing.refiner import ScriptedRefiner
 from walktune.tuning.results import load_study

@@ -7,7 +7,7 @@
   verification, export to configs/gains/speeds/vX.XX.yaml.
 - `walktune.library.refine`: the refine stage, an entry refined by
   `walktune optimize` in a trust region, kept only if cheaper and passing
-  every check.
+  every check; `walktune.library.refine_settings`: its `refine:` block.
 - `walktune.library.report`: the table of `walktune library --report`.
 """
 from walktune.library.build import SpeedOutcome, build_library, export_entry, load_entry

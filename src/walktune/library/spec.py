@@ -71,6 +71,7 @@ from typing import Any
 from walktune.config import Fields, dump_yaml, load_yaml, resolve_gains_path, write_text_atomic
 from walktune.sim.run_length import MAX_DURATION
 from walktune.errors import ConfigError
+from walktune.library.refine_settings import parse_refine
 
 __all__ = ["LibrarySpec", "ModelErrorCheck", "PushCheck", "load_library_spec", "speed_label"]
 
@@ -136,7 +137,7 @@ class LibrarySpec:
     max_trials: int | None = None
     #: {speed: {"sampler": {...}, "trials": int, "candidates": int, "min_push_margin": N}} (per_speed:, validated)
     per_speed: dict[float, dict[str, Any]] = field(default_factory=dict, repr=False)
-    #: the refine: block (`walktune.library.refine.RefineSettings`), None when off
+    #: the refine: block (`walktune.library.refine_settings.RefineSettings`), None when off
     refine: Any = None
 
     @property
@@ -186,7 +187,7 @@ class LibrarySpec:
 
     def refine_of(self, speed: float) -> Any:
         """The refine stage's settings at `speed` (per_speed's refine: over the
-        file's), a `walktune.library.refine.RefineSettings`, or None (off)."""
+        file's), a `walktune.library.refine_settings.RefineSettings`, or None (off)."""
         return self._override(speed).get("refine", self.refine)
 
     def constraint_max(self, speed: float, metric: str) -> float | None:
@@ -303,8 +304,6 @@ def _per_speed(top: Fields, speeds: tuple[float, ...], speed_tol: float, refine:
         if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not 0 <= margin < 1e5:
             raise top.error(f"{name}.min_push_margin", "expected a force in N, >= 0", margin)
         if "refine" in value:  # false: off at this speed; true or a mapping: over the file's refine:
-            from walktune.library.refine import parse_refine
-
             value["refine"] = parse_refine(value["refine"], source=top.source, where=f"{name}.refine",
                                            speed_tol=speed_tol, base=refine)
         out[speed] = value
@@ -367,8 +366,6 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
                                   mf.number("duration", default=10.0, min=1.0, max=MAX_DURATION),
                                   mf.string("initial", default="fig4", choices=list(load_initial_states())))
     order = tuple(sorted(speeds, key=lambda v: (abs(v - first), v)))
-    from walktune.library.refine import parse_refine
-
     refine = parse_refine(top.raw("refine", None), source=source, where="refine", speed_tol=tol)
     spec = LibrarySpec(name=name, source=source, template=template, speeds=order, first_speed=first,
                        speed_tol=tol, trials_per_speed=trials,
