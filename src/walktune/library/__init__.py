@@ -5,12 +5,14 @@
   (Fig. 11 pushes, Fig. 12 model error with early stop).
 - `walktune.library.build`: warm-started studies per speed, candidates,
   verification, export to configs/gains/speeds/vX.XX.yaml.
+- `walktune.library.entry`: an exported entry read back (`load_entry`).
 - `walktune.library.refine`: the refine stage, an entry refined by
   `walktune optimize` in a trust region, kept only if cheaper and passing
   every check; `walktune.library.refine_settings`: its `refine:` block.
 - `walktune.library.report`: the table of `walktune library --report`.
 """
-from walktune.library.build import SpeedOutcome, build_library, export_entry, load_entry
+from walktune.library.build import SpeedOutcome, build_library, export_entry
+from walktune.library.entry import load_entry
 from walktune.library.report import format_report, library_rows
 from walktune.library.spec import LibrarySpec, load_library_spec, speed_label
 from walktune.library.verify import (

@@ -52,11 +52,12 @@ from typing import Any
 
 from walktune.config import write_text_atomic
 from walktune.errors import ConfigError
+from walktune.library.entry import load_entry
 from walktune.library.records import read_record
 from walktune.library.spec import LibrarySpec, speed_label
 from walktune.library.verify import CheckResult, SimulatorChecks, measure
 
-__all__ = ["SpeedOutcome", "build_library", "entry_header", "entry_path", "export_entry", "load_entry", "load_status"]
+__all__ = ["SpeedOutcome", "build_library", "entry_header", "entry_path", "export_entry", "load_status"]
 
 log = logging.getLogger(__name__)
 
@@ -84,14 +85,6 @@ class SpeedOutcome:
 
 def entry_path(lib: LibrarySpec, speed: float) -> Path:
     return lib.out_dir / f"{speed_label(speed)}.yaml"
-
-
-def load_entry(path: str | os.PathLike) -> tuple[Any, dict[str, Any]]:
-    """(gains, the 'library' provenance: speed, figures, checks, command, ...) of an exported entry."""
-    from walktune.controller.gains import Gains
-
-    gains, provenance = Gains.load_with_provenance(path)
-    return gains, dict(provenance.get("library", {}))
 
 
 def _fmt(x: Any, digits: int = 4) -> str:

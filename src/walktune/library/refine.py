@@ -41,6 +41,7 @@ from pathlib import Path
 from typing import Any
 
 from walktune.config import dump_yaml, write_text_atomic
+from walktune.library.entry import load_entry
 from walktune.library.records import read_record
 from walktune.library.refine_settings import RefineSettings
 from walktune.library.verify import CheckResult, push_margin_verdict, starts_verdict
@@ -209,7 +210,6 @@ def refine_entry(lib: Any, speed: float, *, entry: str | os.PathLike, checks: An
     library's expensive checks (run(gains) -> [CheckResult]); scenarios: the
     speed's study scenarios (`measure`); refiner: default
     `optimize_refiner`. Reads and writes WORK_DIR/refined/vX.XX.json."""
-    from walktune.library.build import load_entry
     from walktune.library.spec import speed_label
     from walktune.library.verify import measure
 

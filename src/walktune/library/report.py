@@ -5,7 +5,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from walktune.library.build import entry_path, load_entry, load_status
+from walktune.library.build import entry_path, load_status
+from walktune.library.entry import load_entry
 from walktune.library.spec import LibrarySpec
 
 __all__ = ["format_report", "library_rows"]
