@@ -16,6 +16,7 @@ from mkdocs.structure.files import File
 API_MODULES = (
     "walktune.tuning.evaluate", "walktune.tuning.spec", "walktune.tuning.study", "walktune.tuning.results",
     "walktune.stability.analysis", "walktune.animation", "walktune.report.page", "walktune.progress",
+    "walktune.errors",
 )
 
 
