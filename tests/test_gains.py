@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from walktune.config import repo_configs_dir
-from walktune.controller.gains import Gains, LegStateGains
+from walktune.controller.gains import Gains
+from walktune.controller.leg_gains import LegStateGains
 from walktune.errors import ConfigError
 
 GAINS = repo_configs_dir() / "gains"
@@ -335,7 +336,7 @@ def test_angles_outside_the_meaningful_range_warn(tmp_path, caplog):
 
 def test_the_papers_angles_are_in_range(caplog):
     """Tables II-III, the speed variants and the slope gains of Figs. 13-14 load without a warning."""
-    from walktune.controller.gains import ANGLE_RANGE_DEG
+    from walktune.controller.leg_gains import ANGLE_RANGE_DEG
     from walktune.experiments.slopes import SLOPE_CASES, VARIANT_CASES, slope_overrides
 
     with caplog.at_level("WARNING"):

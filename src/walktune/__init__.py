@@ -22,7 +22,7 @@ _EXPORTS = {
     "actuator_torques": "walktune.controller.transform",
     "desired_forces": "walktune.controller.feedback",
     "Gains": "walktune.controller.gains",
-    "LegStateGains": "walktune.controller.gains",
+    "LegStateGains": "walktune.controller.leg_gains",
     "ControllerModel": "walktune.controller.model_error",
     "simulate": "walktune.sim.simulator",
     "SimOptions": "walktune.sim.simulator",

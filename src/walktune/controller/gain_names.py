@@ -21,8 +21,8 @@ from typing import Any
 
 from walktune.config import NONNEGATIVE_HINT, show_value, to_number
 from walktune.controller.gain_layout import LEG_KEYS, LEG_STATES, LEGS
-from walktune.controller.gains import ANGLE_LIMIT_DEG, FIELD_OF, Gains, LegStateGains, unset_thigh_problem
 from walktune.controller.gains_io import ANGLE_HINT, degrees_out
+from walktune.controller.leg_gains import ANGLE_LIMIT_DEG, FIELD_OF, LegStateGains, unset_thigh_problem
 from walktune.errors import ConfigError
 
 __all__ = ["TORSO_NAMES", "flat_names", "get_value", "with_values", "parse_name", "is_angle"]
@@ -50,7 +50,7 @@ def parse_name(name: Any, source: str) -> tuple[tuple[str, ...], str, int]:
     return ((side,) if side else LEGS), key, int(s)
 
 
-def flat_names(gains: Gains, *, per_leg: bool = False) -> list[str]:
+def flat_names(gains: Any, *, per_leg: bool = False) -> list[str]:
     """The tunable scalars' flat names of a gain set.
 
     'th_b', 'k_d1', 'b_d1', then per state 1-4 the columns of LEG_KEYS as
@@ -69,7 +69,7 @@ def flat_names(gains: Gains, *, per_leg: bool = False) -> list[str]:
     return out
 
 
-def get_value(gains: Gains, name: str) -> float:
+def get_value(gains: Any, name: str) -> float:
     """The value of a flat name; angles in DEGREES, gains in N m/rad, N m s/rad.
 
     A tied name whose legs differ, or an unset th_l, raises ConfigError.
@@ -99,7 +99,7 @@ def _value(name: str, value: Any, source: str) -> float:
     return to_number(value, source=source, field=name, min=0.0, hint=NONNEGATIVE_HINT)
 
 
-def with_values(gains: Gains, values: Mapping[str, float | None], *, source: str = "with_values") -> Gains:
+def with_values(gains: Any, values: Mapping[str, float | None], *, source: str = "with_values") -> Any:
     """A new Gains with the flat names in `values` set (angles in DEGREES).
 
     Tied names ('k_d2@1') set both legs, 'right.'/'left.' names one leg;

@@ -6,16 +6,16 @@ model.md). The paper writes k "in N m" and angles in degrees; the gain files
 (`walktune.controller.gains_io`) and the flat names of the tuning studies
 (`walktune.controller.gain_names`) keep the paper's degrees.
 
-This module holds the frozen dataclasses and the facts about their fields:
-the unset-thigh rule (Table II's "-"), the angle limits, and the numeric
+This module holds the full gain set, built from the rows of
+`walktune.controller.leg_gains` (which also holds the rules on the fields:
+the unset-thigh rule of Table II's "-", the angle limits), and its numeric
 views in the layout of `walktune.controller.gain_layout`. The methods
 `from_yaml`, `to_yaml`, `from_dict`, `to_dict`, `load_with_provenance`
 (gains_io) and `names`, `get`, `with_values` (controller.gain_names) are thin
-entries into those modules.
+entries into those modules, which know nothing of this class.
 """
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -23,109 +23,14 @@ from typing import Any
 
 import numpy as np
 
-from walktune.config import NONNEGATIVE_HINT, to_number
 from walktune.controller import gain_layout as layout
-from walktune.controller.gain_layout import LEG_KEYS, LEG_STATES, LEGS
+from walktune.controller.gain_layout import LEG_STATES, LEGS
+from walktune.controller.gain_names import flat_names, get_value, with_values
+from walktune.controller.gains_io import gain_fields_from_dict, gains_to_dict, read_gain_file, write_gains
+from walktune.controller.leg_gains import LegStateGains, check_value
 from walktune.errors import ConfigError
 
-__all__ = [
-    "Gains",
-    "LegStateGains",
-    "LEG_STATES",
-    "LEG_KEYS",
-    "LEGS",
-    "FIELD_OF",
-    "ANGLE_KEYS",
-    "ANGLE_LIMIT_DEG",
-    "ANGLE_RANGE_DEG",
-    "unset_thigh_problem",
-    "angle_range_problem",
-]
-
-#: The LegStateGains field of each paper column.
-FIELD_OF = dict(zip(LEG_KEYS, ("k_hip", "k_knee", "k_ankle", "b_hip", "b_knee", "b_ankle", "th_l", "th_a")))
-#: The angle entries (paper names): degrees in files and flat names, rad inside.
-ANGLE_KEYS = ("th_b", "th_l", "th_a")
-#: An angle beyond a full turn either way is an error (a typo such as
-#: th_l: 6800, or a value meant in other units), degrees.
-ANGLE_LIMIT_DEG = 360.0
-#: The physically meaningful range of each angle, degrees; a file outside it
-#: loads with a warning. th_b (torso axis, hip -> top) and th_l (thigh,
-#: knee -> hip), absolute from +x: pointing upward, (0, 180), upright 90.
-#: th_a (relative ankle, 0 = foot perpendicular to the shank): within a
-#: quarter turn either way. Tables II-III (th_b 84-87.5, th_l 67-125, th_a
-#: 0-10) and the slope gains (th_b 80-90, th_l 128, th_a 15) lie inside.
-ANGLE_RANGE_DEG = {"th_b": (0.0, 180.0), "th_l": (0.0, 180.0), "th_a": (-90.0, 90.0)}
-
-
-def unset_thigh_problem(k_hip: float, b_hip: float) -> str:
-    """The rule of Table II's "-": th_l may be unset (None, YAML null) only
-    where the hip spring and damper are zero, k_d2 = b_d2 = 0. Returns ''
-    when an unset th_l is allowed, else the reason it is not (callers add
-    where)."""
-    if k_hip == 0.0 and b_hip == 0.0:
-        return ""
-    return (f"th_l may be unset ('-') only where k_d2 = b_d2 = 0 (Table II's '-');"
-            f" here k_d2 = {k_hip:g}, b_d2 = {b_hip:g}")
-
-
-def angle_range_problem(key: str, degrees: float) -> str:
-    """'' when the angle `key` (th_b, th_l, th_a) at `degrees` lies in its
-    ANGLE_RANGE_DEG, else a short note for a warning."""
-    low, high = ANGLE_RANGE_DEG[key]
-    if low <= degrees <= high:
-        return ""
-    return f"outside the physically meaningful range [{low:g}, {high:g}] deg for {key}"
-
-
-def _check_value(owner: str, name: str, value: Any, kind: str) -> float:
-    """A gain ('gain': finite, >= 0) or an angle ('angle': finite, rad, at most ANGLE_LIMIT_DEG)."""
-    if kind == "gain":
-        return to_number(value, source=owner, field=name, min=0.0, hint=NONNEGATIVE_HINT)
-    limit = math.radians(ANGLE_LIMIT_DEG)
-    return to_number(value, source=owner, field=name, min=-limit, max=limit,
-                     hint=f"rad; at most {ANGLE_LIMIT_DEG:g} deg either way")
-
-
-@dataclass(frozen=True)
-class LegStateGains:
-    """Gains of one leg in one leg state (one row of Table II / III).
-
-    k_hip (k_d2): thigh spring on th1 / th4 (inertial frame), N m/rad;
-    k_knee (k_d3), k_ankle (k_d4): springs on the relative knee and ankle
-    angles, N m/rad; b_hip (b_d2), b_knee (b_d3), b_ankle (b_d4): dampers,
-    N m s/rad; th_l: thigh attraction angle, rad, absolute from +x (None only
-    where k_hip = b_hip = 0, Table II's "-"); th_a: ankle attraction angle
-    (relative ankle angle, 0 = foot perpendicular to shank), rad.
-    """
-
-    k_hip: float
-    k_knee: float
-    k_ankle: float
-    b_hip: float
-    b_knee: float
-    b_ankle: float
-    th_l: float | None
-    th_a: float
-
-    def __post_init__(self) -> None:
-        owner = type(self).__name__
-        for name in ("k_hip", "k_knee", "k_ankle", "b_hip", "b_knee", "b_ankle"):
-            object.__setattr__(self, name, _check_value(owner, name, getattr(self, name), "gain"))
-        object.__setattr__(self, "th_a", _check_value(owner, "th_a", self.th_a, "angle"))
-        if self.th_l is None:
-            problem = unset_thigh_problem(self.k_hip, self.b_hip)
-            if problem:
-                raise ConfigError(f"{owner}: th_l = None: {problem}")
-        else:
-            object.__setattr__(self, "th_l", _check_value(owner, "th_l", self.th_l, "angle"))
-
-    def as_tuple(self) -> tuple[float, ...]:
-        """The columns (8,) in `gain_layout.LEG_KEYS` order, SI and rad; th_l None -> 0.0."""
-        return tuple(
-            0.0 if getattr(self, FIELD_OF[k]) is None else getattr(self, FIELD_OF[k]) for k in LEG_KEYS
-        )
-
+__all__ = ["Gains"]
 
 def _legs_tuple(owner: str, side: str, value: Any) -> tuple[LegStateGains, ...]:
     legs = tuple(value)
@@ -156,8 +61,8 @@ class Gains:
     def __post_init__(self) -> None:
         owner = type(self).__name__
         for name in ("k_torso", "b_torso"):
-            object.__setattr__(self, name, _check_value(owner, name, getattr(self, name), "gain"))
-        object.__setattr__(self, "th_b", _check_value(owner, "th_b", self.th_b, "angle"))
+            object.__setattr__(self, name, check_value(owner, name, getattr(self, name), "gain"))
+        object.__setattr__(self, "th_b", check_value(owner, "th_b", self.th_b, "angle"))
         object.__setattr__(self, "right", _legs_tuple(owner, "right", self.right))
         object.__setattr__(self, "left", _legs_tuple(owner, "left", self.left))
         legs = np.array([[g.as_tuple() for g in self.leg(side)] for side in LEGS], dtype=float)
@@ -206,53 +111,40 @@ class Gains:
 
     @classmethod
     def from_dict(cls, d: Mapping, source: str = "<dict>") -> Gains:
-        """See `walktune.controller.gains_io.gains_from_dict`."""
-        from walktune.controller.gains_io import gains_from_dict
-
-        return gains_from_dict(d, source=source)
+        """Build the gains from a mapping in the YAML layout (`walktune.controller.gains_io`);
+        errors are one-line ConfigErrors naming `source` and the field."""
+        return cls(**gain_fields_from_dict(d, source=source))
 
     @classmethod
     def from_yaml(cls, path: str | os.PathLike) -> Gains:
-        """Load a gain file (`walktune.controller.gains_io.load_gains`)."""
-        from walktune.controller.gains_io import load_gains
-
-        return load_gains(path)
+        """Load a gain file (`walktune.controller.gains_io`; any `provenance:` in it is ignored)."""
+        return cls.load_with_provenance(path)[0]
 
     @classmethod
     def load_with_provenance(cls, path: str | os.PathLike) -> tuple[Gains, dict]:
-        """See `walktune.controller.gains_io.load_gains_with_provenance`."""
-        from walktune.controller.gains_io import load_gains_with_provenance
-
-        return load_gains_with_provenance(path)
+        """Load a gain file; returns (gains, its `provenance:` mapping or {})
+        (`walktune.controller.gains_io.read_gain_file`)."""
+        fields, provenance = read_gain_file(path)
+        return cls(**fields), provenance
 
     def to_dict(self) -> dict:
         """See `walktune.controller.gains_io.gains_to_dict`."""
-        from walktune.controller.gains_io import gains_to_dict
-
         return gains_to_dict(self)
 
     def to_yaml(self, path: str | os.PathLike, provenance: Mapping | None = None) -> None:
         """See `walktune.controller.gains_io.write_gains`."""
-        from walktune.controller.gains_io import write_gains
-
         write_gains(self, path, provenance=provenance)
 
     # ---- entries into controller.gain_names (flat names, degrees) -----------
 
     def names(self, per_leg: bool = False) -> list[str]:
         """See `walktune.controller.gain_names.flat_names`."""
-        from walktune.controller.gain_names import flat_names
-
         return flat_names(self, per_leg=per_leg)
 
     def get(self, name: str) -> float:
         """See `walktune.controller.gain_names.get_value` (angles in DEGREES)."""
-        from walktune.controller.gain_names import get_value
-
         return get_value(self, name)
 
     def with_values(self, values: Mapping[str, float | None], source: str = "with_values") -> Gains:
         """See `walktune.controller.gain_names.with_values` (angles in DEGREES)."""
-        from walktune.controller.gain_names import with_values
-
         return with_values(self, values, source=source)

@@ -1,4 +1,4 @@
-"""Load and write `Gains` as YAML (configs/gains/table2.yaml) through walktune.config.
+"""Read and write the gain files (a `walktune.Gains`) as YAML (configs/gains/table2.yaml) through walktune.config.
 
 YAML layout (mirrors Tables II/III; configs/gains/table2.yaml)::
 
@@ -20,7 +20,7 @@ Instead of `states:` a file may give `right: {states: ...}` and
 Bad input is a one-line ConfigError naming the file, the field
 (``states.2.k_d3``) and the value; an angle beyond 360 degrees either way is
 an error, and one outside its physically meaningful range
-(`gains.ANGLE_RANGE_DEG`) loads with a logged warning naming the same.
+(`leg_gains.ANGLE_RANGE_DEG`) loads with a logged warning naming the same.
 """
 from __future__ import annotations
 
@@ -33,13 +33,10 @@ from typing import Any
 import numpy as np
 
 from walktune.config import NONNEGATIVE_HINT, Fields, dump_yaml, load_yaml, show_value, write_text_atomic
-from walktune.controller.gains import (
+from walktune.controller.gain_layout import LEG_KEYS, LEG_STATES, LEGS
+from walktune.controller.leg_gains import (
     ANGLE_LIMIT_DEG,
     FIELD_OF,
-    LEG_KEYS,
-    LEG_STATES,
-    LEGS,
-    Gains,
     LegStateGains,
     angle_range_problem,
     unset_thigh_problem,
@@ -47,9 +44,8 @@ from walktune.controller.gains import (
 from walktune.errors import ConfigError
 
 __all__ = [
-    "load_gains",
-    "load_gains_with_provenance",
-    "gains_from_dict",
+    "read_gain_file",
+    "gain_fields_from_dict",
     "gains_to_dict",
     "write_gains",
     "degrees_out",
@@ -113,8 +109,9 @@ def _leg_rows(table: Fields, torso: dict[str, tuple[str, float]]) -> list[LegSta
     return legs
 
 
-def gains_from_dict(d: Mapping, *, source: str = "<dict>") -> Gains:
-    """Build `Gains` from a mapping in the YAML layout (module docstring).
+def gain_fields_from_dict(d: Mapping, *, source: str = "<dict>") -> dict[str, Any]:
+    """The fields of a `Gains` (its keyword arguments) from a mapping in the
+    YAML layout (module docstring); `Gains.from_dict` builds the gains.
 
     Errors are one-line ConfigErrors naming `source` and the field.
     """
@@ -143,7 +140,7 @@ def gains_from_dict(d: Mapping, *, source: str = "<dict>") -> Gains:
     torso: dict[str, tuple[str, float]] = {}
     legs = {side: _leg_rows(table, torso) for side, table in tables.items()}
     legs.setdefault("left", legs["right"])
-    return Gains(
+    return dict(
         k_torso=torso["k_d1"][1],
         b_torso=torso["b_d1"][1],
         th_b=math.radians(_angle(top, "th_b", "th_b")),
@@ -154,20 +151,17 @@ def gains_from_dict(d: Mapping, *, source: str = "<dict>") -> Gains:
     )
 
 
-def load_gains(path: str | os.PathLike) -> Gains:
-    """Load a gain file (any `provenance:` in it is ignored)."""
-    return load_gains_with_provenance(path)[0]
-
-
-def load_gains_with_provenance(path: str | os.PathLike) -> tuple[Gains, dict]:
-    """Load a gain file; returns (gains, its `provenance:` mapping or {})."""
+def read_gain_file(path: str | os.PathLike) -> tuple[dict[str, Any], dict]:
+    """Read a gain file; returns (the fields of its `Gains`, as
+    `gain_fields_from_dict`, and its `provenance:` mapping or {});
+    `Gains.load_with_provenance` builds the gains."""
     data = load_yaml(path)
-    gains = gains_from_dict(data, source=os.fspath(path))
-    return gains, dict(data.get("provenance") or {})
+    fields = gain_fields_from_dict(data, source=os.fspath(path))
+    return fields, dict(data.get("provenance") or {})
 
 
-def gains_to_dict(gains: Gains) -> dict:
-    """The YAML layout as plain data: degrees, N m/rad, N m s/rad.
+def gains_to_dict(gains: Any) -> dict:
+    """The YAML layout of a `Gains` as plain data: degrees, N m/rad, N m s/rad.
 
     One `states:` table when both legs agree, else `right:` / `left:`.
     Degrees are written so that reading them back gives the same radians.
@@ -199,8 +193,8 @@ def gains_to_dict(gains: Gains) -> dict:
     return out
 
 
-def write_gains(gains: Gains, path: str | os.PathLike, *, provenance: Mapping | None = None) -> None:
-    """Write the gain file atomically (temporary file + os.replace).
+def write_gains(gains: Any, path: str | os.PathLike, *, provenance: Mapping | None = None) -> None:
+    """Write a `Gains` to a gain file atomically (temporary file + os.replace).
 
     provenance: optional mapping stored under a top-level `provenance:`
     (plain data; numpy scalars and arrays are converted).

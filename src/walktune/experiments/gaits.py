@@ -68,12 +68,12 @@ GAITS = {g.key: g for g in SPEED_GAITS + (TABLE3_GAIT,) + FIG4_STARTS}
 def load_gains(spec: GaitSpec):
     """The `walktune.Gains` of a gait (its file, or its gain_set, with the overrides applied)."""
     from walktune.config import gains_path
-    from walktune.controller.gains_io import load_gains as load_gain_file
+    from walktune.controller.gains import Gains
 
     if spec.gain_set is not None:
         gains = spec.gain_set
     else:
-        gains = load_gain_file(gains_path(spec.gains))
+        gains = Gains.from_yaml(gains_path(spec.gains))
     return gains.with_values(dict(spec.overrides)) if spec.overrides else gains
 
 

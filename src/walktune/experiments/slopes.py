@@ -129,9 +129,9 @@ def paper_changes() -> str:
 def slope_gains(case: SlopeCase):
     """Table III with the case's changes (a `walktune.Gains`)."""
     from walktune.config import gains_path
-    from walktune.controller.gains_io import load_gains
+    from walktune.controller.gains import Gains
 
-    return load_gains(gains_path("table3")).with_values(slope_overrides(case))
+    return Gains.from_yaml(gains_path("table3")).with_values(slope_overrides(case))
 
 
 def slope_initial_state(slope: float, biped=None) -> np.ndarray:

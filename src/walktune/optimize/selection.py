@@ -20,7 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from walktune.config import Fields, load_yaml
-from walktune.controller.gains import LEG_KEYS, Gains
+from walktune.controller.gain_layout import LEG_KEYS
+from walktune.controller.gains import Gains
 from walktune.errors import ConfigError
 from walktune.controller.gain_names import is_angle
 

@@ -25,7 +25,7 @@ import numpy as np
 
 from walktune.config import NONNEGATIVE_HINT, Fields
 from walktune.errors import ConfigError
-from walktune.controller.gains import ANGLE_LIMIT_DEG
+from walktune.controller.leg_gains import ANGLE_LIMIT_DEG
 from walktune.controller.gains_io import ANGLE_HINT
 from walktune.controller.gain_names import is_angle as _is_angle
 
