@@ -222,7 +222,7 @@ BAD_FILES = {
     "unequal b_d1": (table2_text().replace("4: {k_d1: 400, k_d2: 0, k_d3: 30, k_d4: 5, b_d1: 50",
                                            "4: {k_d1: 400, k_d2: 0, k_d3: 30, k_d4: 5, b_d1: 5"),
                      "states.4.b_d1 = 5", "states.1.b_d1 = 50"),
-    "missing state": ("\n".join(l for l in table2_text().splitlines() if not l.startswith("  3:")),
+    "missing state": ("\n".join(line for line in table2_text().splitlines() if not line.startswith("  3:")),
                       "states.3", "missing"),
     "state 5": (table2_text().replace("  4: {", "  5: {"), "states.5", "unknown key"),
     "missing column": (table2_text().replace("th_a: 10", "", 1).replace(", }", "}"), "states.3.th_a",

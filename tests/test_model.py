@@ -48,13 +48,13 @@ def test_mass_matrix_and_bias_from_finite_differences_of_the_energies(biped):
     def V(q):
         return biped.energy(q, np.zeros(9))[1]
 
-    I = np.eye(9)
+    eye = np.eye(9)
     for q, qd in _states(3, seed=7):
-        M_fd = np.array([[(T(q, I[i] + I[j]) - T(q, I[i]) - T(q, I[j]) + T(q, 0 * I[0])) for j in range(9)]
+        M_fd = np.array([[(T(q, eye[i] + eye[j]) - T(q, eye[i]) - T(q, eye[j]) + T(q, 0 * eye[0])) for j in range(9)]
                          for i in range(9)])
         assert np.allclose(M_fd, biped.mass_matrix(q), atol=1e-8)
-        dT_dq = np.array([(T(q + eps * I[i], qd) - T(q - eps * I[i], qd)) / (2 * eps) for i in range(9)])
-        dV_dq = np.array([(V(q + eps * I[i]) - V(q - eps * I[i])) / (2 * eps) for i in range(9)])
+        dT_dq = np.array([(T(q + eps * eye[i], qd) - T(q - eps * eye[i], qd)) / (2 * eps) for i in range(9)])
+        dV_dq = np.array([(V(q + eps * eye[i]) - V(q - eps * eye[i])) / (2 * eps) for i in range(9)])
         # d/dt (dT/dqd) - (M qdd) = (dM/dq . qd) qd: directional derivative of M qd along qd
         Mqd = lambda qq: biped.mass_matrix(qq) @ qd  # noqa: E731
         dMqd = (Mqd(q + eps * qd) - Mqd(q - eps * qd)) / (2 * eps)

@@ -91,7 +91,9 @@ def _variational_jacobian(z):
                       [c1 + s1 * math.sin(q2), 2 * u1 * math.sin(q2), u1 * u1 * math.cos(q2) - c1 * math.cos(q2), 0]])
         return np.r_[_f(t, x), (D @ F).ravel()]
 
-    ev = lambda t, y: _collision(t, y[:4])
+    def ev(t, y):
+        return _collision(t, y[:4])
+
     ev.terminal, ev.direction = True, 1
     sol = solve_ivp(rhs, (0, 6), np.r_[w.full(z), np.eye(4).ravel()], method="DOP853", rtol=1e-13, atol=1e-13,
                     events=ev)

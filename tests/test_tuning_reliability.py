@@ -165,8 +165,10 @@ def test_an_experiment_with_a_process_pool_stops_within_a_second_on_sigint(tmp_p
     the parent alone stops it and its workers at once."""
     proc = start_cli(["sweep", "--actuation", "ideal", "--grid", "k_d2@1=400:1199:0.5", "--sim-duration", "30",
                       "--workers", "2", "--json"], start_new_session=True)
-    workers = lambda: subprocess.run(["pgrep", "-s", str(proc.pid), "-f", "spawn_main"],
-                                     capture_output=True).stdout.split()
+    def workers():
+        return subprocess.run(["pgrep", "-s", str(proc.pid), "-f", "spawn_main"],
+                              capture_output=True).stdout.split()
+
     wait_for(lambda: len(workers()) >= 2, what="two pool workers")
     time.sleep(5.0)  # past the kernel load, into the rollouts
     assert proc.poll() is None, proc.communicate()[1]

@@ -285,7 +285,7 @@ class RunInputs:
 
     gains: Any
     gains_path: Path
-    initial: "InitialStateSpec"
+    initial: InitialStateSpec
     from_file: bool
     duration: float
     dt: float | None
@@ -295,7 +295,7 @@ class RunInputs:
     biped_path: Path | None
 
 
-def resolve_initial(arg: str) -> tuple["InitialStateSpec", bool]:
+def resolve_initial(arg: str) -> tuple[InitialStateSpec, bool]:
     """--initial NAME|YAML -> (spec, from_file). Unknown names list the known ones."""
     from walktune.config import load_initial_state_file, load_initial_states
 

@@ -38,11 +38,11 @@ class ControllerModel:
         return {"err_M": np.asarray(self.M_scale, float).ravel(), "err_A": np.asarray(self.A_scale, float).ravel()}
 
     @classmethod
-    def exact(cls) -> "ControllerModel":
+    def exact(cls) -> ControllerModel:
         return cls()
 
     @classmethod
-    def perturbed(cls, sigma: float, seed: int) -> "ControllerModel":
+    def perturbed(cls, sigma: float, seed: int) -> ControllerModel:
         """M_ij (1 + n1_ij), A_ij (1 + n2_ij), n ~ N(0, sigma^2) drawn once
         (numpy's default_rng(seed)); n1 symmetric: drawn on and above the
         diagonal and mirrored, so the perturbed M stays symmetric."""

@@ -49,7 +49,7 @@ class Settings:
     figures: bool = True
 
     @classmethod
-    def quick_settings(cls, **kwargs: Any) -> "Settings":
+    def quick_settings(cls, **kwargs: Any) -> Settings:
         """Short horizons for a smoke test: 2 s gaits, pushes at 1 s in 3 s
         runs (recovery judged on the last 1.5 s), 3 uncertainty runs of 2 s,
         a two-point sweep."""

@@ -45,12 +45,12 @@ class Biped:
         self.E = joint_matrix()
 
     @classmethod
-    def default(cls) -> "Biped":
+    def default(cls) -> Biped:
         """Table I with L = 1.8 m, M = 75 kg (the paper's biped)."""
         return cls(BipedParams())
 
     @classmethod
-    def from_yaml(cls, path: str | Path) -> "Biped":
+    def from_yaml(cls, path: str | Path) -> Biped:
         """Load the parameters from a biped file such as configs/biped.yaml."""
         return cls(BipedParams.from_yaml(path))
 

@@ -81,11 +81,11 @@ class BipedParams:
         """Ankle height above the sole, m."""
         return self.foot_h * self.L
 
-    def with_values(self, **kw) -> "BipedParams":
+    def with_values(self, **kw) -> BipedParams:
         return replace(self, **kw)
 
     @classmethod
-    def from_yaml(cls, path: str | Path) -> "BipedParams":
+    def from_yaml(cls, path: str | Path) -> BipedParams:
         from walktune.model.params_io import load_biped_params
 
         return load_biped_params(path)

@@ -99,7 +99,7 @@ class CompiledFlows:
 
     @classmethod
     def for_variant(cls, biped, variant: str, factory: FlowFactory | None = None, *,
-                    deadline: Deadline | None = None) -> "CompiledFlows":
+                    deadline: Deadline | None = None) -> CompiledFlows:
         """deadline: the command's time budget (`budget.Deadline`): a compile
         whose measured time (`compile_time`) does not fit is refused before
         it starts, and the compiler is stopped when the budget ends."""
@@ -109,7 +109,7 @@ class CompiledFlows:
         return _LOADED[key0]
 
     @classmethod
-    def _build(cls, biped, variant, ff: FlowFactory, deadline: Deadline) -> "CompiledFlows":
+    def _build(cls, biped, variant, ff: FlowFactory, deadline: Deadline) -> CompiledFlows:
         x, table = ca.SX.sym("x", NX), ca.SX.sym("table", ff.n_table)
         an, fl = ca.SX.sym("anchors", 4), ca.SX.sym("flags", N_FLAGS)
         p = ff.parameters_of(fl, table, an)

@@ -38,7 +38,7 @@ class Deadline:
     label: str = "--max-time"
 
     @classmethod
-    def after(cls, max_time: float | None, label: str = "--max-time") -> "Deadline":
+    def after(cls, max_time: float | None, label: str = "--max-time") -> Deadline:
         """A deadline `max_time` s from now (None: never)."""
         if max_time is None:
             return cls(label=label)

@@ -195,7 +195,7 @@ class StrideNLP:
         _, lam = impact_numeric(self.biped, q, v, names, 0.0, locked=locked, return_impulse=True)
         uni, slip = active_rows([a for a in names if a not in locked])
         eq_knees = [8 + ("knee_r", "knee_l").index(kn) for kn in locked]
-        held = [r for r, l in zip(uni, lam[:len(uni)]) if l > 1e-9]
+        held = [r for r, lam_r in zip(uni, lam[:len(uni)]) if lam_r > 1e-9]
         free = [r for r in uni if r not in held]
         rows = held + list(slip) + eq_knees
         A_ref, _ = self.biped.constraint_rows(q, v, 0.0)

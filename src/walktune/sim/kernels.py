@@ -722,7 +722,7 @@ class Kernel:
     _eval: object
 
     @classmethod
-    def of(cls, fn: ca.Function) -> "Kernel":
+    def of(cls, fn: ca.Function) -> Kernel:
         buf, ev = fn.buffer()
         args = [np.zeros(fn.nnz_in(i)) for i in range(fn.n_in())]
         res = [np.zeros(fn.nnz_out(i)) for i in range(fn.n_out())]
@@ -803,7 +803,7 @@ class Kernels:
         self._requests: dict = {}
 
     @classmethod
-    def for_biped(cls, biped) -> "Kernels":
+    def for_biped(cls, biped) -> Kernels:
         key = repr(biped.params)
         if key not in cls._loaded:
             cls._loaded[key] = cls(biped)

@@ -81,7 +81,7 @@ def stride_ranges(z_path: np.ndarray) -> np.ndarray:
     return np.where(r > 1e-9, r, 1.0)
 
 
-def modes(fl: "Floquet", scale=None, *, leading: int = 3) -> list[dict]:
+def modes(fl: Floquet, scale=None, *, leading: int = 3) -> list[dict]:
     """One plain dict per multiplier (fl's order): multiplier [re, im],
     modulus, negligible (|mu| <= zero_multiplier), vector {name: [re, im]}
     (the eigenvector, unit 2-norm, in the coordinates' own units), scaled

@@ -60,7 +60,7 @@ class ReturnMap(Protocol):
 
     names: tuple[str, ...]
 
-    def __call__(self, z: np.ndarray, disturbance: "Disturbance | None" = None) -> Crossing: ...
+    def __call__(self, z: np.ndarray, disturbance: Disturbance | None = None) -> Crossing: ...
 
 
 @dataclass(frozen=True)

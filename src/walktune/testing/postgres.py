@@ -65,7 +65,7 @@ class PostgresServer:
                                f"\n{tail}")
         return run
 
-    def start(self) -> "PostgresServer":
+    def start(self) -> PostgresServer:
         if os.geteuid() == 0:
             try:
                 pwd.getpwnam(_RUN_AS)
@@ -106,7 +106,7 @@ class PostgresServer:
             conn.execute(f'CREATE DATABASE "{name}"')
         return name
 
-    def __enter__(self) -> "PostgresServer":
+    def __enter__(self) -> PostgresServer:
         try:
             return self.start()
         except BaseException:

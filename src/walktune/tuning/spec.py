@@ -66,9 +66,9 @@ from walktune.sim.run_length import MAX_DURATION
 from walktune.sim.status import Actuation
 from walktune.tuning.sampler_options import SAMPLER_OPTIONS, check_sampler_options
 from walktune.tuning.evaluate import SCORE_NAMES, STABILITY_SCORES, Evaluation, Scenario
+from walktune.tuning.space import SearchSpace, load_space
 
 _ACTUATIONS = tuple(a.value for a in Actuation)
-from walktune.tuning.space import SearchSpace, load_space
 
 __all__ = [
     "SAMPLERS",
