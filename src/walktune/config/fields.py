@@ -15,7 +15,7 @@ import difflib
 import math
 import numbers
 from collections.abc import Collection, Iterable, Mapping
-from typing import Any
+from typing import Any, Literal, overload
 
 from walktune.errors import ConfigError
 
@@ -171,6 +171,18 @@ class Fields:
         if default is _MISSING:
             raise ConfigError(f"{self.source}: {self.path(key)}: missing (required)")
         return default
+
+    @overload
+    def number(
+        self, key: Any, *, min: float | None = ..., max: float | None = ..., hint: str = ...,
+        default: float = ..., allow_none: Literal[False] = ...,
+    ) -> float: ...
+
+    @overload
+    def number(
+        self, key: Any, *, min: float | None = ..., max: float | None = ..., hint: str = ...,
+        default: Any = ..., allow_none: bool = ...,
+    ) -> float | None: ...
 
     def number(
         self,

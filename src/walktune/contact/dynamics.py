@@ -2,18 +2,24 @@
 from __future__ import annotations
 
 from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg as sla
+from numpy.typing import ArrayLike
 
 from walktune.contact.constraints import active_rows
+
+if TYPE_CHECKING:
+    from walktune.model.biped import Biped
 
 #: Relative singular-value cut-off of the Moore-Penrose inverses (numpy's
 #: SVD-based pinv): rows that are dependent to this precision count as one.
 RCOND = 1e-9
 
 
-def gauss_terms(biped, q, qdot, active, slope=0.0):
+def gauss_terms(biped: Biped, q: ArrayLike, qdot: ArrayLike, active: Iterable[str], slope: float = 0.0,
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """M, R (upper Cholesky factor, M = R^T R), the active rows A (k, 9), b (k,)."""
     M = biped.mass_matrix(q)
     R = sla.cholesky(M, lower=False)
@@ -23,7 +29,8 @@ def gauss_terms(biped, q, qdot, active, slope=0.0):
     return M, R, A_all[rows], b_all[rows]
 
 
-def constrained_acceleration(biped, q, qdot, Q, active: Iterable[str], slope: float = 0.0) -> np.ndarray:
+def constrained_acceleration(biped: Biped, q: ArrayLike, qdot: ArrayLike, Q: ArrayLike, active: Iterable[str],
+                             slope: float = 0.0) -> np.ndarray:
     """Eq. (7): qdd = a + R^-1 C^+ (b - A a), with a = M^-1 (Q - h - G), C = A R^-1.
 
     q, qdot, Q: (9,) (m, rad; m/s, rad/s; N, N m). active: names among toe_r,

@@ -2,15 +2,35 @@
 from __future__ import annotations
 
 from collections.abc import Iterable
+from typing import TYPE_CHECKING, Literal, overload
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import lsq_linear
 
 from walktune.contact.constraints import active_rows, parse_active
 
+if TYPE_CHECKING:
+    from walktune.model.biped import Biped
 
-def impact(biped, q, qdot_minus, active: Iterable[str], slope: float = 0.0,
-           locked: Iterable[str] = (), return_impulse: bool = False, *, model=None):
+
+@overload
+def impact(biped: Biped, q: ArrayLike, qdot_minus: ArrayLike, active: Iterable[str], slope: float = ...,
+           locked: Iterable[str] = ..., return_impulse: Literal[False] = ..., *,
+           model: tuple[np.ndarray, np.ndarray] | None = ...) -> np.ndarray: ...
+@overload
+def impact(biped: Biped, q: ArrayLike, qdot_minus: ArrayLike, active: Iterable[str], slope: float = ...,
+           locked: Iterable[str] = ..., *, return_impulse: Literal[True],
+           model: tuple[np.ndarray, np.ndarray] | None = ...) -> tuple[np.ndarray, np.ndarray]: ...
+@overload
+def impact(biped: Biped, q: ArrayLike, qdot_minus: ArrayLike, active: Iterable[str], slope: float = ...,
+           locked: Iterable[str] = ..., return_impulse: bool = ..., *,
+           model: tuple[np.ndarray, np.ndarray] | None = ...) -> np.ndarray | tuple[np.ndarray, np.ndarray]: ...
+
+
+def impact(biped: Biped, q: ArrayLike, qdot_minus: ArrayLike, active: Iterable[str], slope: float = 0.0,
+           locked: Iterable[str] = (), return_impulse: bool = False, *,
+           model: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """Eq. (5): qdot+ = argmin (v - v-)^T M (v - v-) s.t. A_h v >= 0, A_n v = 0.
 
     q, qdot_minus: (9,). active: names among toe_r, heel_r, toe_l, heel_l
@@ -62,7 +82,7 @@ def impact(biped, q, qdot_minus, active: Iterable[str], slope: float = 0.0,
 _KKT_TOL = 1e-10
 
 
-def _active_set(C: np.ndarray, w: np.ndarray, n_uni: int, max_iter: int = 12):
+def _active_set(C: np.ndarray, w: np.ndarray, n_uni: int, max_iter: int = 12) -> np.ndarray | None:
     """Fast path of eq. (5)'s dual: impulses Lambda (k,) or None.
 
     An active-set guess of which unilateral rows carry an impulse (all at

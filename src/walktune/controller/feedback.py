@@ -16,6 +16,8 @@ k_d4, b_d2, b_d3, b_d4, th_l, th_a]; N m/rad, N m s/rad, rad.
 from __future__ import annotations
 
 import math
+from types import ModuleType
+from typing import Any
 
 import numpy as np
 
@@ -37,14 +39,18 @@ S[6, 8], S[6, 7] = 1, -1
 PHI_OFFSET = np.array([0, 0, 0, math.pi / 2, 0, 0, math.pi / 2])
 
 
-def elements(q, qd, g, lib=np):
+#: A numpy array or a casadi SX/MX: the law is written once for both (`lib`).
+Vector = Any
+
+
+def elements(q: Vector, qd: Vector, g: Vector, lib: ModuleType = np) -> tuple[Vector, Vector]:
     """Element torques tau (7,), N m, and rates phidot (7,), rad/s, of eq. (16).
 
     q, qd: (9,); g: (19,) gain vector; lib: numpy or casadi (for symbols).
     """
     phi = [q[2], q[3], q[4] - q[3], q[5] - q[4] + math.pi / 2, q[6], q[7] - q[6], q[8] - q[7] + math.pi / 2]
     phid = [qd[2], qd[3], qd[4] - qd[3], qd[5] - qd[4], qd[6], qd[7] - qd[6], qd[8] - qd[7]]
-    def leg(column):  # the column of the right and of the left leg
+    def leg(column: int) -> tuple[Vector, Vector]:  # the column of the right and of the left leg
         return g[vector_index(0, column)], g[vector_index(1, column)]
 
     (k2r, k2l), (k3r, k3l), (k4r, k4l) = leg(K_HIP), leg(K_KNEE), leg(K_ANKLE)
@@ -60,7 +66,7 @@ def elements(q, qd, g, lib=np):
     return lib.vertcat(*tau), lib.vertcat(*phid)
 
 
-def desired_forces(q, qd, g, lib=np):
+def desired_forces(q: Vector, qd: Vector, g: Vector, lib: ModuleType = np) -> Vector:
     """Q_d (9,) of eq. (16): S^T tau; N on x, y (always 0), N m on the angles."""
     tau, _ = elements(q, qd, g, lib)
     if lib is np:

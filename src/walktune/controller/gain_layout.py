@@ -23,6 +23,7 @@ all of them.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = [
     "TORSO_KEYS",
@@ -82,11 +83,11 @@ def table_index(leg: int, state: int, column: int) -> int:
     return N_TORSO + len(LEG_STATES) * N_LEG * leg + N_LEG * (state - 1) + column
 
 
-def pack_vector(torso, right, left) -> np.ndarray:
+def pack_vector(torso: ArrayLike, right: ArrayLike, left: ArrayLike) -> np.ndarray:
     """g (19,) from torso (3,) and the two legs' columns (8,) each."""
     return np.concatenate((np.asarray(torso, float), np.asarray(right, float), np.asarray(left, float)))
 
 
-def pack_table(torso, legs) -> np.ndarray:
+def pack_table(torso: ArrayLike, legs: ArrayLike) -> np.ndarray:
     """The gain table (67,) from torso (3,) and legs (2, 4, 8)."""
     return np.concatenate((np.asarray(torso, float), np.asarray(legs, float).reshape(-1)))

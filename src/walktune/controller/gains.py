@@ -205,33 +205,33 @@ class Gains:
     # ---- entries into gains_io (YAML) ---------------------------------------
 
     @classmethod
-    def from_dict(cls, d: Mapping, source: str = "<dict>") -> Gains:
+    def from_dict(cls, d: Mapping[str, Any], source: str = "<dict>") -> Gains:
         """See `walktune.controller.gains_io.gains_from_dict`."""
         from walktune.controller.gains_io import gains_from_dict
 
         return gains_from_dict(d, source=source)
 
     @classmethod
-    def from_yaml(cls, path: str | os.PathLike) -> Gains:
+    def from_yaml(cls, path: str | os.PathLike[str]) -> Gains:
         """Load a gain file (`walktune.controller.gains_io.load_gains`)."""
         from walktune.controller.gains_io import load_gains
 
         return load_gains(path)
 
     @classmethod
-    def load_with_provenance(cls, path: str | os.PathLike) -> tuple[Gains, dict]:
+    def load_with_provenance(cls, path: str | os.PathLike[str]) -> tuple[Gains, dict[str, Any]]:
         """See `walktune.controller.gains_io.load_gains_with_provenance`."""
         from walktune.controller.gains_io import load_gains_with_provenance
 
         return load_gains_with_provenance(path)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """See `walktune.controller.gains_io.gains_to_dict`."""
         from walktune.controller.gains_io import gains_to_dict
 
         return gains_to_dict(self)
 
-    def to_yaml(self, path: str | os.PathLike, provenance: Mapping | None = None) -> None:
+    def to_yaml(self, path: str | os.PathLike[str], provenance: Mapping[str, Any] | None = None) -> None:
         """See `walktune.controller.gains_io.write_gains`."""
         from walktune.controller.gains_io import write_gains
 

@@ -28,7 +28,7 @@ import logging
 import math
 import os
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, Literal, overload
 
 import numpy as np
 
@@ -68,6 +68,12 @@ _YAML_HEADER = (
 ANGLE_HINT = "angles are in degrees"
 
 
+@overload
+def _angle(fields: Fields, key: str, column: str, allow_none: Literal[False] = ...) -> float: ...
+@overload
+def _angle(fields: Fields, key: str, column: str, allow_none: bool) -> float | None: ...
+
+
 def _angle(fields: Fields, key: str, column: str, allow_none: bool = False) -> float | None:
     """An angle entry in degrees: an error beyond ANGLE_LIMIT_DEG, a warning
     outside its physically meaningful range."""
@@ -87,10 +93,13 @@ def _leg_rows(table: Fields, torso: dict[str, tuple[str, float]]) -> list[LegSta
     for s in LEG_STATES:
         row = rows[s]
         row.check_keys(_ROW_KEYS, required=_ROW_KEYS)
-        values: dict[str, float | None] = {}
+        values: dict[str, float] = {}
+        th_l: float | None = None  # the one entry that may be unset (Table II's "-")
         for key in _ROW_KEYS:
-            if key in ("th_l", "th_a"):
-                values[key] = _angle(row, key, key, allow_none=(key == "th_l"))
+            if key == "th_l":
+                th_l = _angle(row, key, key, allow_none=True)
+            elif key == "th_a":
+                values[key] = _angle(row, key, key)
             else:
                 values[key] = row.number(key, min=0.0, hint=NONNEGATIVE_HINT)
         for key in ("k_d1", "b_d1"):
@@ -102,18 +111,19 @@ def _leg_rows(table: Fields, torso: dict[str, tuple[str, float]]) -> list[LegSta
                     f" ({first[0]} = {show_value(first[1])})",
                     row.raw(key),
                 )
-        if values["th_l"] is None:
+        if th_l is None:
             problem = unset_thigh_problem(values["k_d2"], values["b_d2"])
             if problem:
                 raise row.error("th_l", problem, None)
-        legs.append(LegStateGains(**{
-            FIELD_OF[k]: math.radians(values[k]) if k in ("th_l", "th_a") and values[k] is not None else values[k]
-            for k in LEG_KEYS
-        }))
+        legs.append(LegStateGains(
+            **{FIELD_OF[k]: values[k] for k in LEG_KEYS if k not in ("th_l", "th_a")},
+            th_l=None if th_l is None else math.radians(th_l),
+            th_a=math.radians(values["th_a"]),
+        ))
     return legs
 
 
-def gains_from_dict(d: Mapping, *, source: str = "<dict>") -> Gains:
+def gains_from_dict(d: Mapping[str, Any], *, source: str = "<dict>") -> Gains:
     """Build `Gains` from a mapping in the YAML layout (module docstring).
 
     Errors are one-line ConfigErrors naming `source` and the field.
@@ -154,19 +164,19 @@ def gains_from_dict(d: Mapping, *, source: str = "<dict>") -> Gains:
     )
 
 
-def load_gains(path: str | os.PathLike) -> Gains:
+def load_gains(path: str | os.PathLike[str]) -> Gains:
     """Load a gain file (any `provenance:` in it is ignored)."""
     return load_gains_with_provenance(path)[0]
 
 
-def load_gains_with_provenance(path: str | os.PathLike) -> tuple[Gains, dict]:
+def load_gains_with_provenance(path: str | os.PathLike[str]) -> tuple[Gains, dict[str, Any]]:
     """Load a gain file; returns (gains, its `provenance:` mapping or {})."""
     data = load_yaml(path)
     gains = gains_from_dict(data, source=os.fspath(path))
     return gains, dict(data.get("provenance") or {})
 
 
-def gains_to_dict(gains: Gains) -> dict:
+def gains_to_dict(gains: Gains) -> dict[str, Any]:
     """The YAML layout as plain data: degrees, N m/rad, N m s/rad.
 
     One `states:` table when both legs agree, else `right:` / `left:`.
@@ -179,7 +189,7 @@ def gains_to_dict(gains: Gains) -> dict:
         out["description"] = gains.description
     out["th_b"] = degrees_out(gains.th_b)
 
-    def rows(legs: tuple[LegStateGains, ...]) -> dict:
+    def rows(legs: tuple[LegStateGains, ...]) -> dict[int, Any]:
         table = {}
         for s, g in zip(LEG_STATES, legs):
             row: dict[str, Any] = {"k_d1": _number_out(gains.k_torso)}
@@ -199,7 +209,7 @@ def gains_to_dict(gains: Gains) -> dict:
     return out
 
 
-def write_gains(gains: Gains, path: str | os.PathLike, *, provenance: Mapping | None = None) -> None:
+def write_gains(gains: Gains, path: str | os.PathLike[str], *, provenance: Mapping[str, Any] | None = None) -> None:
     """Write the gain file atomically (temporary file + os.replace).
 
     provenance: optional mapping stored under a top-level `provenance:`

@@ -22,7 +22,7 @@ class ControllerModel:
     M_scale: np.ndarray = field(default_factory=lambda: np.ones((9, 9)))
     A_scale: np.ndarray = field(default_factory=lambda: np.ones((10, 9)))
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         M = np.asarray(self.M_scale, float)
         A = np.asarray(self.A_scale, float)
         if M.shape != (9, 9) or A.shape != (10, 9):

@@ -9,13 +9,19 @@ this function.
 from __future__ import annotations
 
 from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from walktune.contact.dynamics import RCOND, gauss_terms
 
+if TYPE_CHECKING:
+    from walktune.model.biped import Biped
 
-def actuator_torques(biped, q, Q_d, active: Iterable[str], slope: float = 0.0, qdot=None) -> np.ndarray:
+
+def actuator_torques(biped: Biped, q: ArrayLike, Q_d: ArrayLike, active: Iterable[str], slope: float = 0.0,
+                     qdot: ArrayLike | None = None) -> np.ndarray:
     """Eq. (15): joint torques u (6,) N m [hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l].
 
     q, Q_d: (9,); active: the constraints held (names as in

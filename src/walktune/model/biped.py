@@ -11,6 +11,7 @@ from pathlib import Path
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from walktune.model.params import BipedParams
 from walktune.model.symbolic import CONSTRAINTS, ROWS, Expressions, build_expressions, joint_matrix
@@ -62,40 +63,40 @@ class Biped:
         return hashlib.sha1(repr(self.params).encode()).hexdigest()[:12]
 
     # numeric evaluation ------------------------------------------------------
-    def mass_matrix(self, q) -> np.ndarray:
+    def mass_matrix(self, q: ArrayLike) -> np.ndarray:
         """M(q), (9, 9), kg and kg m and kg m^2 entries."""
         return np.array(self._M(np.asarray(q, float)))
 
-    def bias(self, q, qdot) -> np.ndarray:
+    def bias(self, q: ArrayLike, qdot: ArrayLike) -> np.ndarray:
         """h(q, qdot) + G(q) of eq. (1), (9,), N and N m."""
         return np.array(self._bias(np.asarray(q, float), np.asarray(qdot, float))).ravel()
 
-    def points(self, q) -> dict[str, np.ndarray]:
+    def points(self, q: ArrayLike) -> dict[str, np.ndarray]:
         """World positions (m) of com (torso CoM), hip, torso_top and, per
         side _r/_l, knee, ankle, toe, heel."""
         P = np.array(self._points(np.asarray(q, float)))
         return {k: P[:, i].copy() for i, k in enumerate(self._point_names)}
 
-    def constraint_rows(self, q, qdot, slope: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    def constraint_rows(self, q: ArrayLike, qdot: ArrayLike, slope: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """A (10, 9) and b (10,) of eq. (3), rows in `ROWS` order."""
         A, b = self._rows(np.asarray(q, float), np.asarray(qdot, float), float(slope))
         return np.array(A), np.array(b).ravel()
 
-    def gaps(self, q, slope: float = 0.0) -> np.ndarray:
+    def gaps(self, q: ArrayLike, slope: float = 0.0) -> np.ndarray:
         """Gaps (6,) in CONSTRAINTS order: heights of the four points above the
         ground line (m) and th1 - th2, th4 - th5 (rad); admissible when >= 0."""
         return np.array(self._gaps(np.asarray(q, float), float(slope))[0]).ravel()
 
-    def tangential(self, q, slope: float = 0.0) -> np.ndarray:
+    def tangential(self, q: ArrayLike, slope: float = 0.0) -> np.ndarray:
         """Positions (4,) of the four contact points along the ground line, m."""
         return np.array(self._gaps(np.asarray(q, float), float(slope))[1]).ravel()
 
-    def energy(self, q, qdot) -> tuple[float, float]:
+    def energy(self, q: ArrayLike, qdot: ArrayLike) -> tuple[float, float]:
         """Kinetic and potential energy, J (potential zero at y = 0)."""
         T, V = self._energy(np.asarray(q, float), np.asarray(qdot, float))
         return float(T), float(V)
 
-    def total_energy(self, q, qdot) -> float:
+    def total_energy(self, q: ArrayLike, qdot: ArrayLike) -> float:
         T, V = self.energy(q, qdot)
         return T + V
 

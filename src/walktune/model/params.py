@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
+from typing import Any
 
 
 @dataclass(frozen=True)
@@ -81,7 +82,7 @@ class BipedParams:
         """Ankle height above the sole, m."""
         return self.foot_h * self.L
 
-    def with_values(self, **kw) -> BipedParams:
+    def with_values(self, **kw: Any) -> BipedParams:
         return replace(self, **kw)
 
     @classmethod

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 from walktune.config import load_yaml
 from walktune.config.fields import Fields
@@ -22,7 +23,7 @@ def load_biped_params(path: str | Path) -> BipedParams:
     top = Fields(load_yaml(path), str(path))
     top.check_keys(_TOP)
     base = BipedParams()
-    kw = {k: top.number(k, min=1e-12) for k in ("L", "M", "g") if k in top}
+    kw: dict[str, Any] = {k: top.number(k, min=1e-12) for k in ("L", "M", "g") if k in top}
     segs = top.mapping("segments", default=None)
     if segs is not None:
         segs.check_keys(_SEGMENTS)

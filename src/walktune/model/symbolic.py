@@ -56,11 +56,11 @@ def joint_matrix() -> np.ndarray:
     return E
 
 
-def _e(a):
+def _e(a: ca.SX) -> ca.SX:
     return ca.vertcat(ca.cos(a), ca.sin(a))
 
 
-def _rot(a, v):
+def _rot(a: ca.SX, v: ca.SX | ca.DM) -> ca.SX:
     c, s = ca.cos(a), ca.sin(a)
     return ca.vertcat(c * v[0] - s * v[1], s * v[0] + c * v[1])
 
@@ -82,7 +82,7 @@ class Expressions:
     slope: ca.SX
     M: ca.SX
     bias: ca.SX
-    points: dict
+    points: dict[str, ca.SX]
     A: ca.SX
     Adot_qd: ca.SX
     gaps: ca.SX
@@ -120,8 +120,8 @@ def build_expressions(p: BipedParams) -> Expressions:
     # G = dV/dq with V = sum m g y_c.
     M = ca.SX.zeros(9, 9)
     h = ca.SX.zeros(9)
-    V = 0
-    T = 0
+    V = ca.SX(0)  # SX from the start (the first body adds to it as to 0)
+    T = ca.SX(0)
     for c, m, inertia, ia in bodies:
         J = ca.jacobian(c, q)
         v = J @ qd
