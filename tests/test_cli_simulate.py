@@ -5,6 +5,7 @@ import argparse
 import json
 import math
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -40,6 +41,27 @@ def test_help_lists_simulate(capsys):
 def test_version(capsys):
     code, out, _ = run_main(capsys, "--version")
     assert code == 0 and out.startswith("walktune ")
+
+
+def test_one_version_everywhere():
+    """pyproject.toml reads the version from walktune.version: the installed metadata, the package and the
+    installed `walktune --version` (a real process) all say the same."""
+    import importlib.metadata
+
+    import walktune
+    from walktune.version import __version__
+
+    assert walktune.__version__ == __version__
+    assert importlib.metadata.version("walktune") == __version__
+    script = shutil.which("walktune")  # the installed console script
+    assert script, "walktune is not installed (pip install -e .)"
+    out = subprocess.run([script, "--version"], capture_output=True, text=True, check=True)
+    assert out.stdout == f"walktune {__version__}\n"
+    import tomllib
+
+    pyproject = tomllib.loads((Path(__file__).resolve().parents[1] / "pyproject.toml").read_text())
+    assert "version" not in pyproject["project"] and pyproject["project"]["dynamic"] == ["version"]
+    assert pyproject["tool"]["setuptools"]["dynamic"]["version"] == {"attr": "walktune.version.__version__"}
 
 
 def test_no_command_is_a_usage_error(capsys):

@@ -173,6 +173,9 @@ def test_wheel_installs_and_runs_from_another_folder(tmp_path):
     wheels = tmp_path / "wheels"
     run(sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(src), cwd=tmp_path)
     (wheel,) = wheels.glob("walktune-*.whl")
+    from walktune.version import __version__
+
+    assert wheel.name.startswith(f"walktune-{__version__}-"), wheel.name  # pyproject reads walktune.version
     venv = tmp_path / "venv"
     py = _venv_that_sees_this_interpreters_packages(venv, run)
     run(str(py), "-m", "pip", "install", "--no-deps", "-q", str(wheel), cwd=tmp_path)
@@ -184,6 +187,7 @@ def test_wheel_installs_and_runs_from_another_folder(tmp_path):
 
     assert run(str(py), "-c", "import casadi; print(casadi.__file__)", cwd=elsewhere).strip() == casadi.__file__
     walktune = str(venv / "bin" / "walktune")
+    assert run(walktune, "--version", cwd=elsewhere) == f"walktune {__version__}\n"
     out = run(walktune, "simulate", "--gains", "table2", "--initial", "fig4", "--duration", "1", "--json",
               cwd=elsewhere)
     metrics = json.loads(out)

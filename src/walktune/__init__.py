@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import importlib
 
-__version__ = "0.1.0"
+from walktune.version import __version__
 
 _EXPORTS = {
     "Biped": "walktune.model.biped",

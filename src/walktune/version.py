@@ -1,15 +1,12 @@
-"""The installed walktune version, from the package metadata (the one place it is read)."""
+"""walktune's version: stated here once; pyproject.toml reads it (setuptools' dynamic version), and the
+package, the CLI's --version and the provenance of results import it from here."""
 from __future__ import annotations
 
-__all__ = ["version"]
+__all__ = ["__version__", "version"]
+
+__version__ = "0.1.0"
 
 
 def version() -> str:
-    """The version in the installed package's metadata (pyproject.toml), or 'unknown' when not installed."""
-    from importlib.metadata import PackageNotFoundError
-    from importlib.metadata import version as metadata_version
-
-    try:
-        return metadata_version("walktune")
-    except PackageNotFoundError:
-        return "unknown"
+    """The version of this code (the installed package's metadata says the same: it is read from here)."""
+    return __version__

@@ -78,8 +78,7 @@ class _Version(argparse.Action):
     def __call__(self, parser, namespace, values, option_string=None):
         from walktune.version import version
 
-        text = version()
-        print(f"walktune {text}" + (" (not installed)" if text == "unknown" else ""))
+        print(f"walktune {version()}")
         parser.exit(0)
 
 

@@ -5,6 +5,7 @@ import argparse
 import sys
 
 from walktune.cli._common import positive_float
+from walktune.version import version
 
 _HELP = "refine gains by gradient on the periodic gait (multiple shooting, IPOPT) and verify by simulation"
 _DESCRIPTION = (
@@ -186,16 +187,7 @@ def run(args: argparse.Namespace) -> int:
         "start": source, "actuation": args.actuation, "target_speed": args.speed, "space": selection.how,
         "speed_tol": args.speed_tol, "objective": args.objective, "ipopt_status": res.status, "iterations": res.iterations,
         "simulated": runs, "nlp_cot": res.nlp_cot, "floquet_max": res.floquet_max,
-        "walktune_version": _version(),
+        "walktune_version": version(),
     })
     print(f"wrote {args.out}")
     return 0
-
-
-def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("walktune")
-    except PackageNotFoundError:
-        return "unknown"
