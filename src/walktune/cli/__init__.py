@@ -15,6 +15,7 @@ import difflib
 import importlib
 import logging
 import sys
+from typing import NoReturn
 from collections.abc import Sequence
 
 from walktune.errors import ConfigError, WalktuneError
@@ -46,10 +47,10 @@ class _Parser(argparse.ArgumentParser):
     parent's class), so an unknown option is reported by the subcommand that
     got it, with that subcommand's options to choose from."""
 
-    def error(self, message: str):  # type: ignore[override]
+    def error(self, message: str) -> NoReturn:
         self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see '{self.prog} --help')\n")
 
-    def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
+    def parse_known_args(self, args=None, namespace=None):
         namespace, extras = super().parse_known_args(args, namespace)
         for arg in extras:
             if arg.startswith("-") and len(arg) > 1 and not arg[1].isdigit() and arg != "--":
