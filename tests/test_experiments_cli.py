@@ -172,6 +172,7 @@ def test_help_imports_nothing_heavy():
     assert proc.returncode == 0, proc.stderr
 
 
+@pytest.mark.slow  # about 7 s in the full run
 def test_sweep_says_why_each_point_was_rejected(capsys):
     """Each point's verdict agrees with criteria.is_stable and its reason
     carries the judged number; the summary counts match the points."""

@@ -8,6 +8,8 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 #: `walktune simulate ...` (the installed entry point; its code from this checkout through PYTHONPATH)
 _ENTRY = [shutil.which("walktune")] if shutil.which("walktune") else [
@@ -25,6 +27,7 @@ def _env(cache: Path, **extra) -> dict:
     return env
 
 
+@pytest.mark.slow  # about 18 s in the full run
 def test_first_run_says_it_compiles_within_5_s(tmp_path):
     t0 = time.perf_counter()
     proc = subprocess.Popen(CMD, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path,
@@ -84,6 +87,7 @@ def test_compiler_error_keeps_the_full_stderr():
     assert issubclass(NoCompilerError, ConfigError)  # the CLI's exit status 2
 
 
+@pytest.mark.slow  # about 10 s in the full run
 def test_processes_starting_at_once_compile_once(tmp_path):
     """Two processes with the same empty cache: one compiles, the other waits
     for its library (a file lock) and loads it."""
@@ -106,6 +110,7 @@ def test_processes_starting_at_once_compile_once(tmp_path):
     assert len(list((tmp_path / "cache").glob("kernels_ideal_*.so"))) == 2
 
 
+@pytest.mark.slow  # about 66 s in the full run
 def test_slow_libraries_start_at_O0_and_the_optimized_ones_follow(tmp_path):
     """On a new machine `joints` runs at once on -O0 libraries; the optimized
     ones compile in the background, and a later process loads them and gets
@@ -131,6 +136,7 @@ def test_slow_libraries_start_at_O0_and_the_optimized_ones_follow(tmp_path):
     assert not list((tmp_path / "cache").glob("build-*"))  # the background compilers cleaned up
 
 
+@pytest.mark.slow  # about 6 s in the full run
 def test_specialize_0_runs_nothing_in_the_background(tmp_path):
     """WALKTUNE_SPECIALIZE=0 (as the message of the background compiler says)
     turns it off: the optimized libraries are compiled at once, no job is
@@ -144,6 +150,7 @@ def test_specialize_0_runs_nothing_in_the_background(tmp_path):
     assert not list(cache.glob("*.building")) and not list(cache.glob("special*.job"))
 
 
+@pytest.mark.slow  # about 15 s in the full run
 def test_the_background_compiler_says_where_it_runs_and_how_to_turn_it_off(tmp_path):
     r = subprocess.run(CMD + ["--actuation", "ideal"], capture_output=True, text=True, cwd=tmp_path, timeout=600,
                        check=False, env=_env(tmp_path / "cache", WALKTUNE_SPECIALIZE="1"))

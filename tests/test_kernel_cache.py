@@ -39,6 +39,7 @@ def _one_error(r: subprocess.CompletedProcess) -> str:
 
 
 # a private folder ----------------------------------------------------------
+@pytest.mark.slow  # about 6 s in the full run
 def test_a_new_cache_is_made_0700_whatever_the_umask(tmp_path):
     cache = tmp_path / "deep" / "cache"
     r = subprocess.run(SIM, capture_output=True, text=True, env=_env(cache), timeout=900, check=False,
@@ -172,6 +173,7 @@ def test_job_files_are_json_of_plain_data():
 
 # sealed libraries ----------------------------------------------------------
 @pytest.mark.parametrize("damage", ["empty", "truncated", "flipped", "no sidecar"])
+@pytest.mark.slow  # about 47 s in the full run
 def test_a_damaged_library_is_built_again_and_the_rollout_works(tmp_path, damage):
     cache = _private(tmp_path)
     first = _run(SIM + ["--json"], cache)
@@ -260,6 +262,7 @@ def test_a_bad_cap_is_one_line():
     assert r.returncode == 2 and "WALKTUNE_CACHE_MAX_MB='lots'" in _one_error(r)
 
 
+@pytest.mark.slow  # about 12 s in the full run
 def test_cache_info_and_clear(tmp_path):
     cache = _private(tmp_path)
     (cache / "notes.txt").write_text("mine")

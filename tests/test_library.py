@@ -389,6 +389,7 @@ def lib_source(lib) -> str:
     return str(lib.source)
 
 
+@pytest.mark.slow  # about 6 s in the full run
 def test_model_error_check_counts_like_the_fig12_experiment():
     """On the simulator, a few short draws: the check's count equals
     `walktune.experiments.uncertainty.run_uncertainty` on the same gains,

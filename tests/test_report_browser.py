@@ -125,6 +125,7 @@ def test_the_report_renders_in_headless_chromium(report, tmp_path):
         assert len(colours) > 20  # text, plots and the animation, not a blank page
 
 
+@pytest.mark.slow  # about 6 s in the full run
 def test_a_multi_objective_report_renders_in_headless_chromium(tmp_path):
     """Two objectives (the fake rollout, a real process: walktune.testing.cli): the Pareto front, the
     hypervolume history and the per-objective plots all render."""

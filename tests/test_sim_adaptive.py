@@ -167,6 +167,7 @@ def test_mode_specialized_kernels_compute_the_generic_flow(biped, tmp_path):
     assert ks._special_driver(so, "ideal", flags) is not None  # its driver loads
 
 
+@pytest.mark.slow  # about 22 s in the full run
 def test_specialized_kernels_are_queued_and_built_by_one_background_compiler(biped, tmp_path, monkeypatch):
     """Rollouts queue the modes they visit; one compiler per cache builds
     them; a later process (or refresh_all) runs on them and walks the same."""

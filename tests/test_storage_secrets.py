@@ -122,6 +122,7 @@ def test_no_piece_of_a_password_reaches_any_output_of_a_real_process(tmp_path, f
     assert not _leaks(written.replace(study.read_text(), ""))
 
 
+@pytest.mark.slow  # about 7 s in the full run
 def test_a_password_with_unescaped_at_slash_and_colon_works_and_is_never_shown(tmp_path, postgres):
     """A real server, a role whose password holds @, / and :: the URL is read as urlsplit reads it, and
     neither tune, studies, best, export (its provenance) nor storage check shows any piece of it."""

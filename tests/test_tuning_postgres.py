@@ -68,6 +68,7 @@ def _has_schema(url):
         return conn.execute("SELECT to_regclass('public.studies') IS NOT NULL").fetchone()[0]
 
 
+@pytest.mark.slow  # about 11 s in the full run
 def test_workers_started_at_once_on_an_empty_database_share_n_trials(tmp_path, pg_url, capsys):
     study = _study_file(tmp_path, n_trials=16)
     # three processes at the same moment on an empty database (Optuna issue #1092): one with 2 workers
@@ -93,6 +94,7 @@ def test_workers_started_at_once_on_an_empty_database_share_n_trials(tmp_path, p
     assert "s3cret" not in out
 
 
+@pytest.mark.slow  # about 17 s in the full run
 def test_a_worker_killed_mid_study_has_its_trial_failed_and_retried(tmp_path, pg_url):
     study = _study_file(tmp_path, n_trials=12)
     procs = [start_cli(["tune", study, "--storage", pg_url, "--no-progress"], delay=1.0) for _ in range(2)]
@@ -127,6 +129,7 @@ time.sleep(600)
 """
 
 
+@pytest.mark.slow  # about 7 s in the full run
 def test_a_worker_on_another_machine_that_stops_beating_is_failed_by_the_heartbeat(tmp_path, pg_url):
     study = _study_file(tmp_path, n_trials=6)
     assert main(["tune", str(study), "--storage", pg_url, "--no-progress", "--n-trials", "2"]) == 0
@@ -145,6 +148,7 @@ def test_a_worker_on_another_machine_that_stops_beating_is_failed_by_the_heartbe
         t.state == TrialState.RUNNING for t in trials)
 
 
+@pytest.mark.slow  # about 8 s in the full run
 def test_pycma_with_two_workers_is_one_search(tmp_path, pg_url):
     study = _study_file(tmp_path, sampler={"name": "pycma", "popsize": 4}, n_trials=14)
     run = subprocess.run([sys.executable, "-c", CLI, "--fake-delay", "0.05", "tune", str(study), "--storage", pg_url,

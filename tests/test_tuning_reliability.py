@@ -158,6 +158,7 @@ def test_simulate_stops_within_a_second_on_sigint(tmp_path):
     assert elapsed < 1.0 and "SystemError" not in err and "Traceback" not in err
 
 
+@pytest.mark.slow  # about 6 s in the full run
 def test_an_experiment_with_a_process_pool_stops_within_a_second_on_sigint(tmp_path):
     """`sweep` (as reproduce, uncertainty and push: `experiments.runner.run_batch`) with 2 pool
     workers on real rollouts, far more than it can run before the signal (1599 runs of 30 s: a
@@ -252,6 +253,7 @@ def test_two_tune_processes_share_n_trials_and_never_sample_the_same_point(tmp_p
 # ---- 5. a worker that dies -----------------------------------------------------------------
 
 
+@pytest.mark.slow  # about 6 s in the full run
 def test_a_dead_worker_is_named_with_how_it_died_and_the_study_still_completes(tmp_path):
     study, log = _study_file(tmp_path, n_trials=12), tmp_path / "s.log"
     proc = start_cli(["tune", study, "--storage", log, "--no-progress", "--workers", "2"], delay=0.3)

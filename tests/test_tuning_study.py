@@ -190,6 +190,7 @@ def test_ctrl_c_keeps_finished_trials_and_the_study_resumes(spec, tmp_path, samp
 
 
 @pytest.mark.parametrize("sampler, options", SAMPLERS, ids=[s for s, _ in SAMPLERS])
+@pytest.mark.slow  # about 17 s in the full run
 def test_two_workers_on_one_storage_lose_and_duplicate_nothing(spec, storage, sampler, options):
     spec = replace(spec, sampler=sampler, sampler_options=options)
     result = run_study(spec, n_trials=11, workers=2, storage=storage, progress=False, rollout=fake_rollout)
