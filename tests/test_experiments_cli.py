@@ -48,6 +48,7 @@ def test_help_of_the_subcommands(capsys):
             assert option in out, (name, option)
 
 
+@pytest.mark.slow  # about 1.4 s in the fast tier's measured run
 def test_reproduce_quick_one_experiment(capsys, tmp_path):
     out_dir = tmp_path / "rep"
     code, out, err = run_main(capsys, "reproduce", "--quick", "--only", "speeds", "--modes", "joints",

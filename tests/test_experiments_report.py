@@ -50,6 +50,7 @@ def test_parse_only_and_modes():
         parse_modes("ideal,robot")
 
 
+@pytest.mark.slow  # about 3 s in the fast tier's measured run (all its cases)
 def test_quick_report(tmp_path):
     rep, path = reproduce(Settings.quick_settings(modes=("ideal",), workers=1), tmp_path)
     text = path.read_text()

@@ -66,6 +66,7 @@ def test_no_c_compiler_is_one_line_exit_2(tmp_path):
     assert not list((tmp_path / "cache").glob("*.so"))
 
 
+@pytest.mark.slow  # about 1.9 s in the fast tier's measured run
 def test_failing_compiler_reports_its_stderr_in_one_line(tmp_path):
     cc = tmp_path / "badcc"
     cc.write_text("#!/bin/sh\necho 'badcc: fatal error: out of cheese' >&2\nexit 4\n")

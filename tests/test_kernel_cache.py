@@ -49,6 +49,7 @@ def test_a_new_cache_is_made_0700_whatever_the_umask(tmp_path):
 
 
 @pytest.mark.parametrize("mode", [0o777, 0o770, 0o1777])
+@pytest.mark.slow  # about 2.5 s in the fast tier's measured run (all its cases)
 def test_a_cache_that_others_may_write_is_refused(tmp_path, mode):
     cache = tmp_path / "cache"
     cache.mkdir()
@@ -139,6 +140,7 @@ def test_a_planted_pickle_job_is_not_run_and_is_removed(tmp_path):
     assert "not JSON" in r.stderr and "expected a mapping" in r.stderr
 
 
+@pytest.mark.slow  # about 1.7 s in the fast tier's measured run
 def test_a_bad_job_does_not_block_the_good_ones(tmp_path):
     """The good job after a bad one is built (before, a bad one raised and stayed, and nothing was built again)."""
     import walktune as wt
@@ -198,6 +200,7 @@ def test_a_damaged_library_is_built_again_and_the_rollout_works(tmp_path, damage
     assert seal["size"] == len(data)
 
 
+@pytest.mark.slow  # about 1.5 s in the fast tier's measured run
 def test_a_damaged_specialized_library_is_not_loaded(tmp_path, monkeypatch):
     """In process: a truncated specialized library is discarded and requested again, the generic one serves."""
     import numpy as np
@@ -281,6 +284,7 @@ def test_cache_info_and_clear(tmp_path):
     assert _run(SIM, cache).returncode == 0  # and they are compiled again
 
 
+@pytest.mark.slow  # about 1.9 s in the fast tier's measured run
 def test_cache_clear_is_refused_while_a_background_compiler_runs(tmp_path):
     import walktune as wt
     from walktune.sim import cache as C

@@ -123,6 +123,7 @@ def test_trust_space_narrows_each_gain_around_the_entry_within_the_space():
     ({"th_l@1": 68.0}, LosesRobustness, "model_error", "stopped after 8 of 20 draws"),    # cheaper, less robust
     (None, FakeChecks, None, "not refined: the optimiser verified nothing"),
 ])
+@pytest.mark.slow  # about 1.4 s in the fast tier's measured run
 def test_refined_gains_that_fail_a_check_leave_the_entry_as_found(fakelib, values, checks, failed, why):
     lib = _with_refine(fakelib, {"rounds": 2, "max_iter": 5})
     refiner = ScriptedRefiner(lambda g: values)

@@ -85,6 +85,7 @@ def fast_stride(biped):
                               duration=20.0)
 
 
+@pytest.mark.slow  # about 2.3 s in the fast tier's measured run (all its cases)
 def test_a_forward_phase_ends_at_the_guard_that_fired(biped, fast_stride):
     """The simulator names an event 'forward' when the legs' forward flags
     differ after it, whichever guard fired. In table2_fast's stride the right
@@ -143,6 +144,7 @@ def test_signature_compares_only_the_forward_flags_that_act():
 
 
 @pytest.mark.parametrize("name", ["tuned_efficient", "table2_fast"])
+@pytest.mark.slow  # about 2.5 s in the fast tier's measured run (all its cases)
 def test_each_phase_mode_replays_the_simulated_gait(biped, name):
     """The mode read for each phase of a joints stride (with its sliding
     set), integrated by RK4 of the symbolic flow from the phase's simulated
@@ -316,6 +318,7 @@ def test_space_file_and_all(table2, tmp_path):
     (["--verify-initials", "fig5,fig7"], "--verify-initials fig7: unknown initial state"),
     (["--trial", "3"], "--trial 3: picks a trial of --from-study STUDY"),
 ])
+@pytest.mark.slow  # about 5 s in the fast tier's measured run (all its cases)
 def test_cli_bad_ranges_are_refused_before_any_work(tmp_path, args, expected):
     """`--speed 1e9` and `--step 10` ran (a start gait, a compile, IPOPT)
     before failing: each is one line, exit 2, within seconds, nothing written."""
@@ -477,6 +480,7 @@ def test_a_signal_while_the_nlp_is_built_ends_optimize_at_once(tmp_path, actuati
     assert left == [], left   # its session (start_new_session) holds no process
 
 
+@pytest.mark.slow  # about 14 s in the fast tier's measured run (all its cases)
 def test_max_time_bounds_the_whole_command(tmp_path):
     """--max-time bounded only IPOPT: now the whole command (start gait,
     compile, guess, IPOPT, verification) ends within it plus one stage's

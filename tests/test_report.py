@@ -175,6 +175,7 @@ def test_progress_lines_when_piped(tmp_path, capsys):
     assert err[0].startswith("report rep: 0/") and re.match(r"report rep: (\d+)/\1 parts", err[-1]), err
 
 
+@pytest.mark.slow  # about 2.1 s in the fast tier's measured run
 def test_report_of_a_study_on_postgresql_hides_the_password(tmp_path, capsys, pg_url):
     """A real throw-away PostgreSQL server (walktune.testing.postgres): the page names the storage, its
     commands included, with the password replaced by ***."""

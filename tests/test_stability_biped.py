@@ -102,6 +102,7 @@ def test_modes_are_eigenvectors_of_dp_scaled_by_the_stride_ranges(gait):
     assert {m["leading"][0] for m in got if not m["negligible"]} != {"dth3"}
 
 
+@pytest.mark.slow  # about 2.0 s in the fast tier's measured run
 def test_cli_quick_shows_and_writes_the_eigenvectors(capsys):
     argv = ["stability", "--gains", "table2", "--initial", "fig4", "--actuation", "ideal", "--quick"]
     assert main(argv + ["--json"]) == 0

@@ -52,6 +52,7 @@ def _one_error_line(run, *, status=2):
     ("results/library/pareto.log", 2),
     ("sqlite:///results/db/studies.db", 1),
 ])
+@pytest.mark.slow  # about 8 s in the fast tier's measured run (all its cases)
 def test_tune_makes_a_missing_storage_folder_and_says_so(tmp_path, storage, workers):
     empty = tmp_path / "empty"  # outside the checkout, nothing in it
     empty.mkdir()
@@ -70,6 +71,7 @@ def test_tune_makes_a_missing_storage_folder_and_says_so(tmp_path, storage, work
     assert _run(["studies"] + (["--storage", storage] if storage else []), empty).returncode == 0
 
 
+@pytest.mark.slow  # about 3 s in the fast tier's measured run (all its cases)
 def test_readers_of_a_missing_storage_give_one_line_and_create_nothing(tmp_path):
     for storage in ("nowhere/studies.log", "sqlite:///nowhere/studies.db"):
         for argv in (["studies", "--storage", storage], ["best", "flt", "--storage", storage],
@@ -168,6 +170,7 @@ def _count(log, name="flt"):
 
 @pytest.mark.parametrize("workers", [1, 2])
 @pytest.mark.parametrize("leave", [0, 24 * 1024])  # full before the run, or full during it
+@pytest.mark.slow  # about 10 s in the fast tier's measured run (all its cases)
 def test_tune_on_a_full_disk_is_one_line_and_keeps_every_trial(tmp_path, disk, workers, leave):
     log = disk.path / "studies.log"
     study = _study(tmp_path, n_trials=2)
@@ -194,6 +197,7 @@ def test_tune_on_a_full_disk_is_one_line_and_keeps_every_trial(tmp_path, disk, w
     assert check.returncode == 0 and "ok" in check.stdout, check.stdout
 
 
+@pytest.mark.slow  # about 1.8 s in the fast tier's measured run
 def test_repair_on_a_full_disk_leaves_no_partial_backup(tmp_path, disk):
     log = disk.path / "studies.log"
     study = _study(tmp_path, n_trials=2)
@@ -239,6 +243,7 @@ def _writers(tmp_path, full):
 
 @pytest.mark.parametrize("name", ["simulate --out", "animate", "compare --out", "export", "studies --plot",
                                   "stability --out", "push --out", "library"])
+@pytest.mark.slow  # about 15 s in the fast tier's measured run (all its cases)
 def test_every_writer_on_a_full_disk_is_one_line(tmp_path, disk, name):
     assert _run(["tune", _study(tmp_path, n_trials=2), "--storage", tmp_path / "studies.log", "--no-progress"],
                 tmp_path).returncode == 0
@@ -282,6 +287,7 @@ def archive(tmp_path):
         _umount(ro)
 
 
+@pytest.mark.slow  # about 3 s in the fast tier's measured run (all its cases)
 def test_a_journal_on_a_read_only_filesystem_lists_shows_and_exports(tmp_path, archive):
     log, study, why = archive
     before = sorted(p.name for p in log.parent.iterdir())
@@ -321,6 +327,7 @@ def _bad_line_number(good: bytes, damaged: bytes) -> int:
 
 
 @pytest.mark.parametrize("fault", FAULTS, ids=[f.name for f in FAULTS])
+@pytest.mark.slow  # about 34 s in the fast tier's measured run (all its cases)
 def test_check_finds_every_record_a_reader_rejects_and_readers_name_the_line(tmp_path, good_journal, fault):
     good, study = good_journal
     log = tmp_path / "studies.log"
@@ -361,6 +368,7 @@ def test_check_finds_every_record_a_reader_rejects_and_readers_name_the_line(tmp
 
 
 @pytest.mark.parametrize("fault", [f for f in FAULTS if f.tail and not f.readable], ids=lambda f: f.name)
+@pytest.mark.slow  # about 4 s in the fast tier's measured run (all its cases)
 def test_a_writer_moves_a_bad_last_line_aside_and_continues(tmp_path, good_journal, fault):
     good, study = good_journal
     log = tmp_path / "studies.log"

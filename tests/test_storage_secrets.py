@@ -97,6 +97,7 @@ def test_redact_hides_every_credential_form_and_keeps_the_rest():
 
 
 @pytest.mark.parametrize("form", range(len(_forms(1))))
+@pytest.mark.slow  # about 50 s in the fast tier's measured run (all its cases)
 def test_no_piece_of_a_password_reaches_any_output_of_a_real_process(tmp_path, form):
     url = _forms(_closed_port())[form]
     study = _study(tmp_path)

@@ -108,6 +108,7 @@ def test_export_of_an_unknown_study_lists_the_known_ones(study, tmp_path, capsys
     assert "no such study in" in capsys.readouterr().err and not (tmp_path / "o.yaml").exists()
 
 
+@pytest.mark.slow  # about 2.3 s in the fast tier's measured run (all its cases)
 def test_tune_with_two_workers_in_a_subprocess(study, tmp_path):
     log = str(tmp_path / "s.log")
     cli = "import sys; from walktune.cli import main; sys.exit(main(sys.argv[1:]))"

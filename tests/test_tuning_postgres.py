@@ -169,6 +169,7 @@ def test_pycma_with_two_workers_is_one_search(tmp_path, pg_url):
     assert {tuple(t.user_attrs["cma"]): t.params for t in trials} == by_key
 
 
+@pytest.mark.slow  # about 2.0 s in the fast tier's measured run
 def test_export_and_compare_read_from_postgresql(tmp_path, pg_url, capsys):
     study = _study_file(tmp_path, n_trials=12)
     assert main(["tune", str(study), "--storage", pg_url, "--no-progress"]) == 0
@@ -209,6 +210,7 @@ def _bad(postgres, kind):
     ("closed port", "cannot connect"),
     ("unroutable host", "cannot connect"),
 ])
+@pytest.mark.slow  # about 9 s in the fast tier's measured run (all its cases)
 def test_a_server_that_cannot_be_used_is_one_line_exit_2_within_15_s(tmp_path, postgres, kind, expected):
     url, good = _bad(postgres, kind)
     study = _study_file(tmp_path)

@@ -116,6 +116,7 @@ def test_repair_command_and_a_record_corrupt_in_the_middle(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+@pytest.mark.slow  # about 4 s in the fast tier's measured run (all its cases)
 def test_a_signal_stops_tune_within_a_second_and_keeps_every_finished_trial(tmp_path, sig, status):
     study, log = _study_file(tmp_path, n_trials=50), tmp_path / "s.log"
     proc = start_cli(["tune", study, "--storage", log, "--no-progress"], delay=0.4)
@@ -141,6 +142,7 @@ def test_a_signal_stops_tune_within_a_second_and_keeps_every_finished_trial(tmp_
     assert [(t.number, t.params) for t in after if t.state == TrialState.COMPLETE][:len(kept)] == kept
 
 
+@pytest.mark.slow  # about 5 s in the fast tier's measured run (all its cases)
 def test_simulate_stops_within_a_second_on_sigint(tmp_path):
     """The real simulator (issue 12: SIGINT inside CasADi's DM.__array__ became a SystemError)."""
     # Table II walks in ideal; 500 s at a fixed 1 ms RK4 step (about 13 s on a quiet machine: still
@@ -184,6 +186,7 @@ def test_an_experiment_with_a_process_pool_stops_within_a_second_on_sigint(tmp_p
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+@pytest.mark.slow  # about 4 s in the fast tier's measured run (all its cases)
 def test_a_signal_to_the_parent_alone_stops_the_workers_and_leaves_no_running_trial(tmp_path, sig):
     study, log = _study_file(tmp_path, n_trials=60), tmp_path / "s.log"
     # a new session: the signal goes to the parent only, as `kill PID` does
@@ -206,6 +209,7 @@ def test_a_signal_to_the_parent_alone_stops_the_workers_and_leaves_no_running_tr
 # ---- 3. stale RUNNING trials ----------------------------------------------------------
 
 
+@pytest.mark.slow  # about 1.8 s in the fast tier's measured run
 def test_a_killed_run_leaves_a_running_trial_that_the_next_run_fails_and_retries(tmp_path):
     study, log = _study_file(tmp_path, n_trials=8), tmp_path / "s.log"
     proc = start_cli(["tune", study, "--storage", log, "--no-progress"], delay=0.3)
@@ -233,6 +237,7 @@ def test_a_killed_run_leaves_a_running_trial_that_the_next_run_fails_and_retries
 
 @pytest.mark.parametrize("sampler", [{"name": "tpe", "n_startup_trials": 4}, {"name": "pycma", "popsize": 4}],
                          ids=["tpe", "pycma"])
+@pytest.mark.slow  # about 7 s in the fast tier's measured run (all its cases)
 def test_two_tune_processes_share_n_trials_and_never_sample_the_same_point(tmp_path, sampler):
     study, log = _study_file(tmp_path, sampler=sampler, n_trials=14), tmp_path / "s.log"
     procs = [start_cli(["tune", study, "--storage", log, "--no-progress"], delay=0.05) for _ in range(2)]
