@@ -48,6 +48,7 @@ def test_help_of_the_subcommands(capsys):
             assert option in out, (name, option)
 
 
+@pytest.mark.slow  # about 1.4 s in the fast tier's measured run
 def test_reproduce_quick_one_experiment(capsys, tmp_path):
     out_dir = tmp_path / "rep"
     code, out, err = run_main(capsys, "reproduce", "--quick", "--only", "speeds", "--modes", "joints",
@@ -172,6 +173,7 @@ def test_help_imports_nothing_heavy():
     assert proc.returncode == 0, proc.stderr
 
 
+@pytest.mark.slow  # about 7 s in the full run
 def test_sweep_says_why_each_point_was_rejected(capsys):
     """Each point's verdict agrees with criteria.is_stable and its reason
     carries the judged number; the summary counts match the points."""

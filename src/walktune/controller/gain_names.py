@@ -77,7 +77,7 @@ def get_value(gains: Any, name: str) -> float:
     if name == "th_b":
         return degrees_out(gains.th_b)
     if name in ("k_d1", "b_d1"):
-        return gains.k_torso if name == "k_d1" else gains.b_torso
+        return float(gains.k_torso if name == "k_d1" else gains.b_torso)
     sides, key, s = parse_name(name, "Gains.get")
     values = [getattr(gains.leg(side)[s - 1], FIELD_OF[key]) for side in sides]
     if any(v is None for v in values):

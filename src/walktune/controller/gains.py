@@ -110,28 +110,28 @@ class Gains:
     # ---- entries into gains_io (YAML) ---------------------------------------
 
     @classmethod
-    def from_dict(cls, d: Mapping, source: str = "<dict>") -> Gains:
+    def from_dict(cls, d: Mapping[str, Any], source: str = "<dict>") -> Gains:
         """Build the gains from a mapping in the YAML layout (`walktune.controller.gains_io`);
         errors are one-line ConfigErrors naming `source` and the field."""
         return cls(**gain_fields_from_dict(d, source=source))
 
     @classmethod
-    def from_yaml(cls, path: str | os.PathLike) -> Gains:
+    def from_yaml(cls, path: str | os.PathLike[str]) -> Gains:
         """Load a gain file (`walktune.controller.gains_io`; any `provenance:` in it is ignored)."""
         return cls.load_with_provenance(path)[0]
 
     @classmethod
-    def load_with_provenance(cls, path: str | os.PathLike) -> tuple[Gains, dict]:
+    def load_with_provenance(cls, path: str | os.PathLike[str]) -> tuple[Gains, dict[str, Any]]:
         """Load a gain file; returns (gains, its `provenance:` mapping or {})
         (`walktune.controller.gains_io.read_gain_file`)."""
         fields, provenance = read_gain_file(path)
         return cls(**fields), provenance
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """See `walktune.controller.gains_io.gains_to_dict`."""
         return gains_to_dict(self)
 
-    def to_yaml(self, path: str | os.PathLike, provenance: Mapping | None = None) -> None:
+    def to_yaml(self, path: str | os.PathLike[str], provenance: Mapping[str, Any] | None = None) -> None:
         """See `walktune.controller.gains_io.write_gains`."""
         write_gains(self, path, provenance=provenance)
 
@@ -147,4 +147,5 @@ class Gains:
 
     def with_values(self, values: Mapping[str, float | None], source: str = "with_values") -> Gains:
         """See `walktune.controller.gain_names.with_values` (angles in DEGREES)."""
-        return with_values(self, values, source=source)
+        new: Gains = with_values(self, values, source=source)
+        return new

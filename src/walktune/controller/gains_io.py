@@ -28,7 +28,7 @@ import logging
 import math
 import os
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -83,7 +83,7 @@ def _leg_rows(table: Fields, torso: dict[str, tuple[str, float]]) -> list[LegSta
     for s in LEG_STATES:
         row = rows[s]
         row.check_keys(_ROW_KEYS, required=_ROW_KEYS)
-        values: dict[str, float | None] = {}
+        values: dict[str, Any] = {}   # floats; th_l may be None (unset)
         for key in _ROW_KEYS:
             if key in ("th_l", "th_a"):
                 values[key] = _angle(row, key, key, allow_none=(key == "th_l"))
@@ -109,7 +109,7 @@ def _leg_rows(table: Fields, torso: dict[str, tuple[str, float]]) -> list[LegSta
     return legs
 
 
-def gain_fields_from_dict(d: Mapping, *, source: str = "<dict>") -> dict[str, Any]:
+def gain_fields_from_dict(d: Mapping[str, Any], *, source: str = "<dict>") -> dict[str, Any]:
     """The fields of a `Gains` (its keyword arguments) from a mapping in the
     YAML layout (module docstring); `Gains.from_dict` builds the gains.
 
@@ -143,7 +143,7 @@ def gain_fields_from_dict(d: Mapping, *, source: str = "<dict>") -> dict[str, An
     return dict(
         k_torso=torso["k_d1"][1],
         b_torso=torso["b_d1"][1],
-        th_b=math.radians(_angle(top, "th_b", "th_b")),
+        th_b=math.radians(cast(float, _angle(top, "th_b", "th_b"))),   # required: never None
         right=tuple(legs["right"]),
         left=tuple(legs["left"]),
         name=top.string("name", default=""),
@@ -151,7 +151,7 @@ def gain_fields_from_dict(d: Mapping, *, source: str = "<dict>") -> dict[str, An
     )
 
 
-def read_gain_file(path: str | os.PathLike) -> tuple[dict[str, Any], dict]:
+def read_gain_file(path: str | os.PathLike[str]) -> tuple[dict[str, Any], dict[str, Any]]:
     """Read a gain file; returns (the fields of its `Gains`, as
     `gain_fields_from_dict`, and its `provenance:` mapping or {});
     `Gains.load_with_provenance` builds the gains."""
@@ -160,7 +160,7 @@ def read_gain_file(path: str | os.PathLike) -> tuple[dict[str, Any], dict]:
     return fields, dict(data.get("provenance") or {})
 
 
-def gains_to_dict(gains: Any) -> dict:
+def gains_to_dict(gains: Any) -> dict[str, Any]:
     """The YAML layout of a `Gains` as plain data: degrees, N m/rad, N m s/rad.
 
     One `states:` table when both legs agree, else `right:` / `left:`.
@@ -173,7 +173,7 @@ def gains_to_dict(gains: Any) -> dict:
         out["description"] = gains.description
     out["th_b"] = degrees_out(gains.th_b)
 
-    def rows(legs: tuple[LegStateGains, ...]) -> dict:
+    def rows(legs: tuple[LegStateGains, ...]) -> dict[int, dict[str, Any]]:
         table = {}
         for s, g in zip(LEG_STATES, legs):
             row: dict[str, Any] = {"k_d1": _number_out(gains.k_torso)}
@@ -193,7 +193,7 @@ def gains_to_dict(gains: Any) -> dict:
     return out
 
 
-def write_gains(gains: Any, path: str | os.PathLike, *, provenance: Mapping | None = None) -> None:
+def write_gains(gains: Any, path: str | os.PathLike[str], *, provenance: Mapping[str, Any] | None = None) -> None:
     """Write a `Gains` to a gain file atomically (temporary file + os.replace).
 
     provenance: optional mapping stored under a top-level `provenance:`

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
+from typing import Any
 
 from walktune.config import load_yaml
 from walktune.config.fields import Fields
@@ -85,11 +86,11 @@ class BipedParams:
         """Ankle height above the sole, m."""
         return self.foot_h * self.L
 
-    def with_values(self, **kw) -> "BipedParams":
+    def with_values(self, **kw: Any) -> BipedParams:
         return replace(self, **kw)
 
     @classmethod
-    def from_yaml(cls, path: str | Path) -> "BipedParams":
+    def from_yaml(cls, path: str | Path) -> BipedParams:
         return load_biped_params(path)
 
     @classmethod
@@ -112,7 +113,7 @@ def load_biped_params(path: str | Path) -> BipedParams:
     top = Fields(load_yaml(path), str(path))
     top.check_keys(_TOP)
     base = BipedParams()
-    kw = {k: top.number(k, min=1e-12) for k in ("L", "M", "g") if k in top}
+    kw: dict[str, Any] = {k: top.number(k, min=1e-12) for k in ("L", "M", "g") if k in top}
     segs = top.mapping("segments", default=None)
     if segs is not None:
         segs.check_keys(_SEGMENTS)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import Any
 
 from walktune.model.params import BipedParams, Segment
 
@@ -34,7 +35,7 @@ def params_from_data(data) -> object:
     names = {f.name: f for f in dataclasses.fields(BipedParams)}
     if not isinstance(data, dict) or set(data) != set(names):
         raise BadJob(f"params: expected the keys {sorted(names)}")
-    kw = {}
+    kw: dict[str, Any] = {}
     for name, value in data.items():
         if isinstance(names[name].default, Segment):
             seg = [f.name for f in dataclasses.fields(Segment)]
