@@ -1,4 +1,4 @@
-"""Benchmark: one `joints --space all` gradient refinement (issue 9).
+"""Benchmark: one `joints --space all` gradient refinement.
 
 Starts from configs/gains/tuned_efficient.yaml (the CMA-ES best) at fig4,
 0.81 m/s (band +-0.02), with every nonzero Table II entry free (`--space

@@ -1,4 +1,4 @@
-"""Benchmark: the 10 s rollouts of issue 8, their accuracy, the first run, and MuJoCo.
+"""Benchmark: the 10 s rollouts, their accuracy, the first run, and MuJoCo.
 
 Prints, in one run:
 - wall and CPU time (median of --repeat runs after a warm-up) of the 10 s

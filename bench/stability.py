@@ -4,7 +4,7 @@ floquet_max alone, per gait; prints the numbers of the Stability table (docs/sta
 Gaits: the paper's four in `ideal` (Table II from fig4, fig5, fig6 with
 k_d2 = 700, 800, 600; Table III from fig4: `walktune.experiments.gaits`)
 and, in `joints`, configs/gains/tuned_efficient.yaml from fig4 and the Fig. 5
-gait (Table II, k_d2 = 800, from fig5). Targets (issue 7): full analysis
+gait (Table II, k_d2 = 800, from fig5). Targets: full analysis
 <= 60 s, floquet_max alone <= 10 s per gait.
 
     python bench/stability.py [--only NAME]

@@ -1,4 +1,4 @@
-"""Benchmark: study throughput of `walktune tune` (issue 8).
+"""Benchmark: study throughput of `walktune tune`.
 
 Runs a real study, a copy of studies/efficient_walking_cmaes.yaml (12
 parameters, 5 scenarios of 10 s in `joints`, pycma CMA-ES) with a fresh

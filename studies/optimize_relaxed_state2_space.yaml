@@ -1,6 +1,6 @@
 # The optimiser's `--space all` (every nonzero Table II entry within 0.25-4x its value, angles +-15 deg),
 # as it is for configs/gains/optimized_joints.yaml, with the three bounds that hold that result widened
-# (issue 9, "where it stops"): th_a@2 -15 -> -25 deg, th_l@2 107 -> 97 deg, k_d4@2 80 -> 160 N m/rad.
+# (to show where the refinement stops): th_a@2 -15 -> -25 deg, th_l@2 107 -> 97 deg, k_d4@2 80 -> 160 N m/rad.
 # Used by:
 #   walktune optimize --gains configs/gains/optimized_joints.yaml --space studies/optimize_relaxed_state2_space.yaml
 #     --actuation joints --speed 0.81 --speed-tol 0.02 --max-iter 12 --rounds 4 --verify-initials fig5,fig6

@@ -1,4 +1,4 @@
-# Issue 10: the trade-off between efficiency and the local stability of the
+# The trade-off between efficiency and the local stability of the
 # limit cycle at the paper's 0.81 m/s in `joints` (eq. (15) torques at the six
 # joints, a ground that cannot pull). NSGA-II over a box around the CMA-ES best
 # (configs/gains/tuned_efficient.yaml, cot_positive 0.186; each bound about

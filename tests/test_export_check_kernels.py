@@ -65,7 +65,7 @@ def test_export_check_passes_on_an_empty_cache_while_kernels_compile(tmp_path, n
     assert len(trials) == 8
     records = [t.user_attrs[ATTR] for t in trials]
     quick = {K._library_path(_Default(), v, K._QUICK_FLAGS).name for v in ("joints", "qp1")}
-    # the first trial ran on the -O0 generic kernels: the ones the check failed on
+    # the first trial ran on the -O0 generic kernels: the ones a check without the record failed on
     assert quick & set(records[0]["kernels"]), records[0]
     assert all(r["sim_options"]["integrator"] == "dp5" and r["sim_options"]["rtol"] == 1e-5 for r in records)
 

@@ -1,5 +1,5 @@
 """The first run on a machine: the kernels compile once, and the user is told
-so at once (issue 13); a missing or failing C compiler is one clear line."""
+so at once; a missing or failing C compiler is one clear line."""
 import os
 import selectors
 import shutil

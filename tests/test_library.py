@@ -74,7 +74,7 @@ def test_exported_entry_reproduces_its_header(path):
 
 
 def test_the_library_has_a_verified_entry_at_081():
-    """The issue's headline speed has a real entry (re-simulated above)."""
+    """The library's headline speed (0.81 m/s) has a real entry (re-simulated above)."""
     assert REPO / "configs" / "gains" / "speeds" / "v0.81.yaml" in ENTRIES
 
 

@@ -1,5 +1,5 @@
 """The tuning API is keyword-only after its first arguments: a positional
-call raises TypeError before anything runs or is written (issue 14, item 7),
+call raises TypeError before anything runs or is written,
 and the same call with keywords works."""
 from __future__ import annotations
 

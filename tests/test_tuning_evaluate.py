@@ -95,7 +95,7 @@ def test_an_exception_in_a_rollout_is_an_error_never_a_scored_fall():
 
 
 def test_casadis_system_error_around_a_ctrl_c_is_an_interrupt():
-    """What CasADi's DM.__array__ does with a KeyboardInterrupt raised inside it (issue 12)."""
+    """What CasADi's DM.__array__ does with a KeyboardInterrupt raised inside it."""
     def rollout(biped, gains, scenario, actuation):
         try:
             raise KeyboardInterrupt

@@ -1,4 +1,4 @@
-"""Studies on a REAL PostgreSQL server (issue 11): workers started at once on an
+"""Studies on a REAL PostgreSQL server: workers started at once on an
 empty database, n_trials global, a worker killed with SIGKILL, pycma as one
 search over two workers, export and compare from the database, bad input.
 The server is a throw-away cluster (tests/conftest.py: postgres, pg_url);

@@ -1,4 +1,4 @@
-"""Nothing lost, nothing bogus (issue 12): torn journals, real signals to real
+"""Nothing lost, nothing bogus: torn journals, real signals to real
 processes, stale RUNNING trials, two `tune` processes on one study, dead
 workers. Every process here is a real `walktune` process on the fake rollout
 (`walktune.testing.cli`, slowed by --fake-delay so that a signal lands
@@ -144,7 +144,7 @@ def test_a_signal_stops_tune_within_a_second_and_keeps_every_finished_trial(tmp_
 
 @pytest.mark.slow  # about 5 s in the fast tier's measured run (all its cases)
 def test_simulate_stops_within_a_second_on_sigint(tmp_path):
-    """The real simulator (issue 12: SIGINT inside CasADi's DM.__array__ became a SystemError)."""
+    """The real simulator (SIGINT inside CasADi's DM.__array__ became a SystemError)."""
     # Table II walks in ideal; 500 s at a fixed 1 ms RK4 step (about 13 s on a quiet machine: still
     # running at 5 s; the adaptive default walks that in under 2 s, and a longer run ends at its
     # 5000-event chattering limit, at about 1064 s)

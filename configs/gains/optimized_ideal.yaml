@@ -1,4 +1,4 @@
-# walktune optimize result (issue 9): Table II refined by IPOPT on its periodic gait, ideal (Q_d of eq. (16) drives
+# walktune optimize result (gradient refinement on the periodic gait): Table II refined by IPOPT on its periodic gait, ideal (Q_d of eq. (16) drives
 # the model), in one run of rounds (each round restarts IPOPT on the simulated gait of the previous round's gains):
 #   walktune optimize --actuation ideal --gains configs/gains/table2.yaml --space all --speed 0.81
 #     --speed-tol 0.005 --max-iter 10 --rounds 12 --verify-initials fig5,fig6 --out results/opt/ideal_081.yaml

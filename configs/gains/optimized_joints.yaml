@@ -1,4 +1,4 @@
-# walktune optimize result (issue 9): the CMA-ES best (tuned_efficient.yaml) refined by IPOPT on its periodic gait, joints,
+# walktune optimize result (gradient refinement on the periodic gait): the CMA-ES best (tuned_efficient.yaml) refined by IPOPT on its periodic gait, joints,
 # in two runs of rounds (each round restarts IPOPT on the simulated gait of the previous round's verified gains):
 #   walktune optimize --actuation joints --gains configs/gains/tuned_efficient.yaml --space all --speed 0.81
 #     --speed-tol 0.02 --max-iter 14 --rounds 10 --verify-initials fig5,fig6 --out results/opt/joints_rounds.yaml

@@ -1,4 +1,4 @@
-# walktune speed library: 0.60 m/s in `joints` (issue 10). Measured by `walktune library`
+# walktune speed library: 0.60 m/s in `joints`. Measured by `walktune library`
 # (re-measured by tests/test_library.py within 1 %): speed (m/s) fig4 0.6081, fig5 0.6034, fig6 0.6055;
 # cot_positive 0.1537, cot_elements 0.172, double support 0.1817 (means over the starts);
 # floquet_max 0.1734; push margins (0.2 s at mid-stance) forward 318.8 N, backward 78.12 N;

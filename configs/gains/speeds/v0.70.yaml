@@ -1,4 +1,4 @@
-# walktune speed library: 0.70 m/s in `joints` (issue 10). Measured by `walktune library`
+# walktune speed library: 0.70 m/s in `joints`. Measured by `walktune library`
 # (re-measured by tests/test_library.py within 1 %): speed (m/s) fig4 0.6962, fig5 0.6969, fig6 0.6958;
 # cot_positive 0.1687, cot_elements 0.1825, double support 0.1511 (means over the starts);
 # floquet_max 0.01664; push margins (0.2 s at mid-stance) forward 618.8 N, backward 284.4 N;

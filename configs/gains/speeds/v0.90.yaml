@@ -1,4 +1,4 @@
-# walktune speed library: 0.90 m/s in `joints` (issue 10). Measured by `walktune library`
+# walktune speed library: 0.90 m/s in `joints`. Measured by `walktune library`
 # (re-measured by tests/test_library.py within 1 %): speed (m/s) fig4 0.8823, fig5 0.879, fig6 0.8806;
 # cot_positive 0.198, cot_elements 0.2288, double support 0.1478 (means over the starts);
 # floquet_max 0.05373; push margins (0.2 s at mid-stance) forward 559.4 N, backward 446.9 N;

@@ -59,7 +59,7 @@ __all__ = [
 #: The paper's claim (Fig. 12): of 100 runs with sigma = 0.1, 92 walked and the
 #: 8 falls all came in the starting steps.
 PAPER = {"trials": 100, "sigma": 0.1, "walked": 92, "falls": 8}
-#: The issue's target: at least this fraction of the runs walk.
+#: The target: at least this fraction of the runs walk.
 WALK_TARGET = 0.9
 
 #: Smallest eigenvalue of the controller's M accepted (kg m^2 units mixed).

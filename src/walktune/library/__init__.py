@@ -1,4 +1,4 @@
-"""The speed library (issue 10): gains per target speed, verified and exported.
+"""The speed library: gains per target speed, verified and exported.
 
 - `walktune.library.spec`: the library file (studies/speed_library.yaml).
 - `walktune.library.verify`: the measured figures and the expensive checks

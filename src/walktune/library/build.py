@@ -97,7 +97,7 @@ def entry_header(speed: float, actuation: str, figures: dict[str, Any], checks: 
     per = figures["per_start"]
     speeds = ", ".join(f"{name} {_fmt(p['speed'])}" for name, p in per.items())
     lines = [
-        f"walktune speed library: {speed:.2f} m/s in `{actuation}` (issue 10). Measured by `walktune library`",
+        f"walktune speed library: {speed:.2f} m/s in `{actuation}`. Measured by `walktune library`",
         f"(re-measured by tests/test_library.py within 1 %): speed (m/s) {speeds};",
         (f"cot_positive {_fmt(figures['cot_positive'])}, cot_elements {_fmt(figures['cot_elements'])},"
         f" double support {_fmt(figures['double_support'])} (means over the starts);"),

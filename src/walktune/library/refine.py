@@ -1,8 +1,8 @@
 """The library's refine stage: an exported entry refined by `walktune optimize`, kept only if it still passes.
 
-Issue 10: each speed's search is warm-started from its neighbour's result
+Each speed's search is warm-started from its neighbour's result
 "and then refined by `walktune optimize`". Unconstrained gradient
-refinement trades robustness for efficiency (issue 9: the optimized_joints
+refinement trades robustness for efficiency (the optimized_joints
 gait, cot 0.1688, fails the library's model-error and push checks), so the
 stage is local and checked:
 

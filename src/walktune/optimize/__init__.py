@@ -1,4 +1,4 @@
-"""Gradient refinement of the gains on the periodic gait (issue 9).
+"""Gradient refinement of the gains on the periodic gait.
 
 - `sequence`: one stride's mode sequence, read off the simulated gait;
 - `selection`: the gains to vary and their bounds (a study `space:` or `all`);

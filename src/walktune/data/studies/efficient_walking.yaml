@@ -1,4 +1,4 @@
-# The main study of walktune (issue 4): gains that walk the paper's gait
+# The main study of walktune: gains that walk the paper's gait
 # physically. In `joints` mode (torques of eq. (15) at the six joints, a ground
 # that cannot pull) Table II walks at only about 0.65 m/s with long double
 # support; this study looks for the lowest positive mechanical cost of

@@ -1,4 +1,4 @@
-# The speed library of walktune (issue 10): for each target speed, the gains
+# The speed library of walktune: for each target speed, the gains
 # of minimum cot_positive in `joints` (eq. (15) torques at the six joints, a
 # ground that cannot pull) that
 #   - walk 10 s from fig4, fig5 and fig6 within +-0.03 m/s of the target

@@ -1,4 +1,4 @@
-# walktune speed library: 0.80 m/s in `joints` (issue 10). Measured by `walktune library`
+# walktune speed library: 0.80 m/s in `joints`. Measured by `walktune library`
 # (re-measured by tests/test_library.py within 1 %): speed (m/s) fig4 0.7868, fig5 0.7849, fig6 0.7891;
 # cot_positive 0.1818, cot_elements 0.2204, double support 0.1705 (means over the starts);
 # floquet_max 0.09002; push margins (0.2 s at mid-stance) forward 509.4 N, backward 450 N;

@@ -1,4 +1,4 @@
-# walktune speed library: 0.81 m/s in `joints` (issue 10). Measured by `walktune library`
+# walktune speed library: 0.81 m/s in `joints`. Measured by `walktune library`
 # (re-measured by tests/test_library.py within 1 %): speed (m/s) fig4 0.8007, fig5 0.7998, fig6 0.7997;
 # cot_positive 0.1772, cot_elements 0.2078, double support 0.1455 (means over the starts);
 # floquet_max 0.0391; push margins (0.2 s at mid-stance) forward 543.8 N, backward 412.5 N;

@@ -1,4 +1,4 @@
-# walktune speed library: 1.00 m/s in `joints` (issue 10). Measured by `walktune library`
+# walktune speed library: 1.00 m/s in `joints`. Measured by `walktune library`
 # (re-measured by tests/test_library.py within 1 %): speed (m/s) fig4 0.9873, fig5 0.987, fig6 0.987;
 # cot_positive 0.221, cot_elements 0.2543, double support 0.1193 (means over the starts);
 # floquet_max 0.09632; push margins (0.2 s at mid-stance) forward 468.8 N, backward 487.5 N;

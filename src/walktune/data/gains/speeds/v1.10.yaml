@@ -1,4 +1,4 @@
-# walktune speed library: 1.10 m/s in `joints` (issue 10). Measured by `walktune library`
+# walktune speed library: 1.10 m/s in `joints`. Measured by `walktune library`
 # (re-measured by tests/test_library.py within 1 %): speed (m/s) fig4 1.101, fig5 1.095, fig6 1.106;
 # cot_positive 0.2417, cot_elements 0.2751, double support 0.09934 (means over the starts);
 # floquet_max 0.09366; push margins (0.2 s at mid-stance) forward 706.2 N, backward 553.1 N;

@@ -1,4 +1,4 @@
-# walktune speed library: 1.20 m/s in `joints` (issue 10). Measured by `walktune library`
+# walktune speed library: 1.20 m/s in `joints`. Measured by `walktune library`
 # (re-measured by tests/test_library.py within 1 %): speed (m/s) fig4 1.225, fig5 1.217, fig6 1.226;
 # cot_positive 0.2422, cot_elements 0.3321, double support 0.09448 (means over the starts);
 # floquet_max 0.1479; push margins (0.2 s at mid-stance) forward 25 N, backward 290.6 N;
