@@ -77,6 +77,18 @@ def test_compiled_kernel_matches_numpy_reference(biped, kernels, table2, names):
         assert np.allclose(aux[K.AUX["tau_el"]], tau) and np.allclose(aux[K.AUX["omega_el"]], om)
 
 
+def _eq17_matrix(torso, right, left):
+    """K_d (or B_d) of eq. (17), 9 x 7, written out: the torso entry, then each
+    leg's hip, knee, ankle rows in the relative angles of its elements."""
+    m = np.zeros((9, 7))
+    m[2, 0] = torso
+    for row, col, (hip, knee, ankle) in ((3, 1, right), (6, 4, left)):
+        m[row, col], m[row, col + 1] = hip, -knee
+        m[row + 1, col + 1], m[row + 1, col + 2] = knee, -ankle
+        m[row + 2, col + 2] = ankle
+    return m
+
+
 def test_desired_forces_match_eq17_matrix(table2):
     """Q_d = S^T tau equals -K_d (phi - phi_d) - B_d phidot with K_d of eq. (17)."""
     rng = np.random.default_rng(1)
@@ -84,22 +96,8 @@ def test_desired_forces_match_eq17_matrix(table2):
     g = table2.vector(1, 3)
     k1, b1, thb = g[0:3]
     right, left = g[3:11], g[11:19]
-    Kd = np.zeros((9, 7))
-    Kd[2, 0] = k1
-    Kd[3, 1], Kd[3, 2] = right[0], -right[1]
-    Kd[4, 2], Kd[4, 3] = right[1], -right[2]
-    Kd[5, 3] = right[2]
-    Kd[6, 4], Kd[6, 5] = left[0], -left[1]
-    Kd[7, 5], Kd[7, 6] = left[1], -left[2]
-    Kd[8, 6] = left[2]
-    Bd = np.zeros((9, 7))
-    Bd[2, 0] = b1
-    Bd[3, 1], Bd[3, 2] = right[3], -right[4]
-    Bd[4, 2], Bd[4, 3] = right[4], -right[5]
-    Bd[5, 3] = right[5]
-    Bd[6, 4], Bd[6, 5] = left[3], -left[4]
-    Bd[7, 5], Bd[7, 6] = left[4], -left[5]
-    Bd[8, 6] = left[5]
+    Kd = _eq17_matrix(k1, right[0:3], left[0:3])   # stiffnesses k_d2..k_d4 of each leg
+    Bd = _eq17_matrix(b1, right[3:6], left[3:6])   # dampings b_d2..b_d4
     phi = np.array([q[2], q[3], q[4] - q[3], q[5] - q[4] + np.pi / 2, q[6], q[7] - q[6], q[8] - q[7] + np.pi / 2])
     phid = np.array([thb, right[6], 0, right[7], left[6], 0, left[7]])
     dphi = np.array([qd[2], qd[3], qd[4] - qd[3], qd[5] - qd[4], qd[6], qd[7] - qd[6], qd[8] - qd[7]])

@@ -58,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
     from walktune.cli._hints import print_fall_hint
     from walktune.cli.animate import animate_result, check_animate_argument
 
-    from walktune.config.atomic import check_writable
+    from walktune.cli._tuning import check_output_file
     from walktune.errors import ConfigError
 
     inputs = load_run_inputs(args)
@@ -67,9 +67,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--plot {args.plot}: expected a .png file")
     for option, path in (("--csv", args.csv), ("--plot", args.plot)):
         if path is not None:
-            if Path(path).is_dir():
-                raise ConfigError(f"{option} {path}: is a directory; give a file name")
-            check_writable(path, option=option)
+            check_output_file(path, option)
     animation = check_animate_argument(args.animate, args.fps, option="--animate", size=args.size) if args.animate else None
     biped, result = rollout(inputs)
     text = metrics_json(result.metrics, result.reason)
