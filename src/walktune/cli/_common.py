@@ -350,16 +350,6 @@ def load_run_inputs(args: argparse.Namespace) -> RunInputs:
     )
 
 
-def check_output_dir(path: str | os.PathLike) -> Path:
-    """An output folder that is, or can be made, writable (nothing is created yet)."""
-    from walktune.config.atomic import check_writable
-
-    out = Path(path)
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out {os.fspath(path)}: exists and is not a directory")
-    return check_writable(path, option="--out", folder=True)
-
-
 # ---- output ------------------------------------------------------------------------
 
 
@@ -435,3 +425,11 @@ def format_metrics(metrics: dict, reason: str = "") -> str:
         rows.append((key, f"{text} {unit}" if unit and text != "n/a" else text))
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
+
+
+def check_output_dir(path: str | os.PathLike) -> Path:
+    """`--out` checked before any work (`walktune.config.atomic.check_output_dir`;
+    imported here, not at the top: walktune.config loads PyYAML, and `--help` stays light)."""
+    from walktune.config.atomic import check_output_dir as check
+
+    return check(path, option="--out")

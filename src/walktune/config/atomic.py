@@ -19,7 +19,7 @@ from typing import IO
 
 from walktune.errors import ConfigError, WriteError
 
-__all__ = ["NO_ROOM", "atomic_write", "check_writable", "is_no_room", "no_room", "no_room_hint", "write_error", "write_text_atomic"]
+__all__ = ["NO_ROOM", "atomic_write", "check_output_dir", "check_writable", "is_no_room", "no_room", "no_room_hint", "write_error", "write_text_atomic"]
 
 #: The errors of a write that found no room or no permission on its filesystem (full, over quota, read-only).
 NO_ROOM = (errno.ENOSPC, errno.EDQUOT, errno.EROFS)
@@ -127,3 +127,12 @@ def check_writable(path: str | os.PathLike, *, option: str, folder: bool = False
     if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
         raise ConfigError(f"{option} {os.fspath(path)}: cannot write there ({probe} is not a writable directory)")
     return out
+
+
+def check_output_dir(path: str | os.PathLike, *, option: str = "--out") -> Path:
+    """An output folder that is, or can be made, writable (nothing is created
+    yet); a one-line ConfigError naming `option` otherwise."""
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"{option} {os.fspath(path)}: exists and is not a directory")
+    return check_writable(path, option=option, folder=True)

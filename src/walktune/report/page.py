@@ -43,12 +43,9 @@ footer { margin-top: 3em; color: #666; font-size: .9em; }
 def check_out_dir(path: str | os.PathLike, option: str = "--out") -> Path:
     """The report's folder: exists as a folder or can be made, and writable
     (nothing is created). One-line ConfigError naming `option` otherwise."""
-    from walktune.config.atomic import check_writable
+    from walktune.config.atomic import check_output_dir
 
-    out = Path(path)
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"{option} {os.fspath(path)}: exists and is not a directory")
-    check_writable(out, option=option, folder=True)
+    out = check_output_dir(path, option=option)
     if (out / REPORT_FILE).is_dir():
         raise ConfigError(f"{option} {os.fspath(path)}: {REPORT_FILE} there is a directory")
     return out
