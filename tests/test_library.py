@@ -105,7 +105,7 @@ def test_the_library_file_loads_in_build_order():
     (lambda d: d.update(first_speed=0.5), "first_speed"),
     (lambda d: d.update(trials_per_speed=0), "trials_per_speed"),
     (lambda d: d.update(trials_from_entry=1.5), "trials_from_entry"),
-    (lambda d: d.update(max_trials=0), "max_trials = 0: expected a whole number >= 1"),
+    (lambda d: d.update(max_trials=0), "max_trials = 0: must be >= 1"),
     (lambda d: d.update(per_speed={0.9: {"max_trials": "many"}}), "per_speed.0.9.max_trials"),
     (lambda d: d.update(trials_per_speed=80, max_trials=40), "max_trials = 40: below trials_per_speed \\(80\\)"),
     (lambda d: (d.pop("max_trials", None), d.update(trials_per_speed=20, trials_from_entry=20,

@@ -60,7 +60,7 @@ class LosesRobustness(FakeChecks):
 
 
 @pytest.mark.parametrize("refine, message", [
-    ({"rounds": 0}, "refine.rounds = 0: expected a whole number >= 1"),
+    ({"rounds": 0}, "refine.rounds = 0: must be >= 1"),
     ({"max_iter": 2.5}, "refine.max_iter = 2.5"),
     ({"trust": 1.5}, "refine.trust = 1.5: expected a fraction in \\(0, 1\\)"),
     ({"trust": "big"}, "refine.trust = 'big'"),
@@ -85,7 +85,7 @@ def test_a_bad_per_speed_refine_names_its_speed(tmp_path):
     data["per_speed"]["0.9"] = {"refine": {"max_iter": -1}}
     path = tmp_path / "bad.yaml"
     path.write_text(yaml.safe_dump(data))
-    with pytest.raises(ConfigError, match="per_speed.0.9.refine.max_iter = -1: expected a whole number"):
+    with pytest.raises(ConfigError, match="per_speed.0.9.refine.max_iter = -1: must be >= 1"):
         load_library_spec(path)
 
 

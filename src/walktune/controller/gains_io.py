@@ -44,6 +44,7 @@ from walktune.controller.leg_gains import (
 from walktune.errors import ConfigError
 
 __all__ = [
+    "gain_file_text",
     "read_gain_file",
     "gain_fields_from_dict",
     "gains_to_dict",
@@ -193,18 +194,25 @@ def gains_to_dict(gains: Any) -> dict[str, Any]:
     return out
 
 
-def write_gains(gains: Any, path: str | os.PathLike[str], *, provenance: Mapping[str, Any] | None = None) -> None:
-    """Write a `Gains` to a gain file atomically (temporary file + os.replace).
+def gain_file_text(gains: Any, *, provenance: Mapping[str, Any] | None = None, source: str = "<gains>") -> str:
+    """The text of the gain file of a `Gains`: its header and YAML layout.
 
     provenance: optional mapping stored under a top-level `provenance:`
-    (plain data; numpy scalars and arrays are converted).
+    (plain data; numpy scalars and arrays are converted); source: the file
+    it is for, named in the error of a provenance that is not a mapping.
     """
     data = gains_to_dict(gains)
     if provenance is not None:
         if not isinstance(provenance, Mapping):
-            raise ConfigError(f"{os.fspath(path)}: provenance must be a mapping, got {type(provenance).__name__}")
+            raise ConfigError(f"{source}: provenance must be a mapping, got {type(provenance).__name__}")
         data["provenance"] = _plain(dict(provenance))
-    write_text_atomic(path, _YAML_HEADER + dump_yaml(data))
+    return _YAML_HEADER + dump_yaml(data)
+
+
+def write_gains(gains: Any, path: str | os.PathLike[str], *, provenance: Mapping[str, Any] | None = None) -> None:
+    """Write a `Gains` to a gain file atomically (temporary file + os.replace):
+    the text of `gain_file_text`."""
+    write_text_atomic(path, gain_file_text(gains, provenance=provenance, source=os.fspath(path)))
 
 
 def _state_rows(table: Fields) -> dict[int, Fields]:

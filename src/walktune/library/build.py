@@ -44,7 +44,6 @@ from __future__ import annotations
 import json
 import logging
 import os
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field, replace
@@ -53,6 +52,7 @@ from typing import Any
 
 from walktune.config import write_text_atomic
 from walktune.controller.gains import Gains
+from walktune.controller.gains_io import gain_file_text
 from walktune.errors import ConfigError
 from walktune.library.entry import load_entry
 from walktune.library.records import read_record
@@ -134,10 +134,7 @@ def export_entry(lib: LibrarySpec, speed: float, gains: Any, figures: dict[str, 
         provenance["library"]["refine"] = {k: v for k, v in refine.items() if k != "start"}
     named = replace(gains, name=f"speed_library_{speed_label(speed)}",
                     description=f"walktune speed library entry for {speed:.2f} m/s in {lib.actuation}")
-    with tempfile.TemporaryDirectory() as tmp:
-        body = Path(tmp) / "entry.yaml"
-        named.to_yaml(body, provenance=provenance)
-        text = body.read_text()
+    text = gain_file_text(named, provenance=provenance, source=os.fspath(path))
     write_text_atomic(path, entry_header(speed, lib.actuation, figures, checks, command, refine) + text)
     return path
 
@@ -147,8 +144,7 @@ def _refine_stage(lib: LibrarySpec, speed: float, checks: Any, rollout: Any, com
     its outcome (the refined gains, or the entry as it was, with the
     record); returns the record's reason."""
     path = entry_path(lib, speed)
-    with tempfile.TemporaryDirectory() as tmp:  # the speed's scenarios, without touching its study file
-        scenarios = load_study_spec(lib.study_file(speed, path, folder=tmp)).scenarios
+    scenarios = lib.study_spec(speed, path).scenarios  # the speed's scenarios, without touching its study file
     outcome = refine_entry(lib, speed, entry=path, checks=checks, scenarios=scenarios, refiner=refiner,
                            rollout=rollout, command=command)
     _, provenance = Gains.load_with_provenance(path)

@@ -6,10 +6,9 @@ from typing import Any
 
 from walktune.config import Fields, load_initial_states
 from walktune.errors import ConfigError
+from walktune.library.schema import REFINE
 
 __all__ = ["RefineSettings", "parse_refine"]
-
-_KEYS = ("rounds", "max_iter", "trust", "trust_deg", "space", "speed_tol", "initial", "max_time")
 
 
 @dataclass(frozen=True)
@@ -23,14 +22,14 @@ class RefineSettings:
     wall time for the whole refinement (start gait, compile, guess, IPOPT,
     verification; None: no limit)."""
 
-    rounds: int = 2
-    max_iter: int = 10
-    trust: float = 0.2
-    trust_deg: float = 3.0
-    space: str = "study"
-    speed_tol: float | None = None
-    initial: str | None = None
-    max_time: float | None = None
+    rounds: int = REFINE.default("rounds")
+    max_iter: int = REFINE.default("max_iter")
+    trust: float = REFINE.default("trust")
+    trust_deg: float = REFINE.default("trust_deg")
+    space: str = REFINE.default("space")
+    speed_tol: float | None = REFINE.default("speed_tol")
+    initial: str | None = REFINE.default("initial")
+    max_time: float | None = REFINE.default("max_time")
 
     def band(self, library_tol: float) -> float:
         """m/s: the optimiser's speed band, speed_tol, else the library's."""
@@ -41,7 +40,7 @@ def parse_refine(value: Any, *, source: str, where: str, speed_tol: float,
                  base: RefineSettings | None = None) -> RefineSettings | None:
     """The validated `refine:` value at `where` of file `source`: false or
     absent (None) -> None (off); true or {} -> `base` or the defaults; a
-    mapping of _KEYS -> those over `base` (or the defaults). speed_tol: the
+    mapping of REFINE's keys -> those over `base` (or the defaults). speed_tol: the
     library's, the largest band allowed. One-line ConfigError naming file,
     field and value otherwise."""
     if value is None or value is False:
@@ -51,33 +50,9 @@ def parse_refine(value: Any, *, source: str, where: str, speed_tol: float,
         return start
     if not isinstance(value, dict):
         raise ConfigError(f"{source}: {where} = {value!r}: expected false, true or a mapping with "
-                          f"{', '.join(_KEYS)}")
+                          f"{', '.join(REFINE.keys)}")
     f = Fields(value, source, where)
-    f.check_keys(_KEYS)
-    out = {}
-    for key in ("rounds", "max_iter"):
-        if key in f:
-            out[key] = f.whole(key)
-    if "trust" in f:
-        t = f.number("trust", min=0.0)
-        if not 0.0 < t < 1.0:
-            raise f.error("trust", "expected a fraction in (0, 1), e.g. 0.2 for +-20 %", f.raw("trust"))
-        out["trust"] = t
-    if "trust_deg" in f:
-        d = f.number("trust_deg", min=0.0, max=30.0)
-        if d <= 0:
-            raise f.error("trust_deg", "expected degrees > 0, e.g. 3", f.raw("trust_deg"))
-        out["trust_deg"] = d
-    if "space" in f:
-        out["space"] = f.string("space", choices=("study", "all"))
-    if "speed_tol" in f:
-        out["speed_tol"] = f.number("speed_tol", min=0.0, max=speed_tol,
-                                    hint=f"within the library's speed_tol {speed_tol:g} m/s")
-    if "initial" in f:
-        out["initial"] = f.string("initial", choices=list(load_initial_states()))
-    if "max_time" in f:
-        t = f.number("max_time", min=0.0)
-        if t <= 0:
-            raise f.error("max_time", "expected seconds > 0", f.raw("max_time"))
-        out["max_time"] = t
-    return replace(start, **out)
+    REFINE.check(f)
+    override = {"speed_tol": {"hi": speed_tol, "hint": f"within the library's speed_tol {speed_tol:g} m/s"},
+                "initial": {"choices": tuple(load_initial_states())}}
+    return replace(start, **{key: REFINE.get(f, key, **override.get(key, {})) for key in REFINE.keys if key in f})

@@ -64,7 +64,6 @@ from __future__ import annotations
 
 import copy
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -72,16 +71,11 @@ from typing import Any
 from walktune.config import Fields, dump_yaml, load_initial_states, load_yaml, resolve_gains_path, write_text_atomic
 from walktune.errors import ConfigError
 from walktune.library.refine_settings import parse_refine
-from walktune.sim.run_length import MAX_DURATION
-from walktune.tuning.spec import load_study_spec
+from walktune.library.schema import LIBRARY, MODEL_ERROR_CHECK, PER_SPEED, PUSH_CHECK, STUDY_KEYS, VERIFY
 from walktune.plant.variant import Actuation
+from walktune.tuning.spec import StudySpec, study_spec_from_mapping
 
 __all__ = ["LibrarySpec", "ModelErrorCheck", "PushCheck", "load_library_spec", "speed_label"]
-
-_OWN_KEYS = ("speeds", "first_speed", "speed_tol", "trials_per_speed", "trials_from_entry", "max_trials", "work_dir",
-             "out_dir", "per_speed", "verify", "refine")
-_STUDY_KEYS = ("description", "base_gains", "actuation", "seed", "sampler", "space", "scenarios", "objectives",
-               "constraints", "robot")
 
 
 def speed_label(speed: float) -> str:
@@ -96,10 +90,10 @@ class PushCheck:
     of sim_duration s, recovered when periodic over the last window s
     (`walktune.stability.criteria.recovery`)."""
 
-    force: float = 200.0
-    duration: float = 0.2
-    sim_duration: float = 25.0
-    window: float = 10.0
+    force: float = PUSH_CHECK.default("force")
+    duration: float = PUSH_CHECK.default("duration")
+    sim_duration: float = PUSH_CHECK.default("sim_duration")
+    window: float = PUSH_CHECK.default("window")
 
 
 @dataclass(frozen=True)
@@ -108,12 +102,12 @@ class ModelErrorCheck:
     and A of eq. (15), runs of duration s from `initial`; passes with at
     least walked_min walking."""
 
-    draws: int = 100
-    sigma: float = 0.1
-    seed: int = 0
-    walked_min: int = 90
-    duration: float = 10.0
-    initial: str = "fig4"
+    draws: int = MODEL_ERROR_CHECK.default("draws")
+    sigma: float = MODEL_ERROR_CHECK.default("sigma")
+    seed: int = MODEL_ERROR_CHECK.default("seed")
+    walked_min: int = MODEL_ERROR_CHECK.default("walked_min")
+    duration: float = MODEL_ERROR_CHECK.default("duration")
+    initial: str = MODEL_ERROR_CHECK.default("initial")
 
 
 @dataclass(frozen=True)
@@ -140,6 +134,8 @@ class LibrarySpec:
     max_trials: int | None = None
     #: {speed: {"sampler": {...}, "trials": int, "candidates": int, "min_push_margin": N}} (per_speed:, validated)
     per_speed: dict[float, dict[str, Any]] = field(default_factory=dict, repr=False)
+    #: the keys of per_speed: as the file writes them (0.81, "0.81", ...), in the file's order
+    per_speed_labels: tuple[Any, ...] = field(default=(), repr=False)
     #: the refine: block (`walktune.library.refine_settings.RefineSettings`), None when off
     refine: Any = None
 
@@ -206,11 +202,9 @@ class LibrarySpec:
     def _override(self, speed: float) -> dict[str, Any]:
         return next((v for k, v in self.per_speed.items() if abs(k - speed) < 1e-9), {})
 
-    def study_file(self, speed: float, base_gains: str | os.PathLike, folder: str | os.PathLike | None = None,
-                   *, from_entry: bool = False) -> Path:
-        """Write (atomically) and return the study file of `speed`, started from
-        `base_gains` (a neighbour's verified entry when from_entry), in
-        `folder` (default WORK_DIR/studies)."""
+    def study_data(self, speed: float, base_gains: str | os.PathLike, *, from_entry: bool = False) -> dict[str, Any]:
+        """The study of `speed` in the study file's layout (module docstring),
+        started from `base_gains` (a neighbour's verified entry when from_entry)."""
         data = copy.deepcopy(self.template)
         constraints = dict(data.pop("constraints", None) or {})
         study = {"name": self.study_name(speed)}
@@ -222,6 +216,29 @@ class LibrarySpec:
         study["storage"] = self.storage
         constraints.update(copy.deepcopy(self._override(speed).get("constraints", {})))
         study["constraints"] = {"target_speed": {"value": float(speed), "tol": self.speed_tol}, **constraints}
+        return study
+
+    def study_spec(self, speed: float, base_gains: str | os.PathLike, *, from_entry: bool = False) -> StudySpec:
+        """The validated study of `speed` (`study_data`), without writing it:
+        errors name the library file (a per_speed constraint by its place in it)."""
+        data = self.study_data(speed, base_gains, from_entry=from_entry)
+        try:
+            return study_spec_from_mapping(data, source=self.source)
+        except ConfigError as exc:
+            text = str(exc)
+            key = next((k for k in self._override(speed).get("constraints", {})
+                        if text.startswith(f"{self.source}: constraints.{k}")), None)
+            if key is None:
+                raise
+            label = next(k for k in self.per_speed_labels if abs(float(k) - speed) < 1e-9)
+            raise ConfigError(text.replace(f"{self.source}: constraints.",
+                                           f"{self.source}: per_speed.{label}.constraints.", 1)) from None
+
+    def study_file(self, speed: float, base_gains: str | os.PathLike, folder: str | os.PathLike | None = None,
+                   *, from_entry: bool = False) -> Path:
+        """Write (atomically) and return the study file of `speed` (`study_data`) in
+        `folder` (default WORK_DIR/studies)."""
+        study = self.study_data(speed, base_gains, from_entry=from_entry)
         path = Path(folder if folder is not None else self.work_dir / "studies") / f"{speed_label(speed)}.yaml"
         text = (f"# Generated by `walktune library {self.source}` for {speed:.2f} m/s; do not edit.\n"
                 + dump_yaml(study))
@@ -231,20 +248,18 @@ class LibrarySpec:
 
 
 def _speeds(top: Fields) -> tuple[float, ...]:
-    speeds = top.numbers("speeds")
+    speeds = LIBRARY.get(top, "speeds")
     if not speeds:
         raise top.error("speeds", "empty; give target speeds in m/s, e.g. [0.7, 0.81, 0.9]")
-    for i, v in enumerate(speeds):
-        if not 0.05 <= v <= 3.0:
-            raise ConfigError(f"{top.source}: speeds.{i} = {v!r}: expected a speed in [0.05, 3] m/s")
     if len({round(v, 2) for v in speeds}) != len(speeds):
         raise top.error("speeds", "two speeds round to the same 0.01 m/s (entries are named v0.81, ...)", speeds)
     return speeds
 
 
-def _sub(fields: Fields, key: str) -> Fields:
-    """The sub-mapping `key` of `fields`, empty when absent."""
-    return fields.mapping(key) if key in fields else Fields({}, fields.source, fields.path(key))
+def _sub(fields: Fields, schema: Any, key: str) -> Fields:
+    """The sub-mapping `key` of `fields` (a field of `schema`), empty when absent."""
+    value = schema.get(fields, key)
+    return value if value is not None else Fields({}, fields.source, fields.path(key))
 
 
 def _gain_file(given: str, option: str, source: str) -> Path:
@@ -252,20 +267,14 @@ def _gain_file(given: str, option: str, source: str) -> Path:
     return resolve_gains_path(given, option=option, folder=Path(source).parent)
 
 
-_PER_SPEED_KEYS = ("sampler", "trials", "max_trials", "candidates", "min_push_margin", "constraints", "base_gains",
-                   "refine")
-
-
 def _per_speed(top: Fields, speeds: tuple[float, ...], speed_tol: float, refine: Any, *,
                trials: int) -> dict[float, dict[str, Any]]:
     """The validated per_speed: mapping {speed: {"sampler": {...}, "trials": int, ...}}
     (base_gains resolved against the library file's folder; constraints
-    checked again through the generated study, `load_library_spec`)."""
-    raw = top.raw("per_speed", None) or {}
-    if not isinstance(raw, dict):
-        raise top.error("per_speed", "expected a mapping {speed: {sampler: {...}, trials: N}}", raw)
-    out = {}
-    for key, value in raw.items():
+    checked again through the study of that speed, `load_library_spec`)."""
+    table = LIBRARY.get(top, "per_speed")
+    out: dict[float, dict[str, Any]] = {}
+    for key in table or ():
         name = f"per_speed.{key}"
         try:
             speed = float(key)
@@ -273,39 +282,34 @@ def _per_speed(top: Fields, speeds: tuple[float, ...], speed_tol: float, refine:
             speed = None
         if speed is None or not any(abs(speed - s) < 1e-9 for s in speeds):
             raise top.error(name, f"not one of speeds {list(speeds)}", key)
-        if not isinstance(value, dict) or not value:
-            raise top.error(name, f"expected a mapping with {':, '.join(_PER_SPEED_KEYS)}:", value)
-        unknown = sorted(set(value) - set(_PER_SPEED_KEYS))
-        if unknown:
-            raise top.error(f"{name}.{unknown[0]}", f"unknown key (expected {', '.join(_PER_SPEED_KEYS)})")
+        raw = table.raw(key)
+        if not isinstance(raw, dict) or not raw:
+            raise top.error(name, f"expected a mapping with {':, '.join(PER_SPEED.keys)}:", raw)
+        entry = table.mapping(key)
+        PER_SPEED.check(entry)
+        value = copy.deepcopy(raw)
+        for count in ("trials", "max_trials", "candidates", "min_push_margin", "sampler"):
+            PER_SPEED.get(entry, count)
         if "constraints" in value:
-            cons = value["constraints"]
-            if not isinstance(cons, dict) or not cons:
-                raise top.error(f"{name}.constraints", "expected a mapping {METRIC: {min: a}, ...}", cons)
+            cons = PER_SPEED.get(entry, "constraints")
+            if not cons.data:
+                raise entry.error("constraints", "expected a mapping {METRIC: {min: a}, ...}", cons.data)
             if "target_speed" in cons:
-                raise top.error(f"{name}.constraints.target_speed", "set by the library for each speed (use speed_tol:)")
-        value = copy.deepcopy(value)
+                raise cons.error("target_speed", "set by the library for each speed (use speed_tol:)")
         if "base_gains" in value:
-            given = value["base_gains"]
-            if not isinstance(given, str) or not given:
-                raise top.error(f"{name}.base_gains", "expected a gain file path", given)
-            resolved = os.fspath(_gain_file(given, f"{top.source}: {top.path(name)}.base_gains", top.source))
+            given = PER_SPEED.get(entry, "base_gains")
+            if not given:
+                raise entry.error("base_gains", "expected a gain file path", given)
+            resolved = os.fspath(_gain_file(given, f"{top.source}: {entry.path('base_gains')}", top.source))
             if not Path(resolved).is_file():
-                raise top.error(f"{name}.base_gains", f"file not found (looked for {resolved})", given)
+                raise entry.error("base_gains", f"file not found (looked for {resolved})", given)
             value["base_gains"] = resolved
-        if "sampler" in value and not isinstance(value["sampler"], dict):
-            raise top.error(f"{name}.sampler", "expected a mapping of sampler options", value["sampler"])
-        for count in ("trials", "max_trials", "candidates"):
-            Fields(value, top.source, top.path(name)).whole(count, default=None)
         if "max_trials" in value:  # the most this speed runs on to: not below the trials it starts with
             own = value.get("trials", trials)
             if value["max_trials"] < own:
                 what = f"{name}.trials" if "trials" in value else "trials_per_speed"
-                raise top.error(f"{name}.max_trials", f"below {what} ({own}): give at least {own}, or leave it"
-                                                      " out", value["max_trials"])
-        margin = value.get("min_push_margin", 0.0)
-        if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not 0 <= margin < 1e5:
-            raise top.error(f"{name}.min_push_margin", "expected a force in N, >= 0", margin)
+                raise entry.error("max_trials", f"below {what} ({own}): give at least {own}, or leave it"
+                                                " out", value["max_trials"])
         if "refine" in value:  # false: off at this speed; true or a mapping: over the file's refine:
             value["refine"] = parse_refine(value["refine"], source=top.source, where=f"{name}.refine",
                                            speed_tol=speed_tol, base=refine)
@@ -316,85 +320,64 @@ def _per_speed(top: Fields, speeds: tuple[float, ...], speed_tol: float, refine:
 def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
     """Read and validate a speed-library file (module docstring): a one-line
     ConfigError naming the file and field for any bad key or value. The
-    first speed's study is built and validated at once (with base_gains)."""
+    first speed's study (and every per_speed one) is built and validated at
+    once (with base_gains), without writing it."""
     source = os.fspath(path)
     raw = load_yaml(path)
     top = Fields(raw, source)
-    top.check_keys(("name",) + _OWN_KEYS + _STUDY_KEYS,
-                   required=("name", "speeds", "trials_per_speed", "base_gains", "space", "scenarios", "objectives"))
+    LIBRARY.check(top)
     if raw.get("robot") is not None:
         raise top.error("robot", "not in a library file yet: the library's push, model-error and stability checks"
                                  " do not run on a robot profile; tune one speed with a study file's robot:",
                         raw["robot"])
-    name = top.string("name")
+    name = LIBRARY.get(top, "name")
     speeds = _speeds(top)
-    first = top.number("first_speed", default=speeds[0])
+    first = LIBRARY.get(top, "first_speed", default=speeds[0])
     if first not in speeds:
         raise top.error("first_speed", f"must be one of speeds {list(speeds)}", first)
-    tol = top.number("speed_tol", default=0.03, min=0.0)
-    trials = top.whole("trials_per_speed")
-    from_entry = top.whole("trials_from_entry", default=trials)
-    max_trials = top.whole("max_trials", default=None)
+    tol = LIBRARY.get(top, "speed_tol")
+    trials = LIBRARY.get(top, "trials_per_speed")
+    from_entry = LIBRARY.get(top, "trials_from_entry", default=trials)
+    max_trials = LIBRARY.get(top, "max_trials")
     if max_trials is not None and max_trials < trials:
         raise top.error("max_trials", f"below trials_per_speed ({trials}): max_trials is the most COMPLETE trials"
                                       f" a speed's study runs on to; give at least {trials}, or leave it out",
                         max_trials)
-    cons = raw.get("constraints") or {}
-    if not isinstance(cons, dict):
-        raise top.error("constraints", "expected a mapping", cons)
-    if "target_speed" in cons:
+    cons = LIBRARY.get(top, "constraints")
+    if cons is not None and "target_speed" in cons:
         raise top.error("constraints.target_speed", "set by the library for each speed (use speed_tol:)")
-    template = {k: copy.deepcopy(raw[k]) for k in _STUDY_KEYS if k in raw}
-    base = Path(top.string("base_gains"))
+    template = {k: copy.deepcopy(raw[k]) for k in STUDY_KEYS if k in raw}
+    base = Path(LIBRARY.get(top, "base_gains"))
     template["base_gains"] = os.fspath(_gain_file(os.fspath(base), f"{source}: base_gains", source))
     if not Path(template["base_gains"]).is_file():
         raise top.error("base_gains", f"file not found (looked for {template['base_gains']})", str(base))
-    out = Path(top.string("out_dir", default="../configs/gains/speeds"))
+    out = Path(LIBRARY.get(top, "out_dir"))
     out_dir = out if out.is_absolute() else Path(os.path.normpath(Path(source).parent / out))
-    verify = _sub(top, "verify")
-    verify.check_keys(("candidates", "pushes", "model_error"))
-    candidates = verify.whole("candidates", default=3)
-    pf = _sub(verify, "pushes")
-    pf.check_keys(("force", "duration", "sim_duration", "window"))
-    pushes = PushCheck(pf.number("force", default=200.0, min=0.0), pf.number("duration", default=0.2, min=1e-3),
-                       pf.number("sim_duration", default=25.0, min=6.0, max=MAX_DURATION), pf.number("window", default=10.0, min=1.0))
+    verify = _sub(top, LIBRARY, "verify")
+    candidates = VERIFY.read(verify)["candidates"]
+    pf = _sub(verify, VERIFY, "pushes")
+    pushes = PushCheck(**PUSH_CHECK.read(pf))
     if pushes.window > pushes.sim_duration - 5.8 - pushes.duration:
         raise pf.error("window", f"must end after the last push (at most {pushes.sim_duration - 6.0:g} s)",
                        pushes.window)
-    mf = _sub(verify, "model_error")
-    mf.check_keys(("draws", "sigma", "seed", "walked_min", "duration", "initial"))
-    draws, walked_min, seed = (mf.whole(key, min=0, default=d) for key, d in
-                               (("draws", 100), ("walked_min", 90), ("seed", 0)))
-    if not 1 <= walked_min <= draws:
-        raise mf.error("walked_min", f"must be in [1, draws = {draws}]", walked_min)
-
-    model_error = ModelErrorCheck(draws, mf.number("sigma", default=0.1, min=0.0), seed, walked_min,
-                                  mf.number("duration", default=10.0, min=1.0, max=MAX_DURATION),
-                                  mf.string("initial", default="fig4", choices=list(load_initial_states())))
+    mf = _sub(verify, VERIFY, "model_error")
+    MODEL_ERROR_CHECK.check(mf)
+    checks = {key: MODEL_ERROR_CHECK.get(mf, key) for key in MODEL_ERROR_CHECK.keys if key != "initial"}
+    if not 1 <= checks["walked_min"] <= checks["draws"]:
+        raise mf.error("walked_min", f"must be in [1, draws = {checks['draws']}]", checks["walked_min"])
+    model_error = ModelErrorCheck(**checks, initial=MODEL_ERROR_CHECK.get(mf, "initial",
+                                                                          choices=tuple(load_initial_states())))
     order = tuple(sorted(speeds, key=lambda v: (abs(v - first), v)))
-    refine = parse_refine(top.raw("refine", None), source=source, where="refine", speed_tol=tol)
+    refine = parse_refine(LIBRARY.get(top, "refine"), source=source, where="refine", speed_tol=tol)
+    per_speed = _per_speed(top, speeds, tol, refine, trials=trials)
     spec = LibrarySpec(name=name, source=source, template=template, speeds=order, first_speed=first,
-                       speed_tol=tol, trials_per_speed=trials,
-                       work_dir=Path(top.string("work_dir", default=os.path.join("results", "library"))),
+                       speed_tol=tol, trials_per_speed=trials, work_dir=Path(LIBRARY.get(top, "work_dir")),
                        out_dir=out_dir, candidates=candidates, pushes=pushes, model_error=model_error,
-                       trials_from_entry=from_entry, max_trials=max_trials,
-                       per_speed=_per_speed(top, speeds, tol, refine, trials=trials),
-                       refine=refine)
-
-    with tempfile.TemporaryDirectory() as tmp:  # validate the template without writing into work_dir
-        studies = {}
-        for speed in dict.fromkeys((first, *spec.per_speed)):  # the first speed's study and every per_speed one
-            generated = spec.study_file(speed, spec.base_gains_of(speed) or template["base_gains"], folder=tmp)
-            try:
-                studies[speed] = load_study_spec(generated)
-            except ConfigError as exc:  # name the library file, not the generated one
-                text = str(exc)
-                key = next((k for k in spec._override(speed).get("constraints", {})
-                            if text.startswith(f"{generated}: constraints.{k}")), None)
-                if key is not None:  # a per_speed constraint: name its place in the library file
-                    label = next(k for k in (top.raw("per_speed") or {}) if abs(float(k) - speed) < 1e-9)
-                    text = text.replace(f"{generated}: constraints.", f"{generated}: per_speed.{label}.constraints.", 1)
-                raise ConfigError(text.replace(os.fspath(generated), source)) from None
+                       trials_from_entry=from_entry, max_trials=max_trials, per_speed=per_speed,
+                       per_speed_labels=tuple(raw.get("per_speed") or ()), refine=refine)
+    # the first speed's study and every per_speed one, validated as `walktune tune` would
+    studies = {speed: spec.study_spec(speed, spec.base_gains_of(speed) or template["base_gains"])
+               for speed in dict.fromkeys((first, *spec.per_speed))}
     study = studies[first]
     if study.multi_objective or study.objectives[0].metric != "cot" or study.directions[0] != "minimize":
         raise top.error("objectives", "the library minimizes cot (cot_positive): give [{minimize: cot}]")

@@ -61,9 +61,8 @@ study's identity; a study without them keeps its former identity.
 """
 from __future__ import annotations
 
-import difflib
+import dataclasses
 import json
-import logging
 import os
 import re
 from collections.abc import Mapping
@@ -72,17 +71,25 @@ from pathlib import Path
 from typing import Any
 
 from walktune.config import Fields, load_initial_states, load_yaml, resolve_gains_path
+from walktune.config.schema import Kind
 from walktune.controller.gains import Gains
 from walktune.errors import ConfigError
-from walktune.sim.result import Push
-from walktune.sim.run_length import MAX_DURATION
 from walktune.plant.variant import Actuation
-from walktune.tuning.evaluate import SCORE_NAMES, STABILITY_SCORES, Evaluation, Scenario
+from walktune.robot import load_robot
+from walktune.tuning.evaluate import STABILITY_SCORES, Scenario
 from walktune.tuning.sampler_options import SAMPLER_OPTIONS, check_sampler_options
 from walktune.tuning.samplers import make_sampler
 from walktune.tuning.space import SearchSpace, load_space
-
-_ACTUATIONS = tuple(a.value for a in Actuation)
+from walktune.tuning.study_goals import (
+    Constraint,
+    Objective,
+    family_bounds,
+    read_constraints,
+    read_objectives,
+    screen_kwargs,
+)
+from walktune.tuning.study_scenarios import read_scenarios
+from walktune.tuning.study_schema import SAMPLERS, STUDY
 
 __all__ = [
     "SAMPLERS",
@@ -93,64 +100,16 @@ __all__ = [
     "family_bounds",
     "load_study_spec",
     "screen_kwargs",
+    "study_spec_from_mapping",
 ]
 
-#: Sampler names of a study file.
-SAMPLERS = ("tpe", "nsga2", "cmaes", "random", "pycma")
 #: Samplers that handle a single objective only.
 SINGLE_OBJECTIVE_SAMPLERS = ("cmaes", "pycma")
 #: Options of the pycma sampler: sigma0 (initial step in the unit box), popsize.
 PYCMA_OPTIONS = tuple(SAMPLER_OPTIONS["pycma"])
-
-_TOP_KEYS = (
-    "name", "description", "base_gains", "actuation", "seed", "n_trials", "sampler", "storage",
-    "space", "scenarios", "objectives", "constraints", "robot",
-)
 #: The top-level keys of a study file (an optimize --space file may be one).
-STUDY_KEYS = _TOP_KEYS
-_SCENARIO_KEYS = ("name", "initial", "duration", "slope", "pushes", "actuation", "terrain", "family")
-_PUSH_KEYS = ("at", "duration", "force")
-_ALIASES = {"survival": "survival_time", "stability": "stride_spread"}
-#: Former metric names: still read, with a deprecation message.
-_DEPRECATED = {"stability": "stride_spread"}
-log = logging.getLogger(__name__)
+STUDY_KEYS = STUDY.keys
 _NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
-
-
-@dataclass(frozen=True)
-class Objective:
-    """One objective: metric (an Evaluation score name), direction
-    ('minimize' or 'maximize')."""
-
-    metric: str
-    direction: str
-    written: str = ""
-
-    def value(self, evaluation: Evaluation) -> float:
-        return float(getattr(evaluation, self.metric))
-
-
-@dataclass(frozen=True)
-class Constraint:
-    """One constraint, feasible when `value(evaluation) <= 0`.
-
-    name: the key under which Optuna stores it ('target_speed',
-    'survival_time.min', ...); metric: the Evaluation score it reads;
-    kind: 'min' (bound - metric) or 'max' (metric - bound; target_speed is
-    speed_error with max = tol); bound: the number.
-    """
-
-    name: str
-    metric: str
-    kind: str
-    bound: float
-    written: str = ""
-    #: model_error's screen options as written (module docstring), else empty
-    options: Mapping[str, Any] = field(default_factory=dict)
-
-    def value(self, evaluation: Evaluation) -> float:
-        x = float(getattr(evaluation, self.metric))
-        return self.bound - x if self.kind == "min" else x - self.bound
 
 
 @dataclass(frozen=True)
@@ -235,213 +194,6 @@ class StudySpec:
         return json.loads(json.dumps(identity))  # as stored: string keys, lists
 
 
-def _integer(fields: Fields, key: str, default: Any, minimum: int) -> int:
-    value = fields.raw(key, default)
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise fields.error(key, "expected a whole number", value)
-    if value < minimum:
-        raise fields.error(key, f"must be >= {minimum}", value)
-    return value
-
-
-def _scenarios(top: Fields, initial_names: list[str]) -> tuple[Scenario, ...]:
-    items = top.sequence("scenarios")
-    if not items:
-        raise top.error("scenarios", "empty; give at least one scenario, e.g. [{initial: fig4, duration: 8}]")
-    out = []
-    names: set[str] = set()
-    for i, item in enumerate(items):
-        sc = Fields(item, top.source, top.path("scenarios") + f".{i}")
-        sc.check_keys(_SCENARIO_KEYS, required=("initial",))
-        initial = sc.string("initial", choices=initial_names)
-        duration = sc.number("duration", default=10.0, max=MAX_DURATION,
-                             hint="the longest simulated run, `walktune.sim.run_length`")
-        if not duration > 0:
-            raise sc.error("duration", "must be > 0 s", duration)
-        slope = sc.number("slope", default=0.0, min=-30.0, max=30.0)
-        pushes = []
-        for j, p in enumerate(sc.sequence("pushes", default=[])):
-            pf = Fields(p, top.source, sc.path("pushes") + f".{j}")
-            pf.check_keys(_PUSH_KEYS, required=_PUSH_KEYS)
-            at = pf.number("at", min=0.0)
-            if at >= duration:
-                raise pf.error("at", f"must be before the end of the scenario ({duration:g} s)", at)
-            dt = pf.number("duration")
-            if not dt > 0:
-                raise pf.error("duration", "must be > 0 s", dt)
-            pushes.append(Push(t_start=at, duration=dt, fx=pf.number("force")))
-        mode = sc.string("actuation", default=None, choices=_ACTUATIONS)
-        terrain = sc.string("terrain", default="")
-        if terrain:
-            from walktune.ground import parse_terrain
-
-            try:
-                parse_terrain(terrain)
-            except ValueError as exc:
-                raise sc.error("terrain", str(exc).split(": ", 1)[-1], terrain) from None
-            if slope:
-                raise sc.error("terrain", f"give the slope as the terrain slope:DEG, not beside slope: {slope:g}",
-                               terrain)
-        family = _family(sc) if "family" in sc else None
-        if family is not None and slope:
-            raise sc.error("slope", "a scenario with a family walks on the family's terrain: give the family a"
-                                    " terrain (slope:DEG) instead", slope)
-        scenario = Scenario(initial, duration, slope, tuple(pushes), mode, name=sc.string("name", default=""),
-                            terrain=terrain, family=family)
-        if scenario.name in names:
-            raise sc.error("name", "another scenario has this name; give one a `name:`", scenario.name)
-        names.add(scenario.name)
-        out.append(scenario)
-    return tuple(out)
-
-
-def _family(sc: Fields) -> Any:
-    """The validated family of a scenario (`walktune.tuning.family`)."""
-    from walktune.robustness.episodes import episode_problem
-    from walktune.tuning.family import FAMILY_KEYS, Family
-
-    ff = sc.mapping("family")
-    ff.check_keys(FAMILY_KEYS, required=("episodes", "max_steps"))
-    terrain = ff.string("terrain", default="flat")
-    robot = ff.string("robot", default=None)
-    problem = episode_problem(terrain=terrain, robot=robot)
-    if problem is not None:
-        key = "terrain" if problem.startswith("terrain") else "robot"
-        raise ff.error(key, problem.split(": ", 1)[1], terrain if key == "terrain" else robot)
-    push: dict[str, Any] = {}
-    if "push" in ff:
-        pf = ff.mapping("push")
-        pf.check_keys(("force", "duration", "window"), required=("force", "window"))
-        window = pf.numbers("window", 2, min=0.0)
-        if window[1] < window[0]:
-            raise pf.error("window", "expected [earliest, latest] start, s, earliest <= latest", list(window))
-        duration = pf.number("duration", default=0.2)
-        if not duration > 0:
-            raise pf.error("duration", "must be > 0 s", duration)
-        push = {"push_force": pf.number("force"), "push_duration": duration, "push_window": window}
-    early = ff.raw("early_stop", False)
-    if not isinstance(early, bool):
-        raise ff.error("early_stop", "expected true or false", early)
-    return Family(episodes=ff.whole("episodes", min=1), max_steps=ff.whole("max_steps", min=1),
-                  seed=ff.whole("seed", min=0, default=0), terrain=terrain, robot=robot,
-                  model_error=ff.number("model_error", default=0.0, min=0.0, max=1.0), early_stop=early, **push)
-
-
-def _metric(fields: Fields, key: Any, value: Any, *, also: tuple[str, ...] = ()) -> str:
-    """The score that `value` (a metric name, or a deprecated alias) names;
-    `also`: other names valid at this place, listed in the error (a
-    constraint may also be target_speed)."""
-    if not isinstance(value, str) or _ALIASES.get(value, value) not in SCORE_NAMES:
-        names = also + SCORE_NAMES
-        close = difflib.get_close_matches(str(value), names, n=1)
-        hint = f"; did you mean {close[0]}?" if close else ""
-        raise fields.error(key, f"unknown metric (one of {', '.join(names)}){hint}", value)
-    if value in _DEPRECATED:
-        log.warning("%s: %s: metric %r is deprecated, it is now called %r (the same quantity); rename it in"
-                    " the file (a study stored under the old name still resumes)", fields.source,
-                    fields.path(key), value, _DEPRECATED[value])
-    return _ALIASES.get(value, value)
-
-
-def _objectives(top: Fields) -> tuple[Objective, ...]:
-    raw = top.raw("objectives")
-    items = [raw] if isinstance(raw, Mapping) else raw
-    if not isinstance(items, list) or not items:
-        raise top.error("objectives", "expected a list like [{minimize: cot}, {maximize: survival_time}]", raw)
-    out = []
-    for i, item in enumerate(items):
-        of = Fields(item, top.source, "objectives" if isinstance(raw, Mapping) else f"objectives.{i}")
-        of.check_keys(("minimize", "maximize"))
-        if len(of.data) != 1:
-            raise ConfigError(f"{top.source}: {of.where}: give exactly one of minimize: METRIC or maximize: METRIC")
-        (direction, metric), = of.data.items()
-        out.append(Objective(_metric(of, direction, metric), direction, metric if metric in _DEPRECATED else ""))
-    if len({o.metric for o in out}) != len(out):
-        raise top.error("objectives", "a metric is listed twice")
-    return tuple(out)
-
-
-def _constraints(top: Fields) -> tuple[tuple[Constraint, ...], float | None]:
-    if "constraints" not in top or top.raw("constraints") is None:
-        return (), None
-    cf = top.mapping("constraints")
-    out: list[Constraint] = []
-    target = None
-    for key in cf:
-        entry = cf.mapping(key)
-        if key == "target_speed":
-            entry.check_keys(("value", "tol"), required=("value", "tol"))
-            target = entry.number("value", min=0.0)
-            tol = entry.number("tol", min=0.0)
-            out.append(Constraint("target_speed", "speed_error", "max", tol))
-            continue
-        metric = _metric(cf, key, key, also=("target_speed",))
-        written = key if key in _DEPRECATED else ""
-        entry.check_keys(("min", "max") + (_SCREEN_KEYS if metric == "model_error" else ()))
-        if not set(entry.data) & {"min", "max"}:
-            raise cf.error(key, "give min: and/or max:")
-        options = _screen_options(entry) if metric == "model_error" else {}
-        for kind in ("min", "max"):
-            if kind in entry:
-                # a deprecated spelling keeps its stored name, so that old studies resume
-                out.append(Constraint(f"{written or metric}.{kind}", metric, kind, entry.number(kind), written,
-                                      options))
-    return tuple(out), target
-
-
-def screen_kwargs(constraints: list[Mapping[str, Any]]) -> dict[str, Any]:
-    """Keyword options of `model_error_score` from constraints as a study's
-    identity stores them ({name, metric, kind, bound[, options]}): draws,
-    seed, duration, sigma of the model_error constraint's options, and
-    stop_below (its min bound) when early_stop; {} when it has none."""
-    for c in constraints:
-        if c.get("metric") == "model_error" and c.get("options"):
-            out = {k: v for k, v in c["options"].items() if k != "early_stop"}
-            if c["options"].get("early_stop"):
-                out["stop_below"] = next(float(x["bound"]) for x in constraints
-                                         if x.get("metric") == "model_error" and x.get("kind") == "min")
-            return out
-    return {}
-
-
-def family_bounds(constraints: list[Mapping[str, Any]]) -> dict[str, Any]:
-    """Keyword options of `walktune.tuning.family.family_scores` from
-    constraints as a study's identity stores them: fall_rate_max (a
-    fall_rate max:) and steps_walked_min (a steps_walked min:), the bounds a
-    family's early stop looks at; {} when none."""
-    out: dict[str, Any] = {}
-    for c in constraints:
-        if c.get("metric") == "fall_rate" and c.get("kind") == "max":
-            out["fall_rate_max"] = float(c["bound"])
-        if c.get("metric") == "steps_walked" and c.get("kind") == "min":
-            out["steps_walked_min"] = float(c["bound"])
-    return out
-
-
-#: The screen options of the model_error constraint (module docstring).
-_SCREEN_KEYS = ("draws", "seed", "duration", "sigma", "early_stop")
-
-
-def _screen_options(entry: Fields) -> dict[str, Any]:
-    """The validated screen options of a model_error constraint (as written, typed)."""
-    out: dict[str, Any] = {}
-    for key, minimum in (("draws", 1), ("seed", 0)):
-        if key in entry:
-            out[key] = _integer(entry, key, None, minimum)
-    if "duration" in entry:
-        out["duration"] = entry.number("duration", min=1e-3, max=MAX_DURATION)
-    if "sigma" in entry:
-        out["sigma"] = entry.number("sigma", min=0.0)
-    if "early_stop" in entry:
-        value = entry.raw("early_stop")
-        if not isinstance(value, bool):
-            raise entry.error("early_stop", "expected true or false", value)
-        if value and "min" not in entry:
-            raise entry.error("early_stop", "needs min: (the bound the draws stop at)", value)
-        out["early_stop"] = value
-    return out
-
-
 def _sampler(top: Fields, n_objectives: int) -> tuple[str, dict[str, Any]]:
     """(sampler name, its options) of `sampler: NAME` or `sampler: {name: NAME, OPTION: VALUE}`."""
     if isinstance(top.raw("sampler", "tpe"), Mapping):
@@ -449,7 +201,7 @@ def _sampler(top: Fields, n_objectives: int) -> tuple[str, dict[str, Any]]:
         name = sf.string("name", choices=SAMPLERS)
         options = {k: v for k, v in sf.data.items() if k != "name"}
     else:
-        name, options = top.string("sampler", default="tpe", choices=SAMPLERS), {}
+        name, options = STUDY.get(top, "sampler", kind=Kind.TEXT, choices=SAMPLERS), {}
     if name in SINGLE_OBJECTIVE_SAMPLERS and n_objectives > 1:
         raise ConfigError(
             f"{top.source}: sampler = {name!r}: handles one objective only, the study has {n_objectives};"
@@ -459,15 +211,13 @@ def _sampler(top: Fields, n_objectives: int) -> tuple[str, dict[str, Any]]:
     return name, check_sampler_options(name, options, source=top.source)
 
 
-def _robot(top: Fields, actuation: str, scenarios: tuple[Scenario, ...]) -> Any:
-    """The study's `robot:` profile (a packaged name or a YAML file relative to the study's folder), checked
+def _robot(top: Fields, folder: Path, actuation: str, scenarios: tuple[Scenario, ...]) -> Any:
+    """The study's `robot:` profile (a packaged name or a YAML file relative to `folder`, the study's), checked
     for every actuation its scenarios run under; None when absent or the paper's world."""
-    if top.raw("robot", None) is None:
+    raw = STUDY.get(top, "robot")
+    if raw is None:
         return None
-    from walktune.robot import load_robot
-
-    raw = top.string("robot")
-    path = Path(top.source).parent / raw
+    path = folder / raw
     try:
         robot = load_robot(path if raw.endswith((".yaml", ".yml")) and path.is_file() else raw)
         for mode in {actuation} | {s.actuation for s in scenarios if s.actuation}:
@@ -483,17 +233,26 @@ def load_study_spec(path: str | os.PathLike) -> StudySpec:
     Raises a one-line ConfigError naming the file and the field for any bad
     key, value, gain name, bound, sampler or missing file.
     """
-    source = os.fspath(path)
-    top = Fields(load_yaml(path), source)
-    top.check_keys(_TOP_KEYS, required=("name", "base_gains", "n_trials", "space", "scenarios", "objectives"))
-    name = top.string("name")
+    return study_spec_from_mapping(load_yaml(path), source=os.fspath(path))
+
+
+def study_spec_from_mapping(data: Mapping[str, Any], *, source: str,
+                            folder: str | os.PathLike | None = None) -> StudySpec:
+    """Validate a study held as a mapping in the study file's layout (module
+    docstring), as `load_study_spec` does a file's: errors name `source`;
+    relative base_gains and robot files are read from `folder` (default:
+    the folder of `source`)."""
+    top = Fields(data, source)
+    here = Path(source).parent if folder is None else Path(folder)
+    STUDY.check(top)
+    name = STUDY.get(top, "name")
     if not _NAME_RE.match(name):
         raise top.error("name", "use letters, digits, '_', '-' and '.' only", name)
-    actuation = Actuation(top.string("actuation", default=Actuation.JOINTS.value, choices=_ACTUATIONS))
+    actuation = Actuation(STUDY.get(top, "actuation"))
 
-    base_raw = top.string("base_gains")
+    base_raw = STUDY.get(top, "base_gains")
     try:  # a file (relative to the study file's folder) or a packaged set by name (table2)
-        base_path = resolve_gains_path(base_raw, option="base_gains", folder=Path(source).parent)
+        base_path = resolve_gains_path(base_raw, option="base_gains", folder=here)
     except ConfigError as exc:
         raise ConfigError(f"{source}: {exc}") from None
     if not base_path.is_file():
@@ -501,22 +260,17 @@ def load_study_spec(path: str | os.PathLike) -> StudySpec:
                                       " are read from the study file's folder)", base_raw)
     base = Gains.from_yaml(base_path)
 
-    space = load_space(top.mapping("space"), base)
+    space = load_space(STUDY.get(top, "space"), base)
     base.with_values(space.from_unit([0.5] * space.dimension), source=f"{source}: space")
-    scenarios = _scenarios(top, list(load_initial_states()))
-    robot = _robot(top, actuation, scenarios)
+    scenarios = read_scenarios(top, list(load_initial_states()))
+    robot = _robot(top, here, actuation, scenarios)
     if robot is not None:
-        import dataclasses
-
         scenarios = tuple(dataclasses.replace(s, robot=robot) for s in scenarios)
-    objectives = _objectives(top)
-    constraints, target = _constraints(top)
+    objectives = read_objectives(top)
+    constraints, target = read_constraints(top)
     if any(o.metric == "speed_error" for o in objectives) and target is None:
         raise top.error("objectives", "speed_error needs constraints.target_speed: {value: V, tol: T}")
     sampler, options = _sampler(top, len(objectives))
-    storage = top.raw("storage", None)
-    if storage is not None and not isinstance(storage, str):
-        raise top.error("storage", "expected a URL (sqlite:///FILE.db) or a path ending in .log", storage)
     spec = StudySpec(
         name=name,
         source=source,
@@ -529,11 +283,11 @@ def load_study_spec(path: str | os.PathLike) -> StudySpec:
         target_speed=target,
         sampler=sampler,
         sampler_options=options,
-        n_trials=_integer(top, "n_trials", None, 1),
-        seed=_integer(top, "seed", 0, 0),
-        storage=storage,
+        n_trials=STUDY.get(top, "n_trials"),
+        seed=STUDY.get(top, "seed"),
+        storage=STUDY.get(top, "storage"),
         actuation=actuation,
-        description=top.string("description", default=""),
+        description=STUDY.get(top, "description"),
         robot=robot,
     )
     family_named = {o.metric for o in objectives} | {c.metric for c in constraints}
