@@ -32,15 +32,11 @@ from typing import Any, cast
 
 import numpy as np
 
-from walktune.config import NONNEGATIVE_HINT, Fields, dump_yaml, load_yaml, show_value, write_text_atomic
+from walktune.config import Fields, dump_yaml, load_yaml, show_value, write_text_atomic
+from walktune.config.schema import Schema
+from walktune.controller.gain_file_schema import ANGLE_HINT, GAIN_FILE, LEG_TABLE, STATE_ROW
 from walktune.controller.gain_layout import LEG_KEYS, LEG_STATES, LEGS
-from walktune.controller.leg_gains import (
-    ANGLE_LIMIT_DEG,
-    FIELD_OF,
-    LegStateGains,
-    angle_range_problem,
-    unset_thigh_problem,
-)
+from walktune.controller.leg_gains import FIELD_OF, LegStateGains, angle_range_problem, unset_thigh_problem
 from walktune.errors import ConfigError
 
 __all__ = [
@@ -55,22 +51,17 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
-_ROW_KEYS = ("k_d1", "k_d2", "k_d3", "k_d4", "b_d1", "b_d2", "b_d3", "b_d4", "th_l", "th_a")
-_TOP_KEYS = ("name", "description", "th_b", "states", "right", "left", "provenance")
 _YAML_HEADER = (
     "# walktune gain set, laid out like Tables II/III of Braun & Goldfarb (2009):\n"
     "# k_d* in N m/rad, b_d* in N m s/rad, angles (th_b, th_l, th_a) in degrees from the +x axis.\n"
 )
-#: The hint of an angle beyond ANGLE_LIMIT_DEG.
-ANGLE_HINT = "angles are in degrees"
 
-
-def _angle(fields: Fields, key: str, column: str, allow_none: bool = False) -> float | None:
-    """An angle entry in degrees: an error beyond ANGLE_LIMIT_DEG, a warning
-    outside its physically meaningful range."""
-    value = fields.number(key, min=-ANGLE_LIMIT_DEG, max=ANGLE_LIMIT_DEG, hint=ANGLE_HINT, allow_none=allow_none)
+def _angle(schema: Schema, fields: Fields, key: str) -> float | None:
+    """An angle entry in degrees (a row of `schema`): an error beyond
+    ANGLE_LIMIT_DEG, a warning outside its physically meaningful range."""
+    value: float | None = schema.get(fields, key)
     if value is not None:
-        problem = angle_range_problem(column, value)
+        problem = angle_range_problem(key, value)
         if problem:
             log.warning("%s: %s = %s: %s", fields.source, fields.path(key), show_value(fields.raw(key)), problem)
     return value
@@ -83,13 +74,10 @@ def _leg_rows(table: Fields, torso: dict[str, tuple[str, float]]) -> list[LegSta
     legs = []
     for s in LEG_STATES:
         row = rows[s]
-        row.check_keys(_ROW_KEYS, required=_ROW_KEYS)
+        STATE_ROW.check(row)
         values: dict[str, Any] = {}   # floats; th_l may be None (unset)
-        for key in _ROW_KEYS:
-            if key in ("th_l", "th_a"):
-                values[key] = _angle(row, key, key, allow_none=(key == "th_l"))
-            else:
-                values[key] = row.number(key, min=0.0, hint=NONNEGATIVE_HINT)
+        for key in STATE_ROW.keys:
+            values[key] = _angle(STATE_ROW, row, key) if key in ("th_l", "th_a") else STATE_ROW.get(row, key)
         for key in ("k_d1", "b_d1"):
             first = torso.setdefault(key, (row.path(key), values[key]))
             if values[key] != first[1]:
@@ -117,9 +105,8 @@ def gain_fields_from_dict(d: Mapping[str, Any], *, source: str = "<dict>") -> di
     Errors are one-line ConfigErrors naming `source` and the field.
     """
     top = Fields(d, source)
-    top.check_keys(_TOP_KEYS, required=("th_b",))
-    if "provenance" in top:
-        top.mapping("provenance")
+    GAIN_FILE.check(top)
+    GAIN_FILE.get(top, "provenance")
     per_leg = "right" in top or "left" in top
     if per_leg and "states" in top:
         raise top.error("states", "give either states: (one table for both legs) or right: and left:, not both")
@@ -130,13 +117,13 @@ def gain_fields_from_dict(d: Mapping[str, Any], *, source: str = "<dict>") -> di
                 raise top.error(side, f"missing; a file that gives {other}: must give {side}: too")
         tables = {}
         for side in LEGS:
-            leg = top.mapping(side)
-            leg.check_keys(("states",), required=("states",))
-            tables[side] = leg.mapping("states")
+            leg = GAIN_FILE.get(top, side)
+            LEG_TABLE.check(leg)
+            tables[side] = LEG_TABLE.get(leg, "states")
     else:
         if "states" not in top:
             raise top.error("states", "missing (required): the table of leg states 1-4")
-        tables = {"right": top.mapping("states")}  # both legs
+        tables = {"right": GAIN_FILE.get(top, "states")}  # both legs
 
     torso: dict[str, tuple[str, float]] = {}
     legs = {side: _leg_rows(table, torso) for side, table in tables.items()}
@@ -144,11 +131,11 @@ def gain_fields_from_dict(d: Mapping[str, Any], *, source: str = "<dict>") -> di
     return dict(
         k_torso=torso["k_d1"][1],
         b_torso=torso["b_d1"][1],
-        th_b=math.radians(cast(float, _angle(top, "th_b", "th_b"))),   # required: never None
+        th_b=math.radians(cast(float, _angle(GAIN_FILE, top, "th_b"))),   # required: never None
         right=tuple(legs["right"]),
         left=tuple(legs["left"]),
-        name=top.string("name", default=""),
-        description=top.string("description", default=""),
+        name=GAIN_FILE.get(top, "name"),
+        description=GAIN_FILE.get(top, "description"),
     )
 
 

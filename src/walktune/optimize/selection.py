@@ -8,6 +8,10 @@ that are 0 in Table II stay fixed (no scale to bound them by; state 3's knee
 spring k_d3@3 and state 4's hip terms). Where the start gain set lies
 outside these bounds, the bound is widened to the start value.
 
+The --space file's schema is SPACE_FILE: a study file's top level
+(`walktune.tuning.study_schema.STUDY`) in which only `space:` is required;
+its entries are `walktune.tuning.space`'s GAIN_ENTRY and ANGLE_ENTRY.
+
 Flat names and units as in `Gains.get`: N m/rad, N m s/rad, DEGREES.
 Inside the optimiser each gain is a scaled variable z = value / scale
 (scale = |start|, in SI and radians; angles: scale 1, in radians).
@@ -15,19 +19,24 @@ Inside the optimiser each gain is a scaled variable z = value / scale
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from walktune.config import Fields, load_yaml
+from walktune.config.schema import Schema
 from walktune.controller.gain_layout import LEG_KEYS
 from walktune.controller.gain_names import is_angle
 from walktune.controller.gains import Gains
 from walktune.errors import ConfigError
 from walktune.tuning.space import load_space
-from walktune.tuning.spec import STUDY_KEYS
+from walktune.tuning.study_schema import STUDY
 
-__all__ = ["GainSelection", "load_selection", "select_all", "select_space"]
+__all__ = ["SPACE_FILE", "GainSelection", "load_selection", "select_all", "select_space"]
+
+#: The top level of a `walktune optimize --space FILE` file: a study file, or a file with only `space:`.
+SPACE_FILE = Schema("optimize --space file", tuple(
+    f if f.key == "space" else replace(f, default=None if f.required else f.default) for f in STUDY.fields))
 
 ALL_FACTOR = (0.25, 4.0)
 ALL_ANGLE_DEG = 15.0
@@ -142,8 +151,8 @@ def load_selection(*, spec: str, start: Gains, reference: Gains) -> GainSelectio
     data = load_yaml(spec)
     top = Fields(data, os.fspath(spec))
 
-    top.check_keys(STUDY_KEYS)  # a typo ("spaec:") or a stray key is an error, not silently ignored
-    if "space" not in top:
+    if "space" not in top and set(top) <= set(SPACE_FILE.keys):
         raise ConfigError(f"{spec}: space: missing (a mapping of gain names to {{low, high}})")
-    return select_space(start=start, fields=top.mapping("space"), how=os.fspath(spec))
+    SPACE_FILE.check(top)  # a typo ("spaec:") or a stray key is an error, not silently ignored
+    return select_space(start=start, fields=SPACE_FILE.get(top, "space"), how=os.fspath(spec))
 

@@ -13,6 +13,11 @@ Values are in the units of the flat gain interface: N m/rad, N m s/rad and
 DEGREES for angles (th_b, th_l@S, th_a@S). Optuna samples the values
 directly (`distributions`); pycma works in the unit box [0, 1]^d
 (`to_unit` / `from_unit`), linear or logarithmic per entry as asked.
+
+An entry's schema is GAIN_ENTRY (a stiffness or damping: bounds >= 0) or
+ANGLE_ENTRY (an angle: within +-ANGLE_LIMIT_DEG degrees); the docs' tables
+(docs/file-formats.md) are made from them. `walktune optimize --space FILE`
+reads the same `space:` from a study file or a file holding only it.
 """
 from __future__ import annotations
 
@@ -25,13 +30,28 @@ from typing import Any
 import numpy as np
 
 from walktune.config import NONNEGATIVE_HINT, Fields
+from walktune.config.schema import REQUIRED, Field, Kind, Schema
+from walktune.controller.gain_file_schema import ANGLE_HINT
 from walktune.controller.gain_names import is_angle as _is_angle
-from walktune.controller.gains_io import ANGLE_HINT
 from walktune.controller.leg_gains import ANGLE_LIMIT_DEG
 from walktune.errors import ConfigError
 
-__all__ = ["Parameter", "SearchSpace", "load_space"]
+__all__ = ["ANGLE_ENTRY", "GAIN_ENTRY", "Parameter", "SearchSpace", "load_space"]
 
+
+def _entry(what: str, unit: str, lo: float, hi: float | None, hint: str) -> Schema:
+    bound = {"unit": unit, "lo": lo, "hi": hi, "hint": hint, "default": REQUIRED}
+    return Schema(what, (
+        Field("low", Kind.NUMBER, **bound, doc="lower bound, below high"),
+        Field("high", Kind.NUMBER, **bound, doc="upper bound"),
+        Field("log", Kind.BOOL, default=False, doc="sample log-uniformly (needs low > 0)"),
+    ))
+
+
+#: A varying stiffness or damping: `space.k_d2@1: {low, high, log}` (N m/rad or N m s/rad).
+GAIN_ENTRY = _entry("space entry of a gain", "N m/rad or N m s/rad", 0.0, None, NONNEGATIVE_HINT)
+#: A varying angle: `space.th_b: {low, high, log}` (degrees).
+ANGLE_ENTRY = _entry("space entry of an angle", "deg", -ANGLE_LIMIT_DEG, ANGLE_LIMIT_DEG, ANGLE_HINT)
 
 
 @dataclass(frozen=True)
@@ -136,15 +156,8 @@ def load_space(fields: Fields, base_gains: Any) -> SearchSpace:
                 f" left.KEY@STATE; KEY in k_d2 k_d3 k_d4 b_d2 b_d3 b_d4 th_l th_a; STATE 1-4){hint}",
             )
         entry = fields.mapping(name)
-        entry.check_keys(("low", "high", "log"), required=("low", "high"))
-        angle = _is_angle(name)
-        low_min, high_max = (-ANGLE_LIMIT_DEG, ANGLE_LIMIT_DEG) if angle else (0.0, None)
-        hint = ANGLE_HINT if angle else NONNEGATIVE_HINT
-        low = entry.number("low", min=low_min, max=high_max, hint=hint)
-        high = entry.number("high", min=low_min, max=high_max, hint=hint)
-        log = entry.raw("log", False)
-        if not isinstance(log, bool):
-            raise entry.error("log", "expected true or false", log)
+        value = (ANGLE_ENTRY if _is_angle(name) else GAIN_ENTRY).read(entry)
+        low, high, log = value["low"], value["high"], value["log"]
         if not low < high:
             raise entry.error("low", f"must be below high = {high:g}", low)
         if log and low <= 0:
