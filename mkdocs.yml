@@ -57,6 +57,7 @@ nav:
   - Speed library: speed-library.md
   - On a robot: robot.md
   - Scale-out on PostgreSQL: scale-out.md
+  - File formats: file-formats.md
   - Benchmarks: benchmarks.md
   - Developer guide: developer.md
   - Command-line reference: cli.md

@@ -17,13 +17,16 @@ the declared rows:
 - ``FILE: FIELD = VALUE: must be >= LO (HINT)``, ``must be <= HI (HINT)``,
   ``must be > LO UNIT`` (a strict bound)
 
-`markdown_table` renders a schema as the field table of the docs (docs/file-formats.md,
-checked against the schemas by tests/test_file_formats.py).
+`markdown_table` renders a schema as the field table of the docs;
+`render_tables` remakes the marked tables of a page (docs/file-formats.md,
+kept equal to the schemas by tests/test_file_formats.py).
 """
 from __future__ import annotations
 
+import importlib
 import math
 import numbers
+import re
 from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
@@ -32,7 +35,7 @@ from typing import Any
 from walktune.config.fields import Fields, field_path, show_value, to_number
 from walktune.errors import ConfigError
 
-__all__ = ["REQUIRED", "Field", "Kind", "Schema", "markdown_table"]
+__all__ = ["REQUIRED", "Field", "Kind", "Schema", "markdown_table", "render_tables"]
 
 
 class _Required:
@@ -56,7 +59,7 @@ class Kind(StrEnum):
     MAPPING = "mapping"    #: a mapping of `key: value` lines (read as `Fields`)
     LIST = "list"          #: a list [a, b, ...]
     NUMBERS = "numbers"    #: a list of finite numbers, each within the bounds (read as a tuple of floats)
-    ANY = "any"            #: checked by the reader (e.g. text or a mapping)
+    ANY = "any"            #: checked by the reader (e.g. text or a mapping; `expect` says what, for the docs)
 
 
 #: what the type error of a kind says it expected
@@ -239,7 +242,8 @@ def markdown_table(schema: Schema) -> str:
     """The docs' table of `schema`: field, type, unit, bounds, default, meaning."""
     lines = ["| field | type | unit | bounds | default | meaning |", "| --- | --- | --- | --- | --- | --- |"]
     for f in schema.fields:
-        kind = str(f.kind) if f.choices is None else " \\| ".join(f.choices)
+        kind = " | ".join(f.choices) if f.choices is not None else (
+            f.expect if f.kind is Kind.ANY and f.expect else str(f.kind))
         default = "required" if f.required else ("" if f.default is None and not f.nullable
                                                  else show_value(f.default))
         if f.nullable:
@@ -247,3 +251,18 @@ def markdown_table(schema: Schema) -> str:
         lines.append(f"| `{f.key}` | {_cell(kind)} | {_cell(f.unit)} | {_cell(f.bounds_text())} | {_cell(default)}"
                      f" | {_cell(f.doc)} |")
     return "\n".join(lines) + "\n"
+
+
+#: A docs page's generated table: `<!-- schema MODULE:NAME -->`, the table, `<!-- /schema -->`.
+_TABLE = re.compile(r"(<!-- schema (?P<module>[\w.]+):(?P<name>\w+) -->\n)(?P<table>.*?)(<!-- /schema -->)", re.S)
+
+
+def render_tables(text: str) -> str:
+    """`text` (a docs page) with every marked table made again from its schema
+    (`markdown_table` of MODULE.NAME); the page is up to date when this
+    returns it unchanged."""
+    def table(match: re.Match[str]) -> str:
+        schema = getattr(importlib.import_module(match["module"]), match["name"])
+        return f"{match[1]}{markdown_table(schema)}{match[5]}"
+
+    return _TABLE.sub(table, text)

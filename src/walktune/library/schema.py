@@ -43,7 +43,7 @@ _OWN = (
     Field("per_speed", Kind.MAPPING, nullable=True, expect="a mapping {speed: {sampler: {...}, trials: N}}",
           doc="{SPEED: {...}}: one speed's own settings (the per_speed table)"),
     Field("verify", Kind.MAPPING, doc="the checks of the best feasible trials (the verify table)"),
-    Field("refine", Kind.ANY, doc="false (default), true or a mapping: refine each entry by `walktune optimize`"
+    Field("refine", Kind.ANY, expect="bool or mapping", doc="false (default), true or a mapping: refine each entry by `walktune optimize`"
                                   " (the refine table)"),
 )
 #: The library's own top-level fields.
@@ -64,7 +64,7 @@ PER_SPEED = Schema("per_speed entry", (
           doc="study constraints over the shared ones of their names (not target_speed)"),
     Field("base_gains", Kind.TEXT, expect="a gain file path",
           doc="the warm start instead of base_gains or the neighbour's result (relative to the library file)"),
-    Field("refine", Kind.ANY, doc="false, true or a mapping over the file's refine:"),
+    Field("refine", Kind.ANY, expect="bool or mapping", doc="false, true or a mapping over the file's refine:"),
 ))
 
 #: The `verify:` block.

@@ -153,6 +153,6 @@ def load_selection(*, spec: str, start: Gains, reference: Gains) -> GainSelectio
 
     if "space" not in top and set(top) <= set(SPACE_FILE.keys):
         raise ConfigError(f"{spec}: space: missing (a mapping of gain names to {{low, high}})")
-    SPACE_FILE.check(top)  # a typo ("spaec:") or a stray key is an error, not silently ignored
-    return select_space(start=start, fields=SPACE_FILE.get(top, "space"), how=os.fspath(spec))
+    # a typo ("spaec:"), a stray key or a bad value of a study field is an error, not silently ignored
+    return select_space(start=start, fields=SPACE_FILE.read(top)["space"], how=os.fspath(spec))
 
