@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import logging
 import math
-import time
 from enum import StrEnum
 from dataclasses import dataclass, field
 
@@ -42,6 +41,8 @@ from walktune.optimize._compiled import CompiledFlows
 from walktune.optimize._sim import AUX, BIG, NG, NX, FlowFactory, gain_table, plant_variant
 from walktune.plant.variant import PlantVariant
 from walktune.optimize.budget import Deadline
+from walktune.optimize.ipopt import NLPSolution, solve
+from walktune.optimize.monodromy import floquet_max, monodromy
 from walktune.optimize.selection import GainSelection
 from walktune.optimize.sequence import StartGaitError, Stride
 from walktune.plant.layout import GUARDS
@@ -49,7 +50,7 @@ from walktune.plant.variant import Actuation
 
 log = logging.getLogger(__name__)
 
-__all__ = ["OBJECTIVES", "NLPSolution", "Objective", "StrideNLP"]
+__all__ = ["END_GUARD_TOL", "OBJECTIVES", "NLPSolution", "Objective", "StrideNLP"]
 
 
 class Objective(StrEnum):
@@ -70,18 +71,6 @@ _POWER_UNIT = 100.0
 _LEAD = 1e-3
 #: the guards of the held-or-free constraints and the last sliding entry (`walktune.plant.layout.GUARDS`)
 _CONTACT, _SLIDE_HI = GUARDS.slice("contact"), GUARDS.slice("slide_hi")
-#: IPOPT's settings: the objective x 1000 and a small, monotone barrier
-#: parameter, so that the barrier keeps the power slacks within ~mu / (d f /
-#: d s) of the power (a fraction of a watt); the start point (the simulated
-#: gait) is nearly feasible, so the iterates start close to the bounds
-_OBJ_SCALE = 1000.0
-MU_INIT = 1e-4
-MU_STRATEGY = "monotone"
-SCALING = "none"
-HESSIAN = "limited-memory"
-LM_INIT, LM_VAL = "scalar1", 1.0
-LM_HISTORY = 20
-PUSH = 1e-4
 #: the guard that ends a phase must be within this (scaled: forces x 1e-2
 #: N, gaps x 10 m) of 0 at the simulator's state at the event (located to
 #: 1e-11 s; the guard that fired is within its threshold there, 1e-6 N or
@@ -105,31 +94,6 @@ class _PhaseData:
     n_sep: int = 0
     comp: CompiledFlows | None = None   # the variant's compiled flow and node functions
     flags: ca.DM | None = None          # the phase's mode as numbers (`Mode.flags`)
-
-
-@dataclass
-class NLPSolution:
-    """IPOPT's result, unscaled. status: IPOPT's return status; success;
-    gains (n,) in flat units; durations (phases,) s; X: list of (18, n_k+1)
-    node states; objective: the NLP's cot (or other objective); period, s;
-    stride_length, m; iterations."""
-
-    status: str
-    success: bool
-    gains: np.ndarray
-    durations: np.ndarray
-    X: list
-    objective: float
-    period: float
-    stride_length: float
-    iterations: int
-    w: np.ndarray
-    lam_g: np.ndarray | None = None
-    max_violation: float = math.nan
-    #: per callback of IPOPT (CasADi's stats: nlp_f, nlp_g, nlp_grad_f,
-    #: nlp_jac_g) and the whole solve ('total', this process's CPU time):
-    #: (wall s, CPU s, evaluations)
-    timing: dict = field(default_factory=dict)
 
 
 class StrideNLP:
@@ -444,46 +408,12 @@ class StrideNLP:
                  len(self.phases), sum(p.n + 1 for p in self.phases))
 
     def monodromy(self, wv) -> np.ndarray:
-        """The monodromy matrix (18, 18) of the discretised stride at the
-        point wv, gains held: d x_post / d x0, with x0 the state after the
-        first impact and x_post the state after the stride's last impact.
-        By the implicit function theorem on the equality constraints
-        (continuity, resets, the ending guards = 0), so the event times move
-        with the state: the saltation of each event is included."""
-        import scipy.sparse as sp
-        import scipy.sparse.linalg as spla
-
-        with interrupt.native_section():  # the Jacobian of the whole NLP: one long C++ call
-            if not hasattr(self, "_jac_fn"):
-                self._jac_fn = ca.Function("wt_opt_jac", [self.w], [ca.jacobian(self.g, self.w),
-                                                                   ca.jacobian(self.xpost_expr, self.w)])
-            Jg, Jx = (ca.DM(v).sparse() for v in self._jac_fn(wv))
-        Jg, Jx = sp.csc_matrix(Jg), sp.csc_matrix(Jx)
-        drop = np.zeros(len(self.lbg), bool)
-        for tag, start, n in self._tags:
-            if tag in ("periodic", "speed"):
-                drop[start:start + n] = True
-        eq = np.where((self.lbg == self.ubg) & ~drop)[0]
-        s0 = self._index["X0"][0]
-        cols_x0 = np.arange(s0, s0 + 18)
-        unknown = []
-        for k in range(len(self.phases)):
-            for name in (f"X{k}", f"tau{k}"):
-                st, size, _ = self._index[name]
-                unknown.extend(range(st + 18 if name == "X0" else st, st + size))
-        unknown = np.array(unknown)
-        A = Jg[eq][:, unknown].tocsc()
-        B = Jg[eq][:, cols_x0].toarray()
-        if A.shape[0] != A.shape[1]:
-            raise RuntimeError(f"monodromy: {A.shape[0]} equations for {A.shape[1]} unknowns")
-        dr = -spla.spsolve(A, B)
-        return Jx[:, cols_x0].toarray() + Jx[:, unknown].toarray() @ dr
+        """The monodromy matrix (18, 18) of the discretised stride at wv (`monodromy.monodromy`)."""
+        return monodromy(self, wv)
 
     def floquet_max(self, wv) -> float:
-        """Largest |Floquet multiplier|: eigenvalues of the monodromy without
-        the x row and column (the translation along the ground is neutral)."""
-        Phi = self.monodromy(wv)
-        return float(np.max(np.abs(np.linalg.eigvals(Phi[1:, 1:]))))
+        """Largest |Floquet multiplier| of the discretised stride at wv (`monodromy.floquet_max`)."""
+        return floquet_max(self, wv)
 
     def unpack(self, wv, name):
         start, size, shape = self._index[name]
@@ -498,45 +428,8 @@ class StrideNLP:
 
     def solve(self, *, max_iter: int = 50, tol: float = 1e-6, callback=None, print_level: int = 0,
               max_time: float | None = None) -> NLPSolution:
-        """Run IPOPT (limited-memory Hessian). callback(iteration, objective,
-        violation, w) is called once per IPOPT iteration."""
-        opts = {"ipopt.max_iter": int(max_iter), "ipopt.tol": tol, "ipopt.acceptable_tol": 10 * tol,
-                "ipopt.constr_viol_tol": 1e-6, "ipopt.hessian_approximation": HESSIAN,
-                "ipopt.print_level": print_level, "print_time": print_level > 0, "ipopt.sb": "yes",
-                "ipopt.mu_strategy": MU_STRATEGY, "ipopt.mu_init": MU_INIT,
-                "ipopt.bound_push": PUSH, "ipopt.bound_frac": PUSH, "ipopt.slack_bound_push": PUSH,
-                "ipopt.slack_bound_frac": PUSH, "ipopt.bound_mult_init_method": "mu-based",
-                "ipopt.nlp_scaling_method": SCALING,
-                "ipopt.limited_memory_initialization": LM_INIT, "ipopt.limited_memory_init_val": LM_VAL,
-                "ipopt.limited_memory_max_history": LM_HISTORY}
-        if max_time is not None:
-            opts["ipopt.max_wall_time"] = float(max_time)
-        it_cb = None
-        if callback is not None:
-            it_cb = _IterationCallback(self, callback)
-            opts["iteration_callback"] = it_cb
-        # the objective x 100 (cot ~ 0.1): a barrier on the power slacks then
-        # keeps them near their bounds (s ~ mu / d f / d s)
-        # building the problem (its derivatives over the whole stride) is one C++ call of 15-30 s that
-        # never returns to Python: a signal in it ends the process (`interrupt.native_section`)
-        log.info("building IPOPT's problem (%d variables, %d constraints)", self.w.shape[0], self.g.shape[0])
-        with interrupt.native_section():
-            solver = ca.nlpsol("wt_optimize", "ipopt", {"x": self.w, "f": _OBJ_SCALE * self.f, "g": self.g}, opts)
-        interrupt.check()
-        wall0, cpu0 = time.perf_counter(), time.process_time()
-        with interrupt.native_section():
-            sol = solver(x0=self.w0, lbx=self.lbw, ubx=self.ubw, lbg=self.lbg, ubg=self.ubg)
-        interrupt.check()  # a signal that CasADi's own check turned into IPOPT's stop
-        wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
-        stats = solver.stats()
-        wv = np.array(sol["x"]).ravel()
-        out = self.solution(wv, status=stats["return_status"], success=bool(stats["success"]),
-                            iterations=int(stats.get("iter_count", -1)), lam_g=np.array(sol["lam_g"]).ravel())
-        names = [k[len("t_wall_"):] for k in stats if k.startswith("t_wall_")]
-        out.timing = {n: (float(stats["t_wall_" + n]), float(stats.get("t_proc_" + n, math.nan)),
-                          int(stats.get("n_call_" + n, 0))) for n in names}
-        out.timing["total"] = (wall, cpu, 1)
-        return out
+        """Run IPOPT on the NLP (`ipopt.solve`)."""
+        return solve(self, max_iter=max_iter, tol=tol, callback=callback, print_level=print_level, max_time=max_time)
 
     def solution(self, wv, *, status="initial", success=False, iterations=0, lam_g=None) -> NLPSolution:
         with interrupt.native_section():
@@ -558,43 +451,3 @@ def _rk4(flow, x, table, anchors, flags, h):
     k3 = flow(x + h / 2 * k2, table, anchors, flags)
     k4 = flow(x + h * k3, table, anchors, flags)
     return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-
-
-class _IterationCallback(ca.Callback):
-    """IPOPT's iteration callback (CasADi's nlpsol `iteration_callback`):
-    calls report(iteration, objective, constraint violation)."""
-
-    def __init__(self, nlp: StrideNLP, report):
-        ca.Callback.__init__(self)
-        self.nlp, self.report, self.it = nlp, report, 0
-        self.nx, self.ng = nlp.w.shape[0], nlp.g.shape[0]
-        self.construct("wt_opt_iteration", {})
-
-    def get_n_in(self):
-        return ca.nlpsol_n_out()
-
-    def get_n_out(self):
-        return 1
-
-    def get_name_in(self, i):
-        return ca.nlpsol_out(i)
-
-    def get_name_out(self, i):
-        return "ret"
-
-    def get_sparsity_in(self, i):
-        n = ca.nlpsol_out(i)
-        if n in ("f",):
-            return ca.Sparsity.scalar()
-        if n in ("x", "lam_x"):
-            return ca.Sparsity.dense(self.nx)
-        if n in ("g", "lam_g"):
-            return ca.Sparsity.dense(self.ng)
-        return ca.Sparsity(0, 0)
-
-    def eval(self, arg):
-        f = float(arg[1]) / _OBJ_SCALE
-        viol = self.nlp.violation(np.array(arg[2]).ravel())
-        self.report(self.it, f, viol, np.array(arg[0]).ravel())
-        self.it += 1
-        return [0]

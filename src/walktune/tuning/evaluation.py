@@ -87,8 +87,8 @@ STABILITY_SCORES = ("floquet_max", "gsn", "push_margin", "basin", "model_error",
 #: double support fraction when no scenario walked.
 DOUBLE_SUPPORT_PENALTY = 1.0
 #: The aggregate scores of an Evaluation, in `Evaluation.scores()` order.
-SCORE_NAMES = ("survived", "survival_time", "cot", "speed", "speed_error", "stride_spread", "double_support")
-SCORE_NAMES = SCORE_NAMES + STABILITY_SCORES
+SCORE_NAMES: tuple[str, ...] = ("survived", "survival_time", "cot", "speed", "speed_error", "stride_spread",
+                                 "double_support") + STABILITY_SCORES
 
 
 #: Per-scenario metrics copied from the rollout (when present) into Evaluation.
@@ -149,11 +149,11 @@ class Evaluation:
         return sum(1 for s in self.scenarios if s["status"] not in WALKED)
 
 
-def aggregate(rows: Sequence[Mapping[str, Any]], *, target_speed: float | None = None,
+def aggregate(given: Sequence[Mapping[str, Any]], *, target_speed: float | None = None,
               stability: Mapping[str, float] | None = None) -> Evaluation:
     """Condense per-scenario metrics dicts into an Evaluation (module
     docstring); stability: the computed STABILITY_SCORES, if any."""
-    rows = tuple(dict(r) for r in rows)
+    rows = tuple(dict(r) for r in given)
     n = len(rows)
     walked = [r for r in rows if r["walked"]]
     survival_time = sum(r["survival"] for r in rows) / n
@@ -183,8 +183,13 @@ def aggregate(rows: Sequence[Mapping[str, Any]], *, target_speed: float | None =
         speed_error=speed_error,
         stride_spread=spread,
         double_support=ds if ds is not None else DOUBLE_SUPPORT_PENALTY,
-        **{k: float(v) for k, v in (stability or {}).items() if k in STABILITY_SCORES},
+        **_stability_fields(stability),
     )
+
+
+def _stability_fields(stability: Mapping[str, float] | None) -> dict[str, Any]:
+    """The Evaluation's fields of the computed STABILITY_SCORES."""
+    return {k: float(v) for k, v in (stability or {}).items() if k in STABILITY_SCORES}
 
 
 def scenario_metrics(
