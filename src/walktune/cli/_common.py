@@ -1,7 +1,8 @@
-"""Helpers shared by the subcommands: argument types (positive_int, ...), the
-run arguments of simulate and animate (gains, initial state, duration, ...),
-the gait arguments of push, uncertainty and sweep, a deprecated-alias action,
-light input loading, output of metrics with units.
+"""Helpers shared by the subcommands: the run arguments of simulate and
+animate (gains, initial state, duration, ...), the gait arguments of push,
+uncertainty and sweep, and light input loading. The argument types
+(`walktune.cli._argtypes`) and the output of metrics with units
+(`walktune.cli._output`) are re-exported here.
 
 Nothing here imports numpy, casadi or the simulator at module level: these
 helpers run before any heavy work, so bad input fails fast with one line.
@@ -9,18 +10,28 @@ helpers run before any heavy work, so bad input fails fast with one line.
 from __future__ import annotations
 
 import argparse
-import json
-import math
-import numbers
 import os
-import sys
 from dataclasses import dataclass
-from enum import StrEnum
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from typing import TYPE_CHECKING
-
+from walktune.cli._argtypes import (
+    FRAME_SIDE,
+    MAX_SEED,
+    DeprecatedAlias,
+    duration_s,
+    enum_choices,
+    finite_float,
+    frame_size,
+    nonnegative_float,
+    positive_float,
+    positive_int,
+    push_spec,
+    seed_int,
+    step_s,
+    worker_count,
+)
+from walktune.cli._output import check_output_dir, format_metrics, jsonable, metrics_json
 from walktune.errors import ConfigError
 from walktune.plant.variant import Actuation
 
@@ -28,6 +39,14 @@ if TYPE_CHECKING:
     from walktune.config import InitialStateSpec
 
 __all__ = [
+    "FRAME_SIDE",
+    "enum_choices",
+    "add_actuation_argument",
+    "add_robot_argument",
+    "load_robot_arg",
+    "terrain_spec",
+    "terrain_of",
+    "EXPERIMENT_GAINS",
     "positive_int",
     "seed_int",
     "worker_count",
@@ -59,137 +78,6 @@ __all__ = [
 MAX_SLOPE_DEG = 45.0
 
 
-# ---- argparse types (errors become one-line usage errors, exit 2) -------------
-
-
-def _parse(text: str, convert: Any, noun: str) -> Any:
-    """convert(text), or a usage error "expected {noun}, got 'text'"."""
-    try:
-        return convert(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected {noun}, got {text!r}") from None
-
-
-def positive_int(text: str) -> int:
-    """A whole number >= 1 (counts: workers, trials, runs)."""
-    value = _parse(text, int, "a whole number")
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
-    return value
-
-
-def worker_count(text: str) -> int:
-    """A number of worker processes: 1 to `walktune.processes.max_workers()`."""
-    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
-    from walktune.processes import workers_problem
-
-    value = _parse(text, int, "a whole number")
-    problem = workers_problem(value)
-    if problem is not None:
-        raise argparse.ArgumentTypeError(f"{problem}, got {text!r}")
-    return value
-
-
-#: The largest seed of the command line (numpy's 32-bit seeds: 0 to 2**32 - 1).
-MAX_SEED = 2 ** 32 - 1
-
-
-def seed_int(text: str) -> int:
-    """A seed: a whole number from 0 to MAX_SEED (numpy refuses a negative one)."""
-    value = _parse(text, int, "a whole number")
-    if not 0 <= value <= MAX_SEED:
-        raise argparse.ArgumentTypeError(f"expected a seed from 0 to {MAX_SEED}, got {text!r}")
-    return value
-
-
-def finite_float(text: str) -> float:
-    """A finite number (rejects nan, inf)."""
-    value = _parse(text, float, "a number")
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
-    return value
-
-
-def _float_above(text: str, bound: float, *, strict: bool) -> float:
-    value = finite_float(text)
-    if value < bound or (strict and value == bound):
-        raise argparse.ArgumentTypeError(f"expected a number {'>' if strict else '>='} {bound:g}, got {text!r}")
-    return value
-
-
-def positive_float(text: str) -> float:
-    """A finite number > 0."""
-    return _float_above(text, 0.0, strict=True)
-
-
-def nonnegative_float(text: str) -> float:
-    """A finite number >= 0."""
-    return _float_above(text, 0.0, strict=False)
-
-
-def duration_s(text: str) -> float:
-    """A simulated time, s: > 0 and at most `walktune.sim.run_length.MAX_DURATION`."""
-    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
-    from walktune.sim.run_length import MAX_DURATION
-
-    value = positive_float(text)
-    if value > MAX_DURATION:
-        raise argparse.ArgumentTypeError(f"expected at most {MAX_DURATION:g} s of simulated time (the paper's runs"
-                                         f" are 10-25 s), got {text!r}")
-    return value
-
-
-def step_s(text: str) -> float:
-    """A fixed integration step, s: at least `walktune.sim.run_length.MIN_DT`."""
-    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
-    from walktune.sim.run_length import MIN_DT
-
-    value = positive_float(text)
-    if value < MIN_DT:
-        raise argparse.ArgumentTypeError(f"expected a step of at least {MIN_DT:g} s (the default is 2 ms),"
-                                         f" got {text!r}")
-    return value
-
-
-def push_spec(text: str) -> tuple[float, float, float, float]:
-    """T:DUR:FX[:FY] -> (t_start s, duration s, fx N, fy N)."""
-    parts = text.split(":")
-    if len(parts) not in (3, 4):
-        raise argparse.ArgumentTypeError(f"expected T:DUR:FX or T:DUR:FX:FY (s, s, N, N), got {text!r}")
-    values = []
-    for label, part in zip(("T", "DUR", "FX", "FY"), parts):
-        try:
-            value = float(part)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r}: {label} = {part!r} is not a number") from None
-        if not math.isfinite(value):
-            raise argparse.ArgumentTypeError(f"{text!r}: {label} = {part!r} is not a finite number")
-        values.append(value)
-    if values[0] < 0:
-        raise argparse.ArgumentTypeError(f"{text!r}: the push cannot start before t = 0")
-    if values[1] <= 0:
-        raise argparse.ArgumentTypeError(f"{text!r}: the push duration must be > 0")
-    if len(values) == 3:
-        values.append(0.0)
-    return tuple(values)  # type: ignore[return-value]
-
-
-#: The frame sizes accepted by --size, pixels (each side).
-FRAME_SIDE = (64, 4096)
-
-
-def frame_size(text: str) -> tuple[int, int]:
-    """WxH -> (width, height) pixels, each side from 64 to 4096."""
-    parts = text.lower().split("x")
-    if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
-        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT in pixels such as 800x500, got {text!r}")
-    w, h = (int(p) for p in parts)
-    lo, hi = FRAME_SIDE
-    if not (lo <= w <= hi and lo <= h <= hi):
-        raise argparse.ArgumentTypeError(f"expected each side from {lo} to {hi} pixels, got {text!r}")
-    return w, h
-
-
 # ---- the arguments of a rollout ---------------------------------------------------
 
 
@@ -210,20 +98,6 @@ def _add_gains_and_initial(parser: argparse.ArgumentParser, default: str) -> Non
     parser.add_argument("--initial", metavar="NAME|YAML", default="fig4",
                         help="initial state: a name from configs/initial_states.yaml (fig4, fig5, fig6)"
                              " or a YAML file with q: (default: fig4)")
-
-
-def enum_choices(enum: type[StrEnum], *extra: str) -> dict[str, Any]:
-    """`type=` and `choices=` of an option whose values are the members of
-    `enum` (and the plain strings `extra`): the choices are the enum's values,
-    and a parsed value is the enum member (an unknown one stays text, so that
-    argparse's "invalid choice ... did you mean" names it)."""
-    values = {m.value: m for m in enum}
-
-    def parse(text: str) -> StrEnum | str:
-        return values.get(text, text)
-
-    parse.__name__ = enum.__name__  # argparse's messages name the type
-    return {"type": parse, "choices": [*values, *extra]}
 
 
 def add_actuation_argument(parser: argparse.ArgumentParser, *, both: bool = False, help: str | None = None) -> None:
@@ -348,20 +222,6 @@ def modes_of(args: argparse.Namespace) -> tuple[Actuation, ...]:
     return (Actuation.IDEAL, Actuation.JOINTS) if args.actuation == "both" else (Actuation(args.actuation),)
 
 
-class DeprecatedAlias(argparse.Action):
-    """An old spelling of an option: stores into the new option's dest and
-    prints one deprecation line on stderr. Give `new=` (the new spelling)
-    and `type=` as for the new option."""
-
-    def __init__(self, option_strings, dest, new: str, **kwargs):
-        self.new = new
-        super().__init__(option_strings, dest, **kwargs)
-
-    def __call__(self, parser, namespace, values, option_string=None):
-        print(f"walktune: warning: {option_string} is deprecated, use {self.new}", file=sys.stderr)
-        setattr(namespace, self.dest, values)
-
-
 @dataclass(frozen=True)
 class RunInputs:
     """Validated inputs of one rollout (loaded without the simulator).
@@ -448,87 +308,3 @@ def load_run_inputs(args: argparse.Namespace) -> RunInputs:
     )
 
 
-# ---- output ------------------------------------------------------------------------
-
-
-def jsonable(obj: Any) -> Any:
-    """Plain JSON data: numpy scalars/arrays converted, NaN and inf -> None."""
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    if hasattr(obj, "tolist") and not isinstance(obj, (str, bytes)):  # numpy scalars and arrays
-        return jsonable(obj.tolist())
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if obj is None or isinstance(obj, (str, bool, int)):
-        return obj
-    return str(obj)
-
-
-def metrics_json(metrics: dict, reason: str | None = None) -> str:
-    """One JSON object of the metrics (status first, then reason), NaN -> null."""
-    ordered: dict[str, Any] = {"status": metrics.get("status")}
-    if reason is not None:
-        ordered["reason"] = reason
-    ordered.update((k, v) for k, v in metrics.items() if k not in ordered)
-    return json.dumps(jsonable(ordered), allow_nan=False)
-
-
-#: Units shown next to the metrics ('%': a fraction, shown in percent).
-_UNITS = {
-    "t_end": "s",
-    "speed": "m/s",
-    "cot_positive": "(dimensionless)",
-    "cot_absolute": "(dimensionless)",
-    "cot_elements": "(dimensionless)",
-    "double_support": "%",
-    "ground_pull": "%",
-    "peak_torque": "N m",
-    "step_period": "s",
-    "step_length": "m",
-    "stride_spread": "(m, rad, m/s, rad/s mixed)",
-    "wall_time": "s (wall clock)",
-    "inconsistent_time": "s",
-}  # the counts (impacts, steps, events, inconsistent_modes) have no unit
-
-
-def _show(value: Any) -> str:
-    if isinstance(value, bool) or value is None:
-        return str(value)
-    if isinstance(value, numbers.Integral):
-        return str(int(value))
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        return str(value)
-    if math.isnan(x):
-        return "n/a"
-    return f"{x:.4g}"
-
-
-def format_metrics(metrics: dict, reason: str = "") -> str:
-    """An aligned two-column table of the metrics, status (and reason) first,
-    each number with its unit (fractions in percent)."""
-    status = str(metrics.get("status", "?"))
-    reason = reason or str(metrics.get("reason") or "")
-    rows = [("status", f"{status} ({reason})" if reason else status)]
-    for key, value in metrics.items():
-        if key in ("status", "reason"):
-            continue
-        unit = _UNITS.get(key)
-        if unit == "%" and isinstance(value, numbers.Real) and not isinstance(value, bool):
-            value, unit = 100.0 * float(value), "%"
-        text = _show(value)
-        rows.append((key, f"{text} {unit}" if unit and text != "n/a" else text))
-    width = max(len(k) for k, _ in rows)
-    return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
-
-
-def check_output_dir(path: str | os.PathLike) -> Path:
-    """`--out` checked before any work (`walktune.config.atomic.check_output_dir`;
-    imported here, not at the top: walktune.config loads PyYAML, and `--help` stays light)."""
-    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
-    from walktune.config.atomic import check_output_dir as check
-
-    return check(path, option="--out")
