@@ -142,6 +142,7 @@ def load_robot_arg(args: argparse.Namespace, actuations=("joints",)):
     value = getattr(args, "robot", None)
     if value is None:
         return None
+    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune.robot import load_robot
 
     robot = load_robot(value)
@@ -152,6 +153,7 @@ def load_robot_arg(args: argparse.Namespace, actuations=("joints",)):
 
 def terrain_spec(text: str):
     """--terrain SPEC -> `walktune.ground.Terrain` (argparse type: a bad spec is one line, exit 2)."""
+    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune.ground import parse_terrain
 
     try:
@@ -172,6 +174,7 @@ def add_terrain_arguments(parser: argparse.ArgumentParser) -> None:
 
 def terrain_of(args: argparse.Namespace):
     """The `Terrain` of --slope / --terrain (None: flat); a ConfigError when both are given."""
+    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune.ground import Terrain
 
     terrain = getattr(args, "terrain", None)

@@ -14,6 +14,7 @@ def rollout(inputs: RunInputs):
     # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     import numpy as np
 
+    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune.sim.result import Push
 
     biped = wt.Biped.from_yaml(inputs.biped_path) if inputs.biped_path else wt.Biped.default()

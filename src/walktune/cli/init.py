@@ -23,6 +23,7 @@ def run(args: argparse.Namespace) -> int:
     # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     import shlex
 
+    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune.config.starter import QUICKSTART_COMMAND, write_starter
 
     written = write_starter(args.folder)

@@ -89,6 +89,7 @@ def run(args: argparse.Namespace) -> int:
     # imported here, not at the top: `walktune --help` imports every cli module (start-up speed); this loads CasADi
     import shlex
 
+    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune.config import gains_path, load_initial_states, resolve_gains_path
     from walktune.optimize.budget import Deadline
 
@@ -97,6 +98,7 @@ def run(args: argparse.Namespace) -> int:
     # would otherwise discard a verified result after minutes of IPOPT)
     check_output_file(args.out, "--out")
     if args.robot is not None:
+        # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
         from walktune.robot import load_robot
 
         robot = load_robot(args.robot)
@@ -130,6 +132,7 @@ def run(args: argparse.Namespace) -> int:
     # imported here, not at the top: `walktune --help` imports every cli module (start-up speed); this loads CasADi
     import numpy as np
 
+    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune.controller.gains import Gains
     from walktune.optimize.refine import refine
     from walktune.optimize.selection import load_selection

@@ -8,6 +8,8 @@ import sys
 import time
 
 from walktune.cli._common import (
+    jsonable,
+    resolve_initial,
     _add_gains_and_initial,
     check_output_dir,
     nonnegative_float,
@@ -67,7 +69,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Validate, run the episodes, report; returns the exit status."""
-    from walktune.cli._common import jsonable, resolve_initial
+    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune.config import resolve_gains_path
     from walktune.controller.gains import Gains
 
@@ -82,6 +84,7 @@ def run(args: argparse.Namespace) -> int:
     initial, _ = resolve_initial(args.initial)
     out = check_output_dir(args.out) if args.out else None
 
+    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune.robustness.episodes import episode_problem, make_episodes, randomised
 
     problem = episode_problem(terrain=args.terrain, robot=args.robot)
@@ -100,6 +103,7 @@ def run(args: argparse.Namespace) -> int:
     # loaded before the run: an interrupted run reports at once (scipy.stats takes seconds on a loaded machine)
     import scipy.stats  # noqa: F401
 
+    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune.robustness.report import format_summary, summarize, survival_plot
 
     t0 = time.perf_counter()
@@ -108,6 +112,7 @@ def run(args: argparse.Namespace) -> int:
     report = summarize(results, requested=args.episodes, settings=settings, wall_time=time.perf_counter() - t0)
     text = json.dumps(jsonable(report), allow_nan=False)
     if out is not None:
+        # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
         from walktune.config import write_text_atomic
 
         write_text_atomic(out / "robustness.json", text + "\n")
@@ -116,6 +121,7 @@ def run(args: argparse.Namespace) -> int:
     print(text if args.json else format_summary(report))
     sys.stdout.flush()
     if interrupted:
+        # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
         from walktune import interrupt
 
         print("walktune: interrupted", file=sys.stderr)
@@ -129,6 +135,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _run(episodes, args) -> tuple[list, bool]:
     """The finished episodes, and whether a signal stopped the run."""
+    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune.progress import progress_bar
     from walktune.robustness.episodes import run_episodes
 

@@ -119,6 +119,7 @@ def _write_outputs(out: Path, result, metrics_text: str, biped, inputs: RunInput
     # imported here, not at the top: `walktune --help` imports every cli module (start-up speed); this loads CasADi
     import numpy as np
 
+    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune import plots
     from walktune.config import atomic_write, write_text_atomic
     from walktune.sim.trajectory_table import write_csv

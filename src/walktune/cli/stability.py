@@ -94,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
     # imported here, not at the top: `walktune --help` imports every cli module (start-up speed); this loads CasADi
     import numpy as np
 
+    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune.stability import PARTS, analyze
 
     biped = wt.Biped.default()

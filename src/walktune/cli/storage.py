@@ -69,6 +69,7 @@ def _trials(storage, url, repair: bool) -> tuple[int, str]:
     import optuna
     from optuna.trial import TrialState
 
+    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune.tuning.study_runtime.lease import fail_stale
     from walktune.tuning.study_runtime.storage import storage_lock
 

@@ -33,6 +33,7 @@ def run(args: argparse.Namespace) -> int:
     from walktune.tuning.results import list_studies
     from walktune.tuning.study_runtime.storage import storage_label
 
+    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune.tuning.study_runtime.storage import is_journal, redact
 
     if args.plot:

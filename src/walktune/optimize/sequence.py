@@ -34,6 +34,7 @@ from walktune.model.symbolic import CONSTRAINTS
 from walktune.plant.mode import Mode
 from walktune.sim.select import select_mode
 from walktune.plant.layout import GUARDS
+from walktune.sim.simulator import simulate
 
 __all__ = ["Phase", "StartGaitError", "Stride", "effective_fwd", "read_stride", "signature_of", "stride_of"]
 
@@ -181,7 +182,6 @@ def read_stride(*, biped, gains, actuation: str, q0, duration: float = 10.0) -> 
     complete stride (right heel strike to right heel strike). The stride
     before it must have the same mode sequence (a converged gait), else
     StartGaitError; a rollout that does not walk raises StartGaitError."""
-    from walktune.sim.simulator import simulate
 
     res = simulate(biped, gains, q0, duration=duration, actuation=actuation)
     return stride_of(biped=biped, gains=gains, actuation=actuation, result=res)

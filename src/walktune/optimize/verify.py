@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from walktune.optimize.sequence import StartGaitError, stride_of
+from walktune.sim.simulator import simulate
 
 __all__ = ["ORBIT_TOL", "Verification", "stride_cot", "verify"]
 
@@ -92,7 +93,6 @@ def verify(*, biped, gains, actuation: str, initials: dict, start: str, nlp_orbi
     signature: the NLP's mode sequence (`Stride.signature()`); speed_band:
     (low, high) m/s that every simulated gait's speed must lie in (None:
     any speed)."""
-    from walktune.sim.simulator import simulate
 
     v = Verification(ok=True, nlp={k: nlp_orbit[k] for k in ("speed", "cot_positive", "period")})
     v.nlp["cot_stride"] = nlp_orbit["cot_positive"]

@@ -54,6 +54,10 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from walktune import interrupt
+from walktune.errors import RolloutError
+from walktune.robustness.episodes import make_episodes, walk
+
 __all__ = ["FAMILY_KEYS", "FAMILY_SCORES", "Family", "family_scores"]
 
 #: The scores of the families (computed only when a study names them).
@@ -110,8 +114,6 @@ class Family:
 
     def episodes_of(self, gains: Any, *, initial: str, actuation: str) -> list[Any]:
         """The family's episodes of `gains` (the same draws for every gain set)."""
-        from walktune.robustness.episodes import make_episodes
-
         return make_episodes(gains=gains, initial=initial, episodes=self.episodes, max_steps=self.max_steps,
                              seed=self.seed, actuation=actuation, terrain=self.terrain, robot=self.robot,
                              model_sigma=self.model_error, push_force=self.push_force,
@@ -128,10 +130,6 @@ def family_scores(gains: Any, scenarios: Sequence[Any], rows: Sequence[Mapping[s
     for a scenario's metrics row (`walktune.testing.fake.FakeRollout.stand_in_walker`), or None; fall_rate_max,
     steps_walked_min: the bounds an early stop looks at (None: not
     looked at; only for families with early_stop)."""
-    from walktune import interrupt
-    from walktune.errors import RolloutError
-    from walktune.robustness.episodes import walk
-
     plan = []
     for sc, row in zip(scenarios, rows):
         if sc.family is None:

@@ -20,8 +20,10 @@ from typing import Any
 
 from walktune.controller.gains import Gains
 from walktune.errors import ConfigError
+from walktune.robot import robot_from_dict
 from walktune.sim.result import Push
 from walktune.tuning.evaluate import STABILITY_SCORES, Scenario, evaluate
+from walktune.tuning.family import Family
 from walktune.tuning.scored_by import ATTR, notes, runnable_here
 from walktune.tuning.spec import family_bounds, screen_kwargs
 from walktune.tuning.study_runtime.dashboard_compat import named_constraints
@@ -168,15 +170,11 @@ def study_scenarios(study: Any) -> tuple[Scenario, ...]:
     identity = _attrs(study)["identity"]
     robot = None
     if identity.get("robot") is not None:  # the study's robot profile, rebuilt from the storage
-        from walktune.robot import robot_from_dict
-
         robot = robot_from_dict(identity["robot"], f"study {study.study_name}: robot")
     for d in identity["scenarios"]:
         pushes = tuple(Push(t_start=p["at"], duration=p["duration"], fx=p["force"]) for p in d.get("pushes", []))
         family = None
         if d.get("family") is not None:
-            from walktune.tuning.family import Family
-
             family = Family.from_dict(d["family"])
         out.append(Scenario(d["initial"], d["duration"], d.get("slope", 0.0), pushes, d.get("actuation"),
                             name=d["name"], terrain=d.get("terrain", ""), robot=robot, family=family))
