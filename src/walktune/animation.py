@@ -55,10 +55,14 @@ class HasPoints(Protocol):
 
 
 class _Push(Protocol):
-    t_start: float
-    duration: float
-    fx: float
-    fy: float
+    @property
+    def t_start(self) -> float: ...
+    @property
+    def duration(self) -> float: ...
+    @property
+    def fx(self) -> float: ...
+    @property
+    def fy(self) -> float: ...
 
 
 def ffmpeg_available() -> bool:

@@ -195,15 +195,16 @@ def run(args: argparse.Namespace) -> int:
         print("no verified gain set: nothing written" + ("" if res.verification or res.note else
               " (no candidate was feasible enough to simulate)"))
         return 1
-    sim = res.verification.sim
+    verification, values = res.verified_candidate()
+    sim = verification.sim
     print(f"verified ({res.candidate}): simulated cot_positive {sim['cot_positive']:.4f} (5-10 s),"
           f" {sim['cot_stride']:.4f} (last stride) at {sim['speed']:.4f} m/s,"
           f" floquet_max {res.floquet_max:.3f} (monodromy of the NLP's stride)")
 
-    out_gains = replace(selection.gains(gains, res.values), name=Path(args.out).stem,
+    out_gains = replace(selection.gains(gains, values), name=Path(args.out).stem,
                         description=f"walktune optimize from {source} ({args.actuation}, {args.speed:g} m/s)")
     runs = {k: {kk: (float(vv) if not isinstance(vv, str) else str(vv)) for kk, vv in m.items()}
-            for k, m in res.verification.runs.items()}
+            for k, m in verification.runs.items()}
     out_gains.to_yaml(args.out, provenance={
         "command": "walktune optimize " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if sys.argv[1:2] == ["optimize"]
         else "walktune optimize",

@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import Any
 
 from walktune.cli._tuning import add_storage_argument, check_png_file, dashboard_hint
 from walktune.errors import ConfigError
@@ -86,7 +87,7 @@ def _plot(path: str, names: list[str], storage: str | None) -> None:
     from walktune.plots import time_series
     from walktune.tuning.results import convergence, load_study
 
-    series = {}
+    series: dict[str, Any] = {}
     for name in names:
         study = load_study(name, storage)
         sampler = study.user_attrs.get("walktune", {}).get("identity", {}).get("sampler", "?")

@@ -6,6 +6,7 @@ import json
 import logging
 import math
 import sys
+from typing import Any
 
 from walktune.cli._common import add_gait_arguments, jsonable, load_gait, modes_of, terrain_spec, worker_count
 from walktune.errors import ConfigError
@@ -63,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
 
     res = run_speed_range(modes_of(args), (sweep,), spec, args.sim_duration, workers=args.workers,
                           progress=not args.json, terrain=args.terrain)
-    rows = [{"mode": p.mode, **p.values, "status": p.summary.status, "speed": p.summary.metric("speed"),
+    rows: list[dict[str, Any]] = [{"mode": p.mode, **p.values, "status": p.summary.status, "speed": p.summary.metric("speed"),
              "stride_spread": p.summary.metric("stride_spread"), "stable": p.stable, "verdict": p.kind,
              "reason": p.reason} for p in res.points]
     ranges = {m: res.speed_range(m) for m in res.modes}

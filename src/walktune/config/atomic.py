@@ -15,7 +15,7 @@ import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import IO
+from typing import IO, TypeGuard
 
 from walktune.errors import ConfigError, WriteError
 
@@ -25,7 +25,7 @@ __all__ = ["NO_ROOM", "atomic_write", "check_output_dir", "check_writable", "is_
 NO_ROOM = (errno.ENOSPC, errno.EDQUOT, errno.EROFS)
 
 
-def is_no_room(exc: BaseException) -> bool:
+def is_no_room(exc: BaseException) -> TypeGuard[OSError]:
     """True for an OSError of NO_ROOM (a full disk, a quota, a read-only filesystem)."""
     return isinstance(exc, OSError) and not isinstance(exc, WriteError) and exc.errno in NO_ROOM
 
@@ -80,7 +80,7 @@ def atomic_write(path: str | os.PathLike, mode: str = "w") -> Iterator[IO]:
         raise ConfigError(f"{os.fspath(path)}: cannot write: {exc.strerror or exc}") from None
     try:
         os.chmod(tmp, 0o666 & ~_umask())
-        handle = os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8"}))
+        handle = os.fdopen(fd, mode, encoding=None if "b" in mode else "utf-8")
         try:
             yield handle
             handle.flush()

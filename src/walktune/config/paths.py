@@ -58,7 +58,7 @@ def data_file(*parts: str) -> Path:
     walktune is installed as plain files (not zipped), so the resource is a
     path on disk; error messages name it.
     """
-    return Path(os.fspath(resources.files("walktune").joinpath("data", *parts)))
+    return Path(str(resources.files("walktune").joinpath("data", *parts)))  # a plain path on disk (not zipped)
 
 
 def _packaged_gain_files() -> dict[str, Path]:

@@ -124,7 +124,7 @@ def export_entry(lib: LibrarySpec, speed: float, gains: Any, figures: dict[str, 
     with provenance (study, trial, and under 'library' the same figures;
     refine: the refine stage's record, `walktune.library.refine`)."""
     path = entry_path(lib, speed)
-    provenance = {
+    provenance: dict[str, Any] = {
         "study": study, "trial": trial, "storage": lib.storage, "library_file": lib.source,
         "walktune_version": walktune_version(),
         "library": {"speed": float(speed), "actuation": lib.actuation, "speed_tol": lib.speed_tol,
@@ -166,8 +166,9 @@ def _warm_start(lib: LibrarySpec, speed: float) -> tuple[Path | None, str]:
         _, provenance = Gains.load_with_provenance(warm)
         return warm, str(provenance.get("warm_from", "?"))
     neighbour = lib.neighbour(speed)
-    if lib.base_gains_of(speed) is not None:
-        gains, source = Gains.from_yaml(lib.base_gains_of(speed)), f"per_speed base gains {lib.base_gains_of(speed)}"
+    own = lib.base_gains_of(speed)
+    if own is not None:
+        gains, source = Gains.from_yaml(own), f"per_speed base gains {own}"
     elif neighbour is None:
         gains, source = Gains.from_yaml(lib.template["base_gains"]), f"base gains {lib.template['base_gains']}"
     elif entry_path(lib, neighbour).is_file():
@@ -299,7 +300,7 @@ def build_library(lib: LibrarySpec, *, speeds: Sequence[float] | None = None, wo
         checks = SimulatorChecks(lib.pushes, lib.model_error, lib.actuation, workers)
     wanted = lib.speeds if speeds is None else [v for v in lib.speeds if any(abs(v - s) < 1e-9 for s in speeds)]
     start = time.monotonic()
-    outcomes = []
+    outcomes: list[SpeedOutcome] = []
     for speed in wanted:
         if outcomes and on_outcome is not None:
             on_outcome(outcomes[-1])

@@ -148,9 +148,10 @@ def optimize_refiner(*, gains: Any, space_file: str, speed: float, speed_tol: fl
         why = "; ".join(res.verification.reasons) if res.verification is not None else "no candidate simulated"
         return RefinerResult(None, f"IPOPT {res.status} after {res.iterations} iterations; nothing verified ({why})",
                              info)
-    sim = res.verification.sim
+    verification, selected = res.verified_candidate()
+    sim = verification.sim
     info.update(sim_cot_positive=float(sim["cot_positive"]), sim_speed=float(sim["speed"]))
-    values = {n: float(v) for n, v in zip(selection.names, res.values)}
+    values = {n: float(v) for n, v in zip(selection.names, selected)}
     return RefinerResult(values, (f"IPOPT {res.status} after {res.iterations} iterations; verified {res.candidate}:"
                                   f" cot_positive {sim['cot_positive']:.4f} at {sim['speed']:.4f} m/s (from {initial})"),
                          info)

@@ -53,6 +53,7 @@ def parse_refine(value: Any, *, source: str, where: str, speed_tol: float,
                           f"{', '.join(REFINE.keys)}")
     f = Fields(value, source, where)
     REFINE.check(f)
-    override = {"speed_tol": {"hi": speed_tol, "hint": f"within the library's speed_tol {speed_tol:g} m/s"},
-                "initial": {"choices": tuple(load_initial_states())}}
+    override: dict[str, dict[str, Any]] = {
+        "speed_tol": {"hi": speed_tol, "hint": f"within the library's speed_tol {speed_tol:g} m/s"},
+        "initial": {"choices": tuple(load_initial_states())}}
     return replace(start, **{key: REFINE.get(f, key, **override.get(key, {})) for key in REFINE.keys if key in f})

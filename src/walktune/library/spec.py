@@ -207,7 +207,7 @@ class LibrarySpec:
         started from `base_gains` (a neighbour's verified entry when from_entry)."""
         data = copy.deepcopy(self.template)
         constraints = dict(data.pop("constraints", None) or {})
-        study = {"name": self.study_name(speed)}
+        study: dict[str, Any] = {"name": self.study_name(speed)}
         study.update(data)
         study["base_gains"] = os.fspath(Path(base_gains).resolve())
         study["n_trials"] = self.trials(from_entry=from_entry, speed=speed)

@@ -56,8 +56,8 @@ def _jacobian(f: ca.Function) -> ca.Function:
     then its nominal outputs; every output-input block), the blocks of the
     last input (the mode's flags) structurally zero."""
     inputs = f.sx_in()
-    outputs = f(*inputs)
-    outputs = list(outputs) if isinstance(outputs, (list, tuple)) else [outputs]
+    called = f(*inputs)
+    outputs = list(called) if isinstance(called, (list, tuple)) else [called]
     in_names, out_names = f.name_in(), f.name_out()
     diff = ca.vertcat(*inputs[:-1])
     blocks, names = [], []

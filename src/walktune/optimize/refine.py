@@ -12,6 +12,8 @@ import math
 import time
 from dataclasses import dataclass, field
 
+from typing import Any
+
 import numpy as np
 
 from walktune.optimize.budget import Deadline, TimeBudgetExceeded
@@ -60,7 +62,7 @@ class Refinement:
 
     status: str
     verified: bool
-    gains: object
+    gains: Any
     values: np.ndarray | None
     verification: Verification | None
     start: dict
@@ -77,6 +79,12 @@ class Refinement:
     timing: dict = field(default_factory=dict)
     #: what the time budget cut short ('' when nothing): IPOPT, candidates not simulated, the monodromy
     note: str = ""
+
+    def verified_candidate(self) -> tuple[Verification, np.ndarray]:
+        """(verification, values) of the verified candidate; ValueError when none verified."""
+        if not self.verified or self.verification is None or self.values is None:
+            raise ValueError(f"refinement {self.status}: no verified candidate")
+        return self.verification, self.values
 
 
 def refine(*, biped, gains, selection: GainSelection, actuation: str, q0, start_name: str, speed: float | None,
@@ -108,7 +116,10 @@ def refine(*, biped, gains, selection: GainSelection, actuation: str, q0, start_
     the first round has a result (a later round cut short keeps the
     earlier rounds' result)."""
     deadline = deadline or Deadline.after(max_time)
-    best, history, iters, seconds, timing = None, [], 0, 0.0, {}
+    best: Refinement | None = None
+    history: list = []
+    iters, seconds = 0, 0.0
+    timing: dict[str, tuple[float, float, int]] = {}
     cur_gains, cur_sel = gains, selection
     for r in range(max(1, rounds)):
         if r > 0 and deadline.expired:
@@ -139,7 +150,7 @@ def refine(*, biped, gains, selection: GainSelection, actuation: str, q0, start_
         if round_report is not None:
             round_report(r + 1, res)
         improved = res.verified and (best is None or not best.verified
-                                     or res.verification.sim["cot_stride"] < best.verification.sim["cot_stride"])
+                                     or _stride_cot(res) < _stride_cot(best))
         if best is None:
             best = res
         elif improved:  # the figures of the whole refinement's start stay those of round 1
@@ -147,9 +158,16 @@ def refine(*, biped, gains, selection: GainSelection, actuation: str, q0, start_
         if not improved:
             break
         cur_gains = res.gains
-        cur_sel = dataclasses.replace(cur_sel, start=np.clip(res.values, cur_sel.low, cur_sel.high))
+        cur_sel = dataclasses.replace(cur_sel, start=np.clip(res.verified_candidate()[1], cur_sel.low, cur_sel.high))
+    if best is None:  # round 1 raises rather than leave no result
+        raise RuntimeError("refine: no round gave a result")
     return dataclasses.replace(best, history=history, iterations=iters, seconds=seconds, timing=timing,
                                per_iteration=seconds / max(iters, 1))
+
+
+def _stride_cot(res: Refinement) -> float:
+    """The simulated last-stride cot of a verified refinement's candidate."""
+    return float(res.verified_candidate()[0].sim["cot_stride"])
 
 
 def candidate_iterates(iterates, *, objective: Objective, n: int) -> list:

@@ -26,6 +26,8 @@ import re
 from dataclasses import dataclass
 from itertools import pairwise
 
+from typing import Any
+
 import numpy as np
 
 from walktune.controller.leg_state import knee_locked, leg_state
@@ -86,7 +88,7 @@ class Stride:
     x0: np.ndarray
     period: float
     stride_length: float
-    result: object
+    result: Any
 
     def signature(self) -> tuple:
         """The mode sequence as the dynamics see it (`signature_of`)."""

@@ -67,7 +67,7 @@ class GainSetRun:
     label: str
     evaluation: Evaluation
     traces: dict[str, tuple[np.ndarray, np.ndarray]]
-    stability: dict[str, float] | None = None
+    stability: dict[str, float | None] | None = None
     target_speed: float | None = None
 
     def summary(self, scenarios: Sequence[Scenario]) -> dict[str, Any]:

@@ -213,7 +213,7 @@ def evaluate(
     return dataclasses.replace(evaluation, kernels=tuple(sorted(used)))
 
 
-def _evaluate(gains: Any, scenarios: Sequence[Scenario], *, biped: Any, actuation: str,
+def _evaluate(gains: Any, scenarios: Sequence[Scenario], *, biped: Any, actuation: Actuation,
               target_speed: float | None, rollout: Rollout | None, scores: Sequence[str],
               model_error: Mapping[str, Any] | None, family: Mapping[str, Any] | None = None) -> Evaluation:
     runs = [run_scenario(gains, sc, biped=biped, actuation=actuation, rollout=rollout) for sc in scenarios]

@@ -78,4 +78,4 @@ def runnable_here(stored: Mapping[str, Any] | None) -> bool:
     # imported here: it loads CasADi, which only this needs (start-up speed)
     from walktune.codegen.names import foreign
 
-    return bool(stored) and not foreign(stored.get("kernels", []))
+    return stored is not None and bool(stored) and not foreign(stored.get("kernels", []))

@@ -117,7 +117,7 @@ class SearchSpace:
         """Values by name -> unit-box point x (d,), in `names` order."""
         return np.array([p.to_unit(values[p.name]) for p in self.parameters], dtype=float)
 
-    def from_unit(self, x: Sequence[float]) -> dict[str, float]:
+    def from_unit(self, x: Sequence[float] | np.ndarray) -> dict[str, float]:
         """Unit-box point x (d,) -> values by name (within the bounds)."""
         if len(x) != self.dimension:
             raise ValueError(f"SearchSpace.from_unit: expected {self.dimension} coordinates, got {len(x)}")

@@ -68,7 +68,7 @@ import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from walktune.config import Fields, load_initial_states, load_yaml, resolve_gains_path
 from walktune.config.schema import Kind
@@ -141,8 +141,9 @@ class StudySpec:
     robot: Any = None
 
     @property
-    def directions(self) -> list[str]:
-        return [o.direction for o in self.objectives]
+    def directions(self) -> list[Literal["minimize", "maximize"]]:
+        """The objectives' directions, in Optuna's words."""
+        return ["maximize" if o.direction == "maximize" else "minimize" for o in self.objectives]
 
     @property
     def multi_objective(self) -> bool:

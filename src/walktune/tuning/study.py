@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -149,7 +149,8 @@ def _run(spec: StudySpec, target: int, workers: int, storage: str | None, timeou
     bar = _Progress(spec, target, n_before, progress)
     for t in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)):
         bar.consider(t)
-    interrupted, note, failures = False, "", ()
+    interrupted, note = False, ""
+    failures: Sequence[str] = ()
 
     def finished(trial: Any) -> None:
         if trial.state == TrialState.COMPLETE:

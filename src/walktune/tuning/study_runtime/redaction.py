@@ -62,7 +62,7 @@ def secrets_of(url: str) -> list[str]:
         found.append(parts[1].split(":", 1)[1])
     pattern = _QUERY if "://" in url else _KEYWORD
     found += [m.group(2) for m in pattern.finditer(url)]
-    pieces = set()
+    pieces: set[str] = set()
     for secret in found:
         for form in (secret, unquote(secret), secret.strip("'")):
             pieces.update(p for p in [form, *_PIECES.split(form)] if len(p) >= _SHORTEST)

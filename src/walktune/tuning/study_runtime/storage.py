@@ -149,7 +149,7 @@ def _postgres_url(url: str, source: str) -> tuple[str, str]:
                           " expected postgresql://USER[:PASS]@HOST[:PORT]/DB")
     # USER and PASS percent-encoded again, so that an unescaped @ or : in the
     # password is read by libpq and SQLAlchemy as urlsplit read it (never as the host)
-    cred = quote(unquote(parts.username), safe="")
+    cred = quote(unquote(parts.username or ""), safe="")
     if parts.password is not None:
         cred += ":" + quote(unquote(parts.password), safe="")
     rest = f"{cred}@{parts.netloc.rsplit('@', 1)[1]}{parts.path}"
@@ -333,9 +333,9 @@ def storage_lock(url: str | None) -> Iterator[None]:
     if is_journal(url):
         _make_folder(Path(url), "--storage", url)
         lock_path = Path(url + ".walktune-lock")
-    elif _sqlite_path(url) is not None:
-        _make_folder(_sqlite_path(url), "--storage", url)
-        lock_path = Path(os.fspath(_sqlite_path(url)) + ".walktune-lock")
+    elif (sqlite := _sqlite_path(url)) is not None:
+        _make_folder(sqlite, "--storage", url)
+        lock_path = Path(os.fspath(sqlite) + ".walktune-lock")
     else:  # another database: this machine only, in the user's private folder
         lock_path = lock_path_for(url)
     with held(lock_path):

@@ -158,7 +158,7 @@ def run_workers(study: Any, spec: Any, storage: str | None, target: int, workers
                 poll()
     except KeyboardInterrupt:
         for p in procs:
-            if p.is_alive():
+            if p.is_alive() and p.pid is not None:
                 os.kill(p.pid, signal.SIGTERM)
         end = time.monotonic() + STOP_WAIT
         for p in procs:
