@@ -56,9 +56,12 @@ The study of speed v is the template with ``name: NAME_vX.XX``,
 ``n_trials: trials_per_speed`` (or trials_from_entry, or per_speed's trials),
 its per_speed sampler options over the shared ones, ``base_gains:`` its warm-start file and
 ``constraints.target_speed: {value: v, tol: speed_tol}`` with its per_speed
-constraints over the shared ones; it is written to
-WORK_DIR/studies/vX.XX.yaml and loaded through `load_study_spec`, so every
-field is validated exactly as for `walktune tune`.
+constraints over the shared ones (`LibrarySpec.study_data`); it is
+validated from that mapping by `walktune.tuning.spec.study_spec_from_mapping`
+(`LibrarySpec.study_spec`: every field exactly as for `walktune tune`, the
+errors naming the library file), and written to WORK_DIR/studies/vX.XX.yaml
+for the build. The library's own fields are declared in
+`walktune.library.schema` (the tables of docs/file-formats.md).
 """
 from __future__ import annotations
 

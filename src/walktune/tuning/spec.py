@@ -1,5 +1,11 @@
 """The study file (studies/*.yaml): what is tuned, on what, towards what.
 
+Every field's kind, unit, bounds and default are declared once, in
+`walktune.tuning.study_schema` (the tables of docs/file-formats.md); the
+scenarios are read by `walktune.tuning.study_scenarios`, the objectives and
+constraints by `walktune.tuning.study_goals`. `load_study_spec` reads a
+file, `study_spec_from_mapping` the same layout held as a mapping.
+
 Layout (every key is checked; unknown keys are errors)::
 
     name: quickstart                  # the study's name in its storage
