@@ -89,6 +89,7 @@ def run(args: argparse.Namespace) -> int:
     # imported here, not at the top: `walktune --help` imports every cli module (start-up speed); this loads CasADi
     import shlex
 
+    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune.config import gains_path, load_initial_states, resolve_gains_path
     from walktune.optimize.budget import Deadline
 
@@ -97,6 +98,7 @@ def run(args: argparse.Namespace) -> int:
     # would otherwise discard a verified result after minutes of IPOPT)
     check_output_file(args.out, "--out")
     if args.robot is not None:
+        # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
         from walktune.robot import load_robot
 
         robot = load_robot(args.robot)
@@ -130,6 +132,7 @@ def run(args: argparse.Namespace) -> int:
     # imported here, not at the top: `walktune --help` imports every cli module (start-up speed); this loads CasADi
     import numpy as np
 
+    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune.controller.gains import Gains
     from walktune.optimize.refine import refine
     from walktune.optimize.selection import load_selection
@@ -192,15 +195,16 @@ def run(args: argparse.Namespace) -> int:
         print("no verified gain set: nothing written" + ("" if res.verification or res.note else
               " (no candidate was feasible enough to simulate)"))
         return 1
-    sim = res.verification.sim
+    verification, values = res.verified_candidate()
+    sim = verification.sim
     print(f"verified ({res.candidate}): simulated cot_positive {sim['cot_positive']:.4f} (5-10 s),"
           f" {sim['cot_stride']:.4f} (last stride) at {sim['speed']:.4f} m/s,"
           f" floquet_max {res.floquet_max:.3f} (monodromy of the NLP's stride)")
 
-    out_gains = replace(selection.gains(gains, res.values), name=Path(args.out).stem,
+    out_gains = replace(selection.gains(gains, values), name=Path(args.out).stem,
                         description=f"walktune optimize from {source} ({args.actuation}, {args.speed:g} m/s)")
     runs = {k: {kk: (float(vv) if not isinstance(vv, str) else str(vv)) for kk, vv in m.items()}
-            for k, m in res.verification.runs.items()}
+            for k, m in verification.runs.items()}
     out_gains.to_yaml(args.out, provenance={
         "command": "walktune optimize " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if sys.argv[1:2] == ["optimize"]
         else "walktune optimize",

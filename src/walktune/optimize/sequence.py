@@ -26,6 +26,8 @@ import re
 from dataclasses import dataclass
 from itertools import pairwise
 
+from typing import Any
+
 import numpy as np
 
 from walktune.controller.leg_state import knee_locked, leg_state
@@ -34,6 +36,7 @@ from walktune.model.symbolic import CONSTRAINTS
 from walktune.plant.mode import Mode
 from walktune.sim.select import select_mode
 from walktune.plant.layout import GUARDS
+from walktune.sim.simulator import simulate
 
 __all__ = ["Phase", "StartGaitError", "Stride", "effective_fwd", "read_stride", "signature_of", "stride_of"]
 
@@ -85,7 +88,7 @@ class Stride:
     x0: np.ndarray
     period: float
     stride_length: float
-    result: object
+    result: Any
 
     def signature(self) -> tuple:
         """The mode sequence as the dynamics see it (`signature_of`)."""
@@ -181,7 +184,6 @@ def read_stride(*, biped, gains, actuation: str, q0, duration: float = 10.0) -> 
     complete stride (right heel strike to right heel strike). The stride
     before it must have the same mode sequence (a converged gait), else
     StartGaitError; a rollout that does not walk raises StartGaitError."""
-    from walktune.sim.simulator import simulate
 
     res = simulate(biped, gains, q0, duration=duration, actuation=actuation)
     return stride_of(biped=biped, gains=gains, actuation=actuation, result=res)
