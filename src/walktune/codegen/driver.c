@@ -391,13 +391,145 @@ static double wt_gauss(uint64_t *s) { /* Box-Muller, one normal from two uniform
 
 static double wt_noisy(double v, double sigma, uint64_t *s) { return sigma > 0.0 ? v + sigma * wt_gauss(s) : v; }
 
-/* u (6) of the controller at the sensed z (model.md's q = x, y, th, th1..th6) */
+/* Eq. (13) with a ground that cannot pull, solved at each sample: the
+ * torques u minimize eq. (14)'s 1/2 u^T H u - r^T u (whose minimizer is
+ * eq. (15)'s u0) subject to lam(u) = lam0 + L u >= 0 on the watched rows
+ * (the sensed contact points and unlocked knee stops: a ground, or a stop,
+ * that cannot pull). H is SPD, so the QP is strictly convex and its KKT
+ * point is unique: H u - r = L_Z^T nu, L_Z u = -lam0_Z, nu >= 0 on a
+ * binding set Z, lam >= 0 off it. The binding set is found by enumerating
+ * the subsets of the watched rows, smallest first (Z empty: u = u0, the
+ * paper's eq. (15)): a few 6 x 6 solves, the KKT conditions themselves, not
+ * an iterative optimizer. H and L are dense column-major (CasADi's
+ * densify). Returns the binding set Z (bit mask), or -1 if none is feasible
+ * (u is then u0). lam0 and L are the plant's, at the sensed state. */
+#define WT_QP_TOL 1e-9
+/* N: the least normal force the controller asks of a sensed contact point (the stops' least is 0): a
+ * held point at exactly zero force would lift off (or strike) at the first drift of the held torques */
+#define WT_QP_FMIN 1.0
+static int wt_chol(double *a, int n) { /* in place: the lower factor of the SPD n x n a (row-major); 1 if not SPD */
+    int i, j, k;
+    for (j = 0; j < n; j++) {
+        double d = a[j * n + j];
+        for (k = 0; k < j; k++) d -= a[j * n + k] * a[j * n + k];
+        if (!(d > 1e-300)) return 1;
+        a[j * n + j] = sqrt(d);
+        for (i = j + 1; i < n; i++) {
+            double v = a[i * n + j];
+            for (k = 0; k < j; k++) v -= a[i * n + k] * a[j * n + k];
+            a[i * n + j] = v / a[j * n + j];
+        }
+    }
+    return 0;
+}
+
+static void wt_chol_solve(const double *l, int n, double *b) { /* b := (l l^T)^-1 b */
+    int i, k;
+    for (i = 0; i < n; i++) {
+        for (k = 0; k < i; k++) b[i] -= l[i * n + k] * b[k];
+        b[i] /= l[i * n + i];
+    }
+    for (i = n - 1; i >= 0; i--) {
+        for (k = i + 1; k < n; k++) b[i] -= l[k * n + i] * b[k];
+        b[i] /= l[i * n + i];
+    }
+}
+
+static int wt_qp13(const double *u0, const double *H, const double *r, const double *lam0, const double *L,
+                   int watch, double *u) {
+    double hc[36], hr[6], hl[6][6], scale = 1.0, lam0_s[6];
+    int rows[6], m = 0, i, j, k, z;
+    for (i = 0; i < 6; i++) {
+        if ((watch >> i) & 1) rows[m++] = i;
+        if (fabs(lam0[i]) > scale) scale = fabs(lam0[i]);
+        lam0_s[i] = lam0[i] - (i < 4 ? WT_QP_FMIN : 0.0);  /* lam >= lo as lam - lo >= 0 */
+    }
+    lam0 = lam0_s;
+    memcpy(u, u0, 6 * sizeof(double));
+    for (i = 0; i < m; i++) {  /* Z empty: eq. (15) */
+        double f = lam0[rows[i]];
+        for (k = 0; k < 6; k++) f += L[rows[i] + 6 * k] * u0[k];
+        if (f < -WT_QP_TOL * scale) break;
+    }
+    if (i == m) return 0;
+    for (i = 0; i < 6; i++)
+        for (j = 0; j < 6; j++) hc[i * 6 + j] = H[i + 6 * j];
+    if (wt_chol(hc, 6)) return -1;
+    memcpy(hr, r, sizeof hr);
+    wt_chol_solve(hc, 6, hr);
+    for (i = 0; i < m; i++) {  /* H^-1 L_i^T */
+        for (k = 0; k < 6; k++) hl[i][k] = L[rows[i] + 6 * k];
+        wt_chol_solve(hc, 6, hl[i]);
+    }
+    for (k = 1; k <= m; k++)
+        for (z = 1; z < (1 << m); z++) {
+            double s[36], nu[6], v[6];
+            int zi[6], nz = 0, a, b, ok = 1;
+            for (i = 0; i < m; i++)
+                if ((z >> i) & 1) zi[nz++] = i;
+            if (nz != k) continue;
+            for (a = 0; a < nz; a++) {  /* the Schur complement L_Z H^-1 L_Z^T nu = -lam0_Z - L_Z H^-1 r */
+                const int ra = rows[zi[a]];
+                nu[a] = -lam0[ra];
+                for (j = 0; j < 6; j++) nu[a] -= L[ra + 6 * j] * hr[j];
+                for (b = 0; b < nz; b++) {
+                    double sab = 0.0;
+                    for (j = 0; j < 6; j++) sab += L[ra + 6 * j] * hl[zi[b]][j];
+                    s[a * nz + b] = sab;
+                }
+            }
+            if (wt_chol(s, nz)) continue;  /* dependent rows: another subset holds them */
+            wt_chol_solve(s, nz, nu);
+            for (a = 0; a < nz; a++)
+                if (nu[a] < -WT_QP_TOL * scale) ok = 0;
+            if (!ok) continue;
+            for (j = 0; j < 6; j++) {
+                v[j] = hr[j];
+                for (a = 0; a < nz; a++) v[j] += hl[zi[a]][j] * nu[a];
+            }
+            for (i = 0; i < m && ok; i++) {
+                double f;
+                if ((z >> i) & 1) continue;
+                f = lam0[rows[i]];
+                for (j = 0; j < 6; j++) f += L[rows[i] + 6 * j] * v[j];
+                if (f < -WT_QP_TOL * scale) ok = 0;
+            }
+            if (!ok) continue;
+            memcpy(u, v, sizeof v);
+            for (a = 0, b = 0; a < nz; a++) b |= 1 << rows[zi[a]];
+            return b;
+        }
+    return -1;
+}
+
+/* the controller's kernel (eq. (15) and the terms of eq. (13)) at the sensed xs for the contact set act */
+typedef struct {
+    double u[6], H[36], r[6], lam0[6], L[36], watch[6];
+} wt_terms;
+
+static int wt_ctrl_terms(wt_ws *ws, const double *xs, double *pc, int a0, int act, wt_terms *t) {
+    int i;
+    for (i = 0; i < 6; i++) pc[a0 + i] = (act >> i) & 1;
+    ws->ctrl.arg[0] = xs;
+    ws->ctrl.arg[1] = pc;
+    ws->ctrl.res[0] = t->u;
+    ws->ctrl.res[1] = t->H;
+    ws->ctrl.res[2] = t->r;
+    ws->ctrl.res[3] = t->lam0;
+    ws->ctrl.res[4] = t->L;
+    ws->ctrl.res[5] = t->watch;
+    return ws->ctrl.f(ws->ctrl.arg, ws->ctrl.res, ws->ctrl.iw, ws->ctrl.w, 0);
+}
+
+/* u (6) of the controller at the sensed z (model.md's q = x, y, th, th1..th6): the QP of eq. (13) over
+ * the sensed contact set, with the release of a contact it holds at zero force where the controller of
+ * the leg states without it (eq. (15)) would need the ground to pull there (walktune.sim.modes' rule) */
 static int wt_sense(wt_ws *ws, double *samp, const double *z, const double *p, int act, double *u) {
     const double half_pi = 1.5707963267948966, enc = samp[S_ENC];
     const int np = (int)samp[S_NP], a0 = (int)samp[S_ACT];
     double xs[NX], *pc;
     uint64_t s;
-    int leg, j, i;
+    int leg, j, i, it, code = 0;
     memcpy(&s, samp + S_RNG, sizeof s);
     memcpy(xs, z, sizeof xs);
     xs[2] = wt_noisy(z[2], samp[S_IMU_ANG], &s);           /* IMU: torso angle */
@@ -424,13 +556,16 @@ static int wt_sense(wt_ws *ws, double *samp, const double *z, const double *p, i
         xs[9 + o + 2] = xs[9 + o + 1] + rate[2];
     }
     memcpy(samp + S_RNG, &s, sizeof s);
-    {   /* the contact switches: held, or within their gap of the surface (the plant's gaps at z) */
+    {   /* the contact switches: on while held, when arrived since the last sample (latched), or while a
+         * switch that was on stays within its gap of the surface (hysteresis: on at touchdown, off
+         * above the gap; the plant's gaps at z) */
         const int naux = (int)samp[S_NAUX], ng = (int)samp[S_NG], g0 = (int)samp[S_GAP];
+        const int prev = (int)samp[S_SENSED];
         double *buf = malloc(sizeof(double) * (size_t)(NX + ng + naux));
         if (!buf) return 1;
         if (eval_at(ws, z, p, buf, buf + NX, buf + NX + ng)) { free(buf); return 1; }
         for (i = 0; i < 6; i++)
-            if (buf[NX + ng + g0 + i] <= samp[i < 4 ? S_CONTACT_GAP : S_KNEE_GAP]) act |= 1 << i;
+            if (((prev >> i) & 1) && buf[NX + ng + g0 + i] <= samp[i < 4 ? S_CONTACT_GAP : S_KNEE_GAP]) act |= 1 << i;
         free(buf);
         act |= (int)samp[S_LATCH];  /* a switch latches an arrival since the last sample (set by the caller) */
         samp[S_LATCH] = 0.0;
@@ -438,14 +573,28 @@ static int wt_sense(wt_ws *ws, double *samp, const double *z, const double *p, i
     pc = malloc(sizeof(double) * (size_t)np);
     if (!pc) return 1;
     memcpy(pc, p, sizeof(double) * (size_t)np);
-    for (i = 0; i < 6; i++) pc[a0 + i] = (act >> i) & 1;
+    for (it = 0; it < 7; it++) {  /* each pass releases one or more of the six, or ends */
+        wt_terms t, tj;
+        int watch = 0, zset, rel = 0;
+        if ((code = wt_ctrl_terms(ws, xs, pc, a0, act, &t))) break;
+        for (i = 0; i < 6; i++)
+            if (t.watch[i] != 0.0) watch |= 1 << i;
+        zset = wt_qp13(t.u, t.H, t.r, t.lam0, t.L, watch, u);
+        if (zset <= 0) break;
+        for (j = 0; j < 6; j++) {  /* release test of each contact held at zero force */
+            double f;
+            if (!((zset >> j) & 1)) continue;
+            if ((code = wt_ctrl_terms(ws, xs, pc, a0, act & ~(1 << j), &tj))) break;
+            f = t.lam0[j];
+            for (i = 0; i < 6; i++) f += t.L[j + 6 * i] * tj.u[i];
+            if (f < 0.0) rel |= 1 << j;
+        }
+        if (code || !rel) break;
+        act &= ~rel;
+    }
     samp[S_SENSED] = act;
-    ws->ctrl.arg[0] = xs;
-    ws->ctrl.arg[1] = pc;
-    ws->ctrl.res[0] = u;
-    i = ws->ctrl.f(ws->ctrl.arg, ws->ctrl.res, ws->ctrl.iw, ws->ctrl.w, 0);
     free(pc);
-    return i;
+    return code;
 }
 
 /* the sensed torques u reach the joints at t_apply: into the FIFO, or at once */

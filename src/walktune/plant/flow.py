@@ -141,6 +141,26 @@ class Plant:
         return xdot, gv, av
 
     def controller(self, x: Any, p: Any) -> Any:
+        """u (6,) of eq. (15) at a (sensed) state x with the contact set act of p: `controller_qp`'s u."""
+        return self.controller_qp(x, p)[0]
+
+    def controller_qp(self, x: Any, p: Any) -> tuple[Any, ...]:
+        """The sampled controller's terms at a (sensed) state x with the
+        contact set act of p (the sensed contacts; 'held' variant,
+        `walktune.sim.sampled`), the leg states of `walktune.controller.leg_state`
+        (a free leg with the knee at its stop is forward when its ankle is
+        ahead of the hip at x) and the robot's rotor inertia in M:
+        (u, H, r, lam0, L, watch). u (6,): eq. (15); H (6, 6), r (6,): eq. (13)
+        as the QP of eq. (14), min 1/2 u^T H u - r^T u (H = X^T X + W W^T of
+        `torques_function`, its minimizer u); lam0 (6,), L (6, 6): the
+        forces of the six constraints (N, N m; `constraint_force`) that
+        eq. (7) needs to hold the contact set under the torques u,
+        lam0 + L u (at the sensed state, without the push, with eq. (3)'s b
+        as the plant holds its contacts: -Adot qd and the drift terms of the
+        normal and knee rows); watch (6,): 1 for the sensed constraints whose force
+        the ground (or the stop) cannot make negative (all but locked
+        knees). The compiled driver solves eq. (13) subject to
+        lam0 + L u >= 0 on the watched rows (`driver.c`, wt_qp13)."""
         """u (6,) of eq. (15) at a (sensed) state x with the contact set act of
         p (the sensed contacts), the leg states of `walktune.controller.leg_state`
         (a free leg with the knee at its stop is forward when its ankle is
@@ -148,8 +168,18 @@ class Plant:
         controller of the 'held' variant (`walktune.sim.sampled`)."""
         q, qd = x[:9], x[9:]
         act, table = P.get(p, "act"), P.get(p, "gains")
-        M, _, A, _, _, s, fall = self.F_model(q, qd, P.get(p, "slope"))
+        M, hG, A, Adq, gaps, s, fall = self.F_model(q, qd, P.get(p, "slope"))
         M = ACT.reflected_inertia(M, self.E, P.get(p, "rotor"))
         fwd = ca.vertcat(fall[3] > 0, fall[4] > 0)
+        w = P.get(p, "baumgarte")  # eq. (3)'s b as the plant holds contacts (its normal and knee drift terms)
+        b = -Adq - 2 * w * (A @ qd) - w ** 2 * ca.vertcat(gaps[0:4], ca.DM.zeros(4), gaps[4:6])
         tau_el, _ = elements(q, qd, state_gains(table, act, fwd), lib=ca)  # eq. (16)
-        return self.F_torques(M, A, row_flags(act), act, s, ca.DM(S_PHI.T) @ tau_el)[0]  # eq. (15)
+        f = row_flags(act)
+        u, H, r = self.F_torques(M, A, f, act, s, ca.DM(S_PHI.T) @ tau_el)  # eq. (15), and eq. (14)'s terms
+        _, lam_e, dlam = self.F_plant(M, hG, A, b, f, ca.DM.zeros(9))  # eq. (7): lambda affine in Q = E u
+        lam0, L = constraint_force(lam_e), constraint_force(dlam @ ca.DM(self.E))
+        watch = [act[i] for i in range(4)]
+        for leg in (0, 1):  # a knee locked at its stop (states 1, 4) holds any torque
+            heel, toe = act[2 * leg + 1], act[2 * leg]
+            watch.append(act[4 + leg] * (1 - (heel + (1 - heel) * (1 - toe) * fwd[leg])))
+        return u, ca.densify(H), r, lam0, ca.densify(L), ca.vertcat(*watch)
