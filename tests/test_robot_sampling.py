@@ -1,9 +1,12 @@
 """The sampled controller in the compiled driver (walktune.sim.sampled, driver.c WT_HELD): a zero-order
-hold of the torques, a sensing delay, seeded sensor noise; checked on the recorded trajectory against the
-controller of eq. (15) evaluated independently (CasADi's virtual machine on the recorded states)."""
+hold of the torques, a sensing delay, seeded sensor noise, eq. (13)'s QP per sample; checked on the
+recorded trajectory against the controller rebuilt independently (CasADi's virtual machine for the terms
+of eqs. (13)-(15) at the recorded states, numpy's brute-force active sets for the QP, scipy's NNLS for its
+multipliers)."""
 from __future__ import annotations
 
 import dataclasses
+from itertools import combinations
 
 import casadi as ca
 import numpy as np
@@ -31,6 +34,10 @@ def _robot(rate=RATE, delay=0.0, **sensors):
                                sensors=Sensors(contact_gap=0.0, **sensors))
 
 
+#: N: the least normal force of eq. (13)'s QP on a sensed foot point (the profile's default)
+MIN_FORCE = Sampling().min_force
+
+
 def _run(biped, gains, robot, seed=None, duration=DURATION):
     return wt.simulate(biped, gains, wt.initial_state("fig4"), duration=duration, robot=robot, seed=seed)
 
@@ -50,19 +57,64 @@ def test_torques_are_held_between_sample_instants(biped, gains):
         assert k * period <= r.t[i + 1] + 1e-12, (r.t[i], r.t[i + 1])
 
 
-def _controller(biped, gains):
-    """u of eq. (15) at a state and sensed contact set, by the SX function the C driver was generated from
-    (evaluated in CasADi's virtual machine, not the compiled code)."""
+def _terms(biped, gains):
+    """The controller's terms (u of eq. (15), H, r, lam0, L, watch) at a state and contact set, by the SX
+    function the C driver was generated from (evaluated in CasADi's virtual machine, not the compiled code)."""
     x, p = ca.SX.sym("x", NX), ca.SX.sym("p", P.size)
-    fn = ca.Function("ctrl", [x, p], [plant_of(biped).controller(x, p)])
+    fn = ca.Function("ctrl", [x, p], list(plant_of(biped).controller_qp(x, p)))
     flow = Flow(biped, gains, actuation="joints", slope=0.0, baumgarte=100.0, h_min=0.8, blend_states=True,
                 err=None, sliding="qp")
 
-    def u(xs, act):
+    def terms(xs, act):
         p0 = flow.p.copy()
         P.put(p0, "act", [act >> i & 1 for i in range(6)])
-        return np.asarray(fn(xs, p0)).ravel()
-    return u
+        u, H, r, lam0, L, watch = (np.asarray(v) for v in fn(xs, p0))
+        return u.ravel(), H, r.ravel(), lam0.ravel(), L, watch.ravel() > 0.5
+    return terms
+
+
+def _qp13_brute_force(H, r, lam0, L, watch, fmin):
+    """Eq. (13) with a ground that cannot pull, min 1/2 u^T H u - r^T u subject to lam0 + L u >= lo on the
+    watched rows (lo: fmin on the foot points, 0 on the stops), by brute force: the full KKT system of
+    every subset of the watched rows taken as binding, the feasible one of least objective (numpy's
+    dense solve, independent of the driver's Schur complements). (u, binding rows)."""
+    lo = np.where(np.arange(6) < 4, fmin, 0.0)
+    rows = np.flatnonzero(watch)
+    best = None
+    for k in range(len(rows) + 1):
+        for Z in combinations(rows, k):
+            Z = list(Z)
+            K = np.block([[H, -L[Z].T], [L[Z], np.zeros((k, k))]])
+            try:
+                sol = np.linalg.solve(K, np.r_[r, lo[Z] - lam0[Z]])
+            except np.linalg.LinAlgError:
+                continue
+            u, nu = sol[:6], sol[6:]
+            lam = lam0 + L @ u
+            if (nu >= -1e-7).all() and (lam[rows] >= lo[rows] - 1e-7).all():
+                obj = 0.5 * u @ H @ u - r @ u
+                if best is None or obj < best[0] - 1e-9:
+                    best = (obj, u, Z)
+    assert best is not None
+    return best[1], best[2]
+
+
+def _controller(biped, gains, fmin=MIN_FORCE):
+    """The sampled controller at a state and sensed contact set, rebuilt from its definition: eq. (13)'s QP
+    over the set (brute force), a contact held at the least force released where eq. (15) without it
+    needs a pull there, the QP again over what is left. (u, the contact set used, the binding rows)."""
+    terms = _terms(biped, gains)
+
+    def ctrl(xs, act):
+        for _ in range(7):
+            u15, H, r, lam0, L, watch = terms(xs, act)
+            u, Z = _qp13_brute_force(H, r, lam0, L, watch, fmin)
+            released = [j for j in Z if lam0[j] + L[j] @ terms(xs, act & ~(1 << j))[0] < 0]
+            if not released:
+                return u, act, Z
+            act &= ~sum(1 << j for j in released)
+        raise AssertionError("more releases than contacts")
+    return ctrl
 
 
 @pytest.mark.parametrize("delay", [0.0, 0.003])
@@ -80,7 +132,7 @@ def test_the_applied_torques_are_the_controller_at_the_state_sensed_delay_earlie
             continue  # a contact arrived since the last sample: the latched switch (not modelled here)
         i = int(np.argmin(np.abs(r.t - ts)))
         assert abs(r.t[i] - ts) < 1e-12
-        expect = ctrl(np.r_[r.q[i], r.qdot[i]], int(r.active[i]))
+        expect = ctrl(np.r_[r.q[i], r.qdot[i]], int(r.active[i]))[0]
         j = int(np.searchsorted(r.t, ts + delay + 1e-12))  # the first sample after the torques arrived
         if j >= len(r.t) or r.t[j] > ts + delay + period + 1e-12:
             continue
@@ -90,6 +142,46 @@ def test_the_applied_torques_are_the_controller_at_the_state_sensed_delay_earlie
     if delay:  # before the first delayed torques arrive, the initial state's are held
         first = _changes(r)[0]
         assert r.t[first + 1] > delay - 1e-12
+
+
+def test_the_torques_satisfy_the_kkt_conditions_of_eq13_with_a_ground_that_cannot_pull(biped, gains):
+    """At every sample the applied torques u solve eq. (13) over the contact set the controller used: the
+    contact forces lam0 + L u >= lo on the watched rows (the ground cannot pull: lo = MIN_FORCE on a
+    foot point, 0 at a stop), H u - r = L_Z^T nu with nu >= 0 (scipy's NNLS on the rows at their bound:
+    complementarity), and u is eq. (15)'s own where no row binds. The heel strikes of tuned_efficient's
+    first strides bind (the ground would have to pull under eq. (15)) and some contacts are released."""
+    from scipy.optimize import nnls
+
+    rate, duration = 1000.0, 0.4
+    r = _run(biped, gains, _robot(rate=rate), duration=duration)
+    ctrl, terms = _controller(biped, gains), _terms(biped, gains)
+    lo = np.where(np.arange(6) < 4, MIN_FORCE, 0.0)
+    event_times = np.array([e.t for e in r.events])
+    binding = released = checked = 0
+    for k in range(1, int(duration * rate) - 1):
+        ts = k / rate
+        if np.any((event_times > ts - 1 / rate - 1e-9) & (event_times <= ts + 1e-9)):
+            continue  # a latched arrival since the last sample
+        i = int(np.argmin(np.abs(r.t - ts)))
+        j = int(np.searchsorted(r.t, ts + 1e-12))
+        if abs(r.t[i] - ts) > 1e-12 or j >= len(r.t) or r.t[j] > ts + 1 / rate + 1e-12:
+            continue
+        xs, u = np.r_[r.q[i], r.qdot[i]], r.u[j]
+        _, used, _ = ctrl(xs, int(r.active[i]))
+        u15, H, rr, lam0, L, watch = terms(xs, used)
+        lam = lam0 + L @ u
+        assert (lam[watch] >= lo[watch] - 1e-6).all(), (ts, lam, watch)
+        at_bound = watch & (lam < lo + 1e-6)
+        if not at_bound.any():
+            assert np.allclose(u, u15, rtol=1e-12, atol=1e-9), (ts, u, u15)
+        else:
+            nu, res = nnls(L[at_bound].T, H @ u - rr)
+            assert res < 1e-6 * max(1.0, np.abs(rr).max()), (ts, res)
+            binding += 1
+        released += used != int(r.active[i])
+        checked += 1
+    assert checked > 0.5 * duration * rate
+    assert binding > 0.1 * checked, (binding, released, checked)
 
 
 def test_the_same_seed_repeats_bit_for_bit_and_two_seeds_differ(biped, gains):

@@ -373,7 +373,7 @@ done:
 /* samp layout: walktune.sim.sampled.SAMP (by index) */
 enum { S_PERIOD, S_DELAY, S_K, S_STARTED, S_HEAD, S_COUNT, S_CAP, S_RNG, S_ENC, S_ANG, S_RATE, S_IMU_ANG,
        S_IMU_RATE, S_UHOLD, S_ACT, S_NP, S_SENSED, S_GAP, S_CONTACT_GAP, S_KNEE_GAP, S_NAUX, S_NG, S_LATCH,
-       S_FIFO };
+       S_MIN_FORCE, S_FIFO };
 #define FIFO_W 7
 
 static uint64_t wt_splitmix(uint64_t *s) {
@@ -402,11 +402,10 @@ static double wt_noisy(double v, double sigma, uint64_t *s) { return sigma > 0.0
  * paper's eq. (15)): a few 6 x 6 solves, the KKT conditions themselves, not
  * an iterative optimizer. H and L are dense column-major (CasADi's
  * densify). Returns the binding set Z (bit mask), or -1 if none is feasible
- * (u is then u0). lam0 and L are the plant's, at the sensed state. */
+ * (u is then u0). lam0 and L are the plant's, at the sensed state. fmin (N): the least normal force
+ * asked of a sensed foot point (the stops' least is 0): a point held at exactly zero force lifts off
+ * (or strikes) at the first drift of the held torques (walktune.sim.sampled.MIN_FORCE). */
 #define WT_QP_TOL 1e-9
-/* N: the least normal force the controller asks of a sensed contact point (the stops' least is 0): a
- * held point at exactly zero force would lift off (or strike) at the first drift of the held torques */
-#define WT_QP_FMIN 1.0
 static int wt_chol(double *a, int n) { /* in place: the lower factor of the SPD n x n a (row-major); 1 if not SPD */
     int i, j, k;
     for (j = 0; j < n; j++) {
@@ -436,13 +435,13 @@ static void wt_chol_solve(const double *l, int n, double *b) { /* b := (l l^T)^-
 }
 
 static int wt_qp13(const double *u0, const double *H, const double *r, const double *lam0, const double *L,
-                   int watch, double *u) {
+                   int watch, double fmin, double *u) {
     double hc[36], hr[6], hl[6][6], scale = 1.0, lam0_s[6];
     int rows[6], m = 0, i, j, k, z;
     for (i = 0; i < 6; i++) {
         if ((watch >> i) & 1) rows[m++] = i;
         if (fabs(lam0[i]) > scale) scale = fabs(lam0[i]);
-        lam0_s[i] = lam0[i] - (i < 4 ? WT_QP_FMIN : 0.0);  /* lam >= lo as lam - lo >= 0 */
+        lam0_s[i] = lam0[i] - (i < 4 ? fmin : 0.0);  /* lam >= lo as lam - lo >= 0 */
     }
     lam0 = lam0_s;
     memcpy(u, u0, 6 * sizeof(double));
@@ -579,7 +578,7 @@ static int wt_sense(wt_ws *ws, double *samp, const double *z, const double *p, i
         if ((code = wt_ctrl_terms(ws, xs, pc, a0, act, &t))) break;
         for (i = 0; i < 6; i++)
             if (t.watch[i] != 0.0) watch |= 1 << i;
-        zset = wt_qp13(t.u, t.H, t.r, t.lam0, t.L, watch, u);
+        zset = wt_qp13(t.u, t.H, t.r, t.lam0, t.L, watch, samp[S_MIN_FORCE], u);
         if (zset <= 0) break;
         for (j = 0; j < 6; j++) {  /* release test of each contact held at zero force */
             double f;

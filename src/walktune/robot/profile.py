@@ -90,10 +90,13 @@ class Actuators:
 @dataclass(frozen=True)
 class Sampling:
     """The controller's sampling. rate: Hz, with a zero-order hold of the
-    torques (INF: continuous); delay: s, the sensing delay."""
+    torques (INF: continuous); delay: s, the sensing delay; min_force: N,
+    the least normal force the sampled controller's eq. (13) asks of a
+    sensed foot point (`walktune.sim.sampled`; unused when continuous)."""
 
     rate: float = INF
     delay: float = 0.0
+    min_force: float = 10.0
 
     @property
     def continuous(self) -> bool:

@@ -10,7 +10,7 @@ A profile file (configs/robots/NAME.yaml)::
               motor: {torque_constant: 0.07, resistance: 0.3, gear_ratio: 80}}
       knee:  {...}
       ankle: {...}
-    sampling: {rate: null, delay: 0}       # Hz (null: continuous), s
+    sampling: {rate: null, delay: 0, min_force: 10}   # Hz (null: continuous), s, N
     sensors:  {encoder_resolution: 0, angle_noise: 0, rate_noise: 0,
                imu_angle_noise: 0, imu_rate_noise: 0,   # rad, rad/s
                contact_gap: 0.001, knee_gap: 0}         # m, rad
@@ -77,6 +77,9 @@ MOTOR = (
 SAMPLING = (
     Spec("rate", "Hz", 0.0, True, None, None, True, "controller rate with a zero-order hold; null: continuous"),
     Spec("delay", "s", 0.0, False, MAX_DELAY_S, 0.0, False, "sensing delay"),
+    Spec("min_force", "N", 0.0, False, 1000.0, 10.0, False,
+         "the least normal force eq. (13)'s QP asks of a sensed foot point (a point held at zero force lifts "
+         "off or strikes again at the first drift of the held torques)"),
 )
 
 #: the sensors (standard deviations of Gaussian noise; a resolution is a quantisation step)

@@ -51,6 +51,7 @@ actuators:
 sampling:
   rate: null                   # Hz; the paper's (continuous): see docs/robot.md for the sampled one
   delay: 0                     # s; the paper's
+  min_force: 10                # N: the least normal force the sampled controller asks of a sensed foot point (sampled only)
 sensors:                       # the paper's: exact
   encoder_resolution: 0        # rad
   angle_noise: 0               # rad

@@ -11,6 +11,7 @@ actuators:                     # per joint, both legs alike
 sampling:
   rate: null                   # Hz; null: continuous
   delay: 0                     # s
+  min_force: 10                # N: the least normal force the sampled controller asks of a sensed foot point (sampled only)
 sensors:
   encoder_resolution: 0        # rad
   angle_noise: 0               # rad
