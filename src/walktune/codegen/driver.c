@@ -560,12 +560,15 @@ static int wt_sense(wt_ws *ws, double *samp, const double *z, const double *p, i
          * above the gap; the plant's gaps at z) */
         const int naux = (int)samp[S_NAUX], ng = (int)samp[S_NG], g0 = (int)samp[S_GAP];
         const int prev = (int)samp[S_SENSED];
-        double *buf = malloc(sizeof(double) * (size_t)(NX + ng + naux));
-        if (!buf) return 1;
-        if (eval_at(ws, z, p, buf, buf + NX, buf + NX + ng)) { free(buf); return 1; }
-        for (i = 0; i < 6; i++)
-            if (((prev >> i) & 1) && buf[NX + ng + g0 + i] <= samp[i < 4 ? S_CONTACT_GAP : S_KNEE_GAP]) act |= 1 << i;
-        free(buf);
+        if (prev & ~act) {  /* a switch that was on, and the plant does not hold it: its gap */
+            double *buf = malloc(sizeof(double) * (size_t)(NX + ng + naux));
+            if (!buf) return 1;
+            if (eval_at(ws, z, p, buf, buf + NX, buf + NX + ng)) { free(buf); return 1; }
+            for (i = 0; i < 6; i++)
+                if (((prev & ~act) >> i) & 1 && buf[NX + ng + g0 + i] <= samp[i < 4 ? S_CONTACT_GAP : S_KNEE_GAP])
+                    act |= 1 << i;
+            free(buf);
+        }
         act |= (int)samp[S_LATCH];  /* a switch latches an arrival since the last sample (set by the caller) */
         samp[S_LATCH] = 0.0;
     }
