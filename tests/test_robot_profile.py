@@ -70,6 +70,7 @@ def test_a_file_round_trips(tmp_path):
     (lambda d: d["actuators"]["ankle"].__setitem__("viscous", -0.1), "actuators.ankle.viscous", "-0.1"),
     (lambda d: d.__setitem__("sampling", {"rate": 0, "delay": 0}), "sampling.rate", "0"),
     (lambda d: d.__setitem__("sampling", {"rate": 1000, "delay": 0.5}), "sampling.delay", "0.5"),
+    (lambda d: d.__setitem__("sampling", {"rate": 1000, "min_force": -1}), "sampling.min_force", "-1"),
     (lambda d: d["actuators"]["hip"].__setitem__("peak_torqe", 100), "actuators.hip.peak_torqe", None),
     (lambda d: d.__setitem__("sensor", {}), "sensor", None),
     (lambda d: d["actuators"]["hip"]["motor"].__setitem__("gear_ratio", 0), "actuators.hip.motor.gear_ratio", "0"),
