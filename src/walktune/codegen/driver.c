@@ -373,7 +373,7 @@ done:
 /* samp layout: walktune.sim.sampled.SAMP (by index) */
 enum { S_PERIOD, S_DELAY, S_K, S_STARTED, S_HEAD, S_COUNT, S_CAP, S_RNG, S_ENC, S_ANG, S_RATE, S_IMU_ANG,
        S_IMU_RATE, S_UHOLD, S_ACT, S_NP, S_SENSED, S_GAP, S_CONTACT_GAP, S_KNEE_GAP, S_NAUX, S_NG, S_LATCH,
-       S_MIN_FORCE, S_FIFO };
+       S_MIN_FORCE, S_RELEASE_RATE, S_FIFO };
 #define FIFO_W 7
 
 static uint64_t wt_splitmix(uint64_t *s) {
@@ -565,7 +565,8 @@ static int wt_sense(wt_ws *ws, double *samp, const double *z, const double *p, i
             if (!buf) return 1;
             if (eval_at(ws, z, p, buf, buf + NX, buf + NX + ng)) { free(buf); return 1; }
             for (i = 0; i < 6; i++)
-                if (((prev & ~act) >> i) & 1 && buf[NX + ng + g0 + i] <= samp[i < 4 ? S_CONTACT_GAP : S_KNEE_GAP])
+                if (((prev & ~act) >> i) & 1 && buf[NX + ng + g0 + i] <= samp[i < 4 ? S_CONTACT_GAP : S_KNEE_GAP]
+                    && buf[NX + ng + g0 + 6 + i] <= samp[S_RELEASE_RATE])
                     act |= 1 << i;
             free(buf);
         }

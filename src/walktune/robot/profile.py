@@ -110,9 +110,12 @@ class Sensors:
     standard deviations of the joint angle and rate noise; imu_angle_noise:
     rad and imu_rate_noise: rad/s, of the torso angle and rate (the IMU);
     contact_gap: m, a foot point's contact switch is on while the point is
-    held or within this of the ground; knee_gap: rad, a knee reads at its
-    stop while held or within this of it (the sampled controller's contact
-    sensing; the continuous controller reads the held set itself)."""
+    held, when it struck since the last sample, or, once on, while it stays
+    within this of the ground (hysteresis); knee_gap: rad, a knee's alike at
+    its stop; release_rate: m/s (rad/s at a knee), a switch kept on by its
+    hysteresis reads off once its point leaves faster than this (the
+    sampled controller's contact sensing; the continuous controller reads
+    the held set itself)."""
 
     encoder_resolution: float = 0.0
     angle_noise: float = 0.0
@@ -121,6 +124,7 @@ class Sensors:
     imu_rate_noise: float = 0.0
     contact_gap: float = 0.001
     knee_gap: float = 0.0
+    release_rate: float = 0.01
 
     @property
     def exact(self) -> bool:

@@ -13,7 +13,8 @@ A profile file (configs/robots/NAME.yaml)::
     sampling: {rate: null, delay: 0, min_force: 10}   # Hz (null: continuous), s, N
     sensors:  {encoder_resolution: 0, angle_noise: 0, rate_noise: 0,
                imu_angle_noise: 0, imu_rate_noise: 0,   # rad, rad/s
-               contact_gap: 0.001, knee_gap: 0}         # m, rad
+               contact_gap: 0.001, knee_gap: 0,         # m, rad
+               release_rate: 0.01}                     # m/s
     friction_mu: null                      # ground friction, null: no slip
 
 Each row of a table below is (key, unit, lower bound, lower bound strict,
@@ -90,9 +91,12 @@ SENSORS = (
     Spec("imu_angle_noise", "rad", 0.0, False, 0.5, 0.0, False, "IMU torso angle noise (standard deviation)"),
     Spec("imu_rate_noise", "rad/s", 0.0, False, 10.0, 0.0, False, "IMU torso rate noise (standard deviation)"),
     Spec("contact_gap", "m", 0.0, False, 0.05, 0.001, False,
-         "a foot point's contact switch is on while it is held or within this of the ground"),
+         "a foot point's contact switch is on while it is held, or (once on) while it stays within this of "
+         "the ground"),
     Spec("knee_gap", "rad", 0.0, False, 0.2, 0.0, False,
-         "a knee reads at its stop while it is held or within this of it"),
+         "a knee reads at its stop while it is held, or (once on) while it stays within this of it"),
+    Spec("release_rate", "m/s", 0.0, False, 10.0, 0.01, False,
+         "a switch kept on within its gap reads off once its point leaves faster than this (rad/s at a knee)"),
 )
 
 #: top-level numbers

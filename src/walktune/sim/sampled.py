@@ -23,7 +23,7 @@ __all__ = ["FIFO_W", "MAX_PIPELINE", "SAMP", "samp_vector", "sampling_problem"]
 #: the scalars of samp, in driver.c's enum S_* order, then the FIFO
 SAMP = ("period", "delay", "k", "started", "head", "count", "cap", "rng", "encoder_resolution", "angle_noise",
         "rate_noise", "imu_angle_noise", "imu_rate_noise", "u_hold", "act", "np", "sensed", "gap", "contact_gap",
-        "knee_gap", "naux", "ng", "latch", "min_force")
+        "knee_gap", "naux", "ng", "latch", "min_force", "release_rate")
 #: doubles per FIFO entry: the time the torques arrive (s) and the six torques (N m)
 FIFO_W = 7
 
@@ -41,7 +41,7 @@ def samp_vector(robot, seed: int) -> np.ndarray:
               "rate_noise": s.rate_noise, "imu_angle_noise": s.imu_angle_noise, "imu_rate_noise": s.imu_rate_noise,
               "u_hold": float(P.slice("u_hold").start), "act": float(P.slice("act").start), "np": float(P.size),
               "gap": float(AUX.slice("gap").start), "contact_gap": s.contact_gap, "knee_gap": s.knee_gap,
-              "min_force": robot.sampling.min_force,
+              "min_force": robot.sampling.min_force, "release_rate": s.release_rate,
               "naux": float(AUX.size), "ng": float(GUARDS.size)}
     for name, value in values.items():
         samp[SAMP.index(name)] = value

@@ -18,6 +18,7 @@ sensors:
   rate_noise: 0                # rad/s
   imu_angle_noise: 0           # rad
   imu_rate_noise: 0            # rad/s
-  contact_gap: 0.001           # m: a foot switch reads contact within 1 mm of the ground (sampled only)
+  contact_gap: 0.001           # m: a foot switch, once on, stays on within 1 mm of the ground (sampled only)
   knee_gap: 0                  # rad: a knee reads at its stop only while held (sampled only)
+  release_rate: 0.01           # m/s: ... unless its point leaves faster than 1 cm/s (sampled only)
 friction_mu: null              # ground friction coefficient; null: infinite (no slip)
