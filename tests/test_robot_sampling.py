@@ -16,7 +16,7 @@ import walktune as wt
 from walktune.codegen.functions import plant_of
 from walktune.config import resolve_gains_path
 from walktune.errors import ConfigError
-from walktune.plant.layout import NX, P
+from walktune.plant.layout import FORCE_ROWS, NX, P
 from walktune.robot import Sampling, Sensors, load_robot
 from walktune.sim.flow import Flow
 
@@ -148,7 +148,8 @@ def test_the_torques_satisfy_the_kkt_conditions_of_eq13_with_a_ground_that_canno
     """At every sample the applied torques u solve eq. (13) over the contact set the controller used: the
     contact forces lam0 + L u >= lo on the watched rows (the ground cannot pull: lo = MIN_FORCE on a
     foot point, 0 at a stop), H u - r = L_Z^T nu with nu >= 0 (scipy's NNLS on the rows at their bound:
-    complementarity), and u is eq. (15)'s own where no row binds. The heel strikes of tuned_efficient's
+    complementarity), and u is eq. (15)'s own where no row binds; the force model lam0 + L u is the
+    plant's eq. (7) force (its compiled kernel, recorded) under the torques held there. The heel strikes of tuned_efficient's
     first strides bind (the ground would have to pull under eq. (15)) and some contacts are released."""
     from scipy.optimize import nnls
 
@@ -157,7 +158,7 @@ def test_the_torques_satisfy_the_kkt_conditions_of_eq13_with_a_ground_that_canno
     ctrl, terms = _controller(biped, gains), _terms(biped, gains)
     lo = np.where(np.arange(6) < 4, MIN_FORCE, 0.0)
     event_times = np.array([e.t for e in r.events])
-    binding = released = checked = 0
+    binding = released = checked = same = 0
     for k in range(1, int(duration * rate) - 1):
         ts = k / rate
         if np.any((event_times > ts - 1 / rate - 1e-9) & (event_times <= ts + 1e-9)):
@@ -179,8 +180,13 @@ def test_the_torques_satisfy_the_kkt_conditions_of_eq13_with_a_ground_that_canno
             assert res < 1e-6 * max(1.0, np.abs(rr).max()), (ts, res)
             binding += 1
         released += used != int(r.active[i])
+        if used == int(r.active[i]):  # the QP's force model against the plant's eq. (7) (the compiled kernel)
+            plant = r.forces[i][list(FORCE_ROWS)]  # at k T, under the torques held before the sample
+            model = lam0 + L @ r.u[i]
+            assert np.allclose(model[watch], plant[watch], rtol=1e-6, atol=1e-3), (ts, model, plant)
+            same += 1
         checked += 1
-    assert checked > 0.5 * duration * rate
+    assert checked > 0.5 * duration * rate and same > 0.5 * checked
     assert binding > 0.1 * checked, (binding, released, checked)
 
 
