@@ -10,10 +10,11 @@ A profile file (configs/robots/NAME.yaml)::
               motor: {torque_constant: 0.07, resistance: 0.3, gear_ratio: 80}}
       knee:  {...}
       ankle: {...}
-    sampling: {rate: null, delay: 0}       # Hz (null: continuous), s
+    sampling: {rate: null, delay: 0, min_force: 10}   # Hz (null: continuous), s, N
     sensors:  {encoder_resolution: 0, angle_noise: 0, rate_noise: 0,
                imu_angle_noise: 0, imu_rate_noise: 0,   # rad, rad/s
-               contact_gap: 0.001, knee_gap: 0}         # m, rad
+               contact_gap: 0.001, knee_gap: 0,         # m, rad
+               release_rate: 0.01}                     # m/s
     friction_mu: null                      # ground friction, null: no slip
 
 Each row of a table below is (key, unit, lower bound, lower bound strict,
@@ -77,6 +78,9 @@ MOTOR = (
 SAMPLING = (
     Spec("rate", "Hz", 0.0, True, None, None, True, "controller rate with a zero-order hold; null: continuous"),
     Spec("delay", "s", 0.0, False, MAX_DELAY_S, 0.0, False, "sensing delay"),
+    Spec("min_force", "N", 0.0, False, 1000.0, 10.0, False,
+         "the least normal force eq. (13)'s QP asks of a sensed foot point (a point held at zero force lifts "
+         "off or strikes again at the first drift of the held torques)"),
 )
 
 #: the sensors (standard deviations of Gaussian noise; a resolution is a quantisation step)
@@ -87,9 +91,12 @@ SENSORS = (
     Spec("imu_angle_noise", "rad", 0.0, False, 0.5, 0.0, False, "IMU torso angle noise (standard deviation)"),
     Spec("imu_rate_noise", "rad/s", 0.0, False, 10.0, 0.0, False, "IMU torso rate noise (standard deviation)"),
     Spec("contact_gap", "m", 0.0, False, 0.05, 0.001, False,
-         "a foot point's contact switch is on while it is held or within this of the ground"),
+         "a foot point's contact switch is on while it is held, or (once on) while it stays within this of "
+         "the ground"),
     Spec("knee_gap", "rad", 0.0, False, 0.2, 0.0, False,
-         "a knee reads at its stop while it is held or within this of it"),
+         "a knee reads at its stop while it is held, or (once on) while it stays within this of it"),
+    Spec("release_rate", "m/s", 0.0, False, 10.0, 0.01, False,
+         "a switch kept on within its gap reads off once its point leaves faster than this (rad/s at a knee)"),
 )
 
 #: top-level numbers

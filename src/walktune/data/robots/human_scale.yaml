@@ -51,12 +51,14 @@ actuators:
 sampling:
   rate: null                   # Hz; the paper's (continuous): see docs/robot.md for the sampled one
   delay: 0                     # s; the paper's
+  min_force: 10                # N: the least normal force the sampled controller asks of a sensed foot point (sampled only)
 sensors:                       # the paper's: exact
   encoder_resolution: 0        # rad
   angle_noise: 0               # rad
   rate_noise: 0                # rad/s
   imu_angle_noise: 0           # rad
   imu_rate_noise: 0            # rad/s
-  contact_gap: 0.001           # m: a foot switch reads contact within 1 mm of the ground (sampled only)
+  contact_gap: 0.001           # m: a foot switch, once on, stays on within 1 mm of the ground (sampled only)
   knee_gap: 0                  # rad: a knee reads at its stop only while held (sampled only)
+  release_rate: 0.01           # m/s: ... unless its point leaves faster than 1 cm/s (sampled only)
 friction_mu: null              # the paper's ground: no slip
