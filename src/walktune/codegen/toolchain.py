@@ -25,7 +25,7 @@ from walktune.plant.variant import VARIANTS, PlantVariant
 __all__ = ["ABOUT_S", "CFLAGS", "COMMON_FLAGS", "DRIVER_C", "DRIVER_IO_H", "DRIVER_SHA", "KERNEL_VERSION", "OPT_CFLAGS",
            "QUICK", "QUICK_FLAGS", "SX_OPTS", "check_compiler", "compiler", "cpu", "processor", "specialize"]
 
-KERNEL_VERSION = "28"  # 28: the terrain (22-23: the ground variants, walktune.plant.terrain) and a robot's actuators (24-27: P's u_max .. u_hold, read by the _act and held variants; u_cut and loss in aux) together; 21: libraries sealed (walktune.codegen.cache); older unsealed ones are never looked at
+KERNEL_VERSION = "29"  # 29: Coulomb friction (P's mu and slip, GUARDS' stick and slip, AUX's slip .. a_t; the _fric variants, walktune.plant.friction); 28: the terrain (22-23: the ground variants, walktune.plant.terrain) and a robot's actuators (24-27: P's u_max .. u_hold, read by the _act and held variants; u_cut and loss in aux) together; 21: libraries sealed (walktune.codegen.cache); older unsealed ones are never looked at
 #: options of the SX stage functions (common subexpressions eliminated)
 SX_OPTS: dict[str, bool] = {"cse": True}
 #: C compiler flags per variant (the large `joints` family compiles much
@@ -47,7 +47,7 @@ _BASE_CFLAGS = {"held": ("-O2",) + _FAST, "ideal": ("-O2",) + _NATIVE, "ideal_er
 
 def _line(name: str) -> str:
     """The straight-line twin of a variant (a ground variant compiles with its twin's flags)."""
-    return replace(PlantVariant.of_name(name), ground=False).name
+    return replace(PlantVariant.of_name(name), ground=False, friction=False).name
 
 
 CFLAGS = {name: _BASE_CFLAGS.get(_line(name)) or _BASE_CFLAGS[PlantVariant.of_name(name).base] for name in VARIANTS}

@@ -25,13 +25,16 @@ NQ = 3
 
 
 def aux(*, u: Any, omega: Any, tau_el: Any, om_el: Any, lam: Any, gdd: Any, pull: Any, alpha: Any, nu: Any,
-        gaps: Any, gdot: Any, s: Any, ahead: Any, u_cut: Any = None, loss: Any = None) -> Any:
+        gaps: Any, gdot: Any, s: Any, ahead: Any, u_cut: Any = None, loss: Any = None,
+        friction: Any = None) -> Any:
     """The aux vector (AUX order) of its entries (u_cut, loss: zeros when not given: no robot's actuators;
+    friction: the entries slip, f_t, v_t, a_t (8,) of the friction variants, zeros when not given;
     constants, so that today's variants compile to today's arithmetic)."""
     u_cut = ca.DM.zeros(6) if u_cut is None else u_cut
     loss = ca.DM.zeros(2) if loss is None else loss
+    friction = ca.DM.zeros(8) if friction is None else friction
     return ca.vertcat(u, omega, tau_el, om_el, lam, gdd, pull, alpha, nu, gaps, gdot, s, ahead, u_cut,
-                      loss)  # AUX order
+                      loss, friction)  # AUX order
 
 
 def work_rates(aux: Any) -> Any:

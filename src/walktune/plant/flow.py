@@ -31,6 +31,7 @@ from walktune.plant.acceleration import (
     row_flags,
 )
 from walktune.plant.aux import aux as aux_vector
+from walktune.plant.friction import friction_acceleration_function, friction_terms
 from walktune.plant.gains import state_gains
 from walktune.plant.guards import BIG, guards
 from walktune.plant.layout import P
@@ -54,6 +55,7 @@ class Plant:
         self.F_plant = acceleration_function()
         self.F_torques = torques_function(self.E)
         self.F_torques_ground = torques_function(self.E, ground=True)
+        self.F_plant_fric = friction_acceleration_function()
 
     def model_terms(self, x: Any, p: Any, variant: PlantVariant) -> tuple[Any, ...]:
         """(M, hG, A, Adq, gaps, s, drift, fall) at x: the line's model, or the
@@ -100,12 +102,18 @@ class Plant:
         else:
             Mc, Ac = M, A
         E = ca.DM(self.E)
+        F_plant: Any = self.F_plant  # eq. (7); with Coulomb friction, with the slipping feet's friction forces
+        if variant.friction:
+            mu, slip = P.get(p, "mu"), P.get(p, "slip")
+
+            def F_plant(M_: Any, hG_: Any, A_: Any, b_: Any, f_: Any, Q_: Any) -> Any:
+                return self.F_plant_fric(M_, hG_, A_, b_, f_, Q_, mu, slip)
         if variant.sampled:  # the sampled controller's zero-order hold: u_hold of p drives the joints
             u_hold = P.get(p, "u_hold")
             out = Actuated(u=u_hold, Q=E @ u_hold + Qext, alpha=ca.DM.zeros(6), nu=ca.DM.zeros(6))
         else:
             out = actuate(variant, Terms(M=M, hG=hG, A=A, b=b, f=f, act=act, slide=slide, s=s, Qd=Qd, Qd_of=Qd_of,
-                                         Qext=Qext, Mc=Mc, Ac=Ac, E=E, F_plant=self.F_plant,
+                                         Qext=Qext, Mc=Mc, Ac=Ac, E=E, F_plant=F_plant,
                                          F_torques=self.F_torques_ground if variant.ground else self.F_torques),
                           full)
         Q, u, u_cut, loss = out.Q, out.u, None, None
@@ -119,12 +127,18 @@ class Plant:
             tau_f = ACT.friction(omega_j, P.get(p, "visc"), P.get(p, "coulomb"))
             Q = E @ (u + tau_f) + Qext
             loss = ACT.losses(u, omega_j, tau_f, P.get(p, "copper"))
-        qdd, lam, _ = self.F_plant(M, hG, A, b, f, Q)  # eq. (7)
+        # eq. (7) (with Coulomb friction on the slipping feet: walktune.plant.friction;
+        # the controller's sliding constraints then have zero force in that plant)
+        qdd, lam, _ = F_plant(M, hG, A, b, f, Q)
         xdot = ca.vertcat(qd, qdd)
         if not full:
             return xdot
+        g_stick = g_slip = fric_aux = None
+        if variant.friction:
+            g_stick, g_slip, fric_aux = friction_terms(A=A, Adq=Adq, qd=qd, qdd=qdd, lam=lam, act=act, mu=mu,
+                                                       slip=slip)
         gv = guards(variant, force=constraint_force(lam), gaps=gaps, fall=fall, act=act, slide=slide, mon=mon,
-                    fwd=fwd, alpha=out.alpha, nu=out.nu, h_min=hmin)
+                    fwd=fwd, alpha=out.alpha, nu=out.nu, h_min=hmin, stick=g_stick, slip=g_slip)
         # ground pull of the eq. (15) torques (ideal: what they would need)
         if variant.actuation is Actuation.IDEAL:
             _, lam_u, _ = self.F_plant(M, hG, A, b, f, E @ u + Qext)
@@ -137,7 +151,8 @@ class Plant:
         Aqd = A @ qd
         gdot = ca.vertcat(Aqd[0:4], Aqd[8:10])
         av = aux_vector(u=u, omega=omega, tau_el=tau_el, om_el=om_el, lam=lam, gdd=gdd, pull=pull,
-                        alpha=out.alpha, nu=out.nu, gaps=gaps, gdot=gdot, s=s, ahead=fall[3:5], u_cut=u_cut, loss=loss)
+                        alpha=out.alpha, nu=out.nu, gaps=gaps, gdot=gdot, s=s, ahead=fall[3:5], u_cut=u_cut, loss=loss,
+                        friction=fric_aux)
         return xdot, gv, av
 
     def controller(self, x: Any, p: Any) -> Any:

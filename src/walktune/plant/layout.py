@@ -158,6 +158,11 @@ P = Layout("p", (
     Entry("copper", 6, "W/(N m)^2", "copper loss per squared joint torque, R / (k_t G)^2"),
     Entry("u_hold", 6, "N m", "the sampled controller's held torques (the 'held' variant only; written by the "
                               "compiled driver at each sample)"),
+    # Coulomb friction at the feet (read by the friction variants only,
+    # `PlantVariant.friction`; the others hold every held point without slip)
+    Entry("mu", 1, "1", "Coulomb friction coefficient of the feet on the ground"),
+    Entry("slip", 2, "1", "per foot (right, left): 0 sticking, +1 / -1 slipping forward / backward along the "
+                          "ground tangent (the sign s of its slip velocity)"),
 ))
 
 #: The guard vector: an event fires where a guard crosses below minus its
@@ -172,6 +177,10 @@ GUARDS = Layout("guards", (
     Entry("fall", 3, "m", "torso CoM height - h_min, right knee height, left knee height"),
     Entry("forward", 2, "m", "a free leg with the knee at its stop: signed ankle-ahead-of-hip distance "
                              "(positive while fwd holds); BIG elsewhere"),
+    Entry("stick", 2, "N", "per foot on the ground and sticking: mu F_n - |F_t| (friction variants; stick -> "
+                           "slip where it crosses zero); BIG elsewhere"),
+    Entry("slip", 2, "m/s", "per slipping foot: s v_t, its slip speed (friction variants; slip -> stick where it "
+                            "crosses zero); BIG elsewhere"),
 ))
 
 #: The aux vector: per-sample outputs of the kernels (metrics, mode selection).
@@ -192,6 +201,13 @@ AUX = Layout("aux", (
     Entry("u_cut", 6, "N m", "what the actuators' limits cut from the torques of eq. (15) (u is what they "
                              "apply); 0 without a robot's actuators"),
     Entry("loss", 2, "W", "copper loss of the motors, power dissipated by the joint friction"),
+    # the feet's friction (friction variants; zeros in the others)
+    Entry("slip", 2, "1", "per foot: the slip sign s of the mode (0 sticking)"),
+    Entry("f_t", 2, "N", "per foot: the ground's force along the tangent (sticking: the no-slip multiplier; "
+                         "slipping: -mu s F_n)"),
+    Entry("v_t", 2, "m/s", "per foot: the velocity of its held point (the toe if held, else the heel) along the "
+                           "ground tangent"),
+    Entry("a_t", 2, "m/s^2", "per foot: that point's acceleration along the tangent"),
 ))
 
 #: Rows of lam (ROWS order) that carry the force of each constraint

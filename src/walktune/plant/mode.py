@@ -5,7 +5,9 @@ subset of them held with zero force by the controller (`joints` only:
 sliding) and the forward legs (bit 0 right, bit 1 left; Fig. 3's state 4).
 `Mode.flags` writes it as the plant's parameter entries act, slide, mon,
 fwd (`walktune.plant.layout.P`): the one encoder for the simulator, the
-code generator and the optimiser.
+code generator and the optimiser. With Coulomb friction a mode also says
+which feet slip, and which way (`slip`; `Mode.slip_signs` writes the P
+entry "slip" of the friction variants, `walktune.plant.friction`).
 """
 from __future__ import annotations
 
@@ -30,11 +32,14 @@ assert [P.slice(n) for n in ("act", "slide", "mon", "fwd")] == [
 class Mode:
     """act: held constraints (bit mask); slide: those held with zero force by
     the controller (bit mask, subset of act; `joints` only); fwd: the
-    forward legs (bit mask, bit 0 right, bit 1 left)."""
+    forward legs (bit mask, bit 0 right, bit 1 left); slip: per foot
+    (right, left) 0 sticking, +1 / -1 slipping forward / backward along the
+    ground tangent (friction variants only; a foot off the ground: 0)."""
 
     act: int
     slide: int = 0
     fwd: int = 0b11
+    slip: tuple[int, int] = (0, 0)
 
     def leg_states(self) -> tuple[int, int]:
         return leg_state(self.act, 0, self.fwd), leg_state(self.act, 1, self.fwd)
@@ -54,6 +59,17 @@ class Mode:
             v.flags.writeable = False
             _FLAG_CACHE[self] = v
         return v
+
+
+    def slip_signs(self) -> np.ndarray:
+        """The P entry "slip" (2,) of the mode: the feet's slip signs as floats (read-only)."""
+        v = np.array(self.slip, float)
+        v.flags.writeable = False
+        return v
+
+    def with_slip(self, slip: tuple[int, int]) -> Mode:
+        """The same mode with the feet's slip signs `slip`."""
+        return Mode(self.act, self.slide, self.fwd, (int(slip[0]), int(slip[1])))
 
 
 _MON: dict[tuple[int, int], np.ndarray] = {}

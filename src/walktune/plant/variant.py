@@ -12,13 +12,15 @@ the others keep the straight ground line's expressions exactly) and, in
 `joints`, whether a robot's actuators act (`walktune.robot.actuation`: the
 P entries u_max .. copper; the variants without them never read those
 entries, so that the paper's world runs today's compiled arithmetic, fused
-multiply-adds included). Its `name` is the kernel variant's name of
+multiply-adds included) and whether the feet have Coulomb friction
+(`friction`: a finite mu of p, slipping feet, `walktune.plant.friction`;
+the others hold every held point without slip, an infinite mu). Its `name` is the kernel variant's name of
 the compiled libraries and the generated C ('ideal', 'joints', 'qp1_err',
 ...): `VARIANTS` lists them all, `PlantVariant.of_name` reads one back.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import StrEnum
 
 __all__ = ["LINE_VARIANTS", "VARIANTS", "Actuation", "PlantVariant", "Sliding"]
@@ -54,6 +56,7 @@ _BASE = {(Actuation.IDEAL, Sliding.NONE): "ideal", (Actuation.JOINTS, Sliding.NO
 _SUFFIX = "_err"
 _GROUND = "_ground"
 _ACT_SUFFIX = "_act"
+_FRIC = "_fric"
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -67,7 +70,10 @@ class PlantVariant:
     inertia, joint friction, losses; `joints` only); sampled: the held
     torques u_hold of p drive the joints (a sampled controller's zero-order
     hold, `walktune.sim.sampled`; its library also holds the controller,
-    eq. (15) at a sensed state: the variant 'held'; on the ground line only)."""
+    eq. (15) at a sensed state: the variant 'held'; on the ground line only);
+    friction: Coulomb friction of the feet with the P entries mu and slip
+    (`walktune.plant.friction`: the plant's eq. (7) with slipping feet, the
+    stick/slip guards; eq. (15) keeps its no-slip contact model)."""
 
     actuation: Actuation
     sliding: Sliding = Sliding.NONE
@@ -75,6 +81,7 @@ class PlantVariant:
     ground: bool = False
     actuators: bool = False
     sampled: bool = False
+    friction: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.actuation, Actuation):
@@ -95,6 +102,10 @@ class PlantVariant:
                                  and not self.ground):
             raise ValueError("PlantVariant: a sampled controller needs joints with actuators, no sliding, no model"
                              " error, on the ground line")
+        if not isinstance(self.friction, bool):
+            raise TypeError(f"PlantVariant: friction must be a bool, got {self.friction!r}")
+        if self.friction and self.sampled:
+            raise ValueError("PlantVariant: a sampled controller with Coulomb friction is not built")
 
     @property
     def base(self) -> str:
@@ -104,11 +115,12 @@ class PlantVariant:
     @property
     def name(self) -> str:
         """The kernel variant's name ('ideal', 'ideal_err', 'joints', 'slide', 'qp', 'qp1', 'joints_err', ...,
-        'joints_act', 'qp1_act_err', 'joints_ground', 'joints_act_err_ground', ...; 'held')."""
+        'joints_act', 'qp1_act_err', 'joints_ground', 'joints_act_err_ground', ..., 'joints_fric',
+        'ideal_ground_fric', ...; 'held')."""
         if self.sampled:
             return "held"
         return (self.base + (_ACT_SUFFIX if self.actuators else "") + (_SUFFIX if self.model_error else "")
-                + (_GROUND if self.ground else ""))
+                + (_GROUND if self.ground else "") + (_FRIC if self.friction else ""))
 
     @classmethod
     def of_name(cls, name: str) -> PlantVariant:
@@ -129,6 +141,7 @@ _ALL = [PlantVariant(actuation=a, sliding=s, model_error=e, ground=g, actuators=
         for g in (False, True) for r in (False, True)
         for e, pairs in _PAIRS for a, s in pairs if not (r and a is Actuation.IDEAL)]
 _ALL.append(PlantVariant(actuation=Actuation.JOINTS, actuators=True, sampled=True))
+_ALL += [replace(v, friction=True) for v in _ALL if not v.sampled]
 _BY_NAME = {v.name: v for v in _ALL}
 #: every variant's name, in the order of the kernel cache (`walktune.codegen`)
 VARIANTS = tuple(_BY_NAME)

@@ -8,6 +8,8 @@ picks the mode's `PlantVariant`; every kernel call goes through it.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from walktune.codegen.integrator import MULTI
@@ -22,6 +24,7 @@ from walktune.sim.kernels import Kernel, Kernels
 __all__ = ["Flow"]
 
 _ANCHORS = P.slice("anchors")
+_SLIP = P.slice("slip")
 _TANGENTIAL = AUX_LAYOUT.slice("tangential")
 
 class Flow:
@@ -36,13 +39,17 @@ class Flow:
     sliding: `Sliding.QP` or `Sliding.BLEND`; actuators: the robot's actuator entries of P
     (`RobotProfile.kernel_entries()`) or None (the paper's: today's variants);
     sampled: a sampled controller drives the joints (the 'held' variant, its
-    torques u_hold of p written by the compiled driver, `walktune.sim.sampled`).
+    torques u_hold of p written by the compiled driver, `walktune.sim.sampled`);
+    friction: the feet's Coulomb coefficient mu (math.inf: no slip, today's
+    variants; finite: the friction variants, `walktune.plant.friction`).
     """
 
     def __init__(self, biped, gains, *, actuation: str, slope: float, baumgarte: float, h_min: float,
                  blend_states: bool, err: dict | None, sliding: Sliding, terrain=None, actuators: dict | None = None,
-                 sampled: bool = False):
+                 sampled: bool = False, friction: float = math.inf):
         self.biped = biped
+        self.friction = float(friction)
+        self._fric = math.isfinite(self.friction)  # the friction variants
         self.actuation = Actuation(actuation)
         self.slope = slope
         self._sliding = Sliding(sliding)
@@ -72,11 +79,13 @@ class Flow:
         # the robot's actuators (read by the _act variants only): none unless given
         P.put(self.p, "u_max", np.inf)
         P.put(self.p, "w_noload", np.inf)
+        P.put(self.p, "mu", self.friction)  # (read by the friction variants only)
         for name, value in (actuators or {}).items():
             P.put(self.p, name, value)
         # the whole gain table: the kernel reads each leg's state from the flags
         P.put(self.p, "gains", gain_table(gains))
         self.act = 0  # held set of the mode p is filled for
+        self.slip = (0, 0)  # the feet's slip signs of that mode
         self.variant = self.variant_of(0)
         self.calls = 0
         self._geo_x = None
@@ -112,7 +121,7 @@ class Flow:
         else:
             sliding = self._sliding
         return PlantVariant(actuation=self.actuation, sliding=sliding, model_error=self._err, ground=self._ground,
-                            actuators=self._act)
+                            actuators=self._act, friction=self._fric)
 
     # parameters ----------------------------------------------------------
     def geometry(self, x: np.ndarray) -> np.ndarray:
@@ -126,9 +135,13 @@ class Flow:
         return self._geo
 
     def fill(self, p: np.ndarray, mode, x: np.ndarray) -> None:
-        """Write a mode's flags into p; no-slip anchors at x for the points
-        that mode holds and the current mode does not (the others keep theirs)."""
+        """Write a mode's flags (and slip signs) into p; no-slip anchors at x
+        for the points that mode holds and the current mode does not, or
+        whose foot slips in either (the others keep theirs)."""
         both = mode.act & self.act
+        for foot in (0, 1):
+            if mode.slip[foot] or self.slip[foot]:
+                both &= ~(0b11 << 2 * foot)
         if both & 0b1111 != 0b1111:
             s = self.geometry(x)[_TANGENTIAL]
             a0 = _ANCHORS.start
@@ -136,10 +149,13 @@ class Flow:
                 if not both >> i & 1:
                     p[a0 + i] = s[i]
         p[_FLAGS] = mode.flags()
+        if self._fric:
+            p[_SLIP] = mode.slip_signs()
 
     def set_mode(self, mode, x: np.ndarray) -> None:
         self.fill(self.p, mode, x)
         self.act = mode.act
+        self.slip = mode.slip
         self.variant = self.variant_of(mode.slide)
 
     def set_push(self, fx: float, fy: float) -> None:
@@ -157,7 +173,9 @@ class Flow:
         if d is None:  # the mode's specialized kernels if this process has them, else the variant's
             name = self.variant.name
             # (the sampled controller's 'held' library is never specialized: its driver holds the controller)
-            d = (None if self.sampled else self._ks.special_driver(name, flags.copy())) or self._ks.driver(name)
+            # (nor the friction variants': their mode's slip signs are not among the flags)
+            special = None if self.sampled or self._fric else self._ks.special_driver(name, flags.copy())
+            d = special or self._ks.driver(name)
             self._drivers[key] = d
         return d
 

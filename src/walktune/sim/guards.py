@@ -10,7 +10,9 @@ current mode may go on, and an event fires where g_i < -thr_i:
 - a sliding constraint: its blend alpha and 1 - alpha ('blend'), or its KKT
   multiplier and release force ('qp');
 - the fall guards (torso CoM height - h_min, knee heights);
-- the forward guards of a free leg with its knee at the stop (state 3 <-> 4).
+- the forward guards of a free leg with its knee at the stop (state 3 <-> 4);
+- with Coulomb friction: a sticking foot's margin mu F_n - |F_t| (N), a
+  slipping foot's slip speed s v_t (m/s).
 Thresholds: `THR_FORCE` (N) on held constraints' forces, `THR_GAP` elsewhere.
 """
 from __future__ import annotations
@@ -30,6 +32,7 @@ THR_GAP = 1e-9
 
 _CONTACT = GUARDS.slice("contact")
 _FALL = GUARDS.slice("fall")
+_STICK = GUARDS.slice("stick")
 
 
 def thresholds(act: int) -> np.ndarray:
@@ -37,6 +40,7 @@ def thresholds(act: int) -> np.ndarray:
     (bit mask, CONSTRAINTS order): force thresholds on held constraints."""
     thr = np.full(GUARDS.size, THR_GAP)
     thr[_CONTACT] = [THR_FORCE if act >> i & 1 else THR_GAP for i in range(6)]
+    thr[_STICK] = THR_FORCE  # a sticking foot's friction margin mu F_n - |F_t|, N
     return thr
 
 

@@ -22,7 +22,7 @@ import numpy as np
 from walktune.plant.layout import AUX
 from walktune.sim.status import Status
 
-__all__ = ["FRICTION_MIN_LOAD", "T1", "T2", "Metrics", "friction_ratio", "measure", "window"]
+__all__ = ["FRICTION_MIN_LOAD", "T1", "T2", "Metrics", "friction_ratio", "measure", "slip_friction", "window"]
 
 T1, T2 = 5.0, 10.0
 _NAN = float("nan")
@@ -89,6 +89,12 @@ class Metrics(Mapping):
     the fraction of the window in which each joint's torque is held at its
     limit (differs from eq. (15)'s); peak_power: W, the largest |u omega|
     of any joint. Over the window, like the others.
+    friction: the feet's Coulomb coefficient mu (inf: no slip);
+    slip_distance: m, over the whole run, the distance each foot (right,
+    left) slid along the ground; friction_work: J, over the whole run, the
+    work of the ground's friction forces on the slipping feet (never
+    positive; 0 without slip); friction_loss: J, the same over the window,
+    as a loss (>= 0).
     """
 
     status: Status
@@ -119,6 +125,10 @@ class Metrics(Mapping):
     peak_torque_joints: tuple[float, ...] = _NAN6
     saturated_fraction: tuple[float, ...] = _NAN6
     peak_power: float = _NAN
+    friction: float = math.inf
+    slip_distance: tuple[float, float] = (0.0, 0.0)
+    friction_work: float = 0.0
+    friction_loss: float = _NAN
 
     _ALIASES: ClassVar[dict[str, str]] = {"stability": "stride_spread"}
 
@@ -143,7 +153,8 @@ class Metrics(Mapping):
         return replace(self, **changes)
 
 
-def measure(biped, *, t, q, active, events, aux, duration: float, slope: float, work=None) -> dict:
+def measure(biped, *, t, q, active, events, aux, duration: float, slope: float, work=None,
+            friction: float = math.inf) -> dict:
     """Measured metrics of a trajectory: a dict with the `Metrics` fields
     from speed to stride_spread, `steps`, and `measured` (False when the
     window has too few samples or was not reached: only speed, over the
@@ -154,13 +165,19 @@ def measure(biped, *, t, q, active, events, aux, duration: float, slope: float, 
     work: (N, 3) or None: the work integrals at the samples (J; integrated
     with the state by the adaptive integrator, `walktune.plant.aux.work_rates`):
     the costs of transport are then their differences over the window, else
-    the trapezoid of the sampled powers.
+    the trapezoid of the sampled powers. friction: the feet's Coulomb
+    coefficient (finite: the friction metrics from the aux entries slip,
+    f_t, v_t of the friction variants).
     """
     a, b = window(duration)
     sel = (t >= a - 1e-9) & (t <= b + 1e-9)
     strikes = [e for e in events if e.kind == "strike"]
+    fric = math.isfinite(friction)
     m: dict = {"steps": len(strikes), "measured": False, "run_speed": _NAN,
-               "max_friction_ratio": friction_ratio(aux, active, biped.params.M * biped.params.g)}
+               "max_friction_ratio": friction_ratio(aux, active, biped.params.M * biped.params.g, slipping=fric)}
+    if fric:
+        m.update(slip_friction(t, aux))
+        m["friction_loss"] = -slip_friction(t[sel], aux[sel])["friction_work"] if sel.sum() >= 2 else _NAN
     if len(t) > 1 and t[-1] > 0:
         m["run_speed"] = float((q[-1, 0] - q[0, 0]) / t[-1])
     if sel.sum() < 3 or t[-1] < b - 1e-6:
@@ -223,13 +240,34 @@ def measure(biped, *, t, q, active, events, aux, duration: float, slope: float, 
     return m
 
 
-def friction_ratio(aux, active, weight: float) -> float:
+def slip_friction(t, aux) -> dict:
+    """slip_distance ((2,) m) and friction_work (J) of `Metrics` over the
+    samples t (N,), aux (N, AUX.size) of a friction variant: the trapezoid
+    of |v_t| and of F_t v_t over each interval between two samples at which
+    the foot slips the same way."""
+    t = np.asarray(t, float)
+    aux = np.asarray(aux, float)
+    if len(t) < 2:
+        return {"slip_distance": (0.0, 0.0), "friction_work": 0.0}
+    sl, ft, vt = AUX.get(aux.T, "slip").T, AUX.get(aux.T, "f_t").T, AUX.get(aux.T, "v_t").T
+    dt = np.diff(t)
+    dist, work = [], 0.0
+    for foot in (0, 1):
+        both = (sl[1:, foot] != 0) & (sl[1:, foot] == sl[:-1, foot])
+        dist.append(float(np.sum(both * dt * 0.5 * (np.abs(vt[1:, foot]) + np.abs(vt[:-1, foot])))))
+        pw = ft[:, foot] * vt[:, foot]
+        work += float(np.sum(both * dt * 0.5 * (pw[1:] + pw[:-1])))
+    return {"slip_distance": (dist[0], dist[1]), "friction_work": work}
+
+
+def friction_ratio(aux, active, weight: float, slipping: bool = False) -> float:
     """The largest |F_t| / F_n of a foot over the samples (Metrics.max_friction_ratio).
 
     aux: (N, AUX.size); active: (N,) held sets; weight: M g, N. A foot's F_n
     is the sum of its held points' normal forces (lam rows 0-3), its F_t the
     sum of their no-slip forces (rows 4-7: a flat foot's heel row is not
-    used, its force is on the toe's row)."""
+    used, its force is on the toe's row); slipping: Coulomb friction, F_t is
+    the aux entry f_t (the no-slip force, or -mu s F_n on a slipping foot)."""
     aux = np.asarray(aux, float)
     if aux.ndim != 2 or not len(aux):
         return _NAN
@@ -242,6 +280,8 @@ def friction_ratio(aux, active, weight: float) -> float:
             held = (act >> (2 * foot + k) & 1).astype(bool)
             fn += np.where(held, lam[:, 2 * foot + k], 0.0)
             ft += np.where(held, lam[:, 4 + 2 * foot + k], 0.0)
+        if slipping:
+            ft = np.where((act >> 2 * foot & 0b11) > 0, AUX.get(aux.T, "f_t")[foot], 0.0)
         loaded = np.asarray(fn >= FRICTION_MIN_LOAD * weight)
         if loaded.any():
             r = float(np.max(np.abs(ft[loaded]) / fn[loaded]))
@@ -251,7 +291,8 @@ def friction_ratio(aux, active, weight: float) -> float:
 
 def metrics_of(measured: dict, *, status: Status, reason: str, actuation: str, t_end: float, impacts: int,
                inconsistent_modes: int, events: int, wall_time: float, inconsistent_time: float,
-               dt: float = _NAN, terrain: str = "flat", max_impact_friction_ratio: float = _NAN) -> Metrics:
+               dt: float = _NAN, terrain: str = "flat", max_impact_friction_ratio: float = _NAN,
+               friction: float = math.inf) -> Metrics:
     """The `Metrics` of a rollout from `measure`'s dict and its status.
 
     Only a walking or stalled rollout keeps its window metrics (a fall keeps
@@ -261,10 +302,10 @@ def metrics_of(measured: dict, *, status: Status, reason: str, actuation: str, t
     keep = {k: v for k, v in measured.items() if k not in ("measured", "run_speed")}
     if status not in (Status.WALKING, Status.STALLED) or not measured["measured"]:
         keep = {"steps": keep["steps"], "speed": measured["run_speed"],
-                "max_friction_ratio": measured.get("max_friction_ratio", _NAN)}
+                **{k: measured[k] for k in ("max_friction_ratio", "slip_distance", "friction_work") if k in measured}}
     if status == Status.STALLED:
         keep.update(cot_positive=_NAN, cot_absolute=_NAN, cot_elements=_NAN, cot_total=_NAN)
     return Metrics(status=status, reason=reason, actuation=str(actuation), t_end=float(t_end), impacts=impacts,
                    inconsistent_modes=inconsistent_modes, events=events, wall_time=wall_time,
                    inconsistent_time=inconsistent_time, dt=dt, terrain=terrain,
-                   max_impact_friction_ratio=max_impact_friction_ratio, **keep)
+                   max_impact_friction_ratio=max_impact_friction_ratio, friction=float(friction), **keep)

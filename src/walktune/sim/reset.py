@@ -19,6 +19,7 @@ from walktune.controller.leg_state import knee_locked
 from walktune.model.symbolic import CONSTRAINTS
 from walktune.plant.mode import Mode
 from walktune.plant.variant import Sliding
+from walktune.sim.friction import friction_violation, slip_options
 from walktune.sim.modes import Preference, candidate_modes, violation
 
 __all__ = ["IMPULSE_MIN", "Selection", "apply_impacts", "candidates", "event_kind", "forward_legs",
@@ -53,24 +54,36 @@ class Selection:
 
 def select_mode(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, np.ndarray]], x: np.ndarray,
                 cand: int, fwd: int, *, sliding: bool, max_sliding: int, prefer: Preference,
-                resolution: Sliding) -> Selection:
+                resolution: Sliding, friction: float = math.inf) -> Selection:
     """A consistent mode for state x: the first consistent one of
     `candidate_modes` with at most `max_sliding` sliding constraints; if none
     exists, the least-violating mode with up to `max_sliding + 1`
     (consistent=False). mode is None when no mode could be evaluated.
+    friction: the feet's Coulomb coefficient; finite: each contact mode is
+    tried with the feet's slip signs of `walktune.sim.friction.slip_options`
+    (sticking first), and a consistent one also satisfies
+    `walktune.sim.friction.friction_violation`.
 
     evaluate(x, mode) -> (guards, aux) in that mode.
     """
     best, best_v, best_g = None, math.inf, None
-    for mode in candidate_modes(cand, sliding=sliding, max_sliding=max_sliding + 1, prefer=prefer, fwd=fwd):
-        g, aux = evaluate(x, mode)
+    for base in candidate_modes(cand, sliding=sliding, max_sliding=max_sliding + 1, prefer=prefer, fwd=fwd):
+        g, aux = evaluate(x, base)
         if not math.isfinite(aux.sum()):
             continue
-        v = violation(mode, cand, aux, resolution)
-        if v == 0.0 and mode.slide.bit_count() <= max_sliding:
-            return Selection(mode, True, 0.0, g)
-        if v < best_v:
-            best, best_v, best_g = mode, v, g
+        tries = [(base, g, aux)]
+        if math.isfinite(friction):
+            tries = [(m, g, aux) if m == base else (m, *evaluate(x, m)) for m in slip_options(base, aux)]
+        for mode, g, aux in tries:
+            if not math.isfinite(aux.sum()):
+                continue
+            v = violation(mode, cand, aux, resolution)
+            if math.isfinite(friction):
+                v += friction_violation(mode, aux, friction)
+            if v == 0.0 and mode.slide.bit_count() <= max_sliding:
+                return Selection(mode, True, 0.0, g)
+            if v < best_v:
+                best, best_v, best_g = mode, v, g
     return Selection(best, best is not None and best_v == 0.0, best_v, best_g)
 
 
@@ -119,7 +132,8 @@ def event_kind(old: Mode, new: Mode, arrivals: Sequence[int]) -> tuple[str, str]
     constraints `arrivals` landing: 'knee_stop' (only knees arrive),
     'strike' (a point of a foot in flight lands), 'touchdown' (another point
     of a foot on the ground lands), 'liftoff' (a held constraint is left),
-    'forward' (a leg's forward flag changes), else 'mode'."""
+    'forward' (a leg's forward flag changes), 'slip' / 'stick' (a foot
+    starts / stops slipping, Coulomb friction), else 'mode'."""
     if arrivals:
         detail = ",".join(CONSTRAINTS[i] for i in arrivals)
         if all(i >= 4 for i in arrivals):
@@ -129,6 +143,10 @@ def event_kind(old: Mode, new: Mode, arrivals: Sequence[int]) -> tuple[str, str]
     lost = [CONSTRAINTS[i] for i in range(6) if old.act >> i & 1 and not new.act >> i & 1]
     if lost:
         return "liftoff", ",".join(lost)
+    if new.slip != old.slip:
+        feet = [("right", "left")[k] + f" s={new.slip[k]:+d}" for k in (0, 1) if new.slip[k] != old.slip[k]]
+        kind = "slip" if any(new.slip[k] and new.slip[k] != old.slip[k] for k in (0, 1)) else "stick"
+        return kind, ",".join(feet)
     if new.fwd != old.fwd:
         return "forward", f"fwd={new.fwd:02b}"
     return "mode", f"act={new.act:06b} slide={new.slide:06b}"

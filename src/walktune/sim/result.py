@@ -67,7 +67,15 @@ class RolloutResult:
     (walktune.model.symbolic): the ground's normal force on toe_r, heel_r,
     toe_l, heel_l (N, pushing away from the ground), their no-slip forces
     along the ground (N, positive forward), the knee stops' torques (N m);
-    zero where a constraint is not held (None from a test double).
+    zero where a constraint is not held (None from a test double);
+    with Coulomb friction a slipping foot's no-slip rows are 0 and its
+    force along the ground is in friction_force. slip: (N, 2) the feet's
+    (right, left) slip signs (0 sticking, +1 / -1 slipping forward /
+    backward; all 0 with infinite friction); friction_force: (N, 2) N, the
+    ground's force on each foot along the tangent (with Coulomb friction;
+    zeros with infinite friction); slip_velocity: (N, 2) m/s, the foot's
+    held point's velocity along the tangent (with Coulomb friction; zeros
+    otherwise).
     status: `Status`; actuation: `Actuation` (both compare equal to their words).
     """
 
@@ -84,6 +92,9 @@ class RolloutResult:
     events: tuple[Event, ...]
     metrics: Mapping[str, Any] = field(default_factory=dict)
     forces: np.ndarray | None = None
+    slip: np.ndarray | None = None
+    friction_force: np.ndarray | None = None
+    slip_velocity: np.ndarray | None = None
 
     @property
     def fell(self) -> bool:

@@ -89,7 +89,7 @@ class _Rollout:
 
     def __init__(self, biped, gains, *, actuation: str, slope: float, pushes: tuple, controller_model,
                  options: SimOptions, duration: float, x0: np.ndarray, terrain: Terrain | None = None,
-                 robot: RobotProfile | None = None, seed: int = 0):
+                 robot: RobotProfile | None = None, seed: int = 0, friction: float = math.inf):
         self.adaptive = options.integrator is Integrator.DP5
         self.biped = biped
         self.actuation = actuation
@@ -104,7 +104,8 @@ class _Rollout:
                          sliding=options.sliding, terrain=terrain,
                          actuators=robot.kernel_entries() if robot is not None and (
                              robot.has_actuator_model or robot.sampled) else None,
-                         sampled=robot is not None and robot.sampled)
+                         sampled=robot is not None and robot.sampled, friction=friction)
+        self.friction = friction
         self.robot = robot
         # the sampled controller's state, kept by the compiled driver between its calls
         self.samp = samp_vector(robot, seed) if robot is not None and robot.sampled else None
@@ -118,6 +119,9 @@ class _Rollout:
             raise ConfigError(f"robot {robot.name}: a sampled controller on terrain {terrain.spec} is not simulated"
                               " yet (its controller's model is of the straight ground line): use a profile without"
                               " sampling, or flat / slope:DEG ground")
+        if self.samp is not None and math.isfinite(friction):
+            raise ConfigError(f"robot {robot.name}: a sampled controller with Coulomb friction (friction = {friction:g})"
+                              " is not simulated yet")
         self.pushes = pushes
         self.breakpoints = sorted({b for ps in pushes for b in (ps.t_start, ps.t_start + ps.duration)})
         self.mode = Mode(0)
@@ -201,7 +205,7 @@ class _Rollout:
         sel = reset.select_mode(self.flow.evaluate, x, cand, reset.forward_legs(AUX.get(geo, "ahead")),
                                 sliding=self.actuation == Actuation.JOINTS and self.samp is None,
                                 max_sliding=self.opt.max_sliding,
-                                prefer=self.opt.prefer, resolution=self.opt.sliding)
+                                prefer=self.opt.prefer, resolution=self.opt.sliding, friction=self.friction)
         if sel.mode is None:
             raise _End(Status.DIVERGED, f"no contact mode can be evaluated at t = {t:.4f} s")
         self.entry_inconsistent = not sel.consistent
@@ -497,7 +501,7 @@ class _Rollout:
         events = tuple(self.events)
         measured = measure(self.biped, t=T, q=X[:, :9], active=ACT, events=events, aux=AUXS,
                            duration=self.duration, slope=self._direction(),
-                           work=self.Z[:n, NX:] if self.adaptive else None)
+                           work=self.Z[:n, NX:] if self.adaptive else None, friction=self.friction)
         status, reason = decide_status(ended, measured=measured["measured"],
                                        strike_times=[e.t for e in events if e.kind == "strike"],
                                        window_end=window(self.duration)[1], speed=measured.get("speed", math.nan))
@@ -506,11 +510,14 @@ class _Rollout:
                              impacts=self.n_impacts, inconsistent_modes=self.inconsistent, events=len(events),
                              wall_time=time.perf_counter() - self.wall0, inconsistent_time=self.inconsistent_time,
                              dt=t_end / self.accepted if self.adaptive and self.accepted else self.opt.dt,
-                             terrain=self._terrain_spec(), max_impact_friction_ratio=self.impact_ratio)
+                             terrain=self._terrain_spec(), max_impact_friction_ratio=self.impact_ratio,
+                             friction=self.friction)
         return RolloutResult(
             status=status, reason=reason, t_end=t_end, actuation=Actuation(self.actuation),
             t=T, q=X[:, :9], qdot=X[:, 9:], u=AUX.get(AUXS.T, "u").T, active=ACT, leg_states=legs,
             events=events, metrics=metrics, forces=AUX.get(AUXS.T, "lam").T,
+            slip=AUX.get(AUXS.T, "slip").T, friction_force=AUX.get(AUXS.T, "f_t").T,
+            slip_velocity=AUX.get(AUXS.T, "v_t").T,
         )
 
 
@@ -596,12 +603,8 @@ def simulate(biped, gains, q0, *, qdot0=None, duration: float = 10.0, slope: flo
         raise ValueError(f"seed = {seed!r}: expected a whole number >= 0")
     q0 = _state_arg("q0", q0)
     qd0 = _state_arg("qdot0", qdot0, default_zero=True)
-    if not (isinstance(friction, (int, float)) and friction > 0):
+    if isinstance(friction, bool) or not (isinstance(friction, (int, float, np.floating)) and friction > 0):
         raise ValueError(f"friction = {friction!r}: expected a friction coefficient > 0 (math.inf: no slip)")
-    if friction != math.inf:
-        raise ValueError(f"friction = {friction!r}: Coulomb friction with slip is not built yet; only math.inf (held"
-                         " points never slip) is simulated (the metrics' max_friction_ratio is the friction a"
-                         " rollout needed)")
     if terrain is not None:
         if not isinstance(terrain, Terrain):
             raise ValueError(f"terrain = {terrain!r}: expected a walktune.ground.Terrain (parse_terrain(spec))")
@@ -613,7 +616,8 @@ def simulate(biped, gains, q0, *, qdot0=None, duration: float = 10.0, slope: flo
     while True:
         sim = _Rollout(biped, gains, actuation=actuation, slope=float(slope), pushes=tuple(pushes),
                        controller_model=controller_model, options=opt, duration=float(duration), x0=np.r_[q0, qd0],
-                       terrain=terrain, robot=profile, seed=0 if seed is None else int(seed))
+                       terrain=terrain, robot=profile, seed=0 if seed is None else int(seed),
+                       friction=float(friction))
         res = sim.run()
         if res.status != Status.DIVERGED or opt.integrator is not Integrator.RK4 or opt.dt / 2 < opt.min_dt * (1 - 1e-9):
             return res

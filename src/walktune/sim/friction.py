@@ -1,0 +1,85 @@
+"""Coulomb friction in the mode selection: which feet stick and which slip.
+
+With a finite friction coefficient mu a mode (`walktune.plant.mode.Mode`)
+also gives each foot on the ground a slip sign s (0 sticking, +1 / -1
+slipping along the ground tangent; the plant: `walktune.plant.friction`).
+At an event the simulator tries, for each contact mode of
+`walktune.sim.modes.candidate_modes`, the feet's slip signs `slip_options`
+allows, and takes the first consistent one (`friction_violation` = 0):
+
+- a foot moving along the ground (|v_t| > `SLIP_VEL_TOL`) keeps slipping
+  the way it moves (s = sign(v_t));
+- a foot at rest sticks when its force lies in the cone |F_t| <= mu F_n,
+  else it slips; a slip from rest with sign s is consistent when the foot
+  then accelerates that way (s a_t >= 0), first tried with
+  s = -sign(F_t) (the friction force -mu s F_n continues the no-slip force).
+
+So a sticking foot slips where its guard mu F_n - |F_t| crosses zero, and a
+slipping foot sticks again where its guard s v_t crosses zero if the stuck
+force is in the cone (else it slips back the other way).
+"""
+from __future__ import annotations
+
+import math
+from itertools import product
+
+import numpy as np
+
+from walktune.plant.layout import AUX
+from walktune.plant.mode import Mode
+from walktune.sim.modes import ACC_TOL, FORCE_TOL
+
+__all__ = ["SLIP_VEL_TOL", "friction_violation", "slip_options"]
+
+#: m/s: a foot slower than this along the ground is at rest (it may stick)
+SLIP_VEL_TOL = 1e-6
+
+_LAM, _FT, _VT, _AT = AUX.slice("lam"), AUX.slice("f_t"), AUX.slice("v_t"), AUX.slice("a_t")
+
+
+def _on(act: int, foot: int) -> bool:
+    return bool(act >> 2 * foot & 0b11)
+
+
+def _sign(v: float) -> int:
+    return 1 if v >= 0 else -1
+
+
+def slip_options(mode: Mode, aux: np.ndarray) -> list[Mode]:
+    """The modes to try for `mode`'s contact set with the feet's slip signs,
+    in order of preference (all sticking first), from the aux (NAUX,) of
+    that contact set with every foot sticking."""
+    vt, ft = aux[_VT], aux[_FT]
+    per_foot = []
+    for foot in (0, 1):
+        if not _on(mode.act, foot):
+            per_foot.append((0,))
+        elif abs(vt[foot]) > SLIP_VEL_TOL:
+            per_foot.append((_sign(vt[foot]),))
+        else:
+            s = -_sign(ft[foot])
+            per_foot.append((0, s, -s))
+    return [mode.with_slip(c) for c in product(*per_foot)]
+
+
+def friction_violation(mode: Mode, aux: np.ndarray, mu: float) -> float:
+    """How far the feet's slip signs of `mode` are from consistent at the
+    state of aux (NAUX,, evaluated in that mode); 0 when consistent. A
+    sticking foot outside its cone (N, x 1e-3, as a pulling contact in
+    `walktune.sim.modes.violation`) or moving (m/s), a slipping foot
+    against its motion (m/s) or, at rest, accelerating against its sign
+    (m/s^2)."""
+    lam, ft, vt, at = aux[_LAM], aux[_FT], aux[_VT], aux[_AT]
+    v = 0.0
+    for foot in (0, 1):
+        if not _on(mode.act, foot):
+            continue
+        s = mode.slip[foot]
+        fn = sum(float(lam[2 * foot + k]) for k in (0, 1) if mode.act >> (2 * foot + k) & 1)
+        if s == 0:
+            v += max(0.0, abs(vt[foot]) - SLIP_VEL_TOL) + 1e-3 * max(0.0, abs(ft[foot]) - mu * fn - FORCE_TOL)
+        elif abs(vt[foot]) <= SLIP_VEL_TOL:
+            v += max(0.0, -s * at[foot] - ACC_TOL)
+        else:
+            v += max(0.0, -s * vt[foot])
+    return float(v) if math.isfinite(v) else math.inf
