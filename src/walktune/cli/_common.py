@@ -241,6 +241,7 @@ def add_run_arguments(parser: argparse.ArgumentParser, duration: float = 10.0) -
                         help=f"simulated time, s (default: {duration:g})")
     add_actuation_argument(parser)
     add_terrain_arguments(parser)
+    add_friction_argument(parser)
     parser.add_argument("--dt", type=step_s, default=None, metavar="S",
                         help="integration step, s (default: the simulator's)")
     parser.add_argument("--push", type=push_spec, action="append", default=[], metavar="T:DUR:FX[:FY]",
@@ -284,6 +285,26 @@ def terrain_spec(text: str):
         return parse_terrain(text)
     except ValueError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def friction_coefficient(text: str) -> float:
+    """--friction MU -> float > 0, inf allowed (argparse type: anything else is one line, exit 2)."""
+    try:
+        mu = float(text)
+    except ValueError:
+        mu = math.nan
+    if not mu > 0:  # NaN fails too
+        raise argparse.ArgumentTypeError(f"friction = {text}: expected a Coulomb friction coefficient > 0 (inf: the"
+                                         " feet never slip)")
+    return mu
+
+
+def add_friction_argument(parser: argparse.ArgumentParser) -> None:
+    """--friction MU: the feet's Coulomb coefficient (default inf: no slip)."""
+    parser.add_argument("--friction", type=friction_coefficient, default=math.inf, metavar="MU",
+                        help="Coulomb friction coefficient of the feet on the ground: a foot whose force would"
+                             " leave the cone |F_t| <= MU F_n slips (default: inf, the feet never slip); see"
+                             " docs/ground.md")
 
 
 def add_terrain_arguments(parser: argparse.ArgumentParser) -> None:
@@ -372,6 +393,7 @@ class RunInputs:
     pushes: (t_start s, duration s, fx N, fy N) tuples; biped_path: YAML or None;
     terrain: `walktune.ground.Terrain` or None (flat; a slope is slope:DEG, and `slope` its angle).
     robot: the `walktune.robot.RobotProfile` of --robot, or None (the paper's world).
+    friction: the feet's Coulomb coefficient of --friction (inf: no slip).
     """
 
     gains: Any
@@ -387,6 +409,7 @@ class RunInputs:
     terrain: Any = None
     robot: Any = None
     seed: int | None = None
+    friction: float = math.inf
 
 
 def resolve_initial(arg: str) -> tuple[InitialStateSpec, bool]:
@@ -445,6 +468,7 @@ def load_run_inputs(args: argparse.Namespace) -> RunInputs:
         terrain=terrain,
         robot=load_robot_arg(args, (args.actuation,)),
         seed=getattr(args, "seed", None),
+        friction=getattr(args, "friction", math.inf),
     )
 
 

@@ -33,6 +33,7 @@ def rollout(inputs: RunInputs):
         dt=inputs.dt,
         robot=inputs.robot,
         seed=inputs.seed,
+        friction=inputs.friction,
         **kwargs,
     )
     return biped, result

@@ -8,7 +8,7 @@ import math
 import sys
 
 import walktune as wt
-from walktune.cli._common import (add_actuation_argument, add_robot_argument, check_output_dir, jsonable, load_robot_arg, resolve_initial,
+from walktune.cli._common import (add_actuation_argument, add_friction_argument, add_robot_argument, check_output_dir, jsonable, load_robot_arg, resolve_initial,
                                   seed_int, terrain_spec)
 from walktune.errors import ConfigError
 
@@ -59,6 +59,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--terrain", type=terrain_spec, default=None, metavar="SPEC",
                    help="the ground: flat or slope:DEG (a limit cycle needs a ground that repeats; default: flat)")
     add_robot_argument(p)
+    add_friction_argument(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--out", metavar="DIR", default=None,
                    help="write DIR/stability.json, DIR/multipliers.png and DIR/decay.png")
@@ -88,7 +89,11 @@ def run(args: argparse.Namespace) -> int:
     if robot is not None and args.method == "exact":
         raise ConfigError(f"--method exact --robot {args.robot}: the exact tangents model the paper's actuators only;"
                           " use --method fd")
-    method = args.method or ("fd" if robot is not None or args.section != "stride" else "exact")
+    if math.isfinite(args.friction) and args.method == "exact":
+        raise ConfigError(f"--method exact --friction {args.friction:g}: the exact Jacobian's saltation matrices do not"
+                          " cover the stick/slip events; use --method fd")
+    method = args.method or ("fd" if robot is not None or args.section != "stride" or math.isfinite(args.friction)
+                             else "exact")
     out = check_output_dir(args.out) if args.out else None
 
     # imported here, not at the top: `walktune --help` imports every cli module (start-up speed); this loads CasADi
@@ -103,12 +108,15 @@ def run(args: argparse.Namespace) -> int:
     rep = analyze(biped, gains, q0, actuation=args.actuation, touching=spec.contact or None, section=args.section,
                   slope=slope,
                   parts=parts, basin_n=args.basin_samples, basin_r=args.basin_radius, seed=args.seed,
-                  qdot0=np.asarray(spec.qdot, float) if from_file else None, method=method, robot=robot)
+                  qdot0=np.asarray(spec.qdot, float) if from_file else None, method=method, robot=robot,
+                  friction=args.friction)
     data = jsonable(rep.to_dict())
     data["gains"] = str(gains_path)
     data["initial"] = args.initial
     data["actuation"] = args.actuation
     data["terrain"] = terrain.spec if terrain is not None else "flat"
+    if math.isfinite(args.friction):
+        data["friction"] = args.friction
     if robot is not None:
         data["robot"] = robot.name
     if out is not None:

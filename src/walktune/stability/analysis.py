@@ -84,30 +84,36 @@ class StabilityReport:
 
 
 def prepare(biped, gains, q0, *, actuation: str, touching=None, slope: float = 0.0,
-            section: Section | str = Section.STRIDE, warmup: float = WARMUP, qdot0=None, robot=None):
+            section: Section | str = Section.STRIDE, warmup: float = WARMUP, qdot0=None, robot=None,
+            friction: float = math.inf):
     """(BipedReturnMap, z0) from a warm-up rollout of `warmup` s from q0
     (9,) (and qdot0 (9,), default rest; touching: the contact points of q0),
-    or (None, reason); robot: a `walktune.robot.RobotProfile` or None (the paper's world)."""
+    or (None, reason); robot: a `walktune.robot.RobotProfile` or None (the paper's world);
+    friction: the feet's Coulomb coefficient (inf: no slip)."""
+    fric = {"friction": friction} if math.isfinite(friction) else {}
     res = walktune.simulate(biped, gains, q0, qdot0=qdot0, duration=warmup, slope=slope, actuation=actuation,
-                            robot=robot, **({"touching": touching} if touching else {}))
+                            robot=robot, **fric, **({"touching": touching} if touching else {}))
     hits = strikes_of(res.events, "r")
     if res.status != "walking" or len(hits) < 3:
         why = f"{res.status}: {res.reason}" if res.status != "walking" else f"only {len(hits)} right heel strikes"
         return None, f"the gait does not walk ({why})"
     P = BipedReturnMap(biped=biped, gains=gains, actuation=actuation, q_ref=hits[-1].q, qdot_ref=hits[-1].qdot,
-                       period_guess=hits[-1].t - hits[-2].t, section=section, slope=slope, robot=robot)
+                       period_guess=hits[-1].t - hits[-2].t, section=section, slope=slope, robot=robot,
+                       friction=friction)
     return P, P.coords.reduce(hits[-1].q, hits[-1].qdot)
 
 
 def analyze(biped, gains, q0, *, actuation: str, touching=None, slope: float = 0.0,
             section: Section | str = Section.STRIDE, parts=PARTS, basin_n: int = 12, basin_r: float = 0.05, seed: int = 0, qdot0=None,
-            method: str = "fd", robot=None) -> StabilityReport:
+            method: str = "fd", robot=None, friction: float = math.inf) -> StabilityReport:
     """Run the analysis (module docstring); `parts` selects what follows the
     fixed point (floquet is always computed when anything is asked).
     method: 'fd' (central differences of the return map, the step checked
     by halving it) or 'exact' (the variational equations and saltation
     matrices, `walktune.stability.sensitivity`; the 'stride' section only: fd_step
-    is then 0 and step_change None)."""
+    is then 0 and step_change None; with infinite friction only: the
+    saltation matrices do not cover the stick/slip events of a finite
+    friction coefficient, a ValueError). friction: the feet's Coulomb coefficient."""
     section = Section.of(section)
     if method not in ("fd", "exact"):
         raise ValueError(f"method = {method!r}: expected 'fd' or 'exact'")
@@ -116,10 +122,13 @@ def analyze(biped, gains, q0, *, actuation: str, touching=None, slope: float = 0
     if method == "exact" and robot is not None:
         raise ValueError("method 'exact': the exact tangents model the paper's actuators only (use method 'fd' with"
                          " a robot profile)")
+    if method == "exact" and math.isfinite(friction):
+        raise ValueError(f"method 'exact' with friction = {friction:g}: the saltation matrices do not cover the"
+                         " stick/slip events (use method 'fd')")
     timings = {}
     t0 = time.perf_counter()
     P, z0 = prepare(biped, gains, q0, actuation=actuation, touching=touching, slope=slope, section=section,
-                    qdot0=qdot0, robot=robot)
+                    qdot0=qdot0, robot=robot, friction=friction)
     if P is None:
         return StabilityReport("not_walking", section, z0)
     if method == "exact":

@@ -119,7 +119,7 @@ class BipedReturnMap:
 
     def __init__(self, *, biped, gains, actuation: str, q_ref, qdot_ref, period_guess: float,
                  section: Section | str = Section.STRIDE, slope: float = 0.0, simulate: Callable | None = None,
-                 robot=None):
+                 robot=None, friction: float = math.inf):
         section = Section.of(section)
 
         self.biped, self.gains, self.actuation = biped, gains, actuation
@@ -131,7 +131,8 @@ class BipedReturnMap:
         # fixed RK4 steps: an adaptive step sequence changes with z in jumps of
         # the local error, which central differences of the map would see
         self._simulate = simulate or functools.partial(walktune.simulate, options=walktune.SimOptions(
-            integrator=walktune.Integrator.RK4), **({"robot": robot} if robot is not None else {}))
+            integrator=walktune.Integrator.RK4), **({"robot": robot} if robot is not None else {}),
+            **({"friction": friction} if math.isfinite(friction) else {}))
         self.robot = robot
         self.calls = 0
 
