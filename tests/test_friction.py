@@ -190,3 +190,26 @@ def test_stability_exact_with_a_finite_friction_is_refused(capsys):
     assert main(["stability", "--friction", "0.8", "--method", "exact"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--friction 0.8" in err[0] and "--method fd" in err[0]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("spec", ["flat", "slope:-3", "rough:sigma=0.003,corr=0.3,seed=1"])
+def test_energy_closes_with_friction_losses(biped, spec):
+    """mu = 0.4, tuned_efficient in joints: over the window [5, 10] s the actuators' net
+    work of eq. (15) (the integrated work integrals) = the change of mechanical energy +
+    the kinetic energy lost in the impacts of eq. (5) + the work the slipping feet's
+    friction dissipates (Metrics.friction_loss, > 0 here), within 1 % of the net work."""
+    from walktune.ground import parse_terrain
+
+    gains = wt.Gains.from_yaml(wt.config.resolve_gains_path("tuned_efficient"))
+    res = wt.simulate(biped, gains, wt.initial_state("fig4", biped), duration=10.0, actuation="joints",
+                      terrain=parse_terrain(spec), friction=0.4)
+    assert res.status == "walking"
+    t, q, qd, m = res.t, res.q, res.qdot, res.metrics
+    i0, i1 = np.flatnonzero((t >= 5.0 - 1e-9) & (t <= 10.0 + 1e-9))[[0, -1]]
+    distance = m.speed * (t[i1] - t[i0])
+    work = (2 * m.cot_positive - m.cot_absolute) * biped.params.M * biped.params.g * distance
+    energy = [biped.total_energy(q[i], qd[i]) for i in range(len(t))]
+    lost = sum(energy[i] - energy[i + 1] for i in range(i0, i1) if t[i + 1] == t[i])
+    assert lost > 0 and m.friction_loss > 0.5
+    assert abs(work - (energy[i1] - energy[i0]) - lost - m.friction_loss) < 0.01 * abs(work)
