@@ -78,7 +78,7 @@ def friction_acceleration_function() -> ca.Function:
                        ["M", "hG", "A", "b", "f", "Q", "mu", "slip"], ["qdd", "lam", "dlam_dQ"])
 
 
-def friction_terms(*, A: Any, Adq: Any, qd: Any, qdd: Any, lam: Any, act: Any, mu: Any, slip: Any) -> tuple:
+def friction_terms(*, A: Any, Adq: Any, qd: Any, qdd: Any, lam: Any, act: Any, mu: Any, slip: Any) -> tuple[Any, Any, Any]:
     """(stick (2,), slip (2,), aux (8,)): the feet's friction guards (GUARDS
     "stick", "slip") and aux entries slip, f_t, v_t, a_t, from the rows A
     (10, 9) and Adot qd (10,) of eq. (3), the state's qd, the flow's qdd and

@@ -50,7 +50,7 @@ def slip_options(mode: Mode, aux: np.ndarray) -> list[Mode]:
     in order of preference (all sticking first), from the aux (NAUX,) of
     that contact set with every foot sticking."""
     vt, ft = aux[_VT], aux[_FT]
-    per_foot = []
+    per_foot: list[tuple[int, ...]] = []
     for foot in (0, 1):
         if not _on(mode.act, foot):
             per_foot.append((0,))
@@ -59,7 +59,7 @@ def slip_options(mode: Mode, aux: np.ndarray) -> list[Mode]:
         else:
             s = -_sign(ft[foot])
             per_foot.append((0, s, -s))
-    return [mode.with_slip(c) for c in product(*per_foot)]
+    return [mode.with_slip((c[0], c[1])) for c in product(*per_foot)]
 
 
 def friction_violation(mode: Mode, aux: np.ndarray, mu: float) -> float:

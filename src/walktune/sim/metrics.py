@@ -94,7 +94,8 @@ class Metrics(Mapping):
     left) slid along the ground; friction_work: J, over the whole run, the
     work of the ground's friction forces on the slipping feet (never
     positive; 0 without slip); friction_loss: J, the same over the window,
-    as a loss (>= 0).
+    as a loss (>= 0); window_slip: m, the distance both feet slid over the
+    window.
     """
 
     status: Status
@@ -129,6 +130,7 @@ class Metrics(Mapping):
     slip_distance: tuple[float, float] = (0.0, 0.0)
     friction_work: float = 0.0
     friction_loss: float = _NAN
+    window_slip: float = _NAN
 
     _ALIASES: ClassVar[dict[str, str]] = {"stability": "stride_spread"}
 
@@ -177,7 +179,9 @@ def measure(biped, *, t, q, active, events, aux, duration: float, slope: float, 
                "max_friction_ratio": friction_ratio(aux, active, biped.params.M * biped.params.g, slipping=fric)}
     if fric:
         m.update(slip_friction(t, aux))
-        m["friction_loss"] = -slip_friction(t[sel], aux[sel])["friction_work"] if sel.sum() >= 2 else _NAN
+        if sel.sum() >= 2:
+            w = slip_friction(t[sel], aux[sel])
+            m["friction_loss"], m["window_slip"] = -w["friction_work"], sum(w["slip_distance"])
     if len(t) > 1 and t[-1] > 0:
         m["run_speed"] = float((q[-1, 0] - q[0, 0]) / t[-1])
     if sel.sum() < 3 or t[-1] < b - 1e-6:

@@ -156,7 +156,9 @@ class Block:
             if viol:
                 def advance(tau, x0=x, m=mode):
                     return rk4(x0, tau, m)
-                tau, xe, _ = G.locate(advance, lambda z, m=mode: evaluate(z, m)[0], x, h, viol, thr, mode.act)
+                def guards_at(z, m=mode):
+                    return evaluate(z, m)[0]
+                tau, xe, _ = G.locate(advance, guards_at, x, h, viol, thr, mode.act)
                 t += tau
                 x = xe
                 new = select(x)
