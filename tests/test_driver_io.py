@@ -75,7 +75,7 @@ def test_the_loaded_kernels_driver_has_the_declared_layout(biped):
     assert fields == _python_fields() and size == ctypes.sizeof(DriverIO)
     sizes = (ctypes.c_longlong * len(SIZES))()
     drv.lib.wt_sizes_ideal(sizes)
-    assert dict(zip(SIZES, sizes)) == SIZES == {"NX": 18, "NQ": 3, "NZ": 21, "NSTAGE": 7, "NG": 23,
+    assert dict(zip(SIZES, sizes)) == SIZES == {"NX": 18, "NQ": 3, "NZ": 21, "NSTAGE": 7, "NG": 27,
                                                 "NAUX": AUX.size, "NP": P.size}
 
 

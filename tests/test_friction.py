@@ -16,7 +16,8 @@ import pytest
 import walktune as wt
 from walktune.cli import main
 from walktune.plant.mode import Mode
-from walktune.sim.guards import THR_FORCE, THR_GAP
+from walktune.sim.friction import SLIP_VEL_TOL
+from walktune.sim.guards import THR_FORCE
 from walktune.testing.block import Block
 
 G = 9.81
@@ -65,10 +66,11 @@ def test_block_sticks_again_where_its_slip_velocity_reaches_zero():
     assert not run.slip[after].any() and np.abs(run.v[after]).max() < 1e-8
 
 
-@pytest.fixture(scope="module")
-def rollout_mu06(biped):
-    gains = wt.Gains.from_yaml(wt.config.resolve_gains_path("tuned_efficient"))
-    return wt.simulate(biped, gains, wt.initial_state("fig4", biped), duration=10.0, actuation="joints",
+@pytest.fixture(scope="module", params=[("tuned_efficient", "joints"), ("table2", "ideal")])
+def rollout_mu06(biped, request):
+    name, actuation = request.param
+    gains = wt.Gains.from_yaml(wt.config.resolve_gains_path(name))
+    return wt.simulate(biped, gains, wt.initial_state("fig4", biped), duration=10.0, actuation=actuation,
                        friction=0.6)
 
 
@@ -82,32 +84,37 @@ def _feet(res, biped):
 
 
 def test_the_friction_force_never_leaves_the_cone(rollout_mu06, biped):
-    """On a recorded rollout with mu = 0.6 (tuned_efficient, joints, 10 s): at every sample
+    """On recorded rollouts with mu = 0.6 (tuned_efficient in joints, Table II in ideal, 10 s):
+    no inconsistent contact mode, and at every sample
     a foot's |F_t| <= mu F_n (to the stick -> slip guard's event threshold, THR_FORCE: the
     event sample lies just past the crossing), a slipping foot's force on the cone and
     against its slip."""
     res = rollout_mu06
-    assert res.status == "walking"
+    assert res.status == "walking" and res.metrics.inconsistent_modes == 0
     assert res.slip.any()  # it does slip (the start)
     for foot, fn, ft, vt, sl, on in _feet(res, biped):
         assert (np.abs(ft[on]) <= 0.6 * fn[on] + 2 * THR_FORCE).all()
         s = sl != 0
         assert np.allclose(ft[s], -0.6 * sl[s] * fn[s], rtol=1e-12, atol=1e-9)
-        assert (sl[s] * vt[s] >= -1e-6).all()
+        assert (sl[s] * vt[s] >= -SLIP_VEL_TOL).all()
     assert res.metrics.max_friction_ratio <= 0.6 + 1e-7
 
 
 def test_friction_work_is_never_positive(rollout_mu06, biped):
-    """The friction power F_t v_t of every slipping foot is <= 0 at every sample (to the
-    event thresholds: a lift-off's event sample has F_n = -THR_FORCE, a slip -> stick
-    event's s v_t = -THR_GAP), and the metric's friction work is the (negative)
-    trapezoid of it, with a slip distance."""
+    """The friction power F_t v_t of every slipping foot is <= 0 at every sample where it
+    moves (to the event thresholds: a lift-off's event sample has F_n = -THR_FORCE), and
+    within mu F_n SLIP_VEL_TOL where it is at rest (|v_t| <= SLIP_VEL_TOL: a slip that
+    starts on the cone's boundary inherits the stuck foot's Baumgarte acceleration for a
+    moment); the metric's friction work is the (negative) trapezoid of it, with a slip
+    distance."""
     res = rollout_mu06
     work = 0.0
     for foot, fn, ft, vt, sl, on in _feet(res, biped):
         s = sl != 0
-        tol = 0.6 * 2 * (THR_FORCE * np.abs(vt[s]) + THR_GAP * np.abs(fn[s])) + 1e-12
+        tol = 0.6 * (2 * THR_FORCE * np.abs(vt[s]) + SLIP_VEL_TOL * np.abs(fn[s])) + 1e-12
         assert (ft[s] * vt[s] <= tol).all()
+        moving = s & (np.abs(vt) > SLIP_VEL_TOL)
+        assert (ft[moving] * vt[moving] <= 0.6 * 2 * THR_FORCE * np.abs(vt[moving])).all()
         same = (sl[1:] != 0) & (sl[1:] == sl[:-1])
         p = ft * vt
         work += float(np.sum(same * np.diff(res.t) * 0.5 * (p[1:] + p[:-1])))

@@ -12,14 +12,17 @@ from walktune.plant.variant import VARIANTS, Actuation, PlantVariant, Sliding
 
 
 def test_variant_names_are_the_kernel_names_and_read_back():
-    """Every (actuation, sliding, model_error, ground, actuators) point has one
+    """Every (actuation, sliding, model_error, ground, actuators, friction) point has one
     name, the one the compiled libraries carry, and `of_name` reads it back
     (a robot's actuators in joints only)."""
-    names = {PlantVariant(actuation=a, sliding=s, model_error=e, ground=g, actuators=r).name
+    names = {PlantVariant(actuation=a, sliding=s, model_error=e, ground=g, actuators=r, friction=c).name
              for a in Actuation for s in Sliding for e in (False, True) for g in (False, True) for r in (False, True)
+             for c in (False, True)
              if (a is Actuation.JOINTS or s is Sliding.NONE) and (a is Actuation.JOINTS or not r)}
     held = PlantVariant(actuation=Actuation.JOINTS, actuators=True, sampled=True)  # the sampled controller's
-    assert names | {held.name} == set(VARIANTS) and len(VARIANTS) == 37 and held.name == "held"
+    assert names | {held.name} == set(VARIANTS) and len(VARIANTS) == 37 + 36 and held.name == "held"
+    assert VARIANTS[:37] == tuple(v for v in VARIANTS if not v.endswith("_fric"))  # today's first
+    assert PlantVariant(actuation=Actuation.IDEAL, ground=True, friction=True).name == "ideal_ground_fric"
     assert all(PlantVariant.of_name(n).name == n for n in VARIANTS)
     assert PlantVariant(actuation=Actuation.JOINTS, model_error=True, ground=True).name == "joints_err_ground"
     assert PlantVariant(actuation=Actuation.JOINTS, sliding=Sliding.QP1, model_error=True, actuators=True).name == (

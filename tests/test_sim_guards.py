@@ -126,7 +126,10 @@ def test_thresholds_force_on_held_gap_on_free():
     c = GUARDS.get(thr, "contact")
     assert c[1] == G.THR_FORCE and c[5] == G.THR_FORCE
     assert c[0] == c[2] == c[3] == c[4] == G.THR_GAP
-    assert (np.delete(thr, np.r_[GUARDS.slice("contact")]) == G.THR_GAP).all()
+    # a sticking foot's friction margin mu F_n - |F_t| is a force too
+    assert (GUARDS.get(thr, "stick") == G.THR_FORCE).all()
+    others = np.r_[GUARDS.slice("contact"), GUARDS.slice("stick")]
+    assert (np.delete(thr, others) == G.THR_GAP).all()
 
 
 def test_violated_and_arrival_and_fall():

@@ -11,8 +11,11 @@ allows, and takes the first consistent one (`friction_violation` = 0):
   the way it moves (s = sign(v_t));
 - a foot at rest sticks when its force lies in the cone |F_t| <= mu F_n,
   else it slips; a slip from rest with sign s is consistent when the foot
-  then accelerates that way (s a_t >= 0), first tried with
-  s = -sign(F_t) (the friction force -mu s F_n continues the no-slip force).
+  then accelerates that way relative to its stuck acceleration
+  (s (a_t - a_t,stuck) >= 0: a stuck foot's a_t is the Baumgarte term that
+  holds its drift, about 1e-5 m/s^2, which a slip starting on the cone's
+  boundary inherits), first tried with s = -sign(F_t) (the friction force
+  -mu s F_n continues the no-slip force).
 
 So a sticking foot slips where its guard mu F_n - |F_t| crosses zero, and a
 slipping foot sticks again where its guard s v_t crosses zero if the stuck
@@ -62,14 +65,16 @@ def slip_options(mode: Mode, aux: np.ndarray) -> list[Mode]:
     return [mode.with_slip((c[0], c[1])) for c in product(*per_foot)]
 
 
-def friction_violation(mode: Mode, aux: np.ndarray, mu: float) -> float:
+def friction_violation(mode: Mode, aux: np.ndarray, mu: float, stuck: np.ndarray | None = None) -> float:
     """How far the feet's slip signs of `mode` are from consistent at the
     state of aux (NAUX,, evaluated in that mode); 0 when consistent. A
     sticking foot outside its cone (N, x 1e-3, as a pulling contact in
     `walktune.sim.modes.violation`) or moving (m/s), a slipping foot
     against its motion (m/s) or, at rest, accelerating against its sign
-    (m/s^2)."""
+    (m/s^2) relative to its acceleration in the same contact set with
+    every foot sticking (stuck: that set's aux; None: relative to 0)."""
     lam, ft, vt, at = aux[_LAM], aux[_FT], aux[_VT], aux[_AT]
+    at0 = np.zeros(2) if stuck is None else stuck[_AT]
     v = 0.0
     for foot in (0, 1):
         if not _on(mode.act, foot):
@@ -79,7 +84,7 @@ def friction_violation(mode: Mode, aux: np.ndarray, mu: float) -> float:
         if s == 0:
             v += max(0.0, abs(vt[foot]) - SLIP_VEL_TOL) + 1e-3 * max(0.0, abs(ft[foot]) - mu * fn - FORCE_TOL)
         elif abs(vt[foot]) <= SLIP_VEL_TOL:
-            v += max(0.0, -s * at[foot] - ACC_TOL)
+            v += max(0.0, -s * (at[foot] - at0[foot]) - ACC_TOL)
         else:
             v += max(0.0, -s * vt[foot])
     return float(v) if math.isfinite(v) else math.inf

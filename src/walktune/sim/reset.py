@@ -71,7 +71,7 @@ def select_mode(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, np.ndar
         g, aux = evaluate(x, base)
         if not math.isfinite(aux.sum()):
             continue
-        tries = [(base, g, aux)]
+        tries, stuck = [(base, g, aux)], aux
         if math.isfinite(friction):
             tries = [(m, g, aux) if m == base else (m, *evaluate(x, m)) for m in slip_options(base, aux)]
         for mode, g, aux in tries:
@@ -79,7 +79,7 @@ def select_mode(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, np.ndar
                 continue
             v = violation(mode, cand, aux, resolution)
             if math.isfinite(friction):
-                v += friction_violation(mode, aux, friction)
+                v += friction_violation(mode, aux, friction, stuck)
             if v == 0.0 and mode.slide.bit_count() <= max_sliding:
                 return Selection(mode, True, 0.0, g)
             if v < best_v:

@@ -119,7 +119,7 @@ class Block:
             _, aux0, _ = evaluate(x, base)
             best, best_v = base, math.inf
             for m in slip_options(base, aux0):
-                v = friction_violation(m, evaluate(x, m)[1], self.mu)
+                v = friction_violation(m, evaluate(x, m)[1], self.mu, aux0)
                 if v == 0.0:
                     return m
                 if v < best_v:
