@@ -10,7 +10,9 @@ the window [5, 10] s (m, both feet), the work the slipping feet's friction
 dissipated (J, whole run), the largest friction ratio |F_t| / F_n of a
 loaded foot (`Metrics.max_friction_ratio`: at most mu with Coulomb
 friction) and of the impacts' impulses (`max_impact_friction_ratio`: the
-plastic impacts of eq. (5) keep no slip, so this may exceed mu).
+plastic impacts of eq. (5) keep no slip, so this may exceed mu) and the
+number of events at which no contact mode was consistent (the rollout then
+goes on in the least-violating one, whose forces may leave the cone).
 
     python bench/friction_table.py [--duration 10]
 """
@@ -40,8 +42,8 @@ def main() -> None:
     sets = [("table2", "ideal"), ("tuned_efficient", "joints")]
     sets += [(p.stem, "joints") for p in sorted((repo_configs_dir() / "gains" / "speeds").glob("v*.yaml"))]
     print("| gains (actuation) | mu | status | speed m/s | slip m: run | window | friction work J | "
-          "max friction ratio | impacts |")
-    print("|" + " --- |" * 9)
+          "max friction ratio | impacts | inconsistent modes |")
+    print("|" + " --- |" * 10)
     t0 = time.perf_counter()
     for name, actuation in sets:
         gains = wt.Gains.from_yaml(resolve_gains_path(name))
@@ -51,10 +53,10 @@ def main() -> None:
             status = str(res.status.value)
             if res.status != "walking":
                 status += f" at {res.t_end:.2f} s"
-            win = m.window_slip
+            win = m.window_slip if math.isfinite(mu) else 0.0
             print(f"| {name} ({actuation}) | {mu:g} | {status} | {_f(m.speed)} | {_f(sum(m.slip_distance), '{:.3f}')} "
                   f"| {_f(win, '{:.3f}')} | {_f(m.friction_work, '{:.1f}')} | {_f(m.max_friction_ratio)} "
-                  f"| {_f(m.max_impact_friction_ratio)} |", flush=True)
+                  f"| {_f(m.max_impact_friction_ratio)} | {m.inconsistent_modes} |", flush=True)
     print(f"\n({args.duration:g} s from fig4, flat ground; {time.perf_counter() - t0:.0f} s)")
 
 

@@ -12,8 +12,8 @@ impulses of its impacts of eq. (5) (`Metrics.max_impact_friction_ratio`),
 and for
 mu = 1.0, 0.8, 0.6, 0.4 how many walking runs never needed more than mu in
 the window (their sustained gait would be the same with Coulomb friction mu;
-the others would slip at some instant: what they would then do needs the
-friction cone with slip, not built yet).
+the others would slip at some instant: what they then do with Coulomb
+friction is bench/friction_table.py's table).
 
     python bench/ground_table.py [--seeds 5] [--duration 10]
 """

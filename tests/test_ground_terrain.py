@@ -387,9 +387,10 @@ def test_impact_friction_ratio_is_the_impulses_of_the_impacts(biped, table2):
     assert best > 0 and res.metrics.max_impact_friction_ratio == pytest.approx(best, rel=1e-6)
 
 
-def test_only_infinite_friction_is_simulated(biped, table2):
+def test_a_friction_coefficient_must_be_positive(biped, table2):
+    """(a finite one is simulated with slip: tests/test_friction.py)"""
     q0 = wt.initial_state("fig4", biped)
-    for bad, words in ((0.0, "expected a friction coefficient > 0"), (-1.0, "> 0"), (0.8, "not built yet")):
+    for bad, words in ((0.0, "expected a friction coefficient > 0"), (-1.0, "> 0")):
         with pytest.raises(ValueError, match=words):
             wt.simulate(biped, table2, q0, duration=0.5, friction=bad)
     res = wt.simulate(biped, table2, q0, duration=0.5, actuation="ideal", friction=math.inf)

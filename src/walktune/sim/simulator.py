@@ -566,10 +566,12 @@ def simulate(biped, gains, q0, *, qdot0=None, duration: float = 10.0, slope: flo
     default: the line of `slope`); steps with a nonzero slope are measured
     from the sloped line (heights along its normal, positions along it);
     another terrain beside a nonzero slope is a ValueError (a slope is the
-    terrain `slope:DEG`). friction: the Coulomb coefficient of the feet; only
-    math.inf (the default: a held point never slips) is simulated, a finite
-    one is a ValueError (the friction cone with slip is not built; see
-    `Metrics.max_friction_ratio` for the friction a rollout needed).
+    terrain `slope:DEG`). friction: the Coulomb coefficient mu of the feet
+    (math.inf, the default: a held point never slips, today's kernels; a
+    finite mu: a foot whose force would leave the cone |F_t| <= mu F_n
+    slips, with the friction force -mu s F_n, `walktune.plant.friction`; the
+    impacts of eq. (5) stay plastic and without slip, their cone ratio is
+    `Metrics.max_impact_friction_ratio`); mu <= 0 or NaN is a ValueError.
     robot: a `walktune.robot.RobotProfile` (or a packaged name / YAML path;
     default: 'paper', today's world): the actuators' torque limits,
     torque-speed limits, rotor inertia, joint friction and motor losses act
