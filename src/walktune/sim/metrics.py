@@ -181,7 +181,7 @@ def measure(biped, *, t, q, active, events, aux, duration: float, slope: float, 
         m.update(slip_friction(t, aux))
         if sel.sum() >= 2:
             w = slip_friction(t[sel], aux[sel])
-            m["friction_loss"], m["window_slip"] = -w["friction_work"], sum(w["slip_distance"])
+            m["friction_loss"], m["window_slip"] = 0.0 - w["friction_work"], sum(w["slip_distance"])
     if len(t) > 1 and t[-1] > 0:
         m["run_speed"] = float((q[-1, 0] - q[0, 0]) / t[-1])
     if sel.sum() < 3 or t[-1] < b - 1e-6:
