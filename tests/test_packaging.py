@@ -68,9 +68,10 @@ def test_package_data_is_declared_in_pyproject():
     patterns = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["walktune"]
     data = ROOT / "src" / "walktune"
     declared = {p.relative_to(data).as_posix() for pattern in patterns for p in data.glob(pattern)}
-    # the data files, and the hand-written C the kernels compile (walktune/codegen/driver.c)
+    # the data files, and the hand-written C the kernels compile (walktune/codegen/driver.c, and the exact
+    # derivatives' tangent loops)
     c_sources = {p.relative_to(data).as_posix() for p in data.rglob("*.c")}
-    assert c_sources == {"codegen/driver.c"}
+    assert c_sources == {"codegen/driver.c", "stability/sensitivity/tangent.c"}
     assert declared == {f"data/{name}" for name in _files(data_file())} | c_sources
 
 

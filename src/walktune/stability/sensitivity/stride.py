@@ -95,7 +95,7 @@ def chart_jacobian(coords, z, pf) -> np.ndarray:
     dqd[list(coords.qd_ind), nq + np.arange(dim - nq)] = 1.0
     A = coords._A(q)
     rows = coords._vrows
-    rate = np.column_stack([np.array(pf.rows_rate(q, qd, coords.slope, dq[:, j])).ravel()[rows] for j in range(dim)])
+    rate = np.array(pf.rows_rate(q, qd, coords.slope))[rows] @ dq
     dd, ind = list(coords.qd_dep), list(coords.qd_ind)
     dqd[dd] = -np.linalg.lstsq(A[:, dd], rate + A[:, ind] @ dqd[ind], rcond=None)[0]
     return np.vstack([dq, dqd])
@@ -142,20 +142,45 @@ def _rollout(P, z):
     return res, traces[-1], res.events.index(e)
 
 
-def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = False) -> StrideJacobian:
+def _phases(res, trace, i_hit) -> list[dict]:
+    """The recorded rollout as the replay reads it (the one place that knows the trace's format,
+    `walktune.sim.simulator.tracing`): per event up to the strike i_hit, the trace's entry (t, located,
+    p_old, variant_old, old, new, arrivals, x_in, x_out) with "steps": (X (n, 18), H (n,)), the RK4 steps
+    from the previous event (their start states and lengths; the last one is the located step, its end
+    x_in) for a located event, None for one that is not (no steps may precede it)."""
+    T, X = res.t, np.c_[res.q, res.qdot]
+    out, s = [], 0
+    for ev in trace["events"][:i_hit + 1]:
+        n = ev["n"]
+        ev = dict(ev, steps=None)
+        if ev["located"] is not None:
+            E = n - 1
+            if not (abs(T[E] - ev["t"]) < 1e-12 and np.allclose(X[E], ev["x_in"], rtol=0, atol=1e-12)):
+                raise SimulationError(f"exact stride Jacobian: the event sample at t = {ev['t']:.6f} s is missing")
+            ev["steps"] = (X[s:E], np.diff(T[s:E + 1]))
+        elif s != n:
+            raise SimulationError(f"exact stride Jacobian: steps before the event at t = {ev['t']:.6f} s untraced")
+        out.append(ev)
+        s = n
+    return out
+
+
+def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = False,
+                    kernels: str = "lanes") -> StrideJacobian:
     """The exact Jacobian of the stride map P (a `BipedReturnMap`, section
     'stride') at z (module docstring): one traced rollout plus its replay.
 
     extra_W (NP, k): k more tangent columns with a constant tangent of the
     kernels' parameter vector p (e.g. unit vectors on gain-table entries),
     the state's tangent starting at zero; their results are
-    `StrideJacobian.extra`."""
+    `StrideJacobian.extra`. kernels: the compiled tangent kernels, 'lanes' (the default) or 'chunk'
+    (the first ones, `plant.KERNELS`)."""
     if P.section != "stride":
         raise ValueError("exact stride Jacobian: only the 'stride' section")
     z = np.asarray(z, float)
     res, trace, i_hit = _rollout(P, z)
     biped, slope = P.biped, P.slope
-    events = trace["events"][:i_hit + 1]
+    events = _phases(res, trace, i_hit)
     pf0 = plant.functions_for(biped, trace["variant0"])
     dim = P.dim
     k = 0 if extra_W is None else extra_W.shape[1]
@@ -168,37 +193,39 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
         Wconst[:, dim:] = extra_W
         Wconst[_ANCHORS] = 0.0
     Wa = np.zeros((4, ncol))
-    T, X = res.t, np.c_[res.q, res.qdot]
-    x0 = X[0]
+    x0 = np.r_[res.q[0], res.qdot[0]]
 
     def anchor_tangents(x, act_new, act_old, Vx):
-        for i in range(4):
-            if act_new >> i & 1 and not act_old >> i & 1:
-                Wa[i] = [np.array(pf0.tangential(x[:9], slope, Vx[:9, j])[1]).ravel()[i] for j in range(ncol)]
+        new = [i for i in range(4) if act_new >> i & 1 and not act_old >> i & 1]
+        if new:
+            Wa[new] = (np.array(pf0.tangential(x[:9], slope)) @ Vx[:9])[new]
 
     anchor_tangents(x0, trace["mode0"].act, 0, V)
-    s, dT, steps, kinds, cos_min, degenerate = 0, np.zeros(ncol), 0, [], math.inf, 0
+    if kernels == "lanes":  # the missing libraries of the stride's modes, compiled in parallel
+        from walktune.stability.sensitivity.compiled import ensure
+
+        ensure(plant.functions_for(biped, ev["variant_old"]).lane_library(ev["p_old"]) for ev in events
+               if ev["located"] is not None)
+    dT, steps, kinds, cos_min, degenerate = np.zeros(ncol), 0, [], math.inf, 0
     dT_at, per_event, seg_power = [], [], []
     for j, ev in enumerate(events):
         pf = plant.functions_for(biped, ev["variant_old"])
         p = ev["p_old"]
+        kn = pf.kernels(kernels, p)
         W = Wconst.copy()
         W[_ANCHORS] = Wa
-        n = ev["n"]
         if ev["located"] is not None:
-            E = n - 1
-            if not (abs(T[E] - ev["t"]) < 1e-12 and np.allclose(X[E], ev["x_in"], rtol=0, atol=1e-12)):
-                raise SimulationError(f"exact stride Jacobian: the event sample at t = {ev['t']:.6f} s is missing")
+            Xs, H = ev["steps"]
             V_start = V
-            V, Vpath = _replay(pf, p, X[s:E].T, np.diff(T[s:E + 1]), V, W, path=work)
-            steps += E - s
+            V, Vpath = kn.replay(p, Xs, H, V, W, path=work)
+            steps += len(H)
             xe = ev["x_in"]
-            _, g, dF, dG = pf.event_tangent(xe, p, V, W)
+            _, g, dF, dG = kn.event_tangent(xe, p, V, W)
             i_g = ev["located"][2]
             # the located state is RK4(x0, tau): its rate in tau (not f(xe): they differ by O(tau^4))
-            f = _rk4_rate(pf, X[E - 1], p, T[E] - T[E - 1])
-            _, _, _, gd = pf.event_tangent(xe, p, f[:, None], np.zeros((plant.NP, 1)))
-            _, _, _, gx = pf.event_tangent(xe, p, np.eye(18), np.zeros((plant.NP, 18)))
+            f = kn.rk4_rate(Xs[-1], p, H[-1])
+            _, _, _, dGf = kn.event_tangent(xe, p, np.c_[f, np.eye(18)], np.zeros((plant.NP, 19)))
+            gd, gx = dGf[:, :1], dGf[:, 1:]  # g_x f and g_x
             g_norm, f_norm = float(np.linalg.norm(gx[i_g])), float(np.linalg.norm(f))
             gdot = float(gd[i_g, 0])
             cos_min = min(cos_min, abs(gdot) / (g_norm * f_norm))
@@ -208,52 +235,47 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
             if work:
                 assert Vpath is not None
                 Vsamp = np.concatenate([V_start[:, :, None], Vpath[:, :, :-1], V[:, :, None]], axis=2)
-                pw, dpw = _powers(pf, p, X[s:E + 1].T, Vsamp, W)
-                seg_power.append((s, E, pw, dpw, dtau))
-        elif s != n:
-            raise SimulationError(f"exact stride Jacobian: steps before the event at t = {ev['t']:.6f} s untraced")
+                pw, dpw = pf.power_kernels(kernels).powers(p, np.vstack([Xs, xe]), Vsamp, W)
+                seg_power.append((H, pw, dpw, dtau, xe))
         x_in, x_out = ev["x_in"], ev["x_out"]
         if ev["arrivals"]:
             Mm, A_all = (np.array(a) for a in pf0.model(x_in[:9], slope))
             flags, deg = _held_rows(biped, ev["old"], x_in, ev["arrivals"], slope, A_all)
             degenerate += deg
-            fn = pf0.impact.map(ncol)
-            qd_plus, dqd = fn(x_in[:9], x_in[9:], flags, slope, V)
-            qd_plus = np.array(qd_plus)[:, 0]
+            qd_plus, Jimp = pf0.impact(x_in[:9], x_in[9:], flags, slope)
+            qd_plus = np.array(qd_plus).ravel()
             if not np.allclose(qd_plus, x_out[9:], rtol=1e-8, atol=1e-9):
                 raise SimulationError(f"exact stride Jacobian: the impact at t = {ev['t']:.6f} s does not hold the "
                                       "rows its solution holds (an active set the reset cannot differentiate)")
-            V = np.vstack([V[:9], np.array(dqd)])
+            V = np.vstack([V[:9], np.array(Jimp) @ V])
         anchor_tangents(x_out, ev["new"].act, ev["old"].act, V)
         kinds.append(_kind(res.events[j]))
         dT_at.append(dT[:dim].copy())
         per_event.append(V[:, :dim].copy())
-        s = n
     e = res.events[i_hit]
     before = [ev.t for ev in res.events if ev.kind == "strike" and "heel" in ev.detail and ev.t < e.t - 1e-9]
     crossing = P._crossing(e.q, e.qdot, e.t, e.t - (before[-1] if before else 0.0), "r")
     rows = list(P.coords.q_ind) + [9 + i for i in P.coords.qd_ind]
     extra = np.vstack([V[:, dim:], dT[dim:]]) if k else None
     C = _indicator_rows(P, res.events[:i_hit + 1], dT_at, V[:, :dim], e.q)
-    wk = _work(P, seg_power, T, X, V0_cols, V) if work else None
+    wk = _work(P, seg_power, x0, V0_cols, V) if work else None
     return StrideJacobian(z, V[rows, :dim], crossing, dT[:dim], V[:, :dim], tuple(kinds), cos_min, degenerate,
                           steps, extra, C, tuple(per_event), wk)
 
 
-def _work(P, seg_power, T, X, V0, Ve) -> dict:
+def _work(P, seg_power, x0, V0, Ve) -> dict:
     """The stride's positive joint work (J) by the trapezoid over its samples up to the strike, the distance of
     the torso CoM along the ground (m), and their tangents (ncol,) each; cot = work / (M g distance)."""
     work, dwork = 0.0, np.zeros(V0.shape[1])
     # each segment's samples run from its start to its event sample; from there to the next segment's start
     # (the same instant, after the reset) the trapezoid has zero width
-    for s, E, pw, dpw, dtau in seg_power:
-        h = np.diff(T[s:E + 1])
+    for h, pw, dpw, dtau, _ in seg_power:
         work += float(np.sum(0.5 * (pw[1:] + pw[:-1]) * h))
         dwork += np.sum(0.5 * (dpw[1:] + dpw[:-1]) * h[:, None], axis=0)
         dwork += 0.5 * (pw[-1] + pw[-2]) * dtau  # the located step's length moves with the event
     tdir = np.array([math.cos(P.slope), math.sin(P.slope)])
-    E = seg_power[-1][1]
-    dist = float(tdir @ (X[E, :2] - X[0, :2]))
+    xe = seg_power[-1][4]
+    dist = float(tdir @ (xe[:2] - x0[:2]))
     ddist = tdir @ (Ve[:2] - V0[:2])
     Mg = P.biped.params.M * P.biped.params.g
     cot = work / (Mg * dist)
@@ -280,71 +302,5 @@ def _indicator_rows(P, events, dT_at, dx, q) -> np.ndarray:
     return np.vstack([d_len, d_time, dx[2]])
 
 
-def _rk4_rate(pf, x0, p, h) -> np.ndarray:
-    """d/dh of the RK4 step x0 -> x0 + h/6 (k1 + 2 k2 + 2 k3 + k4) (18,), by the chain rule through its stages."""
-    z = np.zeros((plant.NP, 1))
-
-    def f_and(x, v):  # f(x) and f_x v
-        f, _, df, _ = pf.event_tangent(x, p, v[:, None], z)
-        return f, df[:, 0]
-
-    k1, _ = f_and(x0, np.zeros(18))
-    k2, _ = f_and(x0 + h / 2 * k1, np.zeros(18))
-    k3, _ = f_and(x0 + h / 2 * k2, np.zeros(18))
-    _, d2 = f_and(x0 + h / 2 * k1, k1 / 2)
-    _, d3 = f_and(x0 + h / 2 * k2, k2 / 2 + h / 2 * d2)
-    k4, d4 = f_and(x0 + h * k3, k3 + h * d3)
-    return (k1 + 2 * k2 + 2 * k3 + k4) / 6 + h / 6 * (2 * d2 + 2 * d3 + d4)
-
-
 def _kind(event) -> str:
     return f"{event.kind}:{event.detail}"
-
-
-def _replay(pf, p, Xs: np.ndarray, H: np.ndarray, V: np.ndarray, W: np.ndarray,
-            path: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
-    """V after the RK4 steps from the states Xs (18, n) of lengths H (n,) (compiled, CHUNK per call); with
-    path also the tangent after every step (18, ncol, n)."""
-    n, C, m = Xs.shape[1], plant.CHUNK, plant.M
-    ncol = V.shape[1]
-    out = np.empty_like(V)
-    Vs = np.empty((18, ncol, n)) if path else None
-    for b in range(0, ncol, m):
-        cols = slice(b, min(b + m, ncol))
-        Vb = np.zeros((18, m))
-        Wb = np.zeros((plant.NP, m))
-        w = cols.stop - cols.start
-        Vb[:, :w], Wb[:, :w] = V[:, cols], W[:, cols]
-        for c in range(0, n, C):
-            Xc = np.zeros((18, C))
-            Hc = np.zeros((1, C))
-            e = min(n, c + C)
-            Xc[:, :e - c] = Xs[:, c:e]
-            Xc[:, e - c:] = Xs[:, e - 1:e]
-            Hc[0, :e - c] = H[c:e]
-            Vn, Vp = pf.chunk(Vb, Xc, Hc, p, Wb)
-            Vb = np.array(Vn)
-            if Vs is not None:
-                Vs[:, cols, c:e] = np.array(Vp).reshape(18, C, m).transpose(0, 2, 1)[:, :w, :e - c]
-        out[:, cols] = Vb[:, :w]
-    return out, Vs
-
-
-def _powers(pf, p, Xs: np.ndarray, Vs: np.ndarray, W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The positive joint power at the samples Xs (18, n) and its tangents (n, ncol) for the sample tangents
-    Vs (18, ncol, n) (compiled `power`, mapped over the samples)."""
-    n, m = Xs.shape[1], plant.M
-    ncol = Vs.shape[1]
-    fn = pf.power_map(n)
-    pw = np.empty(n)
-    dpw = np.empty((n, ncol))
-    for b in range(0, ncol, m):
-        w = min(m, ncol - b)
-        Vb = np.zeros((18, m, n))
-        Vb[:, :w] = Vs[:, b:b + w]
-        Wb = np.zeros((plant.NP, m))
-        Wb[:, :w] = W[:, b:b + w]
-        out, dout = fn(Xs, p, Vb.transpose(0, 2, 1).reshape(18, n * m), Wb)
-        pw = np.array(out).ravel()
-        dpw[:, b:b + w] = np.array(dout).reshape(n, m)[:, :w]
-    return pw, dpw

@@ -1,0 +1,254 @@
+"""The lane kernels of the exact derivatives (`LaneKernels`): one library per biped, variant and contact mode.
+
+A library is the generated lane function `wts_point` (`lanes.lane_c` of
+`plant.point_function`: at a state, the flow of eq. (7) with the torques
+of eq. (15) or Q_d of eq. (16) and the guards, each with its tangent, for
+`lanes.LANES` directions at once) and the hand-written loops of
+`tangent.c` around it (the RK4 steps' tangents of a whole phase in one
+call, d/dh of a located RK4 step), called through ctypes: no Python per
+step. The function is specialized to the phase's contact mode (its flags
+act, slide, mon, fwd as constants, as the simulator's specialized kernels:
+the masked rows of eq. (3) drop out, 2-3.3x fewer operations than the
+generic kernel with the flags in p); the mode's flags in p are then
+ignored. The positive joint power and its tangent (`plant.power_function`,
+cot_positive's integrand, only the gradients need it) is a library of its
+own per variant (generic, flags in p), built on first use.
+
+Each library compiles once per machine into the kernel cache
+(`walktune.codegen.cache.build_once`: sealed like the simulator's, one
+compiler per library across processes), at `CFLAGS`; `ensure` compiles
+the missing libraries of a stride in parallel (`JOBS` at a time) before
+its replay. The tangent columns of one call are the lanes: more columns
+run in groups of LANES (the primal flow once per group and stage).
+"""
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import subprocess
+from collections.abc import Callable, Iterable
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from walktune.codegen import toolchain
+from walktune.codegen.cache import build_once, cache_dir, valid
+from walktune.errors import CompilerError, SimulationError
+from walktune.plant.layout import GUARDS, NX, P
+from walktune.plant.mode import FLAGS
+from walktune.stability.sensitivity import lanes
+
+__all__ = ["CFLAGS", "JOBS", "LaneKernels", "PowerKernels", "ensure", "library_path", "mode_key"]
+
+NP, NG, L = P.size, GUARDS.size, lanes.LANES
+#: bump when `source` prints other C (the generated functions and the loops are keyed by their sources)
+_VERSION = "1"
+_LOOPS = Path(__file__).with_name("tangent.c")
+#: -O1 (-O2 compiles the large generated functions several times longer for no faster code here); the
+#: machine's vector instructions (AVX2: one lane vector per register), no value-changing optimization
+CFLAGS = ("-O1", "-march=native", "-fno-trapping-math", "-fno-signed-zeros", "-fno-math-errno", "-fPIC",
+          "-shared")
+#: compilers run at once by `ensure`
+JOBS = 2
+_DP = ctypes.POINTER(ctypes.c_double)
+_INT = ctypes.c_longlong
+
+
+def mode_key(flags) -> str:
+    """The contact mode of p's flag entries (act, slide, mon, fwd; N_FLAGS 0/1 values) as a name part
+    ('a19s1m63f1'), or 'generic' for None."""
+    if flags is None:
+        return "generic"
+    f = [int(round(float(v))) for v in flags]
+    bits = [sum(f[o + i] << i for i in range(n)) for o, n in ((0, 6), (6, 6), (12, 6), (18, 2))]
+    return "a{}s{}m{}f{}".format(*bits)
+
+
+def _sources_digest() -> str:
+    """A digest of the sources the lane functions are generated from: the plant, model, controller and robot
+    packages (the flow of eq. (7) and its torques), this package's expressions (`point`), generator
+    (`lanes`) and loops (tangent.c)."""
+    root = Path(__file__).parents[2]
+    files = [f for d in ("plant", "model", "controller", "robot") for f in sorted((root / d).glob("*.py"))]
+    files += [_LOOPS, Path(lanes.__file__), Path(__file__).with_name("point.py")]
+    return hashlib.sha1(b"".join(f.read_bytes() for f in files)).hexdigest()
+
+
+_DIGEST: list[str] = []
+
+
+def library_path(biped, variant: str, kind: str, mode: str) -> Path:
+    """The cache path of a lane library (kind 'lanes' or 'power'; mode: `mode_key`): keyed by the sources it
+    is generated from, the flags, the machine and casadi's version (no symbolic work: a warm cache loads it
+    at once)."""
+    if not _DIGEST:
+        _DIGEST.append(_sources_digest())
+    key = hashlib.sha1("|".join((_VERSION, kind, toolchain.KERNEL_VERSION, variant, mode, str(L),
+                                 repr(biped.params), ca.CasadiMeta.version(), repr(CFLAGS), toolchain.cpu(),
+                                 _DIGEST[0])).encode()).hexdigest()[:16]
+    return cache_dir() / f"{kind}_{variant}_{mode}_{key}.so"
+
+
+def source(fn: ca.Function, *, power: bool = False) -> str:
+    """A library's C: the lane function of `fn` (wts_point, or with power wts_power), then tangent.c's loops."""
+    head = (f"#define WTS_NX {NX}\n#define WTS_NP {NP}\n#define WTS_NG {NG}\n#define WTS_L {L}\n"
+            + ("#define WTS_POWER 1\n" if power else "") + lanes.prelude())
+    if power:
+        body = lanes.lane_c(fn, "wts_power", lane_in={2, 3}, lane_out={1})
+    else:
+        body = lanes.lane_c(fn, "wts_point", lane_in={2, 3}, lane_out={1, 3})
+    return head + body + "\n" + _LOOPS.read_text()
+
+
+def _compile(c_source: str, name: str, tmp: Path) -> Path:
+    cc = toolchain.check_compiler()
+    c = tmp / f"{name}.c"
+    c.write_text(c_source)
+    out = tmp / f"{name}.so"
+    proc = subprocess.run(cc.split() + list(CFLAGS) + [str(c), "-o", str(out), "-lm"], capture_output=True,
+                          text=True, check=False)
+    if proc.returncode != 0:
+        raise CompilerError(f"compiling the tangent kernels {name} failed: {proc.stderr.strip()[-300:]}",
+                            stderr=proc.stderr)
+    return out
+
+
+def _build(so: Path, fn: Callable[[], ca.Function], *, power: bool) -> Path:
+    return build_once(so, lambda tmp: _compile(source(fn(), power=power), so.stem, Path(tmp)))
+
+
+def _open(so: Path) -> ctypes.CDLL:
+    lib = ctypes.CDLL(str(so))
+    sizes = (_INT * 4)()
+    lib.wts_sizes(sizes)
+    if tuple(sizes) != (NX, NP, NG, L):
+        raise RuntimeError(f"{so}: compiled for sizes {tuple(sizes)}, expected {(NX, NP, NG, L)}")
+    return lib
+
+
+def ensure(items: Iterable[tuple[Path, Callable[[], ca.Function]]]) -> None:
+    """Compile the missing lane libraries among items ((path, SX function builder)), JOBS at a time: the C is
+    generated here (casadi, one thread), the compilers run in parallel."""
+    todo = [(so, fn) for so, fn in dict(items).items() if not valid(so)]
+    if not todo:
+        return
+    builds = [(so, _compiler_of(source(fn()), so.stem)) for so, fn in todo]
+    with ThreadPoolExecutor(max_workers=JOBS) as pool:
+        futures = [pool.submit(build_once, so, build) for so, build in builds]
+        for fut in futures:
+            fut.result()
+
+
+def _compiler_of(c_source: str, name: str) -> Callable[[Path], Path]:
+    """build_once's build step for the generated C `c_source`."""
+    def build(tmp: Path) -> Path:
+        return _compile(c_source, name, Path(tmp))
+    return build
+
+
+def _ptr(a: np.ndarray):
+    return a.ctypes.data_as(_DP)
+
+
+def _groups(ncol: int) -> list[slice]:
+    return [slice(b, min(b + L, ncol)) for b in range(0, ncol, L)]
+
+
+def _lanes(A: np.ndarray, cols: slice) -> np.ndarray:
+    """Columns `cols` of A (rows, ncol) as a C-contiguous (rows, L) lane block, zero-padded."""
+    out = np.zeros((A.shape[0], L))
+    out[:, :cols.stop - cols.start] = A[:, cols]
+    return out
+
+
+class LaneKernels:
+    """The lane kernels of one biped, variant and contact mode (module docstring): `so` their library
+    (built by `ensure` or here)."""
+
+    def __init__(self, so: Path, point: Callable[[], ca.Function]):
+        lib = _open(_build(so, point, power=False))
+        self._replay = lib.wts_replay
+        self._replay.argtypes = [_DP, _DP, _INT, _DP, _DP, _DP, _DP]
+        self._point = lib.wts_point_at
+        self._point.argtypes = [_DP] * 8
+        self._rate = lib.wts_rk4_rate
+        self._rate.argtypes = [_DP, _DP, ctypes.c_double, _DP]
+        self.so = so
+
+    def replay(self, p, Xs: np.ndarray, H: np.ndarray, V: np.ndarray, W: np.ndarray,
+               path: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
+        """V (18, ncol) after the RK4 steps from the states Xs (n, 18) of lengths H (n,); with path also the
+        tangent after every step (18, ncol, n). W (NP, ncol): the tangent of p (constant along the steps)."""
+        Xs = np.ascontiguousarray(Xs, float)
+        H = np.ascontiguousarray(H, float)
+        p = np.ascontiguousarray(p, float)
+        n, ncol = Xs.shape[0], V.shape[1]
+        out = np.empty((NX, ncol))
+        Vs = np.empty((NX, ncol, n)) if path else None
+        for cols in _groups(ncol):
+            Vb, Wb = _lanes(V, cols), _lanes(W, cols)
+            buf = np.empty((n, NX, L)) if path else None
+            if self._replay(_ptr(Xs), _ptr(H), n, _ptr(p), _ptr(Vb), _ptr(Wb), None if buf is None else _ptr(buf)):
+                raise SimulationError("exact stride Jacobian: a tangent of the RK4 steps is not finite")
+            w = cols.stop - cols.start
+            out[:, cols] = Vb[:, :w]
+            if Vs is not None and buf is not None:
+                Vs[:, cols, :] = buf[:, :, :w].transpose(1, 2, 0)
+        return out, Vs
+
+    def event_tangent(self, x, p, V, W):
+        """(f (18,), g (NG,), dF (18, n), dG (NG, n)) at x for the tangent columns V (18, n), W (NP, n)."""
+        x = np.ascontiguousarray(x, float)
+        p = np.ascontiguousarray(p, float)
+        n = V.shape[1]
+        f, g = np.empty(NX), np.empty(NG)
+        dF, dG = np.empty((NX, n)), np.empty((NG, n))
+        for cols in _groups(n):
+            Vb, Wb = _lanes(V, cols), _lanes(W, cols)
+            dFb, dGb = np.empty((NX, L)), np.empty((NG, L))
+            if self._point(_ptr(x), _ptr(p), _ptr(Vb), _ptr(Wb), _ptr(f), _ptr(dFb), _ptr(g), _ptr(dGb)):
+                raise SimulationError("exact stride Jacobian: a tangent at an event is not finite")
+            w = cols.stop - cols.start
+            dF[:, cols], dG[:, cols] = dFb[:, :w], dGb[:, :w]
+        return f, g, dF, dG
+
+    def rk4_rate(self, x0, p, h: float) -> np.ndarray:
+        """d/dh of the RK4 step x0 -> x0 + h/6 (k1 + 2 k2 + 2 k3 + k4) (18,), by the chain rule through its stages."""
+        out = np.empty(NX)
+        if self._rate(_ptr(np.ascontiguousarray(x0, float)), _ptr(np.ascontiguousarray(p, float)), float(h),
+                      _ptr(out)):
+            raise SimulationError("exact stride Jacobian: the rate of a located RK4 step is not finite")
+        return out
+
+
+class PowerKernels:
+    """The positive joint power's lane kernel of one biped and variant (generic: the flags in p)."""
+
+    def __init__(self, so: Path, power: Callable[[], ca.Function]):
+        self._powers = _open(_build(so, power, power=True)).wts_powers
+        self._powers.argtypes = [_DP, _INT, _DP, _DP, _DP, _DP, _DP]
+
+    def powers(self, p, Xs: np.ndarray, Vs: np.ndarray, W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The positive joint power at the samples Xs (n, 18) and its tangents (n, ncol) for the sample tangents
+        Vs (18, ncol, n)."""
+        Xs = np.ascontiguousarray(Xs, float)
+        p = np.ascontiguousarray(p, float)
+        n, ncol = Xs.shape[0], Vs.shape[1]
+        pw, dpw = np.empty(n), np.empty((n, ncol))
+        for cols in _groups(ncol):
+            w = cols.stop - cols.start
+            Vb = np.zeros((n, NX, L))
+            Vb[:, :, :w] = Vs[:, cols, :].transpose(2, 0, 1)
+            Wb = _lanes(W, cols)
+            db = np.empty((n, L))
+            if self._powers(_ptr(Xs), n, _ptr(p), _ptr(Vb), _ptr(Wb), _ptr(pw), _ptr(db)):
+                raise SimulationError("exact stride Jacobian: a tangent of the joint power is not finite")
+            dpw[:, cols] = db[:, :w]
+        return pw, dpw
+
+
+def flags_of(p) -> np.ndarray:
+    """The mode's flag entries of p (N_FLAGS,)."""
+    return np.asarray(p, float)[FLAGS].copy()
