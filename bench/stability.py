@@ -7,18 +7,21 @@ and, in `joints`, configs/gains/tuned_efficient.yaml from fig4 and the Fig. 5
 gait (Table II, k_d2 = 800, from fig5). Targets: full analysis
 <= 60 s, floquet_max alone <= 10 s per gait.
 
-A second table times floquet_max before and after the exact derivatives
-(`walktune.stability.sensitivity`), in the same run: prepare + Newton's fixed point
-with the central-difference Jacobian (fd) and with the exact one (exact),
-the exact Jacobian alone, and its cost in rollouts of one stride (the same
-return map's P(z*), timed here). Target: exact floquet_max of a `joints` gait
+A second table times floquet_max in the same run: prepare + Newton's fixed
+point with the central-difference Jacobian (fd) and with the exact one
+(`walktune.stability.sensitivity`), the exact one on the first CasADi chunk
+kernels (before) and on the lane kernels (after); the exact Jacobian alone
+on each, and the costs in rollouts of one stride (the same return map's
+P(z*), timed here). Medians of 3 calls, after a warm-up call (the kernels
+compile once per machine). Target: exact floquet_max of a `joints` gait
 <= 0.3 s and <= 8 rollouts.
 
 A third table (--score) times a study's floquet_max score
 (`walktune.stability.scores.stability_scores`, seeded by a trial's 10 s
-rollout from fig4) with the central-difference and the exact Jacobian, beside
-the trial rollout itself: the score off costs the rollout, on the rollout
-plus the score.
+rollout from fig4) with the central-difference and the exact Jacobian
+(before: chunk kernels, after: lane kernels), beside the trial rollout
+itself: the score off costs the rollout, on the rollout plus the score.
+Target: the score <= 3 stride rollouts.
 
     python bench/stability.py [--only NAME] [--floquet] [--score]   (--floquet, --score: that table only)
 """
@@ -94,13 +97,14 @@ def main() -> None:
 
 
 def score_table(biped, states, only) -> None:
-    """A study trial's floquet_max score, fd and exact, beside the trial's own rollout."""
+    """A study trial's floquet_max score, fd and exact (the first chunk kernels: before; the lane kernels:
+    after), beside the trial's own rollout."""
     from walktune.stability.return_map import BipedReturnMap, strikes_of
     from walktune.stability.scores import stability_scores
 
-    print("| gait | mode | trial rollout 10 s (s) | score fd (s) | score exact (s) | floquet_max fd | floquet_max exact"
-          " | exact in stride rollouts |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("| gait | mode | trial rollout 10 s (s) | score fd (s) | score exact before (s) | score exact after (s)"
+          " | floquet_max fd | floquet_max exact | exact after in stride rollouts |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for label, gfile, init, mode in GAITS:
         if only and only not in label:
             continue
@@ -110,51 +114,72 @@ def score_table(biped, states, only) -> None:
                           touching=states[init].contact)
         t_roll = time.perf_counter() - t0
         out = {}
-        for method in ("fd", "exact"):
-            stability_scores(biped, g, res, actuation=mode, slope=0.0, names=["floquet_max"], method=method)
+        for key, method, kernels in (("fd", "fd", "lanes"), ("before", "exact", "chunk"), ("after", "exact", "lanes")):
+            kw = dict(actuation=mode, slope=0.0, names=["floquet_max"], method=method, kernels=kernels)
+            stability_scores(biped, g, res, **kw)  # warm: the kernels loaded (compiled once per machine)
             t0 = time.perf_counter()
-            sc = stability_scores(biped, g, res, actuation=mode, slope=0.0, names=["floquet_max"], method=method)
-            out[method] = (sc["floquet_max"], time.perf_counter() - t0)
+            sc = stability_scores(biped, g, res, **kw)
+            out[key] = (sc["floquet_max"], time.perf_counter() - t0)
         hits = strikes_of(res.events, "r")
         P = BipedReturnMap(biped=biped, gains=g, actuation=mode, q_ref=hits[-1].q, qdot_ref=hits[-1].qdot,
                            period_guess=hits[-1].t - hits[-2].t)
+        t_stride = _rollout_time(P, P.coords.reduce(hits[-1].q, hits[-1].qdot))
+        print(f"| {label} | {mode} | {t_roll:.2f} | {out['fd'][1]:.3f} | {out['before'][1]:.3f} | {out['after'][1]:.3f} |"
+              f" {out['fd'][0]:.6f} | {out['after'][0]:.6f} | {out['after'][1] / t_stride:.1f} |", flush=True)
+
+
+def _rollout_time(P, z, n: int = 5) -> float:
+    """s: the median of n plain stride rollouts P(z)."""
+    ts = []
+    for _ in range(n):
         t0 = time.perf_counter()
-        P(P.coords.reduce(hits[-1].q, hits[-1].qdot))
-        t_stride = time.perf_counter() - t0
-        print(f"| {label} | {mode} | {t_roll:.2f} | {out['fd'][1]:.2f} | {out['exact'][1]:.2f} | {out['fd'][0]:.6f} |"
-              f" {out['exact'][0]:.6f} | {out['exact'][1] / t_stride:.1f} |", flush=True)
+        P(z)
+        ts.append(time.perf_counter() - t0)
+    return sorted(ts)[n // 2]
+
+
+def _timed(fn, n: int = 3) -> tuple[object, float]:
+    """(fn()'s last result, the median wall time of n calls, s)."""
+    ts, out = [], None
+    for _ in range(n):
+        t0 = time.perf_counter()
+        out = fn()
+        ts.append(time.perf_counter() - t0)
+    return out, sorted(ts)[n // 2]
 
 
 def floquet_table(biped, states, only) -> None:
-    """floquet_max by central differences (before) and exactly (after), timed in one run."""
+    """floquet_max by central differences and exactly, on the first (chunk: before) and the lane (after)
+    tangent kernels, timed in one run (medians of 3)."""
     import numpy as np
 
     from walktune.stability.sensitivity.newton import exact_linearization, find_fixed_point_exact
 
-    print("| gait | mode | floquet_max fd | floquet_max exact | t fd (s) | t exact (s) | exact Jacobian (s)"
-          " | one rollout (s) | exact in rollouts |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("| gait | mode | floquet_max fd | floquet_max exact | t fd (s) | t exact before (s) | t exact after (s)"
+          " | Jacobian before (s) | Jacobian after (s) | one rollout (s) | after in rollouts | Jacobian after"
+          " in rollouts |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for label, gfile, init, mode in GAITS:
         if only and only not in label:
             continue
         g = wt.Gains.from_yaml(repo_configs_dir() / "gains" / f"{gfile}.yaml")
         q0 = wt.initial_state(init, biped)
-        row = []
-        for method in ("fd", "exact"):
-            t0 = time.perf_counter()
-            P, z0 = prepare(biped, g, q0, actuation=mode, touching=states[init].contact)
-            fp = find_fixed_point(P, z0) if method == "fd" else find_fixed_point_exact(P, z0)
-            mu = float(np.max(np.abs(np.linalg.eigvals(fp.linearization.A))))
-            row.append((mu, time.perf_counter() - t0))
-        t0 = time.perf_counter()
-        exact_linearization(P, fp.z)
-        t_jac = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        for _ in range(3):
-            P(fp.z)
-        t_roll = (time.perf_counter() - t0) / 3
-        print(f"| {label} | {mode} | {row[0][0]:.7f} | {row[1][0]:.7f} | {row[0][1]:.2f} | {row[1][1]:.2f} |"
-              f" {t_jac:.3f} | {t_roll:.3f} | {t_jac / t_roll:.1f} |", flush=True)
+        row = {}
+        for key, kernels in (("fd", None), ("before", "chunk"), ("after", "lanes")):
+            def run(kernels=kernels):
+                P, z0 = prepare(biped, g, q0, actuation=mode, touching=states[init].contact)
+                fp = find_fixed_point(P, z0) if kernels is None else find_fixed_point_exact(P, z0, kernels=kernels)
+                return P, fp
+            if kernels is not None:
+                run()  # warm: the kernels loaded (compiled once per machine)
+            (P, fp), t = _timed(run)
+            row[key] = (float(np.max(np.abs(np.linalg.eigvals(fp.linearization.A)))), t)
+        _, t_before = _timed(lambda: exact_linearization(P, fp.z, kernels="chunk"))
+        _, t_after = _timed(lambda: exact_linearization(P, fp.z, kernels="lanes"))
+        t_roll = _rollout_time(P, fp.z)
+        print(f"| {label} | {mode} | {row['fd'][0]:.7f} | {row['after'][0]:.7f} | {row['fd'][1]:.2f} |"
+              f" {row['before'][1]:.2f} | {row['after'][1]:.3f} | {t_before:.3f} | {t_after:.3f} | {t_roll:.3f} |"
+              f" {row['after'][1] / t_roll:.1f} | {t_after / t_roll:.1f} |", flush=True)
 
 
 if __name__ == "__main__":

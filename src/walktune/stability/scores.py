@@ -43,7 +43,7 @@ def penalties(names: Collection[str]) -> dict[str, float]:
 
 
 def stability_scores(biped, gains, result, *, actuation: str, slope: float, names: Collection[str],
-                     method: str = "fd") -> dict:
+                     method: str = "fd", kernels: str = "lanes") -> dict:
     """{name: finite float} for the asked names (STABILITY_SCORES), from a
     `RolloutResult` of the gait. gsn: the sum of the GSN of the floor step
     (per m) and of the push (per N s); push_margin: min(forward, backward), N;
@@ -53,7 +53,7 @@ def stability_scores(biped, gains, result, *, actuation: str, slope: float, name
     method 'exact': Newton with the exact Jacobian instead
     (`walktune.stability.sensitivity.newton`: one traced rollout and its replay per
     iterate, DP reused alike within 1e-4; its tangent kernels compile once
-    per machine, minutes)."""
+    per machine and contact mode; kernels: which ones, `walktune.stability.sensitivity.plant.KERNELS`)."""
     names = [n for n in STABILITY_SCORES if n in names]
     out = penalties(names)
     if not names or result is None or result.status != "walking":
@@ -70,7 +70,7 @@ def stability_scores(biped, gains, result, *, actuation: str, slope: float, name
         if method == "exact":
             from walktune.stability.sensitivity.newton import find_fixed_point_exact
 
-            fp = find_fixed_point_exact(P, z0, tol=1e-8, max_iter=6, reuse_step=1e-4)
+            fp = find_fixed_point_exact(P, z0, tol=1e-8, max_iter=6, reuse_step=1e-4, kernels=kernels)
         else:
             fp = find_fixed_point(P, z0, tol=1e-8, max_iter=6, reuse_step=1e-4)
     except SimulationError as exc:  # physics: no fixed point is a penalty, never NaN; anything else is a bug

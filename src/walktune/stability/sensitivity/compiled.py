@@ -46,13 +46,14 @@ NP, NG, L = P.size, GUARDS.size, lanes.LANES
 #: bump when `source` prints other C (the generated functions and the loops are keyed by their sources)
 _VERSION = "1"
 _LOOPS = Path(__file__).with_name("tangent.c")
-#: -O1 (-O2 compiles the large generated functions several times longer for no faster code here); the
-#: machine's vector instructions (AVX2: one lane vector per register), no value-changing optimization
-CFLAGS = ("-O1", "-march=native", "-fno-trapping-math", "-fno-signed-zeros", "-fno-math-errno", "-fPIC",
-          "-shared")
+#: -O1 with the machine's vector instructions (AVX2: one lane vector per register) and the simulator's
+#: fast-math subset (reassociation and reciprocals, NaN checks kept; `walktune.codegen.toolchain`): 20-25 %
+#: faster than plain -O1; -O2 compiles twice as long for 5-10 % more (`docs/exact-derivatives.md`)
+CFLAGS = ("-O1", "-march=native", "-fno-trapping-math", "-fno-signed-zeros", "-fassociative-math",
+          "-freciprocal-math", "-fno-math-errno", "-fPIC", "-shared")
 #: compilers run at once by `ensure`
 JOBS = 2
-_DP = ctypes.POINTER(ctypes.c_double)
+_DP = ctypes.c_void_p  # double *: an array's address (`_ptr`)
 _INT = ctypes.c_longlong
 
 
@@ -148,8 +149,10 @@ def _compiler_of(c_source: str, name: str) -> Callable[[Path], Path]:
     return build
 
 
-def _ptr(a: np.ndarray):
-    return a.ctypes.data_as(_DP)
+def _ptr(a: np.ndarray) -> int:
+    """The address of a C-contiguous float64 array's data (what the C reads or writes as a double *); the
+    caller keeps the array alive (a named local) until the call returns."""
+    return a.ctypes.data
 
 
 def _groups(ncol: int) -> list[slice]:
@@ -217,8 +220,8 @@ class LaneKernels:
     def rk4_rate(self, x0, p, h: float) -> np.ndarray:
         """d/dh of the RK4 step x0 -> x0 + h/6 (k1 + 2 k2 + 2 k3 + k4) (18,), by the chain rule through its stages."""
         out = np.empty(NX)
-        if self._rate(_ptr(np.ascontiguousarray(x0, float)), _ptr(np.ascontiguousarray(p, float)), float(h),
-                      _ptr(out)):
+        x0, p = np.ascontiguousarray(x0, float), np.ascontiguousarray(p, float)  # alive during the call
+        if self._rate(_ptr(x0), _ptr(p), float(h), _ptr(out)):
             raise SimulationError("exact stride Jacobian: the rate of a located RK4 step is not finite")
         return out
 

@@ -23,13 +23,13 @@ from walktune.stability.fixed_point import FixedPoint, Linearization, newton_dir
 __all__ = ["exact_linearization", "find_fixed_point_exact"]
 
 
-def exact_linearization(P, z) -> Linearization:
-    """DP and d indicators / dz at z, exactly (`stride_jacobian`); h = 0.0. A
+def exact_linearization(P, z, *, kernels: str = "lanes") -> Linearization:
+    """DP and d indicators / dz at z, exactly (`stride_jacobian`, on `kernels`); h = 0.0. A
     rollout without the crossing, or a grazing event, gives ok = False with the reason."""
     z = np.asarray(z, float)
     n = len(z)
     try:
-        J = stride_jacobian(P, z)
+        J = stride_jacobian(P, z, kernels=kernels)
     except (SimulationError, GrazingEvent) as exc:
         c = P(z)
         return Linearization(z, np.full((n, n), np.nan), np.full((3, n), np.nan), 0.0, False, c, str(exc))
@@ -37,15 +37,17 @@ def exact_linearization(P, z) -> Linearization:
     return Linearization(z, J.A, J.C, 0.0, bool(J.crossing.ok), J.crossing, J.crossing.reason)
 
 
-def find_fixed_point_exact(P, z0, *, tol: float = 1e-10, max_iter: int = 12, reuse_step: float = 0.0) -> FixedPoint:
+def find_fixed_point_exact(P, z0, *, tol: float = 1e-10, max_iter: int = 12, reuse_step: float = 0.0,
+                           kernels: str = "lanes") -> FixedPoint:
     """Newton-Raphson on P(z) - z from z0 with the exact DP (module docstring).
 
     reuse_step: a Newton step shorter than this keeps the DP of the iterate
     it started from (taken that close to the new z: its entries are off by
     O(reuse_step)) and checks the new z with a plain rollout, which saves a
-    replay; 0 (the default): DP is always the one at the returned z."""
+    replay; 0 (the default): DP is always the one at the returned z.
+    kernels: the tangent kernels (`walktune.stability.sensitivity.plant.KERNELS`)."""
     z = np.asarray(z0, float).copy()
-    lin = exact_linearization(P, z)
+    lin = exact_linearization(P, z, kernels=kernels)
     c = lin.center
     if not c.ok:
         return FixedPoint(False, z, math.inf, 0, math.nan, {}, None, (), f"no crossing from the initial guess: {c.reason}",
@@ -64,7 +66,7 @@ def find_fixed_point_exact(P, z0, *, tol: float = 1e-10, max_iter: int = 12, reu
         small = float(np.linalg.norm(dz)) < reuse_step
         for _ in range(7):
             zn = z + lam * dz
-            ln = exact_linearization(P, zn) if lam == 1.0 and not small else None
+            ln = exact_linearization(P, zn, kernels=kernels) if lam == 1.0 and not small else None
             cn = ln.center if ln is not None else P(zn)
             if cn.ok and np.linalg.norm(cn.z - zn) < hist[-1]:
                 accepted = True
@@ -78,7 +80,7 @@ def find_fixed_point_exact(P, z0, *, tol: float = 1e-10, max_iter: int = 12, reu
         if ln is not None:
             lin = ln
         elif not small:
-            lin = exact_linearization(P, z)
+            lin = exact_linearization(P, z, kernels=kernels)
         hist.append(float(np.linalg.norm(r)))
     converged = hist[-1] <= tol
     if not converged and not reason:
