@@ -62,6 +62,21 @@ def test_evaluate_computes_stability_scores_only_when_asked(biped, table2):
     assert e.gsn is None and e.scores()["floquet_max"] == e.floquet_max
 
 
+def test_a_study_scores_floquet_max_exactly_inside_scored_with(biped, table2):
+    """The evaluate path (what a study's trial runs) under scored_with('exact'): the exact Jacobian's
+    floquet_max, against the central-difference one of the same trial (both reuse DP within 1e-4)."""
+    from walktune.stability.scores import scored_with
+
+    sc = ev.Scenario("fig4", 12.0, actuation="ideal")
+    fd = ev.evaluate(table2, [sc], biped=biped, scores=("floquet_max",)).floquet_max
+    with scored_with("exact"):
+        exact = ev.evaluate(table2, [sc], biped=biped, scores=("floquet_max",)).floquet_max
+    assert exact == pytest.approx(fd, abs=2e-4) and exact != fd    # another Jacobian, the same multiplier
+    with pytest.raises(ValueError, match="expected one of fd, exact"):
+        with scored_with("exactly"):
+            pass
+
+
 def test_a_falling_gait_gets_finite_penalties(biped, table2):
     sc = ev.Scenario("fig4", 6.0)                                   # Table II falls in joints
     # (fall_rate and steps_walked are a family's scores: a scenario without one cannot ask for them)

@@ -10,9 +10,10 @@ and gsn at GSN_PENALTY.
 """
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
-from collections.abc import Collection
+from collections.abc import Collection, Iterator
 
 import numpy as np
 
@@ -24,7 +25,8 @@ from walktune.stability.gsn import DISTURBANCES, gait_sensitivity
 from walktune.stability.margins import mid_stance, push_margin
 from walktune.stability.return_map import BipedReturnMap, strikes_of
 
-__all__ = ["STABILITY_SCORES", "FLOQUET_PENALTY", "GSN_PENALTY", "penalties", "stability_scores"]
+__all__ = ["STABILITY_SCORES", "FLOQUET_PENALTY", "GSN_PENALTY", "METHODS", "penalties", "scored_with",
+           "stability_scores"]
 
 log = logging.getLogger(__name__)
 
@@ -35,6 +37,26 @@ FLOQUET_PENALTY = 2.0
 GSN_PENALTY = 1000.0
 
 
+#: the fixed point's Jacobian: central differences (fd) or the exact derivatives (exact)
+METHODS = ("fd", "exact")
+#: the method of the scores computed while `scored_with` is active (None: the callers' own, default fd)
+_method: list[str] = []
+
+
+@contextlib.contextmanager
+def scored_with(method: str) -> Iterator[None]:
+    """Inside, `stability_scores` called without a method uses `method` ('fd' or 'exact'): how a caller
+    that runs a study in this process (`walktune.tuning.study.run_study`, workers=1; e.g.
+    bench/study_stability.py) scores its trials' floquet_max with the exact Jacobian."""
+    if method not in METHODS:
+        raise ValueError(f"method = {method!r}: expected one of {', '.join(METHODS)}")
+    _method.append(method)
+    try:
+        yield
+    finally:
+        _method.pop()
+
+
 def penalties(names: Collection[str]) -> dict[str, float]:
     """The penalty value of each asked score: floquet_max 2, gsn 1000,
     push_margin 0 N, basin 0."""
@@ -43,17 +65,22 @@ def penalties(names: Collection[str]) -> dict[str, float]:
 
 
 def stability_scores(biped, gains, result, *, actuation: str, slope: float, names: Collection[str],
-                     method: str = "fd", kernels: str = "lanes") -> dict:
+                     method: str | None = None, kernels: str = "lanes") -> dict:
     """{name: finite float} for the asked names (STABILITY_SCORES), from a
     `RolloutResult` of the gait. gsn: the sum of the GSN of the floor step
     (per m) and of the push (per N s); push_margin: min(forward, backward), N;
     basin: fraction of 12 perturbations of norm 0.05 (seed 0). DP is
     reused from the last Newton iteration when it was taken within 1e-4 of
     z* (`find_fixed_point(reuse_step=...)`): floquet_max to about 1e-4.
-    method 'exact': Newton with the exact Jacobian instead
+    method (None: the one of an active `scored_with`, else 'fd'): 'exact': Newton with the exact
+    Jacobian instead
     (`walktune.stability.sensitivity.newton`: one traced rollout and its replay per
     iterate, DP reused alike within 1e-4; its tangent kernels compile once
     per machine and contact mode; kernels: which ones, `walktune.stability.sensitivity.plant.KERNELS`)."""
+    if method is None:
+        method = _method[-1] if _method else "fd"
+    if method not in METHODS:
+        raise ValueError(f"method = {method!r}: expected one of {', '.join(METHODS)}")
     names = [n for n in STABILITY_SCORES if n in names]
     out = penalties(names)
     if not names or result is None or result.status != "walking":

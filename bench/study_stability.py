@@ -1,0 +1,76 @@
+"""Benchmark: a study's wall time with the floquet_max score off and on (central differences, exact).
+
+A small copy of studies/pareto_cot_floquet.yaml (the tuned_efficient box in
+`joints`, three 10 s starts fig4/5/6; cot and floquet_max objectives) with
+N trials of the random sampler (seed 11: the same gains in every run, so
+the runs differ only in the score) in a temporary storage, run in this
+process (workers 1) three times: floquet_max off (cot only), on with the
+central-difference Jacobian (the studies' default, `--method fd`) and on
+with the exact one (`walktune.stability.scores.scored_with('exact')`).
+An untimed exact run first compiles the tangent kernels of the trials'
+contact modes (once per machine). Prints the wall times, their ratio to
+the run without the score, and the trials' floquet_max of both methods
+(their largest difference).
+
+    python bench/study_stability.py [--trials N]
+"""
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+from walktune.config.paths import repo_configs_dir
+from walktune.stability.scores import scored_with
+from walktune.tuning.results import load_study
+from walktune.tuning.spec import load_study_spec
+from walktune.tuning.study import run_study
+
+ROOT = repo_configs_dir().parent
+
+
+def _spec(tmp: Path, name: str, trials: int, floquet: bool):
+    src = yaml.safe_load((ROOT / "studies" / "pareto_cot_floquet.yaml").read_text())
+    src.update(name=f"bench_{name}", n_trials=trials, sampler={"name": "random"},
+               storage=str(tmp / f"{name}.log"), base_gains=str(ROOT / "configs" / "gains" / "tuned_efficient.yaml"))
+    if not floquet:
+        src["objectives"] = [o for o in src["objectives"] if "floquet_max" not in o.values()]
+    path = tmp / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(src))
+    return load_study_spec(path)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--trials", type=int, default=6)
+    args = ap.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        # untimed: the exact run once, so that the tangent kernels of the trials' contact modes are compiled
+        # (once per machine) before the timed runs
+        with scored_with("exact"):
+            run_study(_spec(Path(tmp), "warm", args.trials, True), workers=1, progress=False)
+        runs = {}
+        for name, floquet, method in (("off", False, "fd"), ("fd", True, "fd"), ("exact", True, "exact")):
+            spec = _spec(Path(tmp), name, args.trials, floquet)
+            t0 = time.perf_counter()
+            with scored_with(method):
+                run_study(spec, workers=1, progress=False)
+            runs[name] = (time.perf_counter() - t0, load_study(spec.name, spec.storage))
+        base = runs["off"][0]
+        print("| floquet_max | trials | wall (s) | x off |")
+        print("| --- | --- | --- | --- |")
+        for name, (t, _) in runs.items():
+            print(f"| {name} | {args.trials} | {t:.1f} | {t / base:.2f} |")
+        values = {}
+        for name in ("fd", "exact"):
+            values[name] = [tr.values[1] if tr.values else None for tr in runs[name][1].trials]
+        diffs = [abs(a - b) for a, b in zip(values["fd"], values["exact"]) if a is not None and b is not None]
+        print(f"floquet_max fd: {values['fd']}\nfloquet_max exact: {values['exact']}\n"
+              f"largest |fd - exact|: {max(diffs) if diffs else float('nan'):.2e}")
+
+
+if __name__ == "__main__":
+    main()
