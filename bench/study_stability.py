@@ -66,7 +66,8 @@ def main() -> None:
             print(f"| {name} | {args.trials} | {t:.1f} | {t / base:.2f} |")
         values = {}
         for name in ("fd", "exact"):
-            values[name] = [tr.values[1] if tr.values else None for tr in runs[name][1].trials]
+            # the unpenalized score (the objective values carry the constraints' penalties)
+            values[name] = [tr.user_attrs.get("scores", {}).get("floquet_max") for tr in runs[name][1].trials]
         diffs = [abs(a - b) for a, b in zip(values["fd"], values["exact"]) if a is not None and b is not None]
         print(f"floquet_max fd: {values['fd']}\nfloquet_max exact: {values['exact']}\n"
               f"largest |fd - exact|: {max(diffs) if diffs else float('nan'):.2e}")
