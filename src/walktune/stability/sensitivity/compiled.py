@@ -1,7 +1,7 @@
 """The lane kernels of the exact derivatives (`LaneKernels`): one library per biped, variant and contact mode.
 
 A library is the generated lane function `wts_point` (`lanes.lane_c` of
-`plant.point_function`: at a state, the flow of eq. (7) with the torques
+`point.point_function`: at a state, the flow of eq. (7) with the torques
 of eq. (15) or Q_d of eq. (16) and the guards, each with its tangent, for
 `lanes.LANES` directions at once) and the hand-written loops of
 `tangent.c` around it (the RK4 steps' tangents of a whole phase in one
@@ -10,7 +10,7 @@ step. The function is specialized to the phase's contact mode (its flags
 act, slide, mon, fwd as constants, as the simulator's specialized kernels:
 the masked rows of eq. (3) drop out, 2-3.3x fewer operations than the
 generic kernel with the flags in p); the mode's flags in p are then
-ignored. The positive joint power and its tangent (`plant.power_function`,
+ignored. The positive joint power and its tangent (`point.power_function`,
 cot_positive's integrand, only the gradients need it) is a library of its
 own per variant (generic, flags in p), built on first use.
 
@@ -168,7 +168,7 @@ def _lanes(A: np.ndarray, cols: slice) -> np.ndarray:
 
 class LaneKernels:
     """The lane kernels of one biped, variant and contact mode (module docstring): `so` their library
-    (built by `ensure` or here)."""
+    (built by `ensure` or here from `point`, a builder of `point.point_function`'s SX)."""
 
     def __init__(self, so: Path, point: Callable[[], ca.Function]):
         lib = _open(_build(so, point, power=False))

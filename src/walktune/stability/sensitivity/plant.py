@@ -1,29 +1,25 @@
-"""The plant's symbolic flow, guards and model terms, as the exact derivatives use them.
+"""The plant's model terms and the compiled tangent kernels, as the exact derivatives use them.
 
-This is the ONE module of `walktune.stability.sensitivity` that reads the plant's
-symbolic physics (`walktune.plant.flow.Plant`: the flow of eq. (7) with the
-torques of eq. (15) or Q_d of eq. (16), the guards; the model terms M and A
-of eqs. (3) and (5) from `walktune.model.symbolic`); everything else in the
-package works on the functions built here.
+With `walktune.stability.sensitivity.point` (the flow of eq. (7) with the
+torques of eq. (15) or Q_d of eq. (16), the guards and the joint power,
+with their tangents: what the lane kernels are generated from), this is
+where `walktune.stability.sensitivity` reads the plant's symbolic physics;
+everything else in the package works on the functions handed out here.
 
-Functions (all of one variant, the generic kernel with the mode's flags in
-p, as the simulator's RK4 path runs it):
-- `point_function`: at a state x, for one tangent direction (v, w) of
-  (x, p): the flow f and f_x v + f_p w, the guards g and their tangent;
-  compiled for several directions at once and looped over the RK4 steps of
-  a phase in C (`compiled.LaneKernels`: the tangents' `replay`,
-  `event_tangent`, `rk4_rate`);
-- `power_function`: the positive joint power max(u omega, 0) summed over
-  the joints (cot_positive's integrand) and its tangent (`LaneKernels.powers`,
-  a library of its own, built when a gradient first needs it);
+`PlantFunctions` of a biped and variant:
+- `kernels(kind, p)`: the compiled tangent kernels of the contact mode of
+  p's flags, `compiled.LaneKernels` (the default: `replay` of a phase's
+  RK4 steps, `event_tangent`, `rk4_rate`), or with kind "chunk" the first
+  CasADi-generated ones (`chunked.ChunkKernels`, generic; kept for the
+  bench's before-and-after); `power_kernels`: the joint power's tangent
+  along samples (cot_positive's integrand, a library of its own, built when
+  a gradient first needs it);
 - `impact`: eq. (5) with the active rows held fixed (a 0/1 mask),
-  qd+ = qd - M^-1 A^T (A M^-1 A^T)^-1 A qd, and its tangent;
-- `tangential`: the contact points' positions along the ground (the no-slip
-  anchors of a newly held point) and their tangent.
-
-`PlantFunctions.kernels` are the lane kernels (the default) or, with
-kernels="chunk", the first CasADi-generated ones (`chunked.ChunkKernels`,
-kept for the bench's before-and-after).
+  qd+ = qd - M^-1 A^T (A M^-1 A^T)^-1 A qd, and its Jacobian in (q, qd);
+- `tangential`: the Jacobian of the contact points' positions along the
+  ground (the no-slip anchors of a newly held point);
+- `model` (M and A of eqs. (3) and (5)) and `rows_rate` (d(A qd)/dq: the
+  chart's velocity rows).
 """
 from __future__ import annotations
 

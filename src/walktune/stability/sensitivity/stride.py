@@ -4,10 +4,12 @@ Internal differentiation of the numerical map that `BipedReturnMap` (and so
 the finite-difference oracle, `walktune.stability.fixed_point.jacobian`)
 evaluates: one RK4 rollout of the stride is traced (`walktune.sim.simulator.
 tracing`: the steps, modes, parameters and events as the simulator took
-them), then its steps are replayed by compiled tangent kernels
-(`walktune.stability.sensitivity.plant.tangent_chunk`, CHUNK steps per call: the exact
-derivative of each RK4 step of the flow of eq. (7) with the torques of eq.
-(15) or Q_d of eq. (16), w.r.t. the state and the no-slip anchors), and at
+them; read through the one adapter `_phases`), then its steps are replayed
+by compiled tangent kernels (`walktune.stability.sensitivity.compiled.
+LaneKernels`, specialized to each phase's contact mode, one C call per
+phase: the exact derivative of each RK4 step of the flow of eq. (7) with
+the torques of eq. (15) or Q_d of eq. (16), w.r.t. the state and the
+no-slip anchors), and at
 every event the tangent is mapped through the event's Jacobian at the
 perturbed event time (`walktune.stability.sensitivity.saltation`):
 
