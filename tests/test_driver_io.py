@@ -122,3 +122,6 @@ def test_a_matching_library_gives_a_workspace_and_typed_calls(matching):
     frozen.flags.writeable = False
     with pytest.raises((ValueError, TypeError), match="writable"):
         ws.run(z, frozen, thr, armed, T, Z, AUXS, 0)
+    # fixed RK4 steps need the step and probe kernels, which this library (as a mode-specialized one) lacks
+    ws.io.dt = 1e-3
+    assert ws.run(z, p, thr, armed, T, Z, AUXS, 0) == adaptive.Code.NO_FIXED_STEPS

@@ -24,6 +24,7 @@ from typing import IO, Any
 from walktune.codegen.cache import BACKGROUND_LOG, SPECIAL_LOCK, cache_dir, private_dir, write_json
 from walktune.codegen.job_data import params_to_data
 from walktune.codegen.toolchain import COMMON_FLAGS, DRIVER_C
+from walktune.plant.variant import VARIANTS
 
 __all__ = ["QUEUED_S", "building", "queue_special", "queued", "sources", "spawn", "tell_background"]
 
@@ -61,11 +62,15 @@ def tell_background(what: str) -> None:
 
 
 def sources(src: Path, variant: str) -> list[str]:
-    """The compiler's source arguments of a variant's library: its generated
-    C and the adaptive driver (`driver.c`, compiled for that variant, with
-    the driver's header `DRIVER_IO_H` that `generate` writes beside `src`)."""
+    """The compiler's source arguments of a variant's library (`variant`: a
+    `PlantVariant.name`, or a `special_name`): its generated C and the
+    driver (`driver.c`, compiled for that variant, with the driver's header
+    `DRIVER_IO_H` that `generate` writes beside `src`)."""
     held = ["-DWT_HELD"] if variant == "held" else []  # the sampled controller's driver (driver.c)
-    return [f"-DWT_V={variant}", *held, f"-I{src.parent}", str(src), str(DRIVER_C)]
+    # the fixed RK4 steps (driver.c's drive_fixed) call the step and probe kernels, which only a generic
+    # library holds (not one specialized to a mode: `walktune.codegen.functions`)
+    fixed = ["-DWT_FIXED"] if variant in VARIANTS else []
+    return [f"-DWT_V={variant}", *held, *fixed, f"-I{src.parent}", str(src), str(DRIVER_C)]
 
 
 def spawn(cc: str, src: Path, variant: str, tmp: Path, so: Path, flags: tuple[str, ...]) -> None:

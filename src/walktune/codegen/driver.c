@@ -13,6 +13,10 @@
  *      again),
  *   3: the state diverged (non-finite, or a rate above vmax),
  *   4: the step size fell below hmin.
+ * With io->dt > 0 it steps fixed classical RK4 steps of dt instead (the
+ * generic libraries only, compiled with WT_FIXED: their wt_step and
+ * wt_probe kernels; see "fixed steps" below), with the same codes, the same
+ * guards' arming, the same divergence test and the same event location.
  * The integrated vector z (NZ) is the state x (NX: q, qdot) followed by the
  * work integrals (quadrature states: positive and absolute joint work,
  * positive element work, J); the error norm uses x, and the work integrals
@@ -85,6 +89,13 @@ static void wt_release(wt_call *c) {
     free(c->w);
 }
 
+#ifdef WT_FIXED
+extern int WT_FN(step)(const double **, double **, wt_int *, double *, int);
+extern int WT_WORK(step)(wt_int *, wt_int *, wt_int *, wt_int *);
+extern int WT_FN(probe)(const double **, double **, wt_int *, double *, int);
+extern int WT_WORK(probe)(wt_int *, wt_int *, wt_int *, wt_int *);
+#endif
+
 #ifdef WT_HELD
 extern int WT_FN(ctrl)(const double **, double **, wt_int *, double *, int);
 extern int WT_WORK(ctrl)(wt_int *, wt_int *, wt_int *, wt_int *);
@@ -96,6 +107,10 @@ typedef struct {
     wt_call dp, fq, eval;
 #ifdef WT_HELD
     wt_call ctrl;
+#endif
+#ifdef WT_FIXED
+    wt_call step, probe;
+    double prev[NZ]; /* fixed steps: the last step's start state (io->has_prev) */
 #endif
 } wt_ws;
 
@@ -136,7 +151,235 @@ static int eval_at(wt_ws *ws, const double *x, const double *p, double *xdot, do
 
 static int is_arrival(int i, int act) { return i < 6 && !((act >> i) & 1); }
 
+/* --- what both integrators share: the guards' test and arming, event
+ * location, the divergence test --------------------------------------- */
+
+/* how many guards g (NG) are violated (g < -thr: *nviol) and how many of
+ * those are armed (the return value) */
+static int violated(const double *g, const double *thr, const double *armed, int *nviol) {
+    int i, n = 0, na = 0;
+    for (i = 0; i < NG; i++)
+        if (g[i] < -thr[i]) {
+            n++;
+            if (armed[i] != 0.0) na++;
+        }
+    *nviol = n;
+    return na;
+}
+
+/* a guard disarmed at a mode's entry is armed again once it is >= 0 */
+static void rearm(const double *g, double *armed) {
+    int i;
+    for (i = 0; i < NG; i++)
+        if (g[i] >= 0.0) armed[i] = 1.0;
+}
+
+/* divergence: a rate of x (NX) above vmax, or a non-finite entry */
+static int diverged(const double *x, double vmax) {
+    double vm = 0.0, s = 0.0;
+    int i;
+    for (i = 0; i < NX; i++) s += x[i];
+    for (i = 9; i < NX; i++) vm = fabs(x[i]) > vm ? fabs(x[i]) : vm;
+    return !(vm <= vmax) || !isfinite(s);
+}
+
+/* z (NZ) and the guards g (NG) a time tau into the step being searched:
+ * the integrator's own continuation of the step (0 on success) */
+typedef int (*wt_advance)(void *ctx, double tau, double *z, double *g);
+
+/* The earliest crossing of a violated guard's threshold in (0, h] of a step
+ * from z0 (walktune.sim.guards.locate is its Python reference): Illinois'
+ * regula falsi on the time into the step, to 1e-11 s. The guards searched
+ * are those armed and violated in gsel; zh and gh are the state and guards
+ * at the step's end. The located state goes to ev (NZ): just before the
+ * crossing when the guard that fired (*fired) is a gap (an arrival: the
+ * impact then applies at the surface), just after it for a force or blend
+ * guard (so that the new mode sees its sign change); its time into the
+ * step to *tau. Returns 1 if a kernel failed, else 0. */
+static int locate(wt_advance advance, void *ctx, double h, const double *z0, const double *zh, const double *gsel,
+                  const double *gh, const double *thr, const double *armed, int act, double *ev, int *fired,
+                  double *tau, int *evals) {
+    double lo = 0.0, hi = h, flo = 1.0, fhi = INFINITY, f, t, zlo[NZ], zhi[NZ], zt[NZ], gt[NG];
+    int ihi = -1, side = 0, it, vi[NG], nv = 0, i;
+    for (i = 0; i < NG; i++)
+        if (gsel[i] < -thr[i] && armed[i] != 0.0) vi[nv++] = i;
+    for (i = 0; i < nv; i++) {
+        double v = (gh[vi[i]] + thr[vi[i]]) / thr[vi[i]];
+        if (v < fhi) { fhi = v; ihi = vi[i]; }
+    }
+    memcpy(zlo, z0, sizeof zlo);
+    memcpy(zhi, zh, sizeof zhi);
+    if (fhi > 0) { /* not violated at the step's end after all */
+        *tau = hi;
+        *fired = ihi;
+        memcpy(ev, zhi, sizeof zhi);
+        return 0;
+    }
+    for (it = 0; it < 60 && hi - lo >= 1e-11; it++) {
+        int j = -1;
+        t = fhi != flo ? hi - fhi * (hi - lo) / (fhi - flo) : 0.5 * (lo + hi);
+        if (!(lo < t && t < hi)) t = 0.5 * (lo + hi);
+        if (advance(ctx, t, zt, gt)) return 1;
+        (*evals)++;
+        f = INFINITY;
+        for (i = 0; i < nv; i++) {
+            double v = (gt[vi[i]] + thr[vi[i]]) / thr[vi[i]];
+            if (v < f) { f = v; j = vi[i]; }
+        }
+        if (f > 0) {
+            lo = t; flo = f; memcpy(zlo, zt, sizeof zlo);
+            if (side == -1) fhi *= 0.5;
+            side = -1;
+        } else {
+            hi = t; fhi = f; ihi = j; memcpy(zhi, zt, sizeof zhi);
+            if (side == 1) flo *= 0.5;
+            side = 1;
+        }
+    }
+    if (is_arrival(ihi, act)) { *tau = lo; memcpy(ev, zlo, sizeof zlo); }
+    else { *tau = hi; memcpy(ev, zhi, sizeof zhi); }
+    *fired = ihi;
+    return 0;
+}
+
+/* the Dormand-Prince step's continuation: its dense output, and the guards there */
+typedef struct {
+    wt_ws *ws;
+    const double *z, *K, *p;
+    double h;
+} wt_dense_step;
+
+static int dense_advance(void *ctx, double tau, double *zt, double *g) {
+    wt_dense_step *d = ctx;
+    double xdot[NX], aux[NAUX];
+    dense(d->z, d->K, d->h, tau, zt);
+    return eval_at(d->ws, zt, d->p, xdot, g, aux);
+}
+
 #define WT_DRIVE WT_FN(drive)
+
+#ifdef WT_FIXED
+/* --- fixed steps (io->dt > 0): classical RK4 ------------------------------
+ * Each step of dt (cut at t_stop) from x is one call of the kernel wt_step:
+ * the state after it, and the guards and aux at x. The guards are tested at
+ * the step's start, so an event found there lies in the step before it (the
+ * workspace's prev with io->t_prev, io->h_prev: kept between calls, also
+ * across a stop time, where p may have changed), and is located on RK4
+ * steps of tau from that step's start (wt_probe: the state after tau and
+ * the guards there). The samples are the steps' starts with the aux there
+ * (the caller records the final state). Where every guard is armed, runs of
+ * io->multi whole steps of dt are taken when the run ends by t_stop (within
+ * 1e-12 s) and the buffers hold it: the rule of the multi-step kernels the
+ * Python loop of walktune 0.x called, kept so that its rollouts are repeated
+ * bit for bit (a run's last step is not cut at t_stop). */
+
+/* one RK4 kernel call (wt_step or wt_probe) of h from x (NX) */
+static int rk4_call(wt_call *c, const double *x, const double *p, double h, double *xn, double *g, double *aux) {
+    c->arg[0] = x;
+    c->arg[1] = p;
+    c->arg[2] = &h;
+    c->res[0] = xn;
+    c->res[1] = g;
+    c->res[2] = aux;
+    return c->f(c->arg, c->res, c->iw, c->w, 0);
+}
+
+/* the fixed step's continuation: an RK4 step of tau from its start, the guards there */
+typedef struct {
+    wt_ws *ws;
+    const double *z0, *p;
+} wt_rk4_step;
+
+static int rk4_advance(void *ctx, double tau, double *zt, double *g) {
+    wt_rk4_step *d = ctx;
+    double aux[NAUX];
+    memcpy(zt + NX, d->z0 + NX, sizeof(double) * (NZ - NX)); /* the work integrals are not integrated */
+    return rk4_call(&d->ws->probe, d->z0, d->p, tau, zt, g, aux);
+}
+
+static int all_armed(const double *armed) {
+    int i;
+    for (i = 0; i < NG; i++)
+        if (armed[i] == 0.0) return 0;
+    return 1;
+}
+
+/* WT_DRIVE's loop with fixed steps (its arguments; kz is not used) */
+static int drive_fixed(wt_ws *ws, wt_io *io, double *z, const double *p, const double *thr, double *armed, double *T,
+                       double *Z, double *AUXS, double *ev) {
+    const int nmax = io->nmax, act = io->act, multi = io->multi;
+    const double dt = io->dt, t_stop = io->t_stop, vmax = io->vmax;
+    double t = io->t, zn[NZ], g[NG], aux[NAUX], xdot[NX];
+    int n = 0, code = 0, accepted = 0, evals = 0, run = 0;
+    memcpy(zn + NX, z + NX, sizeof(double) * (NZ - NX));
+    for (;;) {
+        double h;
+        int nviol, armed_viol;
+        if (run == 0) {
+            if (t_stop <= t + 1e-12) { code = 0; break; }
+            if (n >= nmax) { code = 2; break; }
+            if (multi > 0 && all_armed(armed) && t + multi * dt <= t_stop + 1e-12 && n + multi < nmax) run = multi;
+        }
+        if (run > 0) {
+            h = dt;
+            run--;
+        } else
+            h = t_stop - t < dt ? t_stop - t : dt;
+        if (rk4_call(&ws->step, z, p, h, zn, g, aux)) { code = -1; break; }
+        evals += 4;
+        armed_viol = violated(g, thr, armed, &nviol);
+        if (nviol && !armed_viol && io->entry_inconsistent) io->inconsistent_time += h;
+        rearm(g, armed);
+        if (armed_viol) {
+            if (io->has_prev) { /* in the step before: from prev */
+                wt_rk4_step d = {ws, ws->prev, p};
+                double zh[NZ], gh[NG], tau;
+                int fired;
+                if (rk4_advance(&d, io->h_prev, zh, gh)) { code = -1; break; }
+                evals += 5;
+                if (locate(rk4_advance, &d, io->h_prev, ws->prev, zh, g, gh, thr, armed, act, ev, &fired, &tau,
+                           &evals)) {
+                    code = -1;
+                    break;
+                }
+                if (eval_at(ws, ev, p, xdot, ev + NZ, ev + NZ + NG)) { code = -1; break; }
+                evals++;
+                io->t_event = io->t_prev + tau;
+                io->tau = tau;
+                io->fired = fired;
+            } else { /* at the first step of a mode: the event is at its start, x (not located: fired -1) */
+                memcpy(ev, z, sizeof(double) * NZ);
+                memcpy(ev + NZ, g, sizeof g);
+                memcpy(ev + NZ + NG, aux, sizeof aux);
+                io->t_event = t;
+                io->tau = 0.0;
+                io->fired = -1;
+            }
+            io->has_prev = 0;
+            code = 1;
+            break;
+        }
+        T[n] = t;
+        memcpy(Z + (size_t)n * NZ, z, sizeof zn);
+        memcpy(AUXS + (size_t)n * NAUX, aux, sizeof aux);
+        n++;
+        if (diverged(zn, vmax)) { code = 3; break; }
+        memcpy(ws->prev, z, sizeof zn);
+        io->t_prev = t;
+        io->h_prev = h;
+        io->has_prev = 1;
+        memcpy(z, zn, sizeof zn);
+        t += h;
+        accepted++;
+    }
+    io->t = t;
+    io->n = n;
+    io->accepted += accepted;
+    io->evals += evals;
+    return code;
+}
+#endif
+
 
 /* the struct wt_io as this file was compiled: sizeof(wt_io) for i = -1, else
  * field i's name, offset and size (NULL past the last field) */
@@ -173,6 +416,10 @@ void WT_FN(ws_free)(wt_ws *ws) {
 #ifdef WT_HELD
     wt_release(&ws->ctrl);
 #endif
+#ifdef WT_FIXED
+    wt_release(&ws->step);
+    wt_release(&ws->probe);
+#endif
     free(ws);
 }
 
@@ -190,6 +437,12 @@ wt_ws *WT_FN(ws_new)(void) {
         return NULL;
     }
 #endif
+#ifdef WT_FIXED
+    if (wt_init(&ws->step, WT_FN(step), WT_WORK(step)) || wt_init(&ws->probe, WT_FN(probe), WT_WORK(probe))) {
+        WT_FN(ws_free)(ws);
+        return NULL;
+    }
+#endif
     return ws;
 }
 
@@ -197,8 +450,8 @@ wt_ws *WT_FN(ws_new)(void) {
  * (NZ) and kz (NZ, dz/dt at z) in/out; p (NP): kernel parameters; thr (NG): guard thresholds; armed (NG, 0/1) in/out; T (nmax),
  * Z (nmax x NZ), AUXS (nmax x NAUX): samples (the step ends; with
  * record_start also z itself first); ev (NZ + NG + NAUX): the event's state,
- * guards and aux (code 1). Returns the code of the header comment, or -1 if
- * a kernel failed. */
+ * guards and aux (code 1). Returns the code of the header comment, -1 if a
+ * kernel failed, -2 for fixed steps in a library without them. */
 int WT_DRIVE(wt_ws *ws, wt_io *io, double *z, double *kz, const double *p, const double *thr, double *armed, double *T,
              double *Z, double *AUXS, double *ev) {
     const int ng = NG, naux = NAUX, nmax = io->nmax, act = io->act;
@@ -207,9 +460,16 @@ int WT_DRIVE(wt_ws *ws, wt_io *io, double *z, double *kz, const double *p, const
     double t = io->t, h = io->h;
     wt_call *c_dp = &ws->dp, *c_fq = &ws->fq;
     double zn[NZ], ze[NZ], kn[NZ], K[NZ * NSTAGE], xdot[NX];
-    double g[NG], gn[NG], viol_g[NG], aux[NAUX], auxn[NAUX];
+    double g[NG], gn[NG], auxn[NAUX];
     int n = 0, code = 0, accepted = 0, rejected = 0, evals = 0, i;
     double hh, facmax = 10.0;
+    if (io->dt > 0.0) {
+#ifdef WT_FIXED
+        return drive_fixed(ws, io, z, p, thr, armed, T, Z, AUXS, ev);
+#else
+        return -2; /* a library without the fixed-step kernels (one specialized to a mode) */
+#endif
+    }
     if (io->fresh) {
         c_fq->arg[0] = z;
         c_fq->arg[1] = p;
@@ -266,60 +526,25 @@ int WT_DRIVE(wt_ws *ws, wt_io *io, double *z, double *kz, const double *p, const
             continue;
         }
         /* accepted: the guards at the step's end */
-        for (i = 0; i < ng; i++) {
-            int bad = gn[i] < -thr[i];
-            if (bad) {
-                nviol++;
-                if (armed[i] != 0.0) armed_viol++;
-            }
-        }
+        armed_viol = violated(gn, thr, armed, &nviol);
         if (nviol && !armed_viol && io->entry_inconsistent) io->inconsistent_time += hh;
-        if (armed_viol) {
-            /* locate the earliest crossing in (0, hh] (walktune.sim.guards.locate) */
-            double lo = 0.0, hi = hh, flo = 1.0, fhi = INFINITY, f, tau, zlo[NZ], zhi[NZ], zt[NZ];
-            int ihi = -1, side = 0, it, vi[NG], nv = 0;
-            for (i = 0; i < ng; i++)
-                if (gn[i] < -thr[i] && armed[i] != 0.0) vi[nv++] = i;
-            for (i = 0; i < nv; i++) {
-                double v = (gn[vi[i]] + thr[vi[i]]) / thr[vi[i]];
-                if (v < fhi) { fhi = v; ihi = vi[i]; }
+        if (armed_viol) { /* locate the earliest crossing in (0, hh] on the dense output */
+            wt_dense_step d = {ws, z, K, p, hh};
+            double tau;
+            int fired;
+            if (locate(dense_advance, &d, hh, z, zn, gn, gn, thr, armed, act, ev, &fired, &tau, &evals)) {
+                code = -1;
+                break;
             }
-            memcpy(zlo, z, sizeof zlo);
-            memcpy(zhi, zn, sizeof zhi);
-            for (it = 0; it < 60 && hi - lo >= 1e-11; it++) {
-                int j = -1;
-                tau = fhi != flo ? hi - fhi * (hi - lo) / (fhi - flo) : 0.5 * (lo + hi);
-                if (!(lo < tau && tau < hi)) tau = 0.5 * (lo + hi);
-                dense(z, K, hh, tau, zt);
-                if (eval_at(ws, zt, p, xdot, viol_g, aux)) { code = -1; break; }
-                evals++;
-                f = INFINITY;
-                for (i = 0; i < nv; i++) {
-                    double v = (viol_g[vi[i]] + thr[vi[i]]) / thr[vi[i]];
-                    if (v < f) { f = v; j = vi[i]; }
-                }
-                if (f > 0) {
-                    lo = tau; flo = f; memcpy(zlo, zt, sizeof zlo);
-                    if (side == -1) fhi *= 0.5;
-                    side = -1;
-                } else {
-                    hi = tau; fhi = f; ihi = j; memcpy(zhi, zt, sizeof zhi);
-                    if (side == 1) flo *= 0.5;
-                    side = 1;
-                }
-            }
-            if (code == -1) break;
-            if (is_arrival(ihi, act)) { tau = lo; memcpy(ev, zlo, sizeof zlo); }
-            else { tau = hi; memcpy(ev, zhi, sizeof zhi); }
             if (eval_at(ws, ev, p, xdot, ev + NZ, ev + NZ + ng)) { code = -1; break; }
             evals++;
             io->t_event = t + tau;
-            io->fired = ihi;
+            io->tau = tau;
+            io->fired = fired;
             code = 1;
             break;
         }
-        for (i = 0; i < ng; i++)
-            if (gn[i] >= 0.0) armed[i] = 1.0;
+        rearm(gn, armed);
         accepted++;
         t = last ? t_stop : t + hh;
         memcpy(z, zn, sizeof zn);
@@ -328,12 +553,7 @@ int WT_DRIVE(wt_ws *ws, wt_io *io, double *z, double *kz, const double *p, const
         memcpy(Z + (size_t)n * NZ, zn, sizeof zn);
         memcpy(AUXS + (size_t)n * naux, auxn, sizeof(double) * (size_t)naux);
         n++;
-        {
-            double vm = 0.0, s = 0.0;
-            for (i = 0; i < NX; i++) s += zn[i];
-            for (i = 9; i < NX; i++) vm = fabs(zn[i]) > vm ? fabs(zn[i]) : vm;
-            if (!(vm <= vmax) || !isfinite(s)) { code = 3; break; }
-        }
+        if (diverged(zn, vmax)) { code = 3; break; }
         /* the next step (Hairer's controller; the step cut at a stop time keeps h) */
         fac = err > 0 ? 0.9 * pow(err, -0.2) : facmax;
         if (fac > facmax) fac = facmax;

@@ -1,6 +1,7 @@
 """The compiled driver's input/output struct, declared once (`DRIVER_IO`).
 
-`driver.c` (Dormand-Prince with event location) takes its scalars in and
+`driver.c` (Dormand-Prince with error control, or fixed RK4 steps, with
+event location) takes its scalars in and
 out of one call as a C struct `wt_io`. Its fields are declared here by
 name, C type, unit and doc; from that one declaration come
 
@@ -72,6 +73,16 @@ DRIVER_IO: tuple[Field, ...] = (
     Field("evals", "int", "1", "in/out: evaluations of the flow, counted"),
     Field("wtol", "double", "J", "absolute tolerance of the work integrals in the error norm (0: not in it)"),
     Field("atol_rate", "double", "rad/s, m/s", "absolute tolerance of the error norm on qdot"),
+    Field("tau", "double", "s", "out (code 1): the located event's time into its step (t_event - tau: the step's "
+                                "start)"),
+    # fixed steps (the generic libraries' classical RK4, driver.c's drive_fixed)
+    Field("dt", "double", "s", "fixed RK4 steps of dt (cut at t_stop); 0: Dormand-Prince with error control"),
+    Field("multi", "int", "1", "fixed steps: runs of this many whole steps of dt where every guard is armed and the "
+                               "run ends by t_stop (0: none)"),
+    Field("has_prev", "int", "1", "in/out (fixed steps): 1: the workspace holds the last step's start state; 0 "
+                                  "after an event (the caller sets 0 at a rollout's start)"),
+    Field("t_prev", "double", "s", "in/out (fixed steps): the last step's start time"),
+    Field("h_prev", "double", "s", "in/out (fixed steps): the last step's length"),
 )
 
 #: The sizes the driver is compiled for (the header's WT_<NAME>): the state

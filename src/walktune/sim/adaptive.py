@@ -1,9 +1,12 @@
-"""The adaptive integrator: `driver.c`'s compiled loop, called through ctypes.
+"""The compiled driver: `driver.c`'s loop, called through ctypes.
 
-Dormand-Prince 5(4) with error control steps the current mode's flow in C
-(no Python per step) and stops at a breakpoint, at an event (located on the
-dense output to 1e-11 s, as `walktune.sim.guards.locate` does it), when the
-sample buffer is full, or on divergence. The integrated vector z (NZ,) is
+Dormand-Prince 5(4) with error control (or, with `io.dt` > 0, fixed
+classical RK4 steps: `SimOptions(integrator=Integrator.RK4)`) steps the
+current mode's flow in C (no Python per step) and stops at a breakpoint, at
+an event (located to 1e-11 s on the dense output, or on RK4 steps from the
+step's start, by the one location routine of which
+`walktune.sim.guards.locate` is the Python reference), when the sample
+buffer is full, or on divergence. The integrated vector z (NZ,) is
 the state x (18,) followed by the work integrals W (3,) (J; see
 `walktune.plant.aux.work_rates`), so the costs of transport are exact
 integrals, independent of where the samples fall.
@@ -44,6 +47,7 @@ class Code(IntEnum):
     DIVERGED = 3
     STEP_TOO_SMALL = 4
     KERNEL_FAILED = -1
+    NO_FIXED_STEPS = -2  # fixed steps asked of a library without them (one specialized to a mode)
 
 
 def layout_problem(lib: ctypes.CDLL, variant: str) -> str | None:

@@ -8,15 +8,19 @@ picks the mode's `PlantVariant`; every kernel call goes through it.
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
-from walktune.codegen.integrator import MULTI
+from walktune.ground.terrain import Terrain
 from walktune.plant.terrain import terrain_entries
 from walktune.plant.gains import gain_table
 from walktune.plant.layout import AUX as AUX_LAYOUT
-from walktune.plant.layout import GUARDS, NX, P
+from walktune.plant.layout import P
 from walktune.plant.mode import FLAGS as _FLAGS
+from walktune.plant.mode import Mode
 from walktune.plant.variant import Actuation, PlantVariant, Sliding
+from walktune.sim.adaptive import Driver
 from walktune.sim.kernels import Kernel, Kernels
 
 __all__ = ["Flow"]
@@ -39,9 +43,9 @@ class Flow:
     torques u_hold of p written by the compiled driver, `walktune.sim.sampled`).
     """
 
-    def __init__(self, biped, gains, *, actuation: str, slope: float, baumgarte: float, h_min: float,
-                 blend_states: bool, err: dict | None, sliding: Sliding, terrain=None, actuators: dict | None = None,
-                 sampled: bool = False):
+    def __init__(self, biped: Any, gains: Any, *, actuation: Actuation | str, slope: float, baumgarte: float,
+                 h_min: float, blend_states: bool, err: dict[str, Any] | None, sliding: Sliding,
+                 terrain: Terrain | None = None, actuators: dict[str, Any] | None = None, sampled: bool = False):
         self.biped = biped
         self.actuation = Actuation(actuation)
         self.slope = slope
@@ -57,7 +61,7 @@ class Flow:
         # the variants a rollout may use, compiled in parallel on a new machine
         # (the plain one, one and two or more sliding constraints)
         self._ks.ensure(tuple(dict.fromkeys(self.variant_of(k).name for k in (0, 1, 3))))
-        self._k: dict = {}
+        self._k: dict[tuple[str, PlantVariant], Kernel] = {}
         self.p = np.zeros(P.size)
         for name, value in terrain_entries(terrain).items():
             P.put(self.p, name, value)
@@ -79,16 +83,17 @@ class Flow:
         self.act = 0  # held set of the mode p is filled for
         self.variant = self.variant_of(0)
         self.calls = 0
-        self._geo_x = None
-        self._geo = None
-        self._finds: dict = {}
-        self._drivers: dict = {}
+        self._geo_x: bytes | None = None
+        self._geo = np.zeros(AUX_LAYOUT.size)
+        self._finds: dict[PlantVariant, list[np.ndarray]] = {}
+        self._drivers: dict[tuple[PlantVariant, bytes, bool], Driver] = {}
 
     def _kernel(self, kind: str, variant: PlantVariant) -> Kernel:
         key = (kind, variant)
         if key not in self._k:
             self._k[key] = self._ks.kernel(kind, variant.name)
-        return self._k[key]
+        kernel: Kernel = self._k[key]
+        return kernel
 
     def _run(self, kind: str, variant: PlantVariant, x: np.ndarray, p: np.ndarray, h: float | None = None) -> Kernel:
         """Call kernel `kind` of `variant` on state x, parameters p (and step h s)."""
@@ -125,7 +130,7 @@ class Flow:
             self._geo_x = key
         return self._geo
 
-    def fill(self, p: np.ndarray, mode, x: np.ndarray) -> None:
+    def fill(self, p: np.ndarray, mode: Mode, x: np.ndarray) -> None:
         """Write a mode's flags into p; no-slip anchors at x for the points
         that mode holds and the current mode does not (the others keep theirs)."""
         both = mode.act & self.act
@@ -137,7 +142,7 @@ class Flow:
                     p[a0 + i] = s[i]
         p[_FLAGS] = mode.flags()
 
-    def set_mode(self, mode, x: np.ndarray) -> None:
+    def set_mode(self, mode: Mode, x: np.ndarray) -> None:
         self.fill(self.p, mode, x)
         self.act = mode.act
         self.variant = self.variant_of(mode.slide)
@@ -147,17 +152,19 @@ class Flow:
         P.put(self.p, "fy", fy)
 
     # kernel calls ----------------------------------------------------------
-    def driver(self):
-        """The adaptive driver of the current mode (`walktune.sim.adaptive`):
+    def driver(self, *, fixed: bool = False) -> Driver:
+        """The compiled driver of the current mode (`walktune.sim.adaptive`):
         its specialized kernels (`Kernels.special_driver`) or the variant's;
-        the same for every rollout of this process until `Kernels.refresh_all`."""
+        the same for every rollout of this process until `Kernels.refresh_all`.
+        fixed: fixed RK4 steps, which only the variant's generic library holds."""
         flags = self.p[_FLAGS]
-        key = (self.variant, flags.tobytes())
+        key = (self.variant, flags.tobytes(), fixed)
         d = self._drivers.get(key)
         if d is None:  # the mode's specialized kernels if this process has them, else the variant's
             name = self.variant.name
             # (the sampled controller's 'held' library is never specialized: its driver holds the controller)
-            d = (None if self.sampled else self._ks.special_driver(name, flags.copy())) or self._ks.driver(name)
+            special = None if self.sampled or fixed else self._ks.special_driver(name, flags.copy())
+            d = special or self._ks.driver(name)
             self._drivers[key] = d
         return d
 
@@ -165,7 +172,7 @@ class Flow:
         """Have the specialized kernels of the modes this flow lacked compiled in the background."""
         self._ks.request_special()
 
-    def evaluate(self, x: np.ndarray, mode) -> tuple[np.ndarray, np.ndarray]:
+    def evaluate(self, x: np.ndarray, mode: Mode) -> tuple[np.ndarray, np.ndarray]:
         """(guards (NG,), aux (NAUX,)) at state x in a trial mode (copies)."""
         p = self.p.copy()
         self.fill(p, mode, x)
@@ -177,15 +184,10 @@ class Flow:
         k = self._run("eval", self.variant, x, self.p)
         return k.res[1], k.res[2]
 
-    def step(self, x: np.ndarray, h: float) -> list[np.ndarray]:
-        """One RK4 step of h s: [state after (18,), guards (NG,) and aux at x]
-        (views of the kernel's buffers)."""
-        k = self._run("step", self.variant, x, self.p, h)
-        return k.res
-
     def probe(self, x: np.ndarray, h: float) -> list[np.ndarray]:
         """One RK4 step of h s: [state after (18,), guards (NG,) and aux at
-        that state] (views of the kernel's buffers): event location."""
+        that state] (views of the kernel's buffers): what the driver's fixed
+        steps locate events on (tests compare it with `walktune.sim.guards.locate`)."""
         k = self._run("probe", self.variant, x, self.p, h)
         return k.res
 
@@ -201,10 +203,3 @@ class Flow:
             dense[finds[i]] = k.res[i]
             out.append(dense.reshape(shape[1], shape[0]).T)
         return out[0], out[1]
-
-    def multi(self, x: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """MULTI steps of h: (states (18, MULTI) after each step, guards
-        (NG, MULTI) and aux (NAUX, MULTI) at the state before each step)."""
-        k = self._run("multi", self.variant, x, self.p, h)
-        return (k.res[0].reshape(MULTI, NX).T, k.res[1].reshape(MULTI, GUARDS.size).T,
-                k.res[2].reshape(MULTI, AUX_LAYOUT.size).T)

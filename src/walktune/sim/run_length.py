@@ -22,7 +22,7 @@ MAX_DURATION = 1800.0
 #: down to 5e-4 s; its default is 2e-3 s)
 MIN_DT = 1e-5
 #: bytes of one recorded sample: t, the 21 state and work entries, the 81
-#: aux entries, the mode's two words (`walktune.sim.simulator._Rollout`)
+#: aux entries, the mode's two words (`walktune.sim.samples.Samples`)
 SAMPLE_BYTES = 8 * (1 + 21 + 81 + 2)
 #: the most samples a run records (duration / dt): about 840 MB
 MAX_SAMPLES = 1_000_000

@@ -13,7 +13,7 @@ from walktune.plant.variant import Actuation
 from walktune.sim import reset
 from walktune.sim.modes import candidate_modes, violation
 from walktune.sim.options import SimOptions
-from walktune.sim.simulator import _Rollout
+from walktune.sim.rollout import Rollout
 
 __all__ = ["select_mode"]
 
@@ -39,9 +39,9 @@ def select_mode(biped: Any, gains: Any, actuation: str, x: Any, *, act: int | No
     """
     opt = options or SimOptions()
     x = np.asarray(x, float)
-    ro = _Rollout(biped, gains, actuation=actuation, slope=0.0, pushes=(), controller_model=None, options=opt,
-                  duration=1.0, x0=x)
-    m = ro.select(x, 0.0)
+    ro = Rollout(biped, gains, actuation=Actuation(actuation), slope=0.0, pushes=(), controller_model=None, options=opt,
+                 duration=1.0, x0=x)
+    m = ro.switching.select(x, 0.0)
     if act is not None and slide is not None:
         m = Mode(int(act), int(slide), int(m.fwd))
     elif act is not None and int(m.act) != int(act):

@@ -2,9 +2,10 @@
 (the actuation words: `walktune.plant.variant.Actuation`)."""
 from __future__ import annotations
 
+from collections.abc import Sequence
 from enum import StrEnum
 
-__all__ = ["STALL_SPEED", "STALL_WINDOW", "Status", "decide_status"]
+__all__ = ["STALL_SPEED", "STALL_WINDOW", "Ended", "Status", "decide_status"]
 
 
 class Status(StrEnum):
@@ -27,13 +28,21 @@ class Status(StrEnum):
     ERROR = "error"
 
 
+class Ended(Exception):
+    """Ends a rollout early with a status and reason (`decide_status`'s `ended`)."""
+
+    def __init__(self, status: Status, reason: str):
+        super().__init__(reason)
+        self.status, self.reason = status, reason
+
+
 #: m/s: a rollout slower than this over the window has stalled
 STALL_SPEED = 0.05
 #: s: a rollout with no foot strike in this last part of the window has stalled
 STALL_WINDOW = 2.0
 
 
-def decide_status(ended: tuple[str, str] | None, *, measured: bool, strike_times, window_end: float,
+def decide_status(ended: tuple[str, str] | None, *, measured: bool, strike_times: Sequence[float], window_end: float,
                   speed: float) -> tuple[Status, str]:
     """The status and reason of a rollout.
 

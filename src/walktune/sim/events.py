@@ -1,0 +1,165 @@
+"""The discrete side of a rollout: its contact mode, the guards' thresholds
+and arming, the resets at its events, and their record.
+
+At an event the compiled driver has located (`walktune.sim.adaptive`), a
+`Switching` applies the reset: a fall ends the rollout; the arrivals'
+plastic impacts of eq. (5) (`walktune.sim.reset.apply_impacts`); then a
+consistent mode for the state after them (`walktune.sim.reset.select_mode`).
+It arms the guards for the new mode (`arming`: one rule for both
+integrators) and counts the events against the chattering budget.
+"""
+from __future__ import annotations
+
+import logging
+import math
+from typing import Any
+
+import numpy as np
+
+from walktune.plant.layout import AUX, GUARDS
+from walktune.plant.mode import Mode
+from walktune.sim import guards as G
+from walktune.sim import reset
+from walktune.sim.flow import Flow
+from walktune.sim.options import SimOptions
+from walktune.sim.result import Event
+from walktune.sim.sampled import SAMP
+from walktune.sim.status import Ended, Status
+
+__all__ = ["Switching"]
+
+log = logging.getLogger(__name__)
+
+_CONTACT = GUARDS.slice("contact")
+#: bit i of constraint i (CONSTRAINTS order), to test which are free in a mode
+_FREE_BITS = np.array([1 << i for i in range(6)])
+
+
+class Switching:
+    """The mode and events of one rollout of `flow`.
+
+    biped: `walktune.Biped` (its impacts, eq. (5)); slope: rad; options:
+    `SimOptions`; sliding: the equivalent control may hold a constraint by
+    sliding (`joints` without a sampled controller); drift_gap: m, how far
+    below its surface a free gap may start and still be armed (`arming`);
+    samp: the sampled controller's state (its switches latch the arrivals)
+    or None; trace: the `tracing` dict each event's entry is appended to, or
+    None."""
+
+    def __init__(self, flow: Flow, *, biped: Any, slope: float, options: SimOptions, sliding: bool,
+                 drift_gap: float,
+                 samp: np.ndarray | None, trace: dict[str, Any] | None):
+        self.flow = flow
+        self.biped = biped
+        self.slope = slope
+        self.opt = options
+        self.sliding = sliding
+        self.drift_gap = drift_gap
+        self.samp = samp
+        self.trace = trace
+        self.mode = Mode(0)
+        self.thr = G.thresholds(0)
+        self.events: list[Event] = []
+        self.n_impacts = 0
+        self.impact_ratio = math.nan  # the largest impact friction ratio so far (`reset.impact_friction_ratio`)
+        self.inconsistent = 0
+        self.entry_inconsistent = False
+        #: the guards (NG,) the last selection evaluated in its mode at its state
+        self.selected_guards = np.zeros(GUARDS.size)
+        self._recent: list[float] = []
+
+    def set_mode(self, mode: Mode, x: np.ndarray) -> None:
+        self.flow.set_mode(mode, x)
+        self.mode = mode
+        # a held constraint's guard is its force (N), a free one's its gap (m, rad)
+        self.thr = G.thresholds(mode.act)
+
+    def select(self, x: np.ndarray, t: float) -> Mode:
+        """A consistent mode for x (`walktune.sim.reset.select_mode`); an
+        inconsistent one is counted (its violated guards are then disarmed by `arming`)."""
+        opt = self.opt
+        geo = self.flow.geometry(x)
+        cand = reset.candidates(AUX.get(geo, "gap"), AUX.get(geo, "gap_rate"), touch_gap=opt.touch_gap,
+                                touch_vel=opt.touch_vel)
+        sel = reset.select_mode(self.flow.evaluate, x, cand, reset.forward_legs(AUX.get(geo, "ahead")),
+                                sliding=self.sliding, max_sliding=opt.max_sliding, prefer=opt.prefer,
+                                resolution=opt.sliding)
+        if sel.mode is None:
+            raise Ended(Status.DIVERGED, f"no contact mode can be evaluated at t = {t:.4f} s")
+        self.entry_inconsistent = not sel.consistent
+        if not sel.consistent:
+            log.debug("no consistent mode at t=%.5f (cand %s); least violation %.3g", t, cand, sel.violation)
+            self.inconsistent += 1
+        if sel.guards is not None:
+            self.selected_guards = sel.guards
+        return sel.mode
+
+    def arming(self, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(armed (NG,) 0/1, thresholds (NG,)) at a mode's entry, guards g
+        there (both integrators). Guards the mode violates from the start (no
+        consistent mode existed) stay disarmed until they recover: hysteresis,
+        not chatter. Except that the gap of a free constraint that starts
+        within drift_gap below its surface (the drift of a just-released held
+        contact) stays armed, relative to where it starts: moving further into
+        the surface is an arrival. (The adaptive steps' drift_gap is
+        `SimOptions.touch_gap`; fixed steps, which drift less, have 0: they
+        keep the arming their rollouts always had, and the push margins of
+        the stability analysis with them.)"""
+        armed = g >= -self.thr
+        thr = self.thr.copy()
+        drift = (~armed[_CONTACT]) & (g[_CONTACT] >= -self.drift_gap) & (_FREE_BITS & ~self.mode.act != 0)
+        if drift.any():
+            idx = np.flatnonzero(drift) + _CONTACT.start
+            thr[idx] -= g[idx]
+            armed[idx] = True
+        return armed.astype(float), thr
+
+    def handle(self, t: float, x: np.ndarray, guards: np.ndarray, *, n: int,
+               located: tuple[float, float, int] | None) -> np.ndarray:
+        """The reset at an event at t (s), state x (18,), guards there (the
+        one that fired below its threshold): a fall ends the rollout;
+        impacts for arrivals, then a consistent mode; the event is recorded
+        (n: the samples recorded so far; located: (start of the step it was
+        located in, s; time into that step, s; the guard that fired) or None:
+        `tracing`'s entry). Returns the state after the reset."""
+        viol = G.violated(guards, self.thr)
+        fall = G.fall_reason(viol)
+        if fall is not None:
+            raise Ended(Status.FELL, f"{fall} at t = {t:.3f} s")
+        arrivals = [i for i in viol if G.is_arrival(i, self.mode.act)]
+        x_in = x.copy() if self.trace is not None else None
+        if arrivals and self.samp is not None:  # the sampled controller's switches latch the arrivals
+            latch = SAMP.index("latch")
+            self.samp[latch] = float(int(self.samp[latch]) | sum(1 << i for i in arrivals if i < 6))
+        if arrivals:
+            x, ratio = reset.apply_impacts(self.biped, self.mode, x, arrivals, self.slope,
+                                           model=self.flow.model(x), friction=True)
+            if not self.impact_ratio >= ratio:  # NaN-safe running maximum
+                self.impact_ratio = ratio if math.isfinite(ratio) else self.impact_ratio
+            self.n_impacts += 1
+        else:
+            x = x.copy()
+        if not np.isfinite(x).all():
+            raise Ended(Status.DIVERGED, f"non-finite state after the impact at t = {t:.4f} s")
+        old = self.mode
+        mode = self.select(x, t)
+        kind, detail = reset.event_kind(old, mode, arrivals)
+        if self.trace is not None:
+            self.trace["events"].append({"t": t, "n": n, "located": located, "p_old": self.flow.p.copy(),
+                                         "variant_old": self.flow.variant, "old": old, "new": mode,
+                                         "arrivals": list(arrivals), "x_in": x_in, "x_out": x.copy()})
+        self.set_mode(mode, x)
+        self.events.append(Event(t, kind, detail, x[:9].copy(), x[9:].copy()))
+        self._count(t)
+        return x
+
+    def _count(self, t: float) -> None:
+        """Chattering: too many events in all, or within the chatter window before t (s)."""
+        opt, recent = self.opt, self._recent
+        recent.append(t)
+        if len(self.events) > opt.max_events:
+            raise Ended(Status.CHATTERING, f"more than {opt.max_events} events by t = {t:.3f} s")
+        while recent and recent[0] < t - opt.chatter_window:
+            recent.pop(0)
+        if len(recent) > opt.chatter_events:
+            raise Ended(Status.CHATTERING, f"{len(recent)} events within {opt.chatter_window} s at t = {t:.3f} s")
