@@ -39,6 +39,7 @@ import re
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 
 __all__ = ["KINDS", "MAX_STEPS", "N_FOURIER", "STEP_WIDTH", "Terrain", "parse_terrain"]
 
@@ -147,7 +148,7 @@ class Terrain:
             out = out + a * (np.cos(arg), -k * np.sin(arg), -k * k * np.cos(arg))[order]
         return out
 
-    def height(self, x):
+    def height(self, x: npt.ArrayLike) -> np.ndarray:
         """h(x), m (x in m; numpy, vectorised)."""
         if self.kind == "slope":
             return np.tan(self.line_angle) * np.asarray(x, float)

@@ -74,7 +74,7 @@ def locate(advance: Callable[[float], np.ndarray], guards_at: Callable[[np.ndarr
     """
     viol = list(viol)
 
-    def phi(tau):
+    def phi(tau: float) -> tuple[float, int, np.ndarray]:
         xt = advance(tau)
         g = guards_at(xt)
         vals = [(g[i] + thr[i]) / thr[i] for i in viol]

@@ -11,18 +11,24 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
+import numpy.typing as npt
 
 from walktune.errors import ConfigError
 from walktune.model.biped import Biped
 from walktune.model.symbolic import CONSTRAINTS, POINTS
 
+if TYPE_CHECKING:  # (only their types: the run path does not import the config loader)
+    from walktune.config.initial_states import InitialStateSpec
+    from walktune.ground.terrain import Terrain
+
 TOUCH_TOL = 0.02  # m: a named contact point this close above the ground is "touching"
 
 
-def project_to_contacts(biped, q, names: Iterable[str], slope: float = 0.0, iters: int = 20) -> np.ndarray:
+def project_to_contacts(biped: Biped, q: npt.ArrayLike, names: Iterable[str], slope: float = 0.0, iters: int = 20) -> np.ndarray:
     """The nearest q (Gauss-Newton, minimum-norm steps) with the named
     constraints' gaps exactly zero. q (9,); names among CONSTRAINTS. Used by
     tests to build exactly consistent configurations."""
@@ -40,7 +46,8 @@ def project_to_contacts(biped, q, names: Iterable[str], slope: float = 0.0, iter
     return q
 
 
-def settle_on_ground(biped, q, touching: Iterable[str], slope: float = 0.0, *, terrain=None) -> np.ndarray:
+def settle_on_ground(biped: Biped, q: npt.ArrayLike, touching: Iterable[str], slope: float = 0.0, *,
+                     terrain: Terrain | None = None) -> np.ndarray:
     """Shift q along the ground normal so that the lowest touching point is on
     the ground (the rule of this module's docstring). q (9,) -> (9,).
     terrain: a `walktune.ground.Terrain` with a height profile d (measured
@@ -62,10 +69,10 @@ def settle_on_ground(biped, q, touching: Iterable[str], slope: float = 0.0, *, t
     return q
 
 
-_CACHE: dict = {}
+_CACHE: dict[tuple[str, int, int], dict[str, InitialStateSpec]] = {}
 
 
-def _states(path) -> dict:
+def _states(path: str | os.PathLike[str] | None) -> dict[str, InitialStateSpec]:
     """The initial states of a file (`load_initial_states`), read once per
     file version (its path, size and modification time)."""
     from walktune.config.initial_states import (
@@ -84,7 +91,8 @@ def _states(path) -> dict:
     return _CACHE[key]
 
 
-def initial_state(name: str, biped=None, slope: float = 0.0, path=None) -> np.ndarray:
+def initial_state(name: str, biped: Biped | None = None, slope: float = 0.0,
+                  path: str | os.PathLike[str] | None = None) -> np.ndarray:
     """q (9,) of a named initial state (configs/initial_states.yaml: fig4,
     fig5, fig6, the paper's, all at rest), made consistent with the ground by
     `settle_on_ground` with the contact points the state names.

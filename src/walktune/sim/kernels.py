@@ -27,8 +27,11 @@ import contextlib
 import fcntl
 import sys
 import time
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from types import ModuleType
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -52,10 +55,10 @@ class Kernel:
     """
 
     fn: ca.Function
-    args: list
-    res: list
+    args: list[np.ndarray]
+    res: list[np.ndarray]
     _buf: object
-    _eval: object
+    _eval: Callable[[], object]
 
     @classmethod
     def of(cls, fn: ca.Function) -> Kernel:
@@ -63,9 +66,9 @@ class Kernel:
         args = [np.zeros(fn.nnz_in(i)) for i in range(fn.n_in())]
         res = [np.zeros(fn.nnz_out(i)) for i in range(fn.n_out())]
         for i, a in enumerate(args):
-            buf.set_arg(i, memoryview(a))
+            buf.set_arg(i, memoryview(a))  # type: ignore[call-arg, arg-type]  # (casadi's stub: a size too)
         for i, r in enumerate(res):
-            buf.set_res(i, memoryview(r))
+            buf.set_res(i, memoryview(r))  # type: ignore[call-arg, arg-type]  # (casadi's stub: a size too)
         return cls(fn, args, res, buf, ev)
 
     def run(self) -> None:
@@ -77,17 +80,17 @@ class Kernels:
     lazily (only the variants a rollout uses), cached on disk; several
     processes starting at once compile each library once (a file lock)."""
 
-    _loaded: dict = {}
+    _loaded: dict[str, Kernels] = {}
     #: s spent compiling in this process (rollouts exclude it from their wall budget)
     compile_seconds: float = 0.0
     #: the names of the libraries whose kernels ran, while `recording`
-    _used: set | None = None
+    _used: set[str] | None = None
     #: while `pinned`: the only libraries that may run (names, `recording`'s record)
-    _pin: frozenset | None = None
+    _pin: frozenset[str] | None = None
 
     @classmethod
     @contextlib.contextmanager
-    def recording(cls):
+    def recording(cls) -> Iterator[set[str]]:
         """Collect the names of the libraries whose kernels run inside (a set):
         which kernels scored a result (generic -O0 or optimized, and the
         contact modes run on specialized ones). The same names, `pinned`,
@@ -103,7 +106,7 @@ class Kernels:
 
     @classmethod
     @contextlib.contextmanager
-    def pinned(cls, names):
+    def pinned(cls, names: Iterable[str]) -> Iterator[None]:
         """Run exactly the libraries `names` (a `recording`'s record) inside:
         a variant's generic library of the recorded kind (-O0 or optimized),
         the specialized library for exactly the recorded modes (the generic
@@ -125,25 +128,25 @@ class Kernels:
         if cls._used is not None:
             cls._used.add(so.name)
 
-    def __init__(self, biped):
+    def __init__(self, biped: Any):
         self.biped = biped
-        self.fns: dict = {}
+        self.fns: dict[Path, dict[str, ca.Function]] = {}
         self.paths: dict[str, Path] = {}
         #: variant -> optimized library not yet compiled (its -O0 one is loaded)
         self.pending: dict[str, Path] = {}
-        self._drivers: dict = {}
+        self._drivers: dict[Path, Driver] = {}
         #: (variant, flags bytes) -> (library path, Driver or None)
-        self._special: dict = {}
-        self._requests: dict = {}
+        self._special: dict[tuple[str, bytes], tuple[Path, Driver | None]] = {}
+        self._requests: dict[tuple[str, bytes], tuple[str, np.ndarray, Path]] = {}
 
     @classmethod
-    def for_biped(cls, biped) -> Kernels:
+    def for_biped(cls, biped: Any) -> Kernels:
         key = repr(biped.params)
         if key not in cls._loaded:
             cls._loaded[key] = cls(biped)
         return cls._loaded[key]
 
-    def ensure(self, variants) -> None:
+    def ensure(self, variants: Iterable[str]) -> None:
         """Load the libraries of `variants`, compiling the missing ones (in
         parallel; those in QUICK at -O0 first, optimized in the background)."""
         need = [v for v in dict.fromkeys(variants) if v not in self.paths]
@@ -187,7 +190,7 @@ class Kernels:
                 if not building(paths[v]):
                     self._respawn(v, paths[v], fcntl)
 
-    def _respawn(self, v: str, so: Path, fcntl) -> None:
+    def _respawn(self, v: str, so: Path, fcntl: ModuleType) -> None:
         """Start the background compiler of an optimized library again (its
         earlier one died), unless another process does."""
         # imported here: the code generator loads only when a library is missing (start-up speed)
@@ -207,7 +210,7 @@ class Kernels:
         self._functions(v, so)
         self.paths[v] = so
 
-    def _functions(self, v: str, so: Path) -> dict:
+    def _functions(self, v: str, so: Path) -> dict[str, ca.Function]:
         """{kind: ca.Function} of a variant's library `so` (loaded once)."""
         fns = self.fns.get(so)
         if fns is None:
@@ -229,7 +232,7 @@ class Kernels:
                 return so
         return self.paths[v]  # not used by the pinned record: any (it does not run)
 
-    def _build_now(self, v: str, so: Path, flags) -> None:
+    def _build_now(self, v: str, so: Path, flags: tuple[str, ...]) -> None:
         # imported here: the code generator loads only when a library is missing (start-up speed)
         from walktune.codegen.build import compile_variants
 
@@ -251,7 +254,7 @@ class Kernels:
                 self._load(v, so)
                 del self.pending[v]
 
-    def driver(self, variant: str):
+    def driver(self, variant: str) -> Driver:
         """The adaptive driver of a variant's loaded library (`walktune.sim.adaptive.Driver`)."""
         so = self._library(variant)
         d = self._drivers.get(so)
@@ -260,7 +263,7 @@ class Kernels:
         Kernels._note(so)
         return d
 
-    def special_driver(self, variant: str, flags: np.ndarray):
+    def special_driver(self, variant: str, flags: np.ndarray) -> Driver | None:
         """The driver of `variant` specialized to a mode's flags (20,), if its
         library was there when this process first asked (or at the last
         `refresh`), else None; a missing one is requested (`request_special`)."""
@@ -279,9 +282,9 @@ class Kernels:
             Kernels._note(so)
         return drv
 
-    def _pinned_special(self, variant: str, flags: np.ndarray):
+    def _pinned_special(self, variant: str, flags: np.ndarray) -> Driver | None:
         so = library_path(self.biped, variant, name=special_name(variant, flags))
-        if so.name not in Kernels._pin:
+        if Kernels._pin is None or so.name not in Kernels._pin:
             return None
         drv = self._drivers.get(so)
         if drv is None:
@@ -300,7 +303,7 @@ class Kernels:
         Kernels._note(so)
         return drv
 
-    def _special_driver(self, so: Path, variant: str, flags):
+    def _special_driver(self, so: Path, variant: str, flags: np.ndarray) -> Driver:
         touch(so)
         return Driver(so, special_name(variant, flags))
 
@@ -342,4 +345,5 @@ class Kernels:
     def function(self, kind: str, variant: str) -> ca.Function:
         so = self._library(variant)
         Kernels._note(so)
-        return self._functions(variant, so)[kind]
+        fn: ca.Function = self._functions(variant, so)[kind]
+        return fn

@@ -13,14 +13,17 @@ mechanical cost of transport c_mt, adapted from the specific resistance):
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, fields, replace
-from typing import ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
 from walktune.plant.layout import AUX
 from walktune.sim.status import Status
+
+if TYPE_CHECKING:  # (result imports metrics)
+    from walktune.sim.result import Event
 
 __all__ = ["FRICTION_MIN_LOAD", "T1", "T2", "Metrics", "friction_ratio", "measure", "window"]
 
@@ -41,14 +44,14 @@ def window(duration: float) -> tuple[float, float]:
     return duration / 2, duration
 
 
-def _integral(t, y):
+def _integral(t: np.ndarray, y: np.ndarray) -> float:
     if len(t) < 2:
         return 0.0
     return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t)))
 
 
 @dataclass(frozen=True)
-class Metrics(Mapping):
+class Metrics(Mapping[str, Any]):
     """The metrics of one rollout, over the window of `window(duration)`.
 
     Read as attributes (`m.speed`) or as a read-only mapping (`m["speed"]`,
@@ -122,7 +125,7 @@ class Metrics(Mapping):
 
     _ALIASES: ClassVar[dict[str, str]] = {"stability": "stride_spread"}
 
-    def __getitem__(self, key: str):
+    def __getitem__(self, key: str) -> Any:
         key = self._ALIASES.get(key, key)
         if key not in self._names():
             raise KeyError(key)
@@ -138,12 +141,13 @@ class Metrics(Mapping):
     def _names(cls) -> tuple[str, ...]:
         return tuple(f.name for f in fields(cls))
 
-    def with_(self, **changes) -> Metrics:
+    def with_(self, **changes: Any) -> Metrics:
         """A copy with some fields changed."""
         return replace(self, **changes)
 
 
-def measure(biped, *, t, q, active, events, aux, duration: float, slope: float, work=None) -> dict:
+def measure(biped: Any, *, t: np.ndarray, q: np.ndarray, active: np.ndarray, events: Sequence[Event],
+            aux: np.ndarray, duration: float, slope: float, work: np.ndarray | None = None) -> dict[str, Any]:
     """Measured metrics of a trajectory: a dict with the `Metrics` fields
     from speed to stride_spread, `steps`, and `measured` (False when the
     window has too few samples or was not reached: only speed, over the
@@ -159,7 +163,7 @@ def measure(biped, *, t, q, active, events, aux, duration: float, slope: float, 
     a, b = window(duration)
     sel = (t >= a - 1e-9) & (t <= b + 1e-9)
     strikes = [e for e in events if e.kind == "strike"]
-    m: dict = {"steps": len(strikes), "measured": False, "run_speed": _NAN,
+    m: dict[str, Any] = {"steps": len(strikes), "measured": False, "run_speed": _NAN,
                "max_friction_ratio": friction_ratio(aux, active, biped.params.M * biped.params.g)}
     if len(t) > 1 and t[-1] > 0:
         m["run_speed"] = float((q[-1, 0] - q[0, 0]) / t[-1])
@@ -223,7 +227,7 @@ def measure(biped, *, t, q, active, events, aux, duration: float, slope: float, 
     return m
 
 
-def friction_ratio(aux, active, weight: float) -> float:
+def friction_ratio(aux: np.ndarray, active: np.ndarray, weight: float) -> float:
     """The largest |F_t| / F_n of a foot over the samples (Metrics.max_friction_ratio).
 
     aux: (N, AUX.size); active: (N,) held sets; weight: M g, N. A foot's F_n
@@ -249,7 +253,7 @@ def friction_ratio(aux, active, weight: float) -> float:
     return best
 
 
-def metrics_of(measured: dict, *, status: Status, reason: str, actuation: str, t_end: float, impacts: int,
+def metrics_of(measured: dict[str, Any], *, status: Status, reason: str, actuation: str, t_end: float, impacts: int,
                inconsistent_modes: int, events: int, wall_time: float, inconsistent_time: float,
                dt: float = _NAN, terrain: str = "flat", max_impact_friction_ratio: float = _NAN) -> Metrics:
     """The `Metrics` of a rollout from `measure`'s dict and its status.

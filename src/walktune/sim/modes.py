@@ -11,6 +11,7 @@ candidate left free would move into its surface (gap acceleration >= 0).
 """
 from __future__ import annotations
 
+from collections.abc import Iterator
 from enum import StrEnum
 from itertools import combinations
 
@@ -57,11 +58,11 @@ def _valid(act: int, cand: int, fwd: int) -> bool:
     return True
 
 
-_CANDIDATES: dict = {}
+_CANDIDATES: dict[tuple[int, bool, int, Preference, int], tuple[Mode, ...]] = {}
 
 
 def candidate_modes(cand: int, sliding: bool, max_sliding: int = 6, prefer: Preference = Preference.CONTACTS,
-                    fwd: int = 0b11):
+                    fwd: int = 0b11) -> Iterator[Mode]:
     """Modes to try, in order of preference (an iterator; the order is
     computed once per argument set, `_candidate_modes`); prefer: a
     `Preference` (its value, 'contacts' or 'natural', is accepted too)."""
@@ -73,7 +74,7 @@ def candidate_modes(cand: int, sliding: bool, max_sliding: int = 6, prefer: Pref
 
 
 def _candidate_modes(cand: int, sliding: bool, max_sliding: int = 6, prefer: Preference = Preference.CONTACTS,
-                     fwd: int = 0b11):
+                     fwd: int = 0b11) -> Iterator[Mode]:
     """Modes to try, in the order `prefer` (a `Preference`) says."""
     idx = _bits(cand)
     subsets = []
@@ -83,7 +84,7 @@ def _candidate_modes(cand: int, sliding: bool, max_sliding: int = 6, prefer: Pre
             if _valid(m, cand, fwd):
                 subsets.append(m)
 
-    def slides(m):
+    def slides(m: int) -> Iterator[Mode]:
         held = [i for i in _bits(m) if i < 4 or not knee_locked(m, i - 4, fwd)]
         for k in range(1, min(len(held), max_sliding) + 1):
             for z in combinations(held, k):

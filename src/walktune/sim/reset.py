@@ -10,12 +10,14 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Callable, Sequence
+from typing import Literal, overload
 
 import numpy as np
 
 from walktune.contact.constraints import active_rows
 from walktune.contact.impact import impact
 from walktune.controller.leg_state import knee_locked
+from walktune.model.biped import Biped
 from walktune.model.symbolic import CONSTRAINTS
 from walktune.plant.mode import Mode
 from walktune.plant.variant import Sliding
@@ -74,8 +76,17 @@ def select_mode(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, np.ndar
     return Selection(best, best is not None and best_v == 0.0, best_v, best_g)
 
 
-def apply_impacts(biped, mode: Mode, x: np.ndarray, arrivals: Sequence[int], slope: float,
-                  model: tuple[np.ndarray, np.ndarray] | None = None, *, friction: bool = False):
+@overload
+def apply_impacts(biped: Biped, mode: Mode, x: np.ndarray, arrivals: Sequence[int], slope: float,
+                  model: tuple[np.ndarray, np.ndarray] | None = None, *,
+                  friction: Literal[False] = False) -> np.ndarray: ...
+@overload
+def apply_impacts(biped: Biped, mode: Mode, x: np.ndarray, arrivals: Sequence[int], slope: float,
+                  model: tuple[np.ndarray, np.ndarray] | None = None, *,
+                  friction: Literal[True]) -> tuple[np.ndarray, float]: ...
+def apply_impacts(biped: Biped, mode: Mode, x: np.ndarray, arrivals: Sequence[int], slope: float,
+                  model: tuple[np.ndarray, np.ndarray] | None = None, *,
+                  friction: bool = False) -> np.ndarray | tuple[np.ndarray, float]:
     """Eq. (5) at the arrival of constraints `arrivals` (indices) in mode
     `mode`: the post-impact state (18,), the configuration unchanged.
     model: (M, A) at x if already known (`walktune.contact.impact`).

@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from walktune.plant.layout import AUX, GUARDS, P
+from walktune.robot.profile import RobotProfile
 from walktune.robot.sampling import MAX_PIPELINE, sampling_problem
 
 __all__ = ["FIFO_W", "MAX_PIPELINE", "SAMP", "samp_vector", "sampling_problem"]
@@ -28,7 +29,7 @@ SAMP = ("period", "delay", "k", "started", "head", "count", "cap", "rng", "encod
 FIFO_W = 7
 
 
-def samp_vector(robot, seed: int) -> np.ndarray:
+def samp_vector(robot: RobotProfile, seed: int) -> np.ndarray:
     """The driver's samp (SAMP, then the FIFO) for a profile's sampling and sensors and a seed (>= 0).
     A continuous controller (rate inf) with noisy sensors samples at 1 MHz."""
     rate = robot.sampling.rate if math.isfinite(robot.sampling.rate) else 1e6

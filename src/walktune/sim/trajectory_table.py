@@ -30,6 +30,7 @@ import numpy as np
 
 from walktune.config import atomic_write
 from walktune.model.symbolic import Q_NAMES, QD_NAMES
+from walktune.sim.result import RolloutResult
 
 __all__ = ["COLUMN_UNITS", "trajectory_columns", "write_csv", "read_csv"]
 
@@ -54,7 +55,7 @@ COLUMN_UNITS: dict[str, str] = {
 }
 
 
-def trajectory_columns(result) -> dict[str, np.ndarray]:
+def trajectory_columns(result: RolloutResult) -> dict[str, np.ndarray]:
     """{name: (N,) column} of a RolloutResult, in the module docstring's order."""
     cols: dict[str, np.ndarray] = {"t": np.asarray(result.t, float)}
     q, qd, u = np.asarray(result.q, float), np.asarray(result.qdot, float), np.asarray(result.u, float)
@@ -72,11 +73,11 @@ def trajectory_columns(result) -> dict[str, np.ndarray]:
     return cols
 
 
-def _text(x) -> str:
+def _text(x: float) -> str:
     return str(int(x)) if isinstance(x, (int, np.integer)) else format(float(x), ".17g")
 
 
-def write_csv(result, path: str | os.PathLike) -> Path:
+def write_csv(result: RolloutResult, path: str | os.PathLike[str]) -> Path:
     """Write the trajectory of `result` to `path` as CSV (atomically); returns the path."""
     cols = trajectory_columns(result)
     names = list(cols)
@@ -88,7 +89,7 @@ def write_csv(result, path: str | os.PathLike) -> Path:
     return Path(path)
 
 
-def read_csv(path: str | os.PathLike) -> tuple[dict[str, str], dict[str, np.ndarray]]:
+def read_csv(path: str | os.PathLike[str]) -> tuple[dict[str, str], dict[str, np.ndarray]]:
     """({name: unit}, {name: (N,) column}) of a file written by `write_csv`."""
     with open(path, newline="") as handle:
         reader = csv.reader(handle)
