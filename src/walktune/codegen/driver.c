@@ -269,9 +269,9 @@ static int dense_advance(void *ctx, double tau, double *zt, double *g) {
  * the guards there). The samples are the steps' starts with the aux there
  * (the caller records the final state). Where every guard is armed, runs of
  * io->multi whole steps of dt are taken when the run ends by t_stop (within
- * 1e-12 s) and the buffers hold it: the rule of the multi-step kernels the
- * Python loop of walktune 0.x called, kept so that its rollouts are repeated
- * bit for bit (a run's last step is not cut at t_stop). */
+ * 1e-12 s) and the buffers hold it: the rule the multi-step kernels
+ * (integrator.MULTI) were called by, kept so that fixed-step rollouts stay
+ * bit for bit what they were (a run's last step is not cut at t_stop). */
 
 /* one RK4 kernel call (wt_step or wt_probe) of h from x (NX) */
 static int rk4_call(wt_call *c, const double *x, const double *p, double h, double *xn, double *g, double *aux) {

@@ -39,8 +39,10 @@ class SimOptions:
     Filippov blend of the controllers with and without it); prefer (a
     `Preference`): the order in which consistent modes are preferred
     (`candidate_modes`);
-    multi_step: take MULTI steps per kernel call where no event is
-    near (the same arithmetic, less overhead); max_sliding: at most
+    multi_step: RK4 takes runs of MULTI whole steps of dt where every
+    guard is armed and the run ends by the next stop time (the compiled
+    driver's io.multi; the same steps as single ones but where a stop time
+    is within 1e-12 s of a run's end); max_sliding: at most
     this many constraints held by the equivalent control at once (`joints`);
     blend_states: the equivalent control blends the controllers of the leg
     states with and without the sliding constraint (True) or keeps the
