@@ -1,4 +1,5 @@
-"""The guards of the hybrid simulator (witness functions) and event location.
+"""The guards of the hybrid simulator (witness functions), and the Python
+reference of the compiled driver's event location (`locate`).
 
 Sign convention (as Drake's compass-gait foot-collision witness): every
 guard g_i (laid out in `walktune.plant.layout.GUARDS`) is >= 0 while the
@@ -63,6 +64,11 @@ def locate(advance: Callable[[float], np.ndarray], guards_at: Callable[[np.ndarr
            x0: np.ndarray, h0: float, viol: Sequence[int], thr: np.ndarray, act: int,
            tol: float = 1e-11) -> tuple[float, np.ndarray, int]:
     """The earliest crossing of a violated guard's threshold in (0, h0].
+
+    The compiled driver locates every event with the same iteration in C
+    (`walktune/codegen/driver.c`'s locate, on the dense output of its
+    Dormand-Prince step or on RK4 steps of tau); this is its reference,
+    which tests/test_sim_fixed_steps.py compares it with.
 
     advance(tau) -> state (18,) after a step tau from x0; guards_at(x) ->
     guards (NG,) in the current mode. Illinois' regula falsi on the step
