@@ -10,6 +10,7 @@ helpers run before any heavy work, so bad input fails fast with one line.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
