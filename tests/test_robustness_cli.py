@@ -115,9 +115,9 @@ def test_a_chain_of_rollouts_walks_as_one_long_rollout():
     s2 = [e.t for e in a.events if e.kind == "strike"] + [20.0 + e.t for e in b.events if e.kind == "strike"]
     assert len(s1) == len(s2) > 40
     assert np.abs(np.subtract(s1, s2)).max() < 1e-5
-    # and `walk` counts the steps of the long rollout: K = 30 reached at its 30th step
+    # and `walk` from rest counts the steps of the long rollout: K = 30 reached at its 30th step
     steps, _ = step_times(biped, one.events, None)
-    [ep] = make_episodes(gains=gains, initial="fig4", episodes=1, max_steps=30, seed=0)
+    [ep] = make_episodes(gains=gains, initial="fig4", episodes=1, max_steps=30, seed=0, start="rest")
     [r] = list(run_episodes([ep]))
     assert (r.steps, r.fell, r.cause) == (30, False, "")
     assert r.t_end == pytest.approx(steps[29], abs=1e-5)

@@ -19,7 +19,9 @@ from walktune.errors import ConfigError
 
 _HELP = "walk episodes on randomised terrain until they fall or reach K steps; fall rate and MFPT"
 _DESCRIPTION = (
-    "Run EPISODES episodes of a gait: each walks from the initial state on its own terrain draw, with its own "
+    "Run EPISODES episodes of a gait: each walks from a walking start (the gait settled on flat ground from the "
+    "initial state, placed on the terrain; --start rest: from the initial state at rest) on its own terrain draw, "
+    "with its own "
     "sensor-noise draw of the robot profile (and, with --model-error, its own draw of the controller's model "
     "error of Fig. 12), until it falls or has taken MAX_STEPS steps (a step: a foot landing ahead of the other one). Episode i draws from "
     "numpy's SeedSequence(SEED).spawn child i, so the episodes are the same whatever --workers. Reports the steps "
@@ -50,6 +52,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--terrain", metavar="SPEC", default="flat",
                         help="terrain of the episodes: flat, or rough:sigma=S,corr=L (each episode its own"
                              " draw) (default: flat)")
+    parser.add_argument("--start", choices=("walking", "rest"), default="walking",
+                        help="walking: each episode starts on the gait, settled 20 s on flat ground from the initial"
+                             " state (the mean first-passage time of the gait); rest: from the initial state at rest"
+                             " (the start-up counts) (default: walking)")
     parser.add_argument("--episodes", type=positive_int, default=20, metavar="N", help="episodes (default: 20)")
     parser.add_argument("--max-steps", type=positive_int, default=1000, metavar="K",
                         help="steps after which an episode stops, censored (default: 1000)")
@@ -82,21 +88,28 @@ def run(args: argparse.Namespace) -> int:
     initial, _ = resolve_initial(args.initial)
     out = check_output_dir(args.out) if args.out else None
 
-    from walktune.robustness.episodes import episode_problem, make_episodes, randomised
+    from walktune.robustness.episodes import episode_problem, make_episodes, randomised, start_problem
 
     problem = episode_problem(terrain=args.terrain, robot=args.robot)
     if problem is not None:
         raise ConfigError(f"--{problem}")
+    episodes = make_episodes(gains=gains, initial=initial.name, episodes=args.episodes, max_steps=args.max_steps,
+                             seed=args.seed, actuation=args.actuation, terrain=args.terrain, robot=args.robot,
+                             model_sigma=args.model_error, start=args.start)
+    if getattr(args, "walker", None) is None:  # the simulator's walking start, once here (a walker of its own starts itself)
+        problem = start_problem(episodes[0])
+        if problem is not None:
+            from walktune.errors import SimulationError
+
+            robot = f" under robot {args.robot}" if args.robot else ""
+            raise SimulationError(f"{gains_path.stem}{robot}: {problem}; --start rest measures the episodes from rest")
     varied = randomised(terrain=args.terrain, robot=args.robot, model_sigma=args.model_error)
     if not varied:
         print("walktune: warning: nothing is randomised (no rough terrain, sensor noise or model error): every"
               " episode is the same walk, and the interval treats copies of one as independent", file=sys.stderr)
     settings = {"gains": gains_path.stem, "randomised": varied, "initial": initial.name, "actuation": args.actuation,
                 "terrain": args.terrain, "robot": args.robot, "model_error": args.model_error, "seed": args.seed,
-                "max_steps": args.max_steps, "workers": args.workers}
-    episodes = make_episodes(gains=gains, initial=initial.name, episodes=args.episodes, max_steps=args.max_steps,
-                             seed=args.seed, actuation=args.actuation, terrain=args.terrain, robot=args.robot,
-                             model_sigma=args.model_error)
+                "max_steps": args.max_steps, "workers": args.workers, "start": args.start}
     # loaded before the run: an interrupted run reports at once (scipy.stats takes seconds on a loaded machine)
     import scipy.stats  # noqa: F401
 

@@ -2,14 +2,21 @@
 until it falls or has taken K steps.
 
 An `Episode` names everything one walk needs: the gains, the start (an
-initial state of configs/initial_states.yaml), the terrain spec and the seed
+initial state of configs/initial_states.yaml, and whether the episode starts
+on the gait settled from it, 'walking', the default, or at rest in it,
+'rest': `walktune.robustness.start`), the terrain spec and the seed
 of its draw, the robot profile and the seed of its sensor noise, optionally
 the controller's model error (Fig. 12's draw) and pushes, and K
 (`max_steps`). `walk(episode)` carries it out with the real simulator:
 chained rollouts of `CHUNK` s, each one starting from the state where the
 previous one ended (the same world x, so the same terrain under the feet;
 the contact points that were held at the end are the ones it starts on),
-until a rollout does not walk or the steps reach K.
+until a rollout does not walk or the steps reach K. From a walking start
+the first rollout starts from the settled gait's state placed on the
+terrain (`walktune.robustness.start.place_on`); the steps are counted from
+there (the settle walk's steps are not the episode's). A gait that has no
+walking start (it does not walk on flat ground from rest) fails its
+episodes at 0 steps with the cause 'no walking start: ...'.
 
 A step is a strike event (a foot lands after its swing: the heel strike of
 the walking gaits) of the other foot than the last step's, landing ahead of
@@ -60,12 +67,13 @@ from walktune.sim.result import WALKED, Push
 from walktune.processes import stop_pool_now
 
 __all__ = ["CHUNK", "MAX_STEP_PERIOD", "Episode", "EpisodeResult", "Walker", "episode_problem", "episode_seeds",
-           "make_episodes", "randomised", "run_episodes", "step_times", "walk"]
+           "episode_start", "make_episodes", "randomised", "run_episodes", "start_problem", "step_times", "walk"]
 
 log = logging.getLogger(__name__)
 
-#: s: simulated time of one rollout of an episode's chain
-CHUNK = 20.0
+#: s: simulated time of one rollout of an episode's chain (long: a rollout's set-up, kernel look-ups and
+#: result assembly are paid once per chunk; short enough that its event budget, 5000, is never near)
+CHUNK = 100.0
 #: s: an episode whose steps take longer than this each, on average, has
 #: stopped walking (its simulated-time budget is max_steps x this)
 MAX_STEP_PERIOD = 3.0
@@ -85,6 +93,8 @@ class Episode:
 
     index: its number in the run; gains: `walktune.Gains`; initial: an
     initial state's name (at rest, settled on the contact points it names);
+    start: 'walking' (on the gait settled from `initial` on flat ground,
+    `walktune.robustness.start`) or 'rest' (from `initial` itself);
     actuation: 'joints' | 'ideal'; terrain: a terrain spec without its seed
     ('flat', 'rough:sigma=S,corr=L', ...: `walktune.ground.terrain`);
     terrain_seed: the seed of its draw; robot: a robot profile's name or file
@@ -106,6 +116,7 @@ class Episode:
     model_sigma: float = 0.0
     model_seed: int = 0
     pushes: tuple[Push, ...] = ()
+    start: str = "walking"
 
 
 @dataclass(frozen=True)
@@ -132,11 +143,15 @@ Walker = Callable[[Episode], EpisodeResult]
 def make_episodes(*, gains: Any, initial: str, episodes: int, max_steps: int, seed: int, actuation: str = "joints",
                   terrain: str = "flat", robot: str | None = None, model_sigma: float = 0.0,
                   push_force: float = 0.0, push_duration: float = 0.2, push_window: tuple[float, float] = (0.0, 0.0),
-                  first: int = 0) -> list[Episode]:
+                  first: int = 0, start: str = "walking") -> list[Episode]:
     """Episodes first .. first + episodes - 1 of a run with `seed` (their
-    seeds: `episode_seeds`). push_force (N, + forward): when not 0, one push of
+    seeds: `episode_seeds`); start: 'walking' or 'rest' (`Episode`). push_force (N, + forward): when not 0, one push of
     push_duration s on the torso at a time drawn uniformly in push_window
     (s) with the episode's push seed."""
+    from walktune.robustness.start import STARTS
+
+    if start not in STARTS:
+        raise ValueError(f"start = {start!r}: expected one of {', '.join(STARTS)}")
     out = []
     for i in range(first, first + episodes):
         t_seed, n_seed, m_seed, p_seed = episode_seeds(seed, i)
@@ -146,7 +161,7 @@ def make_episodes(*, gains: Any, initial: str, episodes: int, max_steps: int, se
             pushes = (Push(t_start=at, duration=float(push_duration), fx=float(push_force)),)
         out.append(Episode(index=i, gains=gains, initial=initial, max_steps=int(max_steps), actuation=actuation,
                            terrain=terrain, terrain_seed=t_seed, robot=robot, noise_seed=n_seed,
-                           model_sigma=float(model_sigma), model_seed=m_seed, pushes=pushes))
+                           model_sigma=float(model_sigma), model_seed=m_seed, pushes=pushes, start=start))
     return out
 
 
@@ -245,6 +260,31 @@ def walk(episode: Episode) -> EpisodeResult:
         return _walk(episode)
 
 
+def episode_start(episode: Episode) -> Any:
+    """The walking start of an episode's gait (`walktune.robustness.start.walking_start`, on the
+    pinned kernels of `walk`: the same start in every process); NoGait when it has none."""
+    from walktune.robustness.start import walking_start
+    from walktune.sim.kernels import Kernels
+
+    with Kernels.pinned(_canonical_kernels(_biped())):
+        return walking_start(gains=episode.gains, initial=episode.initial, actuation=episode.actuation,
+                             robot=episode.robot)
+
+
+def start_problem(episode: Episode) -> str | None:
+    """Why the episode's gait has no walking start (one line), or None (also for a start at rest).
+    Computes the start (once per process: the episodes of this process reuse it)."""
+    from walktune.robustness.start import NoGait
+
+    if episode.start != "walking":
+        return None
+    try:
+        episode_start(episode)
+    except NoGait as exc:
+        return str(exc)
+    return None
+
+
 def _walk(episode: Episode) -> EpisodeResult:
     import walktune
 
@@ -253,11 +293,21 @@ def _walk(episode: Episode) -> EpisodeResult:
     model = None
     if episode.model_sigma > 0:
         model = walktune.ControllerModel.perturbed(episode.model_sigma, episode.model_seed)
-    q = walktune.initial_state(episode.initial, biped)
-    qd = np.zeros(9)
-    touching = _contacts_of(episode.initial) or None
-    steps, t0, x0, rollouts = 0, 0.0, float(q[0]), 0
     last: str | None = None
+    if episode.start == "walking":
+        from walktune.robustness.start import NoGait, place_on
+
+        try:
+            start = episode_start(episode)
+        except NoGait as exc:
+            return EpisodeResult(episode.index, 0, True, str(exc), 0.0, 0.0, 0)
+        q = place_on(start, world.get("terrain"), biped)
+        qd, touching, last = start.qdot.copy(), start.touching, start.foot
+    else:
+        q = walktune.initial_state(episode.initial, biped)
+        qd = np.zeros(9)
+        touching = _contacts_of(episode.initial) or None
+    steps, t0, x0, rollouts = 0, 0.0, float(q[0]), 0
     budget = episode.max_steps * MAX_STEP_PERIOD
     k = 0
     while True:
