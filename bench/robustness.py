@@ -15,6 +15,7 @@ Prints, in one run:
 
     python bench/robustness.py [--gains v0.81] [--robot human_scale] [--workers 2]
         [--episodes 10] [--max-steps 1000] [--curve-episodes 20] [--curve-steps 300]
+        [--start walking|rest] [--chunk S] [--profile]
     python bench/robustness.py --library [--robot human_scale] [--terrain SPEC] [--model-error 0.1]
         [--episodes 20] [--max-steps 300] [--plot docs/robustness/cot_total_vs_mfpt.png]
 
@@ -25,17 +26,36 @@ cot_total when this build has it), prints the table and plots cot_total
 (cot_positive without it) against MFPT on a log scale (the lower bound where
 nothing fell).
 
-Timings on a shared machine are inflated by its load, printed beside them.
+--start (default walking) and --chunk (s of one rollout of an episode's
+chain, default the command's `CHUNK`) give the figures of other settings:
+`--start rest --chunk 20` is the command before episodes started on the gait.
+Beside the wall time the cost line prints the CPU time of this process and of
+its workers (getrusage of the children, reaped when the pool shuts down) and
+the CPU per attempted step: on a shared machine the wall time is inflated by
+its load (printed beside it), the CPU time much less.
+
+--profile first profiles one episode in this process (cProfile, --max-steps
+steps on --terrain) and prints where its time goes: the compiled
+Dormand-Prince driver, the event handling in Python (mode selection,
+impacts), the start (the settle walk of a walking start, computed once per
+process; the start-up is inside the walk for a start from rest), a rollout's
+set-up and result assembly, and the rest; and how long a fresh worker
+process takes to import walktune and walk a first one-step episode (the
+pool's start-up, paid once per worker).
 """
 from __future__ import annotations
 
 import argparse
 import math
 import os
+import resource
+import subprocess
+import sys
 import time
 
 from walktune.config import resolve_gains_path
 from walktune.controller.gains import Gains
+import walktune.robustness.episodes as episodes_module
 from walktune.robustness.episodes import make_episodes, run_episodes
 from walktune.robustness.report import summarize
 
@@ -47,14 +67,79 @@ def _load() -> str:
         return "load average unknown"
 
 
+def _cpu() -> float:
+    """s of CPU of this process and of its reaped children."""
+    own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def _run(gains, args, *, episodes: int, max_steps: int, terrain: str, model_sigma: float = 0.0, seed: int = 0,
          actuation: str = "joints"):
     eps = make_episodes(gains=gains, initial="fig4", episodes=episodes, max_steps=max_steps, seed=seed,
-                        terrain=terrain, robot=args.robot, model_sigma=model_sigma, actuation=actuation)
-    t0 = time.perf_counter()
+                        terrain=terrain, robot=args.robot, model_sigma=model_sigma, actuation=actuation,
+                        start=args.start, chunk=args.chunk)
+    t0, c0 = time.perf_counter(), _cpu()
     results = list(run_episodes(eps, workers=args.workers))
-    wall = time.perf_counter() - t0
-    return summarize(results, requested=episodes, wall_time=wall)
+    wall, cpu = time.perf_counter() - t0, _cpu() - c0
+    out = summarize(results, requested=episodes, wall_time=wall)
+    out["cpu_time"] = cpu
+    return out
+
+
+_WORKER = ("import time; t = time.perf_counter(); import walktune.robustness.episodes as E;"
+           " from walktune.config import resolve_gains_path; from walktune.controller.gains import Gains;"
+           " g = Gains.from_yaml(resolve_gains_path({gains!r})); t1 = time.perf_counter();"
+           " E.walk(E.make_episodes(gains=g, initial='fig4', episodes=1, max_steps=1, seed=0, start={start!r})[0]);"
+           " print(t1 - t, time.perf_counter() - t1)")
+
+
+def _profile(gains, args, terrain: str) -> None:
+    """Where one episode's time goes (module docstring)."""
+    import cProfile
+    import pstats
+
+    [ep] = make_episodes(gains=gains, initial="fig4", episodes=1, max_steps=args.max_steps, seed=0,
+                         terrain=terrain, robot=args.robot, start=args.start, chunk=args.chunk)
+    episodes_module.walk(make_episodes(gains=gains, initial="fig4", episodes=1, max_steps=1, seed=1,
+                                       start="rest")[0])  # kernels loaded: not the episode's cost
+    prof = cProfile.Profile()
+    t0 = time.perf_counter()
+    prof.enable()
+    if args.start == "walking":
+        episodes_module.episode_start(ep)
+    t_start = time.perf_counter() - t0
+    result = episodes_module.walk(ep)
+    prof.disable()
+    total = time.perf_counter() - t0
+    stats = pstats.Stats(prof).stats  # type: ignore[attr-defined]
+
+    def cum(path_end: str, name: str) -> float:
+        return sum(v[3] for (f, _, n), v in stats.items() if f.endswith(path_end) and n == name)
+
+    driver = sum(v[2] for (f, _, n), v in stats.items() if f.endswith("sim/adaptive.py") and n in ("run", "run_sampled"))
+    handle = cum("sim/simulator.py", "handle")
+    loop = cum("sim/simulator.py", "_loop_adaptive")
+    rollouts = cum("sim/simulator.py", "simulate")
+    walked = cum("robustness/episodes.py", "_walk")
+    steps = result.steps + result.fell
+    print(f"profile: one episode of {args.gains} on {terrain}, start {args.start}, {args.chunk:g} s chunks:"
+          f" {steps} steps attempted ({result.cause or 'censored'}), {result.rollouts} rollouts, {total:.2f} s"
+          f" ({1000 * total / max(steps, 1):.1f} ms per step) under cProfile; {_load()}")
+    rows = [("compiled DP5 driver (sim/adaptive.py run)", driver),
+            ("event handling in Python (mode selection, impacts: _Rollout.handle)", handle),
+            ("the rest of the adaptive loop (guards' arming, kernel look-ups, recording)", loop - driver - handle),
+            ("a rollout's set-up and result assembly (simulate minus its loop)", rollouts - loop),
+            ("the episode around its rollouts (terrain, profile, step counting)", walked - rollouts),
+            (f"the start ({'the settle walk, once per process' if args.start == 'walking' else 'in the walk'})",
+             t_start)]
+    for label, sec in rows:
+        print(f"  {label}: {sec:.2f} s ({100 * sec / total:.0f} %)")
+    code = _WORKER.format(gains=args.gains, start=args.start)
+    t0 = time.perf_counter()
+    got = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=os.environ)
+    imp, first = (float(x) for x in got.stdout.split()[-2:])
+    print(f"  a fresh worker: {time.perf_counter() - t0:.2f} s to start, of which import {imp:.2f} s and a first"
+          f" one-step episode {first:.2f} s (kernels loaded{', the settle walk' if args.start == 'walking' else ''})")
 
 
 def _fmt(x) -> str:
@@ -75,7 +160,11 @@ def main() -> None:
     ap.add_argument("--library", action="store_true")
     ap.add_argument("--model-error", type=float, default=0.0)
     ap.add_argument("--plot", default="results/robustness/cot_total_vs_mfpt.png")
+    ap.add_argument("--start", choices=("walking", "rest"), default="walking")
+    ap.add_argument("--chunk", type=float, default=episodes_module.CHUNK)
+    ap.add_argument("--profile", action="store_true")
     args = ap.parse_args()
+
     gains = Gains.from_yaml(resolve_gains_path(args.gains))
     terrain = args.terrain or "rough:sigma=0.01,corr=0.2"
     if args.library:

@@ -8,7 +8,7 @@ on the gait settled from it, 'walking', the default, or at rest in it,
 of its draw, the robot profile and the seed of its sensor noise, optionally
 the controller's model error (Fig. 12's draw) and pushes, and K
 (`max_steps`). `walk(episode)` carries it out with the real simulator:
-chained rollouts of `CHUNK` s, each one starting from the state where the
+chained rollouts of `CHUNK` s (an episode's `chunk`), each one starting from the state where the
 previous one ended (the same world x, so the same terrain under the feet;
 the contact points that were held at the end are the ones it starts on),
 until a rollout does not walk or the steps reach K. From a walking start
@@ -101,7 +101,8 @@ class Episode:
     (None: the paper's perfect controller); noise_seed: the seed of the
     profile's sensor noise; model_sigma: the relative model error of Fig. 12
     (0: the exact model), drawn with model_seed; pushes: `Push` windows at
-    episode times (s); max_steps: K, steps.
+    episode times (s); max_steps: K, steps; chunk: s of one rollout of the
+    chain (`CHUNK`).
     """
 
     index: int
@@ -117,6 +118,7 @@ class Episode:
     model_seed: int = 0
     pushes: tuple[Push, ...] = ()
     start: str = "walking"
+    chunk: float = CHUNK
 
 
 @dataclass(frozen=True)
@@ -143,9 +145,9 @@ Walker = Callable[[Episode], EpisodeResult]
 def make_episodes(*, gains: Any, initial: str, episodes: int, max_steps: int, seed: int, actuation: str = "joints",
                   terrain: str = "flat", robot: str | None = None, model_sigma: float = 0.0,
                   push_force: float = 0.0, push_duration: float = 0.2, push_window: tuple[float, float] = (0.0, 0.0),
-                  first: int = 0, start: str = "walking") -> list[Episode]:
+                  first: int = 0, start: str = "walking", chunk: float = CHUNK) -> list[Episode]:
     """Episodes first .. first + episodes - 1 of a run with `seed` (their
-    seeds: `episode_seeds`); start: 'walking' or 'rest' (`Episode`). push_force (N, + forward): when not 0, one push of
+    seeds: `episode_seeds`); start: 'walking' or 'rest', chunk: s (`Episode`). push_force (N, + forward): when not 0, one push of
     push_duration s on the torso at a time drawn uniformly in push_window
     (s) with the episode's push seed."""
     from walktune.robustness.start import STARTS
@@ -161,7 +163,8 @@ def make_episodes(*, gains: Any, initial: str, episodes: int, max_steps: int, se
             pushes = (Push(t_start=at, duration=float(push_duration), fx=float(push_force)),)
         out.append(Episode(index=i, gains=gains, initial=initial, max_steps=int(max_steps), actuation=actuation,
                            terrain=terrain, terrain_seed=t_seed, robot=robot, noise_seed=n_seed,
-                           model_sigma=float(model_sigma), model_seed=m_seed, pushes=pushes, start=start))
+                           model_sigma=float(model_sigma), model_seed=m_seed, pushes=pushes, start=start,
+                           chunk=float(chunk)))
     return out
 
 
@@ -314,8 +317,8 @@ def _walk(episode: Episode) -> EpisodeResult:
         kwargs = dict(world)
         if episode.robot is not None:
             kwargs["seed"] = int(np.random.SeedSequence(episode.noise_seed, spawn_key=(k,)).generate_state(1)[0])
-        res = walktune.simulate(biped, episode.gains, q, qdot0=qd, duration=CHUNK, actuation=episode.actuation,
-                                pushes=_chunk_pushes(episode.pushes, t0, t0 + CHUNK), controller_model=model,
+        res = walktune.simulate(biped, episode.gains, q, qdot0=qd, duration=episode.chunk, actuation=episode.actuation,
+                                pushes=_chunk_pushes(episode.pushes, t0, t0 + episode.chunk), controller_model=model,
                                 touching=touching, **kwargs)
         rollouts += 1
         k += 1
