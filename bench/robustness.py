@@ -15,16 +15,17 @@ Prints, in one run:
 
     python bench/robustness.py [--gains v0.81] [--robot human_scale] [--workers 2]
         [--episodes 10] [--max-steps 1000] [--curve-episodes 20] [--curve-steps 300]
-        [--start walking|rest] [--chunk S] [--profile]
+        [--start walking|rest] [--chunk S] [--profile [--profile-steps 300]]
     python bench/robustness.py --library [--robot human_scale] [--terrain SPEC] [--model-error 0.1]
         [--episodes 20] [--max-steps 300] [--plot docs/robustness/cot_total_vs_mfpt.png]
 
---library instead measures Table II and every entry of the speed library
-(configs/gains/speeds/) on the same draws: MFPT, its 95 % lower bound,
-cot_positive and cot_total (of a 10 s rollout from fig4 under the profile;
-cot_total when this build has it), prints the table and plots cot_total
-(cot_positive without it) against MFPT on a log scale (the lower bound where
-nothing fell).
+--library instead measures Table II (in `ideal`: in `joints` it falls
+from rest) and every entry of the speed library (configs/gains/speeds/) on
+the same draws: MFPT, its 95 % lower bound, cot_positive and cot_total (of
+a 10 s rollout from fig4 under the profile), prints the table and plots
+cot_total against MFPT on a log scale (the lower bound where nothing fell).
+--reports DIR ... makes the same table and plot from the reports of
+`walktune robustness --out DIR` runs (their gains, actuation and profile).
 
 --start (default walking) and --chunk (s of one rollout of an episode's
 chain, default the command's `CHUNK`) give the figures of other settings:
@@ -34,8 +35,8 @@ its workers (getrusage of the children, reaped when the pool shuts down) and
 the CPU per attempted step: on a shared machine the wall time is inflated by
 its load (printed beside it), the CPU time much less.
 
---profile first profiles one episode in this process (cProfile, --max-steps
-steps on --terrain) and prints where its time goes: the compiled
+--profile first profiles one episode in this process (cProfile,
+--profile-steps steps on --terrain) and prints where its time goes: the compiled
 Dormand-Prince driver, the event handling in Python (mode selection,
 impacts), the start (the settle walk of a walking start, computed once per
 process; the start-up is inside the walk for a start from rest), a rollout's
@@ -86,11 +87,11 @@ def _run(gains, args, *, episodes: int, max_steps: int, terrain: str, model_sigm
     return out
 
 
-_WORKER = ("import time; t = time.perf_counter(); import walktune.robustness.episodes as E;"
+_WORKER = ("import time; t = time.process_time(); import walktune.robustness.episodes as E;"
            " from walktune.config import resolve_gains_path; from walktune.controller.gains import Gains;"
-           " g = Gains.from_yaml(resolve_gains_path({gains!r})); t1 = time.perf_counter();"
+           " g = Gains.from_yaml(resolve_gains_path({gains!r})); t1 = time.process_time();"
            " E.walk(E.make_episodes(gains=g, initial='fig4', episodes=1, max_steps=1, seed=0, start={start!r})[0]);"
-           " print(t1 - t, time.perf_counter() - t1)")
+           " print(t1 - t, time.process_time() - t1)")
 
 
 def _profile(gains, args, terrain: str) -> None:
@@ -98,19 +99,19 @@ def _profile(gains, args, terrain: str) -> None:
     import cProfile
     import pstats
 
-    [ep] = make_episodes(gains=gains, initial="fig4", episodes=1, max_steps=args.max_steps, seed=0,
+    [ep] = make_episodes(gains=gains, initial="fig4", episodes=1, max_steps=args.profile_steps, seed=0,
                          terrain=terrain, robot=args.robot, start=args.start, chunk=args.chunk)
     episodes_module.walk(make_episodes(gains=gains, initial="fig4", episodes=1, max_steps=1, seed=1,
                                        start="rest")[0])  # kernels loaded: not the episode's cost
-    prof = cProfile.Profile()
-    t0 = time.perf_counter()
+    prof = cProfile.Profile(time.process_time)  # CPU time: the machine's load does not count
+    t0 = time.process_time()
     prof.enable()
     if args.start == "walking":
         episodes_module.episode_start(ep)
-    t_start = time.perf_counter() - t0
+    t_start = time.process_time() - t0
     result = episodes_module.walk(ep)
     prof.disable()
-    total = time.perf_counter() - t0
+    total = time.process_time() - t0
     stats = pstats.Stats(prof).stats  # type: ignore[attr-defined]
 
     def cum(path_end: str, name: str) -> float:
@@ -123,7 +124,7 @@ def _profile(gains, args, terrain: str) -> None:
     walked = cum("robustness/episodes.py", "_walk")
     steps = result.steps + result.fell
     print(f"profile: one episode of {args.gains} on {terrain}, start {args.start}, {args.chunk:g} s chunks:"
-          f" {steps} steps attempted ({result.cause or 'censored'}), {result.rollouts} rollouts, {total:.2f} s"
+          f" {steps} steps attempted ({result.cause or 'censored'}), {result.rollouts} rollouts, {total:.2f} s of CPU"
           f" ({1000 * total / max(steps, 1):.1f} ms per step) under cProfile; {_load()}")
     rows = [("compiled DP5 driver (sim/adaptive.py run)", driver),
             ("event handling in Python (mode selection, impacts: _Rollout.handle)", handle),
@@ -138,8 +139,9 @@ def _profile(gains, args, terrain: str) -> None:
     t0 = time.perf_counter()
     got = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=os.environ)
     imp, first = (float(x) for x in got.stdout.split()[-2:])
-    print(f"  a fresh worker: {time.perf_counter() - t0:.2f} s to start, of which import {imp:.2f} s and a first"
-          f" one-step episode {first:.2f} s (kernels loaded{', the settle walk' if args.start == 'walking' else ''})")
+    print(f"  a fresh worker: {time.perf_counter() - t0:.2f} s wall to start, of which CPU: import {imp:.2f} s and a first"
+          f" one-step episode {first:.2f} s (kernels loaded{', the settle walk' if args.start == 'walking' else ''})"
+          f" (wall times, load {_load()})")
 
 
 def _fmt(x) -> str:
@@ -163,17 +165,24 @@ def main() -> None:
     ap.add_argument("--start", choices=("walking", "rest"), default="walking")
     ap.add_argument("--chunk", type=float, default=episodes_module.CHUNK)
     ap.add_argument("--profile", action="store_true")
+    ap.add_argument("--profile-steps", type=int, default=300)
+    ap.add_argument("--reports", nargs="+", default=None, metavar="DIR",
+                    help="--library from these `walktune robustness --out DIR` reports instead of running")
     args = ap.parse_args()
 
     gains = Gains.from_yaml(resolve_gains_path(args.gains))
     terrain = args.terrain or "rough:sigma=0.01,corr=0.2"
-    if args.library:
+    if args.library or args.reports:
         return _library(args, terrain)
-    print(f"# {args.gains} from fig4, robot {args.robot or 'none'}, {args.workers} workers; {_load()}")
+    print(f"# {args.gains} from fig4 ({args.start} start, {args.chunk:g} s chunks), robot {args.robot or 'none'},"
+          f" {args.workers} workers; {_load()}")
+    if args.profile:
+        _profile(gains, args, terrain)
 
     r = _run(gains, args, episodes=args.episodes, max_steps=args.max_steps, terrain=terrain)
     print(f"cost: {r['steps_total']} steps ({r['episodes_done']} episodes of at most {args.max_steps}) on {terrain}:"
-          f" {r['wall_time']:.1f} s wall [target 120 s for 10^4 steps], {r['falls']} falls,"
+          f" {r['wall_time']:.1f} s wall [target 120 s for 10^4 steps], {r['cpu_time']:.1f} s CPU"
+          f" ({1000 * r['cpu_time'] / max(r['steps_total'] + r['falls'], 1):.1f} ms per step), {r['falls']} falls,"
           f" MFPT {_fmt(r['mfpt'])}, lower95 {_fmt(r['mfpt_lower95'])}; {_load()}")
     if args.no_curve:
         return
@@ -193,40 +202,61 @@ def main() -> None:
           f" point estimates non-increasing: {'yes' if point else 'no'}")
 
 
-def _cot(gains, args, actuation: str) -> tuple[float, float]:
-    """(cot_positive, cot_total) of a 10 s rollout from fig4 under the profile (NaN when absent)."""
+def _cot(gains, robot: str | None, actuation: str) -> tuple[float, float]:
+    """(cot_positive, cot_total) of a 10 s rollout from fig4 under the profile (NaN when it falls)."""
     import walktune
 
     biped = walktune.Biped.default()
-    kwargs = {"robot": args.robot} if args.robot else {}
     res = walktune.simulate(biped, gains, walktune.initial_state("fig4", biped), duration=10.0,
-                            actuation=actuation, **kwargs)
+                            actuation=actuation, robot=robot)
     m = res.metrics
-    return float(m.get("cot_positive", math.nan)), float(m.get("cot_total", math.nan) if "cot_total" in m
-                                                           else math.nan)
+    return float(m.get("cot_positive", math.nan)), float(m.get("cot_total", math.nan))
 
 
 def _library(args, terrain: str) -> None:
+    """Table II and the speed library, measured now (--library) or read from `walktune robustness
+    --out DIR` reports (--reports DIR ...); the table and the plot."""
+    import json
     from pathlib import Path
 
     from walktune.config.paths import repo_configs_dir
+
+    rows = []
+    if args.reports:
+        for d in args.reports:
+            path = Path(d) / "robustness.json" if Path(d).is_dir() else Path(d)
+            r = json.loads(path.read_text())
+            gains = Gains.from_yaml(resolve_gains_path(r["gains"]))
+            rows.append((r["gains"], r["actuation"], r, *_cot(gains, r.get("robot"), r["actuation"])))
+        terrain = rows[0][2]["terrain"] if rows else terrain
+        robot = rows[0][2].get("robot") if rows else args.robot
+        print(f"# from {len(rows)} reports of `walktune robustness` on {terrain}, robot {robot or 'none'}; {_load()}")
+    else:
+        entries = [("table2", "ideal", resolve_gains_path("table2"))]
+        entries += [(p.stem, "joints", p) for p in sorted((repo_configs_dir() / "gains" / "speeds").glob("v*.yaml"))]
+        print(f"# on {terrain}, robot {args.robot or 'none'}, model error {args.model_error:g}, {args.episodes}"
+              f" episodes of at most {args.max_steps} steps each (the same draws for every gait); {_load()}")
+        for name, actuation, path in entries:
+            gains = Gains.from_yaml(path)
+            r = _run(gains, args, episodes=args.episodes, max_steps=args.max_steps, terrain=terrain,
+                     model_sigma=args.model_error, actuation=actuation)
+            rows.append((name, actuation, r, *_cot(gains, args.robot, actuation)))
+        robot = args.robot
+    print("| gains | actuation | episodes | falls | steps | MFPT | MFPT lower95 | cot_positive | cot_total | wall s |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for name, actuation, r, cot_p, cot_t in rows:
+        print(f"| {name} | {actuation} | {r['episodes_done']} | {r['falls']} | {r['steps_total']} | {_fmt(r['mfpt'])} |"
+              f" {_fmt(r['mfpt_lower95'])} | {cot_p:.4f} | {cot_t:.4f} | {r['wall_time']:.1f} |", flush=True)
+    _plot([(name, r, cot_p, cot_t) for name, _, r, cot_p, cot_t in rows], args.plot,
+          f"{terrain}, robot {robot or 'none'}, model error {args.model_error:g}")
+
+
+def _plot(rows, out: str, title: str) -> None:
+    """cot_total (cot_positive where it is NaN) against MFPT, log scale; the lower bound where nothing fell."""
+    from pathlib import Path
+
     from walktune.plots import _figure, _save
 
-    entries = [("table2", resolve_gains_path("table2"))]
-    entries += [(p.stem, p) for p in sorted((repo_configs_dir() / "gains" / "speeds").glob("v*.yaml"))]
-    print(f"# on {terrain}, robot {args.robot or 'none'}, model error {args.model_error:g}, {args.episodes} episodes"
-          f" of at most {args.max_steps} steps each (the same draws for every gait); {_load()}")
-    print("| gains | speed file | falls | steps | MFPT | MFPT lower95 | cot_positive | cot_total | wall s |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
-    rows = []
-    for name, path in entries:
-        gains = Gains.from_yaml(path)
-        r = _run(gains, args, episodes=args.episodes, max_steps=args.max_steps, terrain=terrain,
-                 model_sigma=args.model_error)
-        cot_p, cot_t = _cot(gains, args, "joints")
-        rows.append((name, r, cot_p, cot_t))
-        print(f"| {name} | {path.name} | {r['falls']} | {r['steps_total']} | {_fmt(r['mfpt'])} |"
-              f" {_fmt(r['mfpt_lower95'])} | {cot_p:.4f} | {cot_t:.4f} | {r['wall_time']:.1f} |", flush=True)
     fig = _figure((6.5, 4.5))
     ax = fig.add_subplot(1, 1, 1)
     for name, r, cot_p, cot_t in rows:
@@ -239,12 +269,12 @@ def _library(args, terrain: str) -> None:
                     fmt=">" if bounded else "o", color="tab:red" if name == "table2" else "tab:blue", capsize=3)
         ax.annotate(name, (x, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
     ax.set_xscale("log")
-    ax.set_xlabel("MFPT, steps (lower bound > where nothing fell; bar: to the 95 % lower bound)")
+    ax.set_xlabel("MFPT, steps (> : lower bound where nothing fell; bar: to the 95 % lower bound)")
     ax.set_ylabel("cot_total" if any(math.isfinite(c) for *_, c in rows) else "cot_positive")
-    ax.set_title(f"{terrain}, robot {args.robot or 'none'}, model error {args.model_error:g}", fontsize=9)
+    ax.set_title(title, fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
-    Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
-    print(f"plot: {_save(fig, args.plot, dpi=100)}")
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    print(f"plot: {_save(fig, out, dpi=100)}")
 
 
 if __name__ == "__main__":

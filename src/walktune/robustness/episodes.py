@@ -247,19 +247,30 @@ def _cause(status: str, reason: str) -> str:
     return f"{status}: {text}" if text else str(status)
 
 
-def _canonical_kernels(biped: Any) -> frozenset[str]:
-    """The names of the optimized generic libraries of every kernel variant (module docstring)."""
+@functools.lru_cache(maxsize=1)
+def _canonical_kernels() -> frozenset[str]:
+    """The names of the optimized generic libraries of every kernel variant (module docstring), once
+    per process (each name hashes the build's inputs)."""
     from walktune.codegen.names import library_path
     from walktune.plant.variant import VARIANTS
 
+    biped = _biped()
     return frozenset(library_path(biped, v).name for v in VARIANTS)
+
+
+def _pinned() -> Any:
+    """`Kernels.pinned` to the canonical kernels, or nothing when they are pinned already (a walk's own start)."""
+    import contextlib
+
+    from walktune.sim.kernels import Kernels
+
+    names = _canonical_kernels()
+    return contextlib.nullcontext() if Kernels._pin == names else Kernels.pinned(names)
 
 
 def walk(episode: Episode) -> EpisodeResult:
     """Carry out one episode with the real simulator (module docstring)."""
-    from walktune.sim.kernels import Kernels
-
-    with Kernels.pinned(_canonical_kernels(_biped())):
+    with _pinned():
         return _walk(episode)
 
 
@@ -267,9 +278,8 @@ def episode_start(episode: Episode) -> Any:
     """The walking start of an episode's gait (`walktune.robustness.start.walking_start`, on the
     pinned kernels of `walk`: the same start in every process); NoGait when it has none."""
     from walktune.robustness.start import walking_start
-    from walktune.sim.kernels import Kernels
 
-    with Kernels.pinned(_canonical_kernels(_biped())):
+    with _pinned():
         return walking_start(gains=episode.gains, initial=episode.initial, actuation=episode.actuation,
                              robot=episode.robot)
 

@@ -101,8 +101,9 @@ def format_summary(report: Mapping[str, Any]) -> str:
     """A few lines of text of a report."""
     lo, hi = report["fall_rate_ci95"]
     robot = report.get("robot") or "none (the paper's perfect controller)"
+    start = {"walking": "walking start (the gait settled from ", "rest": "rest at "}.get(report.get("start", ""), "")
     lines = [
-        f"{report.get('gains', '')} from {report.get('initial', '')} on {report.get('terrain', '')}, robot"
+        f"{report.get('gains', '')} from {start}{report.get('initial', '')}{')' if start.startswith('w') else ''} on {report.get('terrain', '')}, robot"
         f" {robot}, seed {report.get('seed', '')}:"
         f" {report['episodes_done']} of {report['episodes_requested']} episodes of at most"
         f" {report.get('max_steps', '')} steps" + ("" if report["complete"] else " (INCOMPLETE: interrupted)"),

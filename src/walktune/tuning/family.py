@@ -1,7 +1,10 @@
 """A randomised family of a study scenario, and its scores `fall_rate` and `steps_walked`.
 
 A scenario with ``family:`` is walked as `episodes` episodes
-(`walktune.robustness.episodes`) from the scenario's initial state, each
+(`walktune.robustness.episodes`) from a walking start, the trial's gait
+settled on flat ground from the scenario's initial state
+(`walktune.robustness.start`; a gait that does not walk there from rest
+fails every episode at 0 steps, cause 'no walking start'), each
 until it falls or has taken `max_steps` steps, each on its own draw of
 the family's randomness: the terrain (a terrain spec, each episode its own
 draw), the robot profile's sensor noise, the paper's model error (Fig. 12,
