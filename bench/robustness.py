@@ -101,8 +101,12 @@ def _profile(gains, args, terrain: str) -> None:
 
     [ep] = make_episodes(gains=gains, initial="fig4", episodes=1, max_steps=args.profile_steps, seed=0,
                          terrain=terrain, robot=args.robot, start=args.start, chunk=args.chunk)
-    episodes_module.walk(make_episodes(gains=gains, initial="fig4", episodes=1, max_steps=1, seed=1,
+    episodes_module.walk(make_episodes(gains=gains, initial="fig4", episodes=1, max_steps=1, seed=1, terrain=terrain,
                                        start="rest")[0])  # kernels loaded: not the episode's cost
+    t0 = time.process_time()
+    import scipy.optimize  # noqa: F401  (placing a walking start on rough ground: once per process)
+
+    t_scipy = time.process_time() - t0
     prof = cProfile.Profile(time.process_time)  # CPU time: the machine's load does not count
     t0 = time.process_time()
     prof.enable()
@@ -135,6 +139,8 @@ def _profile(gains, args, terrain: str) -> None:
              t_start)]
     for label, sec in rows:
         print(f"  {label}: {sec:.2f} s ({100 * sec / total:.0f} %)")
+    print(f"  once per process, before: scipy.optimize's import (placing a walking start on rough ground)"
+          f" {t_scipy:.2f} s")
     code = _WORKER.format(gains=args.gains, start=args.start)
     t0 = time.perf_counter()
     got = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=os.environ)
@@ -227,7 +233,10 @@ def _library(args, terrain: str) -> None:
             path = Path(d) / "robustness.json" if Path(d).is_dir() else Path(d)
             r = json.loads(path.read_text())
             gains = Gains.from_yaml(resolve_gains_path(r["gains"]))
-            rows.append((r["gains"], r["actuation"], r, *_cot(gains, r.get("robot"), r["actuation"])))
+            # a gain set measured twice: the second one's label says how long
+            label = r["gains"] + (f" ({r['episodes_done']} x {r['max_steps']})" if r["gains"] in
+                                  [row[0].split(" ")[0] for row in rows] else "")
+            rows.append((label, r["actuation"], r, *_cot(gains, r.get("robot"), r["actuation"])))
         terrain = rows[0][2]["terrain"] if rows else terrain
         robot = rows[0][2].get("robot") if rows else args.robot
         print(f"# from {len(rows)} reports of `walktune robustness` on {terrain}, robot {robot or 'none'}; {_load()}")
@@ -269,6 +278,9 @@ def _plot(rows, out: str, title: str) -> None:
                     fmt=">" if bounded else "o", color="tab:red" if name == "table2" else "tab:blue", capsize=3)
         ax.annotate(name, (x, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
     ax.set_xscale("log")
+    from matplotlib.ticker import NullFormatter
+
+    ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("MFPT, steps (> : lower bound where nothing fell; bar: to the 95 % lower bound)")
     ax.set_ylabel("cot_total" if any(math.isfinite(c) for *_, c in rows) else "cot_positive")
     ax.set_title(title, fontsize=9)

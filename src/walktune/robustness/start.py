@@ -159,11 +159,10 @@ def place_on(start: WalkingStart, terrain: Any, biped: Any) -> np.ndarray:
     the swing foot above it by SWING_CLEARANCE (simulate then moves it along y onto the ground).
     terrain: None or a `walktune.ground.Terrain`; flat (or not profiled) ground keeps q as it is.
     ValueError when no such offset lies within 50 m."""
-    from scipy.optimize import brentq
-
     q = np.array(start.q, float)
     if terrain is None or not getattr(terrain, "profiled", False):
         return q
+    from scipy.optimize import brentq  # (imported here: only a profiled terrain needs it, once per process)
     pts = biped.points(q)
     toe, heel = (float(pts[name][0]) for name in start.touching)
     other = "l" if start.foot == "r" else "r"
