@@ -107,12 +107,12 @@ def _profile(gains, args, terrain: str) -> None:
     import scipy.optimize  # noqa: F401  (placing a walking start on rough ground: once per process)
 
     t_scipy = time.process_time() - t0
-    prof = cProfile.Profile(time.process_time)  # CPU time: the machine's load does not count
-    t0 = time.process_time()
-    prof.enable()
+    t0 = time.process_time()  # CPU time: the machine's load counts less
     if args.start == "walking":
         episodes_module.episode_start(ep)
     t_start = time.process_time() - t0
+    prof = cProfile.Profile(time.process_time)
+    prof.enable()
     result = episodes_module.walk(ep)
     prof.disable()
     total = time.process_time() - t0
@@ -135,7 +135,7 @@ def _profile(gains, args, terrain: str) -> None:
             ("the rest of the adaptive loop (guards' arming, kernel look-ups, recording)", loop - driver - handle),
             ("a rollout's set-up and result assembly (simulate minus its loop)", rollouts - loop),
             ("the episode around its rollouts (terrain, profile, step counting)", walked - rollouts),
-            (f"the start ({'the settle walk, once per process' if args.start == 'walking' else 'in the walk'})",
+            (f"the start ({'the settle walk, once per process, not profiled' if args.start == 'walking' else 'in the walk'})",
              t_start)]
     for label, sec in rows:
         print(f"  {label}: {sec:.2f} s ({100 * sec / total:.0f} %)")
