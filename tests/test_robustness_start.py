@@ -115,3 +115,17 @@ def test_a_gait_that_falls_from_rest_has_no_walking_start(biped, capsys):
 def test_start_must_be_walking_or_rest():
     with pytest.raises(ValueError, match="start = 'running'"):
         make_episodes(gains=None, initial="fig4", episodes=1, max_steps=1, seed=0, start="running")
+
+
+def test_an_episode_starts_from_the_start_settled_on_its_pinned_kernels(gains, settled):
+    """The cache of the settle walk is per set of pinned kernels: after a start was settled on this
+    process's own kernels (the `settled` fixture, unpinned), an episode still gets the start its
+    workers settle on the pinned kernels (the same seed, the same episodes with 1 or 2 workers)."""
+    from walktune.robustness import start as start_module
+    from walktune.robustness.episodes import episode_start
+
+    [ep] = make_episodes(gains=gains, initial="fig4", episodes=1, max_steps=1, seed=0)
+    after_unpinned = episode_start(ep)
+    start_module._settled.cache_clear()
+    fresh = episode_start(ep)
+    assert np.array_equal(after_unpinned.q, fresh.q) and np.array_equal(after_unpinned.qdot, fresh.qdot)

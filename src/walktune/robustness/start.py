@@ -27,7 +27,8 @@ gait falls. So an episode starts, by default, from a **walking start**:
 
 The settle walk is the same for every episode of a run (it depends on the
 gains, the initial state, the actuation and the robot profile only), so it
-is computed once per process (`walking_start`, cached). When the gait does
+is computed once per process (`walking_start`, cached per set of pinned
+kernels: the episodes pin theirs, `walktune.robustness.episodes.walk`). When the gait does
 not walk `SETTLE` s on flat ground from rest, there is no gait to start
 from: `walking_start` raises `NoGait` with what the rollout did, and the
 episodes say so (their cause) instead of measuring the start-up.
@@ -125,15 +126,19 @@ def walking_start(*, gains: Any, initial: str, actuation: str = "joints", robot:
     """The walking start of a gait (module docstring, 1. and 2.), computed once per process and
     arguments; NoGait (one line: what the settle walk did) when the gait does not walk `SETTLE` s
     on flat ground from `initial`."""
-    got = _settled(gains, initial, actuation, robot)
+    from walktune.sim.kernels import Kernels
+
+    # the pinned kernels are part of the key: a start settled on other kernels differs by round-off
+    got = _settled(gains, initial, actuation, robot, Kernels._pin)
     if isinstance(got, str):
         raise NoGait(got)
     return got
 
 
 @functools.lru_cache(maxsize=16)
-def _settled(gains: Any, initial: str, actuation: str, robot: str | None) -> WalkingStart | str:
-    """`walking_start`'s start, or the text of its NoGait (both cached)."""
+def _settled(gains: Any, initial: str, actuation: str, robot: str | None, pin: Any) -> WalkingStart | str:
+    """`walking_start`'s start, or the text of its NoGait (both cached; pin: the kernels pinned while
+    it runs, `walktune.sim.kernels.Kernels.pinned`)."""
     import walktune
     from walktune.config import load_initial_states
     from walktune.sim.result import Status
