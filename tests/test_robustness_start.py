@@ -32,7 +32,6 @@ def _strikes(events, after=0.0):
     return [(e.t, e.q, e.qdot) for e in events if e.kind == "strike" and e.t > after]
 
 
-@pytest.mark.slow  # about 10 s: a 35 s and a 15 s rollout
 def test_the_walking_start_walks_on_as_the_settled_gait(biped, gains, settled):
     """From the start state, the first ten strikes on flat ground are the settle walk's own next ten
     (the same times within 1e-5 s, the same post-impact states): the start is a state of that walk,
@@ -55,7 +54,6 @@ def test_the_walking_start_walks_on_as_the_settled_gait(biped, gains, settled):
     assert len(steps) >= 10 and steps[0] == pytest.approx(mine[0][0])
 
 
-@pytest.mark.slow  # about 12 s: the settle walk, then ten steps on flat ground
 def test_an_episode_from_the_walking_start_takes_the_gaits_steps(biped, gains, settled):
     """A flat-ground episode from the walking start reaches K = 10 at the settle walk's 10th step after
     the start (its time counted from the start), and from rest at its own 10th step from fig4."""
