@@ -2,14 +2,21 @@
 until it falls or has taken K steps.
 
 An `Episode` names everything one walk needs: the gains, the start (an
-initial state of configs/initial_states.yaml), the terrain spec and the seed
+initial state of configs/initial_states.yaml, and whether the episode starts
+on the gait settled from it, 'walking', the default, or at rest in it,
+'rest': `walktune.robustness.start`), the terrain spec and the seed
 of its draw, the robot profile and the seed of its sensor noise, optionally
 the controller's model error (Fig. 12's draw) and pushes, and K
 (`max_steps`). `walk(episode)` carries it out with the real simulator:
-chained rollouts of `CHUNK` s, each one starting from the state where the
+chained rollouts of `CHUNK` s (an episode's `chunk`), each one starting from the state where the
 previous one ended (the same world x, so the same terrain under the feet;
 the contact points that were held at the end are the ones it starts on),
-until a rollout does not walk or the steps reach K.
+until a rollout does not walk or the steps reach K. From a walking start
+the first rollout starts from the settled gait's state placed on the
+terrain (`walktune.robustness.start.place_on`); the steps are counted from
+there (the settle walk's steps are not the episode's). A gait that has no
+walking start (it does not walk on flat ground from rest) fails its
+episodes at 0 steps with the cause 'no walking start: ...'.
 
 A step is a strike event (a foot lands after its swing: the heel strike of
 the walking gaits) of the other foot than the last step's, landing ahead of
@@ -60,12 +67,13 @@ from walktune.sim.result import WALKED, Push
 from walktune.processes import stop_pool_now
 
 __all__ = ["CHUNK", "MAX_STEP_PERIOD", "Episode", "EpisodeResult", "Walker", "episode_problem", "episode_seeds",
-           "make_episodes", "randomised", "run_episodes", "step_times", "walk"]
+           "episode_start", "make_episodes", "randomised", "run_episodes", "start_problem", "step_times", "walk"]
 
 log = logging.getLogger(__name__)
 
-#: s: simulated time of one rollout of an episode's chain
-CHUNK = 20.0
+#: s: simulated time of one rollout of an episode's chain (long: a rollout's set-up, kernel look-ups and
+#: result assembly are paid once per chunk; short enough that its event budget, 5000, is never near)
+CHUNK = 100.0
 #: s: an episode whose steps take longer than this each, on average, has
 #: stopped walking (its simulated-time budget is max_steps x this)
 MAX_STEP_PERIOD = 3.0
@@ -85,13 +93,16 @@ class Episode:
 
     index: its number in the run; gains: `walktune.Gains`; initial: an
     initial state's name (at rest, settled on the contact points it names);
+    start: 'walking' (on the gait settled from `initial` on flat ground,
+    `walktune.robustness.start`) or 'rest' (from `initial` itself);
     actuation: 'joints' | 'ideal'; terrain: a terrain spec without its seed
     ('flat', 'rough:sigma=S,corr=L', ...: `walktune.ground.terrain`);
     terrain_seed: the seed of its draw; robot: a robot profile's name or file
     (None: the paper's perfect controller); noise_seed: the seed of the
     profile's sensor noise; model_sigma: the relative model error of Fig. 12
     (0: the exact model), drawn with model_seed; pushes: `Push` windows at
-    episode times (s); max_steps: K, steps.
+    episode times (s); max_steps: K, steps; chunk: s of one rollout of the
+    chain (`CHUNK`).
     """
 
     index: int
@@ -106,6 +117,8 @@ class Episode:
     model_sigma: float = 0.0
     model_seed: int = 0
     pushes: tuple[Push, ...] = ()
+    start: str = "walking"
+    chunk: float = CHUNK
 
 
 @dataclass(frozen=True)
@@ -132,11 +145,15 @@ Walker = Callable[[Episode], EpisodeResult]
 def make_episodes(*, gains: Any, initial: str, episodes: int, max_steps: int, seed: int, actuation: str = "joints",
                   terrain: str = "flat", robot: str | None = None, model_sigma: float = 0.0,
                   push_force: float = 0.0, push_duration: float = 0.2, push_window: tuple[float, float] = (0.0, 0.0),
-                  first: int = 0) -> list[Episode]:
+                  first: int = 0, start: str = "walking", chunk: float = CHUNK) -> list[Episode]:
     """Episodes first .. first + episodes - 1 of a run with `seed` (their
-    seeds: `episode_seeds`). push_force (N, + forward): when not 0, one push of
+    seeds: `episode_seeds`); start: 'walking' or 'rest', chunk: s (`Episode`). push_force (N, + forward): when not 0, one push of
     push_duration s on the torso at a time drawn uniformly in push_window
     (s) with the episode's push seed."""
+    from walktune.robustness.start import STARTS
+
+    if start not in STARTS:
+        raise ValueError(f"start = {start!r}: expected one of {', '.join(STARTS)}")
     out = []
     for i in range(first, first + episodes):
         t_seed, n_seed, m_seed, p_seed = episode_seeds(seed, i)
@@ -146,7 +163,8 @@ def make_episodes(*, gains: Any, initial: str, episodes: int, max_steps: int, se
             pushes = (Push(t_start=at, duration=float(push_duration), fx=float(push_force)),)
         out.append(Episode(index=i, gains=gains, initial=initial, max_steps=int(max_steps), actuation=actuation,
                            terrain=terrain, terrain_seed=t_seed, robot=robot, noise_seed=n_seed,
-                           model_sigma=float(model_sigma), model_seed=m_seed, pushes=pushes))
+                           model_sigma=float(model_sigma), model_seed=m_seed, pushes=pushes, start=start,
+                           chunk=float(chunk)))
     return out
 
 
@@ -229,20 +247,55 @@ def _cause(status: str, reason: str) -> str:
     return f"{status}: {text}" if text else str(status)
 
 
-def _canonical_kernels(biped: Any) -> frozenset[str]:
-    """The names of the optimized generic libraries of every kernel variant (module docstring)."""
+@functools.lru_cache(maxsize=1)
+def _canonical_kernels() -> frozenset[str]:
+    """The names of the optimized generic libraries of every kernel variant (module docstring), once
+    per process (each name hashes the build's inputs)."""
     from walktune.codegen.names import library_path
     from walktune.plant.variant import VARIANTS
 
+    biped = _biped()
     return frozenset(library_path(biped, v).name for v in VARIANTS)
+
+
+def _pinned() -> Any:
+    """`Kernels.pinned` to the canonical kernels, or nothing when they are pinned already (a walk's own start)."""
+    import contextlib
+
+    from walktune.sim.kernels import Kernels
+
+    names = _canonical_kernels()
+    return contextlib.nullcontext() if Kernels._pin == names else Kernels.pinned(names)
 
 
 def walk(episode: Episode) -> EpisodeResult:
     """Carry out one episode with the real simulator (module docstring)."""
-    from walktune.sim.kernels import Kernels
-
-    with Kernels.pinned(_canonical_kernels(_biped())):
+    with _pinned():
         return _walk(episode)
+
+
+def episode_start(episode: Episode) -> Any:
+    """The walking start of an episode's gait (`walktune.robustness.start.walking_start`, on the
+    pinned kernels of `walk`: the same start in every process); NoGait when it has none."""
+    from walktune.robustness.start import walking_start
+
+    with _pinned():
+        return walking_start(gains=episode.gains, initial=episode.initial, actuation=episode.actuation,
+                             robot=episode.robot)
+
+
+def start_problem(episode: Episode) -> str | None:
+    """Why the episode's gait has no walking start (one line), or None (also for a start at rest).
+    Computes the start (once per process: the episodes of this process reuse it)."""
+    from walktune.robustness.start import NoGait
+
+    if episode.start != "walking":
+        return None
+    try:
+        episode_start(episode)
+    except NoGait as exc:
+        return str(exc)
+    return None
 
 
 def _walk(episode: Episode) -> EpisodeResult:
@@ -253,19 +306,29 @@ def _walk(episode: Episode) -> EpisodeResult:
     model = None
     if episode.model_sigma > 0:
         model = walktune.ControllerModel.perturbed(episode.model_sigma, episode.model_seed)
-    q = walktune.initial_state(episode.initial, biped)
-    qd = np.zeros(9)
-    touching = _contacts_of(episode.initial) or None
-    steps, t0, x0, rollouts = 0, 0.0, float(q[0]), 0
     last: str | None = None
+    if episode.start == "walking":
+        from walktune.robustness.start import NoGait, place_on
+
+        try:
+            start = episode_start(episode)
+        except NoGait as exc:
+            return EpisodeResult(episode.index, 0, True, str(exc), 0.0, 0.0, 0)
+        q = place_on(start, world.get("terrain"), biped)
+        qd, touching, last = start.qdot.copy(), start.touching, start.foot
+    else:
+        q = walktune.initial_state(episode.initial, biped)
+        qd = np.zeros(9)
+        touching = _contacts_of(episode.initial) or None
+    steps, t0, x0, rollouts = 0, 0.0, float(q[0]), 0
     budget = episode.max_steps * MAX_STEP_PERIOD
     k = 0
     while True:
         kwargs = dict(world)
         if episode.robot is not None:
             kwargs["seed"] = int(np.random.SeedSequence(episode.noise_seed, spawn_key=(k,)).generate_state(1)[0])
-        res = walktune.simulate(biped, episode.gains, q, qdot0=qd, duration=CHUNK, actuation=episode.actuation,
-                                pushes=_chunk_pushes(episode.pushes, t0, t0 + CHUNK), controller_model=model,
+        res = walktune.simulate(biped, episode.gains, q, qdot0=qd, duration=episode.chunk, actuation=episode.actuation,
+                                pushes=_chunk_pushes(episode.pushes, t0, t0 + episode.chunk), controller_model=model,
                                 touching=touching, **kwargs)
         rollouts += 1
         k += 1
