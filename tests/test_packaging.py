@@ -21,6 +21,7 @@ from walktune.config import (
     resolve_gains_path,
     resolve_study_path,
 )
+from walktune.codegen.toolchain import DRIVER_SOURCES
 from walktune.errors import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -68,11 +69,37 @@ def test_package_data_is_declared_in_pyproject():
     patterns = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["walktune"]
     data = ROOT / "src" / "walktune"
     declared = {p.relative_to(data).as_posix() for pattern in patterns for p in data.glob(pattern)}
-    # the data files, and the hand-written C the kernels compile (walktune/codegen/driver.c, and the exact
-    # derivatives' tangent loops)
-    c_sources = {p.relative_to(data).as_posix() for p in data.rglob("*.c")}
-    assert c_sources == {"codegen/driver.c", "stability/sensitivity/tangent.c"}
+    # the data files, and the hand-written C the kernels compile (walktune/codegen/driver.c with the pieces
+    # it includes, and the exact derivatives' tangent loops)
+    c_sources = {p.relative_to(data).as_posix() for ext in ("*.c", "*.h") for p in data.rglob(ext)}
+    assert c_sources == {"codegen/driver.c", "codegen/driver_locate.h", "codegen/driver_fixed.c",
+                         "codegen/driver_sampled.c", "stability/sensitivity/tangent.c"}
+    assert {p.relative_to(data).as_posix() for p in DRIVER_SOURCES} <= c_sources
     assert declared == {f"data/{name}" for name in _files(data_file())} | c_sources
+
+
+@pytest.mark.parametrize("flavour", [[], ["-DWT_FIXED"], ["-DWT_HELD", "-DWT_FIXED"]])
+def test_the_declared_driver_files_compile_alone(tmp_path, flavour):
+    """The driver's C as a package install lays it out (only the files pyproject.toml declares, in a
+    folder of their own): the compiler finds its pieces beside driver.c with no -I for them, for the
+    generic, fixed-step and sampled flavours (`walktune.codegen.background.sources`' flags; -fsyntax-only)."""
+    import tomllib
+
+    from walktune.codegen.driver_io import DRIVER_IO_HEADER
+    from walktune.codegen.toolchain import DRIVER_IO_H, check_compiler
+
+    patterns = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["walktune"]
+    data = ROOT / "src" / "walktune"
+    installed = tmp_path / "site" / "walktune"
+    for path in (p for pattern in patterns if pattern.startswith("codegen/") for p in data.glob(pattern)):
+        (installed / path.relative_to(data)).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(path, installed / path.relative_to(data))
+    generated = tmp_path / "generated"  # the kernels' folder, where `generate` writes the driver's header
+    generated.mkdir()
+    (generated / DRIVER_IO_H).write_text(DRIVER_IO_HEADER)
+    done = subprocess.run([*check_compiler().split(), "-fsyntax-only", "-Wall", "-Werror", "-DWT_V=held", *flavour,
+                           f"-I{generated}", str(installed / "codegen" / "driver.c")], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
 
 
 def test_packaged_biped_is_table_one():

@@ -4,7 +4,8 @@ The compiler is $CC, else gcc (`check_compiler`: a one-line error without
 one); the flags per kernel variant (`CFLAGS`; `QUICK` variants compile at
 `QUICK_FLAGS` first) and the optimiser's (`OPT_CFLAGS`); the machine's CPU
 (`cpu`: -march=native code runs only there) and the hand-written adaptive
-driver compiled into every simulator library (`DRIVER_C`).
+driver compiled into every simulator library (`DRIVER_C`, with the pieces it
+includes: `DRIVER_SOURCES`, all hashed into the libraries' names: `DRIVER_SHA`).
 """
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ import hashlib
 import json
 import os
 import platform
+import re
 import shutil
 from pathlib import Path
 from dataclasses import replace
@@ -22,8 +24,9 @@ from walktune.codegen.driver_io import DRIVER_IO_HEADER
 from walktune.errors import NoCompilerError, WalktuneError
 from walktune.plant.variant import VARIANTS, PlantVariant
 
-__all__ = ["ABOUT_S", "CFLAGS", "COMMON_FLAGS", "DRIVER_C", "DRIVER_IO_H", "DRIVER_SHA", "KERNEL_VERSION", "OPT_CFLAGS",
-           "QUICK", "QUICK_FLAGS", "SX_OPTS", "check_compiler", "compiler", "cpu", "processor", "specialize"]
+__all__ = ["ABOUT_S", "CFLAGS", "COMMON_FLAGS", "DRIVER_C", "DRIVER_IO_H", "DRIVER_SHA", "DRIVER_SOURCES", "KERNEL_VERSION",
+           "OPT_CFLAGS", "QUICK", "QUICK_FLAGS", "SX_OPTS", "check_compiler", "compiler", "cpu", "driver_sha",
+           "driver_sources", "processor", "specialize"]
 
 KERNEL_VERSION = "29"  # 29: Coulomb friction (P's mu and slip, GUARDS' stick and slip, AUX's slip .. a_t; the _fric variants, walktune.plant.friction); 28: the terrain (22-23: the ground variants, walktune.plant.terrain) and a robot's actuators (24-27: P's u_max .. u_hold, read by the _act and held variants; u_cut and loss in aux) together; 21: libraries sealed (walktune.codegen.cache); older unsealed ones are never looked at
 #: options of the SX stage functions (common subexpressions eliminated)
@@ -78,8 +81,44 @@ OPT_FALLBACK_FLAGS = ("-O0",) + _OPT_COMMON
 #: and the name of its generated header (`walktune.codegen.driver_io`)
 DRIVER_C = Path(__file__).with_name("driver.c")
 DRIVER_IO_H = "wt_driver_io.h"
-#: the driver's source and its header's: part of every simulator library's name
-DRIVER_SHA = hashlib.sha1(DRIVER_C.read_bytes() + DRIVER_IO_HEADER.encode()).hexdigest()[:12]
+_INCLUDE = re.compile(r'^[ \t]*#[ \t]*include[ \t]*"([^"]+)"', re.MULTILINE)
+
+
+def driver_sources(driver: Path = DRIVER_C) -> tuple[Path, ...]:
+    """`driver` and every piece it #includes "..." from its own folder (the
+    pieces' own includes too), in the order the compiler reads them: the C of
+    the driver's one translation unit. The generated header (`DRIVER_IO_H`,
+    written beside the kernels' C) is not in that folder, nor listed."""
+    out: list[Path] = []
+
+    def visit(path: Path) -> None:
+        if path in out:
+            return
+        out.append(path)
+        for name in _INCLUDE.findall(path.read_text()):
+            if (path.parent / name).is_file():
+                visit(path.parent / name)
+
+    visit(driver)
+    return tuple(out)
+
+
+def driver_sha(driver: Path = DRIVER_C, header: str = DRIVER_IO_HEADER) -> str:
+    """The hash of the driver's C (each of `driver_sources(driver)` by its
+    name and bytes) and of the generated header's text `header`: a change in
+    any of them changes every simulator library's name (`walktune.codegen.names`)."""
+    h = hashlib.sha1()
+    for path in driver_sources(driver):
+        data = path.read_bytes()
+        h.update(f"{path.name}:{len(data)}:".encode() + data)
+    h.update(header.encode())
+    return h.hexdigest()[:12]
+
+
+#: the files of the driver's C (`driver_sources`; shipped as package data)
+DRIVER_SOURCES = driver_sources()
+#: the driver's sources and its header's: part of every simulator library's name
+DRIVER_SHA = driver_sha()
 
 
 def compiler() -> str:
