@@ -1,4 +1,4 @@
-"""The sampled controller in the compiled driver (walktune.sim.sampled, driver.c WT_HELD): a zero-order
+"""The sampled controller in the compiled driver (walktune.sim.sampled, driver_sampled.c, WT_HELD): a zero-order
 hold of the torques, a sensing delay, seeded sensor noise, eq. (13)'s QP per sample; checked on the
 recorded trajectory against the controller rebuilt independently (CasADi's virtual machine for the terms
 of eqs. (13)-(15) at the recorded states, numpy's brute-force active sets for the QP, scipy's NNLS for its

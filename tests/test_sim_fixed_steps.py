@@ -1,4 +1,4 @@
-"""Fixed RK4 steps in the compiled driver (driver.c's drive_fixed): its event
+"""Fixed RK4 steps in the compiled driver (driver_fixed.c's drive_fixed): its event
 location against the Python reference `walktune.sim.guards.locate`, its
 samples against RK4 steps of the kernels called from Python, and a library
 without the fixed-step kernels refuses them."""

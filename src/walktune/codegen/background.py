@@ -65,9 +65,10 @@ def sources(src: Path, variant: str) -> list[str]:
     """The compiler's source arguments of a variant's library (`variant`: a
     `PlantVariant.name`, or a `special_name`): its generated C and the
     driver (`driver.c`, compiled for that variant, with the driver's header
-    `DRIVER_IO_H` that `generate` writes beside `src`)."""
-    held = ["-DWT_HELD"] if variant == "held" else []  # the sampled controller's driver (driver.c)
-    # the fixed RK4 steps (driver.c's drive_fixed) call the step and probe kernels, which only a generic
+    `DRIVER_IO_H` that `generate` writes beside `src`, found by -I; the
+    pieces driver.c includes, `DRIVER_SOURCES`, by the compiler beside it)."""
+    held = ["-DWT_HELD"] if variant == "held" else []  # the sampled controller's driver (driver_sampled.c)
+    # the fixed RK4 steps (driver_fixed.c's drive_fixed) call the step and probe kernels, which only a generic
     # library holds (not one specialized to a mode: `walktune.codegen.functions`)
     fixed = ["-DWT_FIXED"] if variant in VARIANTS else []
     return [f"-DWT_V={variant}", *held, *fixed, f"-I{src.parent}", str(src), str(DRIVER_C)]

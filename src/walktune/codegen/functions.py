@@ -66,7 +66,7 @@ def kernel_functions(plant: Plant, variant: PlantVariant, flags: Any = None) -> 
     if variant.actuators:  # the impacts of eq. (5) see the robot's rotors too
         M = reflected_inertia(M, plant.E, P.get(p, "rotor"))
     model = ca.Function(f"wt_model_{name}", [x, p], [M, A], ["x", "p"], ["M", "A"], dict(SX_OPTS))
-    if variant.sampled:  # the sampled controller the compiled driver calls (driver.c, WT_HELD)
+    if variant.sampled:  # the sampled controller the compiled driver calls (driver_sampled.c, WT_HELD)
         ctrl = ca.Function(f"wt_ctrl_{name}", [x, p], list(plant.controller_qp(x, p)), ["x", "p"],
                            ["u", "H", "r", "lam0", "L", "watch"], dict(SX_OPTS))
         return [full, step, multi, probe, model, fq, dp, ctrl]

@@ -20,7 +20,7 @@ NZ = NX + NQ
 #: RK4 steps per call of the `multi` kernels; column k of their outputs is
 #: (state after step k+1, guards and aux at the state before it). The
 #: driver's fixed steps keep their rule: runs of MULTI whole steps of dt
-#: where every guard is armed (driver.c's io.multi, `SimOptions.multi_step`;
+#: where every guard is armed (driver_fixed.c's io.multi, `SimOptions.multi_step`;
 #: the kernel itself no longer runs)
 MULTI = 16
 #: Dormand-Prince 5(4) (Dormand & Prince 1980; the coefficients of Hairer,

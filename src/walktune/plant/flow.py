@@ -175,7 +175,7 @@ class Plant:
         normal and knee rows); watch (6,): 1 for the sensed constraints whose force
         the ground (or the stop) cannot make negative (all but locked
         knees). The compiled driver solves eq. (13) subject to
-        lam0 + L u >= 0 on the watched rows (`driver.c`, wt_qp13)."""
+        lam0 + L u >= 0 on the watched rows (`driver_sampled.c`, wt_qp13)."""
         """u (6,) of eq. (15) at a (sensed) state x with the contact set act of
         p (the sensed contacts), the leg states of `walktune.controller.leg_state`
         (a free leg with the knee at its stop is forward when its ankle is

@@ -70,7 +70,7 @@ def locate(advance: Callable[[float], np.ndarray], guards_at: Callable[[np.ndarr
     """The earliest crossing of a violated guard's threshold in (0, h0].
 
     The compiled driver locates every event with the same iteration in C
-    (`walktune/codegen/driver.c`'s locate, on the dense output of its
+    (`walktune/codegen/driver_locate.h`'s locate, on the dense output of its
     Dormand-Prince step or on RK4 steps of tau); this is its reference,
     which tests/test_sim_fixed_steps.py compares it with.
 

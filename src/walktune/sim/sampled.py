@@ -21,7 +21,7 @@ from walktune.robot.sampling import MAX_PIPELINE, sampling_problem
 
 __all__ = ["FIFO_W", "MAX_PIPELINE", "SAMP", "samp_vector", "sampling_problem"]
 
-#: the scalars of samp, in driver.c's enum S_* order, then the FIFO
+#: the scalars of samp, in driver_sampled.c's enum S_* order, then the FIFO
 SAMP = ("period", "delay", "k", "started", "head", "count", "cap", "rng", "encoder_resolution", "angle_noise",
         "rate_noise", "imu_angle_noise", "imu_rate_noise", "u_hold", "act", "np", "sensed", "gap", "contact_gap",
         "knee_gap", "naux", "ng", "latch", "min_force", "release_rate")
