@@ -349,6 +349,8 @@ def test_the_default_walk_walks_and_a_fall_says_what_to_try(tmp_path, monkeypatc
     from walktune.cli import main
 
     monkeypatch.chdir(tmp_path)
+    # no background compile of specialized kernels: its one notice (a cold cache's) is not what this checks
+    monkeypatch.setenv("WALKTUNE_SPECIALIZE", "0")
     assert main(["simulate", "--json"]) == 0
     captured = capsys.readouterr()
     metrics = json.loads(captured.out)

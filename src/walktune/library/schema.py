@@ -43,7 +43,7 @@ _OWN = (
     Field("per_speed", Kind.MAPPING, nullable=True, expect="a mapping {speed: {sampler: {...}, trials: N}}",
           doc="{SPEED: {...}}: one speed's own settings (the per_speed table)"),
     Field("verify", Kind.MAPPING, doc="the checks of the best feasible trials (the verify table)"),
-    Field("refine", Kind.ANY, expect="bool or mapping", doc="false (default), true or a mapping: refine each entry by `walktune optimize`"
+    Field("refine", Kind.ANY, expect="bool or mapping", doc="false (default), true or a mapping: refine each entry by `walktune optimize --out DIR`"
                                   " (the refine table)"),
 )
 #: The library's own top-level fields.
@@ -95,14 +95,14 @@ MODEL_ERROR_CHECK = Schema("model-error check", (
 
 #: The `refine:` block (`walktune.library.refine_settings`).
 REFINE = Schema("refine block", (
-    Field("rounds", Kind.WHOLE, lo=1, default=2, doc="rounds of `walktune optimize`"),
+    Field("rounds", Kind.WHOLE, lo=1, default=2, doc="rounds of `walktune optimize --out DIR`"),
     Field("max_iter", Kind.WHOLE, lo=1, default=10, doc="IPOPT iterations per round"),
     Field("trust", Kind.NUMBER, unit="1", lo=0.0, hi=1.0, lo_strict=True, hi_strict=True, default=0.2,
           expect="a fraction in (0, 1), e.g. 0.2 for +-20 %", doc="relative half-width of each gain's bounds"),
     Field("trust_deg", Kind.NUMBER, unit="deg", lo=0.0, hi=30.0, lo_strict=True, default=3.0,
           doc="the half-width for angles"),
     Field("space", Kind.TEXT, choices=("study", "all"), default="study",
-          doc="study: the space:'s gains; all: `walktune optimize --space all`"),
+          doc="study: the space:'s gains; all: `walktune optimize --space all --out DIR`"),
     Field("speed_tol", Kind.NUMBER, unit="m/s", lo=0.0, doc="the optimiser's speed band, within the library's"
                                                            " speed_tol (default: it)"),
     Field("initial", Kind.TEXT, doc="the optimiser's start state (default: the first scenario's)"),

@@ -85,6 +85,8 @@ class FlowFactory:
             # the paper's actuators (no robot profile: the variants without actuators never read them)
             "u_max": ca.DM.inf(6), "w_noload": ca.DM.inf(6), "rotor": ca.DM.zeros(6), "visc": ca.DM.zeros(6),
             "coulomb": ca.DM.zeros(6), "copper": ca.DM.zeros(6), "u_hold": ca.DM.zeros(6),
+            # feet that never slip (the no-slip variants never read mu and the slip signs)
+            "mu": ca.DM.inf(1), "slip": ca.DM.zeros(2),
             # flat ground (the ground line's variants never read the profile)
             "profiled": 0.0, "terrain": ca.DM(np.asarray(FLAT["terrain"], dtype=float)),
         }

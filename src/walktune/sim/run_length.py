@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import math
 
+from walktune.plant.layout import AUX, NX
+
 __all__ = ["MAX_DURATION", "MAX_SAMPLES", "MIN_DT", "SAMPLE_BYTES", "run_length_problem"]
 
 #: s: the longest simulated run (half an hour of walking, 70 times the
@@ -21,10 +23,10 @@ MAX_DURATION = 1800.0
 #: s: the smallest fixed RK4 step (the simulator halves a diverging step
 #: down to 5e-4 s; its default is 2e-3 s)
 MIN_DT = 1e-5
-#: bytes of one recorded sample: t, the 21 state and work entries, the 81
+#: bytes of one recorded sample: t, the state and its 3 work entries, the
 #: aux entries, the mode's two words (`walktune.sim.samples.Samples`)
-SAMPLE_BYTES = 8 * (1 + 21 + 81 + 2)
-#: the most samples a run records (duration / dt): about 840 MB
+SAMPLE_BYTES = 8 * (1 + NX + 3 + AUX.size + 2)
+#: the most samples a run records (duration / dt): about 900 MB
 MAX_SAMPLES = 1_000_000
 
 
