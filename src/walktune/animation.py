@@ -25,7 +25,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from walktune.config.atomic import check_writable
+from walktune.config.atomic import check_writable, is_no_room, no_room, write_error
 from walktune.errors import ConfigError
 from walktune.plots import LEFT_COLOUR, RIGHT_COLOUR, TORSO_COLOUR
 
@@ -191,7 +191,6 @@ def render_animation(
     writer_cls = animation.PillowWriter if out.suffix.lower() == ".gif" else animation.FFMpegWriter
     writer = writer_cls(fps=fps)
     tmp = out.with_name(f".{out.stem}.partial{out.suffix}")
-    from walktune.config.atomic import is_no_room, no_room, write_error
 
     with no_room(out):
         out.parent.mkdir(parents=True, exist_ok=True)

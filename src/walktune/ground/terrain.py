@@ -34,6 +34,7 @@ kernels (CasADi) and the parameter vector they read.
 """
 from __future__ import annotations
 
+import difflib
 import math
 import re
 from dataclasses import dataclass, field
@@ -194,8 +195,6 @@ def parse_terrain(spec: str) -> Terrain:
     kind, _, rest = text.partition(":")
     kind = kind.strip().lower()
     if kind not in KINDS:
-        import difflib
-
         close = difflib.get_close_matches(kind, KINDS, n=1)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
         raise ValueError(f"terrain {spec!r}: unknown kind {kind!r}{hint}; expected {_SYNTAX}")

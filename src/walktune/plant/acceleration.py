@@ -21,6 +21,7 @@ import casadi as ca
 from walktune.model.symbolic import build_expressions
 from walktune.plant.layout import FORCE_ROWS
 from walktune.plant.symlinalg import chol_upper, solve_R, solve_RT, spd_solve
+from walktune.plant.terrain import N_TP, contact_geometry
 
 __all__ = ["acceleration_function", "constraint_force", "ground_model_function", "model_function", "row_flags"]
 
@@ -65,8 +66,6 @@ def ground_model_function(params: Any) -> ca.Function:
     (`walktune.plant.terrain.contact_geometry`: the rows of eq. (3), the
     gaps and the fall heights follow it); r = 1 / sqrt(1 + d'^2) at the four
     points (the no-slip drift's scale)."""
-    from walktune.plant.terrain import N_TP, contact_geometry
-
     e = build_expressions(params)
     q, qd, slope = e.q, e.qd, e.slope
     t = ca.vertcat(ca.cos(slope), ca.sin(slope))

@@ -13,6 +13,7 @@ friction, no motor losses, a continuous controller on the exact state
 """
 from __future__ import annotations
 
+import difflib
 import math
 import os
 from dataclasses import dataclass, field
@@ -279,8 +280,6 @@ def robot_path(name_or_path: str | os.PathLike) -> Path:
         return path
     names = packaged_robot_names()
     if text not in names:
-        import difflib
-
         close = difflib.get_close_matches(text, names, n=1)
         hint = f"; did you mean {close[0]}?" if close else ""
         raise ConfigError(f"robot {show_value(text)}: no such packaged profile (known: {', '.join(names)}) and "

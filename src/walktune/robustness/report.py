@@ -22,6 +22,7 @@ import numpy as np
 
 from walktune.robustness.episodes import EpisodeResult
 from walktune.robustness.estimator import estimate_fall_rate
+from walktune.plots import _figure, _save
 
 __all__ = ["summarize", "survival_curve", "survival_plot", "format_summary"]
 
@@ -72,8 +73,6 @@ def survival_curve(steps: Iterable[int], fell: Iterable[bool]) -> tuple[np.ndarr
 def survival_plot(report: Mapping[str, Any], path: str | os.PathLike) -> Path:
     """The survival plot of a report: the fraction still walking against
     steps, and the geometric model (1 - fall_rate)^s of the estimate."""
-    from walktune.plots import _figure, _save
-
     s, alive = survival_curve(report["steps"], report["fell"])
     fig = _figure((6.0, 4.0))
     ax = fig.add_subplot(1, 1, 1)

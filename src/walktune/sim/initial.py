@@ -17,6 +17,7 @@ import casadi as ca
 import numpy as np
 import numpy.typing as npt
 
+from walktune.config.initial_states import default_initial_states_path, load_initial_states
 from walktune.errors import ConfigError
 from walktune.model.biped import Biped
 from walktune.model.symbolic import CONSTRAINTS, POINTS
@@ -75,11 +76,6 @@ _CACHE: dict[tuple[str, int, int], dict[str, InitialStateSpec]] = {}
 def _states(path: str | os.PathLike[str] | None) -> dict[str, InitialStateSpec]:
     """The initial states of a file (`load_initial_states`), read once per
     file version (its path, size and modification time)."""
-    from walktune.config.initial_states import (
-        default_initial_states_path,
-        load_initial_states,
-    )
-
     file = os.fspath(default_initial_states_path() if path is None else path)
     try:
         st = os.stat(file)

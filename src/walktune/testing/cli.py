@@ -20,6 +20,7 @@ from collections.abc import Sequence
 
 from walktune.cli import main as walktune_main
 from walktune.testing.fake import fake_rollout, slowed_fake_rollout
+from walktune.testing.bernoulli import BernoulliWalker
 
 __all__ = ["main"]
 
@@ -32,8 +33,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         delay, rest = float(rest[1]), rest[2:]
     walker = None
     if rest[:1] == ["--fake-walker"]:
-        from walktune.testing.bernoulli import BernoulliWalker
-
         chance, _, seconds = rest[1].partition(":")
         walker = BernoulliWalker(float(chance), delay=float(seconds or 0.0))
         rest = rest[2:]

@@ -35,6 +35,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import casadi as ca
 import numpy as np
 
 from walktune.contact.constraints import active_rows
@@ -43,6 +44,7 @@ from walktune.controller.leg_state import knee_locked
 from walktune.errors import SimulationError
 from walktune.model.symbolic import CONSTRAINTS
 from walktune.stability.sensitivity import plant
+from walktune.stability.sensitivity.compiled import ensure
 from walktune.stability.sensitivity.saltation import time_shift
 from walktune.sim import simulator
 from walktune.stability.return_map import Crossing, strikes_of
@@ -204,7 +206,6 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
 
     anchor_tangents(x0, trace["mode0"].act, 0, V)
     if kernels == "lanes":  # the missing libraries of the stride's modes, compiled in parallel
-        from walktune.stability.sensitivity.compiled import ensure
 
         ensure(plant.functions_for(biped, ev["variant_old"]).lane_library(ev["p_old"]) for ev in events
                if ev["located"] is not None)
@@ -291,8 +292,6 @@ _HEELS: dict = {}
 def _indicator_rows(P, events, dT_at, dx, q) -> np.ndarray:
     """d (step_length, step_time, torso_angle) / dz (3, dim) of the crossing
     (`walktune.stability.return_map.INDICATORS`)."""
-    import casadi as ca
-
     key = repr(P.biped.params)
     if key not in _HEELS:
         ex = P.biped.expr
