@@ -26,7 +26,6 @@ from walktune.stability.floquet import floquet, modes, stride_ranges
 from walktune.stability.gsn import DISTURBANCES, gait_sensitivity
 from walktune.stability.margins import mid_stance, push_margin
 from walktune.stability.return_map import BipedReturnMap, Section, strikes_of
-from walktune.stability.sensitivity.newton import find_fixed_point_exact
 
 __all__ = ["WARMUP", "StabilityReport", "prepare", "analyze", "PARTS"]
 
@@ -133,6 +132,9 @@ def analyze(biped, gains, q0, *, actuation: str, touching=None, slope: float = 0
     if P is None:
         return StabilityReport("not_walking", section, z0)
     if method == "exact":
+        # deferred: only the exact method needs this; it loads the sensitivity stack (~0.1 s)
+        from walktune.stability.sensitivity.newton import find_fixed_point_exact
+
         fp = find_fixed_point_exact(P, z0)
     else:
         fp = find_fixed_point(P, z0)

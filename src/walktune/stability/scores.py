@@ -24,7 +24,6 @@ from walktune.stability.fixed_point import find_fixed_point
 from walktune.stability.gsn import DISTURBANCES, gait_sensitivity
 from walktune.stability.margins import mid_stance, push_margin
 from walktune.stability.return_map import BipedReturnMap, strikes_of
-from walktune.stability.sensitivity.newton import find_fixed_point_exact
 
 __all__ = ["STABILITY_SCORES", "FLOQUET_PENALTY", "GSN_PENALTY", "METHODS", "penalties", "scored_with",
            "stability_scores"]
@@ -96,6 +95,9 @@ def stability_scores(biped, gains, result, *, actuation: str, slope: float, name
                            period_guess=hits[-1].t - hits[-2].t, slope=slope)
         z0 = P.coords.reduce(hits[-1].q, hits[-1].qdot)
         if method == "exact":
+            # deferred: only the exact method needs this; it loads the sensitivity stack (~0.1 s)
+            from walktune.stability.sensitivity.newton import find_fixed_point_exact
+
             fp = find_fixed_point_exact(P, z0, tol=1e-8, max_iter=6, reuse_step=1e-4, kernels=kernels)
         else:
             fp = find_fixed_point(P, z0, tol=1e-8, max_iter=6, reuse_step=1e-4)
