@@ -53,18 +53,27 @@ than 'flat' needs `walktune.ground.terrain`, a robot profile needs
 """
 from __future__ import annotations
 
+import contextlib
 import functools
 import logging
+import multiprocessing
 from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+import walktune
+from walktune import interrupt
+from walktune.config import load_initial_states
 from walktune.ground.terrain import parse_terrain
-from walktune.robot import load_robot
-from walktune.sim.result import WALKED, Push
+from walktune.plant.variant import VARIANTS
 from walktune.processes import stop_pool_now
+from walktune.robot import load_robot
+from walktune.robustness.start import STARTS, NoGait, place_on, walking_start
+from walktune.sim.result import WALKED, Push
 
 __all__ = ["CHUNK", "MAX_STEP_PERIOD", "Episode", "EpisodeResult", "Walker", "episode_problem", "episode_seeds",
            "episode_start", "make_episodes", "randomised", "run_episodes", "start_problem", "step_times", "walk"]
@@ -150,8 +159,6 @@ def make_episodes(*, gains: Any, initial: str, episodes: int, max_steps: int, se
     seeds: `episode_seeds`); start: 'walking' or 'rest', chunk: s (`Episode`). push_force (N, + forward): when not 0, one push of
     push_duration s on the torso at a time drawn uniformly in push_window
     (s) with the episode's push seed."""
-    from walktune.robustness.start import STARTS
-
     if start not in STARTS:
         raise ValueError(f"start = {start!r}: expected one of {', '.join(STARTS)}")
     out = []
@@ -208,15 +215,11 @@ def _with_seed(terrain: str, seed: int) -> str:
 
 @functools.lru_cache(maxsize=1)
 def _biped() -> Any:
-    import walktune
-
     return walktune.Biped.default()
 
 
 @functools.lru_cache(maxsize=8)
 def _contacts_of(initial: str) -> tuple[str, ...]:
-    from walktune.config import load_initial_states
-
     return tuple(load_initial_states()[initial].contact)
 
 
@@ -251,8 +254,8 @@ def _cause(status: str, reason: str) -> str:
 def _canonical_kernels() -> frozenset[str]:
     """The names of the optimized generic libraries of every kernel variant (module docstring), once
     per process (each name hashes the build's inputs)."""
+    # deferred: keeps the code generator's modules (~30 ms) out of processes that only build or fake episodes
     from walktune.codegen.names import library_path
-    from walktune.plant.variant import VARIANTS
 
     biped = _biped()
     return frozenset(library_path(biped, v).name for v in VARIANTS)
@@ -260,8 +263,7 @@ def _canonical_kernels() -> frozenset[str]:
 
 def _pinned() -> Any:
     """`Kernels.pinned` to the canonical kernels, or nothing when they are pinned already (a walk's own start)."""
-    import contextlib
-
+    # deferred: keeps the kernel stack (~40 ms) out of processes that only build or fake episodes (the fake CLI)
     from walktune.sim.kernels import Kernels
 
     names = _canonical_kernels()
@@ -277,8 +279,6 @@ def walk(episode: Episode) -> EpisodeResult:
 def episode_start(episode: Episode) -> Any:
     """The walking start of an episode's gait (`walktune.robustness.start.walking_start`, on the
     pinned kernels of `walk`: the same start in every process); NoGait when it has none."""
-    from walktune.robustness.start import walking_start
-
     with _pinned():
         return walking_start(gains=episode.gains, initial=episode.initial, actuation=episode.actuation,
                              robot=episode.robot)
@@ -287,8 +287,6 @@ def episode_start(episode: Episode) -> Any:
 def start_problem(episode: Episode) -> str | None:
     """Why the episode's gait has no walking start (one line), or None (also for a start at rest).
     Computes the start (once per process: the episodes of this process reuse it)."""
-    from walktune.robustness.start import NoGait
-
     if episode.start != "walking":
         return None
     try:
@@ -299,8 +297,6 @@ def start_problem(episode: Episode) -> str | None:
 
 
 def _walk(episode: Episode) -> EpisodeResult:
-    import walktune
-
     biped = _biped()
     world = _world(episode)
     model = None
@@ -308,8 +304,6 @@ def _walk(episode: Episode) -> EpisodeResult:
         model = walktune.ControllerModel.perturbed(episode.model_sigma, episode.model_seed)
     last: str | None = None
     if episode.start == "walking":
-        from walktune.robustness.start import NoGait, place_on
-
         try:
             start = episode_start(episode)
         except NoGait as exc:
@@ -379,8 +373,6 @@ def step_times(biped: Any, events: Sequence[Any], last: str | None) -> tuple[lis
 def _walk_safely(walker: Walker, episode: Episode) -> EpisodeResult:
     """walker(episode); an exception is an 'error' episode (a failure with its
     text), never the end of the run. SIGINT/SIGTERM (KeyboardInterrupt) pass."""
-    from walktune import interrupt
-
     try:
         return walker(episode)
     except Exception as exc:
@@ -405,9 +397,6 @@ def run_episodes(episodes: Iterable[Episode], *, workers: int = 1, walker: Walke
         for episode in todo:
             yield _walk_safely(walker, episode)
         return
-    import multiprocessing
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-    from concurrent.futures.process import BrokenProcessPool
 
     ctx = multiprocessing.get_context("spawn")
     pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx)

@@ -43,6 +43,7 @@ CONFIDENCE = 0.95
 def clopper_pearson(falls: int, trials: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
     """The exact two-sided interval (lo, hi) of a Bernoulli chance from
     `falls` successes in `trials` trials (module docstring)."""
+    # deferred: scipy.stats takes ~1 s to import; only the interval needs it
     from scipy.stats import beta
 
     _check(falls, trials)
@@ -55,6 +56,7 @@ def clopper_pearson(falls: int, trials: int, confidence: float = CONFIDENCE) -> 
 def upper_bound(falls: int, trials: int, confidence: float = CONFIDENCE) -> float:
     """The exact one-sided upper bound of a Bernoulli chance (Clopper-Pearson):
     the chance p with P(at most `falls` in `trials` | p) = 1 - confidence."""
+    # deferred: scipy.stats takes ~1 s to import; only the interval needs it
     from scipy.stats import beta
 
     _check(falls, trials)

@@ -42,7 +42,10 @@ from typing import Any
 
 import numpy as np
 
+import walktune
+from walktune.config import load_initial_states
 from walktune.errors import SimulationError
+from walktune.sim.result import Status
 
 __all__ = ["MIN_PHASE", "SETTLE", "STARTS", "SWING_CLEARANCE", "NoGait", "WalkingStart", "pick_state", "place_on",
            "walking_start"]
@@ -126,6 +129,7 @@ def walking_start(*, gains: Any, initial: str, actuation: str = "joints", robot:
     """The walking start of a gait (module docstring, 1. and 2.), computed once per process and
     arguments; NoGait (one line: what the settle walk did) when the gait does not walk `SETTLE` s
     on flat ground from `initial`."""
+    # deferred: keeps the kernel stack (~40 ms) out of processes that only build or fake episodes (the fake CLI)
     from walktune.sim.kernels import Kernels
 
     # the pinned kernels are part of the key: a start settled on other kernels differs by round-off
@@ -139,10 +143,6 @@ def walking_start(*, gains: Any, initial: str, actuation: str = "joints", robot:
 def _settled(gains: Any, initial: str, actuation: str, robot: str | None, pin: Any) -> WalkingStart | str:
     """`walking_start`'s start, or the text of its NoGait (both cached; pin: the kernels pinned while
     it runs, `walktune.sim.kernels.Kernels.pinned`)."""
-    import walktune
-    from walktune.config import load_initial_states
-    from walktune.sim.result import Status
-
     biped = walktune.Biped.default()
     q0 = walktune.initial_state(initial, biped)
     touching = tuple(load_initial_states()[initial].contact) or None
