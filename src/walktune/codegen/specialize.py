@@ -23,6 +23,7 @@ import os
 import sys
 from pathlib import Path
 
+from walktune.codegen.cache import SPECIAL_LOCK, UnsafeCacheError, private_dir
 from walktune.codegen.job_data import BadJob, params_from_data
 from walktune.model.params import BipedParams
 from walktune.plant.variant import VARIANTS
@@ -51,6 +52,7 @@ def read_job(path: Path) -> tuple[BipedParams, list[tuple[str, list[float]]]]:
 
 
 def _run_jobs(cache: Path) -> None:
+    # deferred: CasADi's code generator loads only once this process holds the lock (a second compiler exits at once)
     from walktune.model.biped import Biped
     from walktune.codegen.build import compile_special
     from walktune.codegen.names import library_path, special_name
@@ -84,8 +86,6 @@ def _run_jobs(cache: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from walktune.codegen.cache import SPECIAL_LOCK, UnsafeCacheError, private_dir
-
     cache = Path((argv if argv is not None else sys.argv[1:])[0])
     try:
         private_dir(cache)

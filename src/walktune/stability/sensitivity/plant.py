@@ -31,6 +31,8 @@ from walktune.model.symbolic import build_expressions
 from walktune.plant.layout import GUARDS, NX, P
 from walktune.plant.symlinalg import chol_upper, solve_R, solve_RT, spd_solve
 from walktune.plant.variant import PlantVariant
+from walktune.stability.sensitivity.chunked import ChunkKernels
+from walktune.stability.sensitivity.compiled import LaneKernels, PowerKernels, flags_of, library_path, mode_key
 from walktune.stability.sensitivity.point import point_function, power_function
 
 __all__ = ["KERNELS", "NP", "NX", "PlantFunctions", "functions_for"]
@@ -67,11 +69,8 @@ class PlantFunctions:
             raise ValueError(f"kernels = {kind!r}: expected one of {', '.join(KERNELS)}")
         if kind == "chunk":
             if "chunk" not in self._kernels:
-                from walktune.stability.sensitivity.chunked import ChunkKernels
-
                 self._kernels["chunk"] = ChunkKernels(self.biped, self.variant)
             return self._kernels["chunk"]
-        from walktune.stability.sensitivity.compiled import LaneKernels
 
         so, build = self.lane_library(p)
         k = self._kernels.get(so)
@@ -82,8 +81,6 @@ class PlantFunctions:
     def lane_library(self, p):
         """(path, SX builder) of the lane library of the contact mode of p's flags (`compiled.ensure` builds
         several at once)."""
-        from walktune.stability.sensitivity.compiled import flags_of, library_path, mode_key
-
         flags = flags_of(p)
         key = mode_key(flags)
         so = self._paths.get(key)
@@ -97,8 +94,6 @@ class PlantFunctions:
         if kind == "chunk":
             return self.kernels("chunk")
         if "power" not in self._kernels:
-            from walktune.stability.sensitivity.compiled import PowerKernels, library_path
-
             so = library_path(self.biped, self.variant, "power", "generic")
             self._kernels["power"] = PowerKernels(so, functools.partial(power_function, self.biped, self.variant))
         return self._kernels["power"]
