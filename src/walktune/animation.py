@@ -67,6 +67,7 @@ class _Push(Protocol):
 
 def ffmpeg_available() -> bool:
     """True when matplotlib finds ffmpeg (rcParams['animation.ffmpeg_path'], default: on PATH)."""
+    # deferred: matplotlib takes ~0.9 s to import; `walktune animate` checks its arguments first
     from matplotlib import animation
 
     return animation.writers.is_available("ffmpeg")
@@ -146,6 +147,7 @@ def render_animation(
     scales with the height (lines and text keep their proportions; a wider
     frame shows more ground).
     """
+    # deferred: matplotlib takes ~0.9 s to import; `walktune animate` checks its arguments first
     from matplotlib import animation
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure

@@ -31,6 +31,7 @@ class HasPoints(Protocol):
 
 
 def _figure(figsize: tuple[float, float]):
+    # deferred: matplotlib takes ~0.9 s to import; it loads only when a figure is drawn (module docstring)
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -84,6 +85,7 @@ def stick_figure(
     where the biped was (in world coordinates), older frames lighter; the
     right leg red, the left blue, the torso black. Returns the PNG's path.
     """
+    # deferred: matplotlib takes ~0.9 s to import; it loads only when a figure is drawn (module docstring)
     from matplotlib.collections import LineCollection
 
     q = np.asarray(q, dtype=float)

@@ -17,6 +17,8 @@ import re
 import sys
 from typing import Any, TextIO
 
+from tqdm.std import tqdm
+
 __all__ = ["progress_bar", "is_terminal", "LOG_INTERVAL", "LINE_FORMAT"]
 
 #: Least time between two progress lines when the output is not a terminal, s.
@@ -75,16 +77,13 @@ def progress_bar(*, total: int | None, desc: str, unit: str = "run", enabled: bo
     """
     stream = sys.stderr if stream is None else stream
     if not enabled:
-        from tqdm.std import tqdm
-
         return tqdm(total=total, initial=initial, desc=desc, unit=unit, disable=True)
     if is_terminal(stream):
-        from tqdm.auto import tqdm
+        # deferred: the notebook-aware tqdm.auto (~25 ms more) only for a live bar on a terminal
+        from tqdm.auto import tqdm as live_tqdm
 
-        return tqdm(total=total, initial=initial, desc=desc, unit=unit, leave=leave, file=stream,
-                    dynamic_ncols=True)
-    from tqdm.std import tqdm
-
+        return live_tqdm(total=total, initial=initial, desc=desc, unit=unit, leave=leave, file=stream,
+                         dynamic_ncols=True)
     return tqdm(total=total, initial=initial, desc=desc, unit=unit, leave=True, file=_LineStream(stream),
                 mininterval=interval, maxinterval=max(interval, 10.0), miniters=1, bar_format=LINE_FORMAT,
                 ascii=True)

@@ -134,6 +134,7 @@ def run(args: argparse.Namespace) -> int:
 
     # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune.controller.gains import Gains
+    # (the optimize package loads CasADi and its NLP: ~1.5 s)
     from walktune.optimize.refine import refine
     from walktune.optimize.selection import load_selection
     from walktune.optimize.sequence import StartGaitError

@@ -56,6 +56,7 @@ def run(args: argparse.Namespace) -> int:
     # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune.config import resolve_gains_path
     from walktune.controller.gains import Gains
+    # (the tuning package alone takes ~0.5 s to import)
     from walktune.tuning.pareto import evaluate_mark, mark_scenarios, pareto_front, plot_front
     from walktune.tuning.results import load_study
 

@@ -17,7 +17,7 @@ from walktune.cli._common import (
     seed_int,
     worker_count,
 )
-from walktune.errors import ConfigError
+from walktune.errors import ConfigError, SimulationError
 
 _HELP = "walk episodes on randomised terrain until they fall or reach K steps; fall rate and MFPT"
 _DESCRIPTION = (
@@ -102,8 +102,6 @@ def run(args: argparse.Namespace) -> int:
     if getattr(args, "walker", None) is None:  # the simulator's walking start, once here (a walker of its own starts itself)
         problem = start_problem(episodes[0])
         if problem is not None:
-            from walktune.errors import SimulationError
-
             robot = f" under robot {args.robot}" if args.robot else ""
             raise SimulationError(f"{gains_path.stem}{robot}: {problem}; --start rest measures the episodes from rest")
     varied = randomised(terrain=args.terrain, robot=args.robot, model_sigma=args.model_error)

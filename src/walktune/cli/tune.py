@@ -50,6 +50,7 @@ def run(args: argparse.Namespace) -> int:
     from walktune import interrupt
     from walktune.config import resolve_gains_path, resolve_study_path
     from walktune.controller.gains import Gains
+    # (the tuning package alone takes ~0.5 s to import)
     from walktune.tuning.results import export_trial, load_study, pick_trial, trial_gains
     from walktune.tuning.spec import load_study_spec
     from walktune.tuning.study import run_study

@@ -99,6 +99,7 @@ class PostgresServer:
         return f"postgresql://{USER}:{password}@127.0.0.1:{self.port}/{db}"
 
     def create_database(self) -> str:
+        # deferred: psycopg is the optional `postgres` extra; only a test with a server needs it
         import psycopg
 
         name = "t_" + uuid.uuid4().hex[:12]
