@@ -11,14 +11,16 @@ The Newton step solves (DP - I) dz = -(P(z) - z).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from walktune.stability.return_map import INDICATORS, Crossing
 
 __all__ = ["DEFAULT_FD_STEP", "FixedPoint", "Linearization", "indicators_of", "jacobian", "find_fixed_point",
-           "newton_direction"]
+           "newton_direction", "damped_step"]
 
 #: Default finite-difference step in the reduced coordinates (rad, rad/s):
 #: small against the state (truncation O(h^2)), large against the
@@ -116,19 +118,13 @@ def find_fixed_point(P, z0, *, tol: float = 1e-10, max_iter: int = 12, h: float 
         dz, reason = newton_direction(lin.A, r)
         if dz is None:
             break
-        lam, accepted = 1.0, False
-        for _ in range(7):
-            zn = z + lam * dz
-            cn = P(zn)
-            if cn.ok and np.linalg.norm(cn.z - zn) < hist[-1]:
-                accepted = True
-                break
-            lam *= 0.5
+        step = damped_step(z, dz, hist[-1], lambda zn, lam: (P(zn), None))
         it += 1
-        if not accepted:
+        if step is None:
             reason = "Newton step does not reduce the residual"
             break
-        z, c, r = zn, cn, cn.z - zn
+        lam, z, c, _ = step
+        r = c.z - z
         hist.append(float(np.linalg.norm(r)))
         prev = lin if np.linalg.norm(lam * dz) < reuse_step else None
         lin = None
@@ -140,6 +136,21 @@ def find_fixed_point(P, z0, *, tol: float = 1e-10, max_iter: int = 12, h: float 
     elif linearize and lin is None and c.ok:
         lin = jacobian(P, z, h=h, center=c)
     return FixedPoint(converged, z, hist[-1], it, c.period, dict(c.indicators), lin, tuple(hist), reason, c)
+
+
+def damped_step(z: np.ndarray, dz: np.ndarray, residual: float, cross: Callable[[np.ndarray, float], tuple[Any, Any]]
+                ) -> tuple[float, np.ndarray, Crossing, Any] | None:
+    """The damped Newton step of the fixed-point searches: z + lam dz for lam = 1, 1/2, .., 1/64, the first
+    whose crossing is ok and has |P(z) - z| < residual. cross(zn, lam) -> (the crossing of zn, anything the
+    caller keeps with it). Returns (lam, zn, crossing, kept), or None when no lam reduces the residual."""
+    lam = 1.0
+    for _ in range(7):
+        zn = z + lam * dz
+        cn, kept = cross(zn, lam)
+        if cn.ok and np.linalg.norm(cn.z - zn) < residual:
+            return lam, zn, cn, kept
+        lam *= 0.5
+    return None
 
 
 def newton_direction(A: np.ndarray, r: np.ndarray) -> tuple[np.ndarray | None, str]:

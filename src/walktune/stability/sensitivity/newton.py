@@ -18,7 +18,7 @@ import numpy as np
 from walktune.errors import SimulationError
 from walktune.stability.sensitivity.saltation import GrazingEvent
 from walktune.stability.sensitivity.stride import stride_jacobian
-from walktune.stability.fixed_point import FixedPoint, Linearization, newton_direction
+from walktune.stability.fixed_point import FixedPoint, Linearization, damped_step, newton_direction
 
 __all__ = ["exact_linearization", "find_fixed_point_exact"]
 
@@ -62,21 +62,20 @@ def find_fixed_point_exact(P, z0, *, tol: float = 1e-10, max_iter: int = 12, reu
         dz, reason = newton_direction(lin.A, r)
         if dz is None:
             break
-        lam, accepted = 1.0, False
         small = float(np.linalg.norm(dz)) < reuse_step
-        for _ in range(7):
-            zn = z + lam * dz
+
+        def cross(zn: np.ndarray, lam: float, small: bool = small) -> tuple[object, Linearization | None]:
+            """The full step's crossing comes with its exact DP (one replay); a halved or short one: P only."""
             ln = exact_linearization(P, zn, kernels=kernels) if lam == 1.0 and not small else None
-            cn = ln.center if ln is not None else P(zn)
-            if cn.ok and np.linalg.norm(cn.z - zn) < hist[-1]:
-                accepted = True
-                break
-            lam *= 0.5
+            return (ln.center if ln is not None else P(zn)), ln
+
+        step = damped_step(z, dz, hist[-1], cross)
         it += 1
-        if not accepted:
+        if step is None:
             reason = "Newton step does not reduce the residual"
             break
-        z, c, r = zn, cn, cn.z - zn
+        _, z, c, ln = step
+        r = c.z - z
         if ln is not None:
             lin = ln
         elif not small:
