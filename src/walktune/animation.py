@@ -25,7 +25,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from walktune.config.atomic import check_writable
+from walktune.config.atomic import check_writable, is_no_room, no_room, write_error
 from walktune.errors import ConfigError
 from walktune.plots import LEFT_COLOUR, RIGHT_COLOUR, TORSO_COLOUR
 
@@ -67,6 +67,7 @@ class _Push(Protocol):
 
 def ffmpeg_available() -> bool:
     """True when matplotlib finds ffmpeg (rcParams['animation.ffmpeg_path'], default: on PATH)."""
+    # deferred: matplotlib takes ~0.9 s to import; `walktune animate` checks its arguments first
     from matplotlib import animation
 
     return animation.writers.is_available("ffmpeg")
@@ -146,6 +147,7 @@ def render_animation(
     scales with the height (lines and text keep their proportions; a wider
     frame shows more ground).
     """
+    # deferred: matplotlib takes ~0.9 s to import; `walktune animate` checks its arguments first
     from matplotlib import animation
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -191,7 +193,6 @@ def render_animation(
     writer_cls = animation.PillowWriter if out.suffix.lower() == ".gif" else animation.FFMpegWriter
     writer = writer_cls(fps=fps)
     tmp = out.with_name(f".{out.stem}.partial{out.suffix}")
-    from walktune.config.atomic import is_no_room, no_room, write_error
 
     with no_room(out):
         out.parent.mkdir(parents=True, exist_ok=True)

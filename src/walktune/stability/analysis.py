@@ -132,6 +132,7 @@ def analyze(biped, gains, q0, *, actuation: str, touching=None, slope: float = 0
     if P is None:
         return StabilityReport("not_walking", section, z0)
     if method == "exact":
+        # deferred: only the exact method needs this; it loads the sensitivity stack (~0.1 s)
         from walktune.stability.sensitivity.newton import find_fixed_point_exact
 
         fp = find_fixed_point_exact(P, z0)
