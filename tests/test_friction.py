@@ -200,15 +200,18 @@ def test_stability_exact_with_a_finite_friction_is_refused(capsys):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("spec", ["flat", "slope:-3", "rough:sigma=0.003,corr=0.3,seed=1"])
-def test_energy_closes_with_friction_losses(biped, spec):
-    """mu = 0.4, tuned_efficient in joints: over the window [5, 10] s the actuators' net
+@pytest.mark.parametrize(("name", "spec"), [("tuned_efficient", "flat"), ("tuned_efficient", "slope:-3"),
+                                            ("v1.10", "rough:sigma=0.003,corr=0.3,seed=1")])
+def test_energy_closes_with_friction_losses(biped, name, spec):
+    """mu = 0.4, in joints: over the window [5, 10] s the actuators' net
     work of eq. (15) (the integrated work integrals) = the change of mechanical energy +
     the kinetic energy lost in the impacts of eq. (5) + the work the slipping feet's
-    friction dissipates (Metrics.friction_loss, > 0 here), within 1 % of the net work."""
+    friction dissipates (Metrics.friction_loss, > 0 here), within 1 % of the net work.
+    (On rough ground at mu = 0.4 tuned_efficient's walk is marginal: it walks or falls with
+    the last bits of the kernels' arithmetic; v1.10 walks there, slipping 29 J away.)"""
     from walktune.ground import parse_terrain
 
-    gains = wt.Gains.from_yaml(wt.config.resolve_gains_path("tuned_efficient"))
+    gains = wt.Gains.from_yaml(wt.config.resolve_gains_path(name))
     res = wt.simulate(biped, gains, wt.initial_state("fig4", biped), duration=10.0, actuation="joints",
                       terrain=parse_terrain(spec), friction=0.4)
     assert res.status == "walking"
