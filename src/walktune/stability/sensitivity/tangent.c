@@ -34,21 +34,19 @@
 typedef long long int wts_int;
 
 #ifndef WTS_POWER
-/* f and f_x v + f_p w at x for the lanes V, W (the guards' tangents into the scratch dG) */
+/* the generated lane function at x for the lanes V, W: f, f_x v + f_p w, g, g_x v + g_p w */
+static void wts_eval(const double *x, const double *p, const double *V, const double *W, double *f, double *dF,
+                     double *g, double *dG) {
+    const double *arg[4] = {x, p, V, W};
+    double *res[4] = {f, dF, g, dG};
+    wts_point(arg, res);
+}
+
+/* f and f_x v + f_p w at x for the lanes V, W (the guards and their tangents into scratch) */
 static void wts_flow(const double *x, const double *p, const double *V, const double *W, double *f, double *dF,
                      double *dG) {
-    const double *arg[4];
-    double *res[4];
     double g[WTS_NG];
-    arg[0] = x;
-    arg[1] = p;
-    arg[2] = V;
-    arg[3] = W;
-    res[0] = f;
-    res[1] = dF;
-    res[2] = g;
-    res[3] = dG;
-    wts_point(arg, res);
+    wts_eval(x, p, V, W, f, dF, g, dG);
 }
 #endif
 
@@ -87,17 +85,7 @@ int wts_replay(const double *X, const double *H, wts_int n, const double *p, dou
 
 int wts_point_at(const double *x, const double *p, const double *V, const double *W, double *f, double *dF,
                  double *g, double *dG) {
-    const double *arg[4];
-    double *res[4];
-    arg[0] = x;
-    arg[1] = p;
-    arg[2] = V;
-    arg[3] = W;
-    res[0] = f;
-    res[1] = dF;
-    res[2] = g;
-    res[3] = dG;
-    wts_point(arg, res);
+    wts_eval(x, p, V, W, f, dF, g, dG);
     return wts_finite(dF, WTS_NX * WTS_L) && wts_finite(dG, WTS_NG * WTS_L) ? 0 : 1;
 }
 
