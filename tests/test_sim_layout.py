@@ -118,3 +118,97 @@ def test_model_kernel_gives_eq5_terms(biped):
     M, A = flow.model(x)
     assert np.allclose(M, biped.mass_matrix(x[:9]), atol=1e-12)
     assert np.allclose(A, biped.constraint_rows(x[:9], x[9:], 0.05)[0], atol=1e-12)
+
+
+# the declared defaults of P ---------------------------------------------------
+
+def test_every_p_entry_has_a_default_of_its_size():
+    for e in P.entries:
+        d = P.default(e.name)
+        assert d.shape == (e.size,), e.name
+        assert not np.isnan(d).any(), e.name
+    assert P.build({}).shape == (P.size,)
+
+
+def test_p_defaults_are_the_paper_world_of_their_sources():
+    """The defaults against where each world lives: flat ground
+    (terrain_entries of no terrain), the exact controller model, the 'paper'
+    robot's actuators, SimOptions' numerics, no push, feet that never slip."""
+    from walktune.plant.terrain import terrain_entries
+    from walktune.robot.profile import load_robot
+
+    for name, value in terrain_entries(None).items():
+        assert np.array_equal(P.default(name), np.broadcast_to(value, (P.entry(name).size,))), name
+    for name, value in {**ControllerModel.exact().entries(), **load_robot("paper").kernel_entries()}.items():
+        assert np.array_equal(P.default(name), value), name
+    opt = wt.SimOptions()
+    assert P.default("baumgarte")[0] == opt.baumgarte and P.default("h_min")[0] == opt.h_min
+    assert P.default("blend_states")[0] == float(opt.blend_states)
+    assert P.default("fx")[0] == P.default("fy")[0] == 0.0
+    assert P.default("mu")[0] == np.inf and not P.default("slip").any() and not P.default("u_hold").any()
+
+
+def test_filled_refuses_unknown_and_missing_entries():
+    lay = Layout("x", (Entry("a", 2, "m", "a", 1.5), Entry("b", 1, "s", "b")))
+    assert np.array_equal(lay.build({"b": 3.0}), [1.5, 1.5, 3.0])
+    assert np.array_equal(lay.build({"a": [0.0, 2.0], "b": 3.0}), [0.0, 2.0, 3.0])
+    with pytest.raises(KeyError, match=r"entries \['b'\] have no default"):
+        lay.filled({"a": 1.0})
+    with pytest.raises(KeyError, match=r"no entries \['c'\]"):
+        lay.filled({"b": 1.0, "c": 2.0})
+    with pytest.raises(KeyError, match="declares no default"):
+        lay.default("b")
+    with pytest.raises(ValueError, match="size 2 but a default of 3"):
+        Layout("y", (Entry("a", 2, "m", "a", (1.0, 2.0, 3.0)),))
+
+
+def test_optimiser_p_is_the_layout_defaults_where_it_sets_nothing(biped):
+    """parameters_of on numbers against P.build of what it sets: every
+    other entry (push, terrain, model error, actuators, friction) is the
+    layout's default."""
+    import casadi as ca
+
+    from walktune.optimize._sim import FlowFactory
+
+    ff = FlowFactory(biped)
+    rng = np.random.default_rng(5)
+    flags, table, anchors = rng.integers(0, 2, 20).astype(float), rng.normal(size=67), rng.normal(size=4)
+    p = np.asarray(ca.DM(ff.parameters_of(ca.DM(flags), ca.DM(table), ca.DM(anchors)))).ravel()
+    want = P.build({"act": flags[0:6], "slide": flags[6:12], "mon": flags[12:18], "fwd": flags[18:20],
+                    "gains": table, "anchors": anchors, "baumgarte": ff.baumgarte, "h_min": ff.h_min,
+                    "blend_states": ff.blend_states})
+    assert np.array_equal(p, want)
+
+
+def test_a_new_p_entry_with_a_default_needs_no_edit_in_the_optimiser(biped, monkeypatch):
+    """A layout with one more entry (a default of 3 numbers) in the middle:
+    the optimiser's p has it, at its place, and every other entry as before."""
+    import casadi as ca
+
+    from walktune.optimize import _sim
+    from walktune.optimize._sim import FlowFactory
+
+    ff = FlowFactory(biped)
+    args = (ca.DM.zeros(20), ca.DM(np.arange(67.0)), ca.DM([1.0, 2.0, 3.0, 4.0]))
+    old = np.asarray(ca.DM(ff.parameters_of(*args))).ravel()
+    entries = list(P.entries)
+    k = P.names.index("fx")
+    grown = Layout("p", tuple(entries[:k] + [Entry("extra", 3, "1", "a new entry", (7.0, 8.0, 9.0))] + entries[k:]))
+    monkeypatch.setattr(_sim, "P", grown)
+    new = np.asarray(ca.DM(ff.parameters_of(*args))).ravel()
+    s = grown.slice("extra")
+    assert new.shape == (P.size + 3,)
+    assert np.array_equal(new[s], [7.0, 8.0, 9.0])
+    assert np.array_equal(np.r_[new[:s.start], new[s.stop:]], old)
+
+
+def test_simulator_p_is_the_layout_defaults_where_it_sets_nothing(biped, table2):
+    """A rollout's p before any mode: what Flow sets (gains, numerics, slope,
+    the ground's entries) over the layout's defaults, nothing else."""
+    from walktune.sim.flow import Flow
+
+    f = Flow(biped, table2, actuation="joints", slope=0.02, baumgarte=80.0, h_min=0.7, blend_states=False,
+             err=None, sliding=wt.Sliding.QP)
+    want = P.build({"gains": gain_table(table2), "slope": 0.02, "baumgarte": 80.0, "h_min": 0.7,
+                    "blend_states": 0.0})
+    assert np.array_equal(f.p, want)

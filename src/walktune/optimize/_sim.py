@@ -13,7 +13,6 @@ from __future__ import annotations
 from typing import Any
 
 import casadi as ca
-import numpy as np
 
 from walktune.codegen.cache import cache_dir
 from walktune.codegen.toolchain import check_compiler
@@ -25,10 +24,6 @@ from walktune.plant.layout import GUARDS, NX, P
 from walktune.plant.mode import Mode
 from walktune.plant.variant import Actuation, PlantVariant, Sliding
 from walktune.sim.simulator import SimOptions
-from walktune.plant.terrain import terrain_entries
-
-#: the kernels' P entries of flat ground
-FLAT = terrain_entries(None)
 
 __all__ = ["AUX", "BIG", "NG", "NX", "N_GAINS", "FlowFactory", "SimOptions", "cache_dir", "check_compiler",
            "gain_table", "plant_variant"]
@@ -75,23 +70,17 @@ class FlowFactory:
 
     def parameters_of(self, flags: Any, table: Any, anchors: Any) -> Any:
         """p (NP,) of the kernels from the mode's 20 flags (act, slide, mon,
-        fwd; numbers or symbols), table (67,) and anchors (4,): level
-        ground, no push, exact model."""
-        parts = {
+        fwd; numbers or symbols), table (67,) and anchors (4,), and the
+        simulator's numerics; every other entry is the layout's default
+        (`walktune.plant.layout.P`: level flat ground, no push, exact model,
+        the paper's actuators, feet that never slip), which the variants the
+        optimiser uses read or ignore as the simulator's do. `P.filled`
+        refuses an entry the layout does not have."""
+        parts = P.filled({
             "act": flags[0:6], "slide": flags[6:12], "mon": flags[12:18], "fwd": flags[18:20],
-            "gains": table, "slope": 0.0, "fx": 0.0, "fy": 0.0, "anchors": anchors,
+            "gains": table, "anchors": anchors,
             "baumgarte": self.baumgarte, "h_min": self.h_min, "blend_states": self.blend_states,
-            "err_M": ca.DM.ones(P.entry("err_M").size), "err_A": ca.DM.ones(P.entry("err_A").size),
-            # the paper's actuators (no robot profile: the variants without actuators never read them)
-            "u_max": ca.DM.inf(6), "w_noload": ca.DM.inf(6), "rotor": ca.DM.zeros(6), "visc": ca.DM.zeros(6),
-            "coulomb": ca.DM.zeros(6), "copper": ca.DM.zeros(6), "u_hold": ca.DM.zeros(6),
-            # feet that never slip (the no-slip variants never read mu and the slip signs)
-            "mu": ca.DM.inf(1), "slip": ca.DM.zeros(2),
-            # flat ground (the ground line's variants never read the profile)
-            "profiled": 0.0, "terrain": ca.DM(np.asarray(FLAT["terrain"], dtype=float)),
-        }
-        if set(parts) != set(P.names):
-            raise RuntimeError(f"optimize: p's entries {sorted(parts)} differ from the layout's {list(P.names)}")
+        })
         return ca.vertcat(*[parts[name] for name in P.names])
 
     def flow(self, x: Any, mode: Mode, table: Any, anchors: Any, variant: PlantVariant, full: bool) -> Any:

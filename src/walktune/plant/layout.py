@@ -9,11 +9,17 @@ controller model, the tests) reads them by name:
     P.index("slope")      # 20 + 67
     P.put(p, "act", [1, 1, 0, 0, 0, 0])
     GUARDS.slice("fall")  # the three fall guards
+    P.build({"gains": table, "anchors": anchors})  # every other entry: its default
 
-A `Layout` is immutable; `pack`/`unpack` round-trip a dict of entries.
+A `Layout` is immutable; `pack`/`unpack` round-trip a dict of entries. Every
+entry of P declares a default (the paper's world: level ground, no push, an
+exact controller model, the paper's actuators, feet that never slip), so the
+simulator and the optimiser build p with `filled`/`build` and set only what
+they choose: a new entry with a default needs no edit in either.
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 from dataclasses import dataclass
@@ -21,18 +27,22 @@ from dataclasses import dataclass
 import numpy as np
 
 from walktune.ground.terrain import MAX_STEPS, N_FOURIER
+from walktune.plant.terrain import terrain_entries
 
 __all__ = ["AUX", "FALL_REASONS", "FORCE_ROWS", "GUARDS", "NX", "Entry", "Layout", "P"]
 
 
 @dataclass(frozen=True)
 class Entry:
-    """One entry of a vector: name, size (number of scalars), unit, doc."""
+    """One entry of a vector: name, size (number of scalars), unit, doc, and
+    its default (in `unit`): one number for every scalar, a tuple of `size`
+    numbers, or None (no default: whoever builds the vector must give it)."""
 
     name: str
     size: int
     unit: str
     doc: str
+    default: float | tuple[float, ...] | None = None
 
 
 class Layout:
@@ -48,6 +58,10 @@ class Layout:
             raise ValueError(f"layout {name}: duplicate entry names")
         if any(e.size <= 0 for e in entries):
             raise ValueError(f"layout {name}: every entry needs a positive size")
+        for e in entries:
+            if isinstance(e.default, tuple) and len(e.default) != e.size:
+                raise ValueError(f"layout {name}: entry {e.name!r} has size {e.size} but a default of "
+                                 f"{len(e.default)} numbers")
         self.name = name
         self.entries = tuple(entries)
         self._slices: dict[str, slice] = {}
@@ -110,6 +124,30 @@ class Layout:
             out[self.slice(k)] = v
         return out
 
+    def default(self, name: str) -> np.ndarray:
+        """The declared default of entry `name` (size,) (a KeyError if it declares none)."""
+        e = self.entry(name)
+        if e.default is None:
+            raise KeyError(f"layout {self.name}: entry {name!r} declares no default")
+        return np.broadcast_to(np.asarray(e.default, dtype=float), (e.size,)).copy()
+
+    def filled(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        """Every entry, in order: its value in `values` (numbers, numpy or
+        CasADi, left as given), else its declared default (a numpy array).
+        Refuses a name the layout does not have, and an entry with no
+        default that `values` does not give."""
+        unknown = set(values) - set(self.names)
+        if unknown:
+            raise KeyError(f"layout {self.name} has no entries {sorted(unknown)} (entries: {', '.join(self.names)})")
+        missing = [e.name for e in self.entries if e.name not in values and e.default is None]
+        if missing:
+            raise KeyError(f"layout {self.name}: entries {missing} have no default and were not given")
+        return {e.name: values[e.name] if e.name in values else self.default(e.name) for e in self.entries}
+
+    def build(self, values: Mapping[str, object]) -> np.ndarray:
+        """A numpy vector (size,): `values` over the declared defaults (`filled`)."""
+        return self.pack(self.filled(values))
+
     def unpack(self, vec: Any) -> dict[str, np.ndarray]:
         """The entries of a vector (size,) as a dict of arrays."""
         vec = np.asarray(vec, float)
@@ -122,47 +160,59 @@ class Layout:
 #: definition in Python (the C driver's copy is checked against it, `walktune.sim.adaptive`).
 NX = 18
 
+#: the P entries of flat ground along the ground line (slope, profiled, terrain)
+_FLAT = {name: np.asarray(value, dtype=float) for name, value in terrain_entries(None).items()}
+
 #: The kernels' parameter vector p: the mode's flags, the gain table, the
-#: environment and the controller's model error.
+#: environment and the controller's model error. The defaults are the
+#: paper's world (level flat ground, no push, the exact model, the paper's
+#: ideal actuators, feet that never slip) and `walktune.SimOptions`' numerics;
+#: the mode's flags, the gain table and the anchors default to zeros (nothing
+#: held, no gains: every rollout and the optimiser set them).
 P = Layout("p", (
-    Entry("act", 6, "1", "plant's active constraints (0/1, CONSTRAINTS order)"),
+    Entry("act", 6, "1", "plant's active constraints (0/1, CONSTRAINTS order)", 0.0),
     Entry("slide", 6, "1", "constraints held with zero force by the controller's equivalent control "
-                           "(`joints` only; a subset of act)"),
-    Entry("mon", 6, "1", "1 where the force of an active constraint is watched (0 for a locked knee)"),
-    Entry("fwd", 2, "1", "1 where the leg's ankle is ahead of the hip along the ground (right, left)"),
+                           "(`joints` only; a subset of act)", 0.0),
+    Entry("mon", 6, "1", "1 where the force of an active constraint is watched (0 for a locked knee)", 0.0),
+    Entry("fwd", 2, "1", "1 where the leg's ankle is ahead of the hip along the ground (right, left)", 0.0),
     Entry("gains", 67, "N m/rad, N m s/rad, rad", "the gain table of `walktune.plant.gains.gain_table`: "
-                                                  "k_d1, b_d1, th_b, then per leg the 8 entries of states 1-4"),
-    Entry("slope", 1, "rad", "angle of the ground line, positive uphill (the terrain's profile is measured from it)"),
-    Entry("fx", 1, "N", "push force on the torso CoM along world x"),
-    Entry("fy", 1, "N", "push force on the torso CoM along world y"),
-    Entry("anchors", 4, "m", "no-slip anchors of toe_r, heel_r, toe_l, heel_l along the ground line"),
-    Entry("baumgarte", 1, "1/s", "Baumgarte rate w of the drift terms"),
-    Entry("h_min", 1, "m", "torso CoM height under which the biped has fallen"),
+                                                  "k_d1, b_d1, th_b, then per leg the 8 entries of states 1-4", 0.0),
+    Entry("slope", 1, "rad", "angle of the ground line, positive uphill (the terrain's profile is measured from it)",
+          float(_FLAT["slope"])),
+    Entry("fx", 1, "N", "push force on the torso CoM along world x", 0.0),
+    Entry("fy", 1, "N", "push force on the torso CoM along world y", 0.0),
+    Entry("anchors", 4, "m", "no-slip anchors of toe_r, heel_r, toe_l, heel_l along the ground line", 0.0),
+    Entry("baumgarte", 1, "1/s", "Baumgarte rate w of the drift terms", 100.0),
+    Entry("h_min", 1, "m", "torso CoM height under which the biped has fallen", 0.8),
     Entry("blend_states", 1, "1", "1: the equivalent control blends the controllers of the leg states with "
-                                  "and without each sliding constraint; 0: both use the current mode's"),
-    Entry("err_M", 81, "1", "controller-model multipliers of M (9 x 9, row-major), eq. (15) only"),
-    Entry("err_A", 90, "1", "controller-model multipliers of A (10 x 9, ROWS order, row-major), eq. (15) only"),
+                                  "and without each sliding constraint; 0: both use the current mode's", 1.0),
+    Entry("err_M", 81, "1", "controller-model multipliers of M (9 x 9, row-major), eq. (15) only", 1.0),
+    Entry("err_A", 90, "1", "controller-model multipliers of A (10 x 9, ROWS order, row-major), eq. (15) only", 1.0),
     Entry("profiled", 1, "1", "1 where the ground has a height profile (not one straight line; the ground "
-                              "variants read it: `walktune.plant.terrain`)"),
+                              "variants read it: `walktune.plant.terrain`)",
+          float(_FLAT["profiled"])),
     Entry("terrain", 2 + 2 * MAX_STEPS + 3 * N_FOURIER, "1, m, 1/m, rad",
           "the height profile along the ground line (`walktune.plant.terrain.terrain_entries`): grade, step "
-          "heights and positions, step rate 1/w, Fourier amplitudes, wavenumbers, phases"),
+          "heights and positions, step rate 1/w, Fourier amplitudes, wavenumbers, phases",
+          tuple(float(v) for v in _FLAT["terrain"])),
     # the robot's actuators (`walktune.robot`; read by the variants with
     # actuators only, `PlantVariant.actuators`; the paper's values inf, inf,
     # 0, 0, 0, 0 would leave every output unchanged)
-    Entry("u_max", 6, "N m", "peak torque of each joint (u order); inf: no limit"),
-    Entry("w_noload", 6, "rad/s", "no-load speed of each joint's torque-speed line; inf: no torque-speed limit"),
-    Entry("rotor", 6, "kg m^2", "reflected rotor inertia of each joint: M += rotor_j d_j^T d_j"),
-    Entry("visc", 6, "N m s/rad", "viscous joint friction"),
-    Entry("coulomb", 6, "N m", "Coulomb joint friction (sign smoothed over `walktune.robot.actuation.COULOMB_EPS`)"),
-    Entry("copper", 6, "W/(N m)^2", "copper loss per squared joint torque, R / (k_t G)^2"),
+    Entry("u_max", 6, "N m", "peak torque of each joint (u order); inf: no limit", math.inf),
+    Entry("w_noload", 6, "rad/s", "no-load speed of each joint's torque-speed line; inf: no torque-speed limit",
+          math.inf),
+    Entry("rotor", 6, "kg m^2", "reflected rotor inertia of each joint: M += rotor_j d_j^T d_j", 0.0),
+    Entry("visc", 6, "N m s/rad", "viscous joint friction", 0.0),
+    Entry("coulomb", 6, "N m", "Coulomb joint friction (sign smoothed over `walktune.robot.actuation.COULOMB_EPS`)",
+          0.0),
+    Entry("copper", 6, "W/(N m)^2", "copper loss per squared joint torque, R / (k_t G)^2", 0.0),
     Entry("u_hold", 6, "N m", "the sampled controller's held torques (the 'held' variant only; written by the "
-                              "compiled driver at each sample)"),
+                              "compiled driver at each sample)", 0.0),
     # Coulomb friction at the feet (read by the friction variants only,
     # `PlantVariant.friction`; the others hold every held point without slip)
-    Entry("mu", 1, "1", "Coulomb friction coefficient of the feet on the ground"),
+    Entry("mu", 1, "1", "Coulomb friction coefficient of the feet on the ground (inf: they never slip)", math.inf),
     Entry("slip", 2, "1", "per foot (right, left): 0 sticking, +1 / -1 slipping forward / backward along the "
-                          "ground tangent (the sign s of its slip velocity)"),
+                          "ground tangent (the sign s of its slip velocity)", 0.0),
 ))
 
 #: The guard vector: an event fires where a guard crosses below minus its

@@ -69,25 +69,15 @@ class Flow:
         # (the plain one, one and two or more sliding constraints)
         self._ks.ensure(tuple(dict.fromkeys(self.variant_of(k).name for k in (0, 1, 3))))
         self._k: dict[tuple[str, PlantVariant], Kernel] = {}
-        self.p = np.zeros(P.size)
-        for name, value in terrain_entries(terrain).items():
-            P.put(self.p, name, value)
-        P.put(self.p, "slope", slope)
-        P.put(self.p, "baumgarte", baumgarte)
-        P.put(self.p, "h_min", h_min)
-        P.put(self.p, "blend_states", float(blend_states))
-        P.put(self.p, "err_M", 1.0)
-        P.put(self.p, "err_A", 1.0)
-        for name, value in (err or {}).items():
-            P.put(self.p, name, value)
-        # the robot's actuators (read by the _act variants only): none unless given
-        P.put(self.p, "u_max", np.inf)
-        P.put(self.p, "w_noload", np.inf)
-        P.put(self.p, "mu", self.friction)  # (read by the friction variants only)
-        for name, value in (actuators or {}).items():
-            P.put(self.p, name, value)
-        # the whole gain table: the kernel reads each leg's state from the flags
-        P.put(self.p, "gains", gain_table(gains))
+        # p: the layout's defaults (`walktune.plant.layout.P`: the paper's
+        # world) with what this rollout sets over them; the model error and
+        # the robot's actuators (read by the _err / _act variants only) keep
+        # their defaults (exact, the paper's) unless given, mu is read by the
+        # friction variants only, and the kernel reads each leg's state of
+        # the whole gain table from the flags
+        self.p = P.build({**terrain_entries(terrain), "slope": slope, "baumgarte": baumgarte, "h_min": h_min,
+                          "blend_states": float(blend_states), **(err or {}), "mu": self.friction,
+                          **(actuators or {}), "gains": gain_table(gains)})
         self.act = 0  # held set of the mode p is filled for
         self.slip = (0, 0)  # the feet's slip signs of that mode
         self.variant = self.variant_of(0)
