@@ -19,7 +19,8 @@ from typing import Any, Literal, overload
 
 from walktune.errors import ConfigError
 
-__all__ = ["Fields", "check_keys", "finite_or_none", "to_number", "field_path", "show_value", "NONNEGATIVE_HINT"]
+__all__ = ["Fields", "check_keys", "finite_or_none", "to_number", "field_path", "show_value", "NONNEGATIVE_HINT",
+           "one_of"]
 
 _MISSING: Any = object()
 
@@ -80,6 +81,13 @@ def check_keys(
     for key in required:
         if key not in mapping:
             raise ConfigError(f"{source}: {field_path(where, key)}: missing (required)")
+
+
+def one_of(choices: Collection[str], value: Any) -> str:
+    """The problem of a text outside `choices`: "expected one of a, b" (with a "did you mean" when one is
+    close, as `check_keys` says of keys)."""
+    close = difflib.get_close_matches(str(value), [str(c) for c in choices], n=1)
+    return f"expected one of {', '.join(choices)}" + (f"; did you mean {close[0]}?" if close else "")
 
 
 def finite_or_none(x: Any) -> float | None:
@@ -225,7 +233,7 @@ class Fields:
         if not isinstance(value, str):
             raise self.error(key, "expected text", value)
         if choices is not None and value not in choices:
-            raise self.error(key, f"expected one of {', '.join(choices)}", value)
+            raise self.error(key, one_of(choices, value), value)
         return value
 
     def mapping(self, key: Any, default: Any = _MISSING) -> Fields:
@@ -273,9 +281,7 @@ class Fields:
             if not isinstance(v, str):
                 raise ConfigError(f"{_where(self.source, field_path(where, i), v)}: expected text")
             if choices is not None and v not in choices:
-                raise ConfigError(
-                    f"{_where(self.source, field_path(where, i), v)}: expected one of {', '.join(choices)}"
-                )
+                raise ConfigError(f"{_where(self.source, field_path(where, i), v)}: {one_of(choices, v)}")
             if v in out:
                 raise ConfigError(f"{_where(self.source, field_path(where, i), v)}: given twice")
             out.append(v)

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field, replace
 from enum import StrEnum
 from typing import Any
 
-from walktune.config.fields import Fields, field_path, show_value, to_number
+from walktune.config.fields import Fields, field_path, one_of, show_value, to_number
 from walktune.errors import ConfigError
 
 __all__ = ["REQUIRED", "Field", "Kind", "Schema", "markdown_table", "render_tables"]
@@ -146,7 +146,7 @@ class Field:
             if not isinstance(value, str):
                 raise fields.error(key, f"expected {self.expect or _EXPECT[self.kind]}", value)
             if self.choices is not None and value not in self.choices:
-                raise fields.error(key, f"expected one of {', '.join(self.choices)}", value)
+                raise fields.error(key, one_of(self.choices, value), value)
         if self.kind is Kind.MAPPING:
             if not isinstance(value, Mapping):
                 raise fields.error(key, f"expected {self.expect or _EXPECT[self.kind]}", value)
