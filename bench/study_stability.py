@@ -5,8 +5,8 @@ A small copy of studies/pareto_cot_floquet.yaml (the tuned_efficient box in
 N trials of the random sampler (seed 11: the same gains in every run, so
 the runs differ only in the score) in a temporary storage, run in this
 process (workers 1) three times: floquet_max off (cot only), on with the
-central-difference Jacobian (the studies' default, `--method fd`) and on
-with the exact one (`walktune.stability.scores.scored_with('exact')`).
+central-difference Jacobian (the studies' default, `stability_method: fd`) and on
+with the exact one (`stability_method: exact` in the study file).
 An untimed exact run first compiles the tangent kernels of the trials'
 contact modes (once per machine). Prints the wall times, their ratio to
 the run without the score, and the trials' floquet_max of both methods
@@ -24,7 +24,6 @@ from pathlib import Path
 import yaml
 
 from walktune.config.paths import repo_configs_dir
-from walktune.stability.scores import scored_with
 from walktune.tuning.results import load_study
 from walktune.tuning.spec import load_study_spec
 from walktune.tuning.study import run_study
@@ -32,9 +31,9 @@ from walktune.tuning.study import run_study
 ROOT = repo_configs_dir().parent
 
 
-def _spec(tmp: Path, name: str, trials: int, floquet: bool):
+def _spec(tmp: Path, name: str, trials: int, floquet: bool, method: str = "fd"):
     src = yaml.safe_load((ROOT / "studies" / "pareto_cot_floquet.yaml").read_text())
-    src.update(name=f"bench_{name}", n_trials=trials, sampler={"name": "random"},
+    src.update(name=f"bench_{name}", n_trials=trials, sampler={"name": "random"}, stability_method=method,
                storage=str(tmp / f"{name}.log"), base_gains=str(ROOT / "configs" / "gains" / "tuned_efficient.yaml"))
     if not floquet:
         src["objectives"] = [o for o in src["objectives"] if "floquet_max" not in o.values()]
@@ -50,14 +49,12 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         # untimed: the exact run once, so that the tangent kernels of the trials' contact modes are compiled
         # (once per machine) before the timed runs
-        with scored_with("exact"):
-            run_study(_spec(Path(tmp), "warm", args.trials, True), workers=1, progress=False)
+        run_study(_spec(Path(tmp), "warm", args.trials, True, "exact"), workers=1, progress=False)
         runs = {}
         for name, floquet, method in (("off", False, "fd"), ("fd", True, "fd"), ("exact", True, "exact")):
-            spec = _spec(Path(tmp), name, args.trials, floquet)
+            spec = _spec(Path(tmp), name, args.trials, floquet, method)
             t0 = time.perf_counter()
-            with scored_with(method):
-                run_study(spec, workers=1, progress=False)
+            run_study(spec, workers=1, progress=False)
             runs[name] = (time.perf_counter() - t0, load_study(spec.name, spec.storage))
         base = runs["off"][0]
         print("| floquet_max | trials | wall (s) | x off |")

@@ -157,3 +157,91 @@ def test_old_study_file_runs_and_resumes(tmp_path):
     assert run_study(again, n_trials=4, storage=storage, progress=False, rollout=fake_rollout).n_complete == 4
     t = [t for t in load_study(spec.name, storage).trials if t.state.name == "COMPLETE"][-1]
     assert t.constraints["stability.max"] == pytest.approx(t.user_attrs["scores"]["stride_spread"] - 0.5)
+
+
+# the study file's stability_method ----------------------------------------------
+
+def test_stability_method_is_a_declared_study_field(tmp_path):
+    """Default fd (the identity of such studies unchanged); exact is kept and is part of the identity; the
+    field's choices are the scores' methods."""
+    from walktune.stability.scores import METHODS
+    from walktune.tuning.study_schema import STABILITY_METHODS
+
+    assert STABILITY_METHODS == METHODS
+    plain = _spec(tmp_path, "[{minimize: floquet_max}]")
+    assert plain.stability_method == "fd" and "stability_method" not in plain.identity()
+    exact = _spec(tmp_path, "[{minimize: floquet_max}]", "stability_method: exact")
+    assert exact.stability_method == "exact" and exact.identity()["stability_method"] == "exact"
+    assert _spec(tmp_path, "[{minimize: floquet_max}]", "stability_method: fd").identity() == plain.identity()
+
+
+def test_a_bad_stability_method_is_one_line_naming_file_field_and_value(tmp_path):
+    with pytest.raises(ConfigError) as e:
+        _spec(tmp_path, "[{minimize: floquet_max}]", "stability_method: exactly")
+    msg = str(e.value)
+    assert "\n" not in msg and str(tmp_path / "s.yaml") in msg
+    assert "stability_method = 'exactly': expected one of fd, exact; did you mean exact?" in msg
+    with pytest.raises(ConfigError, match="stability_method = 3: expected text"):
+        _spec(tmp_path, "[{minimize: floquet_max}]", "stability_method: 3")
+
+
+def test_exact_stability_with_a_robot_profile_is_refused(tmp_path):
+    """The rule of `walktune stability --method exact --robot`: the exact tangents model the paper's
+    actuators only; the paper's own profile is the paper's world, so exact stays allowed there."""
+    with pytest.raises(ConfigError) as e:
+        _spec(tmp_path, "[{minimize: floquet_max}]", "robot: human_scale\nstability_method: exact")
+    msg = str(e.value)
+    assert "\n" not in msg and "stability_method = 'exact'" in msg and "'human_scale'" in msg and "use fd" in msg
+    assert _spec(tmp_path, "[{minimize: floquet_max}]", "robot: paper\nstability_method: exact").robot is None
+    assert _spec(tmp_path, "[{minimize: floquet_max}]", "robot: human_scale").stability_method == "fd"
+
+
+def test_a_study_does_not_resume_under_the_other_method(tmp_path):
+    from walktune.testing.fake import fake_rollout
+    from walktune.tuning.study import run_study
+
+    storage = str(tmp_path / "m.log")
+    fd = _spec(tmp_path, "[{minimize: cot}]", "constraints: {floquet_max: {max: 0.8}}")
+    fd = type(fd)(**{**fd.__dict__, "sampler": "random", "sampler_options": {}})
+    run_study(fd, n_trials=1, storage=storage, progress=False, rollout=fake_rollout)
+    exact = _spec(tmp_path, "[{minimize: cot}]", "constraints: {floquet_max: {max: 0.8}}\nstability_method: exact")
+    exact = type(exact)(**{**exact.__dict__, "sampler": "random", "sampler_options": {}})
+    with pytest.raises(ConfigError, match="stability_method"):
+        run_study(exact, n_trials=2, storage=storage, progress=False, rollout=fake_rollout)
+
+
+@pytest.mark.slow
+def test_a_study_scored_exactly_agrees_with_central_differences(tmp_path):
+    """Three trials (random sampler, seed 3) of a floquet_max-constrained study in `ideal`, run once with
+    stability_method fd and once with exact: the same gains, floquet_max within 1e-5 on every trial
+    (both reuse DP within 1e-4 of z*), and not bit-equal (the exact Jacobian did score them)."""
+    from walktune.config.paths import repo_configs_dir
+    from walktune.tuning.results import load_study
+    from walktune.tuning.study import run_study
+
+    got = {}
+    for method in ("fd", "exact"):
+        p = tmp_path / f"{method}.yaml"
+        p.write_text(f"""
+name: st_{method}
+base_gains: {repo_configs_dir() / "gains" / "table2.yaml"}
+actuation: ideal
+n_trials: 3
+seed: 3
+sampler: random
+storage: {tmp_path / (method + ".log")}
+space: {{k_d2@1: {{low: 600, high: 800}}}}
+scenarios: [{{initial: fig4, duration: 10}}]
+objectives: [{{minimize: cot}}]
+constraints: {{floquet_max: {{max: 0.9}}}}
+stability_method: {method}
+""")
+        spec = load_study_spec(p)
+        run_study(spec, workers=1, progress=False)
+        trials = load_study(spec.name, spec.storage).trials
+        got[method] = [(t.params, t.user_attrs["scores"]["floquet_max"]) for t in trials]
+    assert len(got["fd"]) == len(got["exact"]) == 3
+    for (p_fd, f_fd), (p_ex, f_ex) in zip(got["fd"], got["exact"]):
+        assert p_fd == p_ex
+        assert 0.0 < f_fd < 1.0                       # every trial walks to a stable fixed point (no penalty)
+        assert f_ex == pytest.approx(f_fd, abs=1e-5) and f_ex != f_fd

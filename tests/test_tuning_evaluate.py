@@ -158,7 +158,7 @@ def test_the_rollout_is_injected_and_only_a_stand_in_scores_itself(monkeypatch):
     monkeypatch.setenv("WALKTUNE_FAKE_ROLLOUT", "1")   # the former environment switch: read by nothing now
     asked = []
     monkeypatch.setattr(scores, "stability_scores",
-                        lambda biped, gains, result, *, actuation, slope, names: asked.append(result) or
+                        lambda biped, gains, result, *, actuation, slope, names, method=None: asked.append(result) or
                         {n: 0.5 for n in names})
     walked = _result("walking", 8.0, **WALK)
     plain = _scripted({"fig4": walked})

@@ -45,9 +45,9 @@ _method: list[str] = []
 
 @contextlib.contextmanager
 def scored_with(method: str) -> Iterator[None]:
-    """Inside, `stability_scores` called without a method uses `method` ('fd' or 'exact'): how a caller
-    that runs a study in this process (`walktune.tuning.study.run_study`, workers=1; e.g.
-    bench/study_stability.py) scores its trials' floquet_max with the exact Jacobian."""
+    """Inside, `stability_scores` called without a method uses `method` ('fd' or 'exact'), in this
+    process: the callers that name none (`walktune.tuning.compare`, the library's checks). A study
+    names its own in its file (`stability_method:`, `walktune.tuning.spec`), which this does not change."""
     if method not in METHODS:
         raise ValueError(f"method = {method!r}: expected one of {', '.join(METHODS)}")
     _method.append(method)

@@ -177,6 +177,7 @@ def evaluate(
     model_error: Mapping[str, Any] | None = None,
     kernels: Sequence[str] | None = None,
     family: Mapping[str, Any] | None = None,
+    stability_method: str | None = None,
 ) -> Evaluation:
     """Score `gains` (a `walktune.Gains`) on `scenarios`, one rollout each.
 
@@ -190,7 +191,9 @@ def evaluate(
     machine: `Kernels.pinned`), None: the ones this process has (the
     Evaluation records which ran); family: keyword options of
     `walktune.tuning.family.family_scores` (fall_rate_max, steps_walked_min:
-    the bounds of an early stop; `StudySpec.family_options`). Deterministic when the rollout is (and,
+    the bounds of an early stop; `StudySpec.family_options`); stability_method:
+    the Jacobian of the stability scores, 'fd' or 'exact' (`StudySpec.stability_method`;
+    None: `walktune.stability.scores.stability_scores`' own). Deterministic when the rollout is (and,
     for the real simulator, the kernels are the same). Raises ValueError for
     an empty scenario list, RolloutError when a rollout raised, Interrupted
     on SIGINT/SIGTERM, ConfigError for kernels this machine does not build.
@@ -199,7 +202,8 @@ def evaluate(
         raise ValueError("evaluate: no scenarios")
     if rollout is not None:  # an injected rollout: no kernels of this machine to record
         return _evaluate(gains, scenarios, biped=biped, actuation=actuation, target_speed=target_speed,
-                         rollout=rollout, scores=scores, model_error=model_error, family=family)
+                         rollout=rollout, scores=scores, model_error=model_error, family=family,
+                         stability_method=stability_method)
 
     # imported here: it loads CasADi, which only this needs (start-up speed)
     from walktune.sim.kernels import Kernels
@@ -209,13 +213,15 @@ def evaluate(
             stack.enter_context(Kernels.pinned(kernels))
         used = stack.enter_context(Kernels.recording())
         evaluation = _evaluate(gains, scenarios, biped=biped, actuation=actuation, target_speed=target_speed,
-                               rollout=rollout, scores=scores, model_error=model_error, family=family)
+                               rollout=rollout, scores=scores, model_error=model_error, family=family,
+                               stability_method=stability_method)
     return dataclasses.replace(evaluation, kernels=tuple(sorted(used)))
 
 
 def _evaluate(gains: Any, scenarios: Sequence[Scenario], *, biped: Any, actuation: Actuation,
               target_speed: float | None, rollout: Rollout | None, scores: Sequence[str],
-              model_error: Mapping[str, Any] | None, family: Mapping[str, Any] | None = None) -> Evaluation:
+              model_error: Mapping[str, Any] | None, family: Mapping[str, Any] | None = None,
+              stability_method: str | None = None) -> Evaluation:
     runs = [run_scenario(gains, sc, biped=biped, actuation=actuation, rollout=rollout) for sc in scenarios]
     rows = tuple(row for row, _ in runs)
     wanted = [n for n in STABILITY_SCORES if n in scores and n not in FAMILY_SCORES]
@@ -227,7 +233,7 @@ def _evaluate(gains: Any, scenarios: Sequence[Scenario], *, biped: Any, actuatio
             extra = rollout.stand_in_scores(rows[i], wanted)
         else:
             extra = stability_of(gains, sc, runs[i][1], rows[i], biped=biped, actuation=sc.actuation or actuation,
-                                 names=[n for n in wanted if n != "model_error"])
+                                 names=[n for n in wanted if n != "model_error"], method=stability_method)
             if "model_error" in wanted:
                 extra["model_error"] = model_error_score(gains, sc, runs[i][1], rows[i],
                                                          actuation=sc.actuation or actuation,
@@ -245,11 +251,13 @@ def stability_scenario(scenarios: Sequence[Scenario]) -> int:
 
 
 def stability_of(gains: Any, scenario: Scenario, result: RolloutResult | None, row: Mapping[str, Any], *,
-                 biped: Any, actuation: str, names: Sequence[str], rollout: Rollout | None = None) -> dict[str, float]:
+                 biped: Any, actuation: str, names: Sequence[str], rollout: Rollout | None = None,
+                 method: str | None = None) -> dict[str, float]:
     """The asked stability scores (finite floats) of the gait of one
     scenario's rollout `result` (its metrics `row`), from the simulator's
-    return maps; a rollout with stand-in scores (`StandInScores`, a test
-    double) gives its own instead."""
+    return maps, their Jacobian by `method` ('fd', 'exact'; None:
+    `stability_scores`' default); a rollout with stand-in scores
+    (`StandInScores`, a test double) gives its own instead."""
     if isinstance(rollout, StandInScores):
         return rollout.stand_in_scores(row, names)
     # imported here: the stability package loads scipy's solvers, which only a stability score needs
@@ -257,4 +265,4 @@ def stability_of(gains: Any, scenario: Scenario, result: RolloutResult | None, r
 
     # physics failures (no fixed point) are penalties inside; any other exception is an error, never a score
     return stability_scores(biped, gains, result, actuation=actuation, slope=math.radians(scenario.slope_deg),
-                            names=names)
+                            names=names, method=method)

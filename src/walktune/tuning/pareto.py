@@ -202,7 +202,8 @@ def evaluate_mark(study: Any, gains: Any, *, label: str, source: str = "", actua
     evaluation = evaluate(gains, scenarios, actuation=mode, target_speed=identity.get("target_speed"),
                           rollout=rollout, scores=[n for n in STABILITY_SCORES if n in named],
                           model_error=screen_kwargs(identity.get("constraints", [])),
-                          family=family_bounds(identity.get("constraints", [])))
+                          family=family_bounds(identity.get("constraints", [])),
+                          stability_method=identity.get("stability_method", "fd"))
     values = {c.name: c.value(evaluation) for c in constraints}
     return Mark(label, source, mode, tuple(float(getattr(evaluation, m)) for m in metrics),
                 all(v <= 0 for v in values.values()), values, evaluation.survived == 1.0, evaluation, start)

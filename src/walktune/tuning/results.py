@@ -279,7 +279,8 @@ def check_report(study: Any, trial: Any, path: str | os.PathLike, *, rollout: An
                           target_speed=identity["target_speed"], rollout=rollout,
                           scores=[n for n in STABILITY_SCORES if n in named],
                           model_error=screen_kwargs(identity.get("constraints", [])), kernels=pin,
-                          family=family_bounds(identity.get("constraints", [])))
+                          family=family_bounds(identity.get("constraints", [])),
+                          stability_method=identity.get("stability_method", "fd"))
     # scores stored before the rename of `stability` to `stride_spread`
     stored = {("stride_spread" if k == "stability" else k): v for k, v in trial.user_attrs.get("scores", {}).items()}
     new = evaluation.scores()

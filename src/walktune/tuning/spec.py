@@ -36,6 +36,8 @@ Layout (every key is checked; unknown keys are errors)::
     constraints:                      # optional; feasible when all hold
       target_speed: {value: 0.81, tol: 0.05}   # m/s
       survival_time: {min: 1.0}
+    stability_method: fd              # fd (default) | exact: the Jacobian behind
+                                      # the stability scores (not with a robot)
 
 Objective and constraint metrics are the aggregate scores of
 `walktune.tuning.evaluate.Evaluation` (survived, survival_time, cot, speed,
@@ -145,6 +147,8 @@ class StudySpec:
     actuation: Actuation = Actuation.JOINTS
     description: str = ""
     robot: Any = None
+    #: the fixed point's Jacobian behind the stability scores: 'fd' or 'exact' (`walktune.stability.scores`)
+    stability_method: str = "fd"
 
     @property
     def directions(self) -> list[Literal["minimize", "maximize"]]:
@@ -198,6 +202,8 @@ class StudySpec:
         }
         if self.robot is not None:  # only then: the identity of studies without one is unchanged
             identity["robot"] = self.robot.to_dict()
+        if self.stability_method != "fd":  # likewise: the studies scored by central differences keep theirs
+            identity["stability_method"] = self.stability_method
         return json.loads(json.dumps(identity))  # as stored: string keys, lists
 
 
@@ -232,6 +238,16 @@ def _robot(top: Fields, folder: Path, actuation: str, scenarios: tuple[Scenario,
     except ConfigError as exc:
         raise ConfigError(f"{top.source}: {exc}") from None
     return None if robot.is_paper else robot
+
+
+def _stability_method(top: Fields, robot: Any) -> str:
+    """The study's `stability_method:` (fd or exact); exact is refused where its tangents do not model the
+    plant (a robot profile's actuators: the rule of `walktune stability --method exact`)."""
+    method: str = STUDY.get(top, "stability_method")
+    if method == "exact" and robot is not None:
+        raise top.error("stability_method", f"the exact tangents model the paper's actuators only, and the study"
+                                            f" runs on robot {robot.name!r}; use fd", method)
+    return method
 
 
 def load_study_spec(path: str | os.PathLike) -> StudySpec:
@@ -296,6 +312,7 @@ def study_spec_from_mapping(data: Mapping[str, Any], *, source: str,
         actuation=actuation,
         description=STUDY.get(top, "description"),
         robot=robot,
+        stability_method=_stability_method(top, robot),
     )
     family_named = {o.metric for o in objectives} | {c.metric for c in constraints}
     family_named &= {"fall_rate", "steps_walked"}

@@ -16,13 +16,16 @@ from walktune.config.schema import REQUIRED, Field, Kind, Schema
 from walktune.plant.variant import Actuation
 from walktune.sim.run_length import MAX_DURATION
 
-__all__ = ["CONSTRAINT", "FAMILY", "FAMILY_PUSH", "PUSH", "SAMPLERS", "SCENARIO", "SCREEN_KEYS", "STUDY",
-           "TARGET_SPEED"]
+__all__ = ["CONSTRAINT", "FAMILY", "FAMILY_PUSH", "PUSH", "SAMPLERS", "SCENARIO", "SCREEN_KEYS", "STABILITY_METHODS",
+           "STUDY", "TARGET_SPEED"]
 
 #: Sampler names of a study file.
 SAMPLERS = ("tpe", "nsga2", "cmaes", "random", "pycma")
 _ACTUATIONS = tuple(a.value for a in Actuation)
 _DURATION_HINT = "the longest simulated run, `walktune.sim.run_length`"
+#: The Jacobians of the stability scores (`walktune.stability.scores.METHODS`, checked equal by the tests:
+#: importing it here would load the stability stack with every study file).
+STABILITY_METHODS = ("fd", "exact")
 
 #: The top level of a study file.
 STUDY = Schema("study file", (
@@ -46,6 +49,10 @@ STUDY = Schema("study file", (
           doc="one or more {minimize: METRIC} / {maximize: METRIC} (several: a Pareto front)"),
     Field("constraints", Kind.MAPPING, nullable=True,
           doc="{target_speed: {value, tol}, METRIC: {min, max}}: feasible when all hold"),
+    Field("stability_method", Kind.TEXT, default="fd", choices=STABILITY_METHODS,
+          doc="the fixed point's Jacobian behind the stability scores (floquet_max, gsn, ...): fd, central "
+              "differences; exact, the variational equations and saltation matrices (walktune.stability."
+              "sensitivity; the paper's actuators only: not with a robot profile)"),
 ))
 
 #: One entry of `scenarios:`.

@@ -75,7 +75,8 @@ def evaluate_params(
     gains = spec.base_gains.with_values(dict(params), source=f"{spec.source}: trial params")
     return evaluate(gains, spec.scenarios, biped=biped, actuation=spec.actuation,
                     target_speed=spec.target_speed, rollout=rollout, scores=spec.stability_scores,
-                    model_error=spec.model_error_options, family=spec.family_options)
+                    model_error=spec.model_error_options, family=spec.family_options,
+                    stability_method=spec.stability_method)
 
 
 class TrialObjective:
