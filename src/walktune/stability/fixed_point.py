@@ -19,8 +19,8 @@ import numpy as np
 
 from walktune.stability.return_map import INDICATORS, Crossing
 
-__all__ = ["DEFAULT_FD_STEP", "FixedPoint", "Linearization", "indicators_of", "jacobian", "find_fixed_point",
-           "newton_direction", "damped_step"]
+__all__ = ["DEFAULT_FD_STEP", "FixedPoint", "Linearization", "NewtonRun", "NewtonStep", "indicators_of", "jacobian",
+           "find_fixed_point", "newton_direction", "newton_search", "damped_step"]
 
 #: Default finite-difference step in the reduced coordinates (rad, rad/s):
 #: small against the state (truncation O(h^2)), large against the
@@ -89,9 +89,76 @@ class FixedPoint:
     crossing: Crossing | None = None
 
 
+@dataclass(frozen=True)
+class NewtonStep:
+    """One accepted step of `newton_search`: the DP it was solved with (`Linearization`, at the iterate
+    it started from), its direction dz (dim,), the damping lam of `damped_step` and what `cross` kept with
+    the new iterate's crossing."""
+
+    lin: Linearization
+    dz: np.ndarray
+    lam: float
+    kept: Any
+
+
+@dataclass(frozen=True)
+class NewtonRun:
+    """What `newton_search` ends with: the last iterate z (dim,) and its crossing, the residual history,
+    the steps taken, why it stopped short ('' when converged), failed: the DP of an iteration at z that
+    stopped the search (not ok, or DP - I singular, or no damped step reduced the residual; None: the
+    search ended after a step), and last: the last accepted step (None: none taken)."""
+
+    z: np.ndarray
+    crossing: Crossing
+    history: tuple[float, ...]
+    iterations: int
+    reason: str
+    failed: Linearization | None
+    last: NewtonStep | None
+
+
+def newton_search(z: np.ndarray, c: Crossing, *, tol: float, max_iter: int,
+                  derivative: Callable[[np.ndarray, Crossing, NewtonStep | None], Linearization],
+                  cross: Callable[[np.ndarray, float, np.ndarray], tuple[Crossing, Any]]) -> NewtonRun:
+    """The Newton-Raphson iteration on F(z) = P(z) - z of both fixed-point searches (this module's, and the
+    exact one, `walktune.stability.sensitivity.newton`), from z with its crossing c (ok).
+
+    Each iteration takes DP at z from derivative(z, crossing, the last step or None), solves
+    (DP - I) dz = -F (`newton_direction`) and steps by `damped_step`, whose crossings come from
+    cross(zn, lam, dz) -> (crossing, kept). Stops when |F| <= tol, after max_iter steps, or when DP is not
+    ok, DP - I is singular or no damped step reduces |F| (`NewtonRun.reason`)."""
+    r = c.z - z
+    hist = [float(np.linalg.norm(r))]
+    it, reason = 0, ""
+    failed: Linearization | None = None
+    last: NewtonStep | None = None
+    while hist[-1] > tol and it < max_iter:
+        lin = derivative(z, c, last)
+        failed = lin
+        if not lin.ok:
+            reason = lin.reason
+            break
+        dz, reason = newton_direction(lin.A, r)
+        if dz is None:
+            break
+        along: np.ndarray = dz  # the direction cross is told (called within this iteration only)
+        step = damped_step(z, along, hist[-1], lambda zn, lam: cross(zn, lam, along))
+        it += 1
+        if step is None:
+            reason = "Newton step does not reduce the residual"
+            break
+        lam, z, c, kept = step
+        r = c.z - z
+        hist.append(float(np.linalg.norm(r)))
+        last, failed = NewtonStep(lin, dz, lam, kept), None
+    if hist[-1] > tol and not reason:
+        reason = f"residual {hist[-1]:.3g} > {tol:g} after {it} iterations"
+    return NewtonRun(z, c, tuple(hist), it, reason, failed, last)
+
+
 def find_fixed_point(P, z0, *, tol: float = 1e-10, max_iter: int = 12, h: float = DEFAULT_FD_STEP,
                      linearize: bool = True, reuse_step: float = 0.0) -> FixedPoint:
-    """Newton-Raphson on F(z) = P(z) - z from z0 (dim,).
+    """Newton-Raphson on F(z) = P(z) - z from z0 (dim,) (`newton_search`).
 
     Each iteration takes a central-difference DP (2 dim calls of P); the step
     is halved (at most 6 times) while it does not reduce |F|. Stops when
@@ -104,38 +171,16 @@ def find_fixed_point(P, z0, *, tol: float = 1e-10, max_iter: int = 12, h: float 
     c = P(z)
     if not c.ok:
         return FixedPoint(False, z, math.inf, 0, math.nan, {}, None, (), f"no crossing from the initial guess: {c.reason}", c)
-    r = c.z - z
-    hist = [float(np.linalg.norm(r))]
-    lin = None
-    prev = None
-    it = 0
-    reason = ""
-    while hist[-1] > tol and it < max_iter:
-        lin = jacobian(P, z, h=h, center=c)
-        if not lin.ok:
-            reason = lin.reason
-            break
-        dz, reason = newton_direction(lin.A, r)
-        if dz is None:
-            break
-        step = damped_step(z, dz, hist[-1], lambda zn, lam: (P(zn), None))
-        it += 1
-        if step is None:
-            reason = "Newton step does not reduce the residual"
-            break
-        lam, z, c, _ = step
-        r = c.z - z
-        hist.append(float(np.linalg.norm(r)))
-        prev = lin if np.linalg.norm(lam * dz) < reuse_step else None
-        lin = None
-    converged = hist[-1] <= tol
-    if not converged and not reason:
-        reason = f"residual {hist[-1]:.3g} > {tol:g} after {it} iterations"
-    if linearize and lin is None and prev is not None:
-        lin = prev
+    run = newton_search(z, c, tol=tol, max_iter=max_iter,
+                        derivative=lambda z, c, last: jacobian(P, z, h=h, center=c),
+                        cross=lambda zn, lam, dz: (P(zn), None))
+    z, c, lin, last = run.z, run.crossing, run.failed, run.last
+    if linearize and lin is None and last is not None and np.linalg.norm(last.lam * last.dz) < reuse_step:
+        lin = last.lin
     elif linearize and lin is None and c.ok:
         lin = jacobian(P, z, h=h, center=c)
-    return FixedPoint(converged, z, hist[-1], it, c.period, dict(c.indicators), lin, tuple(hist), reason, c)
+    return FixedPoint(run.history[-1] <= tol, z, run.history[-1], run.iterations, c.period, dict(c.indicators), lin,
+                      run.history, run.reason, c)
 
 
 def damped_step(z: np.ndarray, dz: np.ndarray, residual: float, cross: Callable[[np.ndarray, float], tuple[Any, Any]]

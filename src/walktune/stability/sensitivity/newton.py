@@ -2,8 +2,8 @@
 (`exact_linearization`, `find_fixed_point_exact`).
 
 The same iteration as `walktune.stability.fixed_point.find_fixed_point`
-(solve (DP - I) dz = -(P(z) - z), the step halved while it does not reduce
-the residual), with DP from `walktune.stability.sensitivity.stride.stride_jacobian`:
+(`newton_search`: solve (DP - I) dz = -(P(z) - z), the step halved while it
+does not reduce the residual), with DP from `walktune.stability.sensitivity.stride.stride_jacobian`:
 one traced rollout gives both P(z) and DP(z), so an iterate costs one
 rollout and its replay instead of 2 dim + 1 rollouts, and the Jacobian at
 the converged z is the one of the last iterate (no extra rollouts). The
@@ -18,7 +18,8 @@ import numpy as np
 from walktune.errors import SimulationError
 from walktune.stability.sensitivity.saltation import GrazingEvent
 from walktune.stability.sensitivity.stride import stride_jacobian
-from walktune.stability.fixed_point import FixedPoint, Linearization, damped_step, newton_direction
+from walktune.stability.fixed_point import FixedPoint, Linearization, NewtonStep, newton_search
+from walktune.stability.return_map import Crossing
 
 __all__ = ["exact_linearization", "find_fixed_point_exact"]
 
@@ -39,7 +40,8 @@ def exact_linearization(P, z, *, kernels: str = "lanes") -> Linearization:
 
 def find_fixed_point_exact(P, z0, *, tol: float = 1e-10, max_iter: int = 12, reuse_step: float = 0.0,
                            kernels: str = "lanes") -> FixedPoint:
-    """Newton-Raphson on P(z) - z from z0 with the exact DP (module docstring).
+    """Newton-Raphson on P(z) - z from z0 with the exact DP (module docstring; the iteration:
+    `walktune.stability.fixed_point.newton_search`).
 
     reuse_step: a Newton step shorter than this keeps the DP of the iterate
     it started from (taken that close to the new z: its entries are off by
@@ -47,42 +49,31 @@ def find_fixed_point_exact(P, z0, *, tol: float = 1e-10, max_iter: int = 12, reu
     replay; 0 (the default): DP is always the one at the returned z.
     kernels: the tangent kernels (`walktune.stability.sensitivity.plant.KERNELS`)."""
     z = np.asarray(z0, float).copy()
-    lin = exact_linearization(P, z, kernels=kernels)
-    c = lin.center
+    first = exact_linearization(P, z, kernels=kernels)
+    c = first.center
     if not c.ok:
         return FixedPoint(False, z, math.inf, 0, math.nan, {}, None, (), f"no crossing from the initial guess: {c.reason}",
                           c)
-    r = c.z - z
-    hist = [float(np.linalg.norm(r))]
-    it, reason = 0, ""
-    while hist[-1] > tol and it < max_iter:
-        if not lin.ok:
-            reason = lin.reason
-            break
-        dz, reason = newton_direction(lin.A, r)
-        if dz is None:
-            break
-        small = float(np.linalg.norm(dz)) < reuse_step
 
-        def cross(zn: np.ndarray, lam: float, small: bool = small) -> tuple[object, Linearization | None]:
-            """The full step's crossing comes with its exact DP (one replay); a halved or short one: P only."""
-            ln = exact_linearization(P, zn, kernels=kernels) if lam == 1.0 and not small else None
-            return (ln.center if ln is not None else P(zn)), ln
+    def short(dz: np.ndarray) -> bool:
+        return float(np.linalg.norm(dz)) < reuse_step
 
-        step = damped_step(z, dz, hist[-1], cross)
-        it += 1
-        if step is None:
-            reason = "Newton step does not reduce the residual"
-            break
-        _, z, c, ln = step
-        r = c.z - z
-        if ln is not None:
-            lin = ln
-        elif not small:
-            lin = exact_linearization(P, z, kernels=kernels)
-        hist.append(float(np.linalg.norm(r)))
-    converged = hist[-1] <= tol
-    if not converged and not reason:
-        reason = f"residual {hist[-1]:.3g} > {tol:g} after {it} iterations"
-    return FixedPoint(converged, z, hist[-1], it, c.period, dict(c.indicators), lin if lin.ok else None, tuple(hist),
-                      reason, c)
+    def derivative(z: np.ndarray, c: Crossing, last: NewtonStep | None) -> Linearization:
+        """DP at z: z0's, the one traced with a full step's crossing, the last one after a short step,
+        else one more traced rollout and its replay (after a halved step)."""
+        if last is None:
+            return first
+        if last.kept is not None:
+            return last.kept
+        return last.lin if short(last.dz) else exact_linearization(P, z, kernels=kernels)
+
+    def cross(zn: np.ndarray, lam: float, dz: np.ndarray) -> tuple[Crossing, Linearization | None]:
+        """The full step's crossing comes with its exact DP (one replay); a halved or short one: P only."""
+        ln = exact_linearization(P, zn, kernels=kernels) if lam == 1.0 and not short(dz) else None
+        return (ln.center if ln is not None else P(zn)), ln
+
+    run = newton_search(z, c, tol=tol, max_iter=max_iter, derivative=derivative, cross=cross)
+    lin = run.failed if run.failed is not None else derivative(run.z, run.crossing, run.last)
+    c = run.crossing
+    return FixedPoint(run.history[-1] <= tol, run.z, run.history[-1], run.iterations, c.period, dict(c.indicators),
+                      lin if lin.ok else None, run.history, run.reason, c)
