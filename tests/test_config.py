@@ -274,3 +274,15 @@ def test_initial_state_spec_validates_when_built():
         InitialStateSpec("s", q=(0.0,) * 8 + (math.inf,))
     with pytest.raises(ConfigError, match="contact"):
         InitialStateSpec("s", q=(0.0,) * 9, contact=("heel_r", "heel_r"))
+
+
+def test_a_text_outside_its_choices_says_which_is_close():
+    from walktune.config.fields import Fields
+
+    f = Fields({"mode": "jionts", "far": "zzz", "many": ["ideal", "idael"]}, "f.yaml")
+    with pytest.raises(ConfigError, match=r"^f\.yaml: mode = 'jionts': expected one of joints, ideal; did you mean joints\?$"):
+        f.string("mode", choices=("joints", "ideal"))
+    with pytest.raises(ConfigError, match=r"^f\.yaml: far = 'zzz': expected one of joints, ideal$"):   # none close
+        f.string("far", choices=("joints", "ideal"))
+    with pytest.raises(ConfigError, match=r"did you mean ideal\?$"):
+        f.strings("many", choices=("joints", "ideal"))
