@@ -55,6 +55,7 @@ from walktune.controller.gains import Gains
 from walktune.controller.gains_io import gain_file_text
 from walktune.errors import ConfigError
 from walktune.library.entry import load_entry
+from walktune.library.mfpt import MFPT_FIGURES, mfpt_line
 from walktune.library.records import read_record
 from walktune.library.refine import done_by, header_line, refine_entry
 from walktune.library.spec import LibrarySpec, speed_label
@@ -98,19 +99,26 @@ def _fmt(x: Any, digits: int = 4) -> str:
 
 
 def entry_header(speed: float, actuation: str, figures: dict[str, Any], checks: Sequence[CheckResult],
-                 command: str, refine: dict[str, Any] | None = None) -> str:
-    """The comment block at the top of an entry: its measured figures and the command that made it."""
+                 command: str, refine: dict[str, Any] | None = None, robot: str | None = None) -> str:
+    """The comment block at the top of an entry: its measured figures (with
+    cot_total and the robot's name under a robot profile, and the MFPT
+    check's figures when it ran) and the command that made it."""
     per = figures["per_start"]
     speeds = ", ".join(f"{name} {_fmt(p['speed'])}" for name, p in per.items())
+    world = "" if robot is None else f" on robot {robot}"
+    total = "" if robot is None else f", cot_total {_fmt(figures.get('cot_total'))}"
     lines = [
-        f"walktune speed library: {speed:.2f} m/s in `{actuation}`. Measured by `walktune library`",
+        f"walktune speed library: {speed:.2f} m/s in `{actuation}`{world}. Measured by `walktune library`",
         f"(re-measured by tests/test_library.py within 1 %): speed (m/s) {speeds};",
-        (f"cot_positive {_fmt(figures['cot_positive'])}, cot_elements {_fmt(figures['cot_elements'])},"
+        (f"cot_positive {_fmt(figures['cot_positive'])}{total}, cot_elements {_fmt(figures['cot_elements'])},"
         f" double support {_fmt(figures['double_support'])} (means over the starts);"),
         (f"floquet_max {_fmt(figures['floquet_max'])}; push margins (0.2 s at mid-stance) forward"
         f" {_fmt(figures['push_forward'])} N, backward {_fmt(figures['push_backward'])} N;"),
         f"worst |torque| {_fmt(figures['peak_torque'])} N m.",
     ]
+    mfpt = next((c for c in checks if c.name == "mfpt"), None)
+    if mfpt is not None:
+        lines.append(f"{mfpt_line(dict(mfpt.figures))}.")
     lines += [f"check {c.name}: {c.summary}" for c in checks]
     if refine is not None:
         lines.append(header_line(refine))
@@ -124,18 +132,25 @@ def export_entry(lib: LibrarySpec, speed: float, gains: Any, figures: dict[str, 
     with provenance (study, trial, and under 'library' the same figures;
     refine: the refine stage's record, `walktune.library.refine`)."""
     path = entry_path(lib, speed)
+    mfpt = next((c for c in checks if c.name == "mfpt"), None)
+    if mfpt is not None:  # the MFPT check's estimate beside the measured figures
+        figures = {**figures, **{k: mfpt.figures.get(k) for k in MFPT_FIGURES}}
     provenance: dict[str, Any] = {
         "study": study, "trial": trial, "storage": lib.storage, "library_file": lib.source,
         "walktune_version": walktune_version(),
         "library": {"speed": float(speed), "actuation": lib.actuation, "speed_tol": lib.speed_tol,
                     "figures": figures, "checks": [asdict(c) for c in checks], "command": command},
     }
+    robot = None if lib.robot is None else lib.robot.name
+    if lib.robot is not None:  # as a study's export records it (`walktune export`): the whole profile
+        provenance["robot"] = json.loads(json.dumps(lib.robot.to_dict()))
+        provenance["library"]["robot"] = robot
     if refine is not None:
         provenance["library"]["refine"] = {k: v for k, v in refine.items() if k != "start"}
     named = replace(gains, name=f"speed_library_{speed_label(speed)}",
                     description=f"walktune speed library entry for {speed:.2f} m/s in {lib.actuation}")
     text = gain_file_text(named, provenance=provenance, source=os.fspath(path))
-    write_text_atomic(path, entry_header(speed, lib.actuation, figures, checks, command, refine) + text)
+    write_text_atomic(path, entry_header(speed, lib.actuation, figures, checks, command, refine, robot) + text)
     return path
 
 
@@ -240,6 +255,10 @@ def _verify(lib: LibrarySpec, speed: float, study: Any, trial: Any, checks: Any,
     # the settings the checks ran with: a record made with other settings is run again
     settings = {"speed_tol": lib.speed_tol, "pushes": asdict(lib.pushes), "model_error": asdict(lib.model_error),
                 "checks": type(checks).__name__}
+    if lib.mfpt is not None:  # only then: the records of a library without them stay valid
+        settings["mfpt"] = asdict(lib.mfpt)
+    if lib.robot is not None:
+        settings["robot"] = lib.robot.to_dict()
     if record.is_file():
         stored = read_record(record, what="verification record", required=("checks",))
         if stored.get("settings") == settings:
@@ -297,7 +316,8 @@ def build_library(lib: LibrarySpec, *, speeds: Sequence[float] | None = None, wo
     interrupted one the speeds it finished).
     """
     if checks is None:
-        checks = SimulatorChecks(lib.pushes, lib.model_error, lib.actuation, workers)
+        checks = SimulatorChecks(lib.pushes, lib.model_error, lib.actuation, workers, robot=lib.robot,
+                                 robot_ref=lib.robot_ref, mfpt=lib.mfpt)
     wanted = lib.speeds if speeds is None else [v for v in lib.speeds if any(abs(v - s) < 1e-9 for s in speeds)]
     start = time.monotonic()
     outcomes: list[SpeedOutcome] = []

@@ -3,11 +3,11 @@
 One `walktune.config.schema.Schema` per mapping of the file: the top level
 (the library's own fields and the study fields it shares with every speed's
 study, `walktune.tuning.study_schema.STUDY`), a `per_speed:` entry, the
-`verify:` block with its `pushes:` and `model_error:` checks, and the
+`verify:` block with its `pushes:`, `model_error:` and `mfpt:` checks, and the
 `refine:` block. The readers (`walktune.library.spec`,
 `walktune.library.refine_settings`) check every mapping's keys and read
 every value through these rows; the defaults of `PushCheck`,
-`ModelErrorCheck` and `RefineSettings` are the ones declared here. The
+`ModelErrorCheck`, `MfptCheck` and `RefineSettings` are the ones declared here. The
 tables of docs/file-formats.md are made from them.
 """
 from __future__ import annotations
@@ -16,7 +16,7 @@ from walktune.config.schema import REQUIRED, Field, Kind, Schema
 from walktune.sim.run_length import MAX_DURATION
 from walktune.tuning.study_schema import STUDY
 
-__all__ = ["LIBRARY", "MODEL_ERROR_CHECK", "OWN_KEYS", "PER_SPEED", "PUSH_CHECK", "REFINE", "STUDY_KEYS", "VERIFY"]
+__all__ = ["LIBRARY", "MFPT_CHECK", "MODEL_ERROR_CHECK", "OWN_KEYS", "PER_SPEED", "PUSH_CHECK", "REFINE", "STUDY_KEYS", "VERIFY"]
 
 #: The study fields of a library file, shared by the study of every speed.
 STUDY_KEYS = ("description", "base_gains", "actuation", "seed", "sampler", "space", "scenarios", "objectives",
@@ -72,6 +72,8 @@ VERIFY = Schema("verify block", (
     Field("candidates", Kind.WHOLE, lo=1, default=3, doc="best feasible trials checked, cheapest check first"),
     Field("pushes", Kind.MAPPING, doc="the Fig. 11 pushes (the pushes table)"),
     Field("model_error", Kind.MAPPING, doc="the Fig. 12 model error (the model_error table)"),
+    Field("mfpt", Kind.MAPPING, nullable=True,
+          doc="the mean first-passage time on randomised episodes (the mfpt table; default: not run)"),
 ))
 
 #: `verify.pushes`: the Fig. 11 push check.
@@ -91,6 +93,19 @@ MODEL_ERROR_CHECK = Schema("model-error check", (
     Field("walked_min", Kind.WHOLE, lo=0, default=90, doc="passes with at least this many walking, in [1, draws]"),
     Field("duration", Kind.NUMBER, unit="s", lo=1.0, hi=MAX_DURATION, default=10.0, doc="each run"),
     Field("initial", Kind.TEXT, default="fig4", doc="the start state of the runs"),
+))
+
+#: `verify.mfpt`: the mean first-passage time check (`walktune.library.mfpt`).
+MFPT_CHECK = Schema("mfpt check", (
+    Field("episodes", Kind.WHOLE, lo=1, default=20, doc="episodes, each on its own draw"),
+    Field("max_steps", Kind.WHOLE, lo=1, hi=100_000, default=100, doc="K: an episode ends at K steps (censored)"),
+    Field("terrain", Kind.TEXT, default="flat",
+          doc="a terrain spec without its seed, e.g. rough:sigma=0.01,corr=0.3 (each episode its own draw)"),
+    Field("seed", Kind.WHOLE, lo=0, default=0, doc="the episodes' seed (episode i: SeedSequence(seed)'s child i)"),
+    Field("initial", Kind.TEXT, default="fig4", doc="the walking start is the gait settled from this state"),
+    Field("workers", Kind.WHOLE, lo=1, doc="processes for the episodes (default: the build's --workers)"),
+    Field("min_lower95", Kind.NUMBER, unit="steps", lo=0.0,
+          doc="passes with the MFPT's one-sided 95 % lower bound at least this (default: recorded, always passes)"),
 ))
 
 #: The `refine:` block (`walktune.library.refine_settings`).

@@ -51,6 +51,15 @@ Layout: a study file (`walktune.tuning.spec`) without `name:`-per-speed,
       candidates: 3                   # feasible trials, cheapest check first
       pushes: {force: 200, duration: 0.2, sim_duration: 25, window: 10}
       model_error: {draws: 100, sigma: 0.1, seed: 0, walked_min: 90, duration: 10, initial: fig4}
+      mfpt: {episodes: 20, max_steps: 100, terrain: "rough:sigma=0.01,corr=0.3", seed: 0}
+                                      # optional (absent: not run): the mean
+                                      # first-passage time of episodes on
+                                      # randomised draws (`walktune.library.mfpt`)
+    robot: human_scale                # optional: a robot profile (a packaged name
+                                      # or a file relative to THIS file's folder)
+                                      # for every stage: the studies (and their
+                                      # families), the measured figures, the
+                                      # checks; refine: is refused with it
 
 The study of speed v is the template with ``name: NAME_vX.XX``,
 ``n_trials: trials_per_speed`` (or trials_from_entry, or per_speed's trials),
@@ -67,18 +76,19 @@ from __future__ import annotations
 
 import copy
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from walktune.config import Fields, dump_yaml, load_initial_states, load_yaml, resolve_gains_path, write_text_atomic
 from walktune.errors import ConfigError
 from walktune.library.refine_settings import parse_refine
-from walktune.library.schema import LIBRARY, MODEL_ERROR_CHECK, PER_SPEED, PUSH_CHECK, STUDY_KEYS, VERIFY
+from walktune.library.schema import LIBRARY, MFPT_CHECK, MODEL_ERROR_CHECK, PER_SPEED, PUSH_CHECK, STUDY_KEYS, VERIFY
 from walktune.plant.variant import Actuation
+from walktune.robustness.episodes import episode_problem
 from walktune.tuning.spec import StudySpec, study_spec_from_mapping
 
-__all__ = ["LibrarySpec", "ModelErrorCheck", "PushCheck", "load_library_spec", "speed_label"]
+__all__ = ["LibrarySpec", "MfptCheck", "ModelErrorCheck", "PushCheck", "load_library_spec", "speed_label"]
 
 
 def speed_label(speed: float) -> str:
@@ -114,6 +124,25 @@ class ModelErrorCheck:
 
 
 @dataclass(frozen=True)
+class MfptCheck:
+    """The mean first-passage time (Byl & Tedrake 2009): `episodes` episodes
+    from a walking start settled from `initial`, each on its own draw of
+    `terrain` (a terrain spec, `walktune.ground.terrain`) until it falls or
+    has taken max_steps steps (`walktune.robustness.episodes`, seed `seed`);
+    workers: processes (None: the build's --workers); min_lower95: steps,
+    the least one-sided 95 % lower bound of the MFPT that passes (None:
+    measured and recorded, always passing)."""
+
+    episodes: int = MFPT_CHECK.default("episodes")
+    max_steps: int = MFPT_CHECK.default("max_steps")
+    terrain: str = MFPT_CHECK.default("terrain")
+    seed: int = MFPT_CHECK.default("seed")
+    initial: str = MFPT_CHECK.default("initial")
+    workers: int | None = MFPT_CHECK.default("workers")
+    min_lower95: float | None = MFPT_CHECK.default("min_lower95")
+
+
+@dataclass(frozen=True)
 class LibrarySpec:
     """A validated speed-library file (module docstring). template: the
     study mapping shared by every speed (base_gains resolved to an absolute
@@ -141,6 +170,12 @@ class LibrarySpec:
     per_speed_labels: tuple[Any, ...] = field(default=(), repr=False)
     #: the refine: block (`walktune.library.refine_settings.RefineSettings`), None when off
     refine: Any = None
+    #: the robot profile of every stage (`walktune.robot.RobotProfile`), None: the paper's world
+    robot: Any = None
+    #: robot: as the episodes load it: the packaged name, or the profile file's absolute path
+    robot_ref: str | None = None
+    #: the verify.mfpt check, None when the file has none
+    mfpt: MfptCheck | None = None
 
     @property
     def actuation(self) -> Actuation:
@@ -329,10 +364,6 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
     raw = load_yaml(path)
     top = Fields(raw, source)
     LIBRARY.check(top)
-    if raw.get("robot") is not None:
-        raise top.error("robot", "not in a library file yet: the library's push, model-error and stability checks"
-                                 " do not run on a robot profile; tune one speed with a study file's robot:",
-                        raw["robot"])
     name = LIBRARY.get(top, "name")
     speeds = _speeds(top)
     first = LIBRARY.get(top, "first_speed", default=speeds[0])
@@ -351,6 +382,7 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
         raise top.error("constraints.target_speed", "set by the library for each speed (use speed_tol:)")
     template = {k: copy.deepcopy(raw[k]) for k in STUDY_KEYS if k in raw}
     base = Path(LIBRARY.get(top, "base_gains"))
+    robot_ref = _robot_ref(top, template)
     template["base_gains"] = os.fspath(_gain_file(os.fspath(base), f"{source}: base_gains", source))
     if not Path(template["base_gains"]).is_file():
         raise top.error("base_gains", f"file not found (looked for {template['base_gains']})", str(base))
@@ -370,6 +402,7 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
         raise mf.error("walked_min", f"must be in [1, draws = {checks['draws']}]", checks["walked_min"])
     model_error = ModelErrorCheck(**checks, initial=MODEL_ERROR_CHECK.get(mf, "initial",
                                                                           choices=tuple(load_initial_states())))
+    mfpt = _mfpt(verify)
     order = tuple(sorted(speeds, key=lambda v: (abs(v - first), v)))
     refine = parse_refine(LIBRARY.get(top, "refine"), source=source, where="refine", speed_tol=tol)
     per_speed = _per_speed(top, speeds, tol, refine, trials=trials)
@@ -377,11 +410,62 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
                        speed_tol=tol, trials_per_speed=trials, work_dir=Path(LIBRARY.get(top, "work_dir")),
                        out_dir=out_dir, candidates=candidates, pushes=pushes, model_error=model_error,
                        trials_from_entry=from_entry, max_trials=max_trials, per_speed=per_speed,
-                       per_speed_labels=tuple(raw.get("per_speed") or ()), refine=refine)
+                       per_speed_labels=tuple(raw.get("per_speed") or ()), refine=refine, mfpt=mfpt)
     # the first speed's study and every per_speed one, validated as `walktune tune` would
     studies = {speed: spec.study_spec(speed, spec.base_gains_of(speed) or template["base_gains"])
                for speed in dict.fromkeys((first, *spec.per_speed))}
     study = studies[first]
     if study.multi_objective or study.objectives[0].metric != "cot" or study.directions[0] != "minimize":
         raise top.error("objectives", "the library minimizes cot (cot_positive): give [{minimize: cot}]")
-    return spec
+    if study.robot is None:  # absent, or the paper's world: exactly as without robot:
+        return spec
+    _refine_on_robot(top, spec, raw.get("robot"))
+    return replace(spec, robot=study.robot, robot_ref=robot_ref)
+
+
+def _robot_ref(top: Fields, template: dict[str, Any]) -> str | None:
+    """The library's robot: as every study and episode loads it (a profile
+    file made absolute: the generated studies live elsewhere), written into
+    `template`, and into each family of its scenarios that names none (a
+    family naming another profile is an error: every check runs on one)."""
+    given = LIBRARY.get(top, "robot")
+    if given is None:
+        return None
+    path = Path(top.source).parent / given
+    ref = os.fspath(path.resolve()) if given.endswith((".yaml", ".yml")) and path.is_file() else given
+    template["robot"] = ref
+    for i, item in enumerate(template.get("scenarios") or ()):
+        family = item.get("family") if isinstance(item, dict) else None
+        if not isinstance(family, dict):
+            continue
+        own = family.get("robot")
+        if own is None:
+            family["robot"] = ref
+        elif own != given and own != ref:
+            raise top.error(f"scenarios.{i}.family.robot", f"not the library's robot {given!r}: every stage runs"
+                                                          " on the library's profile (leave it out)", own)
+    return ref
+
+
+def _refine_on_robot(top: Fields, spec: LibrarySpec, given: Any) -> None:
+    """refine: (the file's or a per_speed one) refused under a robot profile, in one line."""
+    why = (f"not with robot {given!r}: the refine stage runs `walktune optimize`, whose compiled model has no"
+           " robot actuators (it refuses a profile); set refine: false")
+    if spec.refine is not None:
+        raise top.error("refine", why, top.raw("refine"))
+    for label in spec.per_speed_labels:
+        if spec.per_speed[float(label)].get("refine") is not None:
+            raise top.error(f"per_speed.{label}.refine", why, top.raw("per_speed")[label]["refine"])
+
+
+def _mfpt(verify: Fields) -> MfptCheck | None:
+    """verify.mfpt (None when absent), its terrain spec and initial state checked."""
+    if VERIFY.get(verify, "mfpt") is None:
+        return None
+    mf = _sub(verify, VERIFY, "mfpt")
+    MFPT_CHECK.check(mf)
+    values = {k: MFPT_CHECK.get(mf, k) for k in MFPT_CHECK.keys if k != "initial"}
+    problem = episode_problem(terrain=values["terrain"], robot=None)
+    if problem is not None:
+        raise mf.error("terrain", problem.rsplit(f"{values['terrain']!r}: ", 1)[-1], values["terrain"])
+    return MfptCheck(**values, initial=MFPT_CHECK.get(mf, "initial", choices=tuple(load_initial_states())))

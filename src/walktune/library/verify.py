@@ -26,7 +26,8 @@ from typing import Any
 from walktune.batch.runner import run_batch
 from walktune.config.fields import finite_or_none as _num
 from walktune.experiments.gaits import GaitSpec
-from walktune.library.spec import ModelErrorCheck, PushCheck
+from walktune.library.mfpt import check_mfpt
+from walktune.library.spec import MfptCheck, ModelErrorCheck, PushCheck
 from walktune.tuning.evaluate import run_scenario, stability_of
 from walktune.tuning.model_error_score import model_error_tasks
 from walktune.plant.variant import Actuation
@@ -37,8 +38,10 @@ __all__ = ["FIGURES", "CheckResult", "SimulatorChecks", "check_model_error", "ch
 #: The figures of `measure`, with units (the header and the report use them).
 FIGURES = {
     "speed": "m/s", "cot_positive": "", "cot_elements": "", "double_support": "", "peak_torque": "N m",
-    "floquet_max": "", "push_forward": "N", "push_backward": "N",
+    "floquet_max": "", "push_forward": "N", "push_backward": "N", "cot_total": "",
 }
+#: The per-start figures of `measure` (from each start's rollout).
+_PER_START = ("speed", "cot_positive", "cot_elements", "double_support", "peak_torque", "cot_total")
 #: Draws run between two looks at the early-stop rule.
 CHUNK = 10
 
@@ -58,19 +61,20 @@ def measure(gains: Any, scenarios: Sequence[Any], *, actuation: str, rollout: An
     """The header figures of `gains` (module docstring): {'per_start': {name:
     {status, speed, cot_positive, cot_elements, double_support,
     peak_torque}}, 'walked': all starts walked, and the means over the
-    starts of speed (m/s), cot_positive, cot_elements, double_support, the
-    max of peak_torque (N m), floquet_max, push_forward, push_backward (N)}."""
+    starts of speed (m/s), cot_positive, cot_elements, double_support,
+    cot_total (eq. (17)'s positive work plus a robot profile's copper losses
+    and joint friction: cot_positive without one), the max of peak_torque
+    (N m), floquet_max, push_forward, push_backward (N)}. The scenarios'
+    robot profile (`Scenario.robot`) reaches every rollout and return map."""
     per, results = {}, []
     for sc in scenarios:
         row, result = run_scenario(gains, sc, actuation=Actuation(actuation), rollout=rollout)
         m = dict(result.metrics) if result is not None else {}
-        per[sc.name] = {"status": row["status"], **{k: _num(m.get(k)) for k in FIGURES if k in
-                                                      ("speed", "cot_positive", "cot_elements", "double_support",
-                                                       "peak_torque")}}
+        per[sc.name] = {"status": row["status"], **{k: _num(m.get(k)) for k in _PER_START}}
         results.append((sc, row, result))
     walked = all(p["status"] == "walking" for p in per.values())
     out: dict[str, Any] = {"per_start": per, "walked": walked}
-    for k in ("speed", "cot_positive", "cot_elements", "double_support"):
+    for k in ("speed", "cot_positive", "cot_elements", "double_support", "cot_total"):
         vals = [p[k] for p in per.values() if p[k] is not None]
         out[k] = sum(vals) / len(vals) if vals and walked else None
     torques = [p["peak_torque"] for p in per.values() if p["peak_torque"] is not None]
@@ -121,13 +125,15 @@ def starts_verdict(per_start: Mapping[str, Mapping[str, Any]], *, speed: float, 
     return CheckResult("starts", not bad, summary, {})
 
 
-def check_pushes(gains: Any, check: PushCheck, *, actuation: str, workers: int = 1) -> CheckResult:
-    """Fig. 11's six pushes on `gains` (module docstring)."""
+def check_pushes(gains: Any, check: PushCheck, *, actuation: str, workers: int = 1, robot: Any = None) -> CheckResult:
+    """Fig. 11's six pushes on `gains` (module docstring); robot: the
+    `walktune.robot.RobotProfile` every run is on (None: the paper's world)."""
     # imported here: it loads CasADi, which only this needs (start-up speed)
     from walktune.experiments.pushes import paper_cases, push_case_runs
 
     starts = {"fast": "fig5", "normal": "fig4", "slow": "fig6"}
-    specs = {k: GaitSpec(k, "Fig. 11", "table2", start, gain_set=gains, label=f"candidate from {start}")
+    specs = {k: GaitSpec(k, "Fig. 11", "table2", start, gain_set=gains, label=f"candidate from {start}",
+                      robot=robot)
              for k, start in starts.items()}
     result = push_case_runs(paper_cases(check.force, check.duration), (actuation,), check.sim_duration, check.window,
                             workers=workers, specs=specs, keep="none")
@@ -142,11 +148,12 @@ def check_pushes(gains: Any, check: PushCheck, *, actuation: str, workers: int =
 DrawRunner = Callable[[Any, Sequence[Any]], list[bool]]
 
 
-def _draw_tasks(gains: Any, check: ModelErrorCheck, actuation: str) -> list:
+def _draw_tasks(gains: Any, check: ModelErrorCheck, actuation: str, robot: Any = None) -> list:
     """The rollout tasks of the check's seeded draws (with the PD rule along
-    the unperturbed run), `walktune.tuning.model_error_score.model_error_tasks`."""
+    the unperturbed run) on `robot` (None: the paper's world),
+    `walktune.tuning.model_error_score.model_error_tasks`."""
     return model_error_tasks(gains, initial=check.initial, actuation=actuation, duration=check.duration,
-                             draws=check.draws, sigma=check.sigma, seed=check.seed)
+                             draws=check.draws, sigma=check.sigma, seed=check.seed, robot=robot)
 
 
 def _simulate_draws(tasks: Sequence[Any], workers: int) -> list[bool]:
@@ -155,11 +162,12 @@ def _simulate_draws(tasks: Sequence[Any], workers: int) -> list[bool]:
 
 def check_model_error(gains: Any, check: ModelErrorCheck, *, actuation: str, workers: int = 1,
                       run_draws: DrawRunner | None = None, draws: Sequence[Any] | None = None,
-                      chunk: int = CHUNK) -> CheckResult:
+                      chunk: int = CHUNK, robot: Any = None) -> CheckResult:
     """Fig. 12 on `gains` with early stop (module docstring). run_draws and
-    draws: injected for tests (default: the simulator, the seeded draws)."""
+    draws: injected for tests (default: the simulator, the seeded draws);
+    robot: the `walktune.robot.RobotProfile` of the draws (None: the paper's world)."""
     if draws is None:
-        draws = _draw_tasks(gains, check, actuation)
+        draws = _draw_tasks(gains, check, actuation, robot)
     if run_draws is None:
         def run_draws(_gains, batch):
             return _simulate_draws(batch, workers)
@@ -189,16 +197,27 @@ def check_model_error(gains: Any, check: ModelErrorCheck, *, actuation: str, wor
 
 @dataclass(frozen=True)
 class SimulatorChecks:
-    """The checks the library runs, in order (cheapest first), on the simulator."""
+    """The checks the library runs, in order (cheapest first), on the
+    simulator: pushes, model error, and the MFPT (`walktune.library.mfpt`)
+    when the file has one. robot: the library's `walktune.robot.RobotProfile`
+    (None: the paper's world); robot_ref: its name or file, as the episodes
+    load it."""
 
     pushes: PushCheck
     model_error: ModelErrorCheck
     actuation: Actuation = Actuation.JOINTS
     workers: int = 1
+    robot: Any = None
+    robot_ref: str | None = None
+    mfpt: MfptCheck | None = None
 
     def run(self, gains: Any) -> list[CheckResult]:
         """Each check in turn, stopping at the first that fails."""
-        out = [check_pushes(gains, self.pushes, actuation=self.actuation, workers=self.workers)]
+        out = [check_pushes(gains, self.pushes, actuation=self.actuation, workers=self.workers, robot=self.robot)]
         if out[-1].passed:
-            out.append(check_model_error(gains, self.model_error, actuation=self.actuation, workers=self.workers))
+            out.append(check_model_error(gains, self.model_error, actuation=self.actuation, workers=self.workers,
+                                         robot=self.robot))
+        if out[-1].passed and self.mfpt is not None:
+            out.append(check_mfpt(gains, self.mfpt, actuation=self.actuation, robot=self.robot_ref,
+                                  workers=self.workers))
         return out

@@ -65,7 +65,7 @@ def penalties(names: Collection[str]) -> dict[str, float]:
 
 
 def stability_scores(biped, gains, result, *, actuation: str, slope: float, names: Collection[str],
-                     method: str | None = None, kernels: str = "lanes") -> dict:
+                     method: str | None = None, kernels: str = "lanes", robot=None) -> dict:
     """{name: finite float} for the asked names (STABILITY_SCORES), from a
     `RolloutResult` of the gait. gsn: the sum of the GSN of the floor step
     (per m) and of the push (per N s); push_margin: min(forward, backward), N;
@@ -76,11 +76,16 @@ def stability_scores(biped, gains, result, *, actuation: str, slope: float, name
     Jacobian instead
     (`walktune.stability.sensitivity.newton`: one traced rollout and its replay per
     iterate, DP reused alike within 1e-4; its tangent kernels compile once
-    per machine and contact mode; kernels: which ones, `walktune.stability.sensitivity.plant.KERNELS`)."""
+    per machine and contact mode; kernels: which ones, `walktune.stability.sensitivity.plant.KERNELS`).
+    robot: the `walktune.robot.RobotProfile` the gait runs on (None: the paper's world): the return
+    map's rollouts run on it (fd only: the exact tangents model the paper's actuators, a ValueError)."""
     if method is None:
         method = _method[-1] if _method else "fd"
     if method not in METHODS:
         raise ValueError(f"method = {method!r}: expected one of {', '.join(METHODS)}")
+    if method == "exact" and robot is not None:
+        raise ValueError("method 'exact': the exact tangents model the paper's actuators only (method 'fd' with"
+                         " a robot profile)")
     names = [n for n in STABILITY_SCORES if n in names]
     out = penalties(names)
     if not names or result is None or result.status != "walking":
@@ -92,7 +97,7 @@ def stability_scores(biped, gains, result, *, actuation: str, slope: float, name
         biped = walktune.Biped.default()
     try:
         P = BipedReturnMap(biped=biped, gains=gains, actuation=actuation, q_ref=hits[-1].q, qdot_ref=hits[-1].qdot,
-                           period_guess=hits[-1].t - hits[-2].t, slope=slope)
+                           period_guess=hits[-1].t - hits[-2].t, slope=slope, robot=robot)
         z0 = P.coords.reduce(hits[-1].q, hits[-1].qdot)
         if method == "exact":
             # deferred: only the exact method needs this; it loads the sensitivity stack (~0.1 s)

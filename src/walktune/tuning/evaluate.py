@@ -248,7 +248,7 @@ def stability_of(gains: Any, scenario: Scenario, result: RolloutResult | None, r
                  biped: Any, actuation: str, names: Sequence[str], rollout: Rollout | None = None) -> dict[str, float]:
     """The asked stability scores (finite floats) of the gait of one
     scenario's rollout `result` (its metrics `row`), from the simulator's
-    return maps; a rollout with stand-in scores (`StandInScores`, a test
+    return maps on the scenario's robot profile (None: the paper's world); a rollout with stand-in scores (`StandInScores`, a test
     double) gives its own instead."""
     if isinstance(rollout, StandInScores):
         return rollout.stand_in_scores(row, names)
@@ -257,4 +257,4 @@ def stability_of(gains: Any, scenario: Scenario, result: RolloutResult | None, r
 
     # physics failures (no fixed point) are penalties inside; any other exception is an error, never a score
     return stability_scores(biped, gains, result, actuation=actuation, slope=math.radians(scenario.slope_deg),
-                            names=names)
+                            names=names, robot=scenario.robot)

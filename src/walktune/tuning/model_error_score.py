@@ -74,13 +74,16 @@ _PD_DT = 0.01
 
 
 def model_error_tasks(gains: Any, *, initial: str, actuation: str, duration: float, draws: int, sigma: float,
-                      seed: int, slope: float = 0.0, nominal_q: np.ndarray | None = None) -> list[RolloutTask]:
+                      seed: int, slope: float = 0.0, nominal_q: np.ndarray | None = None,
+                      robot: Any = None) -> list[RolloutTask]:
     """The rollout tasks (keep='none') of `draws` seeded model-error draws
     of `gains` from the named initial state, duration s, slope rad.
     nominal_q: (N, 9) the unperturbed rollout's configurations for the
-    positive-definite rule (None: run it now)."""
+    positive-definite rule (None: run it now); robot: the
+    `walktune.robot.RobotProfile` every draw (and the unperturbed run) runs
+    on (None: the paper's world)."""
     base = replace(start_task(f"candidate ({actuation})", gains, initial, actuation, duration, keep="coarse"),
-                   slope=float(slope))
+                   slope=float(slope), robot=robot)
     if nominal_q is None:
         nominal = run_batch([base], workers=1)[0]
         nominal_q = nominal.q if nominal.q.size else np.atleast_2d(base.q0)
@@ -109,7 +112,7 @@ def model_error_score(gains: Any, scenario: Any, result: Any, row: Mapping[str, 
     tasks = model_error_tasks(gains, initial=scenario.initial, actuation=actuation,
                               duration=min(scenario.duration, duration),
                               draws=draws, sigma=sigma, seed=seed, slope=math.radians(scenario.slope_deg),
-                              nominal_q=_coarse(result))
+                              nominal_q=_coarse(result), robot=scenario.robot)
     step = len(tasks) if stop_below is None else CHUNK
     walked = 0
     for start in range(0, len(tasks), step):
