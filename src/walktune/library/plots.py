@@ -29,7 +29,7 @@ def plot_library(lib: LibrarySpec, out_dir: str | os.PathLike, *, gaits: Any = N
 
     gaits: a `GaitsResult` of the paper's three gaits in both modes (None:
     simulated now, six 10 s rollouts)."""
-    rows = library_rows(lib)
+    rows = [r for r in library_rows(lib) if not r["foreign"]]  # a gain file the library did not build: no figures
     if gaits is None:
         gaits = run_speeds(modes=(Actuation.IDEAL, Actuation.JOINTS), duration=10.0, workers=workers)
     out = []
