@@ -68,16 +68,29 @@ def test_study_bad_robot_is_one_line(tmp_path, line, needle):
     assert msg.startswith(str(path)) and needle in msg and "\n" not in msg, msg
 
 
-def test_library_robot_is_one_line_until_its_checks_run_on_it(tmp_path):
-    """A library file's robot: is refused in one line (its verification would run in the paper's world)."""
+def test_library_robot_reaches_every_speeds_study(tmp_path):
+    """A library file's robot: is the profile of each speed's study (its checks: tests/test_library_robot.py);
+    its refine: is then refused in one line (`walktune optimize` cannot apply a profile)."""
+    import yaml
+
     from walktune.config import data_file
     from walktune.library.spec import load_library_spec
 
-    lib = next(p for p in sorted(data_file("studies").glob("*.yaml")) if "speeds:" in p.read_text())
+    lib = data_file("studies", "speed_library.yaml")
+    data = yaml.safe_load(lib.read_text())
+    data.update(robot="human_scale", base_gains=str(lib.parent / data["base_gains"]))
+    for value in data["per_speed"].values():
+        if "base_gains" in value:
+            value["base_gains"] = str(lib.parent / value["base_gains"])
     path = tmp_path / "lib.yaml"
-    text = lib.read_text().replace("base_gains: ", "robot: human_scale\nbase_gains: ", 1)
-    path.write_text(text)
+    path.write_text(yaml.safe_dump(data))
     with pytest.raises(ConfigError) as info:
         load_library_spec(path)
     msg = str(info.value)
-    assert "robot = 'human_scale'" in msg and "not in a library file yet" in msg and "\n" not in msg, msg
+    assert msg.startswith(f"{path}: refine = ") and "not with robot 'human_scale'" in msg and "\n" not in msg, msg
+    data["refine"] = False
+    path.write_text(yaml.safe_dump(data))
+    spec = load_library_spec(path)
+    human = load_robot("human_scale")
+    assert spec.robot == human
+    assert all(sc.robot == human for sc in spec.study_spec(spec.first_speed, spec.template["base_gains"]).scenarios)
