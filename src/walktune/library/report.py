@@ -57,9 +57,10 @@ def format_report(lib: LibrarySpec) -> str:
     if rows:
         lines.append("  ".join(f"{c:>12}" for c in _COLUMNS + extra))
         for r in rows:
-            cells = (f"{r['target']:.2f} ({_n(r['speed'])})", _n(r["cot_positive"]), _n(r["cot_elements"]),
-                     _n(r["floquet_max"]), _n(r["push_forward"], 0), _n(r["push_backward"], 0), r["model_error"],
-                     r["pushes"], _n(r["peak_torque"], 1), _n(r["double_support"]))
+            cells: tuple[str, ...] = (
+                f"{r['target']:.2f} ({_n(r['speed'])})", _n(r["cot_positive"]), _n(r["cot_elements"]),
+                _n(r["floquet_max"]), _n(r["push_forward"], 0), _n(r["push_backward"], 0), r["model_error"],
+                r["pushes"], _n(r["peak_torque"], 1), _n(r["double_support"]))
             cells += ((_n(r["cot_total"]),) if lib.robot is not None else ()) + (
                 (_n(r["mfpt_lower95"], 0),) if lib.mfpt is not None else ())
             lines.append("  ".join(f"{c:>12}" for c in cells))
