@@ -25,7 +25,7 @@ from walktune.config.schema import Field, Kind, Schema, render_tables
 from walktune.controller.gain_file_schema import GAIN_FILE, LEG_TABLE, STATE_ROW
 from walktune.controller.gains import Gains
 from walktune.errors import ConfigError
-from walktune.library.schema import LIBRARY, MODEL_ERROR_CHECK, PER_SPEED, PUSH_CHECK, REFINE, VERIFY
+from walktune.library.schema import LIBRARY, MFPT_CHECK, MODEL_ERROR_CHECK, PER_SPEED, PUSH_CHECK, REFINE, VERIFY
 from walktune.library.spec import load_library_spec
 from walktune.optimize.selection import SPACE_FILE, load_selection
 from walktune.testing.fake import fake_rollout
@@ -67,7 +67,8 @@ def _library() -> dict[str, Any]:
     study["constraints"] = {"survival_time": {"min": 1.0}}
     return {**study, "name": "lib", "speeds": [0.7, 0.81], "trials_per_speed": 4,
             "per_speed": {0.81: {"trials": 4}}, "refine": {"rounds": 2},
-            "verify": {"candidates": 2, "pushes": {"force": 100}, "model_error": {"draws": 10, "walked_min": 9}}}
+            "verify": {"candidates": 2, "pushes": {"force": 100}, "model_error": {"draws": 10, "walked_min": 9},
+                       "mfpt": {"episodes": 4, "max_steps": 20}}}
 
 
 def _space() -> dict[str, Any]:
@@ -103,6 +104,7 @@ CASES: list[tuple[Schema, Callable[[], dict[str, Any]], Callable[[Path], Any], t
     (VERIFY, _library, load_library_spec, ("verify",)),
     (PUSH_CHECK, _library, load_library_spec, ("verify", "pushes")),
     (MODEL_ERROR_CHECK, _library, load_library_spec, ("verify", "model_error")),
+    (MFPT_CHECK, _library, load_library_spec, ("verify", "mfpt")),
     (REFINE, _library, load_library_spec, ("refine",)),
 ]
 IDS = [schema.name for schema, *_ in CASES]
@@ -188,9 +190,10 @@ def test_a_required_field_left_out_is_named(schema, make, load, where, field, tm
 def test_the_schemas_hold_what_the_readers_build():
     """The declared defaults are the dataclasses' (one source): the library's checks and refine settings."""
     from walktune.library.refine_settings import RefineSettings
-    from walktune.library.spec import ModelErrorCheck, PushCheck
+    from walktune.library.spec import MfptCheck, ModelErrorCheck, PushCheck
 
-    for schema, cls in ((PUSH_CHECK, PushCheck), (MODEL_ERROR_CHECK, ModelErrorCheck), (REFINE, RefineSettings)):
+    for schema, cls in ((PUSH_CHECK, PushCheck), (MODEL_ERROR_CHECK, ModelErrorCheck), (MFPT_CHECK, MfptCheck),
+                        (REFINE, RefineSettings)):
         assert {f.key: f.default for f in schema.fields} == vars(cls()), schema.name
 
 
