@@ -221,3 +221,34 @@ def test_a_tiny_real_build_under_the_robot_records_it_everywhere(tmp_path):
     # the study ran on the profile too (its stored identity)
     study = load_study(lib.study_name(0.7), lib.storage)
     assert study.user_attrs["walktune"]["identity"]["robot"]["name"] == "human_scale"
+
+
+def test_the_stability_scores_run_on_the_scenarios_profile():
+    """floquet_max of a scenario's gait (a study's constraint, the entry's figure) is the one the stability
+    analysis (`walktune stability --robot`, its own warm-up rollout) finds on the same profile: Table II from
+    fig5 has a stable fixed point in the paper's world (rho 0.107) and none the fd Newton finds on
+    human_scale (the penalty 2)."""
+    from walktune.stability.analysis import analyze
+    from walktune.tuning.evaluate import Scenario, run_scenario, stability_of
+
+    gains = Gains.from_yaml(TABLE2)
+    biped = walktune.Biped.default()
+    for robot in (None, load_robot("human_scale")):
+        sc = Scenario("fig5", 10.0, robot=robot)
+        row, result = run_scenario(gains, sc)
+        got = stability_of(gains, sc, result, row, biped=None, actuation="joints", names=["floquet_max"])
+        report = analyze(biped, gains, walktune.initial_state("fig5", biped), actuation="joints",
+                         touching=load_initial_states()["fig5"].contact, parts=(), robot=robot)
+        if report.status == "ok":
+            assert got["floquet_max"] == pytest.approx(report.floquet_max, abs=1e-4), robot
+        else:
+            assert got["floquet_max"] == 2.0, (robot, report.status)
+        assert (report.status == "ok") == (robot is None)
+
+
+def test_the_exact_stability_method_refuses_a_profile():
+    from walktune.stability.scores import stability_scores
+
+    with pytest.raises(ValueError, match="method 'exact': the exact tangents model the paper's actuators only"):
+        stability_scores(None, None, None, actuation="joints", slope=0.0, names=["floquet_max"], method="exact",
+                         robot=load_robot("human_scale"))

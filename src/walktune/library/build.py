@@ -38,6 +38,14 @@ distance from it; `LibrarySpec.speeds`):
 
 Only verified entries are exported. Every step writes atomically, so an
 interrupted build (Ctrl-C, --timeout) resumes where it stopped.
+
+Under a robot profile (the file's `robot:`) every study, measured figure
+and check runs on it, the entry records the profile (provenance `robot:`,
+as a study's export) and its header the robot's name and cot_total; the
+verification records hold the profile and the MFPT settings (only when
+set: a library without them keeps its records). A gain file in OUT_DIR
+that the library did not write (no 'library' provenance) counts as the
+speed's entry: it is never overwritten, and its neighbours start from it.
 """
 from __future__ import annotations
 

@@ -1,4 +1,8 @@
-"""The measured figures of a library entry and its two expensive checks.
+"""The measured figures of a library entry and its expensive checks.
+
+Everything here runs on the library's robot profile when it has one (the
+scenarios' `Scenario.robot`, and the checks' `robot=`); the MFPT check is
+`walktune.library.mfpt`.
 
 - `measure`: the figures an exported entry's header gives, from one 10 s
   rollout per start of the study's scenarios (speed, cot_positive,
