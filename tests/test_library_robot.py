@@ -85,6 +85,9 @@ def test_robot_paper_is_the_paper_library(tmp_path):
 @pytest.mark.parametrize("changes, message", [
     ({"robot": "human_scal"}, "robot 'human_scal': .*did you mean human_scale"),
     ({"robot": 3}, "robot = 3"),
+    ({"robot": "human_scal", "scenarios": [{"initial": "fig4", "duration": 6, "name": "r",
+                                            "family": {"episodes": 1, "max_steps": 2}}]},
+     r"lib\.yaml: robot 'human_scal': .*did you mean human_scale"),   # the top-level field, not the family's copy
     ({"robot": "human_scale", "actuation": "ideal"}, "actuation = 'ideal'"),
     ({"refine": True}, "refine = true: not with robot 'human_scale'.*set refine: false"),
     ({"per_speed": {0.7: {"refine": {"rounds": 1}}}}, "per_speed.0.7.refine = .*not with robot 'human_scale'"),

@@ -85,6 +85,7 @@ from walktune.errors import ConfigError
 from walktune.library.refine_settings import parse_refine
 from walktune.library.schema import LIBRARY, MFPT_CHECK, MODEL_ERROR_CHECK, PER_SPEED, PUSH_CHECK, STUDY_KEYS, VERIFY
 from walktune.plant.variant import Actuation
+from walktune.robot import load_robot
 from walktune.robustness.episodes import episode_problem
 from walktune.tuning.spec import StudySpec, study_spec_from_mapping
 
@@ -433,6 +434,10 @@ def _robot_ref(top: Fields, template: dict[str, Any]) -> str | None:
         return None
     path = Path(top.source).parent / given
     ref = os.fspath(path.resolve()) if given.endswith((".yaml", ".yml")) and path.is_file() else given
+    try:  # the profile itself first: its error names robot:, not the families it is copied into
+        load_robot(ref)
+    except ConfigError as exc:
+        raise ConfigError(f"{top.source}: {exc}") from None
     template["robot"] = ref
     for i, item in enumerate(template.get("scenarios") or ()):
         family = item.get("family") if isinstance(item, dict) else None
