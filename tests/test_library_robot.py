@@ -14,7 +14,7 @@ from walktune.cli import main
 from walktune.config import data_file, load_initial_states, repo_configs_dir
 from walktune.controller.gains import Gains
 from walktune.errors import ConfigError, RolloutError
-from walktune.library import build_library, load_entry, load_library_spec
+from walktune.library import build_library, load_entry, load_library_spec, measure
 from walktune.library.mfpt import check_mfpt
 from walktune.library.spec import MfptCheck, ModelErrorCheck, PushCheck
 from walktune.library.verify import check_model_error, check_pushes
@@ -30,6 +30,14 @@ REPO = repo_configs_dir().parent
 ROBOT_LIBRARY = REPO / "studies" / "speed_library_robot.yaml"
 TABLE2 = REPO / "configs" / "gains" / "table2.yaml"
 ROUGH = "rough:sigma=0.01,corr=0.2"
+
+
+def _built_entries(folder: Path) -> list[Path]:
+    """The entries of `folder` the library built (a 'library' provenance; a study's export there is not one)."""
+    return [p for p in sorted(folder.glob("v*.yaml")) if load_entry(p)[1]]
+
+
+ROBOT_ENTRIES = _built_entries(REPO / "configs" / "gains" / "speeds_robot")
 
 
 def _small_library(tmp_path: Path, **changes) -> Path:
@@ -255,3 +263,20 @@ def test_the_exact_stability_method_refuses_a_profile():
     with pytest.raises(ValueError, match="method 'exact': the exact tangents model the paper's actuators only"):
         stability_scores(None, None, None, actuation="joints", slope=0.0, names=["floquet_max"], method="exact",
                          robot=load_robot("human_scale"))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", ROBOT_ENTRIES, ids=[p.stem for p in ROBOT_ENTRIES])
+def test_robot_library_entry_reproduces_its_header(path):
+    """Every entry of configs/gains/speeds_robot that the library built, re-measured on its scenarios under
+    its robot profile (studies/speed_library_robot.yaml): every figure of its header within 1 %."""
+    lib = load_library_spec(ROBOT_LIBRARY)
+    gains, meta = load_entry(path)
+    assert meta["robot"] == lib.robot.name
+    again = measure(gains, lib.study_spec(meta["speed"], path).scenarios, actuation=meta["actuation"])
+    assert again["walked"]
+    for key in ("speed", "cot_positive", "cot_total", "cot_elements", "double_support", "peak_torque",
+                "floquet_max", "push_forward", "push_backward"):
+        assert again[key] == pytest.approx(meta["figures"][key], rel=0.01), key
+    checks = {c["name"]: c for c in meta["checks"]}
+    assert all(c["passed"] for c in checks.values()) and {"starts", "pushes", "model_error", "mfpt"} <= set(checks)
