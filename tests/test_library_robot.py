@@ -86,8 +86,17 @@ def test_a_profile_file_is_read_from_the_library_files_folder(tmp_path):
 
 
 def test_robot_paper_is_the_paper_library(tmp_path):
-    lib = load_library_spec(_small_library(tmp_path, robot="paper"))
+    """robot: paper is the paper's world: the same studies (identities) as without robot:, families too."""
+    family = [{"initial": "fig5", "duration": 6, "name": "r", "family": {"episodes": 1, "max_steps": 2}}]
+    lib = load_library_spec(_small_library(tmp_path, robot="paper", scenarios=family))
     assert lib.robot is None and lib.robot_ref is None
+    (tmp_path / "plain").mkdir()
+    plain = _small_library(tmp_path / "plain", scenarios=family)
+    text = yaml.safe_load(plain.read_text())
+    text.pop("robot")
+    plain.write_text(yaml.safe_dump(text))
+    without = load_library_spec(plain)
+    assert lib.study_spec(0.7, TABLE2).identity() == without.study_spec(0.7, TABLE2).identity()
 
 
 @pytest.mark.parametrize("changes, message", [

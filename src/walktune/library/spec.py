@@ -435,20 +435,21 @@ def _robot_ref(top: Fields, template: dict[str, Any]) -> str | None:
     path = Path(top.source).parent / given
     ref = os.fspath(path.resolve()) if given.endswith((".yaml", ".yml")) and path.is_file() else given
     try:  # the profile itself first: its error names robot:, not the families it is copied into
-        load_robot(ref)
+        profile = load_robot(ref)
     except ConfigError as exc:
         raise ConfigError(f"{top.source}: {exc}") from None
     template["robot"] = ref
+    if profile.is_paper:  # the paper's world: the studies (and their families) as without robot:
+        return None
     for i, item in enumerate(template.get("scenarios") or ()):
         family = item.get("family") if isinstance(item, dict) else None
         if not isinstance(family, dict):
             continue
         own = family.get("robot")
-        if own is None:
-            family["robot"] = ref
-        elif own != given and own != ref:
+        if own is not None and own != given and own != ref:
             raise top.error(f"scenarios.{i}.family.robot", f"not the library's robot {given!r}: every stage runs"
                                                           " on the library's profile (leave it out)", own)
+        family["robot"] = ref  # a profile file: absolute, as the generated study files elsewhere read it
     return ref
 
 
