@@ -212,7 +212,7 @@ def test_the_push_check_runs_on_the_profile():
     assert plain.reason not in paper.summary
 
 
-@pytest.mark.slow  # about 110 s here: two 6 s trials, the figures (Floquet, push margins on the profile), 2 episodes
+@pytest.mark.slow  # 5 s warm, 110 s here with the kernels' first compile: 2 trials, the figures, 2 episodes
 def test_a_tiny_real_build_under_the_robot_records_it_everywhere(tmp_path):
     lib = load_library_spec(_small_library(tmp_path))
     checks = MfptOnlyChecks(lib.mfpt, lib.robot_ref)
@@ -237,6 +237,7 @@ def test_a_tiny_real_build_under_the_robot_records_it_everywhere(tmp_path):
     assert f["fall_rate"] == pytest.approx(falls / trials) and mfpt["figures"]["robot"] == "human_scale"
     header = Path(out.entry).read_text().split("\n# made by: ")[0]
     assert header.startswith("# walktune speed library: 0.70 m/s in `joints` on robot human_scale.")
+    assert "re-measured by tests/test_library_robot.py" in header
     assert f"cot_total {f['cot_total']:.4g}" in header and "MFPT " in header
     # the study ran on the profile too (its stored identity)
     study = load_study(lib.study_name(0.7), lib.storage)

@@ -117,7 +117,8 @@ def entry_header(speed: float, actuation: str, figures: dict[str, Any], checks: 
     total = "" if robot is None else f", cot_total {_fmt(figures.get('cot_total'))}"
     lines = [
         f"walktune speed library: {speed:.2f} m/s in `{actuation}`{world}. Measured by `walktune library`",
-        f"(re-measured by tests/test_library.py within 1 %): speed (m/s) {speeds};",
+        f"(re-measured by tests/{'test_library_robot.py' if robot else 'test_library.py'} within 1 %): speed (m/s)"
+        f" {speeds};",
         (f"cot_positive {_fmt(figures['cot_positive'])}{total}, cot_elements {_fmt(figures['cot_elements'])},"
         f" double support {_fmt(figures['double_support'])} (means over the starts);"),
         (f"floquet_max {_fmt(figures['floquet_max'])}; push margins (0.2 s at mid-stance) forward"
