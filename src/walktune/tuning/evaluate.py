@@ -255,8 +255,9 @@ def stability_of(gains: Any, scenario: Scenario, result: RolloutResult | None, r
                  method: str | None = None) -> dict[str, float]:
     """The asked stability scores (finite floats) of the gait of one
     scenario's rollout `result` (its metrics `row`), from the simulator's
-    return maps, their Jacobian by `method` ('fd', 'exact'; None:
-    `stability_scores`' default); a rollout with stand-in scores
+    return maps on the scenario's robot profile (None: the paper's world),
+    their Jacobian by `method` ('fd', 'exact'; None: `stability_scores`'
+    default); a rollout with stand-in scores
     (`StandInScores`, a test double) gives its own instead."""
     if isinstance(rollout, StandInScores):
         return rollout.stand_in_scores(row, names)
@@ -265,4 +266,4 @@ def stability_of(gains: Any, scenario: Scenario, result: RolloutResult | None, r
 
     # physics failures (no fixed point) are penalties inside; any other exception is an error, never a score
     return stability_scores(biped, gains, result, actuation=actuation, slope=math.radians(scenario.slope_deg),
-                            names=names, method=method)
+                            names=names, method=method, robot=scenario.robot)
