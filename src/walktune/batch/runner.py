@@ -79,6 +79,7 @@ class RolloutTask:
     (M(q) * M_scale element-wise) at the trajectory samples every COARSE_DT;
     terrain: a `walktune.ground.Terrain` or None (the line of slope).
     robot: a `walktune.robot.RobotProfile` or None (the paper's world).
+    friction: the feet's Coulomb coefficient mu (None: the robot's friction_mu, else inf: no slip).
     """
 
     label: str
@@ -95,6 +96,7 @@ class RolloutTask:
     pd_check: bool = False
     terrain: Any = None
     robot: Any = None
+    friction: float | None = None
 
     def __post_init__(self) -> None:
         if self.keep not in ("full", "coarse", "none"):
@@ -214,6 +216,7 @@ def _execute(task: RolloutTask) -> RolloutSummary:
         pushes=task.pushes,
         controller_model=model,
         robot=task.robot,
+        friction=task.friction,
         **kwargs,
         **({"terrain": task.terrain} if task.terrain is not None else {}),
     )

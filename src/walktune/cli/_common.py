@@ -61,6 +61,8 @@ __all__ = [
     "frame_size",
     "add_run_arguments",
     "add_gait_arguments",
+    "add_friction_argument",
+    "friction_of",
     "load_gait",
     "modes_of",
     "ACTUATION_CHOICES",
@@ -177,11 +179,26 @@ def friction_coefficient(text: str) -> float:
 
 
 def add_friction_argument(parser: argparse.ArgumentParser) -> None:
-    """--friction MU: the feet's Coulomb coefficient (default inf: no slip)."""
-    parser.add_argument("--friction", type=friction_coefficient, default=math.inf, metavar="MU",
+    """--friction MU: the feet's Coulomb coefficient (not given: None, the --robot profile's friction_mu, inf
+    without one: no slip; `friction_of`)."""
+    parser.add_argument("--friction", type=friction_coefficient, default=None, metavar="MU",
                         help="Coulomb friction coefficient of the feet on the ground: a foot whose force would"
-                             " leave the cone |F_t| <= MU F_n slips (default: inf, the feet never slip); see"
+                             " leave the cone |F_t| <= MU F_n slips (default: the --robot profile's friction_mu,"
+                             " else inf, the feet never slip; inf: no slip whatever the profile); see"
                              " docs/ground.md")
+
+
+def friction_of(args: argparse.Namespace, robot: Any = None) -> float:
+    """The friction coefficient a run uses: --friction when given, else the robot profile's friction_mu (a
+    `RobotProfile` or None), else inf (no slip). A one-line ConfigError where it cannot apply: a finite mu
+    with the profile's sampled controller (not simulated yet)."""
+    mu = getattr(args, "friction", None)
+    if mu is None:
+        mu = robot.friction_mu if robot is not None else math.inf
+    if robot is not None and robot.sampled and math.isfinite(mu):
+        raise ConfigError(f"--robot {robot.name} --friction {mu:g}: a sampled controller with Coulomb friction is"
+                          " not simulated yet (give --friction inf, or a profile without sampling)")
+    return mu
 
 
 def add_terrain_arguments(parser: argparse.ArgumentParser) -> None:
@@ -217,13 +234,14 @@ ACTUATION_CHOICES = (*(a.value for a in Actuation), "both")
 
 
 def add_gait_arguments(parser: argparse.ArgumentParser, sim_duration: float) -> None:
-    """--gains, --initial, --actuation, --sim-duration (the gait of an experiment)."""
+    """--gains, --initial, --actuation, --sim-duration, --robot, --friction (the gait of an experiment)."""
     _add_gains_and_initial(parser, "gait")
     add_actuation_argument(parser, both=True, help="joints: eq. (15) torques drive the joints; ideal: Q_d drives"
                                                    " the model; both (default: joints)")
     parser.add_argument("--sim-duration", type=duration_s, default=sim_duration, metavar="S",
                         help=f"simulated time of each run, s (default: {sim_duration:g})")
     add_robot_argument(parser)
+    add_friction_argument(parser)
 
 
 def load_gait(args: argparse.Namespace):
@@ -238,8 +256,11 @@ def load_gait(args: argparse.Namespace):
     initial, _ = resolve_initial(args.initial)
     robot = load_robot_arg(args, modes_of(args)) if hasattr(args, "actuation") else load_robot_arg(args)
     label = f"{gains_path.name} from {initial.name}" + (f" on {robot.name}" if robot is not None else "")
+    friction = getattr(args, "friction", None)
+    if math.isfinite(friction_of(args, robot)) and friction is not None:
+        label += f" at mu {friction:g}"
     return GaitSpec(key="custom", figure="", gains=gains_path.stem, initial=initial.name,
-                    label=label, gain_set=gains, initial_state=initial, robot=robot)
+                    label=label, gain_set=gains, initial_state=initial, robot=robot, friction=friction)
 
 
 def modes_of(args: argparse.Namespace) -> tuple[Actuation, ...]:
@@ -257,7 +278,8 @@ class RunInputs:
     pushes: (t_start s, duration s, fx N, fy N) tuples; biped_path: YAML or None;
     terrain: `walktune.ground.Terrain` or None (flat; a slope is slope:DEG, and `slope` its angle).
     robot: the `walktune.robot.RobotProfile` of --robot, or None (the paper's world).
-    friction: the feet's Coulomb coefficient of --friction (inf: no slip).
+    friction: the feet's Coulomb coefficient of --friction (None: not given, the
+    robot profile's friction_mu, else inf: no slip).
     """
 
     gains: Any
@@ -273,7 +295,7 @@ class RunInputs:
     terrain: Any = None
     robot: Any = None
     seed: int | None = None
-    friction: float = math.inf
+    friction: float | None = None
 
 
 def resolve_initial(arg: str) -> tuple[InitialStateSpec, bool]:
@@ -332,7 +354,7 @@ def load_run_inputs(args: argparse.Namespace) -> RunInputs:
         terrain=terrain,
         robot=load_robot_arg(args, (args.actuation,)),
         seed=getattr(args, "seed", None),
-        friction=getattr(args, "friction", math.inf),
+        friction=getattr(args, "friction", None),
     )
 
 

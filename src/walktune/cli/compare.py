@@ -3,9 +3,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 
-from walktune.cli._common import (add_actuation_argument, add_robot_argument, check_output_dir, duration_s, jsonable, load_robot_arg,
-                                  positive_float, terrain_spec)
+from walktune.cli._common import (add_actuation_argument, add_friction_argument, add_robot_argument, check_output_dir,
+                                  duration_s, friction_of, jsonable, load_robot_arg, positive_float, terrain_spec)
 from walktune.cli._tuning import add_storage_argument, load_gain_argument
 from walktune.errors import ConfigError
 
@@ -52,6 +53,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                              "seed=N (see docs/ground.md; default: flat)")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     add_robot_argument(parser)
+    add_friction_argument(parser)
     parser.add_argument("--out", metavar="DIR", default=None,
                         help="write DIR/velocity_<scenario>.png and DIR/comparison.json")
     add_storage_argument(parser)
@@ -84,8 +86,12 @@ def run(args: argparse.Namespace) -> int:
     if robot is not None and args.stability:
         raise ConfigError(f"--robot {args.robot} --stability: the stability scores are not computed on a robot "
                           "profile yet; run walktune stability --robot for one gait")
+    if math.isfinite(friction_of(args, robot)) and args.stability:
+        raise ConfigError(f"--friction {friction_of(args, robot):g} --stability: the stability scores are not computed"
+                          " with Coulomb friction yet; run walktune stability --friction for one gait")
     scenarios = comparison_scenarios(args.scenarios, pushes=args.pushes, duration=args.duration,
-                                     terrain=args.terrain.spec if args.terrain is not None else "", robot=robot)
+                                     terrain=args.terrain.spec if args.terrain is not None else "", robot=robot,
+                                     friction=args.friction)
 
     runs = run_comparison(gain_sets, scenarios, actuation=args.actuation, target_speed=args.target_speed,
                           stability=args.stability, rollout=args.rollout)
@@ -93,6 +99,8 @@ def run(args: argparse.Namespace) -> int:
     data["actuation"] = args.actuation
     if robot is not None:
         data["robot"] = robot.name
+    if math.isfinite(friction_of(args, robot)):
+        data["friction"] = friction_of(args, robot)
     if out is not None:
         paths = plot_velocities(runs, scenarios, out)
         with atomic_write(out / "comparison.json") as handle:

@@ -84,6 +84,7 @@ def run(args: argparse.Namespace) -> int:
     res = push_case_runs(cases, modes_of(args), args.sim_duration, args.window, workers=args.workers,
                          progress=not args.json, specs={"custom": spec}, keep="coarse", terrain=args.terrain)
     t_from = args.sim_duration - args.window
+    slipping = math.isfinite(spec.ground_friction())
     rows = []
     for r in res.runs:
         ref = res.references[("custom", r.mode)]
@@ -95,9 +96,15 @@ def run(args: argparse.Namespace) -> int:
             "threshold": r.recovery.threshold, "window": [t_from, args.sim_duration],
             "speed_change": speed_change(r, ref, t_from, args.sim_duration), "why_not": r.recovery.reason,
         })
+        if slipping:  # m, both feet, the whole run (pushed and unpushed)
+            rows[-1]["slip_distance"] = sum(r.summary.metrics.get("slip_distance", (0.0, 0.0)))
+            rows[-1]["reference_slip_distance"] = sum(ref.metrics.get("slip_distance", (0.0, 0.0)))
 
     ground = args.terrain.spec if args.terrain is not None else "flat"
-    text = json.dumps(jsonable({"gait": spec.label, "terrain": ground, "runs": rows}), allow_nan=False)
+    data = {"gait": spec.label, "terrain": ground, "runs": rows}
+    if math.isfinite(spec.ground_friction()):
+        data["friction"] = spec.ground_friction()
+    text = json.dumps(jsonable(data), allow_nan=False)
     if out is not None:
         # imported here, not at the top: `walktune --help` imports every cli module (start-up speed); this loads CasADi
         from walktune.config import write_text_atomic
@@ -116,7 +123,8 @@ def run(args: argparse.Namespace) -> int:
                   f"(impulse {row['impulse']:+g} N s): {row['status']}, {verdict}; stride spread "
                   f"{_g(row['spread'])} (unpushed {_g(row['reference_spread'])}, {row['reference_status']}; "
                   f"allowed {_g(row['threshold'])}; m, rad, m/s, rad/s mixed); speed change "
-                  f"{_g(row['speed_change'])} m/s")
+                  f"{_g(row['speed_change'])} m/s" + (f"; feet slid {row['slip_distance']:.3f} m (unpushed"
+                                                      f" {row['reference_slip_distance']:.3f} m)" if slipping else ""))
     sys.stdout.flush()
     return 0
 

@@ -11,7 +11,9 @@ from walktune.cli._common import (
     jsonable,
     resolve_initial,
     _add_gains_and_initial,
+    add_friction_argument,
     check_output_dir,
+    friction_of,
     nonnegative_float,
     positive_int,
     seed_int,
@@ -54,6 +56,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--terrain", metavar="SPEC", default="flat",
                         help="terrain of the episodes: flat, or rough:sigma=S,corr=L (each episode its own"
                              " draw) (default: flat)")
+    add_friction_argument(parser)
     parser.add_argument("--start", choices=("walking", "rest"), default="walking",
                         help="walking: each episode starts on the gait, settled 20 s on flat ground from the initial"
                              " state (the mean first-passage time of the gait); rest: from the initial state at rest"
@@ -96,9 +99,14 @@ def run(args: argparse.Namespace) -> int:
     problem = episode_problem(terrain=args.terrain, robot=args.robot)
     if problem is not None:
         raise ConfigError(f"--{problem}")
+    if args.robot is not None or args.friction is not None:  # a sampled profile with friction: one line here
+        # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
+        from walktune.robot import load_robot
+
+        friction_of(args, load_robot(args.robot) if args.robot is not None else None)
     episodes = make_episodes(gains=gains, initial=initial.name, episodes=args.episodes, max_steps=args.max_steps,
                              seed=args.seed, actuation=args.actuation, terrain=args.terrain, robot=args.robot,
-                             model_sigma=args.model_error, start=args.start)
+                             model_sigma=args.model_error, start=args.start, friction=args.friction)
     if getattr(args, "walker", None) is None:  # the simulator's walking start, once here (a walker of its own starts itself)
         problem = start_problem(episodes[0])
         if problem is not None:
@@ -111,6 +119,8 @@ def run(args: argparse.Namespace) -> int:
     settings = {"gains": gains_path.stem, "randomised": varied, "initial": initial.name, "actuation": args.actuation,
                 "terrain": args.terrain, "robot": args.robot, "model_error": args.model_error, "seed": args.seed,
                 "max_steps": args.max_steps, "workers": args.workers, "start": args.start}
+    if args.friction is not None:
+        settings["friction"] = args.friction
     # loaded before the run: an interrupted run reports at once (scipy.stats takes seconds on a loaded machine)
     import scipy.stats  # noqa: F401
 

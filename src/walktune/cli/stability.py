@@ -8,7 +8,7 @@ import math
 import sys
 
 import walktune as wt
-from walktune.cli._common import (add_actuation_argument, add_friction_argument, add_robot_argument, check_output_dir, jsonable, load_robot_arg, resolve_initial,
+from walktune.cli._common import (add_actuation_argument, add_friction_argument, add_robot_argument, friction_of, check_output_dir, jsonable, load_robot_arg, resolve_initial,
                                   seed_int, terrain_spec)
 from walktune.errors import ConfigError
 
@@ -89,10 +89,11 @@ def run(args: argparse.Namespace) -> int:
     if robot is not None and args.method == "exact":
         raise ConfigError(f"--method exact --robot {args.robot}: the exact tangents model the paper's actuators only;"
                           " use --method fd")
-    if math.isfinite(args.friction) and args.method == "exact":
-        raise ConfigError(f"--method exact --friction {args.friction:g}: the exact Jacobian's saltation matrices do not"
+    friction = friction_of(args, robot)  # --friction, else the profile's friction_mu
+    if math.isfinite(friction) and args.method == "exact":
+        raise ConfigError(f"--method exact --friction {friction:g}: the exact Jacobian's saltation matrices do not"
                           " cover the stick/slip events; use --method fd")
-    method = args.method or ("fd" if robot is not None or args.section != "stride" or math.isfinite(args.friction)
+    method = args.method or ("fd" if robot is not None or args.section != "stride" or math.isfinite(friction)
                              else "exact")
     out = check_output_dir(args.out) if args.out else None
 
@@ -110,14 +111,14 @@ def run(args: argparse.Namespace) -> int:
                   slope=slope,
                   parts=parts, basin_n=args.basin_samples, basin_r=args.basin_radius, seed=args.seed,
                   qdot0=np.asarray(spec.qdot, float) if from_file else None, method=method, robot=robot,
-                  friction=args.friction)
+                  friction=friction)
     data = jsonable(rep.to_dict())
     data["gains"] = str(gains_path)
     data["initial"] = args.initial
     data["actuation"] = args.actuation
     data["terrain"] = terrain.spec if terrain is not None else "flat"
-    if math.isfinite(args.friction):
-        data["friction"] = args.friction
+    if math.isfinite(friction):
+        data["friction"] = friction
     if robot is not None:
         data["robot"] = robot.name
     if out is not None:

@@ -70,8 +70,10 @@ def run(args: argparse.Namespace) -> int:
     ranges = {m: res.speed_range(m) for m in res.modes}
     rejected = {m: res.rejections(m) for m in res.modes}
     ground = args.terrain.spec if args.terrain is not None else "flat"
-    text = json.dumps(jsonable({"gait": spec.label, "terrain": ground, "points": rows, "range": ranges,
-                                "rejected": rejected}), allow_nan=False)
+    data = {"gait": spec.label, "terrain": ground, "points": rows, "range": ranges, "rejected": rejected}
+    if math.isfinite(spec.ground_friction()):
+        data["friction"] = spec.ground_friction()
+    text = json.dumps(jsonable(data), allow_nan=False)
     if args.json:
         print(text)
     else:

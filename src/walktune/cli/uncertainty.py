@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import math
 import sys
 
 from walktune.cli._common import (
@@ -70,8 +71,10 @@ def run(args: argparse.Namespace) -> int:
         }
         if mode == Actuation.IDEAL:
             data[mode]["model_error_applied"] = r.ideal_effective()
-    text = json.dumps(jsonable({"gait": spec.label, "sigma": args.sigma, "seed": args.seed, "modes": data}),
-                      allow_nan=False)
+    top = {"gait": spec.label, "sigma": args.sigma, "seed": args.seed, "modes": data}
+    if math.isfinite(spec.ground_friction()):
+        top["friction"] = spec.ground_friction()
+    text = json.dumps(jsonable(top), allow_nan=False)
     if out is not None:
         # imported here, not at the top: `walktune --help` imports every cli module (start-up speed); this loads CasADi
         from walktune.config import write_text_atomic

@@ -32,7 +32,8 @@ class GaitSpec:
     gain_set: a `walktune.Gains` used instead of the file (command-line
     gains); initial_state: a `walktune.config.InitialStateSpec` used instead
     of the named state (command-line initial states, possibly with qdot);
-    robot: a `walktune.robot.RobotProfile` the gait runs on (None: the paper's world).
+    robot: a `walktune.robot.RobotProfile` the gait runs on (None: the paper's world);
+    friction: the feet's Coulomb coefficient mu, 1 (None: the robot's friction_mu, else inf: no slip).
     """
 
     key: str
@@ -45,6 +46,13 @@ class GaitSpec:
     gain_set: Any = None
     initial_state: Any = None
     robot: Any = None
+    friction: float | None = None
+
+    def ground_friction(self) -> float:
+        """The friction coefficient the gait's rollouts use: `friction`, else the robot's friction_mu, else inf."""
+        if self.friction is not None:
+            return self.friction
+        return self.robot.friction_mu if self.robot is not None else math.inf
 
     def title(self) -> str:
         return self.label or f"{self.gains} from {self.initial}"

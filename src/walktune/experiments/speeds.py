@@ -123,13 +123,14 @@ class GaitsResult:
 def gait_task(spec: GaitSpec, mode: str, duration: float, keep: str = "full") -> RolloutTask:
     """The rollout of a gait: its gains, its initial state (at rest unless
     the spec's initial_state gives qdot) settled on level ground by the
-    contact points the state names."""
+    contact points the state names, on its robot with its friction."""
     label = f"{spec.key} ({mode})"
     if spec.initial_state is None:
-        return replace(start_task(label, load_gains(spec), spec.initial, mode, duration, keep=keep), robot=spec.robot)
+        return replace(start_task(label, load_gains(spec), spec.initial, mode, duration, keep=keep), robot=spec.robot,
+                       friction=spec.friction)
     st = spec.initial_state
     return RolloutTask(label, load_gains(spec), tuple(st.q), duration, mode, touching=tuple(st.contact) or None,
-                       qdot0=tuple(st.qdot), keep=keep, robot=spec.robot)
+                       qdot0=tuple(st.qdot), keep=keep, robot=spec.robot, friction=spec.friction)
 
 
 def run_gaits(name: str, specs: Sequence[GaitSpec], modes: Sequence[Actuation] = MODES,

@@ -128,6 +128,7 @@ class Episode:
     pushes: tuple[Push, ...] = ()
     start: str = "walking"
     chunk: float = CHUNK
+    friction: float | None = None
 
 
 @dataclass(frozen=True)
@@ -154,9 +155,10 @@ Walker = Callable[[Episode], EpisodeResult]
 def make_episodes(*, gains: Any, initial: str, episodes: int, max_steps: int, seed: int, actuation: str = "joints",
                   terrain: str = "flat", robot: str | None = None, model_sigma: float = 0.0,
                   push_force: float = 0.0, push_duration: float = 0.2, push_window: tuple[float, float] = (0.0, 0.0),
-                  first: int = 0, start: str = "walking", chunk: float = CHUNK) -> list[Episode]:
+                  first: int = 0, start: str = "walking", chunk: float = CHUNK,
+                  friction: float | None = None) -> list[Episode]:
     """Episodes first .. first + episodes - 1 of a run with `seed` (their
-    seeds: `episode_seeds`); start: 'walking' or 'rest', chunk: s (`Episode`). push_force (N, + forward): when not 0, one push of
+    seeds: `episode_seeds`); start: 'walking' or 'rest', chunk: s, friction: mu or None (`Episode`). push_force (N, + forward): when not 0, one push of
     push_duration s on the torso at a time drawn uniformly in push_window
     (s) with the episode's push seed."""
     if start not in STARTS:
@@ -171,7 +173,7 @@ def make_episodes(*, gains: Any, initial: str, episodes: int, max_steps: int, se
         out.append(Episode(index=i, gains=gains, initial=initial, max_steps=int(max_steps), actuation=actuation,
                            terrain=terrain, terrain_seed=t_seed, robot=robot, noise_seed=n_seed,
                            model_sigma=float(model_sigma), model_seed=m_seed, pushes=pushes, start=start,
-                           chunk=float(chunk)))
+                           chunk=float(chunk), friction=friction))
     return out
 
 
@@ -225,8 +227,10 @@ def _contacts_of(initial: str) -> tuple[str, ...]:
 
 def _world(episode: Episode) -> dict[str, Any]:
     """The keyword arguments of `simulate` that the episode's terrain and
-    robot add (nothing for flat ground and the perfect controller)."""
+    robot (and its friction) add (nothing for flat ground and the perfect controller)."""
     kwargs: dict[str, Any] = {}
+    if episode.friction is not None:
+        kwargs["friction"] = episode.friction
     if episode.terrain != "flat":
         kwargs["terrain"] = parse_terrain(_with_seed(episode.terrain, episode.terrain_seed))
     if episode.robot is not None:

@@ -9,7 +9,9 @@ gait falls. So an episode starts, by default, from a **walking start**:
 
 1. **settle**: the gait walks `SETTLE` s on flat ground from the initial
    state (its gains, actuation and robot profile; the exact controller model,
-   sensor-noise seed 0, no push);
+   sensor-noise seed 0, no push; feet that never slip, whatever friction the
+   episodes walk with: a start from rest needs far more friction than the
+   gait, docs/ground.md);
 2. **pick**: the state in the middle of the last single-support phase of
    that walk whose stance foot is flat (its toe and heel on the ground, the
    other foot in the air, and at least `MIN_PHASE` s before and after the
@@ -147,7 +149,7 @@ def _settled(gains: Any, initial: str, actuation: str, robot: str | None, pin: A
     q0 = walktune.initial_state(initial, biped)
     touching = tuple(load_initial_states()[initial].contact) or None
     res = walktune.simulate(biped, gains, q0, duration=SETTLE, actuation=actuation, touching=touching,
-                            robot=robot, seed=0)
+                            robot=robot, seed=0, friction=math.inf)
     if res.status != Status.WALKING:
         why = f"{res.status}: {res.reason}" if res.reason else str(res.status)
         return f"no walking start: on flat ground from {initial} the gait did not walk {SETTLE:g} s ({why})"

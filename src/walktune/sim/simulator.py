@@ -68,7 +68,7 @@ def simulate(biped: Any, gains: Any, q0: npt.ArrayLike, *, qdot0: npt.ArrayLike 
              duration: float = 10.0, slope: float = 0.0, actuation: Actuation | str = Actuation.JOINTS,
              pushes: Iterable[Push] = (), controller_model: ControllerModel | None = None,
              dt: float | None = None, options: SimOptions | None = None,
-             touching: Iterable[str] | None = None, terrain: Terrain | None = None, friction: float = math.inf,
+             touching: Iterable[str] | None = None, terrain: Terrain | None = None, friction: float | None = None,
              robot: RobotProfile | str | None = None, seed: int | None = None) -> RolloutResult:
     """Roll out the biped under the paper's controller.
 
@@ -95,7 +95,9 @@ def simulate(biped: Any, gains: Any, q0: npt.ArrayLike, *, qdot0: npt.ArrayLike 
     from the sloped line (heights along its normal, positions along it);
     another terrain beside a nonzero slope is a ValueError (a slope is the
     terrain `slope:DEG`). friction: the Coulomb coefficient mu of the feet
-    (math.inf, the default: a held point never slips, today's kernels; a
+    (None, the default: the robot profile's `friction_mu`, math.inf without
+    a profile; a value given here overrides the profile's; math.inf: a held
+    point never slips, today's kernels; a
     finite mu: a foot whose force would leave the cone |F_t| <= mu F_n
     slips, with the friction force -mu s F_n, `walktune.plant.friction`; the
     impacts of eq. (5) stay plastic and without slip, their cone ratio is
@@ -125,6 +127,8 @@ def simulate(biped: Any, gains: Any, q0: npt.ArrayLike, *, qdot0: npt.ArrayLike 
     if problem is not None:  # the buffers are sized from duration / dt: refused before allocating them
         raise ValueError(problem)
     profile = None if robot is None else load_robot(robot)
+    if friction is None:  # the profile's ground, unless the caller names one
+        friction = profile.friction_mu if profile is not None else math.inf
     if profile is not None:
         profile.check_actuation(actuation.value)
         if profile.is_paper:

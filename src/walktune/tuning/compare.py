@@ -93,21 +93,22 @@ class GainSetRun:
 
 def comparison_scenarios(initials: Sequence[str] = ("fig4", "fig5", "fig6"), *, pushes: bool = False,
                          duration: float = 10.0, actuation: str | None = None,
-                         terrain: str = "", robot=None) -> tuple[Scenario, ...]:
+                         terrain: str = "", robot=None, friction: float | None = None) -> tuple[Scenario, ...]:
     """A walk of `duration` s from each initial state and, with `pushes`, the
     paper's forward and backward pushes from each (module docstring), on the
     terrain spec `terrain` ('' flat; `walktune.ground.parse_terrain`); robot:
-    the `walktune.robot.RobotProfile` they run on (None: the paper's world)."""
+    the `walktune.robot.RobotProfile` they run on (None: the paper's world);
+    friction: the feet's Coulomb coefficient (None: the robot's friction_mu, else no slip)."""
     out = []
     for name in initials:
-        out.append(Scenario(name, duration, actuation=actuation, terrain=terrain, robot=robot))
+        out.append(Scenario(name, duration, actuation=actuation, terrain=terrain, robot=robot, friction=friction))
         if pushes:
             at = PAPER_PUSH_TIMES.get(name, 4.0)
             if at + PUSH_DURATION >= duration:
                 raise ConfigError(f"--duration {duration:g}: too short for the push at {at:g} s from {name}")
             for force in (PUSH_FORCE, -PUSH_FORCE):
                 out.append(Scenario(name, duration, pushes=(Push(at, PUSH_DURATION, force),), actuation=actuation,
-                                    terrain=terrain, robot=robot))
+                                    terrain=terrain, robot=robot, friction=friction))
     return tuple(out)
 
 
@@ -171,6 +172,8 @@ def comparison_rows(runs: Sequence[GainSetRun], scenarios: Sequence[Scenario]) -
         lines.append(["", "speed (m/s)"] + [_num(c.get("speed")) for c in cells])
         lines.append(["", "cot_positive"] + [_num(c.get("cot_positive")) for c in cells])
         lines.append(["", "double support"] + [_num(c.get("double_support")) for c in cells])
+        if any("slip_distance" in c for c in cells):  # a scenario with Coulomb friction
+            lines.append(["", "slip, both feet (m)"] + [_num(c.get("slip_distance"), ".3f") for c in cells])
     sums = [r.summary(scenarios) for r in runs]
     lines.append(["summary", "walked"] + [f"{s['walked']}/{s['scenarios']}" for s in sums])
     lines.append(["", "falls"] + [str(s["falls"]) for s in sums])

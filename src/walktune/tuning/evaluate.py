@@ -123,6 +123,7 @@ def simulate_rollout(biped: Any, gains: Any, scenario: Scenario, actuation: str)
         actuation=actuation,
         pushes=scenario.pushes,
         **({"robot": scenario.robot} if scenario.robot is not None else {}),
+        **({"friction": scenario.friction} if scenario.friction is not None else {}),
         **({"touching": contact} if contact else {}),
         **({"terrain": scenario.ground()} if scenario.terrain else {}),
     )

@@ -49,6 +49,7 @@ penalty:
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -91,7 +92,8 @@ SCORE_NAMES: tuple[str, ...] = ("survived", "survival_time", "cot", "speed", "sp
                                  "double_support") + STABILITY_SCORES
 
 
-#: Per-scenario metrics copied from the rollout (when present) into Evaluation.
+#: Per-scenario metrics copied from the rollout (when present) into Evaluation; a scenario with a finite
+#: friction coefficient also keeps slip_distance (m, both feet, the whole run) and max_friction_ratio.
 _KEPT_METRICS = (
     "speed", "cot_positive", "cot_absolute", "double_support", "steps", "step_length",
     "step_period", "peak_torque", "impacts", "ground_pull", "stride_spread",
@@ -210,4 +212,7 @@ def scenario_metrics(
     for key in _KEPT_METRICS:
         if key in metrics:
             out[key] = _finite(metrics[key])
+    if scenario.friction is not None and math.isfinite(scenario.friction):  # only then: other rows are as before
+        out["slip_distance"] = _finite(sum(metrics.get("slip_distance", (0.0, 0.0))))  # m, both feet, the whole run
+        out["max_friction_ratio"] = _finite(metrics.get("max_friction_ratio", float("nan")))
     return out

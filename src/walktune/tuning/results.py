@@ -177,7 +177,8 @@ def study_scenarios(study: Any) -> tuple[Scenario, ...]:
         if d.get("family") is not None:
             family = Family.from_dict(d["family"])
         out.append(Scenario(d["initial"], d["duration"], d.get("slope", 0.0), pushes, d.get("actuation"),
-                            name=d["name"], terrain=d.get("terrain", ""), robot=robot, family=family))
+                            name=d["name"], terrain=d.get("terrain", ""), robot=robot, family=family,
+                            friction=None if d.get("friction") is None else float(d["friction"])))
     return tuple(out)
 
 

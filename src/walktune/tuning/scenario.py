@@ -1,6 +1,7 @@
 """A scenario of a study: one rollout a gain set is scored on (`walktune.tuning.evaluate`)."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -26,7 +27,9 @@ class Scenario:
     a `walktune.robot.RobotProfile` the rollout runs on, or None (the
     paper's world); family: a `walktune.tuning.family.Family` (episodes on
     randomised draws, on the family's own terrain, scored by fall_rate and
-    steps_walked) or None.
+    steps_walked) or None; friction: the feet's Coulomb coefficient mu, 1
+    (> 0; math.inf: no slip; None: not given, the robot profile's
+    friction_mu, else no slip).
     """
 
     initial: str
@@ -38,6 +41,7 @@ class Scenario:
     terrain: str = ""
     robot: Any = None
     family: Any = None
+    friction: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "duration", float(self.duration))
@@ -53,6 +57,11 @@ class Scenario:
             if self.terrain and self.slope_deg:
                 raise ValueError(f"Scenario: slope {self.slope_deg:g} with terrain {self.terrain!r}: give the slope"
                                  " as the terrain slope:DEG")
+        if self.friction is not None:
+            mu = self.friction
+            if isinstance(mu, bool) or not isinstance(mu, (int, float)) or not mu > 0:
+                raise ValueError(f"Scenario: friction must be > 0 (math.inf: no slip), got {mu!r}")
+            object.__setattr__(self, "friction", float(mu))
         if not self.name:
             object.__setattr__(self, "name", self.default_name())
 
@@ -67,6 +76,8 @@ class Scenario:
             label += f"{p.fx:+g}N@{p.t_start:g}s"
         if self.robot is not None:
             label += f"/{self.robot.name}"
+        if self.friction is not None and math.isfinite(self.friction):
+            label += f"/mu{self.friction:g}"
         if self.family is not None:
             label += f"/family{self.family.episodes}x{self.family.max_steps}"
         return label
@@ -93,6 +104,8 @@ class Scenario:
             out["robot"] = self.robot.name
         if self.family is not None:
             out["family"] = self.family.to_dict()
+        if self.friction is not None:  # only then: the identity of studies without one is unchanged
+            out["friction"] = self.friction if math.isfinite(self.friction) else "inf"
         return out
 
     @property

@@ -4,10 +4,12 @@ Each entry of `scenarios:` is checked against `walktune.tuning.study_schema`
 (SCENARIO, its PUSH entries, its FAMILY and the family's FAMILY_PUSH); the
 checks that involve several fields or another file (a push before the end
 of its scenario, a terrain spec, a slope beside a terrain or a family, a
+friction beside a family (.inf read as no slip), a
 family's robot profile, scenario names unique) are made here.
 """
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from walktune.config import Fields
@@ -49,13 +51,28 @@ def read_scenarios(top: Fields, initial_names: list[str]) -> tuple[Scenario, ...
         if family is not None and slope:
             raise sc.error("slope", "a scenario with a family walks on the family's terrain: give the family a"
                                     " terrain (slope:DEG) instead", slope)
+        friction = _friction(sc)
+        if family is not None and friction is not None:
+            raise sc.error("friction", "a scenario with a family walks the family's episodes, which take no friction"
+                                       " yet: give friction to a scenario without a family", sc.raw("friction"))
         scenario = Scenario(initial, duration, slope, tuple(pushes), SCENARIO.get(sc, "actuation"),
-                            name=SCENARIO.get(sc, "name"), terrain=terrain, family=family)
+                            name=SCENARIO.get(sc, "name"), terrain=terrain, family=family, friction=friction)
         if scenario.name in names:
             raise sc.error("name", "another scenario has this name; give one a `name:`", scenario.name)
         names.add(scenario.name)
         out.append(scenario)
     return tuple(out)
+
+
+def _friction(sc: Fields) -> float | None:
+    """A scenario's `friction:` mu > 0 (null or .inf: math.inf, no slip), or None when not given (the robot
+    profile's friction_mu)."""
+    if "friction" not in sc:
+        return None
+    raw = sc.raw("friction")
+    if raw is None or (isinstance(raw, float) and raw == math.inf):
+        return math.inf
+    return SCENARIO.get(sc, "friction")
 
 
 def _push(pf: Fields, duration: float) -> Push:

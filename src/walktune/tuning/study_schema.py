@@ -59,6 +59,9 @@ SCENARIO = Schema("scenario", (
     Field("actuation", Kind.TEXT, choices=_ACTUATIONS, doc="this scenario's actuation (default: the study's)"),
     Field("terrain", Kind.TEXT, default="", doc="a terrain spec: slope:DEG, steps:H@X,..., rough:... (docs/ground.md)"),
     Field("family", Kind.MAPPING, doc="a randomised family of episodes (the family table)"),
+    Field("friction", Kind.NUMBER, unit="1", lo=0.0, lo_strict=True, nullable=True,
+          doc="the feet's Coulomb friction coefficient mu (null or .inf: no slip; default: the robot's friction_mu,"
+              " else no slip; docs/ground.md)"),
 ))
 
 #: One entry of a scenario's `pushes:`.
