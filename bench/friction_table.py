@@ -18,7 +18,8 @@ goes on in the least-violating one, whose forces may leave the cone).
 
 With --rough, the table on rough ground instead: the same gains on
 `rough:sigma=S,corr=0.2,seed=N` for S = 5, 10, 20 mm and the terrain seeds
-N = 1-5, at mu = 1.0, 0.8, 0.6 and 0.4 (--mus to choose), each row one gain
+N = 1-5, at mu = inf (no slip: the ground alone), 1.0, 0.8, 0.6 and 0.4
+(--mus to choose), each row one gain
 set, roughness and mu over the five seeds: how many walk and how many fall
 (k of 5; "other" names the rest: diverged, chattering), the mean distance
 both feet slid over the run (m) and the largest friction ratio of a loaded
@@ -86,7 +87,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--rough", action="store_true", help="the table on rough ground (corr 0.2 m, sigma 5, 10, 20 mm)")
-    ap.add_argument("--mus", type=_mus, default=(1.0, 0.8, 0.6, 0.4), help="the mu of --rough, comma-separated")
+    ap.add_argument("--mus", type=_mus, default=MUS, help="the mu of --rough, comma-separated (default: inf,1,0.8,0.6,0.4)")
     ap.add_argument("--seeds", type=int, default=5, help="terrain seeds 1..N of --rough (default 5)")
     args = ap.parse_args()
     biped = wt.Biped.default()

@@ -234,3 +234,24 @@ def test_a_profile_friction_mu_reaches_the_commands(capsys, tmp_path):
     assert data["friction"] == 0.4 and data["runs"] == direct["runs"]
     assert main(["stability", "--robot", slippy, "--method", "exact"]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_a_library_file_forwards_a_scenario_friction(tmp_path):
+    """The library's studies read their scenarios as a study file's: friction: reaches them, a bad one names the
+    library file and the field."""
+    import yaml
+
+    from walktune.library.spec import load_library_spec
+
+    table2 = str(wt.config.resolve_gains_path("table2"))
+    lib = {"name": "lib", "base_gains": table2, "space": {"k_d2@1": {"low": 500, "high": 900}},
+           "scenarios": [{"initial": "fig4", "duration": 6, "friction": 0.6}], "objectives": [{"minimize": "cot"}],
+           "speeds": [0.7, 0.81], "trials_per_speed": 4}
+    path = tmp_path / "lib.yaml"
+    path.write_text(yaml.safe_dump(lib))
+    (scenario,) = load_library_spec(path).study_spec(0.81, table2).scenarios
+    assert scenario.friction == 0.6 and scenario.name == "fig4/mu0.6"
+    lib["scenarios"][0]["friction"] = 0
+    path.write_text(yaml.safe_dump(lib))
+    with pytest.raises(ConfigError, match=rf"^{path}: scenarios\.0\.friction = 0: must be > 0$"):
+        load_library_spec(path).study_spec(0.81, table2)

@@ -139,8 +139,8 @@ class RobotProfile:
 
     name: the profile's name; description: text; actuators: `Actuators`;
     sampling: `Sampling`; sensors: `Sensors`; friction_mu: the ground's
-    friction coefficient, 1 (INF: no slip, the paper's ground; read by the
-    ground model); source: the file it was read from ('' when built in code).
+    friction coefficient, 1 (INF: no slip, the paper's ground; the default
+    of `walktune.simulate`'s friction, which a given one overrides); source: the file it was read from ('' when built in code).
     """
 
     name: str = "paper"

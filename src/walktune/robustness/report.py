@@ -103,7 +103,8 @@ def format_summary(report: Mapping[str, Any]) -> str:
     start = {"walking": "walking start (the gait settled from ", "rest": "rest at "}.get(report.get("start", ""), "")
     lines = [
         f"{report.get('gains', '')} from {start}{report.get('initial', '')}{')' if start.startswith('w') else ''} on {report.get('terrain', '')}, robot"
-        f" {robot}, seed {report.get('seed', '')}:"
+        f" {robot}" + (f", friction mu {report['friction']:g}" if report.get("friction") else "")
+        + f", seed {report.get('seed', '')}:"
         f" {report['episodes_done']} of {report['episodes_requested']} episodes of at most"
         f" {report.get('max_steps', '')} steps" + ("" if report["complete"] else " (INCOMPLETE: interrupted)"),
         f"  steps: {report['steps_total']} walked, {report['falls']} falls",
