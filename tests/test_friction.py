@@ -223,3 +223,52 @@ def test_energy_closes_with_friction_losses(biped, name, spec):
     lost = sum(energy[i] - energy[i + 1] for i in range(i0, i1) if t[i + 1] == t[i])
     assert lost > 0 and m.friction_loss > 0.5
     assert abs(work - (energy[i1] - energy[i0]) - lost - m.friction_loss) < 0.01 * abs(work)
+
+
+def test_the_mode_selection_evaluates_slip_signs_only_until_one_is_consistent(biped, monkeypatch):
+    """select_mode tries the feet's slip signs one at a time: at every event of a slipping rollout it picks what
+    evaluating every option first (the brute force below) picks, with fewer evaluations."""
+    from walktune.sim import reset
+    from walktune.sim.friction import friction_violation, slip_options
+    from walktune.sim.modes import candidate_modes, violation
+
+    def brute_force(evaluate, x, cand, fwd, *, sliding, max_sliding, prefer, resolution, friction):
+        best, best_v, best_g = None, math.inf, None
+        for base in candidate_modes(cand, sliding=sliding, max_sliding=max_sliding + 1, prefer=prefer, fwd=fwd):
+            g, aux = evaluate(x, base)
+            if not math.isfinite(aux.sum()):
+                continue
+            stuck = aux
+            tries = [(m, g, aux) if m == base else (m, *evaluate(x, m)) for m in slip_options(base, aux)]
+            for mode, gm, am in tries:
+                if not math.isfinite(am.sum()):
+                    continue
+                v = violation(mode, cand, am, resolution) + friction_violation(mode, am, friction, stuck)
+                if v == 0.0 and mode.slide.bit_count() <= max_sliding:
+                    return mode, True, 0.0, gm
+                if v < best_v:
+                    best, best_v, best_g = mode, v, gm
+        return best, best is not None and best_v == 0.0, best_v, best_g
+
+    lazy = reset.select_mode
+    calls = {"lazy": 0, "brute": 0, "events": 0}
+
+    def counted(evaluate, key):
+        def ev(x, mode):
+            calls[key] += 1
+            return evaluate(x, mode)
+        return ev
+
+    def both(evaluate, x, *args, **kwargs):
+        want = brute_force(counted(evaluate, "brute"), x, *args, **kwargs)
+        got = lazy(counted(evaluate, "lazy"), x, *args, **kwargs)
+        assert (got.mode, got.consistent, got.violation) == want[:3]
+        assert np.array_equal(got.guards, want[3])
+        calls["events"] += 1
+        return got
+
+    monkeypatch.setattr(reset, "select_mode", both)
+    gains = wt.Gains.from_yaml(wt.config.resolve_gains_path("tuned_efficient"))
+    res = wt.simulate(biped, gains, wt.initial_state("fig4", biped), duration=3.0, friction=0.4)
+    assert sum(res.metrics.slip_distance) > 0.05 and calls["events"] > 20
+    assert calls["lazy"] < calls["brute"]

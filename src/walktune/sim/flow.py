@@ -64,6 +64,7 @@ class Flow:
         self._ground = terrain is not None and terrain.profiled
         self._act = actuators is not None and self.actuation is Actuation.JOINTS  # a robot's actuators
         self.sampled = sampled and self.actuation is Actuation.JOINTS
+        self._variants: dict[int, PlantVariant] = {}  # variant_of's, per sliding set
         self._ks = Kernels.for_biped(biped)
         # the variants a rollout may use, compiled in parallel on a new machine
         # (the plain one, one and two or more sliding constraints)
@@ -116,7 +117,14 @@ class Flow:
         return k
 
     def variant_of(self, slide: int) -> PlantVariant:
-        """The plant variant of a mode with the sliding set `slide` (bit mask)."""
+        """The plant variant of a mode with the sliding set `slide` (bit mask; cached per slide: the mode
+        selection asks for it at every trial mode, and it depends on the flow's fixed settings only)."""
+        variant = self._variants.get(slide)
+        if variant is None:
+            variant = self._variants[slide] = self._variant_of(slide)
+        return variant
+
+    def _variant_of(self, slide: int) -> PlantVariant:
         if self.sampled:  # held torques: the plant holds no constraint by sliding
             return PlantVariant(actuation=Actuation.JOINTS, actuators=True, sampled=True)
         if self.actuation is Actuation.IDEAL or not slide:

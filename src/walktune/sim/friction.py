@@ -73,8 +73,9 @@ def friction_violation(mode: Mode, aux: np.ndarray, mu: float, stuck: np.ndarray
     against its motion (m/s) or, at rest, accelerating against its sign
     (m/s^2) relative to its acceleration in the same contact set with
     every foot sticking (stuck: that set's aux; None: relative to 0)."""
-    lam, ft, vt, at = aux[_LAM], aux[_FT], aux[_VT], aux[_AT]
-    at0 = np.zeros(2) if stuck is None else stuck[_AT]
+    # Python floats (the same doubles as the array's): cheaper to index than numpy scalars, at every trial mode
+    lam, ft, vt, at = aux[_LAM].tolist(), aux[_FT].tolist(), aux[_VT].tolist(), aux[_AT].tolist()
+    at0 = [0.0, 0.0] if stuck is None else stuck[_AT].tolist()
     v = 0.0
     for foot in (0, 1):
         if not _on(mode.act, foot):

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from typing import Literal, overload
 
 import numpy as np
@@ -73,9 +73,10 @@ def select_mode(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, np.ndar
         g, aux = evaluate(x, base)
         if not math.isfinite(aux.sum()):
             continue
-        tries, stuck = [(base, g, aux)], aux
+        stuck = aux
+        tries: Iterable[tuple[Mode, np.ndarray, np.ndarray]] = [(base, g, aux)]
         if math.isfinite(friction):
-            tries = [(m, g, aux) if m == base else (m, *evaluate(x, m)) for m in slip_options(base, aux)]
+            tries = _slip_tries(evaluate, x, base, g, aux)
         for mode, g, aux in tries:
             if not math.isfinite(aux.sum()):
                 continue
@@ -87,6 +88,15 @@ def select_mode(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, np.ndar
             if v < best_v:
                 best, best_v, best_g = mode, v, g
     return Selection(best, best is not None and best_v == 0.0, best_v, best_g)
+
+
+def _slip_tries(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, np.ndarray]], x: np.ndarray, base: Mode,
+                g: np.ndarray, aux: np.ndarray) -> Iterator[tuple[Mode, np.ndarray, np.ndarray]]:
+    """(mode, guards, aux) of `base`'s contact set with each of the feet's slip signs of `slip_options`, in its
+    order, evaluated one at a time as `select_mode` asks for them (it stops at the first consistent one: the
+    same choice as evaluating them all, without the evaluations after it); g, aux: base's own."""
+    for m in slip_options(base, aux):
+        yield (m, g, aux) if m == base else (m, *evaluate(x, m))
 
 
 @overload
