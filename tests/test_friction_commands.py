@@ -255,3 +255,12 @@ def test_a_library_file_forwards_a_scenario_friction(tmp_path):
     path.write_text(yaml.safe_dump(lib))
     with pytest.raises(ConfigError, match=rf"^{path}: scenarios\.0\.friction = 0: must be > 0$"):
         load_library_spec(path).study_spec(0.81, table2)
+
+
+def test_a_study_friction_with_a_sampled_robot_is_refused(tmp_path):
+    sampled = _profile(tmp_path, "sampled", ("rate: null", "rate: 500"))
+    path = tmp_path / "s.yaml"
+    path.write_text(_STUDY + f"robot: {sampled.name}\nscenarios: [{{initial: fig4}}, {{initial: fig5, friction: 0.8}}]\n")
+    with pytest.raises(ConfigError, match=r"s\.yaml: scenarios\.1\.friction = 0\.8: robot = 'sampled\.yaml' has a"
+                                          r" sampled controller"):
+        load_study_spec(path)

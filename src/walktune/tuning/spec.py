@@ -69,6 +69,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 import re
 from collections.abc import Mapping
@@ -231,6 +232,11 @@ def _robot(top: Fields, folder: Path, actuation: str, scenarios: tuple[Scenario,
             robot.check_actuation(mode, where=f"robot = {raw!r}")
     except ConfigError as exc:
         raise ConfigError(f"{top.source}: {exc}") from None
+    for i, s in enumerate(scenarios):  # a sampled controller with Coulomb friction is not simulated yet
+        mu = robot.friction_mu if s.friction is None else s.friction
+        if robot.sampled and math.isfinite(mu):
+            raise ConfigError(f"{top.source}: scenarios.{i}.friction = {mu:g}: robot = {raw!r} has a sampled"
+                              " controller, which is not simulated with Coulomb friction yet")
     return None if robot.is_paper else robot
 
 
