@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from walktune.ground.terrain import MAX_STEPS, N_FOURIER
-from walktune.plant.terrain import terrain_entries
+from walktune.plant.terrain_params import terrain_entries
 
 __all__ = ["AUX", "FALL_REASONS", "FORCE_ROWS", "GUARDS", "NX", "Entry", "Layout", "P"]
 

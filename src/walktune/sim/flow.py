@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from walktune.ground.terrain import Terrain
-from walktune.plant.terrain import terrain_entries
+from walktune.plant.terrain_params import terrain_entries
 from walktune.plant.gains import gain_table
 from walktune.plant.layout import AUX as AUX_LAYOUT
 from walktune.plant.layout import P
