@@ -64,6 +64,8 @@ class Switching:
         self.n_impacts = 0
         self.impact_ratio = math.nan  # the largest impact friction ratio so far (`reset.impact_friction_ratio`)
         self.inconsistent = 0
+        #: impacts with friction that had no consistent outcome (also counted in `inconsistent`)
+        self.inconsistent_impacts = 0
         self.entry_inconsistent = False
         #: the guards (NG,) the last selection evaluated in its mode at its state
         self.selected_guards = np.zeros(GUARDS.size)
@@ -132,9 +134,17 @@ class Switching:
         if arrivals and self.samp is not None:  # the sampled controller's switches latch the arrivals
             latch = SAMP.index("latch")
             self.samp[latch] = float(int(self.samp[latch]) | sum(1 << i for i in arrivals if i < 6))
-        if arrivals:
+        if arrivals and math.isfinite(self.friction):  # eq. (5) with the friction cone: sliding impacts
+            x, ratio, ok = reset.apply_friction_impacts(self.biped, self.mode, x, arrivals, self.slope,
+                                                        model=self.flow.model(x), mu=self.friction)
+            if not ok:  # no consistent sticking / sliding feet: the least-violating, counted as a mode would be
+                log.debug("no consistent impact with friction at t=%.5f", t)
+                self.inconsistent += 1
+                self.inconsistent_impacts += 1
+        elif arrivals:
             x, ratio = reset.apply_impacts(self.biped, self.mode, x, arrivals, self.slope,
                                            model=self.flow.model(x), friction=True)
+        if arrivals:
             if not self.impact_ratio >= ratio:  # NaN-safe running maximum
                 self.impact_ratio = ratio if math.isfinite(ratio) else self.impact_ratio
             self.n_impacts += 1

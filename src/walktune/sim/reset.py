@@ -16,6 +16,7 @@ import numpy as np
 
 from walktune.contact.constraints import active_rows
 from walktune.contact.impact import impact
+from walktune.contact.impact_friction import friction_impact
 from walktune.controller.leg_state import knee_locked
 from walktune.model.biped import Biped
 from walktune.model.symbolic import CONSTRAINTS
@@ -24,7 +25,7 @@ from walktune.plant.variant import Sliding
 from walktune.sim.friction import friction_violation, slip_options
 from walktune.sim.modes import Preference, candidate_modes, violation
 
-__all__ = ["IMPULSE_MIN", "Selection", "apply_impacts", "candidates", "event_kind", "forward_legs",
+__all__ = ["IMPULSE_MIN", "Selection", "apply_friction_impacts", "apply_impacts", "candidates", "event_kind", "forward_legs",
            "impact_friction_ratio", "select_mode"]
 
 log = logging.getLogger(__name__)
@@ -124,6 +125,23 @@ def apply_impacts(biped: Biped, mode: Mode, x: np.ndarray, arrivals: Sequence[in
         return out
     uni, slip = active_rows([a for a in names if a not in locked])
     return out, impact_friction_ratio(uni + slip, lam)
+
+
+def apply_friction_impacts(biped: Biped, mode: Mode, x: np.ndarray, arrivals: Sequence[int], slope: float,
+                           model: tuple[np.ndarray, np.ndarray] | None = None, *,
+                           mu: float) -> tuple[np.ndarray, float, bool]:
+    """`apply_impacts` with Coulomb friction of a finite coefficient mu: eq. (5)
+    with the friction cone (`walktune.contact.impact_friction`: a foot whose
+    no-slip impulse would leave the cone slides). Returns (the post-impact
+    state (18,), the impact's friction ratio (`impact_friction_ratio`: at
+    most mu when consistent), whether a consistent combination of sticking
+    and sliding feet existed)."""
+    q, qd = x[:9], x[9:]
+    names = [CONSTRAINTS[i] for i in range(6) if mode.act >> i & 1 or i in arrivals]
+    locked = [CONSTRAINTS[4 + leg] for leg in (0, 1) if knee_locked(mode.act, leg, mode.fwd)]
+    out = friction_impact(biped, q, qd, names, slope, locked=locked, mu=mu, model=model)
+    # (impact_friction_ratio reads the feet's rows 0-7 only: the knees' rows at the end do not count)
+    return np.concatenate((q, out.v)), impact_friction_ratio(out.rows, out.impulses), out.consistent
 
 
 #: N s: a foot whose normal impulse is below this does not count in `impact_friction_ratio`

@@ -94,6 +94,26 @@ class Block:
         stick, slipg, aux_f = friction_terms(A=A, Adq=Adq, qd=qd, qdd=qdd, lam=lam, act=act, mu=self.mu, slip=slip)
         return ca.Function("block", [q, qd, slip], [qdd, lam, stick, slipg, aux_f])
 
+    def impact_model(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(q (9,), M (9, 9), A (10, 9) in ROWS order) of the block lying on the
+        slope, both corners on it (toe_r, heel_r): the terms of an impact of
+        eq. (5) (`walktune.contact.impact`, `walktune.contact.impact_friction`:
+        their `model`), in numpy. Its rows: each corner's velocity along the
+        slope's normal and along its tangent (1, tan a) / |.|."""
+        a = self.slope
+        q = np.zeros(9)
+        q[2] = a
+        q[0], q[1] = -math.sin(a) * self.height / 2, math.cos(a) * self.height / 2
+        n, t = np.array([-math.sin(a), math.cos(a)]), np.array([math.cos(a), math.sin(a)])
+        dR = np.array([[-math.sin(a), -math.cos(a)], [math.cos(a), -math.sin(a)]])
+        A = np.zeros((10, 9))
+        for k, dx in enumerate((self.length / 2, -self.length / 2)):  # toe (front), heel
+            J = np.hstack((np.eye(2), (dR @ np.array([dx, -self.height / 2]))[:, None], np.zeros((2, 6))))
+            A[k], A[4 + k] = n @ J, t @ J
+        inertia = self.mass * (self.length ** 2 + self.height ** 2) / 12
+        M = np.diag(np.r_[self.mass, self.mass, inertia, np.ones(6)])
+        return q, M, A
+
     def run(self, *, duration: float, v0: float = 0.0, dt: float = 1e-3) -> BlockRun:
         """RK4 steps of dt from rest on the slope (or sliding at v0 m/s along
         it), events located as the simulator locates them."""
