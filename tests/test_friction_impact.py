@@ -188,7 +188,8 @@ def test_heel_strikes_match_a_brute_force_enumeration_of_coulomb_impacts(biped, 
             out = friction_impact(biped, q, vm, names, locked=locked, mu=mu)
             loose = _brute_force(M, A, vm, uni, slip_rows, eq, mu, tol_p=1e-7, tol_v=1e-8)
             if out.consistent:
-                assert any(np.allclose(out.v, v, rtol=0, atol=1e-8) and c == out.slip for v, c in loose)
+                assert any(np.allclose(out.v, v, rtol=0, atol=1e-8) and all(c[f] == s for f, s in enumerate(out.slip) if s)
+                           for v, c in loose)
                 pn, pt = _from_momentum(M, A, vm, out.v, uni, slip_rows, eq)
                 assert _coulomb_violations(A, out.v, pn, pt, uni, mu, out.slip, 1e-7, 1e-8) == []
                 n_slid += any(out.slip)

@@ -79,7 +79,8 @@ class FrictionImpact:
     then no-slip rows, then the locked knees' rows); impulses (k,): N s
     (N m s for the knees), a sliding point's no-slip entry its friction
     impulse -mu s P_n,i; slip: per foot (right, left) 0 sticking (or not in
-    the impact), +1 / -1 sliding forward / backward; consistent: whether
+    the impact, or leaving the ground without a normal impulse), +1 / -1
+    sliding forward / backward; consistent: whether
     the combination met every condition (module docstring); violation: how
     far it missed them, in m/s (impulses counted as the velocity they give
     the whole body's mass, M's x-x entry): 0 when consistent."""
@@ -134,11 +135,17 @@ def friction_impact(biped: Biped | None, q: ArrayLike, qdot_minus: ArrayLike, ac
         slip = (int(c[0]), int(c[1]))
         v, lam, viol = solver.solve(slip)
         if viol == 0.0:
-            return FrictionImpact(v, rows, np.array([lam.get(r, 0.0) for r in rows]), slip, True, 0.0)
+            return FrictionImpact(v, rows, np.array([lam.get(r, 0.0) for r in rows]), _loaded(slip, lam), True, 0.0)
         if viol < best[0]:
             best = (viol, v, lam, slip)
     viol, v, lam, slip = best
-    return FrictionImpact(v, rows, np.array([lam.get(r, 0.0) for r in rows]), slip, False, float(viol))
+    return FrictionImpact(v, rows, np.array([lam.get(r, 0.0) for r in rows]), _loaded(slip, lam), False, float(viol))
+
+
+def _loaded(slip: tuple[int, int], lam: dict[int, float]) -> tuple[int, int]:
+    """The slip signs of the feet that took a normal impulse (a foot leaving the ground without one is free: 0)."""
+    pn = [sum(lam.get(i, 0.0) for i in (2 * f, 2 * f + 1)) for f in (0, 1)]
+    return (slip[0] if pn[0] > IMPULSE_TOL else 0, slip[1] if pn[1] > IMPULSE_TOL else 0)
 
 
 class _Solver:
