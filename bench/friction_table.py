@@ -10,11 +10,13 @@ the window [5, 10] s (m, both feet), the work the slipping feet's friction
 dissipated (J, whole run), the largest friction ratio |F_t| / F_n of a
 loaded foot (`Metrics.max_friction_ratio`: at most mu with Coulomb
 friction) and of the impacts' impulses (`max_impact_friction_ratio`: the
-plastic impacts of eq. (5) keep no slip, so this may exceed mu) and the
-number of events at which no contact mode was consistent (the rollout then
-goes on in the least-violating one, whose forces may leave the cone).
+plastic impacts of eq. (5) with the friction cone, feet sticking or sliding
+(`walktune.contact.impact_friction`): at most mu when consistent) and the
+number of events at which no contact mode (or no impact outcome: the count
+in parentheses) was consistent (the rollout then goes on in the
+least-violating one, whose forces may leave the cone).
 
-    python bench/friction_table.py [--duration 10]
+    python bench/friction_table.py [--duration 10] [--gains table2,tuned_efficient] [--mus 1,0.8]
 
 With --rough, the table on rough ground instead: the same gains on
 `rough:sigma=S,corr=0.2,seed=N` for S = 5, 10, 20 mm and the terrain seeds
@@ -30,6 +32,7 @@ foot over the five runs (`Metrics.max_friction_ratio`).
 from __future__ import annotations
 
 import argparse
+import logging
 import math
 import statistics
 import time
@@ -79,6 +82,21 @@ def _rough_table(biped, q0, sets, *, duration: float, mus: tuple[float, ...], se
           f"{time.perf_counter() - t0:.0f} s)")
 
 
+class _ImpactCounter(logging.Handler):
+    """Counts the impacts with no consistent outcome (`walktune.sim.events` logs each at DEBUG)."""
+
+    def __init__(self) -> None:
+        super().__init__(logging.DEBUG)
+        self.n = 0
+        log = logging.getLogger("walktune.sim.events")
+        log.setLevel(logging.DEBUG)
+        log.addHandler(self)
+
+    def emit(self, record: logging.LogRecord) -> None:
+        if record.getMessage().startswith("no consistent impact"):
+            self.n += 1
+
+
 def _mus(text: str) -> tuple[float, ...]:
     return tuple(float(v) for v in text.split(","))
 
@@ -87,23 +105,29 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--rough", action="store_true", help="the table on rough ground (corr 0.2 m, sigma 5, 10, 20 mm)")
-    ap.add_argument("--mus", type=_mus, default=MUS, help="the mu of --rough, comma-separated (default: inf,1,0.8,0.6,0.4)")
+    ap.add_argument("--mus", type=_mus, default=MUS, help="the mu, comma-separated (default: inf,1,0.8,0.6,0.4)")
     ap.add_argument("--seeds", type=int, default=5, help="terrain seeds 1..N of --rough (default 5)")
+    ap.add_argument("--gains", default=None, help="only these gain sets, comma-separated (default: all)")
     args = ap.parse_args()
     biped = wt.Biped.default()
     q0 = wt.initial_state("fig4", biped)
     sets = [("table2", "ideal"), ("tuned_efficient", "joints")]
     sets += [(p.stem, "joints") for p in sorted((repo_configs_dir() / "gains" / "speeds").glob("v*.yaml"))]
+    if args.gains:
+        only = args.gains.split(",")
+        sets = [s for s in sets if s[0] in only]
     if args.rough:
         _rough_table(biped, q0, sets, duration=args.duration, mus=args.mus, seeds=args.seeds)
         return
     print("| gains (actuation) | mu | status | speed m/s | slip m: run | window | friction work J | "
-          "max friction ratio | impacts | inconsistent modes |")
+          "max friction ratio | impacts | inconsistent modes (impacts) |")
     print("|" + " --- |" * 10)
     t0 = time.perf_counter()
+    impacts = _ImpactCounter()
     for name, actuation in sets:
         gains = wt.Gains.from_yaml(resolve_gains_path(name))
-        for mu in MUS:
+        for mu in args.mus:
+            impacts.n = 0
             res = wt.simulate(biped, gains, q0, duration=args.duration, actuation=actuation, friction=mu)
             m = res.metrics
             status = str(res.status.value)
@@ -112,7 +136,7 @@ def main() -> None:
             win = m.window_slip if math.isfinite(mu) else 0.0
             print(f"| {name} ({actuation}) | {mu:g} | {status} | {_f(m.speed)} | {_f(sum(m.slip_distance), '{:.3f}')} "
                   f"| {_f(win, '{:.3f}')} | {_f(m.friction_work, '{:.1f}')} | {_f(m.max_friction_ratio)} "
-                  f"| {_f(m.max_impact_friction_ratio)} | {m.inconsistent_modes} |", flush=True)
+                  f"| {_f(m.max_impact_friction_ratio)} | {m.inconsistent_modes} ({impacts.n}) |", flush=True)
     print(f"\n({args.duration:g} s from fig4, flat ground; {time.perf_counter() - t0:.0f} s)")
 
 
