@@ -6,8 +6,9 @@ otherwise), against a brute-force enumeration of every normal active set
 and every foot state (stick, slide +, slide -), each solved as its own KKT
 system and checked against Coulomb's impact law, at the biped's heel
 strikes with random velocities and coefficients; against Coulomb's law
-read off the momentum jump M (v+ - v-) alone; and against eq. (5) (a large
-mu gives it exactly).
+read off the momentum jump M (v+ - v-) alone; against scipy's minimizer of
+Gauss's function with Moreau's friction dissipation; and against eq. (5)
+(a large mu gives it exactly).
 """
 from __future__ import annotations
 
@@ -246,3 +247,58 @@ def test_after_a_sliding_impact_the_foot_slips_that_way_in_the_flow(biped):
                     assert new.slip[f] == out.slip[f]
                     slid += 1
     assert slid >= 3
+
+
+def test_a_sliding_impact_minimizes_the_gauss_function_with_the_friction_dissipation(biped, strikes):
+    """Given its normal impulses P_n,i, a sliding impact's v+ is the minimizer of Gauss's function plus
+    Moreau's friction dissipation, 1/2 (v - v-)^T M (v - v-) + sum over sliding points mu P_n,i |J_t,i v|,
+    subject to the impact's other constraints (normal rows >= 0, the no-slip rows of the sticking feet that
+    took a normal impulse and the locked knees = 0): a convex problem, solved here by scipy's SLSQP (|.| split
+    as z >= +-J_t v)."""
+    from scipy.optimize import minimize
+
+    rng = np.random.default_rng(11)
+    checked = 0
+    for q, qd, names, locked in strikes[:8]:
+        M = biped.mass_matrix(q)
+        A, _ = biped.constraint_rows(q, qd)
+        uni, slip_rows, eq = _rows(names, locked)
+        for _ in range(4):
+            mu = float(rng.uniform(0.1, 2.0))
+            vm = qd + rng.normal(scale=0.3, size=9)
+            out = friction_impact(biped, q, vm, names, locked=locked, mu=mu)
+            if not out.consistent or not any(out.slip):
+                continue
+            lam = dict(zip(out.rows, out.impulses))
+            sliding = [i for i in range(4) if i in uni and out.slip[_foot_of(i)] and lam[i] > 0]
+            loaded = [sum(lam.get(i, 0.0) for i in (2 * f, 2 * f + 1)) > 0 for f in (0, 1)]
+            held = [r for r in slip_rows if not out.slip[(r - 4) // 2] and loaded[(r - 4) // 2]] + eq
+            n = len(sliding)
+            weights = np.array([mu * lam[i] for i in sliding])
+
+            def f(x, vm=vm, M=M, weights=weights):
+                d = x[:9] - vm
+                return 0.5 * d @ M @ d + weights @ x[9:]
+
+            def grad(x, vm=vm, M=M, weights=weights):
+                return np.r_[M @ (x[:9] - vm), weights]
+
+            J = np.array([A[4 + i] for i in sliding]).reshape(n, 9)
+            cons = [{"type": "ineq", "fun": lambda x, r=r, A=A: A[r] @ x[:9]} for r in uni]
+            indep: list[int] = []
+            for r in held:  # independent rows only (a flat foot's two no-slip rows are one): SLSQP needs them
+                if np.linalg.matrix_rank(A[indep + [r]], tol=1e-9) > len(indep):
+                    indep.append(r)
+            cons += [{"type": "eq", "fun": lambda x, r=r, A=A: A[r] @ x[:9]} for r in indep]
+            cons += [{"type": "ineq", "fun": lambda x, J=J: x[9:] - J @ x[:9]},
+                     {"type": "ineq", "fun": lambda x, J=J: x[9:] + J @ x[:9]}]
+            x0 = np.r_[vm, np.abs(J @ vm)]
+            sol = minimize(f, x0, jac=grad, constraints=cons, method="SLSQP", options={"ftol": 1e-13, "maxiter": 500})
+            assert sol.success, sol.message
+            assert np.allclose(sol.x[:9], out.v, rtol=0, atol=1e-5)
+            checked += 1
+    assert checked >= 5
+
+
+def _foot_of(i):
+    return 0 if i < 2 else 1
