@@ -4,7 +4,8 @@ The defaults ship inside the package, in `walktune/data/`, and are read
 through `importlib.resources`, so that an installed wheel has them
 (`data_file`): the Table I biped, the paper's initial states, the gain sets
 (Tables II-III, the tuned and optimised sets in `gains/`, the speed library's
-entries in `gains/speeds/`) and the study files (`studies/`). The
+entries in `gains/speeds/`, the gaits tuned for a robot profile in
+`gains/speeds_robot/`) and the study files (`studies/`). The
 repository's `configs/` and `studies/` folders hold the same files for users
 to read and copy (the README's commands name configs/gains/table2.yaml and
 studies/quickstart.yaml). They are byte-identical copies, never edited
@@ -12,7 +13,9 @@ apart: tests/test_packaging.py fails on any difference and prints the `cp`
 that syncs them (`REPO_COPIES` says which folder mirrors which).
 
 Packaged files are usable by name wherever a file is taken: a gain set by
-its file stem (``table2``, ``tuned_efficient``, ``v0.81``; `resolve_gains_path`)
+its file stem (``table2``, ``tuned_efficient``, ``v0.81``; a gait of
+`gains/speeds_robot/` by its stem after ``robot_``: ``robot_v0.81``;
+`resolve_gains_path`)
 and a study by its file stem (``quickstart``; `resolve_study_path`). An
 unknown name is one ConfigError line listing the known ones.
 """
@@ -61,14 +64,21 @@ def data_file(*parts: str) -> Path:
     return Path(str(resources.files("walktune").joinpath("data", *parts)))  # a plain path on disk (not zipped)
 
 
+#: The folder of the gaits tuned for a robot profile (data/gains/ROBOT_GAINS) and the prefix of their names.
+ROBOT_GAINS, ROBOT_PREFIX = "speeds_robot", "robot_"
+
+
 def _packaged_gain_files() -> dict[str, Path]:
-    """name -> file of every packaged gain set: data/gains/*.yaml and the speed library's data/gains/speeds/*.yaml."""
+    """name -> file of every packaged gain set: data/gains/*.yaml, the speed library's data/gains/speeds/*.yaml
+    and, named ROBOT_PREFIX + stem, the robot gaits of data/gains/speeds_robot/*.yaml (the same stems)."""
     files = sorted(data_file("gains").glob("*.yaml")) + sorted(data_file("gains", "speeds").glob("*.yaml"))
-    return {p.stem: p for p in files}
+    robot = sorted(data_file("gains", ROBOT_GAINS).glob("*.yaml"))
+    return {p.stem: p for p in files} | {ROBOT_PREFIX + p.stem: p for p in robot}
 
 
 def packaged_gain_names() -> list[str]:
-    """The names of the packaged gain sets (file stems of data/gains and data/gains/speeds), sorted."""
+    """The names of the packaged gain sets (file stems of data/gains and data/gains/speeds, robot_STEM of
+    data/gains/speeds_robot), sorted."""
     return sorted(_packaged_gain_files())
 
 
