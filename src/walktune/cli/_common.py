@@ -94,7 +94,8 @@ def _add_gains_and_initial(parser: argparse.ArgumentParser, default: str) -> Non
     _GAINS_DEFAULTS."""
     parser.add_argument("--gains", metavar="YAML", default=None,
                         help="gain file, or the name of a packaged set: table2 (the paper's Table II; walks in"
-                             " ideal), table3, tuned_efficient, v0.60 ... v1.20 (the speed library) (default:"
+                             " ideal), table3, tuned_efficient, v0.60 ... v1.20 (the speed library), robot_v0.81"
+                             " (0.81 m/s under --robot human_scale) (default:"
                              f" {_GAINS_DEFAULTS[default]})")
     parser.add_argument("--initial", metavar="NAME|YAML", default="fig4",
                         help="initial state: a name from configs/initial_states.yaml (fig4, fig5, fig6)"

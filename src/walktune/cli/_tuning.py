@@ -94,17 +94,22 @@ def resolve_study(arg: str, storage: str | None) -> tuple[str, str | None]:
 def report_export(path: str, provenance: dict[str, Any], *, rollout: Any = None) -> None:
     """After an export to `path` (its provenance: `walktune.tuning.results.export_trial`): one stderr
     warning when the trial is infeasible (the constraints it violates), and the one-line verdict of the
-    written set (`walktune.tuning.verdict`: its walks from fig4, fig5 and fig6, stride_spread) on stdout;
+    written set (`walktune.tuning.verdict`: its walks from fig4, fig5 and fig6, under the study's robot
+    profile if it has one, stride_spread) on stdout;
     rollout: the injected rollout (None: the real simulator)."""
     # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
     from walktune.controller.gains import Gains
+    from walktune.robot.profile import robot_from_dict
     from walktune.tuning.verdict import export_verdict, format_verdict
 
     if not provenance["feasible"]:
         violated = {k: v for k, v in provenance["constraints"].items() if v > 0}
         print(f"walktune: warning: trial #{provenance['trial']} is infeasible: it violates "
               + ", ".join(f"{k} (by {_num(v)})" for k, v in violated.items()), file=sys.stderr)
-    print(format_verdict(export_verdict(Gains.from_yaml(path), actuation=provenance["actuation"], rollout=rollout)))
+    robot = provenance.get("robot")  # the study's profile, as its identity stores it (`walktune.robot`)
+    robot = robot_from_dict(robot, f"{path}: provenance.robot") if isinstance(robot, dict) else None
+    print(format_verdict(export_verdict(Gains.from_yaml(path), actuation=provenance["actuation"], robot=robot,
+                                        rollout=rollout)))
 
 
 def load_gain_argument(arg: str, storage: str | None, *, option: str = "GAINS", rollout: Any = None

@@ -1,0 +1,66 @@
+"""The packaged gait tuned for the human_scale robot profile (gains/speeds_robot, `--gains robot_v0.81`) walks
+under that profile as its file and its study claim: from fig4, at the study's target speed within its
+tolerance, no dearer than the study's cost bound, within the profile's torque limits."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import walktune as wt
+from walktune.config import data_file, resolve_gains_path, resolve_study_path
+from walktune.config.paths import ROBOT_GAINS
+from walktune.robot import load_robot
+from walktune.tuning.spec import load_study_spec
+
+NAME = "robot_v0.81"
+
+
+@pytest.fixture(scope="module")
+def packaged():
+    """(gains, provenance, the study spec its provenance names)."""
+    path = resolve_gains_path(NAME)
+    assert path == data_file("gains", ROBOT_GAINS, "v0.81.yaml")
+    gains, provenance = wt.Gains.load_with_provenance(path)
+    spec = load_study_spec(resolve_study_path(provenance["study"]))
+    return gains, provenance, spec
+
+
+def test_the_study_is_the_one_that_made_it(packaged):
+    _, provenance, spec = packaged
+    assert spec.name == provenance["study"] == "robot_v0.81"
+    assert spec.robot is not None and spec.robot.name == provenance["robot"] == "human_scale"
+    assert provenance["feasible"] is True
+
+
+def test_it_walks_under_the_profile_from_fig4(biped, packaged):
+    """10 s from fig4 under human_scale: walking, |v - target| within the study's tolerance, cot_positive
+    within the study's bound, and no joint torque above the profile's peak."""
+    gains, _, spec = packaged
+    robot = load_robot("human_scale")
+    tol = next(c.bound for c in spec.constraints if c.name == "target_speed")
+    cot_max = next(c.bound for c in spec.constraints if c.name == "cot.max")
+    result = wt.simulate(biped, gains, wt.initial_state("fig4"), duration=10.0, robot=robot)
+    m = result.metrics
+    assert m.status == "walking", m.reason
+    assert abs(m.speed - spec.target_speed) <= tol
+    assert m.cot_positive <= cot_max
+    peaks = np.array([robot.actuators.hip.peak_torque, robot.actuators.knee.peak_torque,
+                      robot.actuators.ankle.peak_torque] * 2)
+    assert np.all(np.abs(result.u) <= peaks * (1 + 1e-9))
+    assert m.cot_total > m.cot_positive  # copper losses and joint friction cost on top
+
+
+def test_the_export_verdict_runs_under_the_study_robot(biped):
+    """`walktune export`'s verdict walks the set under the study's profile: v0.81 walks in the paper's world
+    and falls from fig4 under human_scale exactly where `simulate` under that profile falls."""
+    from walktune.tuning.verdict import export_verdict, format_verdict
+
+    gains = wt.Gains.from_yaml(resolve_gains_path("v0.81"))
+    robot = load_robot("human_scale")
+    paper = export_verdict(gains, actuation="joints")
+    on_robot = export_verdict(gains, actuation="joints", robot=robot)
+    assert paper.walked == ("fig4", "fig5", "fig6") and paper.robot is None
+    alone = wt.simulate(biped, gains, wt.initial_state("fig4"), duration=10.0, robot=robot)
+    assert alone.metrics.status != "walking"
+    assert on_robot.ended["fig4"] == (str(alone.metrics.status), pytest.approx(alone.t[-1], abs=1e-9))
+    assert on_robot.robot == "human_scale" and "under robot human_scale" in format_verdict(on_robot)
