@@ -6,9 +6,11 @@
 # the ankle; docs/robot.md). This study looks for the lowest positive
 # mechanical cost of transport at 0.81 +- 0.02 m/s that walks 10 s from fig4
 # and fig5 under the profile, no dearer than Table II (c_mt 0.184 at most),
-# and walks 3 episodes of 20 steps on rough ground (sigma 10 mm) from the
-# walking start (the family scenario: the robustness measurement's own
-# episodes, walktune.tuning.family).
+# and does not fall in 3 episodes of 20 steps on rough ground (sigma 10 mm)
+# from the walking start (the family scenario: the robustness measurement's
+# own episodes, walktune.tuning.family; fall_rate, falls per step, is on the
+# scale of the speed and cost violations, where steps_walked would outweigh
+# them).
 #
 # Warm start: robot_v0.81_start.yaml (v0.81 re-tuned on flat ground under the
 # profile, its provenance says how). The space holds the stiffness and damping
@@ -50,6 +52,8 @@ space:                                         # start value in brackets
   k_d4@1: {low: 3, high: 60, log: true}        # N m/rad  stance ankle stiffness [9.0]
   b_d4@1: {low: 2, high: 30, log: true}        # N m s/rad stance ankle damping [6.9]
   k_d4@2: {low: 3, high: 60, log: true}        # N m/rad  heel-off ankle stiffness [14.0]
+  th_a@1: {low: -10, high: 10}                # deg  stance ankle attraction [0]
+  th_a@2: {low: -15, high: 15}                # deg  heel-off ankle attraction (push-off) [0]
   th_a@3: {low: 5, high: 35}                   # deg  swing ankle attraction [25]
 scenarios:
   - {initial: fig4, duration: 10}
@@ -60,7 +64,7 @@ scenarios:
 objectives:
   - minimize: cot
 constraints:
-  steps_walked: {min: 20}                  # every rough-ground episode walks its 20 steps
   target_speed: {value: 0.81, tol: 0.02}   # m/s: mean of |v - 0.81| over the scenarios (a fall counts as 0 m/s)
   survival_time: {min: 1.0}                # every scenario walks the whole 10 s
   cot: {max: 0.184}                        # no dearer than Table II (c_mt 0.184 in docs/robustness.md's target)
+  fall_rate: {max: 0.0}                    # no fall in the rough-ground episodes (falls per attempted step)

@@ -109,8 +109,8 @@ def test_packaged_biped_is_table_one():
     assert BipedParams.from_yaml(data_file("biped.yaml")) == BipedParams()
 
 
-_GAIN_NAMES = ("optimized_ideal, optimized_joints, table2, table2_fast, table2_slow, table3, tuned_efficient, v0.60,"
-               " v0.70, v0.80, v0.81, v0.90, v1.00, v1.10, v1.20")
+_GAIN_NAMES = ("optimized_ideal, optimized_joints, robot_v0.81, table2, table2_fast, table2_slow, table3,"
+               " tuned_efficient, v0.60, v0.70, v0.80, v0.81, v0.90, v1.00, v1.10, v1.20")
 
 
 def test_defaults_are_read_from_the_package():
@@ -126,6 +126,7 @@ def test_bare_gain_names(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert resolve_gains_path("table3") == data_file("gains", "table3.yaml")
     assert resolve_gains_path("v0.81") == data_file("gains", "speeds", "v0.81.yaml")
+    assert resolve_gains_path("robot_v0.81") == data_file("gains", "speeds_robot", "v0.81.yaml")  # robot_ + its stem
     assert resolve_gains_path("configs/gains/x.yaml") == Path("configs/gains/x.yaml")  # a path: itself
     assert resolve_gains_path("mine.yaml") == Path("mine.yaml")
     (tmp_path / "table3").write_text("th_b: 1\n")  # a file of that name here wins

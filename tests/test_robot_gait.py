@@ -1,6 +1,7 @@
 """The packaged gait tuned for the human_scale robot profile (gains/speeds_robot, `--gains robot_v0.81`) walks
-under that profile as its file and its study claim: from fig4, at the study's target speed within its
-tolerance, no dearer than the study's cost bound, within the profile's torque limits."""
+under that profile as its file and its study claim: from the study's flat starts, at the study's target speed
+within its tolerance, no dearer than the study's cost bound, within the profile's torque limits; and
+`walktune export`'s verdict runs under the study's profile."""
 from __future__ import annotations
 
 import numpy as np
@@ -28,26 +29,35 @@ def packaged():
 def test_the_study_is_the_one_that_made_it(packaged):
     _, provenance, spec = packaged
     assert spec.name == provenance["study"] == "robot_v0.81"
-    assert spec.robot is not None and spec.robot.name == provenance["robot"] == "human_scale"
+    # tuned under today's packaged human_scale, figure for figure (the profile was not bent to the gait)
+    assert spec.robot == load_robot("human_scale")
+    assert provenance["robot"] == load_robot("human_scale").to_dict()
     assert provenance["feasible"] is True
 
 
-def test_it_walks_under_the_profile_from_fig4(biped, packaged):
-    """10 s from fig4 under human_scale: walking, |v - target| within the study's tolerance, cot_positive
-    within the study's bound, and no joint torque above the profile's peak."""
+def test_it_walks_under_the_profile_from_the_studys_flat_starts(biped, packaged):
+    """10 s from each of the study's flat starts (fig4, fig5) under human_scale: walking, the mean |v - target|
+    within the study's tolerance and the mean cot_positive within its bound (the study's constraints), and no
+    joint torque above the profile's peak."""
     gains, _, spec = packaged
     robot = load_robot("human_scale")
     tol = next(c.bound for c in spec.constraints if c.name == "target_speed")
     cot_max = next(c.bound for c in spec.constraints if c.name == "cot.max")
-    result = wt.simulate(biped, gains, wt.initial_state("fig4"), duration=10.0, robot=robot)
-    m = result.metrics
-    assert m.status == "walking", m.reason
-    assert abs(m.speed - spec.target_speed) <= tol
-    assert m.cot_positive <= cot_max
+    starts = sorted({s.initial for s in spec.scenarios if s.family is None})
+    assert starts == ["fig4", "fig5"]
     peaks = np.array([robot.actuators.hip.peak_torque, robot.actuators.knee.peak_torque,
                       robot.actuators.ankle.peak_torque] * 2)
-    assert np.all(np.abs(result.u) <= peaks * (1 + 1e-9))
-    assert m.cot_total > m.cot_positive  # copper losses and joint friction cost on top
+    speeds, cots = [], []
+    for start in starts:
+        result = wt.simulate(biped, gains, wt.initial_state(start), duration=10.0, robot=robot)
+        m = result.metrics
+        assert m.status == "walking", (start, m.reason)
+        assert np.all(np.abs(result.u) <= peaks * (1 + 1e-9))
+        assert m.cot_total > m.cot_positive  # copper losses and joint friction cost on top
+        speeds.append(m.speed)
+        cots.append(m.cot_positive)
+    assert np.mean([abs(v - spec.target_speed) for v in speeds]) <= tol
+    assert np.mean(cots) <= cot_max
 
 
 def test_the_export_verdict_runs_under_the_study_robot(biped):
