@@ -1,3 +1,18 @@
+# walktune gait for the human_scale robot profile: 0.81 m/s in `joints` (`--gains robot_v0.81`).
+# Trial 624 of studies/robot_v0.81.yaml (CMA-ES, 733 trials), exported with `walktune export robot_v0.81
+# --storage results/robot_v0.81b.log --trial 624 --check` (the trial's scores reproduced exactly).
+# Measured under --robot human_scale (walktune simulate --gains robot_v0.81 --robot human_scale --initial figN
+# --json, 10 s): fig4 walking 0.792 m/s, cot_positive 0.1849, cot_total 0.3748; fig5 walking 0.793 m/s,
+# cot_positive 0.1778, cot_total 0.3682 (the study's mean cot 0.1825 <= 0.184); fig6 falls at 1.59 s.
+# Peak |u| hip 113.0 (its limit, 7-9 % of the walk), knee 83.7, ankle 141.9 N m.
+# Pushes (walktune push ... --robot human_scale --both-directions, +-200 N, 0.2 s): 3/6 recovered (fig5 at
+# 5.1 s both ways, fig4 at 4 s backward; +200 N from fig4 falls at 7.12 s; from fig6 it falls before the push).
+# MFPT on rough ground, sigma 10 mm (walktune robustness --gains robot_v0.81 --robot human_scale --terrain
+# rough:sigma=0.01,corr=0.2 --workers 2): 4 x 250, seed 1: 243 steps, 4 falls, MFPT 61.8 (95 % lower bound
+# 27.3); 12 x 300, seed 3: 1008 steps, 12 falls, MFPT 85 (lower bound 52.7). Far below the 1e4 target.
+# sigma 5 / 10 / 20 mm (6 x 150, seed 2): MFPT 416 / 240 / 11.7 steps (lower bounds 133 / 93 / 6.2).
+# floquet_max: not measured (walktune stability finds no fixed point: each landing strikes the heel twice,
+# 15 ms apart, and the analysis takes that as the stride time). Details: docs/robustness.md.
 # walktune gain set, laid out like Tables II/III of Braun & Goldfarb (2009):
 # k_d* in N m/rad, b_d* in N m s/rad, angles (th_b, th_l, th_a) in degrees from the +x axis.
 name: robot_v0.81-trial624

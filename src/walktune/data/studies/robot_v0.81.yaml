@@ -19,7 +19,7 @@
 #
 # Not in it, measured (docs/robustness.md, "A gait for the human_scale robot"):
 # - fig6: the gains that walk from fig6 under the profile found in a search
-#   (fig6 alone, then fig4-6) cost cot_positive 0.23-0.26;
+#   (fig6 alone, then fig4-6) cost cot_positive 0.24-0.27;
 # - stride_spread: these gaits' heels strike twice at each landing (a re-strike
 #   about 15 ms after the first), and stride_spread compares successive heel
 #   strikes of a leg, so it measures the bounce (2-5), not the stride: the
