@@ -114,11 +114,11 @@ def test_the_library_file_names_its_base_gains(tmp_path):
 def test_init_writes_the_starter_folder(tmp_path, capsys, monkeypatch):
     assert main(["init", "walker"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert lines == ["wrote walker: 9 study files in studies/, 19 config files in configs/",
+    assert lines == ["wrote walker: 11 study files in studies/, 20 config files in configs/",
                      f"next: cd walker && {QUICKSTART_COMMAND}"]
     files = starter_files()
     assert {"studies/quickstart.yaml", "configs/gains/table2.yaml", "configs/gains/speeds/v0.81.yaml",
-            "configs/initial_states.yaml", "configs/biped.yaml"} <= set(files)
+            "configs/gains/speeds_robot/v0.81.yaml", "configs/initial_states.yaml", "configs/biped.yaml"} <= set(files)
     written = sorted(p.relative_to(tmp_path / "walker").as_posix() for p in (tmp_path / "walker").rglob("*")
                      if p.is_file())
     assert written == sorted(files)
