@@ -74,3 +74,16 @@ def test_the_export_verdict_runs_under_the_study_robot(biped):
     assert alone.metrics.status != "walking"
     assert on_robot.ended["fig4"] == (str(alone.metrics.status), pytest.approx(alone.t[-1], abs=1e-9))
     assert on_robot.robot == "human_scale" and "under robot human_scale" in format_verdict(on_robot)
+
+
+def test_robustness_names_the_gait_as_given(capsys):
+    """`walktune robustness --gains robot_v0.81` reports the gait as robot_v0.81 (its file is
+    speeds_robot/v0.81.yaml, whose stem is the speed library entry's name), from the profile's walking start."""
+    import json
+
+    from walktune.cli import main
+
+    assert main(["robustness", "--gains", NAME, "--robot", "human_scale", "--terrain", "rough:sigma=0.01,corr=0.2",
+                 "--episodes", "1", "--max-steps", "2", "--seed", "1", "--json", "--no-progress"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["gains"] == NAME

@@ -76,7 +76,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Validate, run the episodes, report; returns the exit status."""
     # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
-    from walktune.config import resolve_gains_path
+    from walktune.config import is_bare_name, resolve_gains_path
     from walktune.controller.gains import Gains
 
     if args.episodes > MAX_EPISODES:
@@ -87,6 +87,8 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--model-error {args.model_error:g}: expected at most 1 (a relative error of 100 %)")
     gains_path = resolve_gains_path(args.gains if args.gains is not None else "v0.81")
     gains = Gains.from_yaml(gains_path)
+    # the gait's name in the report: a packaged set by the name given (robot_v0.81 is speeds_robot/v0.81.yaml)
+    label = args.gains if args.gains is not None and is_bare_name(args.gains) else gains_path.stem
     initial, _ = resolve_initial(args.initial)
     out = check_output_dir(args.out) if args.out else None
 
@@ -103,12 +105,12 @@ def run(args: argparse.Namespace) -> int:
         problem = start_problem(episodes[0])
         if problem is not None:
             robot = f" under robot {args.robot}" if args.robot else ""
-            raise SimulationError(f"{gains_path.stem}{robot}: {problem}; --start rest measures the episodes from rest")
+            raise SimulationError(f"{label}{robot}: {problem}; --start rest measures the episodes from rest")
     varied = randomised(terrain=args.terrain, robot=args.robot, model_sigma=args.model_error)
     if not varied:
         print("walktune: warning: nothing is randomised (no rough terrain, sensor noise or model error): every"
               " episode is the same walk, and the interval treats copies of one as independent", file=sys.stderr)
-    settings = {"gains": gains_path.stem, "randomised": varied, "initial": initial.name, "actuation": args.actuation,
+    settings = {"gains": label, "randomised": varied, "initial": initial.name, "actuation": args.actuation,
                 "terrain": args.terrain, "robot": args.robot, "model_error": args.model_error, "seed": args.seed,
                 "max_steps": args.max_steps, "workers": args.workers, "start": args.start}
     # loaded before the run: an interrupted run reports at once (scipy.stats takes seconds on a loaded machine)
