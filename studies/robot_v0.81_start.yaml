@@ -18,12 +18,12 @@ states:
 provenance:
   derived_from: configs/gains/speeds/v0.81.yaml
   stages: ['v0.81 with th_a@3 6.4 -> 25 deg (the swing toe scuffed: v0.81 falls from fig4 at 1.66 s) and
-      k_d1 375 -> 600', 'CMA-ES (pycma, sigma0 0.2, seed 81, the space of studies/robot_v0.81.yaml) from
+      k_d1 375 -> 600', 'CMA-ES (pycma, sigma0 0.2, seed 81, the space of studies/robot_v0.81.yaml without th_a@1 and th_a@2) from
       it on fig4 and fig5 (10 s each) under human_scale, min cot at 0.81 +- 0.02 m/s: trial 500 (0.83
       m/s, cot_positive 0.193 / 0.189)', 'CMA-ES (sigma0 0.1, seed 3) from that trial, the same scenarios:
       trial 87, this file']
   measured:
     fig4: {status: walking, speed: 0.8084, cot_positive: 0.1887}
     fig5: {status: walking, speed: 0.8102, cot_positive: 0.1767}
-  why: on flat ground it walks at 0.81 m/s under the profile below Table II's cost; on rough ground (sigma
+  why: on flat ground it walks at 0.81 m/s under the profile at Table II's cost (mean cot_positive 0.183); on rough ground (sigma
     10 mm) it falls within a few steps, which studies/robot_v0.81.yaml's family scenario is for
