@@ -1,0 +1,63 @@
+"""Measurement: how far from the ground a foot point is at its touch-down.
+
+For 10 s rollouts of Table II in `ideal` and configs/gains/tuned_efficient.yaml
+in `joints` from fig4 on flat ground, a slope, steps and rough ground (two
+RMS heights, three seeds), prints the distribution of |gap| (m) at every
+touch-down event ('strike': a foot in flight lands; 'touchdown': the other
+point of a foot on the ground lands) over the arriving points: the gap of
+the recorded event configuration to the terrain, (y - h(x)) / sqrt(1 + h'^2)
+from `walktune.ground.Terrain.gap` (numpy, independent of the kernels), with
+the count, median, 99th percentile and maximum, and how many are at or
+above 1e-9 m (the target: none).
+
+    python bench/touch_gaps.py [--duration 10]
+"""
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+import walktune as wt
+from walktune.ground import parse_terrain
+
+TERRAINS = ("flat", "slope:3", "slope:-3", "steps:0.01@0.9,-0.01@2.2", "steps:0.02@1.5,0.02@3.1",
+            *(f"rough:sigma={s},corr=0.3,seed={k}" for s in (0.005, 0.01) for k in (1, 2, 3)))
+RUNS = (("table2", "ideal"), ("tuned_efficient", "joints"))
+
+
+def touchdown_gaps(biped, res, terrain) -> list[float]:
+    """|gap| (m) of every arriving foot point at the rollout's touch-down events."""
+    out = []
+    for e in res.events:
+        if e.kind in ("strike", "touchdown"):
+            P = biped.points(e.q)
+            out += [abs(float(terrain.gap(*P[n]))) for n in e.detail.split(",") if n in P and "knee" not in n]
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration", type=float, default=10.0)
+    args = ap.parse_args()
+    biped = wt.Biped.default()
+    q0 = wt.initial_state("fig4", biped)
+    every = []
+    for gname, act in RUNS:
+        gains = wt.Gains.from_yaml(wt.config.resolve_gains_path(gname))
+        for spec in TERRAINS:
+            terrain = parse_terrain(spec)
+            res = wt.simulate(biped, gains, q0, duration=args.duration, actuation=act, terrain=terrain)
+            g = np.array(touchdown_gaps(biped, res, terrain))
+            every += list(g)
+            stats = (f"median {np.median(g):.3e}  p99 {np.percentile(g, 99):.3e}  max {g.max():.3e}"
+                     if g.size else "no touch-downs")
+            print(f"{gname:15s} {act:6s} {spec:34s} {res.status:8s} n {g.size:3d}  {stats}  "
+                  f">=1e-9: {int((g >= 1e-9).sum())}")
+    g = np.array(every)
+    print(f"all: n {g.size}  median {np.median(g):.3e}  p90 {np.percentile(g, 90):.3e}  "
+          f"p99 {np.percentile(g, 99):.3e}  max {g.max():.3e}  >=1e-9: {int((g >= 1e-9).sum())}")
+
+
+if __name__ == "__main__":
+    main()
