@@ -7,20 +7,11 @@
  * on the time into a step, to 1e-11 s, on the integrator's own continuation
  * of the step, wt_advance; walktune.sim.guards.locate is its Python
  * reference). The guards are the current contact mode's gaps, forces and
- * blends (their thresholds thr: walktune.sim.guards). An event fires when
- * an armed guard is below -thr at a step's end; it is located where that
- * guard crosses -thr, except an arrival (a gap) that starts the step on or
- * above its surface: located where it crosses zero, on the surface, where
- * the impact of eq. (5) applies.
+ * blends (their thresholds thr: walktune.sim.guards).
  */
 
 /* guard i is the gap of a point the mode does not hold (an arrival) */
 static int is_arrival(int i, int act) { return i < 6 && !((act >> i) & 1); }
-
-/* what locate finds the zero of, for a guard of value g and threshold thr,
- * in units of thr: the gap itself for an arrival located on its surface
- * (surface != 0), else the distance to -thr */
-static double located_value(double g, double thr, int surface) { return surface ? g / thr : (g + thr) / thr; }
 
 /* --- what both integrators share: the guards' test and arming, event
  * location, the divergence test --------------------------------------- */
@@ -62,34 +53,20 @@ typedef int (*wt_advance)(void *ctx, double tau, double *z, double *g);
  * from z0 (walktune.sim.guards.locate is its Python reference): Illinois'
  * regula falsi on the time into the step, to 1e-11 s. The guards searched
  * are those armed and violated in gsel; zh and gh are the state and guards
- * at the step's end. The level searched: zero for an arrival (a gap) that
- * is >= 0 at the step's start (its surface: the guards there are evaluated
- * once, advance at tau 0, when an arrival is searched), else -thr (any
- * other guard, and a gap that starts the step below its surface: the drift
- * of a just-released contact, located relative to where it started, as it
- * is armed). The located state goes to ev (NZ): just before the crossing
- * when the guard that fired (*fired) is a gap (an arrival: the impact then
- * applies at the surface, the gap in [0, 1e-11 s times its rate]), just
- * after it for a force or blend guard (so that the new mode sees its sign
- * change); its time into the step to *tau. Returns 1 if a kernel failed,
- * else 0. */
+ * at the step's end. The located state goes to ev (NZ): just before the
+ * crossing when the guard that fired (*fired) is a gap (an arrival: the
+ * impact then applies at the surface), just after it for a force or blend
+ * guard (so that the new mode sees its sign change); its time into the
+ * step to *tau. Returns 1 if a kernel failed, else 0. */
 static int locate(wt_advance advance, void *ctx, double h, const double *z0, const double *zh, const double *gsel,
                   const double *gh, const double *thr, const double *armed, int act, double *ev, int *fired,
                   double *tau, int *evals) {
     double lo = 0.0, hi = h, flo = 1.0, fhi = INFINITY, f, t, zlo[NZ], zhi[NZ], zt[NZ], gt[NG];
-    int ihi = -1, side = 0, it, vi[NG], surf[NG], nv = 0, narr = 0, i;
+    int ihi = -1, side = 0, it, vi[NG], nv = 0, i;
     for (i = 0; i < NG; i++)
-        if (gsel[i] < -thr[i] && armed[i] != 0.0) {
-            narr += is_arrival(i, act);
-            vi[nv++] = i;
-        }
-    if (narr) { /* the arrivals' gaps at the step's start */
-        if (advance(ctx, 0.0, zt, gt)) return 1;
-        (*evals)++;
-    }
-    for (i = 0; i < nv; i++) surf[i] = is_arrival(vi[i], act) && gt[vi[i]] >= 0.0;
+        if (gsel[i] < -thr[i] && armed[i] != 0.0) vi[nv++] = i;
     for (i = 0; i < nv; i++) {
-        double v = located_value(gh[vi[i]], thr[vi[i]], surf[i]);
+        double v = (gh[vi[i]] + thr[vi[i]]) / thr[vi[i]];
         if (v < fhi) { fhi = v; ihi = vi[i]; }
     }
     memcpy(zlo, z0, sizeof zlo);
@@ -108,7 +85,7 @@ static int locate(wt_advance advance, void *ctx, double h, const double *z0, con
         (*evals)++;
         f = INFINITY;
         for (i = 0; i < nv; i++) {
-            double v = located_value(gt[vi[i]], thr[vi[i]], surf[i]);
+            double v = (gt[vi[i]] + thr[vi[i]]) / thr[vi[i]];
             if (v < f) { f = v; j = vi[i]; }
         }
         if (f > 0) {

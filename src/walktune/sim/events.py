@@ -19,7 +19,7 @@ import numpy as np
 from walktune.plant.layout import AUX, GUARDS
 from walktune.plant.mode import Mode
 from walktune.sim import guards as G
-from walktune.sim import reset
+from walktune.sim import reset, surface
 from walktune.sim.flow import Flow
 from walktune.sim.options import SimOptions
 from walktune.sim.result import Event
@@ -129,12 +129,14 @@ class Switching:
             raise Ended(Status.FELL, f"{fall} at t = {t:.3f} s")
         arrivals = [i for i in viol if G.is_arrival(i, self.mode.act)]
         x_in = x.copy() if self.trace is not None else None
+        projection = None
         if arrivals and self.samp is not None:  # the sampled controller's switches latch the arrivals
             latch = SAMP.index("latch")
             self.samp[latch] = float(int(self.samp[latch]) | sum(1 << i for i in arrivals if i < 6))
         if arrivals:
+            x, model, projection = self._onto_surface(x, arrivals)
             x, ratio = reset.apply_impacts(self.biped, self.mode, x, arrivals, self.slope,
-                                           model=self.flow.model(x), friction=True)
+                                           model=model, friction=True)
             if not self.impact_ratio >= ratio:  # NaN-safe running maximum
                 self.impact_ratio = ratio if math.isfinite(ratio) else self.impact_ratio
             self.n_impacts += 1
@@ -148,11 +150,27 @@ class Switching:
         if self.trace is not None:
             self.trace["events"].append({"t": t, "n": n, "located": located, "p_old": self.flow.p.copy(),
                                          "variant_old": self.flow.variant, "old": old, "new": mode,
-                                         "arrivals": list(arrivals), "x_in": x_in, "x_out": x.copy()})
+                                         "arrivals": list(arrivals), "x_in": x_in, "x_out": x.copy(),
+                                         "projection": projection})
         self.set_mode(mode, x)
         self.events.append(Event(t, kind, detail, x[:9].copy(), x[9:].copy()))
         self._count(t)
         return x
+
+    def _onto_surface(self, x: np.ndarray, arrivals: list[int]) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray],
+                                                                          tuple[np.ndarray, np.ndarray] | None]:
+        """(x, eq. (5)'s (M, A) at it, the projection) with the arriving
+        foot points that the event location left below the ground (the
+        -THR_GAP threshold, plus a released contact's drift up to
+        drift_gap) moved onto it (`walktune.sim.surface`; the projection:
+        its (q+, dq+/dq), or None, and x itself, when none is below)."""
+        model = self.flow.model(x)
+        proj = surface.onto_surface(x[:9], AUX.get(self.flow.geometry(x), "gap"), *model, held=self.mode.act,
+                                    arrivals=arrivals, depth=self.drift_gap + 2 * G.THR_GAP)
+        if proj is None:
+            return x, model, None
+        x = np.concatenate((proj[0], x[9:]))
+        return x, self.flow.model(x), proj
 
     def _count(self, t: float) -> None:
         """Chattering: too many events in all, or within the chatter window before t (s)."""

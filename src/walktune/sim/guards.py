@@ -24,7 +24,7 @@ import numpy as np
 
 from walktune.plant.layout import FALL_REASONS, GUARDS
 
-__all__ = ["THR_FORCE", "THR_GAP", "fall_reason", "is_arrival", "locate", "located_value", "thresholds", "violated"]
+__all__ = ["THR_FORCE", "THR_GAP", "fall_reason", "is_arrival", "locate", "thresholds", "violated"]
 
 #: threshold on a held constraint's force, N (N m)
 THR_FORCE = 1e-6
@@ -58,15 +58,6 @@ def is_arrival(i: int, act: int) -> bool:
     return _CONTACT.start <= i < _CONTACT.stop and not act >> (i - _CONTACT.start) & 1
 
 
-def located_value(g: float, thr: float, surface: bool) -> float:
-    """What `locate` finds the zero of for a guard of value g and threshold
-    thr, in units of thr: the gap itself for an arrival located on its
-    surface (where the impact of eq. (5) applies; the event still fires
-    only below -thr), else the distance to -thr (a force's threshold, N, is
-    kept)."""
-    return g / thr if surface else (g + thr) / thr
-
-
 def fall_reason(viol: Sequence[int]) -> str | None:
     """What the first violated fall guard means, or None when no fall guard is violated."""
     falls = [i for i in viol if _FALL.start <= i < _FALL.stop]
@@ -85,26 +76,18 @@ def locate(advance: Callable[[float], np.ndarray], guards_at: Callable[[np.ndarr
 
     advance(tau) -> state (18,) after a step tau from x0; guards_at(x) ->
     guards (NG,) in the current mode. Illinois' regula falsi on the step
-    length, to `tol` s, of each guard's `located_value`: the crossing of
-    zero for an arrival (a gap) that is >= 0 at the step's start (its
-    surface; the guards there are advance(0)'s, evaluated once when an
-    arrival is searched), else of -thr (any other guard, and a gap that
-    starts the step below its surface: the drift of a just-released
-    contact, located relative to where it started, as it is armed).
-    Returns (tau, x, i): the time into the step, the state, and the guard
-    that fired: just before the crossing when that guard is a gap (an
-    arrival: the impact then applies at the surface, the gap in [0, tol
-    times its rate]), just after it for a force or blend guard (so that the
-    new mode sees its sign change).
+    length, to `tol` s. Returns (tau, x, i): the time into the step, the
+    state, and the guard that fired: just before the crossing when that
+    guard is a gap (an arrival: the impact then applies at the surface),
+    just after it for a force or blend guard (so that the new mode sees its
+    sign change).
     """
     viol = list(viol)
-    g0 = guards_at(advance(0.0)) if any(is_arrival(i, act) for i in viol) else None
-    surf = [g0 is not None and is_arrival(i, act) and bool(g0[i] >= 0.0) for i in viol]
 
     def phi(tau: float) -> tuple[float, int, np.ndarray]:
         xt = advance(tau)
         g = guards_at(xt)
-        vals = [located_value(float(g[i]), float(thr[i]), s) for i, s in zip(viol, surf, strict=True)]
+        vals = [(g[i] + thr[i]) / thr[i] for i in viol]
         j = int(np.argmin(vals))
         return vals[j], viol[j], xt
 

@@ -149,7 +149,7 @@ def _rollout(P, z):
 def _phases(res, trace, i_hit) -> list[dict]:
     """The recorded rollout as the replay reads it (the one place that knows the trace's format,
     `walktune.sim.simulator.tracing`): per event up to the strike i_hit, the trace's entry (t, located,
-    p_old, variant_old, old, new, arrivals, x_in, x_out) with "steps": (X (n, 18), H (n,)), the RK4 steps
+    p_old, variant_old, old, new, arrivals, x_in, x_out, projection) with "steps": (X (n, 18), H (n,)), the RK4 steps
     from the previous event (their start states and lengths; the last one is the located step, its end
     x_in) for a located event, None for one that is not (no steps may precede it)."""
     T, X = res.t, np.c_[res.q, res.qdot]
@@ -242,6 +242,10 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
                 seg_power.append((H, pw, dpw, dtau, xe))
         x_in, x_out = ev["x_in"], ev["x_out"]
         if ev["arrivals"]:
+            if ev.get("projection") is not None:  # the arriving points moved onto the ground (walktune.sim.surface)
+                q_on, dq_on = ev["projection"]
+                x_in = np.r_[q_on, x_in[9:]]
+                V = np.vstack([dq_on @ V[:9], V[9:]])
             Mm, A_all = (np.array(a) for a in pf0.model(x_in[:9], slope))
             flags, deg = _held_rows(biped, ev["old"], x_in, ev["arrivals"], slope, A_all)
             degenerate += deg

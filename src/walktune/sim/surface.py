@@ -1,0 +1,58 @@
+"""Arriving foot points onto the ground at their impact.
+
+An arrival is located where its gap crosses zero (`walktune.sim.guards.locate`)
+when its point starts the step searched on or above the ground. A point
+that starts it below, by the drift of a contact released a moment before
+(eq. (3)'s held rows are kept at the acceleration level, with Baumgarte's
+drift terms, so a held point sits a few nm off its surface), is located
+relative to where it started and would strike a few nm inside the ground.
+`onto_surface` moves the configuration so that such points are on the
+ground before the plastic impact of eq. (5): the least change of q in the
+mass metric (M) that zeroes their gaps to first order and leaves every held
+constraint's rows (normal, no-slip, knee stop) unchanged:
+
+    dq = M^-1 A^T (A M^-1 A^T)^+ r,   r = (-gap of each such point, 0 for each held row),
+
+the gaps' rows being their exact gradients (eq. (3)'s normal rows), so the
+gaps left are of second order in dq (dq is a few nm: 1e-17 m). The
+velocities are not changed (the impact then acts on them). Only points at
+most `depth` below the ground are moved: those the event location left
+there (1e-9 m, the event threshold; a few nm after a released contact's
+drift); a point found deeper (an event not located, at the first fixed
+step of a mode) strikes where it is, as before.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from walktune.contact.constraints import active_rows
+from walktune.model.symbolic import CONSTRAINTS
+
+__all__ = ["onto_surface"]
+
+
+def onto_surface(q: np.ndarray, gaps: np.ndarray, M: np.ndarray, A: np.ndarray, *, held: int,
+                 arrivals: Sequence[int], depth: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """(q+ (9,), dq+/dq (9, 9)): the configuration with the arriving foot
+    points below the ground moved onto it, and its derivative to first
+    order, I - M^-1 C^T (C M^-1 C^T)^+ [A_below; 0] (the rows' own change
+    is of the order of the gaps: dropped), for the exact stride Jacobian's
+    reset (`walktune.stability.sensitivity.stride`); None when none is below.
+
+    q: (9,) configuration; gaps: (6,) the constraints' gaps (m; CONSTRAINTS
+    order) at q; M (9, 9), A (10, 9, ROWS order): eq. (3)'s mass matrix and
+    rows at q; held: bit mask (CONSTRAINTS order) of the held constraints,
+    whose rows stay unchanged; arrivals: CONSTRAINTS indices arriving;
+    depth: m, the deepest gap moved (a point deeper is left where it is)."""
+    below = [i for i in arrivals if i < 4 and -depth <= gaps[i] < 0.0]
+    if not below:
+        return None
+    uni, slip = active_rows([CONSTRAINTS[i] for i in range(6) if held >> i & 1])
+    rows = below + uni + slip  # normal rows of the points below (ROWS: n_toe_r ... n_heel_l first), then held rows
+    r = np.concatenate((-np.asarray(gaps, float)[below], np.zeros(len(uni) + len(slip))))
+    C = A[rows]
+    MiCt = np.linalg.solve(M, C.T)
+    K = MiCt @ np.linalg.pinv(C @ MiCt)
+    return np.asarray(q, float) + K @ r, np.eye(9) - K[:, :len(below)] @ A[below]
