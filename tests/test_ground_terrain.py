@@ -204,16 +204,24 @@ def _touchdown_gaps(biped, res, terrain):
     return out
 
 
-@pytest.mark.parametrize("spec", ["rough:sigma=0.01,corr=0.3,seed=1", "steps:0.01@0.9,-0.01@2.2"])
-def test_touch_downs_are_on_the_terrain(biped, table2, spec):
+@pytest.mark.parametrize("spec,gains,actuation", [
+    ("rough:sigma=0.01,corr=0.3,seed=1", "table2", "ideal"),
+    # seed 3: a toe released with 8 nm of drift strikes again within 1 ms
+    ("rough:sigma=0.01,corr=0.3,seed=3", "table2", "ideal"),
+    ("rough:sigma=0.01,corr=0.3,seed=3", "tuned_efficient", "joints"),
+    ("steps:0.01@0.9,-0.01@2.2", "table2", "ideal"),
+])
+def test_touch_downs_are_on_the_terrain(biped, spec, gains, actuation):
+    """Every touch-down's point is on the terrain: |gap| < 1e-9 m (the
+    gap from the independent numpy profile). An arrival fires at gap =
+    -THR_GAP (1e-9 m) and the point is then moved onto the ground before
+    the impact (`walktune.sim.surface`), also when a contact released with
+    drift (a few nm inside) strikes again."""
     terrain = parse_terrain(spec)
-    res = wt.simulate(biped, table2, wt.initial_state("fig4", biped), duration=3.0, actuation="ideal",
-                      terrain=terrain)
+    res = wt.simulate(biped, wt.Gains.from_yaml(wt.config.resolve_gains_path(gains)),
+                      wt.initial_state("fig4", biped), duration=3.0, actuation=actuation, terrain=terrain)
     gaps = _touchdown_gaps(biped, res, terrain)
-    # an arrival fires at gap = -THR_GAP (1e-9 m), located to 1e-11 s; a point
-    # released with drift is armed relative to its start (the simulator's
-    # rule on every ground), so it may land a few nm past the surface
-    assert len(gaps) >= 4 and np.median(gaps) <= 1.0001e-9 and max(gaps) < 1e-8
+    assert len(gaps) >= 4 and max(gaps) < 1e-9, max(gaps)
     assert res.metrics.terrain == spec
 
 
