@@ -165,6 +165,8 @@ class Switching:
         drift_gap) moved onto it (`walktune.sim.surface`; the projection:
         its (q+, dq+/dq), or None, and x itself, when none is below)."""
         model = self.flow.model(x)
+        if all(i >= 4 for i in arrivals):  # knees only
+            return x, model, None
         proj = surface.onto_surface(x[:9], AUX.get(self.flow.geometry(x), "gap"), *model, held=self.mode.act,
                                     arrivals=arrivals, depth=self.drift_gap + 2 * G.THR_GAP)
         if proj is None:

@@ -11,7 +11,7 @@ ground before the plastic impact of eq. (5): the least change of q in the
 mass metric (M) that zeroes their gaps to first order and leaves every held
 constraint's rows (normal, no-slip, knee stop) unchanged:
 
-    dq = M^-1 A^T (A M^-1 A^T)^+ r,   r = (-gap of each such point, 0 for each held row),
+    dq = M^-1 C^T (C M^-1 C^T)^-1 r,   r = (-gap of each such point, 0 for each held row),
 
 the gaps' rows being their exact gradients (eq. (3)'s normal rows), so the
 gaps left are of second order in dq (dq is a few nm: 1e-17 m). The
@@ -37,7 +37,7 @@ def onto_surface(q: np.ndarray, gaps: np.ndarray, M: np.ndarray, A: np.ndarray, 
                  arrivals: Sequence[int], depth: float) -> tuple[np.ndarray, np.ndarray] | None:
     """(q+ (9,), dq+/dq (9, 9)): the configuration with the arriving foot
     points below the ground moved onto it, and its derivative to first
-    order, I - M^-1 C^T (C M^-1 C^T)^+ [A_below; 0] (the rows' own change
+    order, I - M^-1 C^T (C M^-1 C^T)^-1 [A_below; 0] (the rows' own change
     is of the order of the gaps: dropped), for the exact stride Jacobian's
     reset (`walktune.stability.sensitivity.stride`); None when none is below.
 
@@ -49,10 +49,21 @@ def onto_surface(q: np.ndarray, gaps: np.ndarray, M: np.ndarray, A: np.ndarray, 
     below = [i for i in arrivals if i < 4 and -depth <= gaps[i] < 0.0]
     if not below:
         return None
-    uni, slip = active_rows([CONSTRAINTS[i] for i in range(6) if held >> i & 1])
+    names = [CONSTRAINTS[i] for i in range(6) if held >> i & 1]
+    uni, slip = active_rows(names)
+    for foot in (0, 1):  # a foot held at both points: its heel's no-slip row follows from the other three
+        if (held >> (2 * foot)) & 3 == 3:
+            slip.remove(5 + 2 * foot)
     rows = below + uni + slip  # normal rows of the points below (ROWS: n_toe_r ... n_heel_l first), then held rows
-    r = np.concatenate((-np.asarray(gaps, float)[below], np.zeros(len(uni) + len(slip))))
+    nb = len(below)
     C = A[rows]
     MiCt = np.linalg.solve(M, C.T)
-    K = MiCt @ np.linalg.pinv(C @ MiCt)
-    return np.asarray(q, float) + K @ r, np.eye(9) - K[:, :len(below)] @ A[below]
+    S = C @ MiCt
+    rhs = np.zeros((len(rows), nb + 1))
+    rhs[:nb, 0] = -np.asarray(gaps, float)[below]
+    rhs[:nb, 1:] = np.eye(nb)
+    try:
+        sol = np.linalg.solve(S, rhs)
+    except np.linalg.LinAlgError:  # dependent rows (a degenerate pose): the least-squares multipliers
+        sol = np.linalg.lstsq(S, rhs, rcond=None)[0]
+    return np.asarray(q, float) + MiCt @ sol[:, 0], np.eye(9) - MiCt @ sol[:, 1:] @ A[below]
