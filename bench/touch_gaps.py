@@ -10,11 +10,14 @@ from `walktune.ground.Terrain.gap` (numpy, independent of the kernels), with
 the count, median, 99th percentile and maximum, and how many are at or
 above 1e-9 m (the target: none).
 
-    python bench/touch_gaps.py [--duration 10]
+    python bench/touch_gaps.py [--duration 10] [--friction MU]
+
+--friction MU gives the feet Coulomb friction (default: none, they never slip).
 """
 from __future__ import annotations
 
 import argparse
+import math
 
 import numpy as np
 
@@ -39,6 +42,7 @@ def touchdown_gaps(biped, res, terrain) -> list[float]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=10.0)
+    ap.add_argument("--friction", type=float, default=math.inf, help="the feet's Coulomb coefficient (default inf)")
     args = ap.parse_args()
     biped = wt.Biped.default()
     q0 = wt.initial_state("fig4", biped)
@@ -47,7 +51,8 @@ def main() -> None:
         gains = wt.Gains.from_yaml(wt.config.resolve_gains_path(gname))
         for spec in TERRAINS:
             terrain = parse_terrain(spec)
-            res = wt.simulate(biped, gains, q0, duration=args.duration, actuation=act, terrain=terrain)
+            res = wt.simulate(biped, gains, q0, duration=args.duration, actuation=act, terrain=terrain,
+                              friction=args.friction)
             g = np.array(touchdown_gaps(biped, res, terrain))
             every += list(g)
             stats = (f"median {np.median(g):.3e}  p99 {np.percentile(g, 99):.3e}  max {g.max():.3e}"
