@@ -2,8 +2,10 @@
 and arming, the resets at its events, and their record.
 
 At an event the compiled driver has located (`walktune.sim.adaptive`), a
-`Switching` applies the reset: a fall ends the rollout; the arrivals'
-plastic impacts of eq. (5) (`walktune.sim.reset.apply_impacts`); then a
+`Switching` applies the reset: a fall ends the rollout; the arriving
+foot points the location left just below the ground moved onto it
+(`walktune.sim.surface`), then the arrivals' plastic impacts of eq. (5)
+(`walktune.sim.reset.apply_impacts`); then a
 consistent mode for the state after them (`walktune.sim.reset.select_mode`).
 It arms the guards for the new mode (`arming`: one rule for both
 integrators) and counts the events against the chattering budget.
