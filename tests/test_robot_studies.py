@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import pytest
+import yaml
 
 from walktune.errors import ConfigError
 from walktune.robot import load_robot
@@ -51,6 +52,33 @@ def test_study_without_robot_keeps_its_identity(tmp_path):
 
     assert "robot" not in load_study_spec(_study(tmp_path, "")).identity()
     assert "robot" not in load_study_spec(_study(tmp_path, "robot: paper\n")).identity()
+
+
+_FAMILY_STUDY = ("name: robotic\nbase_gains: table2\nn_trials: 2\nsampler: random\nstorage: {log}\n{robot}"
+                 "space: {{th_b: {{low: 80, high: 90}}}}\nscenarios:\n"
+                 "  - {{initial: fig4, duration: 10}}\n"
+                 "  - {{initial: fig4, duration: 10, family: {{episodes: 2, max_steps: 5, terrain: flat}}}}\n"
+                 "  - {{initial: fig4, duration: 10, name: own, family: {{episodes: 2, max_steps: 5, robot: paper}}}}\n"
+                 "objectives: [{{minimize: cot}}]\n")
+
+
+def test_a_family_without_its_own_robot_runs_on_the_studys(tmp_path):
+    from walktune.tuning.spec import load_study_spec
+
+    (tmp_path / "robots").mkdir()
+    (tmp_path / "robots" / "mine.yaml").write_text(yaml.safe_dump(load_robot("human_scale").to_dict()))
+    for line, ref in (("robot: human_scale\n", "human_scale"),
+                      ("robot: robots/mine.yaml\n", str((tmp_path / "robots" / "mine.yaml").resolve()))):
+        path = tmp_path / "s.yaml"
+        path.write_text(_FAMILY_STUDY.format(log=tmp_path / "s.log", robot=line))
+        spec = load_study_spec(path)
+        families = [s.family for s in spec.scenarios]
+        assert families[0] is None
+        assert families[1].robot == ref  # it names none: the study's profile, as its episodes load it
+        assert families[2].robot == "paper"  # its own is kept
+        assert families[1].to_dict()["robot"] == ref  # and so in the stored identity
+    path.write_text(_FAMILY_STUDY.format(log=tmp_path / "s.log", robot=""))
+    assert load_study_spec(path).scenarios[1].family.robot is None  # no study robot: the paper's world
 
 
 @pytest.mark.parametrize("line, needle", [

@@ -40,7 +40,7 @@ Study file layout (`walktune.tuning.spec`)::
           max_steps: 100        # K, >= 1
           seed: 0               # the common draws
           terrain: flat         # a terrain spec (default flat)
-          robot: human_scale    # a robot profile (default none)
+          robot: human_scale    # a robot profile (default: the study's robot:)
           model_error: 0.1      # relative sigma (default 0)
           push: {force: 150, duration: 0.2, window: [2, 8]}   # N, s, s (optional)
           early_stop: true      # (default false)

@@ -246,6 +246,21 @@ def _robot(top: Fields, folder: Path, actuation: str, scenarios: tuple[Scenario,
     return None if robot.is_paper else robot
 
 
+def _robot_ref(raw: str, folder: Path) -> str:
+    """The study's robot: as its families' episodes load it: the packaged name, or the profile file's
+    absolute path (`_robot` reads a file relative to the study's folder)."""
+    path = folder / raw
+    return os.fspath(path.resolve()) if raw.endswith((".yaml", ".yml")) and path.is_file() else raw
+
+
+def _family_on(family: Any, ref: str) -> Any:
+    """A scenario's family on the study's robot profile `ref` where it names none of its own (a family that
+    names one keeps it)."""
+    if family is None or family.robot is not None:
+        return family
+    return dataclasses.replace(family, robot=ref)
+
+
 def _stability_method(top: Fields, robot: Any) -> str:
     """The study's `stability_method:` (fd or exact); exact is refused where its tangents do not model the
     plant (a robot profile's actuators: the rule of `walktune stability --method exact`)."""
@@ -294,7 +309,8 @@ def study_spec_from_mapping(data: Mapping[str, Any], *, source: str,
     scenarios = read_scenarios(top, list(load_initial_states()))
     robot = _robot(top, here, actuation, scenarios)
     if robot is not None:
-        scenarios = tuple(dataclasses.replace(s, robot=robot) for s in scenarios)
+        ref = _robot_ref(STUDY.get(top, "robot"), here)
+        scenarios = tuple(dataclasses.replace(s, robot=robot, family=_family_on(s.family, ref)) for s in scenarios)
     objectives = read_objectives(top)
     constraints, target = read_constraints(top)
     if any(o.metric == "speed_error" for o in objectives) and target is None:

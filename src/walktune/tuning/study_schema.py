@@ -84,7 +84,7 @@ FAMILY = Schema("family", (
     Field("max_steps", Kind.WHOLE, lo=1, default=REQUIRED, doc="steps an episode walks at most (K)"),
     Field("seed", Kind.WHOLE, lo=0, default=0, doc="the family's own draws (the same for every trial)"),
     Field("terrain", Kind.TEXT, default="flat", doc="a terrain spec, each episode its own draw"),
-    Field("robot", Kind.TEXT, doc="a robot profile (its sensor noise is drawn); default none"),
+    Field("robot", Kind.TEXT, doc="a robot profile (its sensor noise is drawn); default: the study's robot:"),
     Field("model_error", Kind.NUMBER, unit="1", lo=0.0, hi=1.0, default=0.0,
           doc="relative sigma of Fig. 12's model error (0: none)"),
     Field("push", Kind.MAPPING, doc="a push at a uniformly drawn time (the family push table)"),
