@@ -8,9 +8,17 @@ defaults), then the continuous controller: status, time reached, speed,
 cost of transport, events, wall time. Prints a Markdown table.
 
     python bench/robot_sampling.py
+    python bench/robot_sampling.py --contact-trigger 0 --exact-switches --min-force-rate 1e4 --rates 250,1e3,4e3,16e3,64e3
+
+--contact-trigger S: a contact event triggers a controller sample S s after
+it (`sampling.contact_trigger`); --exact-switches: contact_gap and
+release_rate 0 (a switch reads on exactly while its point is held or has
+struck since the last sample); --min-force-rate N/s: the QP's least force
+is this over the rate (`sampling.min_force_rate`); --duration s.
 """
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import math
 import time
@@ -27,23 +35,34 @@ def _f(x: float, fmt: str = ".3f") -> str:
     return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, fmt)
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--rates", default=",".join(f"{r:g}" for r in RATES), help="Hz, comma-separated")
+    ap.add_argument("--contact-trigger", type=float, default=math.inf, help="s (default: none)")
+    ap.add_argument("--exact-switches", action="store_true", help="contact_gap and release_rate 0")
+    ap.add_argument("--min-force-rate", type=float, default=math.inf, help="N/s (default: min_force, 10 N)")
+    ap.add_argument("--duration", type=float, default=10.0, help="s")
+    args = ap.parse_args(argv)
+    rates = tuple(float(r) for r in args.rates.split(","))
     biped = wt.Biped.default()
     paper = load_robot("paper")
+    sensors = dataclasses.replace(paper.sensors, contact_gap=0.0, release_rate=0.0) if args.exact_switches \
+        else paper.sensors
     print("| gains | start | controller | status (t) | speed m/s | cot_positive | events | wall s |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for gains_name, start in CASES:
         gains = wt.Gains.from_yaml(resolve_gains_path(gains_name))
-        for rate in (*RATES, math.inf):
-            robot = None if math.isinf(rate) else dataclasses.replace(paper, name=f"{rate:g} Hz",
-                                                                       sampling=Sampling(rate=rate))
+        for rate in (*rates, math.inf):
+            sampling = Sampling(rate=rate, min_force_rate=args.min_force_rate, contact_trigger=args.contact_trigger)
+            robot = None if math.isinf(rate) else dataclasses.replace(paper, name=f"{rate:g} Hz", sampling=sampling,
+                                                                       sensors=sensors)
             t0 = time.perf_counter()
-            r = wt.simulate(biped, gains, wt.initial_state(start), duration=10.0, robot=robot)
+            r = wt.simulate(biped, gains, wt.initial_state(start), duration=args.duration, robot=robot)
             wall = time.perf_counter() - t0
             m = r.metrics
             status = m.status if m.status == "walking" else f"{m.status} ({m.t_end:.2f} s)"
             label = "continuous" if robot is None else f"{rate:g} Hz"
-            print(f"| {gains_name} | {start} | {label} | {status} | {_f(m.speed, '.3f')} | {_f(m.cot_positive)} |"
+            print(f"| {gains_name} | {start} | {label} | {status} | {_f(m.speed, '.4f')} | {_f(m.cot_positive, '.4f')} |"
                   f" {m.events} | {wall:.2f} |", flush=True)
 
 

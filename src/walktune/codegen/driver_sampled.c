@@ -29,7 +29,7 @@
 /* samp layout: walktune.sim.sampled.SAMP (by index) */
 enum { S_PERIOD, S_DELAY, S_K, S_STARTED, S_HEAD, S_COUNT, S_CAP, S_RNG, S_ENC, S_ANG, S_RATE, S_IMU_ANG,
        S_IMU_RATE, S_UHOLD, S_ACT, S_NP, S_SENSED, S_GAP, S_CONTACT_GAP, S_KNEE_GAP, S_NAUX, S_NG, S_LATCH,
-       S_MIN_FORCE, S_RELEASE_RATE, S_FIFO };
+       S_MIN_FORCE, S_RELEASE_RATE, S_TRIGGER, S_T_TRIG, S_LAST_ACT, S_FIFO };
 #define FIFO_W 7
 
 static uint64_t wt_splitmix(uint64_t *s) {
@@ -284,11 +284,29 @@ int WT_CAT(wt_drive_sampled_, WT_V)(wt_ws *ws, wt_io *io, double *z, double *kz,
         if (delay > 0.0 && wt_push(samp, delay, u)) return -1;
         samp[S_STARTED] = 1.0;
         samp[S_K] = 1.0;
+        samp[S_LAST_ACT] = act;
         io->fresh = 1;
     }
+    /* a contact event since the last call (the plant's held set changed, or a switch latched an
+     * arrival): the contact interrupt schedules a sample S_TRIGGER s after it (S_TRIGGER < 0: none) */
+    if (samp[S_TRIGGER] >= 0.0 && ((int)samp[S_LAST_ACT] != act || samp[S_LATCH] != 0.0)) {
+        samp[S_T_TRIG] = io->t + samp[S_TRIGGER];
+        if (samp[S_TRIGGER] == 0.0) {  /* at once: the torques of the state after the reset */
+            if (wt_sense(ws, samp, z, p, act, u)) return -1;
+            if (delay > 0.0) {
+                if (wt_push(samp, io->t + delay, u)) return -1;
+            } else {
+                memcpy(p + uh, u, sizeof u);
+            }
+            samp[S_T_TRIG] = -1.0;
+            io->fresh = 1;
+        }
+    }
+    samp[S_LAST_ACT] = act;
     for (;;) {
-        double t, t_sense = samp[S_K] * period, t_next = t_sense;
+        double t, t_sense = samp[S_K] * period, t_next = t_sense, t_trig = samp[S_T_TRIG];
         int changed = 0;
+        if (t_trig >= 0.0 && t_trig < t_next) t_next = t_trig;
         if (samp[S_COUNT] > 0 && samp[S_FIFO + FIFO_W * (int)samp[S_HEAD]] < t_next)
             t_next = samp[S_FIFO + FIFO_W * (int)samp[S_HEAD]];
         if (t_end < t_next) t_next = t_end;
@@ -301,15 +319,18 @@ int WT_CAT(wt_drive_sampled_, WT_V)(wt_ws *ws, wt_io *io, double *z, double *kz,
         if (code != 0) break;
         t = io->t;
         if (t >= t_end) break;
-        if (t >= t_sense - 1e-12) {  /* a sample instant: sense, compute, into the pipeline */
+        if (t >= t_sense - 1e-12 || (t_trig >= 0.0 && t >= t_trig - 1e-12)) {
+            /* a sample instant (periodic, or triggered by a contact event): sense, compute, into the pipeline */
+            const int periodic = t >= t_sense - 1e-12;
             if (wt_sense(ws, samp, z, p, act, u)) { code = -1; break; }
             if (delay > 0.0) {
-                if (wt_push(samp, t_sense + delay, u)) { code = -1; break; }
+                if (wt_push(samp, (periodic ? t_sense : t_trig) + delay, u)) { code = -1; break; }
             } else {
                 memcpy(p + uh, u, sizeof u);
                 changed = 1;
             }
-            samp[S_K] += 1.0;
+            if (periodic) samp[S_K] += 1.0;
+            if (t_trig >= 0.0 && t >= t_trig - 1e-12) samp[S_T_TRIG] = -1.0;
         }
         while (samp[S_COUNT] > 0 && samp[S_FIFO + FIFO_W * (int)samp[S_HEAD]] <= t + 1e-12) {  /* torques arrive */
             memcpy(p + uh, samp + S_FIFO + FIFO_W * (int)samp[S_HEAD] + 1, sizeof u);

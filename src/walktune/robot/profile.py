@@ -93,15 +93,28 @@ class Sampling:
     """The controller's sampling. rate: Hz, with a zero-order hold of the
     torques (INF: continuous); delay: s, the sensing delay; min_force: N,
     the least normal force the sampled controller's eq. (13) asks of a
-    sensed foot point (`walktune.sim.sampled`; unused when continuous)."""
+    sensed foot point (`walktune.sim.sampled`; unused when continuous);
+    min_force_rate: N/s, when finite the least force is min_force_rate /
+    rate instead (the force's drift over one held period, vanishing as
+    the rate rises; INF: min_force at every rate, `least_force`);
+    contact_trigger: s, a contact event (an arrival the switches latch, or
+    a change of the plant's held set) triggers an extra sample this long
+    after it (INF: none, only the periodic samples)."""
 
     rate: float = INF
     delay: float = 0.0
     min_force: float = 10.0
+    min_force_rate: float = INF
+    contact_trigger: float = INF
 
     @property
     def continuous(self) -> bool:
         return math.isinf(self.rate) and self.delay == 0.0
+
+    def least_force(self, rate: float) -> float:
+        """N: the least normal force eq. (13)'s QP asks of a sensed foot point at a controller rate (Hz):
+        min_force_rate / rate when min_force_rate is finite, else min_force."""
+        return self.min_force_rate / rate if math.isfinite(self.min_force_rate) else self.min_force
 
 
 @dataclass(frozen=True)

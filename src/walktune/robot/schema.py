@@ -10,7 +10,9 @@ A profile file (configs/robots/NAME.yaml)::
               motor: {torque_constant: 0.07, resistance: 0.3, gear_ratio: 80}}
       knee:  {...}
       ankle: {...}
-    sampling: {rate: null, delay: 0, min_force: 10}   # Hz (null: continuous), s, N
+    sampling: {rate: null, delay: 0, min_force: 10,   # Hz (null: continuous), s, N
+               min_force_rate: null,              # N/s (null: min_force at every rate)
+               contact_trigger: null}             # s (null: no triggered sample)
     sensors:  {encoder_resolution: 0, angle_noise: 0, rate_noise: 0,
                imu_angle_noise: 0, imu_rate_noise: 0,   # rad, rad/s
                contact_gap: 0.001, knee_gap: 0,         # m, rad
@@ -81,6 +83,12 @@ SAMPLING = (
     Spec("min_force", "N", 0.0, False, 1000.0, 10.0, False,
          "the least normal force eq. (13)'s QP asks of a sensed foot point (a point held at zero force lifts "
          "off or strikes again at the first drift of the held torques)"),
+    Spec("min_force_rate", "N/s", 0.0, False, 1e7, None, True,
+         "the least force as a drift over one held period: min_force_rate / rate replaces min_force (so it "
+         "vanishes as the rate rises); null: min_force"),
+    Spec("contact_trigger", "s", 0.0, False, MAX_DELAY_S, None, True,
+         "a contact event (a switch latching an arrival, or the plant's held set changing) triggers an extra "
+         "controller sample this long after it, besides the periodic ones (a foot-contact interrupt); null: none"),
 )
 
 #: the sensors (standard deviations of Gaussian noise; a resolution is a quantisation step)

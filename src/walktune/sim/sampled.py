@@ -24,7 +24,7 @@ __all__ = ["FIFO_W", "MAX_PIPELINE", "SAMP", "samp_vector", "sampling_problem"]
 #: the scalars of samp, in driver_sampled.c's enum S_* order, then the FIFO
 SAMP = ("period", "delay", "k", "started", "head", "count", "cap", "rng", "encoder_resolution", "angle_noise",
         "rate_noise", "imu_angle_noise", "imu_rate_noise", "u_hold", "act", "np", "sensed", "gap", "contact_gap",
-        "knee_gap", "naux", "ng", "latch", "min_force", "release_rate")
+        "knee_gap", "naux", "ng", "latch", "min_force", "release_rate", "trigger", "t_trig", "last_act")
 #: doubles per FIFO entry: the time the torques arrive (s) and the six torques (N m)
 FIFO_W = 7
 
@@ -42,7 +42,9 @@ def samp_vector(robot: RobotProfile, seed: int) -> np.ndarray:
               "rate_noise": s.rate_noise, "imu_angle_noise": s.imu_angle_noise, "imu_rate_noise": s.imu_rate_noise,
               "u_hold": float(P.slice("u_hold").start), "act": float(P.slice("act").start), "np": float(P.size),
               "gap": float(AUX.slice("gap").start), "contact_gap": s.contact_gap, "knee_gap": s.knee_gap,
-              "min_force": robot.sampling.min_force, "release_rate": s.release_rate,
+              "min_force": robot.sampling.least_force(rate), "release_rate": s.release_rate,
+              "trigger": robot.sampling.contact_trigger if math.isfinite(robot.sampling.contact_trigger) else -1.0,
+              "t_trig": -1.0, "last_act": -1.0,
               "naux": float(AUX.size), "ng": float(GUARDS.size)}
     for name, value in values.items():
         samp[SAMP.index(name)] = value
