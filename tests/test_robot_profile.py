@@ -8,7 +8,7 @@ import yaml
 
 from walktune.config import data_file
 from walktune.errors import ConfigError
-from walktune.robot import load_robot, packaged_robot_names
+from walktune.robot import load_robot, packaged_robot_names, robot_from_dict
 from walktune.robot.schema import ACTUATOR, MAX_DELAY_S, MOTOR, SAMPLING, SENSORS
 
 
@@ -71,6 +71,10 @@ def test_a_file_round_trips(tmp_path):
     (lambda d: d.__setitem__("sampling", {"rate": 0, "delay": 0}), "sampling.rate", "0"),
     (lambda d: d.__setitem__("sampling", {"rate": 1000, "delay": 0.5}), "sampling.delay", "0.5"),
     (lambda d: d.__setitem__("sampling", {"rate": 1000, "min_force": -1}), "sampling.min_force", "-1"),
+    (lambda d: d.__setitem__("sampling", {"rate": 1000, "min_force_rate": -1}), "sampling.min_force_rate", "-1"),
+    (lambda d: d.__setitem__("sampling", {"rate": 1000, "contact_trigger": -0.001}), "sampling.contact_trigger",
+     "-0.001"),
+    (lambda d: d.__setitem__("sampling", {"rate": 1000, "contact_trigger": 1}), "sampling.contact_trigger", "1"),
     (lambda d: d["actuators"]["hip"].__setitem__("peak_torqe", 100), "actuators.hip.peak_torqe", None),
     (lambda d: d.__setitem__("sensor", {}), "sensor", None),
     (lambda d: d["actuators"]["hip"]["motor"].__setitem__("gear_ratio", 0), "actuators.hip.motor.gear_ratio", "0"),
@@ -139,3 +143,21 @@ def test_cli_robot_file_with_a_pipeline_too_long_is_one_line(capsys, tmp_path):
     assert main(["simulate", "--duration", "0.2", "--robot", path]) == 2
     err = capsys.readouterr().err.strip()
     assert "sampling.delay = 0.25" in err and "in flight" in err and "\n" not in err, err
+
+
+def test_the_least_force_scales_with_the_period_when_a_rate_is_given(tmp_path):
+    """min_force_rate (N/s) over the controller rate replaces min_force (N) in the driver's samp; null keeps
+    min_force at every rate; the triggered sample's latency reaches samp (null: -1, none)."""
+    from walktune.sim.sampled import SAMP, samp_vector
+
+    data = _human(tmp_path)
+    data["sampling"] = {"rate": 4000, "min_force": 7, "min_force_rate": 2e4, "contact_trigger": 1e-4}
+    robot = load_robot(_write(tmp_path, data))
+    assert robot.sampling.least_force(4000.0) == 5.0 and robot.sampling.contact_trigger == 1e-4
+    samp = samp_vector(robot, 0)
+    assert samp[SAMP.index("min_force")] == 5.0 and samp[SAMP.index("trigger")] == 1e-4
+    assert robot_from_dict(robot.to_dict(), "again").sampling == robot.sampling
+    data["sampling"] = {"rate": 4000, "min_force": 7}
+    plain = load_robot(_write(tmp_path, data))
+    samp = samp_vector(plain, 0)
+    assert samp[SAMP.index("min_force")] == 7.0 and samp[SAMP.index("trigger")] == -1.0

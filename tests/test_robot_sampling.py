@@ -6,6 +6,7 @@ multipliers)."""
 from __future__ import annotations
 
 import dataclasses
+import math
 from itertools import combinations
 
 import casadi as ca
@@ -30,12 +31,16 @@ def gains():
 
 
 def _robot(rate=RATE, delay=0.0, **sensors):
-    return dataclasses.replace(load_robot("paper"), name="sampled", sampling=Sampling(rate=rate, delay=delay),
+    """The periodic samples only (no contact trigger), exact switches."""
+    return dataclasses.replace(load_robot("paper"), name="sampled",
+                               sampling=Sampling(rate=rate, delay=delay, contact_trigger=math.inf),
                                sensors=Sensors(contact_gap=0.0, **sensors))
 
 
-#: N: the least normal force of eq. (13)'s QP on a sensed foot point (the profile's default)
-MIN_FORCE = Sampling().min_force
+#: N: the least normal force of eq. (13)'s QP on a sensed foot point (the profile's default at 500 Hz and
+#: 1 kHz, the rates below: min_force, 10 N, under min_force_rate / rate)
+MIN_FORCE = Sampling().least_force(1000.0)
+assert MIN_FORCE == Sampling().least_force(RATE)
 
 
 def _run(biped, gains, robot, seed=None, duration=DURATION):
@@ -205,3 +210,106 @@ def test_a_sampled_profile_is_refused_where_it_cannot_run(biped, gains):
     noisy_continuous = dataclasses.replace(load_robot("paper"), sensors=Sensors(angle_noise=1e-3))
     with pytest.raises(ConfigError, match="finite sampling.rate"):
         wt.simulate(biped, gains, wt.initial_state("fig4"), duration=0.1, robot=noisy_continuous)
+
+
+#: the constraint names of the events' details, CONSTRAINTS order (bit i)
+_NAMES = ("toe_r", "heel_r", "toe_l", "heel_l", "knee_r", "knee_l")
+
+
+def _arrival_bits(event):
+    """The bits of the constraints an event's impact landed (strike, touchdown, knee_stop), else 0."""
+    if event.kind not in ("strike", "touchdown", "knee_stop"):
+        return 0
+    return sum(1 << _NAMES.index(name) for name in event.detail.split(","))
+
+
+def _triggered(rate=RATE, latency=0.0, **sampling):
+    """A profile whose contact events trigger a sample `latency` s after them, with exact switches."""
+    return dataclasses.replace(load_robot("paper"), name="triggered",
+                               sampling=Sampling(rate=rate, contact_trigger=latency, **sampling),
+                               sensors=Sensors(contact_gap=0.0, release_rate=0.0))
+
+
+def test_a_contact_event_triggers_a_sample_at_once(biped, gains):
+    """With contact_trigger 0 the torques after every event that changes the plant's held set or lands a
+    point are the controller (rebuilt independently) at the state after the reset, for the held set and
+    the landed points, not the torques held from the last periodic sample; an event that changes
+    neither (a sliding set's 'mode') keeps the held torques."""
+    r = _run(biped, gains, _triggered())
+    ctrl = _controller(biped, gains)
+    period = 1 / RATE
+    checked = kept = 0
+    for e in r.events:
+        at = np.flatnonzero(np.abs(r.t - e.t) < 1e-12)
+        if abs(e.t / period - round(e.t / period)) < 1e-6 or len(at) < 2:
+            continue  # at a periodic instant: not the trigger's doing
+        same_t = [f for f in r.events if abs(f.t - e.t) < 1e-12]
+        if e is not same_t[-1]:
+            continue  # the last of several events at one instant: after all of them
+        i, before = at[-1], at[0]
+        arrived = sum(_arrival_bits(f) for f in same_t)
+        if arrived == 0 and int(r.active[i]) == int(r.active[before]):
+            assert np.array_equal(r.u[i], r.u[before]), (e, r.u[i], r.u[before])
+            kept += 1
+            continue
+        expect = ctrl(np.r_[r.q[i], r.qdot[i]], int(r.active[i]) | arrived)[0]
+        assert np.allclose(r.u[i], expect, rtol=1e-9, atol=1e-7), (e, r.u[i], expect)
+        assert not np.allclose(r.u[i], r.u[before]), e  # the torques changed at the event
+        checked += 1
+    assert checked >= 4, checked
+
+
+def test_a_triggered_sample_waits_its_latency(biped, gains):
+    """With contact_trigger d the torques change d after the last of a run of contact events (each event
+    re-arms the trigger; all between two periodic samples) to the controller at the state there (the
+    landed points' switches latched), and not at the events themselves."""
+    latency = 0.3e-3  # s: 0.15 T
+    r = _run(biped, gains, _triggered(latency=latency))
+    ctrl = _controller(biped, gains)
+    period = 1 / RATE
+    checked = 0
+    for e in r.events:
+        ts = e.t + latency
+        last = np.floor(e.t / period + 1e-9) * period  # the last periodic sample at or before the event
+        run = [f for f in r.events if last + 1e-12 < f.t <= ts + 1e-12]
+        if ts >= last + period - 1e-9 or run[-1] is not e or e.t - run[0].t >= latency:
+            continue  # a periodic sample comes first, a later event re-arms the trigger, or an earlier fired
+        if not any(_arrival_bits(f) or f.kind == "liftoff" for f in run):
+            continue
+        i = int(np.argmin(np.abs(r.t - ts)))
+        assert abs(r.t[i] - ts) < 1e-12, (e, r.t[i], ts)  # a step ends at the triggered sample
+        for f in run:  # held across the events themselves
+            at = np.flatnonzero(np.abs(r.t - f.t) < 1e-12)
+            assert np.array_equal(r.u[at[-1]], r.u[at[0]]), f
+        j = int(np.searchsorted(r.t, ts + 1e-12))
+        assert np.array_equal(r.u[i], r.u[int(np.searchsorted(r.t, last + 1e-12))])  # until the trigger
+        expect = ctrl(np.r_[r.q[i], r.qdot[i]], int(r.active[i]) | sum(_arrival_bits(f) for f in run))[0]
+        assert np.allclose(r.u[j], expect, rtol=1e-9, atol=1e-7), (e, r.u[j], expect)
+        checked += 1
+    assert checked >= 2, checked
+
+
+def _state_error(biped, gains, robot, reference, duration):
+    r = _run(biped, gains, robot, duration=duration)
+    assert r.t[-1] == reference.t[-1]
+    return np.abs(np.r_[r.q[-1], r.qdot[-1]] - np.r_[reference.q[-1], reference.qdot[-1]]).max()
+
+
+def test_the_sampled_controller_converges_at_first_order(biped, gains):
+    """tuned_efficient's first 0.1 s from fig4 (a heel strike that throws the other foot's toe off at
+    2 mm/s, the toe's return, a knee stop, a toe strike), paper's actuators: the state at 0.1 s against
+    the continuous controller's. With the profile's defaults (a contact event triggers a sample at once,
+    a switch kept on by its 1 mm gap reads off as soon as its point leaves, a least force of
+    min_force_rate / rate above 1 kHz) the error falls tenfold from 10 kHz to 100 kHz (a zero-order
+    hold: first order); the periodic samples with the switches of a 1 cm/s release rate and 10 N at
+    every rate (the defaults before) do not converge: the thrown-off toe's switch stays on, the
+    controller keeps it in its contact set."""
+    duration = 0.1
+    reference = _run(biped, gains, None, duration=duration)
+    paper = load_robot("paper")
+    e4, e5 = (_state_error(biped, gains, dataclasses.replace(paper, name="s", sampling=Sampling(rate=rate)),
+                           reference, duration) for rate in (1e4, 1e5))
+    assert e5 < 0.2 * e4 and e5 < 1e-3, (e4, e5)
+    before = dataclasses.replace(paper, name="before", sensors=Sensors(release_rate=0.01),
+                                 sampling=Sampling(rate=1e5, min_force_rate=math.inf, contact_trigger=math.inf))
+    assert _state_error(biped, gains, before, reference, duration) > 50 * e5

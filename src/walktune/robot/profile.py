@@ -94,18 +94,20 @@ class Sampling:
     torques (INF: continuous); delay: s, the sensing delay; min_force: N,
     the least normal force the sampled controller's eq. (13) asks of a
     sensed foot point (`walktune.sim.sampled`; unused when continuous);
-    min_force_rate: N/s, when finite the least force is min_force_rate /
-    rate instead (the force's drift over one held period, vanishing as
-    the rate rises; INF: min_force at every rate, `least_force`);
+    min_force_rate: N/s, the least force is min_force_rate / rate where
+    that is less than min_force (a margin for the force's drift over one
+    held period, vanishing as the rate rises; INF: min_force at every
+    rate; `least_force`);
     contact_trigger: s, a contact event (an arrival the switches latch, or
     a change of the plant's held set) triggers an extra sample this long
-    after it (INF: none, only the periodic samples)."""
+    after it (each event re-arms it; 0: at once, the default; INF: none,
+    only the periodic samples)."""
 
     rate: float = INF
     delay: float = 0.0
     min_force: float = 10.0
-    min_force_rate: float = INF
-    contact_trigger: float = INF
+    min_force_rate: float = 1e4
+    contact_trigger: float = 0.0
 
     @property
     def continuous(self) -> bool:
@@ -113,8 +115,8 @@ class Sampling:
 
     def least_force(self, rate: float) -> float:
         """N: the least normal force eq. (13)'s QP asks of a sensed foot point at a controller rate (Hz):
-        min_force_rate / rate when min_force_rate is finite, else min_force."""
-        return self.min_force_rate / rate if math.isfinite(self.min_force_rate) else self.min_force
+        the lesser of min_force and min_force_rate / rate."""
+        return min(self.min_force, self.min_force_rate / rate)
 
 
 @dataclass(frozen=True)
@@ -138,7 +140,7 @@ class Sensors:
     imu_rate_noise: float = 0.0
     contact_gap: float = 0.001
     knee_gap: float = 0.0
-    release_rate: float = 0.01
+    release_rate: float = 0.0
 
     @property
     def exact(self) -> bool:
