@@ -3,18 +3,20 @@
 For tuned_efficient from fig4 and Table II from fig5 (both walk with the
 continuous controller in `joints`), 10 s under the paper's actuators with the
 controller sampled at 250 Hz, 1 kHz, 4 kHz and 16 kHz (zero-order hold, no
-delay, exact sensors; the contact switches of walktune.robot.Sensors'
-defaults), then the continuous controller: status, time reached, speed,
-cost of transport, events, wall time. Prints a Markdown table.
+delay, exact sensors; the contact switches, the contact trigger and the
+least force of walktune.robot's defaults), then the continuous controller:
+status, time reached, speed, cost of transport, events, wall time. Prints a
+Markdown table.
 
     python bench/robot_sampling.py
-    python bench/robot_sampling.py --contact-trigger 0 --exact-switches --min-force-rate 1e4 --rates 250,1e3,4e3,16e3,64e3
+    python bench/robot_sampling.py --contact-trigger 0 --min-force-rate 1e4 --release-rate 0 --rates 250,1e3,4e3,16e3,64e3
 
---contact-trigger S: a contact event triggers a controller sample S s after
-it (`sampling.contact_trigger`); --exact-switches: contact_gap and
-release_rate 0 (a switch reads on exactly while its point is held or has
-struck since the last sample); --min-force-rate N/s: the QP's least force
-is this over the rate (`sampling.min_force_rate`); --duration s.
+--contact-trigger S|none: a contact event triggers a controller sample S s
+after it (`sampling.contact_trigger`, default none); --min-force-rate
+N/s|none: the QP's least force is at most this over the rate
+(`sampling.min_force_rate`, default none); --release-rate m/s and
+--contact-gap m: the switches' (`sensors`, defaults 0.01 and 0.001); the
+second example is the converging controller of docs/robot.md; --duration s.
 """
 from __future__ import annotations
 
@@ -25,7 +27,7 @@ import time
 
 import walktune as wt
 from walktune.config import resolve_gains_path
-from walktune.robot import Sampling, load_robot
+from walktune.robot import Sampling, Sensors, load_robot
 
 RATES = (250.0, 1000.0, 4000.0, 16000.0)
 CASES = (("tuned_efficient", "fig4"), ("table2", "fig5"))
@@ -35,19 +37,24 @@ def _f(x: float, fmt: str = ".3f") -> str:
     return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, fmt)
 
 
+def _opt(text: str) -> float:
+    """A number, or 'none' (math.inf: the option off)."""
+    return math.inf if text.lower() in ("none", "null", "inf") else float(text)
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rates", default=",".join(f"{r:g}" for r in RATES), help="Hz, comma-separated")
-    ap.add_argument("--contact-trigger", type=float, default=math.inf, help="s (default: none)")
-    ap.add_argument("--exact-switches", action="store_true", help="contact_gap and release_rate 0")
-    ap.add_argument("--min-force-rate", type=float, default=math.inf, help="N/s (default: min_force, 10 N)")
+    ap.add_argument("--contact-trigger", type=_opt, default=Sampling().contact_trigger, help="s, or none")
+    ap.add_argument("--min-force-rate", type=_opt, default=Sampling().min_force_rate, help="N/s, or none")
+    ap.add_argument("--release-rate", type=float, default=Sensors().release_rate, help="m/s")
+    ap.add_argument("--contact-gap", type=float, default=Sensors().contact_gap, help="m")
     ap.add_argument("--duration", type=float, default=10.0, help="s")
     args = ap.parse_args(argv)
     rates = tuple(float(r) for r in args.rates.split(","))
     biped = wt.Biped.default()
     paper = load_robot("paper")
-    sensors = dataclasses.replace(paper.sensors, contact_gap=0.0, release_rate=0.0) if args.exact_switches \
-        else paper.sensors
+    sensors = dataclasses.replace(paper.sensors, contact_gap=args.contact_gap, release_rate=args.release_rate)
     print("| gains | start | controller | status (t) | speed m/s | cot_positive | events | wall s |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for gains_name, start in CASES:

@@ -100,14 +100,14 @@ class Sampling:
     rate; `least_force`);
     contact_trigger: s, a contact event (an arrival the switches latch, or
     a change of the plant's held set) triggers an extra sample this long
-    after it (each event re-arms it; 0: at once, the default; INF: none,
+    after it (each event re-arms it; 0: at once; INF, the default: none,
     only the periodic samples)."""
 
     rate: float = INF
     delay: float = 0.0
     min_force: float = 10.0
-    min_force_rate: float = 1e4
-    contact_trigger: float = 0.0
+    min_force_rate: float = INF
+    contact_trigger: float = INF
 
     @property
     def continuous(self) -> bool:
@@ -140,7 +140,7 @@ class Sensors:
     imu_rate_noise: float = 0.0
     contact_gap: float = 0.001
     knee_gap: float = 0.0
-    release_rate: float = 0.0
+    release_rate: float = 0.01
 
     @property
     def exact(self) -> bool:

@@ -11,12 +11,12 @@ A profile file (configs/robots/NAME.yaml)::
       knee:  {...}
       ankle: {...}
     sampling: {rate: null, delay: 0, min_force: 10,   # Hz (null: continuous), s, N
-               min_force_rate: 10000,             # N/s (null: min_force at every rate)
-               contact_trigger: 0}                # s (null: no triggered sample)
+               min_force_rate: null,              # N/s (null: min_force at every rate)
+               contact_trigger: null}             # s (null: no triggered sample)
     sensors:  {encoder_resolution: 0, angle_noise: 0, rate_noise: 0,
                imu_angle_noise: 0, imu_rate_noise: 0,   # rad, rad/s
                contact_gap: 0.001, knee_gap: 0,         # m, rad
-               release_rate: 0}                        # m/s
+               release_rate: 0.01}                     # m/s
     friction_mu: null                      # ground friction, null: no slip
 
 Each row of a table below is (key, unit, lower bound, lower bound strict,
@@ -83,10 +83,10 @@ SAMPLING = (
     Spec("min_force", "N", 0.0, False, 1000.0, 10.0, False,
          "the least normal force eq. (13)'s QP asks of a sensed foot point (a point held at zero force lifts "
          "off or strikes again at the first drift of the held torques)"),
-    Spec("min_force_rate", "N/s", 0.0, False, 1e7, 1e4, True,
+    Spec("min_force_rate", "N/s", 0.0, False, 1e7, None, True,
          "the least force as a drift over one held period: the QP asks min_force_rate / rate where that is "
          "less than min_force (so it vanishes as the rate rises); null: min_force at every rate"),
-    Spec("contact_trigger", "s", 0.0, False, MAX_DELAY_S, 0.0, True,
+    Spec("contact_trigger", "s", 0.0, False, MAX_DELAY_S, None, True,
          "a contact event (a switch latching an arrival, or the plant's held set changing) triggers an extra "
          "controller sample this long after it, besides the periodic ones (a foot-contact interrupt); null: none"),
 )
@@ -103,7 +103,7 @@ SENSORS = (
          "the ground"),
     Spec("knee_gap", "rad", 0.0, False, 0.2, 0.0, False,
          "a knee reads at its stop while it is held, or (once on) while it stays within this of it"),
-    Spec("release_rate", "m/s", 0.0, False, 10.0, 0.0, False,
+    Spec("release_rate", "m/s", 0.0, False, 10.0, 0.01, False,
          "a switch kept on within its gap reads off once its point leaves faster than this (rad/s at a knee; "
          "0: as soon as it leaves)"),
 )

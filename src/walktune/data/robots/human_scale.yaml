@@ -52,8 +52,8 @@ sampling:
   rate: null                   # Hz; the paper's (continuous): see docs/robot.md for the sampled one
   delay: 0                     # s; the paper's
   min_force: 10                # N: the least normal force the sampled controller asks of a sensed foot point (sampled only)
-  min_force_rate: 10000        # N/s: ... or this over the rate where less (10 N at 1 kHz, 0.01 N at 1 MHz; sampled only)
-  contact_trigger: 0           # s: a contact event triggers a controller sample at once (null: none; sampled only)
+  min_force_rate: null         # N/s: ... or this over the rate where less (null: min_force at every rate; sampled only)
+  contact_trigger: null        # s: a contact event triggers a controller sample this long after it (null: none; sampled only)
 sensors:                       # the paper's: exact
   encoder_resolution: 0        # rad
   angle_noise: 0               # rad
@@ -62,5 +62,5 @@ sensors:                       # the paper's: exact
   imu_rate_noise: 0            # rad/s
   contact_gap: 0.001           # m: a foot switch, once on, stays on within 1 mm of the ground (sampled only)
   knee_gap: 0                  # rad: a knee reads at its stop only while held (sampled only)
-  release_rate: 0              # m/s: ... unless its point leaves at all (sampled only)
+  release_rate: 0.01           # m/s: ... unless its point leaves faster than 1 cm/s (sampled only)
 friction_mu: null              # the paper's ground: no slip
