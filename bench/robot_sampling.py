@@ -10,13 +10,17 @@ Markdown table.
 
     python bench/robot_sampling.py
     python bench/robot_sampling.py --contact-trigger 0 --min-force-rate 1e4 --release-rate 0 --rates 250,1e3,4e3,16e3,64e3
+    python bench/robot_sampling.py --contact-trigger 0 --min-force-rate 1e4 --release-accel 10 --rates 250,1e3,4e3,16e3,64e3
 
 --contact-trigger S|none: a contact event triggers a controller sample S s
 after it (`sampling.contact_trigger`, default none); --min-force-rate
 N/s|none: the QP's least force is at most this over the rate
 (`sampling.min_force_rate`, default none); --release-rate m/s and
---contact-gap m: the switches' (`sensors`, defaults 0.01 and 0.001); the
-second example is the converging controller of docs/robot.md; --duration s.
+--contact-gap m: the switches' (`sensors`, defaults 0.01 and 0.001);
+--release-accel m/s^2|none: the release rate is at most this over the rate
+(`sensors.release_accel`, default none); the second example is a converging
+controller of docs/robot.md, the third the one the docs recommend;
+--duration s.
 """
 from __future__ import annotations
 
@@ -49,12 +53,14 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--min-force-rate", type=_opt, default=Sampling().min_force_rate, help="N/s, or none")
     ap.add_argument("--release-rate", type=float, default=Sensors().release_rate, help="m/s")
     ap.add_argument("--contact-gap", type=float, default=Sensors().contact_gap, help="m")
+    ap.add_argument("--release-accel", type=_opt, default=Sensors().release_accel, help="m/s^2, or none")
     ap.add_argument("--duration", type=float, default=10.0, help="s")
     args = ap.parse_args(argv)
     rates = tuple(float(r) for r in args.rates.split(","))
     biped = wt.Biped.default()
     paper = load_robot("paper")
-    sensors = dataclasses.replace(paper.sensors, contact_gap=args.contact_gap, release_rate=args.release_rate)
+    sensors = dataclasses.replace(paper.sensors, contact_gap=args.contact_gap, release_rate=args.release_rate,
+                                  release_accel=args.release_accel)
     print("| gains | start | controller | status (t) | speed m/s | cot_positive | events | wall s |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for gains_name, start in CASES:

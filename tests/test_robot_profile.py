@@ -75,6 +75,7 @@ def test_a_file_round_trips(tmp_path):
     (lambda d: d.__setitem__("sampling", {"rate": 1000, "contact_trigger": -0.001}), "sampling.contact_trigger",
      "-0.001"),
     (lambda d: d.__setitem__("sampling", {"rate": 1000, "contact_trigger": 1}), "sampling.contact_trigger", "1"),
+    (lambda d: d.__setitem__("sensors", {"release_accel": -1}), "sensors.release_accel", "-1"),
     (lambda d: d["actuators"]["hip"].__setitem__("peak_torqe", 100), "actuators.hip.peak_torqe", None),
     (lambda d: d.__setitem__("sensor", {}), "sensor", None),
     (lambda d: d["actuators"]["hip"]["motor"].__setitem__("gear_ratio", 0), "actuators.hip.motor.gear_ratio", "0"),
@@ -161,3 +162,21 @@ def test_the_least_force_scales_with_the_period_when_a_rate_is_given(tmp_path):
     plain = load_robot(_write(tmp_path, data))
     samp = samp_vector(plain, 0)
     assert samp[SAMP.index("min_force")] == 7.0 and samp[SAMP.index("trigger")] == -1.0
+
+
+def test_the_release_rate_scales_with_the_period_when_an_acceleration_is_given(tmp_path):
+    """release_accel (m/s^2) over the rate, where less than release_rate (m/s), is the switches' release
+    rate in the driver's samp; null keeps release_rate at every rate."""
+    from walktune.sim.sampled import SAMP, samp_vector
+
+    data = _human(tmp_path)
+    data["sampling"] = {"rate": 4000}
+    data["sensors"] = {"release_rate": 0.01, "release_accel": 10}
+    robot = load_robot(_write(tmp_path, data))
+    assert robot.sensors.release_at(4000.0) == 0.0025 and robot.sensors.release_at(250.0) == 0.01
+    assert samp_vector(robot, 0)[SAMP.index("release_rate")] == 0.0025
+    assert robot_from_dict(robot.to_dict(), "again").sensors == robot.sensors
+    data["sensors"] = {"release_rate": 0.01}
+    plain = load_robot(_write(tmp_path, data))
+    assert samp_vector(plain, 0)[SAMP.index("release_rate")] == 0.01
+    assert robot_from_dict(plain.to_dict(), "again").sensors == plain.sensors

@@ -131,7 +131,10 @@ class Sensors:
     its stop; release_rate: m/s (rad/s at a knee), a switch kept on by its
     hysteresis reads off once its point leaves faster than this (the
     sampled controller's contact sensing; the continuous controller reads
-    the held set itself)."""
+    the held set itself); release_accel: m/s^2 (rad/s^2), the release rate
+    is release_accel / rate where that is less than release_rate (a drift
+    over one held period, vanishing as the rate rises; INF: release_rate at
+    every rate; `release_at`)."""
 
     encoder_resolution: float = 0.0
     angle_noise: float = 0.0
@@ -141,6 +144,12 @@ class Sensors:
     contact_gap: float = 0.001
     knee_gap: float = 0.0
     release_rate: float = 0.01
+    release_accel: float = INF
+
+    def release_at(self, rate: float) -> float:
+        """m/s (rad/s at a knee): the release rate of the switches at a controller rate (Hz), the lesser of
+        release_rate and release_accel / rate."""
+        return min(self.release_rate, self.release_accel / rate)
 
     @property
     def exact(self) -> bool:
@@ -191,7 +200,7 @@ class RobotProfile:
         return {"name": self.name, "description": self.description,
                 "actuators": {j: actuator(getattr(self.actuators, j)) for j in JOINTS},
                 "sampling": {s.key: num(getattr(self.sampling, s.key)) for s in SAMPLING},
-                "sensors": {s.key: float(getattr(self.sensors, s.key)) for s in SENSORS},
+                "sensors": {s.key: num(getattr(self.sensors, s.key)) for s in SENSORS},
                 "friction_mu": num(self.friction_mu)}
 
     @property

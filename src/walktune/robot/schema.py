@@ -16,7 +16,8 @@ A profile file (configs/robots/NAME.yaml)::
     sensors:  {encoder_resolution: 0, angle_noise: 0, rate_noise: 0,
                imu_angle_noise: 0, imu_rate_noise: 0,   # rad, rad/s
                contact_gap: 0.001, knee_gap: 0,         # m, rad
-               release_rate: 0.01}                     # m/s
+               release_rate: 0.01,                     # m/s
+               release_accel: null}                    # m/s^2 (null: release_rate at every rate)
     friction_mu: null                      # ground friction, null: no slip
 
 Each row of a table below is (key, unit, lower bound, lower bound strict,
@@ -106,6 +107,10 @@ SENSORS = (
     Spec("release_rate", "m/s", 0.0, False, 10.0, 0.01, False,
          "a switch kept on within its gap reads off once its point leaves faster than this (rad/s at a knee; "
          "0: as soon as it leaves)"),
+    Spec("release_accel", "m/s^2", 0.0, False, 1e6, None, True,
+         "the release rate as a drift over one held period: a switch reads off once its point leaves faster "
+         "than release_accel / rate where that is less than release_rate (rad/s^2 at a knee); null: "
+         "release_rate at every rate"),
 )
 
 #: top-level numbers

@@ -42,7 +42,7 @@ def samp_vector(robot: RobotProfile, seed: int) -> np.ndarray:
               "rate_noise": s.rate_noise, "imu_angle_noise": s.imu_angle_noise, "imu_rate_noise": s.imu_rate_noise,
               "u_hold": float(P.slice("u_hold").start), "act": float(P.slice("act").start), "np": float(P.size),
               "gap": float(AUX.slice("gap").start), "contact_gap": s.contact_gap, "knee_gap": s.knee_gap,
-              "min_force": robot.sampling.least_force(rate), "release_rate": s.release_rate,
+              "min_force": robot.sampling.least_force(rate), "release_rate": s.release_at(rate),
               "trigger": robot.sampling.contact_trigger if math.isfinite(robot.sampling.contact_trigger) else -1.0,
               "t_trig": -1.0, "last_act": -1.0,
               "naux": float(AUX.size), "ng": float(GUARDS.size)}

@@ -63,4 +63,5 @@ sensors:                       # the paper's: exact
   contact_gap: 0.001           # m: a foot switch, once on, stays on within 1 mm of the ground (sampled only)
   knee_gap: 0                  # rad: a knee reads at its stop only while held (sampled only)
   release_rate: 0.01           # m/s: ... unless its point leaves faster than 1 cm/s (sampled only)
+  release_accel: null          # m/s^2: ... or than this over the rate where less (null: release_rate at every rate; sampled only)
 friction_mu: null              # the paper's ground: no slip
