@@ -299,18 +299,21 @@ def test_the_sampled_controller_converges_at_first_order(biped, gains):
     """tuned_efficient's first 0.1 s from fig4 (a heel strike that throws the other foot's toe off at
     2 mm/s, the toe's return, a knee stop, a toe strike), paper's actuators: the state at 0.1 s against
     the continuous controller's. With a contact event triggering a sample at once (contact_trigger 0), a
-    switch kept on by its 1 mm gap reading off as soon as its point leaves (release_rate 0) and a least
-    force min(10 N, 1e4 N/s / rate), the error falls tenfold from 10 kHz to 100 kHz (a zero-order hold:
-    first order); the defaults (periodic samples only, a 1 cm/s release rate, 10 N at every rate) do
-    not converge: the thrown-off toe's switch stays on, the controller keeps it in its contact set."""
+    switch kept on by its 1 mm gap reading off once its point leaves faster than min(1 cm/s, 10 m/s^2 /
+    rate) (release_accel; or as soon as it leaves, release_rate 0) and a least force min(10 N,
+    1e4 N/s / rate), the error falls tenfold from 10 kHz to 100 kHz (a zero-order hold: first order);
+    the defaults (periodic samples only, a 1 cm/s release rate, 10 N at every rate) do not converge: the
+    thrown-off toe's switch stays on, the controller keeps it in its contact set."""
     duration = 0.1
     reference = _run(biped, gains, None, duration=duration)
     paper = load_robot("paper")
 
-    def converging(rate):
-        return dataclasses.replace(paper, name="s", sensors=Sensors(release_rate=0.0),
-                                   sampling=Sampling(rate=rate, min_force_rate=1e4, contact_trigger=0.0))
-    e4, e5 = (_state_error(biped, gains, converging(rate), reference, duration) for rate in (1e4, 1e5))
-    assert e5 < 0.2 * e4 and e5 < 1e-3, (e4, e5)
     default = dataclasses.replace(paper, name="default", sampling=Sampling(rate=1e5))
-    assert _state_error(biped, gains, default, reference, duration) > 50 * e5
+    e_default = _state_error(biped, gains, default, reference, duration)
+    for sensors in (Sensors(release_accel=10.0), Sensors(release_rate=0.0)):
+        def converging(rate):
+            return dataclasses.replace(paper, name="s", sensors=sensors,
+                                       sampling=Sampling(rate=rate, min_force_rate=1e4, contact_trigger=0.0))
+        e4, e5 = (_state_error(biped, gains, converging(rate), reference, duration) for rate in (1e4, 1e5))
+        assert e5 < 0.2 * e4 and e5 < 1e-3, (sensors, e4, e5)
+        assert e_default > 50 * e5, (e_default, e5)
