@@ -317,3 +317,36 @@ def test_the_sampled_controller_converges_at_first_order(biped, gains):
         e4, e5 = (_state_error(biped, gains, converging(rate), reference, duration) for rate in (1e4, 1e5))
         assert e5 < 0.2 * e4 and e5 < 1e-3, (sensors, e4, e5)
         assert e_default > 50 * e5, (e_default, e5)
+
+
+def test_a_triggered_samples_torques_reach_the_joints_a_delay_later(biped, gains):
+    """With contact_trigger 0 and a sensing delay d, the torques sensed at a contact event (the state
+    after its reset, the held set and the landed points) reach the joints at the event's time + d, like a
+    periodic sample's; they are not applied at the event itself."""
+    delay = 0.003  # s: 1.5 T
+    r = _run(biped, gains, dataclasses.replace(_triggered(), sampling=Sampling(rate=RATE, delay=delay,
+                                                                                contact_trigger=0.0)))
+    ctrl = _controller(biped, gains)
+    period = 1 / RATE
+    times = np.array([e.t for e in r.events])
+    checked = 0
+    for e in r.events:
+        same_t = [f for f in r.events if abs(f.t - e.t) < 1e-12]
+        arrived = sum(_arrival_bits(f) for f in same_t)
+        if e is not same_t[-1] or not arrived or abs(e.t / period - round(e.t / period)) < 1e-6:
+            continue
+        ta = e.t + delay
+        if ta + period > r.t[-1]:
+            continue  # past the window's end
+        if np.any(np.abs((ta / period) - np.round(ta / period)) < 1e-6) or \
+                np.any((times > e.t + 1e-12) & (times < ta + period)):
+            continue  # a periodic arrival at the same instant, or another event before the next one
+        at = np.flatnonzero(np.abs(r.t - e.t) < 1e-12)
+        assert np.array_equal(r.u[at[-1]], r.u[at[0]]), e  # not at the event
+        i = int(np.argmin(np.abs(r.t - ta)))
+        assert abs(r.t[i] - ta) < 1e-12, (e, r.t[i], ta)  # a step ends where they arrive
+        j = int(np.searchsorted(r.t, ta + 1e-12))
+        expect = ctrl(np.r_[r.q[at[-1]], r.qdot[at[-1]]], int(r.active[at[-1]]) | arrived)[0]
+        assert np.allclose(r.u[j], expect, rtol=1e-9, atol=1e-7), (e, r.u[j], expect)
+        checked += 1
+    assert checked >= 2, checked

@@ -29,7 +29,7 @@
 /* samp layout: walktune.sim.sampled.SAMP (by index) */
 enum { S_PERIOD, S_DELAY, S_K, S_STARTED, S_HEAD, S_COUNT, S_CAP, S_RNG, S_ENC, S_ANG, S_RATE, S_IMU_ANG,
        S_IMU_RATE, S_UHOLD, S_ACT, S_NP, S_SENSED, S_GAP, S_CONTACT_GAP, S_KNEE_GAP, S_NAUX, S_NG, S_LATCH,
-       S_MIN_FORCE, S_RELEASE_RATE, S_TRIGGER, S_T_TRIG, S_LAST_ACT, S_FIFO };
+       S_MIN_FORCE, S_RELEASE_RATE, S_TRIGGER, S_T_TRIG, S_LAST_ACT, S_TRIG_ROOM, S_FIFO };
 #define FIFO_W 7
 
 static uint64_t wt_splitmix(uint64_t *s) {
@@ -256,6 +256,10 @@ static int wt_sense(wt_ws *ws, double *samp, const double *z, const double *p, i
     return code;
 }
 
+/* a triggered sample's torques into the FIFO, while fewer than S_TRIG_ROOM are in flight (the periodic
+ * samples' own room, cap - S_TRIG_ROOM, stays free for them); else the triggered sample is dropped */
+static int wt_push_triggered(double *samp, double t_apply, const double *u);
+
 /* the sensed torques u reach the joints at t_apply: into the FIFO, or at once */
 static int wt_push(double *samp, double t_apply, const double *u) {
     const int cap = (int)samp[S_CAP];
@@ -266,6 +270,10 @@ static int wt_push(double *samp, double t_apply, const double *u) {
     memcpy(samp + S_FIFO + FIFO_W * tail + 1, u, 6 * sizeof(double));
     samp[S_COUNT] += 1;
     return 0;
+}
+
+static int wt_push_triggered(double *samp, double t_apply, const double *u) {
+    return samp[S_COUNT] < samp[S_TRIG_ROOM] ? wt_push(samp, t_apply, u) : 0;
 }
 
 /* As WT_DRIVE (its arguments, io's t_stop the end of this call), with the
@@ -294,7 +302,7 @@ int WT_CAT(wt_drive_sampled_, WT_V)(wt_ws *ws, wt_io *io, double *z, double *kz,
         if (samp[S_TRIGGER] == 0.0) {  /* at once: the torques of the state after the reset */
             if (wt_sense(ws, samp, z, p, act, u)) return -1;
             if (delay > 0.0) {
-                if (wt_push(samp, io->t + delay, u)) return -1;
+                if (wt_push_triggered(samp, io->t + delay, u)) return -1;
             } else {
                 memcpy(p + uh, u, sizeof u);
             }
@@ -324,7 +332,10 @@ int WT_CAT(wt_drive_sampled_, WT_V)(wt_ws *ws, wt_io *io, double *z, double *kz,
             const int periodic = t >= t_sense - 1e-12;
             if (wt_sense(ws, samp, z, p, act, u)) { code = -1; break; }
             if (delay > 0.0) {
-                if (wt_push(samp, (periodic ? t_sense : t_trig) + delay, u)) { code = -1; break; }
+                if (periodic ? wt_push(samp, t_sense + delay, u) : wt_push_triggered(samp, t_trig + delay, u)) {
+                    code = -1;
+                    break;
+                }
             } else {
                 memcpy(p + uh, u, sizeof u);
                 changed = 1;

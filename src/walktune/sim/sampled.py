@@ -19,14 +19,16 @@ from walktune.plant.layout import AUX, GUARDS, P
 from walktune.robot.profile import RobotProfile
 from walktune.robot.sampling import MAX_PIPELINE, sampling_problem
 
-__all__ = ["FIFO_W", "MAX_PIPELINE", "SAMP", "samp_vector", "sampling_problem"]
+__all__ = ["FIFO_W", "MAX_PIPELINE", "SAMP", "TRIGGER_ROOM", "samp_vector", "sampling_problem"]
 
 #: the scalars of samp, in driver_sampled.c's enum S_* order, then the FIFO
 SAMP = ("period", "delay", "k", "started", "head", "count", "cap", "rng", "encoder_resolution", "angle_noise",
         "rate_noise", "imu_angle_noise", "imu_rate_noise", "u_hold", "act", "np", "sensed", "gap", "contact_gap",
-        "knee_gap", "naux", "ng", "latch", "min_force", "release_rate", "trigger", "t_trig", "last_act")
+        "knee_gap", "naux", "ng", "latch", "min_force", "release_rate", "trigger", "t_trig", "last_act", "trig_room")
 #: doubles per FIFO entry: the time the torques arrive (s) and the six torques (N m)
 FIFO_W = 7
+#: FIFO entries for triggered samples beyond the periodic samples' count (with a delay)
+TRIGGER_ROOM = 64
 
 
 def samp_vector(robot: RobotProfile, seed: int) -> np.ndarray:
@@ -34,7 +36,11 @@ def samp_vector(robot: RobotProfile, seed: int) -> np.ndarray:
     A continuous controller (rate inf) with noisy sensors samples at 1 MHz."""
     rate = robot.sampling.rate if math.isfinite(robot.sampling.rate) else 1e6
     delay = robot.sampling.delay
-    cap = int(delay * rate) + 3
+    periodic = int(delay * rate) + 3  # the periodic samples in flight, at most
+    # triggered samples (a contact event's, `RobotProfile.sampling.contact_trigger`) get room of their own:
+    # as many as the periodic ones and TRIGGER_ROOM more (a triggered sample finding it full is dropped)
+    triggered = periodic + TRIGGER_ROOM if math.isfinite(robot.sampling.contact_trigger) and delay > 0 else 0
+    cap = periodic + triggered
     samp = np.zeros(len(SAMP) + FIFO_W * cap)
     s = robot.sensors
     values = {"period": 1.0 / rate, "delay": delay, "k": 0.0, "started": 0.0, "head": 0.0, "count": 0.0,
@@ -44,7 +50,7 @@ def samp_vector(robot: RobotProfile, seed: int) -> np.ndarray:
               "gap": float(AUX.slice("gap").start), "contact_gap": s.contact_gap, "knee_gap": s.knee_gap,
               "min_force": robot.sampling.least_force(rate), "release_rate": s.release_at(rate),
               "trigger": robot.sampling.contact_trigger if math.isfinite(robot.sampling.contact_trigger) else -1.0,
-              "t_trig": -1.0, "last_act": -1.0,
+              "t_trig": -1.0, "last_act": -1.0, "trig_room": float(triggered),
               "naux": float(AUX.size), "ng": float(GUARDS.size)}
     for name, value in values.items():
         samp[SAMP.index(name)] = value
