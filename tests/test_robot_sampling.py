@@ -195,8 +195,10 @@ def test_the_torques_satisfy_the_kkt_conditions_of_eq13_with_a_ground_that_canno
     assert binding > 0.1 * checked, (binding, released, checked)
 
 
-def test_the_same_seed_repeats_bit_for_bit_and_two_seeds_differ(biped, gains):
+@pytest.mark.parametrize("trigger", [math.inf, 0.0])
+def test_the_same_seed_repeats_bit_for_bit_and_two_seeds_differ(biped, gains, trigger):
     noisy = _robot(rate=1000.0, angle_noise=1e-3, rate_noise=1e-2, imu_angle_noise=1e-3, encoder_resolution=1e-4)
+    noisy = dataclasses.replace(noisy, sampling=dataclasses.replace(noisy.sampling, contact_trigger=trigger))
     a, b, c = (_run(biped, gains, noisy, seed=s, duration=0.2) for s in (1, 1, 2))
     assert np.array_equal(a.t, b.t) and np.array_equal(a.q, b.q) and np.array_equal(a.u, b.u)
     assert not np.array_equal(a.u[: min(len(a.u), len(c.u))], c.u[: min(len(a.u), len(c.u))])
