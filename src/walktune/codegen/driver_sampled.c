@@ -23,7 +23,12 @@
  * kept in samp: the same seed gives the same rollout bit for bit. The loop
  * over the samples runs here, calling WT_DRIVE between sample instants;
  * an event (code 1), a full buffer (2) or a failure returns to the caller,
- * which calls again with samp as it was left. */
+ * which calls again with samp as it was left. A contact trigger
+ * (S_TRIGGER >= 0 s, the profile's sampling.contact_trigger): when a call
+ * starts after a contact event (the plant's held set differs from the last
+ * call's, or a switch latched an arrival) an extra sample is taken
+ * S_TRIGGER after it (at once for 0, at the state after the reset), the
+ * periodic samples keeping their clock. */
 #include <stdint.h>
 
 /* samp layout: walktune.sim.sampled.SAMP (by index) */

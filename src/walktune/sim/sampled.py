@@ -6,7 +6,10 @@ joints (a zero-order hold), and the driver's own loop (wt_drive_sampled_held,
 not a Python loop per sample) senses the state at each sample instant
 t_k = k T (encoders quantised, angle, rate and IMU noise from a seeded
 splitmix64, the contact switches), computes u of eq. (15) there and applies
-it at t_k + delay. `samp_vector` builds the state vector `samp` the driver
+it at t_k + delay; a contact event may trigger an extra sample
+(`Sampling.contact_trigger`), and the QP's least force and the switches'
+release rate may scale with the period (`Sampling.least_force`,
+`Sensors.release_at`). `samp_vector` builds the state vector `samp` the driver
 keeps between its calls (laid out as the C enum S_*, `SAMP` here).
 """
 from __future__ import annotations
