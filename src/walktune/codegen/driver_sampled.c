@@ -23,13 +23,18 @@
  * kept in samp: the same seed gives the same rollout bit for bit. The loop
  * over the samples runs here, calling WT_DRIVE between sample instants;
  * an event (code 1), a full buffer (2) or a failure returns to the caller,
- * which calls again with samp as it was left. */
+ * which calls again with samp as it was left. A contact trigger
+ * (S_TRIGGER >= 0 s, the profile's sampling.contact_trigger): when a call
+ * starts after a contact event (the plant's held set differs from the last
+ * call's, or a switch latched an arrival) an extra sample is taken
+ * S_TRIGGER after it (at once for 0, at the state after the reset), the
+ * periodic samples keeping their clock. */
 #include <stdint.h>
 
 /* samp layout: walktune.sim.sampled.SAMP (by index) */
 enum { S_PERIOD, S_DELAY, S_K, S_STARTED, S_HEAD, S_COUNT, S_CAP, S_RNG, S_ENC, S_ANG, S_RATE, S_IMU_ANG,
        S_IMU_RATE, S_UHOLD, S_ACT, S_NP, S_SENSED, S_GAP, S_CONTACT_GAP, S_KNEE_GAP, S_NAUX, S_NG, S_LATCH,
-       S_MIN_FORCE, S_RELEASE_RATE, S_FIFO };
+       S_MIN_FORCE, S_RELEASE_RATE, S_TRIGGER, S_T_TRIG, S_LAST_ACT, S_TRIG_ROOM, S_FIFO };
 #define FIFO_W 7
 
 static uint64_t wt_splitmix(uint64_t *s) {
@@ -256,6 +261,10 @@ static int wt_sense(wt_ws *ws, double *samp, const double *z, const double *p, i
     return code;
 }
 
+/* a triggered sample's torques into the FIFO, while fewer than S_TRIG_ROOM are in flight (the periodic
+ * samples' own room, cap - S_TRIG_ROOM, stays free for them); else the triggered sample is dropped */
+static int wt_push_triggered(double *samp, double t_apply, const double *u);
+
 /* the sensed torques u reach the joints at t_apply: into the FIFO, or at once */
 static int wt_push(double *samp, double t_apply, const double *u) {
     const int cap = (int)samp[S_CAP];
@@ -266,6 +275,10 @@ static int wt_push(double *samp, double t_apply, const double *u) {
     memcpy(samp + S_FIFO + FIFO_W * tail + 1, u, 6 * sizeof(double));
     samp[S_COUNT] += 1;
     return 0;
+}
+
+static int wt_push_triggered(double *samp, double t_apply, const double *u) {
+    return samp[S_COUNT] < samp[S_TRIG_ROOM] ? wt_push(samp, t_apply, u) : 0;
 }
 
 /* As WT_DRIVE (its arguments, io's t_stop the end of this call), with the
@@ -284,11 +297,29 @@ int WT_CAT(wt_drive_sampled_, WT_V)(wt_ws *ws, wt_io *io, double *z, double *kz,
         if (delay > 0.0 && wt_push(samp, delay, u)) return -1;
         samp[S_STARTED] = 1.0;
         samp[S_K] = 1.0;
+        samp[S_LAST_ACT] = act;
         io->fresh = 1;
     }
+    /* a contact event since the last call (the plant's held set changed, or a switch latched an
+     * arrival): the contact interrupt schedules a sample S_TRIGGER s after it (S_TRIGGER < 0: none) */
+    if (samp[S_TRIGGER] >= 0.0 && ((int)samp[S_LAST_ACT] != act || samp[S_LATCH] != 0.0)) {
+        samp[S_T_TRIG] = io->t + samp[S_TRIGGER];
+        if (samp[S_TRIGGER] == 0.0) {  /* at once: the torques of the state after the reset */
+            if (wt_sense(ws, samp, z, p, act, u)) return -1;
+            if (delay > 0.0) {
+                if (wt_push_triggered(samp, io->t + delay, u)) return -1;
+            } else {
+                memcpy(p + uh, u, sizeof u);
+            }
+            samp[S_T_TRIG] = -1.0;
+            io->fresh = 1;
+        }
+    }
+    samp[S_LAST_ACT] = act;
     for (;;) {
-        double t, t_sense = samp[S_K] * period, t_next = t_sense;
+        double t, t_sense = samp[S_K] * period, t_next = t_sense, t_trig = samp[S_T_TRIG];
         int changed = 0;
+        if (t_trig >= 0.0 && t_trig < t_next) t_next = t_trig;
         if (samp[S_COUNT] > 0 && samp[S_FIFO + FIFO_W * (int)samp[S_HEAD]] < t_next)
             t_next = samp[S_FIFO + FIFO_W * (int)samp[S_HEAD]];
         if (t_end < t_next) t_next = t_end;
@@ -301,15 +332,21 @@ int WT_CAT(wt_drive_sampled_, WT_V)(wt_ws *ws, wt_io *io, double *z, double *kz,
         if (code != 0) break;
         t = io->t;
         if (t >= t_end) break;
-        if (t >= t_sense - 1e-12) {  /* a sample instant: sense, compute, into the pipeline */
+        if (t >= t_sense - 1e-12 || (t_trig >= 0.0 && t >= t_trig - 1e-12)) {
+            /* a sample instant (periodic, or triggered by a contact event): sense, compute, into the pipeline */
+            const int periodic = t >= t_sense - 1e-12;
             if (wt_sense(ws, samp, z, p, act, u)) { code = -1; break; }
             if (delay > 0.0) {
-                if (wt_push(samp, t_sense + delay, u)) { code = -1; break; }
+                if (periodic ? wt_push(samp, t_sense + delay, u) : wt_push_triggered(samp, t_trig + delay, u)) {
+                    code = -1;
+                    break;
+                }
             } else {
                 memcpy(p + uh, u, sizeof u);
                 changed = 1;
             }
-            samp[S_K] += 1.0;
+            if (periodic) samp[S_K] += 1.0;
+            if (t_trig >= 0.0 && t >= t_trig - 1e-12) samp[S_T_TRIG] = -1.0;
         }
         while (samp[S_COUNT] > 0 && samp[S_FIFO + FIFO_W * (int)samp[S_HEAD]] <= t + 1e-12) {  /* torques arrive */
             memcpy(p + uh, samp + S_FIFO + FIFO_W * (int)samp[S_HEAD] + 1, sizeof u);

@@ -93,15 +93,30 @@ class Sampling:
     """The controller's sampling. rate: Hz, with a zero-order hold of the
     torques (INF: continuous); delay: s, the sensing delay; min_force: N,
     the least normal force the sampled controller's eq. (13) asks of a
-    sensed foot point (`walktune.sim.sampled`; unused when continuous)."""
+    sensed foot point (`walktune.sim.sampled`; unused when continuous);
+    min_force_rate: N/s, the least force is min_force_rate / rate where
+    that is less than min_force (a margin for the force's drift over one
+    held period, vanishing as the rate rises; INF: min_force at every
+    rate; `least_force`);
+    contact_trigger: s, a contact event (an arrival the switches latch, or
+    a change of the plant's held set) triggers an extra sample this long
+    after it (each event re-arms it; 0: at once; INF, the default: none,
+    only the periodic samples)."""
 
     rate: float = INF
     delay: float = 0.0
     min_force: float = 10.0
+    min_force_rate: float = INF
+    contact_trigger: float = INF
 
     @property
     def continuous(self) -> bool:
         return math.isinf(self.rate) and self.delay == 0.0
+
+    def least_force(self, rate: float) -> float:
+        """N: the least normal force eq. (13)'s QP asks of a sensed foot point at a controller rate (Hz):
+        the lesser of min_force and min_force_rate / rate."""
+        return min(self.min_force, self.min_force_rate / rate)
 
 
 @dataclass(frozen=True)
@@ -116,7 +131,10 @@ class Sensors:
     its stop; release_rate: m/s (rad/s at a knee), a switch kept on by its
     hysteresis reads off once its point leaves faster than this (the
     sampled controller's contact sensing; the continuous controller reads
-    the held set itself)."""
+    the held set itself); release_accel: m/s^2 (rad/s^2), the release rate
+    is release_accel / rate where that is less than release_rate (a drift
+    over one held period, vanishing as the rate rises; INF: release_rate at
+    every rate; `release_at`)."""
 
     encoder_resolution: float = 0.0
     angle_noise: float = 0.0
@@ -126,6 +144,12 @@ class Sensors:
     contact_gap: float = 0.001
     knee_gap: float = 0.0
     release_rate: float = 0.01
+    release_accel: float = INF
+
+    def release_at(self, rate: float) -> float:
+        """m/s (rad/s at a knee): the release rate of the switches at a controller rate (Hz), the lesser of
+        release_rate and release_accel / rate."""
+        return min(self.release_rate, self.release_accel / rate)
 
     @property
     def exact(self) -> bool:
@@ -176,7 +200,7 @@ class RobotProfile:
         return {"name": self.name, "description": self.description,
                 "actuators": {j: actuator(getattr(self.actuators, j)) for j in JOINTS},
                 "sampling": {s.key: num(getattr(self.sampling, s.key)) for s in SAMPLING},
-                "sensors": {s.key: float(getattr(self.sensors, s.key)) for s in SENSORS},
+                "sensors": {s.key: num(getattr(self.sensors, s.key)) for s in SENSORS},
                 "friction_mu": num(self.friction_mu)}
 
     @property
