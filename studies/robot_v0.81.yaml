@@ -24,7 +24,7 @@
 #   about 15 ms after the first), and stride_spread compares successive heel
 #   strikes of a leg, so it measures the bounce (2-5), not the stride: the
 #   limit cycle is checked afterwards with `walktune stability`.
-# Note: a family scenario takes its own `robot:` (the study's does not reach it).
+# (The family names its robot: too; a family that names none runs on the study's.)
 #
 # Run (it resumes where it stopped):
 #   walktune tune studies/robot_v0.81.yaml --workers 2 --storage results/robot_v0.81.log
