@@ -49,7 +49,7 @@ def basin_sample(P, z_star, period: float, *, n: int = 12, r: float = 0.05, seed
         if min(P.biped.gaps(q, P.slope)[free], default=1.0) < 0:
             continue
         res = P.rollout(z, STRIDES * period + 0.3 * period)
-        hits = strikes_of(res.events, "r")
+        hits = strikes_of(res.events, "r", start="r")
         if res.status != "walking" or len(hits) < STRIDES - 1:
             continue
         last = P.coords.reduce(hits[-1].q, hits[-1].qdot)

@@ -4,7 +4,7 @@ The state at successive right heel strikes is the Poincare section of the
 gait: on a limit cycle it repeats. `stride_spread` measures how far it is
 from repeating, the same quantity as the simulator's `stride_spread` metric
 (mean norm of the change of [y, th, th1..th6, qdot] (17,) from one right
-heel strike to the next, m, rad, m/s, rad/s mixed) but over any window.
+heel landing to the next, a bouncing heel's re-strike left out, m, rad, m/s, rad/s mixed) but over any window.
 """
 from __future__ import annotations
 
@@ -13,6 +13,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
+from walktune.sim.landings import landings
 
 __all__ = [
     "PERIODIC_SPREAD",
@@ -33,9 +35,10 @@ REFERENCE_FACTOR = 3.0
 
 
 def right_heel_strikes(strikes: Sequence, t_from: float = -math.inf, t_to: float = math.inf) -> list:
-    """The strike events (kind 'strike') in which the right heel lands, t in [t_from, t_to]."""
-    return [e for e in strikes
-            if e.kind == "strike" and "heel_r" in e.detail.split(",") and t_from - 1e-9 <= e.t <= t_to + 1e-9]
+    """The right heel's landings (`walktune.sim.landings`: strike events, a
+    bouncing heel's re-strike left out, the rule applied over the whole list),
+    t in [t_from, t_to]."""
+    return [e for e in landings(strikes, "r") if t_from - 1e-9 <= e.t <= t_to + 1e-9]
 
 
 def stride_spread(strikes: Sequence, t_from: float = -math.inf, t_to: float = math.inf) -> float:

@@ -42,7 +42,7 @@ def measure_decay(P, z_star, period: float, t_push: float, *, strides: int = 10,
                   first: int = 2) -> Decay:
     def dists(pushes):
         res = P.rollout(z_star, strides * period + 0.3 * period, pushes)
-        hits = strikes_of(res.events, "r")[:strides]
+        hits = strikes_of(res.events, "r", start="r")[:strides]
         return np.array([np.linalg.norm(P.coords.reduce(e.q, e.qdot) - z_star) for e in hits])
 
     d = dists((Push(t_push, 0.05, impulse / 0.05),))

@@ -32,6 +32,7 @@ import numpy as np
 import walktune
 from walktune.errors import SimulationError
 from walktune.ground.terrain import Terrain
+from walktune.sim.landings import landings
 from walktune.sim.result import Push
 from walktune.stability.coordinates import ReducedCoordinates, mirror
 
@@ -100,9 +101,20 @@ class Disturbance:
     duration: float = 0.05
 
 
-def strikes_of(events, side: str) -> list:
-    """Strike events in which heel_<side> lands."""
-    return [e for e in events if e.kind == "strike" and f"heel_{side}" in e.detail.split(",")]
+def strikes_of(events, side: str, *, start: str | None = None) -> list:
+    """The landings (`walktune.sim.landings`: a foot's first strike after the
+    other foot's, not a re-strike of a bouncing heel) in which heel_<side>
+    lands; start: the foot that landed last before the events ('r' for a
+    rollout from the section; None: unknown)."""
+    return landings(events, side, start=start)
+
+
+def _previous_heel_landing(events, t: float) -> float:
+    """Time of the last heel landing of either foot before t in a rollout
+    from the section (0.0, the section's own strike, if none): the start of
+    the step that ends at t."""
+    before = [s.t for s in landings(events, start="r") if "heel" in s.detail and s.t < t - 1e-9]
+    return before[-1] if before else 0.0
 
 
 class BipedReturnMap:
@@ -170,18 +182,17 @@ class BipedReturnMap:
             # the fixed point the period changes by far less than 12 %
             share = 1.0 if self.section is Section.STRIDE else 0.5
             res = self.rollout(z, 1.12 * share * self.period_guess + 0.05, pushes)
-            hits = strikes_of(res.events, side)
+            hits = strikes_of(res.events, side, start="r")
             if not hits and res.status == "walking":
                 res = self.rollout(z, self.horizon(), pushes)
-                hits = strikes_of(res.events, side)
+                hits = strikes_of(res.events, side, start="r")
         except SimulationError as exc:
             return Crossing(False, nan, reason=str(exc))
         if not hits:
             why = f"{res.status}: {res.reason}" if res.status != "walking" else f"no heel_{side} strike"
             return Crossing(False, nan, reason=f"{why} within {self.horizon():.2f} s")
         e = hits[0]
-        before = [s.t for s in res.events if s.kind == "strike" and "heel" in s.detail and s.t < e.t - 1e-9]
-        step_time = e.t - (before[-1] if before else 0.0)
+        step_time = e.t - _previous_heel_landing(res.events, e.t)
         return self._crossing(e.q, e.qdot, e.t, step_time, side)
 
     def _crossing(self, q, qd, t, step_time, side) -> Crossing:
@@ -213,7 +224,7 @@ class BipedReturnMap:
         other = "l" if side == "r" else "r"
         share = 1.0 if self.section is Section.STRIDE else 0.5
         duration = 1.12 * share * self.period_guess + 0.05
-        ref = strikes_of(self.rollout(z, duration).events, side)
+        ref = strikes_of(self.rollout(z, duration).events, side, start="r")
         if not ref:
             return Crossing(False, np.full(self.dim, np.nan), reason=f"no heel_{side} strike on level ground")
         P = self.biped.points(ref[0].q)
@@ -222,10 +233,10 @@ class BipedReturnMap:
         step = Terrain(kind="steps", steps=((float(e), edge),))
         try:
             res = self.rollout(z, duration, terrain=step)
-            hits = strikes_of(res.events, side)
+            hits = strikes_of(res.events, side, start="r")
             if not hits and res.status == "walking":
                 res = self.rollout(z, self.horizon(), terrain=step)
-                hits = strikes_of(res.events, side)
+                hits = strikes_of(res.events, side, start="r")
         except SimulationError as exc:
             return Crossing(False, np.full(self.dim, np.nan), reason=str(exc))
         if not hits:
@@ -235,8 +246,7 @@ class BipedReturnMap:
         q, qd = hit.q.copy(), hit.qdot.copy()
         n = np.array([-math.sin(self.slope), math.cos(self.slope)])
         q[0:2] -= e * n
-        before = [s.t for s in res.events if s.kind == "strike" and "heel" in s.detail and s.t < hit.t - 1e-9]
-        step_time = hit.t - (before[-1] if before else 0.0)
+        step_time = hit.t - _previous_heel_landing(res.events, hit.t)
         # the trailing foot is re-solved on the new level: project onto the section
         if side == "l":
             qm, qdm = mirror(q, qd)

@@ -137,7 +137,7 @@ def _rollout(P, z):
     for duration in (1.12 * P.period_guess + 0.05, P.horizon()):
         with simulator.tracing() as traces:
             res = P.rollout(z, duration)
-        hits = strikes_of(res.events, "r")
+        hits = strikes_of(res.events, "r", start="r")
         if hits or res.status != "walking":
             break
     if not hits:

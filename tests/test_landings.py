@@ -1,0 +1,117 @@
+"""Landings (`walktune.sim.landings`): a bouncing heel's re-strike is not a landing, so the stride section, its
+period and stride_spread take one landing per stride; a gait without a re-strike keeps every strike."""
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import walktune as wt
+from walktune.sim.landings import foot_of, landings
+from walktune.stability.criteria import right_heel_strikes, stride_spread
+from walktune.stability.return_map import strikes_of
+
+
+def _strike(t, detail, state=0.0):
+    return SimpleNamespace(t=t, kind="strike", detail=detail, q=np.full(9, state), qdot=np.full(9, state))
+
+
+def _other(t, kind, detail):
+    return SimpleNamespace(t=t, kind=kind, detail=detail, q=np.zeros(9), qdot=np.zeros(9))
+
+
+def _bouncing(step=0.6, bounce=0.015, steps=8):
+    """A synthetic event list: each landing's heel lifts off and strikes again `bounce` s later; the right
+    leg's landings carry state 1.0 and its re-strikes state 5.0 (the left: 2.0 and 7.0)."""
+    ev = []
+    for k in range(steps):
+        side = "r" if k % 2 == 0 else "l"
+        land, re = (1.0, 5.0) if side == "r" else (2.0, 7.0)
+        t = k * step
+        ev += [_strike(t, f"heel_{side}", land), _other(t + 0.005, "liftoff", f"heel_{side}"),
+               _strike(t + bounce, f"heel_{side}", re), _other(t + 0.1, "touchdown", f"toe_{side}"),
+               _other(t + 0.3, "liftoff", f"toe_{'l' if side == 'r' else 'r'}")]
+    return ev
+
+
+def test_foot_of_names_the_landing_foot():
+    assert foot_of(_strike(0, "heel_r")) == "r"
+    assert foot_of(_strike(0, "toe_l,heel_l")) == "l"
+    assert foot_of(_other(0, "knee_stop", "knee_r")) is None
+
+
+def test_a_bouncing_heel_gives_one_landing_per_step():
+    ev = _bouncing(step=0.6, bounce=0.015, steps=8)
+    all_r = [e for e in ev if e.kind == "strike" and "heel_r" in e.detail]
+    assert len(all_r) == 8                     # the old rule: every right heel strike, bounces included
+    hits = strikes_of(ev, "r")
+    assert [e.t for e in hits] == pytest.approx([0.0, 1.2, 2.4, 3.6])
+    # the stride time from the last two: 2 x the step period (the old rule's was the 15 ms bounce)
+    assert hits[-1].t - hits[-2].t == pytest.approx(2 * 0.6)
+    assert all_r[-1].t - all_r[-2].t == pytest.approx(0.015)
+    assert [e.t for e in landings(ev)] == pytest.approx([0.6 * k for k in range(8)])
+    assert {e.q[0] for e in landings(ev, "l")} == {2.0}
+
+
+def test_a_rollout_from_the_section_skips_that_strikes_bounce():
+    """A rollout that starts right after a right heel strike sees that landing's re-strike first: with
+    start='r' it is not the next landing."""
+    ev = [e for e in _bouncing(steps=4) if e.t > 0.0]      # the section's own strike is not an event
+    assert ev[0].kind == "liftoff" and strikes_of(ev, "r")[0].t == pytest.approx(0.015)  # unknown start
+    assert strikes_of(ev, "r", start="r")[0].t == pytest.approx(1.2)
+    assert strikes_of(ev, "l", start="r")[0].t == pytest.approx(0.6)
+
+
+def test_stride_spread_compares_landings_not_bounces():
+    """The right leg's landings all carry the same state: spread 0; the old rule (landing vs bounce, state 1 vs
+    5 in 18 numbers, 17 of which the spread compares) would give |4| x sqrt(17)."""
+    ev = _bouncing(steps=8)
+    assert [e.t for e in right_heel_strikes(ev)] == pytest.approx([0.0, 1.2, 2.4, 3.6])
+    assert stride_spread(ev) == 0.0
+    old = np.array([np.r_[e.q[1:], e.qdot] for e in ev if e.kind == "strike" and "heel_r" in e.detail])
+    assert np.mean(np.linalg.norm(np.diff(old, axis=0), axis=1)) == pytest.approx(4 * math.sqrt(17))
+    # the window is cut after the rule: a window that opens between a landing and its bounce
+    assert [e.t for e in right_heel_strikes(ev, 0.01, 3.7)] == pytest.approx([1.2, 2.4, 3.6])
+
+
+def test_bad_side_is_a_clear_error():
+    with pytest.raises(ValueError, match="side = 'x'"):
+        landings([], "x")
+
+
+@pytest.fixture(scope="module")
+def table2_run(biped, table2):
+    return wt.simulate(biped, table2, wt.initial_state("fig4"), duration=10.0, actuation="ideal")
+
+
+def test_a_gait_without_a_restrike_keeps_every_strike(table2_run):
+    """Table II in ideal from fig4 (the paper's gait; its strikes alternate between the feet): the landings are
+    all its strikes, and strikes_of / right_heel_strikes give the old rule's lists (every heel_r strike)."""
+    ev = table2_run.events
+    strikes = [e for e in ev if e.kind == "strike"]
+    assert len(strikes) >= 10
+    assert landings(ev) == strikes
+    old_r = [e for e in ev if e.kind == "strike" and "heel_r" in e.detail.split(",")]
+    assert strikes_of(ev, "r") == old_r and right_heel_strikes(ev) == old_r
+    # and in a rollout that starts at one of them (the return map's start='r')
+    t0 = old_r[2].t
+    after = [e for e in ev if e.t > t0 + 1e-9]
+    assert strikes_of(after, "r", start="r") == [e for e in old_r if e.t > t0 + 1e-9]
+
+
+def test_the_metrics_of_a_gait_without_a_restrike_are_the_old_rules(table2_run):
+    """step_period and stride_spread of the Table II run, recomputed by the old rule (all strikes in the window,
+    successive heel strikes of a leg) from its events: equal."""
+    from walktune.sim.metrics import window
+
+    m = table2_run.metrics
+    a, b = window(10.0)
+    ws = [e for e in table2_run.events if e.kind == "strike" and a <= e.t <= b]
+    assert m.step_period == np.mean(np.diff([e.t for e in ws]))
+    diffs = []
+    for side in ("_r", "_l"):
+        S = np.array([np.r_[e.q[1:], e.qdot] for e in ws if "heel" + side in e.detail])
+        diffs += list(np.linalg.norm(np.diff(S, axis=0), axis=1))
+    assert m.stride_spread == np.mean(diffs)
