@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import walktune as wt
-from walktune.sim.landings import foot_of, landings
+from walktune.sim.landings import foot_of, landings, restrikes
 from walktune.stability.criteria import right_heel_strikes, stride_spread
 from walktune.stability.return_map import strikes_of
 
@@ -23,22 +23,25 @@ def _other(t, kind, detail):
 
 
 def _bouncing(step=0.6, bounce=0.015, steps=8):
-    """A synthetic event list: each landing's heel lifts off and strikes again `bounce` s later; the right
+    """A synthetic event list like robot_v0.81's under human_scale: each landing's heel lifts off, the trailing
+    foot's toe drops back (a toe strike) and the heel strikes again `bounce` s after the landing; the right
     leg's landings carry state 1.0 and its re-strikes state 5.0 (the left: 2.0 and 7.0)."""
     ev = []
     for k in range(steps):
         side = "r" if k % 2 == 0 else "l"
+        other = "l" if side == "r" else "r"
         land, re = (1.0, 5.0) if side == "r" else (2.0, 7.0)
         t = k * step
         ev += [_strike(t, f"heel_{side}", land), _other(t + 0.005, "liftoff", f"heel_{side}"),
-               _strike(t + bounce, f"heel_{side}", re), _other(t + 0.1, "touchdown", f"toe_{side}"),
-               _other(t + 0.3, "liftoff", f"toe_{'l' if side == 'r' else 'r'}")]
+               _strike(t + bounce - 1e-4, f"toe_{other}", 9.0), _strike(t + bounce, f"heel_{side}", re),
+               _other(t + 0.1, "touchdown", f"toe_{side}"), _other(t + 0.3, "liftoff", f"toe_{other}")]
     return ev
 
 
 def test_foot_of_names_the_landing_foot():
     assert foot_of(_strike(0, "heel_r")) == "r"
     assert foot_of(_strike(0, "toe_l,heel_l")) == "l"
+    assert foot_of(_strike(0, "toe_l")) is None          # a toe strike is not a heel landing
     assert foot_of(_other(0, "knee_stop", "knee_r")) is None
 
 
@@ -53,6 +56,7 @@ def test_a_bouncing_heel_gives_one_landing_per_step():
     assert all_r[-1].t - all_r[-2].t == pytest.approx(0.015)
     assert [e.t for e in landings(ev)] == pytest.approx([0.6 * k for k in range(8)])
     assert {e.q[0] for e in landings(ev, "l")} == {2.0}
+    assert [e.t for e in restrikes(ev)] == pytest.approx([0.6 * k + 0.015 for k in range(8)])
 
 
 def test_a_rollout_from_the_section_skips_that_strikes_bounce():
@@ -87,12 +91,13 @@ def table2_run(biped, table2):
 
 
 def test_a_gait_without_a_restrike_keeps_every_strike(table2_run):
-    """Table II in ideal from fig4 (the paper's gait; its strikes alternate between the feet): the landings are
-    all its strikes, and strikes_of / right_heel_strikes give the old rule's lists (every heel_r strike)."""
+    """Table II in ideal from fig4 (the paper's gait; its heel strikes alternate between the feet, the toe
+    strikes of the start aside): the landings are all its heel strikes, and strikes_of / right_heel_strikes
+    give the old rule's lists (every heel_r strike)."""
     ev = table2_run.events
-    strikes = [e for e in ev if e.kind == "strike"]
-    assert len(strikes) >= 10
-    assert landings(ev) == strikes
+    heels = [e for e in ev if e.kind == "strike" and "heel" in e.detail]
+    assert len(heels) >= 10 and restrikes(ev) == []
+    assert landings(ev) == heels
     old_r = [e for e in ev if e.kind == "strike" and "heel_r" in e.detail.split(",")]
     assert strikes_of(ev, "r") == old_r and right_heel_strikes(ev) == old_r
     # and in a rollout that starts at one of them (the return map's start='r')

@@ -1,45 +1,38 @@
-"""Landings: the strike events that begin a step (`landings`, `foot_of`).
+"""Landings: the heel strikes that begin a step (`landings`, `restrikes`, `foot_of`).
 
-A foot's *landing* is its first strike after the other foot's: the swing
-leg reaching the ground. A heel that bounces off and strikes again within
-the same step (a re-strike, e.g. about 15 ms after the landing) gives a
-second 'strike' event of the same foot before the other foot lands; that
-re-strike is not a landing. The stride of a leg runs from one landing of it
-to the next; its Poincare section (`walktune.stability.return_map`), its
-period and the `stride_spread` metric use landings.
+A foot's *landing* is a heel strike of it whose previous heel strike was of
+the other foot: the stance changes to that foot. A heel that bounces off and
+strikes again within the same step (a re-strike, e.g. about 15 ms after the
+landing) gives a second heel strike of the same foot before the other
+foot's heel lands; that re-strike is not a landing (nor are toe strikes,
+e.g. the trailing foot's toe dropping back during the bounce, or both feet
+settling at the start). The stride of a leg runs from one landing of it to
+the next; the Poincare section (`walktune.stability.return_map`), its period
+and the `stride_spread` metric use landings.
 
-In a gait whose strikes alternate between the feet (every strike a landing:
-no re-strike) the landings are all the strikes, so a rule over landings
-gives the same numbers as the same rule over all strikes.
+In a gait whose heel strikes alternate between the feet (no re-strike) the
+landings are all its heel strikes, so a rule over landings gives the same
+numbers as the old rule over every heel strike.
 """
 from __future__ import annotations
 
 from collections.abc import Iterable
 from typing import Any
 
-__all__ = ["foot_of", "landings"]
+__all__ = ["foot_of", "landings", "restrikes"]
 
 
 def foot_of(event: Any) -> str | None:
-    """'r' or 'l': the foot whose points (toe_<side>, heel_<side>) land in the
-    strike event `event` (its `detail`, comma-separated names); None if none does."""
+    """'r' or 'l': the foot whose heel (heel_<side>) lands in the strike event
+    `event` (its `detail`, comma-separated names); None if no heel does."""
     for name in event.detail.split(","):
-        if name.startswith(("heel_", "toe_")) and name[-2:] in ("_r", "_l"):
+        if name in ("heel_r", "heel_l"):
             return name[-1]
     return None
 
 
-def landings(events: Iterable[Any], side: str | None = None, *, start: str | None = None) -> list:
-    """The strike events (kind 'strike') that are landings (module docstring),
-    in order; with `side` ('r' or 'l') only those in which heel_<side> lands.
-
-    start: the foot that landed last before the first event ('r', 'l'; None:
-    unknown, the first strike is a landing): a rollout that starts right after
-    a right heel strike passes 'r', so that the bounce of that strike is not
-    taken for the next landing."""
-    if side not in (None, "r", "l") or start not in (None, "r", "l"):
-        raise ValueError(f"side = {side!r}, start = {start!r}: expected 'r', 'l' or None")
-    out = []
+def _split(events: Iterable[Any], start: str | None) -> tuple[list, list]:
+    land, again = [], []
     last = start
     for e in events:
         if e.kind != "strike":
@@ -47,7 +40,28 @@ def landings(events: Iterable[Any], side: str | None = None, *, start: str | Non
         foot = foot_of(e)
         if foot is None:
             continue
-        if foot != last and (side is None or f"heel_{side}" in e.detail.split(",")):
-            out.append(e)
+        (land if foot != last else again).append(e)
         last = foot
-    return out
+    return land, again
+
+
+def landings(events: Iterable[Any], side: str | None = None, *, start: str | None = None) -> list:
+    """The strike events that are landings (module docstring), in order; with
+    `side` ('r' or 'l') only those of heel_<side>.
+
+    start: the foot whose heel landed last before the first event ('r', 'l';
+    None: unknown, the first heel strike is a landing): a rollout that starts
+    right after a right heel strike passes 'r', so that the bounce of that
+    strike is not taken for the next landing."""
+    if side not in (None, "r", "l") or start not in (None, "r", "l"):
+        raise ValueError(f"side = {side!r}, start = {start!r}: expected 'r', 'l' or None")
+    land, _ = _split(events, start)
+    return land if side is None else [e for e in land if foot_of(e) == side]
+
+
+def restrikes(events: Iterable[Any], *, start: str | None = None) -> list:
+    """The heel strikes that are not landings: a bouncing heel striking again
+    within its step (module docstring); [] for a gait without a re-strike."""
+    if start not in (None, "r", "l"):
+        raise ValueError(f"start = {start!r}: expected 'r', 'l' or None")
+    return _split(events, start)[1]

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 
 from walktune.plant.layout import AUX
-from walktune.sim.landings import landings
+from walktune.sim.landings import landings, restrikes
 from walktune.sim.status import Status
 
 if TYPE_CHECKING:  # (result imports metrics)
@@ -70,8 +70,8 @@ class Metrics(Mapping[str, Any]):
     window with both feet on the ground; ground_pull: fraction of the window
     in which the eq. (15) torques need the ground to pull; peak_torque: N m,
     the largest joint torque; step_period: s and step_length: m, means over
-    the window's landings (`walktune.sim.landings`: a bouncing heel's
-    re-strike left out); stride_spread: mean change of the state (q without
+    the window's strikes (its heel landings alone when a heel re-strikes,
+    `walktune.sim.landings`); stride_spread: mean change of the state (q without
     x, and qdot; SI units mixed) between successive same-leg heel landings,
     0 on a limit cycle; wall_time: s, the rollout's wall time;
     inconsistent_time: s, time spent after a selection with no consistent
@@ -230,9 +230,12 @@ def measure(biped: Any, *, t: np.ndarray, q: np.ndarray, active: np.ndarray, eve
     sat = np.abs(AUX.get(A.T, "u_cut").T) > SATURATED_TOL
     m["saturated_fraction"] = tuple(float(v) for v in (dts[:, None] * sat[:-1]).sum(0) / (ts[-1] - ts[0]))
     m["peak_power"] = float(np.abs(pj).max())
-    # the landings (a bouncing heel's re-strike left out; all the strikes of a
-    # gait without one), by the rule over the whole run
-    wl = [e for e in landings(strikes) if a <= e.t <= b]
+    # the heel landings, by the rule over the whole run (`walktune.sim.landings`);
+    # the steps: every strike of the window, or, when a heel re-strikes in it
+    # (it bounces), the landings alone
+    hl = [e for e in landings(strikes) if a <= e.t <= b]
+    bounces = [e for e in restrikes(strikes) if a <= e.t <= b]
+    wl = hl if bounces else [e for e in strikes if a <= e.t <= b]
     if len(wl) >= 2:
         st = np.array([e.t for e in wl])
         m["step_period"] = float(np.mean(np.diff(st)))
@@ -246,7 +249,7 @@ def measure(biped: Any, *, t: np.ndarray, q: np.ndarray, active: np.ndarray, eve
     # successive heel landings of the same leg, both legs, over the window
     diffs = []
     for side in ("_r", "_l"):
-        S = np.array([np.r_[e.q[1:], e.qdot] for e in wl if "heel" + side in e.detail])
+        S = np.array([np.r_[e.q[1:], e.qdot] for e in hl if "heel" + side in e.detail])
         if len(S) >= 2:
             diffs += list(np.linalg.norm(np.diff(S, axis=0), axis=1))
     m["stride_spread"] = float(np.mean(diffs)) if len(diffs) >= 2 else _NAN

@@ -113,7 +113,7 @@ def _previous_heel_landing(events, t: float) -> float:
     """Time of the last heel landing of either foot before t in a rollout
     from the section (0.0, the section's own strike, if none): the start of
     the step that ends at t."""
-    before = [s.t for s in landings(events, start="r") if "heel" in s.detail and s.t < t - 1e-9]
+    before = [s.t for s in landings(events, start="r") if s.t < t - 1e-9]
     return before[-1] if before else 0.0
 
 
