@@ -120,3 +120,53 @@ def test_the_metrics_of_a_gait_without_a_restrike_are_the_old_rules(table2_run):
         S = np.array([np.r_[e.q[1:], e.qdot] for e in ws if "heel" + side in e.detail])
         diffs += list(np.linalg.norm(np.diff(S, axis=0), axis=1))
     assert m.stride_spread == np.mean(diffs)
+
+
+@pytest.fixture(scope="module")
+def robot_gait():
+    from walktune.config import resolve_gains_path
+    from walktune.robot import load_robot
+
+    return wt.Gains.from_yaml(resolve_gains_path("robot_v0.81")), load_robot("human_scale")
+
+
+def test_the_robot_gaits_bounce_is_left_out(biped, robot_gait):
+    """robot_v0.81 under human_scale from fig4 (its heels strike twice at each landing, about 15 ms apart): the
+    old rule's right heel strikes come in pairs; the landings alternate between the feet, a right stride lasts
+    two steps, and stride_spread over them is small (a limit cycle; the old rule's was 4.2)."""
+    gains, robot = robot_gait
+    res = wt.simulate(biped, gains, wt.initial_state("fig4"), duration=10.0, robot=robot)
+    assert res.metrics.status == "walking"
+    ev = res.events
+    old_r = [e for e in ev if e.kind == "strike" and "heel_r" in e.detail.split(",")]
+    gaps = np.diff([e.t for e in old_r])
+    assert gaps.min() < 0.05                               # the bounce: the old rule's "stride"
+    land = landings(ev)
+    assert len(restrikes(ev)) >= len(land) - 3                # about every landing bounces
+    r = strikes_of(ev, "r")
+    steps = np.diff([e.t for e in land[2:]])
+    strides = np.diff([e.t for e in r[1:]])
+    assert steps.min() > 0.3                                  # no bounce among the steps
+    assert strides == pytest.approx(2 * np.mean(steps), rel=0.1)
+    m = res.metrics
+    assert m.step_period == pytest.approx(np.mean(steps[-len(steps) // 2:]), rel=0.1)
+    assert m.stride_spread < 0.1
+
+
+def test_the_robot_gaits_return_map_crosses_at_the_next_landing(biped, robot_gait):
+    """The return map of robot_v0.81 under human_scale (`prepare`: 12 s of warm-up from fig4): its period guess
+    is the stride (two steps: 2 x the walk's step_period), not the 15 ms bounce, and one application of P from
+    the warm-up's last right landing reaches the next one a stride later, nearly where it started (a limit
+    cycle), its step_time half the stride."""
+    from walktune.stability.analysis import prepare
+
+    gains, robot = robot_gait
+    P, z0 = prepare(biped, gains, wt.initial_state("fig4"), actuation="joints", robot=robot)
+    assert P is not None, z0
+    step = wt.simulate(biped, gains, wt.initial_state("fig4"), duration=10.0, robot=robot).metrics.step_period
+    assert P.period_guess == pytest.approx(2 * step, rel=0.02)
+    c = P(z0)
+    assert c.ok, c.reason
+    assert c.period == pytest.approx(P.period_guess, rel=0.01)
+    assert c.indicators["step_time"] == pytest.approx(0.5 * c.period, rel=0.1)
+    assert np.linalg.norm(c.z - z0) < 1e-2 * np.linalg.norm(z0)
