@@ -27,14 +27,21 @@ def strike(t, detail="heel_r", state=None):
     return Event(t, "strike", detail, q, qd)
 
 
+def walk(events):
+    """The right heel strikes `events` with a left heel landing 0.5 s after each (a walk: each right heel
+    strike is then a landing, `walktune.sim.landings`, not a re-strike of a heel already down)."""
+    lefts = [strike(e.t + 0.5, "heel_l") for e in events if e.kind == "strike" and "heel_r" in e.detail]
+    return sorted([*events, *lefts], key=lambda e: e.t)
+
+
 def summary(events, status="walking"):
-    return RolloutSummary("test", status, "", 20.0, {}, tuple(events))
+    return RolloutSummary("test", status, "", 20.0, {}, tuple(walk(events)))
 
 
 def test_stride_spread_is_the_mean_change_between_right_heel_strikes():
-    periodic = [strike(t) for t in np.arange(0.0, 10.0, 1.0)]
+    periodic = walk([strike(t) for t in np.arange(0.0, 10.0, 1.0)])
     assert stride_spread(periodic, 0, 10) == 0.0
-    drift = [strike(t, state=np.r_[0.1 * i, np.zeros(16)]) for i, t in enumerate(np.arange(0.0, 5.0, 1.0))]
+    drift = walk([strike(t, state=np.r_[0.1 * i, np.zeros(16)]) for i, t in enumerate(np.arange(0.0, 5.0, 1.0))])
     assert stride_spread(drift) == pytest.approx(0.1)
     # left strikes, touch-downs of other points and strikes outside the window do not count
     mixed = drift + [strike(t + 0.5, "heel_l", state=np.ones(17)) for t in range(5)]
@@ -43,7 +50,7 @@ def test_stride_spread_is_the_mean_change_between_right_heel_strikes():
     assert len(right_heel_strikes(mixed, 1.0, 3.0)) == 3
     assert stride_spread(mixed, 1.0, 3.0) == pytest.approx(0.1)
     assert math.isnan(stride_spread(mixed, 1.0, 2.0))  # fewer than 3 strikes
-    flat = [strike(t, "toe_r,heel_r") for t in range(4)]  # a flat-foot landing is a heel strike too
+    flat = walk([strike(t, "toe_r,heel_r") for t in range(4)])  # a flat-foot landing is a heel strike too
     assert stride_spread(flat) == 0.0
 
 
@@ -60,7 +67,7 @@ def test_recovery_compares_the_last_window_with_the_unpushed_run():
     r = recovery(wandering, ref, 15.0, 20.0)
     assert not r.recovered and "not periodic" in r.reason and r.spread == pytest.approx(0.2)
     # a fall never counts, however periodic before it
-    fell = RolloutSummary("test", "fell", "torso too low", 12.0, {}, tuple(strike(t) for t in range(12)))
+    fell = RolloutSummary("test", "fell", "torso too low", 12.0, {}, tuple(walk([strike(t) for t in range(12)])))
     r = recovery(fell, ref, 15.0, 20.0)
     assert not r.recovered and r.reason.startswith("fell")
     # no strikes in the window

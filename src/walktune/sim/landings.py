@@ -34,7 +34,7 @@ def foot_of(event: Any) -> str | None:
 def _split(events: Iterable[Any], start: str | None) -> tuple[list, list]:
     land, again = [], []
     last = start
-    for e in events:
+    for e in sorted(events, key=lambda e: e.t):   # stable: a rollout's order at equal times
         if e.kind != "strike":
             continue
         foot = foot_of(e)
@@ -46,7 +46,7 @@ def _split(events: Iterable[Any], start: str | None) -> tuple[list, list]:
 
 
 def landings(events: Iterable[Any], side: str | None = None, *, start: str | None = None) -> list:
-    """The strike events that are landings (module docstring), in order; with
+    """The strike events that are landings (module docstring), in time order; with
     `side` ('r' or 'l') only those of heel_<side>.
 
     start: the foot whose heel landed last before the first event ('r', 'l';
