@@ -11,8 +11,11 @@
 # rough:sigma=0.01,corr=0.2 --workers 2): 4 x 250, seed 1: 243 steps, 4 falls, MFPT 61.8 (95 % lower bound
 # 27.3); 12 x 300, seed 3: 1008 steps, 12 falls, MFPT 85 (lower bound 52.7). Far below the 1e4 target.
 # sigma 5 / 10 / 20 mm (6 x 150, seed 2): MFPT 416 / 240 / 11.7 steps (lower bounds 133 / 93 / 6.2).
-# floquet_max: not measured (walktune stability finds no fixed point: each landing strikes the heel twice,
-# 15 ms apart, and the analysis takes that as the stride time). Details: docs/robustness.md.
+# Stability (walktune stability --gains robot_v0.81 --robot human_scale, fd; each landing strikes the heel twice,
+# 15 ms apart, and the section is the landing's first strike): a fixed point (residual 9.3e-11, 3 Newton
+# iterations), stride 1.830 s, floquet_max 0.255; GSN floor step 3.38 per m, push 0.0024 per N s; push margins
+# (0.2 s at right mid-stance) +266 / -297 N; basin 12 of 12 (r 0.05); decay ratio 0.54 per stride. stride_spread
+# (10 s, over landings) 0.074 from fig4, 0.066 from fig5. Details: docs/robustness.md.
 # walktune gain set, laid out like Tables II/III of Braun & Goldfarb (2009):
 # k_d* in N m/rad, b_d* in N m s/rad, angles (th_b, th_l, th_a) in degrees from the +x axis.
 name: robot_v0.81-trial624
