@@ -25,14 +25,16 @@ __all__ = ["foot_of", "landings", "restrikes"]
 def foot_of(event: Any) -> str | None:
     """'r' or 'l': the foot whose heel (heel_<side>) lands in the strike event
     `event` (its `detail`, comma-separated names); None if no heel does."""
-    for name in event.detail.split(","):
+    names: list[str] = str(event.detail).split(",")
+    for name in names:
         if name in ("heel_r", "heel_l"):
             return name[-1]
     return None
 
 
-def _split(events: Iterable[Any], start: str | None) -> tuple[list, list]:
-    land, again = [], []
+def _split(events: Iterable[Any], start: str | None) -> tuple[list[Any], list[Any]]:
+    land: list[Any] = []
+    again: list[Any] = []
     last = start
     for e in sorted(events, key=lambda e: e.t):   # stable: a rollout's order at equal times
         if e.kind != "strike":
@@ -45,7 +47,7 @@ def _split(events: Iterable[Any], start: str | None) -> tuple[list, list]:
     return land, again
 
 
-def landings(events: Iterable[Any], side: str | None = None, *, start: str | None = None) -> list:
+def landings(events: Iterable[Any], side: str | None = None, *, start: str | None = None) -> list[Any]:
     """The strike events that are landings (module docstring), in time order; with
     `side` ('r' or 'l') only those of heel_<side>.
 
@@ -59,7 +61,7 @@ def landings(events: Iterable[Any], side: str | None = None, *, start: str | Non
     return land if side is None else [e for e in land if foot_of(e) == side]
 
 
-def restrikes(events: Iterable[Any], *, start: str | None = None) -> list:
+def restrikes(events: Iterable[Any], *, start: str | None = None) -> list[Any]:
     """The heel strikes that are not landings: a bouncing heel striking again
     within its step (module docstring); [] for a gait without a re-strike."""
     if start not in (None, "r", "l"):
