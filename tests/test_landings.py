@@ -170,3 +170,31 @@ def test_the_robot_gaits_return_map_crosses_at_the_next_landing(biped, robot_gai
     assert c.period == pytest.approx(P.period_guess, rel=0.01)
     assert c.indicators["step_time"] == pytest.approx(0.5 * c.period, rel=0.1)
     assert np.linalg.norm(c.z - z0) < 1e-2 * np.linalg.norm(z0)
+
+
+def test_the_robot_gaits_study_scores_find_its_fixed_point(biped, robot_gait):
+    """A study's floquet_max of robot_v0.81 under human_scale (`stability_scores` from one 10 s walk, its
+    last right landing seeding Newton) is the analysis's 0.255, not the penalty of a gait without a fixed
+    point (the old rule's period guess, the 15 ms bounce, found none)."""
+    from walktune.stability.scores import FLOQUET_PENALTY, stability_scores
+
+    gains, robot = robot_gait
+    res = wt.simulate(biped, gains, wt.initial_state("fig4"), duration=10.0, robot=robot)
+    out = stability_scores(biped, gains, res, actuation="joints", slope=0.0, names=["floquet_max"], robot=robot)
+    assert out["floquet_max"] < FLOQUET_PENALTY
+    assert out["floquet_max"] == pytest.approx(0.2546, abs=1e-3)
+
+
+@pytest.mark.slow
+def test_the_robot_gaits_step_and_stride_sections_agree(biped, robot_gait):
+    """robot_v0.81 under human_scale is left-right symmetric: the stride map is the step map applied twice, so
+    the stride section's floquet_max is the square of the step section's and its period twice the step's."""
+    from walktune.stability.analysis import analyze
+
+    gains, robot = robot_gait
+    kw = dict(actuation="joints", parts=("floquet",), robot=robot)
+    stride = analyze(biped, gains, wt.initial_state("fig4"), section="stride", **kw)
+    step = analyze(biped, gains, wt.initial_state("fig4"), section="step", **kw)
+    assert stride.status == step.status == "ok"
+    assert stride.period == pytest.approx(2 * step.period, rel=1e-3)
+    assert stride.floquet_max == pytest.approx(step.floquet_max ** 2, rel=1e-3)
