@@ -8,6 +8,8 @@ as a black box (`walktune.simulate` from a post-impact state).
 Sections (`Section`; `SECTIONS`, their values):
 - ``stride`` (default): the state right after a right heel strike, to the
   state right after the next right heel strike (one stride, two steps);
+  the strikes are landings (`walktune.sim.landings`): a heel that bounces
+  and strikes again within its step crosses the section at its first strike;
 - ``step``: right heel strike to the next left heel strike, mirrored left to
   right (`coordinates.mirror`), so that the image is again a right heel
   strike; a fixed point of it is a left-right symmetric gait, and for such a
