@@ -10,7 +10,7 @@ import pytest
 import walktune as wt
 from walktune.config import data_file, resolve_gains_path, resolve_study_path
 from walktune.config.paths import ROBOT_GAINS
-from walktune.robot import load_robot
+from walktune.robot import load_robot, robot_from_dict
 from walktune.tuning.spec import load_study_spec
 
 NAME = "robot_v0.81"
@@ -31,7 +31,10 @@ def test_the_study_is_the_one_that_made_it(packaged):
     assert spec.name == provenance["study"] == "robot_v0.81"
     # tuned under today's packaged human_scale, figure for figure (the profile was not bent to the gait)
     assert spec.robot == load_robot("human_scale")
-    assert provenance["robot"] == load_robot("human_scale").to_dict()
+    # the profile as recorded reads back to today's (fields added since, e.g. the sampled controller's
+    # contact trigger, take their defaults: the profile the gait was tuned under)
+    human = load_robot("human_scale")
+    assert robot_from_dict(provenance["robot"], human.source) == human
     assert provenance["feasible"] is True
 
 
