@@ -29,6 +29,8 @@ __all__ = ["Flow"]
 _ANCHORS = P.slice("anchors")
 _SLIP = P.slice("slip")
 _TANGENTIAL = AUX_LAYOUT.slice("tangential")
+#: per bit mask of the foot points that keep their no-slip anchors: the points (0..3) that take new ones
+_NEW_ANCHORS = tuple(tuple(i for i in range(4) if not both >> i & 1) for both in range(16))
 
 class Flow:
     """The compiled flow of one rollout.
@@ -87,6 +89,8 @@ class Flow:
         self._geo = np.zeros(AUX_LAYOUT.size)
         self._finds: dict[PlantVariant, list[np.ndarray]] = {}
         self._drivers: dict[tuple[PlantVariant, bytes, bool], Driver] = {}
+        self._entries: dict[Mode, tuple[np.ndarray, np.ndarray | None]] = {}
+        self._evals: dict[int, Kernel] = {}  # the "eval" kernel per sliding set (`evaluate`)
 
     def _kernel(self, kind: str, variant: PlantVariant) -> Kernel:
         key = (kind, variant)
@@ -142,18 +146,27 @@ class Flow:
         for the points that mode holds and the current mode does not, or
         whose foot slips in either (the others keep theirs)."""
         both = mode.act & self.act
-        for foot in (0, 1):
-            if mode.slip[foot] or self.slip[foot]:
-                both &= ~(0b11 << 2 * foot)
+        slip = mode.slip
+        if slip[0] or self.slip[0]:
+            both &= ~0b0011
+        if slip[1] or self.slip[1]:
+            both &= ~0b1100
         if both & 0b1111 != 0b1111:
-            s = self.geometry(x)[_TANGENTIAL]
-            a0 = _ANCHORS.start
-            for i in range(4):
-                if not both >> i & 1:
-                    p[a0 + i] = s[i]
-        p[_FLAGS] = mode.flags()
-        if self._fric:
-            p[_SLIP] = mode.slip_signs()
+            s = self.geometry(x)
+            for i in _NEW_ANCHORS[both & 0b1111]:
+                p[_ANCHORS.start + i] = s[_TANGENTIAL.start + i]
+        flags, signs = self._mode_entries(mode)
+        p[_FLAGS] = flags
+        if signs is not None:
+            p[_SLIP] = signs
+
+    def _mode_entries(self, mode: Mode) -> tuple[np.ndarray, np.ndarray | None]:
+        """(flags (N_FLAGS,), the slip signs (2,) or None without friction) of a mode, cached per mode
+        (`Mode.flags`, `Mode.slip_signs`: the mode selection writes them at every trial mode)."""
+        got = self._entries.get(mode)
+        if got is None:
+            got = self._entries[mode] = (mode.flags(), mode.slip_signs() if self._fric else None)
+        return got
 
     def set_mode(self, mode: Mode, x: np.ndarray) -> None:
         self.fill(self.p, mode, x)
@@ -189,9 +202,17 @@ class Flow:
 
     def evaluate(self, x: np.ndarray, mode: Mode) -> tuple[np.ndarray, np.ndarray]:
         """(guards (NG,), aux (NAUX,)) at state x in a trial mode (copies)."""
-        p = self.p.copy()
+        k = self._evals.get(mode.slide)
+        if k is None:
+            k = self._evals[mode.slide] = self._kernel("eval", self.variant_of(mode.slide))
+        # the trial mode's p is filled in the kernel's own argument buffer (its geometry, if fill needs it,
+        # is evaluated before fill writes there)
+        p = k.args[1]
+        p[:] = self.p
         self.fill(p, mode, x)
-        k = self._run("eval", self.variant_of(mode.slide), x, p)
+        k.args[0][:] = x
+        k.run()
+        self.calls += 1
         return k.res[1].copy(), k.res[2].copy()
 
     def evaluate_current(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

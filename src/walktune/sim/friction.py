@@ -52,7 +52,7 @@ def slip_options(mode: Mode, aux: np.ndarray) -> list[Mode]:
     """The modes to try for `mode`'s contact set with the feet's slip signs,
     in order of preference (all sticking first), from the aux (NAUX,) of
     that contact set with every foot sticking."""
-    vt, ft = aux[_VT], aux[_FT]
+    vt, ft = aux[_VT].tolist(), aux[_FT].tolist()
     per_foot: list[tuple[int, ...]] = []
     for foot in (0, 1):
         if not _on(mode.act, foot):
@@ -62,7 +62,14 @@ def slip_options(mode: Mode, aux: np.ndarray) -> list[Mode]:
         else:
             s = -_sign(ft[foot])
             per_foot.append((0, s, -s))
-    return [mode.with_slip((c[0], c[1])) for c in product(*per_foot)]
+    key = (mode, per_foot[0], per_foot[1])
+    modes = _OPTIONS.get(key)
+    if modes is None:  # (cached per mode and the feet's choices: the same modes every time)
+        modes = _OPTIONS[key] = tuple(mode.with_slip((c[0], c[1])) for c in product(*per_foot))
+    return list(modes)
+
+
+_OPTIONS: dict[tuple[Mode, tuple[int, ...], tuple[int, ...]], tuple[Mode, ...]] = {}
 
 
 def friction_violation(mode: Mode, aux: np.ndarray, mu: float, stuck: np.ndarray | None = None) -> float:
@@ -74,18 +81,32 @@ def friction_violation(mode: Mode, aux: np.ndarray, mu: float, stuck: np.ndarray
     (m/s^2) relative to its acceleration in the same contact set with
     every foot sticking (stuck: that set's aux; None: relative to 0)."""
     # Python floats (the same doubles as the array's): cheaper to index than numpy scalars, at every trial mode
-    lam, ft, vt, at = aux[_LAM].tolist(), aux[_FT].tolist(), aux[_VT].tolist(), aux[_AT].tolist()
-    at0 = [0.0, 0.0] if stuck is None else stuck[_AT].tolist()
+    plan = _FEET.get((mode.act, mode.slip))
+    if plan is None:
+        plan = _FEET[(mode.act, mode.slip)] = _feet(mode)
+    a = aux.tolist()
+    at0 = None if stuck is None else stuck[_AT].tolist()
     v = 0.0
-    for foot in (0, 1):
-        if not _on(mode.act, foot):
-            continue
-        s = mode.slip[foot]
-        fn = sum(float(lam[2 * foot + k]) for k in (0, 1) if mode.act >> (2 * foot + k) & 1)
+    for foot, s, held in plan:
+        fn = 0
+        for j in held:
+            fn += a[j]
+        vt = a[_VT.start + foot]
         if s == 0:
-            v += max(0.0, abs(vt[foot]) - SLIP_VEL_TOL) + 1e-3 * max(0.0, abs(ft[foot]) - mu * fn - FORCE_TOL)
-        elif abs(vt[foot]) <= SLIP_VEL_TOL:
-            v += max(0.0, -s * (at[foot] - at0[foot]) - ACC_TOL)
+            v += max(0.0, abs(vt) - SLIP_VEL_TOL) + 1e-3 * max(0.0, abs(a[_FT.start + foot]) - mu * fn - FORCE_TOL)
+        elif abs(vt) <= SLIP_VEL_TOL:
+            v += max(0.0, -s * (a[_AT.start + foot] - (0.0 if at0 is None else at0[foot])) - ACC_TOL)
         else:
-            v += max(0.0, -s * vt[foot])
+            v += max(0.0, -s * vt)
     return float(v) if math.isfinite(v) else math.inf
+
+
+_FEET: dict[tuple[int, tuple[int, int]], tuple[tuple[int, int, tuple[int, ...]], ...]] = {}
+
+
+def _feet(mode: Mode) -> tuple[tuple[int, int, tuple[int, ...]], ...]:
+    """The terms of `friction_violation` for a mode: per foot on the ground (foot, its slip sign, the aux
+    indices of its held points' normal forces), cached per held set and slip signs."""
+    return tuple((foot, mode.slip[foot], tuple(_LAM.start + 2 * foot + k for k in (0, 1)
+                                               if mode.act >> (2 * foot + k) & 1))
+                 for foot in (0, 1) if _on(mode.act, foot))

@@ -122,21 +122,45 @@ def violation(mode: Mode, cand: int, aux: np.ndarray, resolution: Sliding = Slid
     zero-force condition binds) and a release force >= 0 (the controller
     without it would push it into its surface). resolution: `Sliding.QP` or
     `Sliding.BLEND`."""
-    force = aux[_FORCE_IDX].tolist()
-    gdd = aux[_GDD].tolist()
-    alpha = aux[_ALPHA].tolist()
-    nu = aux[_NU].tolist()
-    mon = _monitored(mode.act, mode.fwd)
+    plan = _PLANS.get((mode.act, mode.slide, mode.fwd, cand, resolution))
+    if plan is None:
+        plan = _PLANS[(mode.act, mode.slide, mode.fwd, cand, resolution)] = _plan(mode, cand, resolution)
+    if not plan:
+        return 0.0
+    a = aux.tolist()  # Python floats (the same doubles): cheaper to index than numpy scalars, at every trial mode
     v = 0.0
+    for term, j, k in plan:
+        if term == _QP_TERM:
+            v += max(0.0, -a[j] - ALPHA_TOL) + 1e-3 * max(0.0, -a[k] - FORCE_TOL)
+        elif term == _BLEND_TERM:
+            v += 0.1 * max(0.0, -a[j] - ALPHA_TOL, a[j] - 1 - ALPHA_TOL)
+        elif term == _FORCE_TERM:
+            v += max(0.0, (-a[j] - FORCE_TOL) * 1e-3)
+        else:
+            v += max(0.0, -a[j] - ACC_TOL)
+    return v
+
+
+#: the terms of `violation`: a sliding constraint under 'qp' (nu, alpha), under 'blend' (alpha), a held
+#: watched constraint (its force), a free candidate (its gap acceleration)
+_QP_TERM, _BLEND_TERM, _FORCE_TERM, _GAP_TERM = range(4)
+_PLANS: dict[tuple[int, int, int, int, str], tuple[tuple[int, int, int], ...]] = {}
+
+
+def _plan(mode: Mode, cand: int, resolution: Sliding) -> tuple[tuple[int, int, int], ...]:
+    """The terms (kind, aux index, aux index) of `violation` for a mode and candidate set, in constraint
+    order (cached per mode, candidates and resolution): the constraints that add nothing are left out."""
+    mon = _monitored(mode.act, mode.fwd)
+    terms = []
     for i in range(6):
         held = mode.act >> i & 1
         sl = mode.slide >> i & 1
         if held and sl and resolution == Sliding.QP:
-            v += max(0.0, -nu[i] - ALPHA_TOL) + 1e-3 * max(0.0, -alpha[i] - FORCE_TOL)
+            terms.append((_QP_TERM, _NU.start + i, _ALPHA.start + i))
         elif held and sl:
-            v += 0.1 * max(0.0, -alpha[i] - ALPHA_TOL, alpha[i] - 1 - ALPHA_TOL)
+            terms.append((_BLEND_TERM, _ALPHA.start + i, 0))
         elif held and mon[i]:
-            v += max(0.0, (-force[i] - FORCE_TOL) * 1e-3)
+            terms.append((_FORCE_TERM, int(_FORCE_IDX[i]), 0))
         elif not held and cand >> i & 1:
-            v += max(0.0, -gdd[i] - ACC_TOL)
-    return v
+            terms.append((_GAP_TERM, _GDD.start + i, 0))
+    return tuple(terms)
