@@ -65,8 +65,6 @@ def impact(biped: Biped, q: ArrayLike, qdot_minus: ArrayLike, active: Iterable[s
         return (v.copy(), np.zeros(0)) if return_impulse else v.copy()
     A = A_all[rows]
     C = A @ Rinv
-    lb = np.concatenate((np.zeros(len(uni)), np.full(len(slip) + len(eq_knees), -np.inf)))
-    ub = np.inf * np.ones(len(rows))
     w = R @ v
     lam = _active_set(C, w, len(uni))
     if lam is None:
@@ -74,6 +72,8 @@ def impact(biped: Biped, q: ArrayLike, qdot_minus: ArrayLike, active: Iterable[s
         # costs about 0.2 s, a third of a whole `walktune simulate`'s start-up
         from scipy.optimize import lsq_linear
 
+        lb = np.concatenate((np.zeros(len(uni)), np.full(len(slip) + len(eq_knees), -np.inf)))
+        ub = np.inf * np.ones(len(rows))
         sol = lsq_linear(C.T, -w, bounds=(lb, ub), method="bvls", tol=1e-14, lsmr_tol=None)
         lam = sol.x
     v_plus = Rinv @ (w + C.T @ lam)

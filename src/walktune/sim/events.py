@@ -33,6 +33,16 @@ log = logging.getLogger(__name__)
 _CONTACT = GUARDS.slice("contact")
 #: bit i of constraint i (CONSTRAINTS order), to test which are free in a mode
 _FREE_BITS = np.array([1 << i for i in range(6)])
+_THR: dict[int, np.ndarray] = {}
+
+
+def _thresholds(act: int) -> np.ndarray:
+    """`walktune.sim.guards.thresholds` of a held set, cached per held set (read-only: `Switching.arming` copies)."""
+    thr = _THR.get(act)
+    if thr is None:
+        thr = _THR[act] = G.thresholds(act)
+        thr.flags.writeable = False
+    return thr
 
 
 class Switching:
@@ -73,7 +83,7 @@ class Switching:
         self.flow.set_mode(mode, x)
         self.mode = mode
         # a held constraint's guard is its force (N), a free one's its gap (m, rad)
-        self.thr = G.thresholds(mode.act)
+        self.thr = _thresholds(mode.act)
 
     def select(self, x: np.ndarray, t: float) -> Mode:
         """A consistent mode for x (`walktune.sim.reset.select_mode`); an

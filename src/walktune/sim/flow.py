@@ -91,6 +91,7 @@ class Flow:
         self._drivers: dict[tuple[PlantVariant, bytes, bool], Driver] = {}
         self._entries: dict[Mode, tuple[np.ndarray, np.ndarray | None]] = {}
         self._evals: dict[int, Kernel] = {}  # the "eval" kernel per sliding set (`evaluate`)
+        self._current: dict[bool, Driver] = {}  # `driver`'s of the mode p is filled for (by fixed)
 
     def _kernel(self, kind: str, variant: PlantVariant) -> Kernel:
         key = (kind, variant)
@@ -173,6 +174,7 @@ class Flow:
         self.act = mode.act
         self.slip = mode.slip
         self.variant = self.variant_of(mode.slide)
+        self._current.clear()
 
     def set_push(self, fx: float, fy: float) -> None:
         P.put(self.p, "fx", fx)
@@ -184,6 +186,12 @@ class Flow:
         its specialized kernels (`Kernels.special_driver`) or the variant's;
         the same for every rollout of this process until `Kernels.refresh_all`.
         fixed: fixed RK4 steps, which only the variant's generic library holds."""
+        d = self._current.get(fixed)
+        if d is None:
+            d = self._current[fixed] = self._driver(fixed)
+        return d
+
+    def _driver(self, fixed: bool) -> Driver:
         flags = self.p[_FLAGS]
         key = (self.variant, flags.tobytes(), fixed)
         d = self._drivers.get(key)

@@ -34,13 +34,15 @@ def candidates(gap: np.ndarray, gap_rate: np.ndarray, *, touch_gap: float, touch
     """Bit mask of the constraints that may be held: on their surface
     (gap (6,) <= touch_gap, m or rad) and not separating (gap_rate (6,) <=
     touch_vel, m/s or rad/s); CONSTRAINTS order (aux entries "gap", "gap_rate")."""
-    return sum(1 << i for i in range(6) if gap[i] <= touch_gap and gap_rate[i] <= touch_vel)
+    g, r = np.asarray(gap).tolist(), np.asarray(gap_rate).tolist()  # (Python floats: the same doubles)
+    return sum(1 << i for i in range(6) if g[i] <= touch_gap and r[i] <= touch_vel)
 
 
 def forward_legs(ahead: np.ndarray) -> int:
     """Bit mask of the legs (bit 0 right, 1 left) whose ankle is ahead of the
     hip along the ground: ahead (2,), m (aux entry "ahead")."""
-    return sum(1 << leg for leg in (0, 1) if ahead[leg] > 0)
+    a = np.asarray(ahead).tolist()
+    return sum(1 << leg for leg in (0, 1) if a[leg] > 0)
 
 
 class Selection:
@@ -78,7 +80,7 @@ def select_mode(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, np.ndar
         if math.isfinite(friction):
             tries = _slip_tries(evaluate, x, base, g, aux)
         for mode, g, aux in tries:
-            if not math.isfinite(aux.sum()):
+            if aux is not stuck and not math.isfinite(aux.sum()):  # (base's own aux: checked above)
                 continue
             v = violation(mode, cand, aux, resolution)
             if math.isfinite(friction):
