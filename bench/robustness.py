@@ -122,16 +122,20 @@ def _profile(gains, args, terrain: str) -> None:
         return sum(v[3] for (f, _, n), v in stats.items() if f.endswith(path_end) and n == name)
 
     driver = sum(v[2] for (f, _, n), v in stats.items() if f.endswith("sim/adaptive.py") and n in ("run", "run_sampled"))
-    handle = cum("sim/simulator.py", "handle")
-    loop = cum("sim/simulator.py", "_loop_adaptive")
+    handle = cum("sim/events.py", "handle")
+    loop = cum("sim/rollout.py", "_loop")
     rollouts = cum("sim/simulator.py", "simulate")
     walked = cum("robustness/episodes.py", "_walk")
     steps = result.steps + result.fell
     print(f"profile: one episode of {args.gains} on {terrain}, start {args.start}, {args.chunk:g} s chunks:"
           f" {steps} steps attempted ({result.cause or 'censored'}), {result.rollouts} rollouts, {total:.2f} s of CPU"
           f" ({1000 * total / max(steps, 1):.1f} ms per step) under cProfile; {_load()}")
+    t0 = time.process_time()
+    episodes_module.walk(ep)  # the same episode without the profiler (which inflates Python's share)
+    bare = time.process_time() - t0
+    print(f"  the same episode without cProfile: {bare:.2f} s of CPU ({1000 * bare / max(steps, 1):.1f} ms per step)")
     rows = [("compiled DP5 driver (sim/adaptive.py run)", driver),
-            ("event handling in Python (mode selection, impacts: _Rollout.handle)", handle),
+            ("event handling in Python (mode selection, impacts: sim/events.py Switching.handle)", handle),
             ("the rest of the adaptive loop (guards' arming, kernel look-ups, recording)", loop - driver - handle),
             ("a rollout's set-up and result assembly (simulate minus its loop)", rollouts - loop),
             ("the episode around its rollouts (terrain, profile, step counting)", walked - rollouts),
