@@ -29,8 +29,11 @@ __all__ = ["Flow"]
 _ANCHORS = P.slice("anchors")
 _SLIP = P.slice("slip")
 _TANGENTIAL = AUX_LAYOUT.slice("tangential")
-#: per bit mask of the foot points that keep their no-slip anchors: the points (0..3) that take new ones
-_NEW_ANCHORS = tuple(tuple(i for i in range(4) if not both >> i & 1) for both in range(16))
+#: per bit mask of the foot points that keep their no-slip anchors: the p indices of the others' anchors,
+#: and the aux indices of their "tangential" positions (the new anchors)
+_NEW_ANCHORS = tuple((np.array([_ANCHORS.start + i for i in range(4) if not both >> i & 1], dtype=np.intp),
+                      np.array([_TANGENTIAL.start + i for i in range(4) if not both >> i & 1], dtype=np.intp))
+                     for both in range(16))
 
 class Flow:
     """The compiled flow of one rollout.
@@ -153,9 +156,8 @@ class Flow:
         if slip[1] or self.slip[1]:
             both &= ~0b1100
         if both & 0b1111 != 0b1111:
-            s = self.geometry(x)
-            for i in _NEW_ANCHORS[both & 0b1111]:
-                p[_ANCHORS.start + i] = s[_TANGENTIAL.start + i]
+            dst, src = _NEW_ANCHORS[both & 0b1111]
+            p[dst] = self.geometry(x)[src]
         flags, signs = self._mode_entries(mode)
         p[_FLAGS] = flags
         if signs is not None:

@@ -84,29 +84,40 @@ def friction_violation(mode: Mode, aux: np.ndarray, mu: float, stuck: np.ndarray
     plan = _FEET.get((mode.act, mode.slip))
     if plan is None:
         plan = _FEET[(mode.act, mode.slip)] = _feet(mode)
-    a = aux.tolist()
+    idx, feet = plan
+    a = aux[idx].tolist()  # the entries the terms read
     at0 = None if stuck is None else stuck[_AT].tolist()
     v = 0.0
-    for foot, s, held in plan:
+    for foot, s, held, vt_at, ft_at, at_at in feet:
         fn = 0
         for j in held:
             fn += a[j]
-        vt = a[_VT.start + foot]
+        vt = a[vt_at]
         if s == 0:
-            v += max(0.0, abs(vt) - SLIP_VEL_TOL) + 1e-3 * max(0.0, abs(a[_FT.start + foot]) - mu * fn - FORCE_TOL)
+            v += max(0.0, abs(vt) - SLIP_VEL_TOL) + 1e-3 * max(0.0, abs(a[ft_at]) - mu * fn - FORCE_TOL)
         elif abs(vt) <= SLIP_VEL_TOL:
-            v += max(0.0, -s * (a[_AT.start + foot] - (0.0 if at0 is None else at0[foot])) - ACC_TOL)
+            v += max(0.0, -s * (a[at_at] - (0.0 if at0 is None else at0[foot])) - ACC_TOL)
         else:
             v += max(0.0, -s * vt)
     return float(v) if math.isfinite(v) else math.inf
 
 
-_FEET: dict[tuple[int, tuple[int, int]], tuple[tuple[int, int, tuple[int, ...]], ...]] = {}
+_Feet = tuple[np.ndarray, tuple[tuple[int, int, tuple[int, ...], int, int, int], ...]]
+_FEET: dict[tuple[int, tuple[int, int]], _Feet] = {}
 
 
-def _feet(mode: Mode) -> tuple[tuple[int, int, tuple[int, ...]], ...]:
-    """The terms of `friction_violation` for a mode: per foot on the ground (foot, its slip sign, the aux
-    indices of its held points' normal forces), cached per held set and slip signs."""
-    return tuple((foot, mode.slip[foot], tuple(_LAM.start + 2 * foot + k for k in (0, 1)
-                                               if mode.act >> (2 * foot + k) & 1))
-                 for foot in (0, 1) if _on(mode.act, foot))
+def _feet(mode: Mode) -> _Feet:
+    """The terms of `friction_violation` for a mode (cached per held set and slip signs): the aux
+    indices they read, and per foot on the ground (foot, its slip sign, the positions among those of its
+    held points' normal forces, of its v_t, f_t and a_t)."""
+    read: list[int] = []
+    feet = []
+    for foot in (0, 1):
+        if not _on(mode.act, foot):
+            continue
+        held = [_LAM.start + 2 * foot + k for k in (0, 1) if mode.act >> (2 * foot + k) & 1]
+        base = len(read)
+        read += held + [_VT.start + foot, _FT.start + foot, _AT.start + foot]
+        n = len(held)
+        feet.append((foot, mode.slip[foot], tuple(range(base, base + n)), base + n, base + n + 1, base + n + 2))
+    return np.array(read, dtype=np.intp), tuple(feet)

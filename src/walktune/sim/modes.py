@@ -125,11 +125,12 @@ def violation(mode: Mode, cand: int, aux: np.ndarray, resolution: Sliding = Slid
     plan = _PLANS.get((mode.act, mode.slide, mode.fwd, cand, resolution))
     if plan is None:
         plan = _PLANS[(mode.act, mode.slide, mode.fwd, cand, resolution)] = _plan(mode, cand, resolution)
-    if not plan:
+    idx, terms = plan
+    if not terms:
         return 0.0
-    a = aux.tolist()  # Python floats (the same doubles): cheaper to index than numpy scalars, at every trial mode
+    a = aux[idx].tolist()  # the entries the terms read, as Python floats (the same doubles): cheap to index
     v = 0.0
-    for term, j, k in plan:
+    for term, j, k in terms:
         if term == _QP_TERM:
             v += max(0.0, -a[j] - ALPHA_TOL) + 1e-3 * max(0.0, -a[k] - FORCE_TOL)
         elif term == _BLEND_TERM:
@@ -144,23 +145,30 @@ def violation(mode: Mode, cand: int, aux: np.ndarray, resolution: Sliding = Slid
 #: the terms of `violation`: a sliding constraint under 'qp' (nu, alpha), under 'blend' (alpha), a held
 #: watched constraint (its force), a free candidate (its gap acceleration)
 _QP_TERM, _BLEND_TERM, _FORCE_TERM, _GAP_TERM = range(4)
-_PLANS: dict[tuple[int, int, int, int, str], tuple[tuple[int, int, int], ...]] = {}
+_Plan = tuple[np.ndarray, tuple[tuple[int, int, int], ...]]
+_PLANS: dict[tuple[int, int, int, int, str], _Plan] = {}
 
 
-def _plan(mode: Mode, cand: int, resolution: Sliding) -> tuple[tuple[int, int, int], ...]:
-    """The terms (kind, aux index, aux index) of `violation` for a mode and candidate set, in constraint
-    order (cached per mode, candidates and resolution): the constraints that add nothing are left out."""
+def _plan(mode: Mode, cand: int, resolution: Sliding) -> _Plan:
+    """The terms of `violation` for a mode and candidate set, in constraint order (cached per mode,
+    candidates and resolution; the constraints that add nothing are left out): the aux indices they
+    read, and per term (kind, position, position) among those."""
     mon = _monitored(mode.act, mode.fwd)
+    read: list[int] = []
     terms = []
     for i in range(6):
         held = mode.act >> i & 1
         sl = mode.slide >> i & 1
         if held and sl and resolution == Sliding.QP:
-            terms.append((_QP_TERM, _NU.start + i, _ALPHA.start + i))
+            read += [_NU.start + i, _ALPHA.start + i]
+            terms.append((_QP_TERM, len(read) - 2, len(read) - 1))
         elif held and sl:
-            terms.append((_BLEND_TERM, _ALPHA.start + i, 0))
+            read.append(_ALPHA.start + i)
+            terms.append((_BLEND_TERM, len(read) - 1, 0))
         elif held and mon[i]:
-            terms.append((_FORCE_TERM, int(_FORCE_IDX[i]), 0))
+            read.append(int(_FORCE_IDX[i]))
+            terms.append((_FORCE_TERM, len(read) - 1, 0))
         elif not held and cand >> i & 1:
-            terms.append((_GAP_TERM, _GDD.start + i, 0))
-    return tuple(terms)
+            read.append(_GDD.start + i)
+            terms.append((_GAP_TERM, len(read) - 1, 0))
+    return np.array(read, dtype=np.intp), tuple(terms)
