@@ -17,14 +17,17 @@ with mu 0.6 (flat) and mu 0.8 (rough, seed 2) and mu 0.6 on corr=0.3 from
 fig5; Table II from fig5 under human_scale and under human_scale sampled at
 1 kHz; two pushes; fixed RK4 steps in both actuations; three robustness
 episodes (`walktune.robustness.episodes.walk`, 40 steps each). --record
-also prints each rollout's CPU time per event (the whole rollout's CPU
-time over its events: the figure the event handling moves).
+also prints each rollout's CPU time (after a warm-up run), the part of it
+spent in the compiled driver's calls, and the rest per event (the event
+handling in Python and the loop around the driver: the figure a change of
+the event handling moves).
 """
 from __future__ import annotations
 
 import argparse
 import dataclasses
 import math
+import os
 import pickle
 import sys
 import time
@@ -72,6 +75,33 @@ def _cases() -> dict[str, Any]:
     return cases
 
 
+def _load() -> str:
+    try:
+        return "load average {:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
+    except OSError:
+        return "load average unknown"
+
+
+def _time_driver() -> list[float]:
+    """Accumulate the CPU time (s) of the compiled driver's calls (`Workspace.run`, `run_sampled`) into the
+    returned list's one entry (a timer around each call; the rollouts' arithmetic is untouched)."""
+    from walktune.sim.adaptive import Workspace
+
+    spent = [0.0]
+    for name in ("run", "run_sampled"):
+        fn = getattr(Workspace, name)
+
+        def timed(*args: Any, _fn: Any = fn, **kw: Any) -> Any:
+            t0 = time.process_time()
+            try:
+                return _fn(*args, **kw)
+            finally:
+                spent[0] += time.process_time() - t0
+
+        setattr(Workspace, name, timed)
+    return spent
+
+
 def _record_of(r: Any) -> dict[str, Any]:
     d = {k: getattr(r, k) for k in ("status", "reason", "t_end", "t", "q", "qdot", "u", "active", "leg_states",
                                     "forces", "slip", "friction_force", "slip_velocity")}
@@ -86,16 +116,18 @@ def record(path: Path) -> None:
     from walktune.config import resolve_gains_path
 
     out: dict[str, Any] = {}
-    print(f"# walktune from {Path(wt.__file__).parent}")
+    print(f"# walktune from {Path(wt.__file__).parent}; {_load()}")
+    spent = _time_driver()
     for name, run in _cases().items():
         run()  # warm-up: loads the kernels
+        spent[0] = 0.0
         t0 = time.process_time()
         r = run()
         cpu = time.process_time() - t0
         out[name] = _record_of(r)
         n = max(len(r.events), 1)
-        print(f"{name:34s} {r.status:8s} {len(r.events):3d} events  cpu {1e3 * cpu:7.1f} ms  "
-              f"({1e3 * cpu / n:.2f} ms per event)")
+        print(f"{name:34s} {r.status:8s} {len(r.events):3d} events  cpu {1e3 * cpu:7.1f} ms, of which the compiled "
+              f"driver {1e3 * spent[0]:6.1f} ms; the rest {1e3 * (cpu - spent[0]) / n:.3f} ms per event")
     eps = E.make_episodes(gains=wt.Gains.from_yaml(resolve_gains_path("v0.81")), initial="fig4", episodes=3,
                           max_steps=40, seed=1, terrain="rough:sigma=0.01,corr=0.2")
     out["episodes"] = [dataclasses.astuple(E.walk(e)) for e in eps]

@@ -40,7 +40,10 @@ its load (printed beside it), the CPU time much less.
 Dormand-Prince driver, the event handling in Python (mode selection,
 impacts), the start (the settle walk of a walking start, computed once per
 process; the start-up is inside the walk for a start from rest), a rollout's
-set-up and result assembly, and the rest; and how long a fresh worker
+set-up and result assembly, and the rest; the same episode's CPU time
+without the profiler (cProfile's overhead is per Python call, so the shares
+it prints overstate the Python side: unprofiled, the compiled driver is about
+60 % of an episode on rough ground); and how long a fresh worker
 process takes to import walktune and walk a first one-step episode (the
 pool's start-up, paid once per worker).
 """
