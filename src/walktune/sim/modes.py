@@ -122,21 +122,53 @@ def violation(mode: Mode, cand: int, aux: np.ndarray, resolution: Sliding = Slid
     zero-force condition binds) and a release force >= 0 (the controller
     without it would push it into its surface). resolution: `Sliding.QP` or
     `Sliding.BLEND`."""
-    force = aux[_FORCE_IDX].tolist()
-    gdd = aux[_GDD].tolist()
-    alpha = aux[_ALPHA].tolist()
-    nu = aux[_NU].tolist()
-    mon = _monitored(mode.act, mode.fwd)
+    plan = _PLANS.get((mode.act, mode.slide, mode.fwd, cand, resolution))
+    if plan is None:
+        plan = _PLANS[(mode.act, mode.slide, mode.fwd, cand, resolution)] = _plan(mode, cand, resolution)
+    idx, terms = plan
+    if not terms:
+        return 0.0
+    a = aux[idx].tolist()  # the entries the terms read, as Python floats (the same doubles): cheap to index
     v = 0.0
+    for term, j, k in terms:
+        if term == _QP_TERM:
+            v += max(0.0, -a[j] - ALPHA_TOL) + 1e-3 * max(0.0, -a[k] - FORCE_TOL)
+        elif term == _BLEND_TERM:
+            v += 0.1 * max(0.0, -a[j] - ALPHA_TOL, a[j] - 1 - ALPHA_TOL)
+        elif term == _FORCE_TERM:
+            v += max(0.0, (-a[j] - FORCE_TOL) * 1e-3)
+        else:
+            v += max(0.0, -a[j] - ACC_TOL)
+    return v
+
+
+#: the terms of `violation`: a sliding constraint under 'qp' (nu, alpha), under 'blend' (alpha), a held
+#: watched constraint (its force), a free candidate (its gap acceleration)
+_QP_TERM, _BLEND_TERM, _FORCE_TERM, _GAP_TERM = range(4)
+_Plan = tuple[np.ndarray, tuple[tuple[int, int, int], ...]]
+_PLANS: dict[tuple[int, int, int, int, str], _Plan] = {}
+
+
+def _plan(mode: Mode, cand: int, resolution: Sliding) -> _Plan:
+    """The terms of `violation` for a mode and candidate set, in constraint order (cached per mode,
+    candidates and resolution; the constraints that add nothing are left out): the aux indices they
+    read, and per term (kind, position, position) among those."""
+    mon = _monitored(mode.act, mode.fwd)
+    read: list[int] = []
+    terms = []
     for i in range(6):
         held = mode.act >> i & 1
         sl = mode.slide >> i & 1
         if held and sl and resolution == Sliding.QP:
-            v += max(0.0, -nu[i] - ALPHA_TOL) + 1e-3 * max(0.0, -alpha[i] - FORCE_TOL)
+            read += [_NU.start + i, _ALPHA.start + i]
+            terms.append((_QP_TERM, len(read) - 2, len(read) - 1))
         elif held and sl:
-            v += 0.1 * max(0.0, -alpha[i] - ALPHA_TOL, alpha[i] - 1 - ALPHA_TOL)
+            read.append(_ALPHA.start + i)
+            terms.append((_BLEND_TERM, len(read) - 1, 0))
         elif held and mon[i]:
-            v += max(0.0, (-force[i] - FORCE_TOL) * 1e-3)
+            read.append(int(_FORCE_IDX[i]))
+            terms.append((_FORCE_TERM, len(read) - 1, 0))
         elif not held and cand >> i & 1:
-            v += max(0.0, -gdd[i] - ACC_TOL)
-    return v
+            read.append(_GDD.start + i)
+            terms.append((_GAP_TERM, len(read) - 1, 0))
+    return np.array(read, dtype=np.intp), tuple(terms)
