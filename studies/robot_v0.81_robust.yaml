@@ -25,6 +25,11 @@
 # 48 trials) the family's episodes ran with no profile, where nearly every
 # sample has no walking start (fall_rate 1): those runs measured nothing.
 #
+# Result (80 trials, 1006 s; docs/robustness.md, "A second round"): four
+# feasible, #48 fall-free on the family; on unseen draws (12 x 300 steps,
+# sigma 10 mm, seed 7) #48 and #23 fall as often as robot_v0.81 (8.6e-3 and
+# 8.3e-3 per step against 8.7e-3), #48 more often at 5 mm: nothing packaged.
+#
 # Run (it resumes where it stopped):
 #   walktune tune studies/robot_v0.81_robust.yaml --workers 2 --storage results/robot_v0.81_robust3.log
 name: robot_v0.81_robust
