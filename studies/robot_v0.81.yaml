@@ -21,9 +21,11 @@
 # - fig6: the gains that walk from fig6 under the profile found in a search
 #   (fig6 alone, then fig4-6) cost cot_positive 0.24-0.27;
 # - stride_spread: these gaits' heels strike twice at each landing (a re-strike
-#   about 15 ms after the first), and stride_spread compares successive heel
-#   strikes of a leg, so it measures the bounce (2-5), not the stride: the
-#   limit cycle is checked afterwards with `walktune stability`.
+#   about 15 ms after the first); when this study ran, stride_spread compared
+#   successive heel strikes of a leg and so measured the bounce (2-5). It now
+#   compares landings (walktune.sim.landings: 0.07 for this gait), but the
+#   study's record is kept as it ran; the limit cycle is checked with
+#   `walktune stability` (floquet_max 0.2546).
 # (The family names its robot: too; a family that names none runs on the study's.)
 #
 # Run (it resumes where it stopped):
