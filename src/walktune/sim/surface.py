@@ -1,11 +1,12 @@
 """Arriving foot points onto the ground at their impact.
 
-An arrival is located where its gap crosses zero (`walktune.sim.guards.locate`)
-when its point starts the step searched on or above the ground. A point
-that starts it below, by the drift of a contact released a moment before
-(eq. (3)'s held rows are kept at the acceleration level, with Baumgarte's
-drift terms, so a held point sits a few nm off its surface), is located
-relative to where it started and would strike a few nm inside the ground.
+An arrival is located just before its gap crosses the -1e-9 m event
+threshold (the driver's Illinois `locate`; `walktune.sim.guards.locate` is
+its Python reference), so its point strikes 1e-9 m inside the ground; a
+point released a moment before with drift (eq. (3)'s held rows are kept at
+the acceleration level, with Baumgarte's drift terms, so a held point sits
+a few nm off its surface) is armed relative to where it starts and strikes
+a few nm further in.
 `onto_surface` moves the configuration so that such points are on the
 ground before the plastic impact of eq. (5): the least change of q in the
 mass metric (M) that zeroes their gaps to first order and leaves every held
