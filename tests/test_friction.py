@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 import pytest
+from _friction_kkt import check_eq7_with_friction_columns, kkt_case
 
 import walktune as wt
 from walktune.cli import main
@@ -125,13 +126,6 @@ def test_friction_work_is_never_positive(rollout_mu06, biped):
     assert sum(m.slip_distance) > 0 and m.friction == 0.6
 
 
-def _kkt_case(seed):
-    rng = np.random.default_rng(seed)
-    L = rng.normal(size=(9, 9))
-    M = L @ L.T + 9 * np.eye(9)
-    return M, rng.normal(size=9), rng.normal(size=(10, 9)), rng.normal(size=10), rng.normal(size=9)
-
-
 @pytest.mark.parametrize("act", [0b0011, 0b0110, 0b1111, 0b010010])
 def test_eq7_with_friction_columns_solves_its_kkt_system(act):
     """wt_plant_fric against the equations it solves: M qdd = Q - h - G + B^T lambda and
@@ -139,27 +133,19 @@ def test_eq7_with_friction_columns_solves_its_kkt_system(act):
     rows without the slipping feet's no-slip rows), the released rows' multipliers 0;
     with no foot slipping, the no-slip eq. (7) of walktune.plant.acceleration (Cholesky)."""
     from walktune.plant.acceleration import acceleration_function, row_flags
-    from walktune.plant.friction import friction_acceleration_function, plant_flags
+    from walktune.plant.friction import friction_acceleration_function
 
     F, F0 = friction_acceleration_function(), acceleration_function()
-    M, hG, A, b, Q = _kkt_case(act)
+    case = kkt_case(act)
+    M, hG, A, b, Q = case
     f = np.asarray(row_flags(np.array([act >> i & 1 for i in range(6)], float))).ravel()
     mu = 0.7
     for slip in ((0, 0), (1, 0), (0, -1), (-1, 1)):
         qdd, lam, dlam = (np.asarray(v) for v in F(M, hG, A, b, f, Q, mu, np.array(slip, float)))
         qdd, lam = qdd.ravel(), lam.ravel()
-        fc = np.asarray(plant_flags(f, np.array(slip, float))).ravel()
-        B = A.copy()
-        for i in range(4):
-            B[i] -= mu * slip[i // 2] * A[4 + i]
-        held = fc == 1
-        assert M @ qdd == pytest.approx(Q - hG + B[held].T @ lam[held], abs=1e-9)
-        assert A[held] @ qdd == pytest.approx(b[held], abs=1e-9)
+        held = check_eq7_with_friction_columns(case, f, slip, mu, qdd, lam, dlam,
+                                               lambda Q2, s=slip: F(M, hG, A, b, f, Q2, mu, np.array(s, float))[1])
         assert np.abs(lam[~held]).max(initial=0.0) < 1e-12
-        # lambda is affine in Q: dlam_dQ against a finite difference
-        dq = 1e-6 * np.eye(9)[3]
-        lam2 = np.asarray(F(M, hG, A, b, f, Q + dq, mu, np.array(slip, float))[1]).ravel()
-        assert (lam2 - lam) / 1e-6 == pytest.approx(dlam[:, 3], abs=1e-6)
         if slip == (0, 0):
             qdd0, lam0, _ = (np.asarray(v).ravel() for v in F0(M, hG, A, b, f, Q))
             assert qdd == pytest.approx(qdd0, abs=1e-10) and lam == pytest.approx(lam0, abs=1e-10)

@@ -14,6 +14,7 @@ import json
 import casadi as ca
 import numpy as np
 import pytest
+from _friction_kkt import check_eq7_with_friction_columns, kkt_case
 
 import walktune as wt
 from walktune.codegen.functions import kernel_functions, plant_of
@@ -21,7 +22,7 @@ from walktune.codegen.job_data import BadJob, params_to_data
 from walktune.codegen.names import foreign, library_path, special_name
 from walktune.codegen.specialize import read_job
 from walktune.plant.acceleration import acceleration_function, row_flags
-from walktune.plant.friction import friction_acceleration_function, mode_friction_acceleration, plant_flags
+from walktune.plant.friction import friction_acceleration_function, mode_friction_acceleration
 from walktune.plant.layout import P
 from walktune.plant.mode import Mode
 from walktune.plant.variant import PlantVariant
@@ -33,13 +34,6 @@ SLIPS = ((0, 0), (1, 0), (-1, 0), (0, 1), (1, -1))
 @pytest.fixture(scope="module")
 def biped():
     return wt.Biped.default()
-
-
-def _kkt_case(seed):
-    rng = np.random.default_rng(seed)
-    L = rng.normal(size=(9, 9))
-    M = L @ L.T + 9 * np.eye(9)
-    return M, rng.normal(size=9), rng.normal(size=(10, 9)), rng.normal(size=10), rng.normal(size=9)
 
 
 def _mode_function(f, slip):
@@ -59,24 +53,17 @@ def test_the_mode_solve_meets_eq7_with_friction_columns_and_the_generic_qr(act):
     matrix) qdd, lambda and d lambda / d Q to 1e-12 relative (also with slip signs on feet in the air:
     they change nothing)."""
     F = friction_acceleration_function()
-    M, hG, A, b, Q = _kkt_case(act)
+    case = kkt_case(act)
+    M, hG, A, b, Q = case
     f = np.asarray(row_flags(np.array([act >> i & 1 for i in range(6)], float))).ravel()
     mu = 0.7
     for slip in SLIPS:
         fn = _mode_function(f, slip)
         qdd, lam, dlam = (np.asarray(v) for v in fn(M, hG, A, b, Q, mu))
         qdd, lam = qdd.ravel(), lam.ravel()
-        fc = np.asarray(plant_flags(f, np.array(slip, float))).ravel()
-        B = A.copy()
-        for i in range(4):
-            B[i] -= mu * slip[i // 2] * A[4 + i]
-        held = fc == 1
-        assert M @ qdd == pytest.approx(Q - hG + B[held].T @ lam[held], abs=1e-9)
-        assert A[held] @ qdd == pytest.approx(b[held], abs=1e-9)
+        held = check_eq7_with_friction_columns(case, f, slip, mu, qdd, lam, dlam,
+                                               lambda Q2, fn=fn: fn(M, hG, A, b, Q2, mu)[1])
         assert not lam[~held].any() and not dlam[~held].any()
-        dq = 1e-6 * np.eye(9)[3]
-        lam2 = np.asarray(fn(M, hG, A, b, Q + dq, mu)[1]).ravel()
-        assert (lam2 - lam) / 1e-6 == pytest.approx(dlam[:, 3], abs=1e-6)
         gen = [np.asarray(v) for v in F(M, hG, A, b, f, Q, mu, np.array(slip, float))]
         for a, s in zip(gen, (qdd, lam, dlam)):
             a = a.ravel()
