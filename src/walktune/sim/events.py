@@ -2,13 +2,16 @@
 and arming, the resets at its events, and their record.
 
 At an event the compiled driver has located (`walktune.sim.adaptive`), a
-`Switching` applies the reset: a fall ends the rollout; the arriving
-foot points the location left just below the ground moved onto it
+`Switching` applies the reset (`Switching.handle`, one named step each): a
+fall ends the rollout; the sampled controller latches the arrivals; the
+arriving foot points the location left just below the ground moved onto it
 (`walktune.sim.surface`), then the arrivals' plastic impacts of eq. (5)
-(`walktune.sim.reset.apply_impacts`); then a
-consistent mode for the state after them (`walktune.sim.reset.select_mode`).
-It arms the guards for the new mode (`arming`: one rule for both
-integrators) and counts the events against the chattering budget.
+(`walktune.sim.reset.apply_impacts`; with friction, sliding impacts); then a
+consistent mode for the state after them (`walktune.sim.reset.select_mode`),
+or where friction leaves none, a tangential impact (`walktune.sim.tangential`);
+then the new mode is entered and the event recorded. It arms the guards for
+the new mode (`arming`: one rule for both integrators) and counts the events
+against the chattering budget.
 """
 from __future__ import annotations
 
@@ -128,7 +131,8 @@ class Switching:
     def _tangential(self, x: np.ndarray, t: float, sel: reset.Selection,
                     cand: int) -> tuple[np.ndarray, reset.Selection]:
         """Where no mode is consistent with Coulomb friction (the Painleve-like case): the tangential
-        impact without collision of `walktune.sim.tangential` (a slipping foot sticks at once), taken
+        impact without collision of `walktune.sim.tangential` (eq. (5) with the friction cone on the
+        candidates, no arrival: a slipping foot sticks at once), taken
         when a consistent mode exists after it and counted (`tangential_impacts`); else (x, sel) as
         they were (the least-violating mode at x)."""
         model = self.flow.model(x)
@@ -144,9 +148,7 @@ class Switching:
         log.debug("tangential impact at t=%.5f: feet %s stick, kinetic energy %.6g -> %.6g J", t, imp.feet,
                   *imp.energy)
         self.tangential_impacts += 1
-        ratio = reset.impact_friction_ratio(imp.rows, imp.impulses)
-        if not self.impact_ratio >= ratio:  # NaN-safe running maximum
-            self.impact_ratio = ratio if math.isfinite(ratio) else self.impact_ratio
+        self._note_ratio(reset.impact_friction_ratio(imp.rows, imp.impulses))
         return x_new, after
 
     def arming(self, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -178,48 +180,17 @@ class Switching:
         located in, s; time into that step, s; the guard that fired) or None:
         `tracing`'s entry). Returns the state after the reset."""
         viol = G.violated(guards, self.thr)
-        fall = G.fall_reason(viol)
-        if fall is not None:
-            raise Ended(Status.FELL, f"{fall} at t = {t:.3f} s")
+        self._stop_at_fall(viol, t)
         arrivals = [i for i in viol if G.is_arrival(i, self.mode.act)]
         x_in = x.copy() if self.trace is not None else None
-        projection = None
-        if arrivals and self.samp is not None:  # the sampled controller's switches latch the arrivals
-            latch = SAMP.index("latch")
-            self.samp[latch] = float(int(self.samp[latch]) | sum(1 << i for i in arrivals if i < 6))
-        if arrivals:
-            # the points the location left just below the ground onto it (`walktune.sim.surface`), then
-            # eq. (5) (with a finite mu, its friction cone: sliding impacts)
-            x, model, projection = self._onto_surface(x, arrivals)
-            x, ratio, ok = reset.apply_impacts(self.biped, self.mode, x, arrivals, self.slope, model=model,
-                                               friction=self.friction)
-            if not ok:  # no consistent sticking / sliding feet: the least-violating, counted as a mode would be
-                log.debug("no consistent impact with friction at t=%.5f", t)
-                self.inconsistent += 1
-                self.inconsistent_impacts += 1
-            if not self.impact_ratio >= ratio:  # NaN-safe running maximum
-                self.impact_ratio = ratio if math.isfinite(ratio) else self.impact_ratio
-            self.n_impacts += 1
-        else:
-            x = x.copy()
-        if not np.isfinite(x).all():
-            raise Ended(Status.DIVERGED, f"non-finite state after the impact at t = {t:.4f} s")
+        self._latch(arrivals)
+        x, projection = self._arrive(x, arrivals, t)
         old = self.mode
-        sel, cand = self._selection(x, t)
-        if not sel.consistent and math.isfinite(self.friction):  # Painleve-like: a tangential impact
-            x, sel = self._tangential(x, t, sel, cand)
-        self._book(sel, t, cand)
-        assert sel.mode is not None
-        mode = sel.mode
-        kind, detail = reset.event_kind(old, mode, arrivals)
+        x, mode = self._mode_after(x, t)
         if self.trace is not None:
-            self.trace["events"].append({"t": t, "n": n, "located": located, "p_old": self.flow.p.copy(),
-                                         "variant_old": self.flow.variant, "old": old, "new": mode,
-                                         "arrivals": list(arrivals), "x_in": x_in, "x_out": x.copy(),
-                                         "projection": projection})
-        self.set_mode(mode, x)
-        self.events.append(Event(t, kind, detail, x[:9].copy(), x[9:].copy()))
-        self._count(t)
+            self._trace_event(t, n=n, located=located, old=old, new=mode, arrivals=arrivals, x_in=x_in, x_out=x,
+                              projection=projection)
+        self._enter(t, old, mode, arrivals, x)
         return x
 
     def reselect(self, t: float, x: np.ndarray) -> bool:
@@ -232,17 +203,91 @@ class Switching:
         traced: a sampled controller runs in the adaptive integrator only);
         the selection's guards are booked for `arming` either way. Returns
         whether the mode changed."""
-        sel, cand = self._selection(x, t)
-        self._book(sel, t, cand)
-        assert sel.mode is not None
-        old, mode = self.mode, sel.mode
+        old, mode = self.mode, self.select(x, t)
         if mode == old:
             return False
-        kind, detail = reset.event_kind(old, mode, [])
+        self._enter(t, old, mode, [], x)
+        return True
+
+    # the steps of `handle` (and `reselect`), in their order ------------------
+    @staticmethod
+    def _stop_at_fall(viol: list[int], t: float) -> None:
+        """A violated fall guard (torso too low, a knee on the ground) ends the rollout at t (s)."""
+        fall = G.fall_reason(viol)
+        if fall is not None:
+            raise Ended(Status.FELL, f"{fall} at t = {t:.3f} s")
+
+    def _latch(self, arrivals: list[int]) -> None:
+        """The sampled controller's switches latch the arriving foot points and knees (none: nothing)."""
+        if arrivals and self.samp is not None:
+            latch = SAMP.index("latch")
+            self.samp[latch] = float(int(self.samp[latch]) | sum(1 << i for i in arrivals if i < 6))
+
+    def _arrive(self, x: np.ndarray, arrivals: list[int],
+                t: float) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray] | None]:
+        """(the state after the arrivals' impacts, the projection of `_onto_surface` or None): the arriving
+        points moved onto the ground, then the plastic impacts of eq. (5) (with a finite mu, eq. (5) with
+        the friction cone: sliding impacts; knee stops alike), counted (`_count_impact`); without arrivals
+        a copy of x. A non-finite state after them ends the rollout."""
+        projection = None
+        if arrivals:
+            x, model, projection = self._onto_surface(x, arrivals)
+            x, ratio, ok = reset.apply_impacts(self.biped, self.mode, x, arrivals, self.slope, model=model,
+                                               friction=self.friction)
+            self._count_impact(ratio, ok, t)
+        else:
+            x = x.copy()
+        if not np.isfinite(x).all():
+            raise Ended(Status.DIVERGED, f"non-finite state after the impact at t = {t:.4f} s")
+        return x, projection
+
+    def _count_impact(self, ratio: float, ok: bool, t: float) -> None:
+        """Count an impact of eq. (5) at t (s): one without a consistent sticking / sliding outcome (the
+        least-violating one was taken) counts as an inconsistent mode would; its friction ratio joins the
+        running maximum (`_note_ratio`)."""
+        if not ok:
+            log.debug("no consistent impact with friction at t=%.5f", t)
+            self.inconsistent += 1
+            self.inconsistent_impacts += 1
+        self._note_ratio(ratio)
+        self.n_impacts += 1
+
+    def _note_ratio(self, ratio: float) -> None:
+        """An impact's friction ratio |P_t| / P_n (`reset.impact_friction_ratio`) into the running maximum
+        `impact_ratio` (NaN-safe: a NaN ratio leaves it, a first finite one starts it)."""
+        if not self.impact_ratio >= ratio:
+            self.impact_ratio = ratio if math.isfinite(ratio) else self.impact_ratio
+
+    def _mode_after(self, x: np.ndarray, t: float) -> tuple[np.ndarray, Mode]:
+        """(the state, the mode) after the reset at x, t (s): a consistent mode of eq. (7) (its forces in
+        the cones, its free gaps not approaching: `_selection`); where none is consistent with Coulomb
+        friction, the tangential impact of `_tangential` (which moves x when taken); the selection is
+        booked (`_book`)."""
+        sel, cand = self._selection(x, t)
+        if not sel.consistent and math.isfinite(self.friction):  # Painleve-like: a tangential impact
+            x, sel = self._tangential(x, t, sel, cand)
+        self._book(sel, t, cand)
+        assert sel.mode is not None
+        return x, sel.mode
+
+    def _trace_event(self, t: float, *, n: int, located: tuple[float, float, int] | None, old: Mode, new: Mode,
+                     arrivals: list[int], x_in: np.ndarray | None, x_out: np.ndarray,
+                     projection: tuple[np.ndarray, np.ndarray] | None) -> None:
+        """`tracing`'s entry of the event (before the new mode is entered: p and the variant are still the
+        old mode's)."""
+        assert self.trace is not None
+        self.trace["events"].append({"t": t, "n": n, "located": located, "p_old": self.flow.p.copy(),
+                                     "variant_old": self.flow.variant, "old": old, "new": new,
+                                     "arrivals": list(arrivals), "x_in": x_in, "x_out": x_out.copy(),
+                                     "projection": projection})
+
+    def _enter(self, t: float, old: Mode, mode: Mode, arrivals: list[int], x: np.ndarray) -> None:
+        """Enter `mode` at x, t (s) from `old`: the flow set to it, the event recorded (its kind from the
+        arrivals and the modes, `reset.event_kind`) and counted against the chattering budget (`_count`)."""
+        kind, detail = reset.event_kind(old, mode, arrivals)
         self.set_mode(mode, x)
         self.events.append(Event(t, kind, detail, x[:9].copy(), x[9:].copy()))
         self._count(t)
-        return True
 
     def _onto_surface(self, x: np.ndarray, arrivals: list[int]) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray],
                                                                           tuple[np.ndarray, np.ndarray] | None]:
