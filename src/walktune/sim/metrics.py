@@ -270,7 +270,9 @@ def slip_friction(t: np.ndarray, aux: np.ndarray) -> dict[str, Any]:
     friction has no solution: its KKT matrix singular, at the Painleve-like
     states of `walktune.sim.tangential`) counts with the value at the other
     end of its interval (a rectangle instead of the trapezoid); an interval
-    with neither end finite is left out."""
+    with neither end finite is left out. (A rollout records such an event's
+    sample from the new mode's side, `Rollout._defined_event_sample`: this
+    is the defence for a record that still has one.)"""
     t = np.asarray(t, float)
     aux = np.asarray(aux, float)
     if len(t) < 2:

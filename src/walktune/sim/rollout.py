@@ -23,7 +23,7 @@ import numpy as np
 from walktune import interrupt
 from walktune.codegen.integrator import MULTI
 from walktune.ground.terrain import Terrain
-from walktune.plant.layout import GUARDS, NX
+from walktune.plant.layout import AUX, GUARDS, NX
 from walktune.plant.variant import Actuation
 from walktune.errors import ConfigError
 from walktune.robot import RobotProfile
@@ -46,6 +46,11 @@ __all__ = ["Rollout", "tracing"]
 _traces: list[dict[str, Any]] | None = None
 #: samples per call of the driver with Dormand-Prince steps (between two `Rollout.checkpoint`s)
 _CALL_SAMPLES = 512
+
+
+def _forces_finite(aux: np.ndarray) -> bool:
+    """Whether an aux vector's forces are finite: eq. (7)'s multipliers and the feet's friction forces."""
+    return bool(np.isfinite(AUX.get(aux, "lam")).all() and np.isfinite(AUX.get(aux, "f_t")).all())
 
 
 @contextlib.contextmanager
@@ -205,6 +210,23 @@ class Rollout:
             if not sw.reselect(t, z[:NX]):
                 break
 
+    def _defined_event_sample(self, x: np.ndarray) -> None:
+        """The sample just recorded at an event (the state before the reset, its aux from the driver
+        in the mode before it) from the side where the mode's forces are defined: where the old
+        mode's eq. (7) forces are not finite there (its contact problem with friction has no solution
+        at the event's state, the KKT matrix singular: a slip event located at the pole its stick
+        guard's force crosses through), its aux is the new mode's at the state after the reset x
+        (18,), the forces that mode starts with, and the sample is labelled with the new mode; its
+        state stays the one before the reset (what `tracing`'s replay reads). Finite forces, or none
+        on either side, leave it as the driver recorded it."""
+        S, row = self.samples, self.samples.n - 1
+        if _forces_finite(S.AUXS[row]):
+            return
+        aux = self.flow.evaluate_current(x)[1]
+        if _forces_finite(aux):
+            mode = self.switching.mode
+            S.AUXS[row], S.ACT[row], S.FWD[row] = aux, mode.act, mode.fwd
+
     # the loop -----------------------------------------------------------------
     def _loop(self) -> None:
         opt, flow, sw, S, duration, fixed = self.opt, self.flow, self.switching, self.samples, self.duration, self.fixed
@@ -267,12 +289,16 @@ class Rollout:
             ze = ev[:NZ].copy()
             ge = ev[NZ:NZ + GUARDS.size].copy()
             located = None
+            recorded = False
             if first >= 0:  # located in a step (else: at a fixed step's start, right after a mode's entry)
                 located = (t0, io.tau, first)
                 ge[first] = min(ge[first], -2 * sw.thr[first])  # the guard that fired
                 if opt.record_events:
                     S.record(t, ze, ev[NZ + GUARDS.size:], sw.mode)  # the state before the reset, at the event
+                    recorded = True
             x = sw.handle(t, ze[:NX], ge, n=S.n, located=located)
+            if recorded:
+                self._defined_event_sample(x)
             z = ze
             z[:NX] = x
             if self.at_once:  # the contact interrupt's sample at once, then the mode under its torques
