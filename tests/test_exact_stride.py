@@ -213,33 +213,88 @@ def test_a_score_skips_the_rollout_confirming_a_step_below_the_tolerance():
     assert short.residual <= 1e-9 and np.linalg.norm(P(short.z).z - short.z) <= 1e-8  # the prediction holds
 
 
+def _bouncing():
+    """(P, z, exact StrideJacobian, the run) of the v1.20 gait from fig5 in `joints` (fixed RK4 steps): its left
+    heel lands at 1.3211 s and strikes again 0.4 ms later, within the first stride from the right landing."""
+    if "bouncing" not in _CACHE:
+        from walktune.config import resolve_gains_path
+        from walktune.stability.return_map import BipedReturnMap
+
+        biped = wt.Biped.default()
+        g = wt.Gains.from_yaml(resolve_gains_path("v1.20"))
+        run = wt.simulate(biped, g, wt.initial_state("fig5"), duration=2.5, actuation="joints",
+                          options=wt.SimOptions(integrator=wt.Integrator.RK4))
+        a, b = strikes_of(run.events, "r")[:2]
+        P = BipedReturnMap(biped=biped, gains=g, actuation="joints", q_ref=a.q, qdot_ref=a.qdot,
+                           period_guess=b.t - a.t)
+        z = P.coords.reduce(a.q, a.qdot)
+        _CACHE["bouncing"] = (P, z, stride_jacobian(P, z), run)
+    return _CACHE["bouncing"]
+
+
 def test_a_bouncing_heels_stride_times_its_step_from_the_landing_as_the_return_map():
     """Under the paper's world: the v1.20 gait from fig5 in joints (fixed RK4 steps) lands its left heel at
     1.3211 s and strikes it again 0.4 ms later, within its first stride (from the right landing at 0.043 s). The
     exact crossing's step_time is the return map's (from the left landing: 0.8946 s, not from the re-strike:
-    0.8942 s), and its derivative matches central differences of the return map's step_time to 1e-4 (timed
-    from the re-strike it was 0.6 off: 5.0e-3 against 1.2e-2 in its first entry). Not to the 1e-6 of the
-    other tests: the re-strike's own event tangent agrees with central differences of the post-event states
-    to 1.1e-4 only (the events before it to 2e-8; at steps 2.5e-6 to 2e-5 alike), a limitation of the exact
-    path at a heel that strikes again 0.4 ms after landing that this test does not hide."""
-    from walktune.config import resolve_gains_path
+    0.8942 s), and its derivative matches central differences of the return map's step_time to 2e-6 of its
+    largest entry (timed from the re-strike it was 0.6 off: 5.0e-3 against 1.2e-2 in its first entry; with the
+    move onto the ground differentiated to first order only, 5e-5 off). Not 1e-6: that is below this
+    oracle's noise. The re-strike's time carries the round-off of its gap over its gap rate (about 2e-12 s, see
+    the next test) into every later event time, which central differences divide by 2 h: 1.0e-7 s per unit of z
+    at h = 3e-5 (1.3e-6 of the largest entry, 0.079, a difference of two event times whose own derivatives
+    reach 1.2), 1/h as large at smaller steps; at h = 1e-4 three coordinates change the stride's first event.
+    The steps at which the sequence holds agree to 1e-8 (3e-4 on the other coordinates, where the noise is 10x
+    smaller)."""
     from walktune.sim.landings import restrikes
-    from walktune.stability.return_map import BipedReturnMap
 
-    biped = wt.Biped.default()
-    g = wt.Gains.from_yaml(resolve_gains_path("v1.20"))
-    run = wt.simulate(biped, g, wt.initial_state("fig5"), duration=2.5, actuation="joints",
-                      options=wt.SimOptions(integrator=wt.Integrator.RK4))
+    P, z, J, run = _bouncing()
     a, b = strikes_of(run.events, "r")[:2]
     assert [e.detail for e in restrikes(run.events) if a.t < e.t < b.t] == ["heel_l"]
-    P = BipedReturnMap(biped=biped, gains=g, actuation="joints", q_ref=a.q, qdot_ref=a.qdot, period_guess=b.t - a.t)
-    z = P.coords.reduce(a.q, a.qdot)
-    J, c = stride_jacobian(P, z), P(z)
+    c = P(z)
     assert J.crossing.indicators == c.indicators and c.indicators["step_time"] == pytest.approx(0.8946, abs=1e-4)
     assert list(J.events).count("strike:heel_l") == 2
-    fd = []
+    h, fd = 3e-5, []
     for j in range(P.dim):
         dz = np.zeros(P.dim)
-        dz[j] = H
-        fd.append((P(z + dz).indicators["step_time"] - P(z - dz).indicators["step_time"]) / (2 * H))
-    assert np.abs(J.C[1] - fd).max() <= 1e-4 * np.abs(fd).max()
+        dz[j] = h
+        fd.append((P(z + dz).indicators["step_time"] - P(z - dz).indicators["step_time"]) / (2 * h))
+    assert np.abs(J.C[1] - fd).max() <= 2e-6 * np.abs(fd).max()
+
+
+@pytest.mark.slow  # 44 rollouts of a stride
+def test_a_heels_quick_restrike_event_tangent_matches_central_differences():
+    """The re-strike of the bouncing heel (`_bouncing`; 0.43 ms after its landing, at a gap rate of 9.1e-5 m/s
+    against 1.05 m/s at the landing: g_x f / |g_x| |f| = 1.2e-7, above the grazing limit 1e-9). Its event time
+    shifts by dt = -(g_x V) / (g_x f), a small numerator over a small rate: the gap and its rate start at zero
+    after the landing's move onto the ground and impact, so the move's derivative must be exact, not first
+    order (that one left its time tangent 2.1e-6 off and the state after it 1.1e-4 off, at every step h).
+
+    The oracle, central differences of the perturbed rollouts, carries the time's own round-off: the gap's
+    (1.6e-16 m) over its rate, about 2e-12 s, which moves the state after the event along its rate w (up to
+    263 per s) and reaches 2.9e-6 of the tangent's largest entry at h = 3e-5 (1/h below, h^2 above; at 1e-4 the
+    stride's first event changes). So the test splits the tangent V along the event's own direction: the time's
+    tangent (at h = 3e-5: 5.5e-8 measured) and the state's tangent at the event's own time, V - w dt (against
+    the differences of x - w t, in which the time's round-off cancels: 3.7e-8 at h = 1e-5), both within 3e-7 of
+    their largest entries."""
+    P, z, J, _ = _bouncing()
+    j = [i for i, k in enumerate(J.events) if k == "strike:heel_l"][1]
+    w, V, dt = J.per_event_rate[j], J.per_event[j], J.per_event_time[j]
+    for h, check in ((3e-5, "time"), (1e-5, "state")):
+        cols = []
+        for i in range(P.dim):
+            pair = []
+            for sign in (1, -1):
+                zz = z.copy()
+                zz[i] += sign * h
+                res = P.rollout(zz, 1.12 * P.period_guess + 0.05)
+                assert [f"{e.kind}:{e.detail}" for e in res.events[:j + 1]] == list(J.events[:j + 1])
+                e = res.events[j]
+                pair.append(np.r_[e.q, e.qdot, e.t])
+            cols.append((pair[0] - pair[1]) / (2 * h))
+        fd = np.column_stack(cols)
+        fx, ft = fd[:18], fd[18]
+        if check == "time":
+            assert np.abs(dt - ft).max() <= 3e-7 * np.abs(ft).max()
+        else:
+            fixed = fx - np.outer(w, ft)
+            assert np.abs((V - np.outer(w, dt)) - fixed).max() <= 3e-7 * np.abs(fx).max()

@@ -85,3 +85,29 @@ def test_points_above_or_too_deep_are_left_alone():
     assert onto_surface(q, biped.gaps(q), *model, held=HELD, arrivals=[TOE_L], depth=2e-9) is None
     assert onto_surface(q, biped.gaps(q), *model, held=HELD, arrivals=[3], depth=1e-5) is None  # heel_l: above
     assert onto_surface(q, biped.gaps(q), *model, held=HELD, arrivals=[], depth=1e-5) is None
+
+
+def test_the_exact_jacobians_whole_derivative_of_the_move_matches_central_differences():
+    """The exact stride Jacobian's derivative of the move (`walktune.stability.sensitivity.plant`'s
+    projection: M and the rows change with q too) against central differences of `onto_surface` itself, at a
+    point 1e-5 m below the ground (where onto_surface's first-order derivative is visibly off: the dropped
+    term scales with the gap) to round-off, and the same move."""
+    from walktune.sim.surface import held_rows
+    from walktune.stability.sensitivity.plant import functions_for
+
+    biped = wt.Biped.default()
+    q = _penetrating(biped, 1e-5)
+
+    def move(qq):
+        return onto_surface(qq, biped.gaps(qq), *_model(biped, qq), held=HELD, arrivals=[TOE_L], depth=1e-4)
+
+    h = 1e-6  # toe_l stays 1e-5 m below the ground on both sides (measured: 3.9e-10 off; first order 2.8e-5)
+    fd = np.column_stack([(move(q + h * e)[0] - move(q - h * e)[0]) / (2 * h) for e in np.eye(9)])
+    q_on, first_order = move(q)
+    below, rows = np.zeros(4), np.zeros(10)
+    below[TOE_L] = 1.0
+    rows[held_rows(HELD) + [TOE_L]] = 1.0
+    moved, J = functions_for(biped, "joints").projection(q, below, rows, 0.0)
+    assert np.allclose(np.array(moved).ravel(), q_on, rtol=0, atol=1e-15)
+    err, dropped = np.abs(np.array(J) - fd).max(), np.abs(first_order - fd).max()
+    assert err < 1e-8 and dropped > 100 * err and dropped > 1e-7

@@ -36,7 +36,7 @@ if TYPE_CHECKING:
     from walktune.ground import Terrain
     from walktune.sim.result import RolloutResult
 
-__all__ = ["onto_surface", "touchdown_gaps"]
+__all__ = ["held_rows", "onto_surface", "touchdown_gaps"]
 
 
 class _Points(Protocol):
@@ -47,9 +47,12 @@ def onto_surface(q: np.ndarray, gaps: np.ndarray, M: np.ndarray, A: np.ndarray, 
                  arrivals: Sequence[int], depth: float) -> tuple[np.ndarray, np.ndarray] | None:
     """(q+ (9,), dq+/dq (9, 9)): the configuration with the arriving foot
     points below the ground moved onto it, and its derivative to first
-    order, I - M^-1 C^T (C M^-1 C^T)^-1 [A_below; 0] (the rows' own change
-    is of the order of the gaps: dropped), for the exact stride Jacobian's
-    reset (`walktune.stability.sensitivity.stride`); None when none is below.
+    order, I - M^-1 C^T (C M^-1 C^T)^-1 [A_below; 0] (the change of M and
+    of the rows with q, of the order of the gaps: dropped; the exact stride
+    Jacobian's reset takes the whole derivative,
+    `walktune.stability.sensitivity.plant`'s projection: the dropped term
+    is 3e-8 of dq+/dq, and a slow re-strike divides it by its tiny gap
+    rate); None when none is below.
 
     q: (9,) configuration; gaps: (6,) the constraints' gaps (m; CONSTRAINTS
     order) at q; M (9, 9), A (10, 9, ROWS order): eq. (3)'s mass matrix and
@@ -59,12 +62,7 @@ def onto_surface(q: np.ndarray, gaps: np.ndarray, M: np.ndarray, A: np.ndarray, 
     below = [i for i in arrivals if i < 4 and -depth <= gaps[i] < 0.0]
     if not below:
         return None
-    names = [CONSTRAINTS[i] for i in range(6) if held >> i & 1]
-    uni, slip = active_rows(names)
-    for foot in (0, 1):  # a foot held at both points: its heel's no-slip row follows from the other three
-        if (held >> (2 * foot)) & 3 == 3:
-            slip.remove(5 + 2 * foot)
-    rows = below + uni + slip  # normal rows of the points below (ROWS: n_toe_r ... n_heel_l first), then held rows
+    rows = below + held_rows(held)  # normal rows of the points below (ROWS: n_toe_r ... n_heel_l first), then held rows
     nb = len(below)
     C = A[rows]
     MiCt = np.linalg.solve(M, C.T)
@@ -77,6 +75,18 @@ def onto_surface(q: np.ndarray, gaps: np.ndarray, M: np.ndarray, A: np.ndarray, 
     except np.linalg.LinAlgError:  # dependent rows (a degenerate pose): the least-squares multipliers
         sol = np.linalg.lstsq(S, rhs, rcond=None)[0]
     return np.asarray(q, float) + MiCt @ sol[:, 0], np.eye(9) - MiCt @ sol[:, 1:] @ A[below]
+
+
+def held_rows(held: int) -> list[int]:
+    """The rows (ROWS indices) that `onto_surface` leaves unchanged for the held constraints (bit mask,
+    CONSTRAINTS order): their normal and knee rows, then their no-slip rows, without a heel's no-slip row
+    when its foot is held at both points (it follows from the other three)."""
+    names = [CONSTRAINTS[i] for i in range(6) if held >> i & 1]
+    uni, slip = active_rows(names)
+    for foot in (0, 1):
+        if (held >> (2 * foot)) & 3 == 3:
+            slip.remove(5 + 2 * foot)
+    return uni + slip
 
 
 def touchdown_gaps(*, biped: _Points, result: RolloutResult, terrain: Terrain) -> list[float]:

@@ -19,7 +19,10 @@ everything else in the package works on the functions handed out here.
 - `tangential`: the Jacobian of the contact points' positions along the
   ground (the no-slip anchors of a newly held point);
 - `model` (M and A of eqs. (3) and (5)) and `rows_rate` (d(A qd)/dq: the
-  chart's velocity rows).
+  chart's velocity rows);
+- `projection`: the arriving points' move onto the ground before an impact
+  (`walktune.sim.surface.onto_surface`) and its whole Jacobian in q, and
+  `gaps` (eq. (3)'s gaps, CONSTRAINTS order).
 """
 from __future__ import annotations
 
@@ -60,6 +63,11 @@ class PlantFunctions:
         self.model = m["model"]
         #: (q, qd, slope) -> d(A qd)/dq (10, 9): the velocity rows' change with the configuration
         self.rows_rate = m["rows_rate"]
+        #: (q, below (4,), rows (10,), slope) -> (q+, d q+ / dq (9, 9)): the points flagged in below moved onto the
+        #: ground with the rows flagged in rows (theirs and the held ones) as `onto_surface` moves them
+        self.projection = m["projection"]
+        #: (q, slope) -> the gaps (6,) of eq. (3) (CONSTRAINTS order; m, and rad for the knees)
+        self.gaps = m["gaps"]
         self.ng = GUARDS.size
 
     def kernels(self, kind: str = "lanes", p=None):
@@ -123,10 +131,20 @@ def _model_functions(key: str, biped) -> dict:
     lam = spd_solve(G, -(rows * (A @ qd)))
     qd_plus = qd + solve_R(R, Ct @ lam)  # eq. (5) with the rows `rows` held: A qd+ = 0 on them
     z = ca.vertcat(q, qd)
+    # the move onto the ground (walktune.sim.surface): dq = M^-1 C^T (C M^-1 C^T)^-1 r, r = -gap on the rows of
+    # the points below, 0 on the held rows; here with every term's change in q, where onto_surface's derivative
+    # keeps M and C at the event's q
+    below = ca.SX.sym("below", 4)
+    Cp = solve_RT(R, (A * ca.repmat(rows, 1, 9)).T)
+    Gp = Cp.T @ Cp + ca.diag(1 - rows)
+    r = ca.vertcat(-below * e.gaps[:4], ca.SX.zeros(6))
+    q_on = q + solve_R(R, Cp @ spd_solve(Gp, r))
     return {"impact": ca.Function("wts_impact", [q, qd, rows, slope], [qd_plus, ca.jacobian(qd_plus, z)]),
             "tangential": ca.Function("wts_tangential", [q, slope], [ca.jacobian(e.tangential, q)]),
             "model": ca.Function("wts_model", [q, slope], [Mm, A]),
-            "rows_rate": ca.Function("wts_rows_rate", [q, qd, slope], [ca.jacobian(A @ qd, q)])}
+            "rows_rate": ca.Function("wts_rows_rate", [q, qd, slope], [ca.jacobian(A @ qd, q)]),
+            "projection": ca.Function("wts_projection", [q, below, rows, slope], [q_on, ca.jacobian(q_on, q)]),
+            "gaps": ca.Function("wts_gaps", [q, slope], [e.gaps])}
 
 
 _CACHE: dict = {}

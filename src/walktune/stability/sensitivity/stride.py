@@ -48,6 +48,7 @@ from walktune.stability.sensitivity.compiled import ensure
 from walktune.stability.sensitivity.saltation import time_shift
 from walktune.sim import simulator
 from walktune.sim.landings import landings
+from walktune.sim.surface import held_rows
 from walktune.stability.return_map import Crossing, strikes_of
 
 __all__ = ["StrideJacobian", "chart_jacobian", "crossing", "step_start", "stride_jacobian"]
@@ -68,7 +69,12 @@ class StrideJacobian:
     per event (in `events`' order) d x / d z (18, dim) of the state right
     after it (at its perturbed time); work (with `work=True`): the stride's
     positive joint work, distance and cot_positive, each with its tangent
-    ("dwork", "ddistance", "dcot_positive", (dim + k,))."""
+    ("dwork", "ddistance", "dcot_positive", (dim + k,)); per_event_time: per
+    event d t / d z (dim,) of its time (s per unit of z, from the section);
+    per_event_rate: per event d x / d t (18,) of the state right after it in
+    its own time with the path before it held (the located step's rate through
+    the reset: the direction in which a shift of that time moves the state;
+    NaN for an event at a fixed step's start)."""
 
     z: np.ndarray
     A: np.ndarray
@@ -83,6 +89,8 @@ class StrideJacobian:
     C: np.ndarray | None = None
     per_event: tuple[np.ndarray, ...] = ()
     work: dict | None = None
+    per_event_time: tuple[np.ndarray, ...] = ()
+    per_event_rate: tuple[np.ndarray, ...] = ()
 
 
 def chart_jacobian(coords, z, pf) -> np.ndarray:
@@ -259,7 +267,7 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
         ensure(pf.lane_library(ev["p_old"]) for pf, ev in ((functions(ev["variant_old"]), ev) for ev in events)
                if ev["located"] is not None and not pf.has_kernels(ev["p_old"]))
     dT, steps, kinds, cos_min, degenerate = np.zeros(ncol), 0, [], math.inf, 0
-    dT_at, per_event, seg_power = [], [], []
+    dT_at, per_event, seg_power, rates = [], [], [], []
     for j, ev in enumerate(events):
         pf = functions(ev["variant_old"])
         p = ev["p_old"]
@@ -284,17 +292,22 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
             dtau = time_shift(dG[i_g], gdot, g_norm=g_norm, f_norm=f_norm)
             V = V + np.outer(f, dtau)
             dT += dtau
+            rate = f
             if work:
                 assert Vpath is not None
                 Vsamp = np.concatenate([V_start[:, :, None], Vpath[:, :, :-1], V[:, :, None]], axis=2)
                 pw, dpw = pf.power_kernels(kernels).powers(p, np.vstack([Xs, xe]), Vsamp, W)
                 seg_power.append((H, pw, dpw, dtau, xe))
         x_in, x_out = ev["x_in"], ev["x_out"]
+        if ev["located"] is None:
+            rate = np.full(18, np.nan)  # at a fixed step's start: no located time
         if ev["arrivals"]:
             if ev.get("projection") is not None:  # the arriving points moved onto the ground (walktune.sim.surface)
-                q_on, dq_on = ev["projection"]
+                q_on = ev["projection"][0]
+                dq_on = _projection_jacobian(pf0, x_in[:9], q_on, ev["arrivals"], ev["old"].act, slope, ev["t"])
                 x_in = np.r_[q_on, x_in[9:]]
                 V = np.vstack([dq_on @ V[:9], V[9:]])
+                rate = np.r_[dq_on @ rate[:9], rate[9:]]
             Mm, A_all = (np.array(a) for a in pf0.model(x_in[:9], slope))
             flags, deg = _held_rows(biped, ev["old"], x_in, ev["arrivals"], slope, Mm, A_all)
             degenerate += deg
@@ -304,10 +317,12 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
                 raise SimulationError(f"exact stride Jacobian: the impact at t = {ev['t']:.6f} s does not hold the "
                                       "rows its solution holds (an active set the reset cannot differentiate)")
             V = np.vstack([V[:9], np.array(Jimp) @ V])
+            rate = np.r_[rate[:9], np.array(Jimp) @ rate]
         anchor_tangents(x_out, ev["new"].act, ev["old"].act, V)
         kinds.append(_kind(res.events[j]))
         dT_at.append(dT[:dim].copy())
         per_event.append(V[:, :dim].copy())
+        rates.append(rate.copy())
     e = res.events[i_hit]
     i_step = step_start(res.events[:i_hit + 1])
     crossing = P._crossing(e.q, e.qdot, e.t, e.t - (res.events[i_step].t if i_step is not None else 0.0), "r")
@@ -316,7 +331,24 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
     C = _indicator_rows(P, i_step, dT_at, V[:, :dim], e.q)
     wk = _work(P, seg_power, x0, V0_cols, V) if work else None
     return StrideJacobian(z, V[rows, :dim], crossing, dT[:dim], V[:, :dim], tuple(kinds), cos_min, degenerate,
-                          steps, extra, C, tuple(per_event), wk)
+                          steps, extra, C, tuple(per_event), wk, tuple(dT_at), tuple(rates))
+
+
+def _projection_jacobian(pf, q, q_on, arrivals, held: int, slope: float, t: float) -> np.ndarray:
+    """d q+ / dq (9, 9) of the traced move of the arriving points onto the ground (`walktune.sim.surface`) from
+    q to q_on (9,), with every term's change in q (`plant`'s projection; onto_surface's own derivative keeps M
+    and the rows at the event's q: 3e-8 off, which a slow re-strike's time shift divides by its gap rate). The
+    points moved are the arrivals below the ground at q that are on it at q_on (one deeper was left alone)."""
+    g_in, g_on = (np.array(pf.gaps(x, slope)).ravel() for x in (q, q_on))
+    below = np.zeros(4)
+    below[[i for i in arrivals if i < 4 and g_in[i] < 0.0 and abs(g_on[i]) < 1e-12]] = 1.0
+    rows = np.zeros(10)
+    rows[held_rows(held)] = 1.0
+    rows[:4] = np.maximum(rows[:4], below)
+    moved, J = pf.projection(q, below, rows, slope)
+    if not np.allclose(np.array(moved).ravel(), q_on, rtol=0, atol=1e-14):
+        raise SimulationError(f"exact stride Jacobian: the move onto the ground at t = {t:.6f} s is not the traced one")
+    return np.array(J)
 
 
 def _work(P, seg_power, x0, V0, Ve) -> dict:
