@@ -238,13 +238,12 @@ def test_a_bouncing_heels_stride_times_its_step_from_the_landing_as_the_return_m
     exact crossing's step_time is the return map's (from the left landing: 0.8946 s, not from the re-strike:
     0.8942 s), and its derivative matches central differences of the return map's step_time to 2e-6 of its
     largest entry (timed from the re-strike it was 0.6 off: 5.0e-3 against 1.2e-2 in its first entry; with the
-    move onto the ground differentiated to first order only, 5e-5 off). Not 1e-6: that is below this
+    move onto the ground differentiated to first order only, 5.1e-5 off at h = 3e-5 and 1e-5 alike). Not 1e-6: that is below this
     oracle's noise. The re-strike's time carries the round-off of its gap over its gap rate (about 2e-12 s, see
     the next test) into every later event time, which central differences divide by 2 h: 1.0e-7 s per unit of z
     at h = 3e-5 (1.3e-6 of the largest entry, 0.079, a difference of two event times whose own derivatives
-    reach 1.2), 1/h as large at smaller steps; at h = 1e-4 three coordinates change the stride's first event.
-    The steps at which the sequence holds agree to 1e-8 (3e-4 on the other coordinates, where the noise is 10x
-    smaller)."""
+    reach 1.2), 4.1e-6 at 1e-5; at h = 1e-4 three coordinates change the stride's first event (on the other
+    eight the differences at 1e-4 agree to 5e-8 s)."""
     from walktune.sim.landings import restrikes
 
     P, z, J, run = _bouncing()
