@@ -266,7 +266,7 @@ def test_a_heels_quick_restrike_event_tangent_matches_central_differences():
     against 1.05 m/s at the landing: g_x f / |g_x| |f| = 1.2e-7, above the grazing limit 1e-9). Its event time
     shifts by dt = -(g_x V) / (g_x f), a small numerator over a small rate: the gap and its rate start at zero
     after the landing's move onto the ground and impact, so the move's derivative must be exact, not first
-    order (that one left its time tangent 2.1e-6 off and the state after it 1.1e-4 off, at every step h).
+    order (that one left its time tangent 2.1e-6 off and the state after it 1.1e-4 off, at h = 3e-5 and 1e-5 alike).
 
     The oracle, central differences of the perturbed rollouts, carries the time's own round-off: the gap's
     (1.6e-16 m) over its rate, about 2e-12 s, which moves the state after the event along its rate w (up to
