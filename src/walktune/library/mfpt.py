@@ -18,6 +18,7 @@ from __future__ import annotations
 from typing import Any
 
 from walktune.errors import RolloutError
+from walktune.library.check_result import CheckResult
 from walktune.library.spec import MfptCheck
 from walktune.robustness.episodes import Walker, make_episodes, run_episodes
 from walktune.robustness.estimator import estimate_fall_rate
@@ -35,9 +36,6 @@ def check_mfpt(gains: Any, check: MfptCheck, *, actuation: str, robot: str | Non
     settings. robot: the profile's packaged name or file (None: the paper's
     world); workers: processes when the check names none; walker: the
     episodes' walker (None: the simulator; a test double's otherwise)."""
-    # imported here: walktune.library.verify imports this module (its SimulatorChecks run the check)
-    from walktune.library.verify import CheckResult
-
     episodes = make_episodes(gains=gains, initial=check.initial, episodes=check.episodes, max_steps=check.max_steps,
                              seed=check.seed, actuation=actuation, terrain=check.terrain, robot=robot)
     results = sorted(run_episodes(episodes, workers=check.workers or workers, walker=walker), key=lambda r: r.index)

@@ -24,12 +24,13 @@ scenarios' `Scenario.robot`, and the checks' `robot=`); the MFPT check is
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 from walktune.batch.runner import run_batch
 from walktune.config.fields import finite_or_none as _num
 from walktune.experiments.gaits import GaitSpec
+from walktune.library.check_result import CheckResult
 from walktune.library.mfpt import check_mfpt
 from walktune.library.spec import MfptCheck, ModelErrorCheck, PushCheck
 from walktune.tuning.evaluate import run_scenario, stability_of
@@ -48,17 +49,6 @@ FIGURES = {
 _PER_START = ("speed", "cot_positive", "cot_elements", "double_support", "peak_torque", "cot_total")
 #: Draws run between two looks at the early-stop rule.
 CHUNK = 10
-
-
-@dataclass(frozen=True)
-class CheckResult:
-    """One check: name ('pushes' | 'model_error'), passed, a one-line summary,
-    figures (plain numbers: recovered/total, walked/run/draws, ...)."""
-
-    name: str
-    passed: bool
-    summary: str
-    figures: Mapping[str, Any] = field(default_factory=dict)
 
 
 def measure(gains: Any, scenarios: Sequence[Any], *, actuation: str, rollout: Any = None) -> dict[str, Any]:
