@@ -24,6 +24,7 @@ from walktune.plant.mode import Mode
 from walktune.plant.variant import Sliding
 from walktune.sim.friction import friction_violation, slip_options
 from walktune.sim.modes import Preference, candidate_modes, violation
+from walktune.sim.screen import ReleaseScreen
 
 __all__ = ["IMPULSE_MIN", "Selection", "apply_impacts", "candidates", "event_kind", "forward_legs",
            "impact_friction_ratio", "select_mode"]
@@ -59,7 +60,7 @@ class Selection:
 
 def select_mode(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, np.ndarray]], x: np.ndarray,
                 cand: int, fwd: int, *, sliding: bool, max_sliding: int, prefer: Preference,
-                resolution: Sliding, friction: float = math.inf) -> Selection:
+                resolution: Sliding, friction: float = math.inf, screen: bool = True) -> Selection:
     """A consistent mode for state x: the first consistent one of
     `candidate_modes` with at most `max_sliding` sliding constraints; if none
     exists, the least-violating mode with up to `max_sliding + 1`
@@ -69,13 +70,46 @@ def select_mode(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, np.ndar
     (sticking first), and a consistent one also satisfies
     `walktune.sim.friction.friction_violation`.
 
+    screen: with sliding constraints under the 'qp' resolution, look for
+    the first consistent mode first without evaluating the trial modes that
+    the release forces already evaluated rule out (`walktune.sim.screen`)
+    nor those with more than `max_sliding` sliding constraints (never
+    taken as consistent); only if none is found, the full pass (on the
+    evaluations made so far, and the others): the same selection, with
+    fewer evaluations.
+
     evaluate(x, mode) -> (guards, aux) in that mode.
     """
+    modes = candidate_modes(cand, sliding=sliding, max_sliding=max_sliding + 1, prefer=prefer, fwd=fwd)
+    if not (screen and sliding and resolution is Sliding.QP):
+        return _select(evaluate, x, modes, cand, max_sliding=max_sliding, resolution=resolution, friction=friction)
+    done: dict[Mode, tuple[np.ndarray, np.ndarray]] = {}
+
+    def kept(x: np.ndarray, mode: Mode) -> tuple[np.ndarray, np.ndarray]:
+        out = done[mode] = evaluate(x, mode)
+        return out
+
+    first = _first_consistent(kept, x, modes, cand, ReleaseScreen(), max_sliding=max_sliding,
+                              resolution=resolution, friction=friction)
+    if first is not None:
+        return first
+
+    def again(x: np.ndarray, mode: Mode) -> tuple[np.ndarray, np.ndarray]:
+        out = done.get(mode)
+        return evaluate(x, mode) if out is None else out
+
+    modes = candidate_modes(cand, sliding=sliding, max_sliding=max_sliding + 1, prefer=prefer, fwd=fwd)
+    return _select(again, x, modes, cand, max_sliding=max_sliding, resolution=resolution, friction=friction)
+
+
+def _select(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, np.ndarray]], x: np.ndarray,
+            modes: Iterator[Mode], cand: int, *, max_sliding: int, resolution: Sliding, friction: float) -> Selection:
+    """`select_mode` over every trial mode of `modes` (its order), unscreened."""
     best, best_v, best_g = None, math.inf, None
     fric = math.isfinite(friction)
     # (np.add.reduce: what ndarray.sum calls, without its Python wrapper: the same sum, at every trial mode)
     total = np.add.reduce
-    for base in candidate_modes(cand, sliding=sliding, max_sliding=max_sliding + 1, prefer=prefer, fwd=fwd):
+    for base in modes:
         g, aux = evaluate(x, base)
         if not math.isfinite(total(aux)):
             continue
@@ -94,6 +128,39 @@ def select_mode(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, np.ndar
             if v < best_v:
                 best, best_v, best_g = mode, v, g
     return Selection(best, best is not None and best_v == 0.0, best_v, best_g)
+
+
+def _first_consistent(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, np.ndarray]], x: np.ndarray,
+                      modes: Iterator[Mode], cand: int, screen: ReleaseScreen, *, max_sliding: int,
+                      resolution: Sliding, friction: float) -> Selection | None:
+    """The selection `_select` returns at its first consistent mode, or None where it has none: the same trial
+    modes in the same order, less those `screen` rules out (proved inconsistent) and those with more than
+    max_sliding sliding constraints (which `_select` never returns early)."""
+    fric = math.isfinite(friction)
+    total = np.add.reduce
+    for base in modes:
+        if base.slide.bit_count() > max_sliding or screen.rules_out_group(base, fric):
+            continue
+        g, aux = evaluate(x, base)
+        if not math.isfinite(total(aux)):
+            continue
+        screen.note(base, aux)
+        for mode in slip_options(base, aux) if fric else (base,):
+            if screen.rules_out(mode):
+                continue
+            if mode.slip == base.slip:  # (the options differ in slip only)
+                gm, am = g, aux
+            else:
+                gm, am = evaluate(x, mode)
+                if not math.isfinite(total(am)):
+                    continue
+                screen.note(mode, am)
+            v = violation(mode, cand, am, resolution)
+            if fric:
+                v += friction_violation(mode, am, friction, aux)
+            if v == 0.0:
+                return Selection(mode, True, 0.0, gm)
+    return None
 
 
 def _slip_tries(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, np.ndarray]], x: np.ndarray, base: Mode,
