@@ -109,7 +109,7 @@ class Switching:
         geo = self.flow.geometry(x)
         cand = reset.candidates(AUX.get(geo, "gap"), AUX.get(geo, "gap_rate"), touch_gap=opt.touch_gap,
                                 touch_vel=opt.touch_vel)
-        sel = reset.select_mode(self.flow.evaluate, x, cand, reset.forward_legs(AUX.get(geo, "ahead")),
+        sel = reset.select_mode(self.flow.trials(x), x, cand, reset.forward_legs(AUX.get(geo, "ahead")),
                                 sliding=self.sliding, max_sliding=opt.max_sliding, prefer=opt.prefer,
                                 resolution=opt.sliding, friction=self.friction)
         if sel.mode is None:

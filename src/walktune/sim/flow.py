@@ -24,7 +24,7 @@ from walktune.plant.variant import Actuation, PlantVariant, Sliding
 from walktune.sim.adaptive import Driver
 from walktune.sim.kernels import Kernel, Kernels
 
-__all__ = ["Flow"]
+__all__ = ["Flow", "TrialEvaluations"]
 
 _ANCHORS = P.slice("anchors")
 _SLIP = P.slice("slip")
@@ -88,6 +88,8 @@ class Flow:
         self.slip = (0, 0)  # the feet's slip signs of that mode
         self.variant = self.variant_of(0)
         self.calls = 0
+        #: counts what writes the eval kernels' buffers or p (`TrialEvaluations` refills its buffers after it)
+        self.stamp = 0
         self._geo_x: bytes | None = None
         self._geo = np.zeros(AUX_LAYOUT.size)
         self._finds: dict[PlantVariant, list[np.ndarray]] = {}
@@ -106,6 +108,7 @@ class Flow:
     def _run(self, kind: str, variant: PlantVariant, x: np.ndarray, p: np.ndarray, h: float | None = None) -> Kernel:
         """Call kernel `kind` of `variant` on state x, parameters p (and step h s)."""
         k = self._kernel(kind, variant)
+        self.stamp += 1
         k.args[0][:] = x
         k.args[1][:] = p
         if h is not None:
@@ -172,6 +175,7 @@ class Flow:
         return got
 
     def set_mode(self, mode: Mode, x: np.ndarray) -> None:
+        self.stamp += 1
         self.fill(self.p, mode, x)
         self.act = mode.act
         self.slip = mode.slip
@@ -179,6 +183,7 @@ class Flow:
         self._current.clear()
 
     def set_push(self, fx: float, fy: float) -> None:
+        self.stamp += 1
         P.put(self.p, "fx", fx)
         P.put(self.p, "fy", fy)
 
@@ -225,10 +230,16 @@ class Flow:
         p = k.args[1]
         p[:] = self.p
         self.fill(p, mode, x)
+        self.stamp += 1
         k.args[0][:] = x
         k.run()
         self.calls += 1
         return k.res[1].copy(), k.res[2].copy()
+
+    def trials(self, x: np.ndarray) -> TrialEvaluations:
+        """`evaluate` for the trial modes of one mode selection at state x (18,), in the mode p is filled
+        for now (`TrialEvaluations`: the same numbers, what every trial mode shares written once)."""
+        return TrialEvaluations(self, x)
 
     def evaluate_current(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(guards, aux) at x in the current mode (views of the kernel's buffers)."""
@@ -254,3 +265,66 @@ class Flow:
             dense[finds[i]] = k.res[i]
             out.append(dense.reshape(shape[1], shape[0]).T)
         return out[0], out[1]
+
+
+class TrialEvaluations:
+    """`Flow.evaluate` at one state x (18,) for the trial modes of one mode selection, while the flow's mode
+    (its p) stays as it is: what all trial modes share is written into each eval kernel's buffers once, not
+    at every trial mode. A trial mode's p is the flow's p with its own flags and slip signs and, for the foot
+    points it holds that the current mode does not (or whose foot slips in either), no-slip anchors at x
+    (`Flow.fill`): the flags and slip signs are written per trial mode; p and the anchors only where the
+    kernel's buffer holds another set of new anchors, and x only once per kernel. The same p and x as
+    `Flow.evaluate` writes, so the same numbers (after any other evaluation of the flow's kernels or a change
+    of its mode in between, everything is written again: `Flow.stamp`); called at another state, it is
+    `Flow.evaluate`."""
+
+    __slots__ = ("_filled", "_flow", "_geo", "_stamp", "x")
+
+    def __init__(self, flow: Flow, x: np.ndarray):
+        self._flow = flow
+        self.x = x
+        # x's geometry (its anchors), evaluated now, before the trial modes write the kernels' buffers (an
+        # array `Flow.geometry` never writes again: it makes a new one for another x)
+        self._geo = flow.geometry(x)
+        #: per eval kernel (by id): the anchor pattern its p buffer holds since this selection wrote it, valid
+        #: while the flow's stamp is _stamp (nothing else wrote the buffers or p since)
+        self._filled: dict[int, int] = {}
+        self._stamp = flow.stamp
+
+    def __call__(self, x: np.ndarray, mode: Mode) -> tuple[np.ndarray, np.ndarray]:
+        """(guards (NG,), aux (NAUX,)) at x in trial mode `mode` (copies), as `Flow.evaluate`."""
+        flow = self._flow
+        if x is not self.x:
+            return flow.evaluate(x, mode)
+        if flow.stamp != self._stamp:  # (another evaluation, or a new mode, since: write everything again)
+            self._filled.clear()
+            self._stamp = flow.stamp
+        k = flow._evals.get(mode.slide)
+        if k is None:
+            k = flow._evals[mode.slide] = flow._kernel("eval", flow.variant_of(mode.slide))
+        # the points whose no-slip anchors p keeps (`Flow.fill`'s rule)
+        both = mode.act & flow.act
+        slip = mode.slip
+        if slip[0] or flow.slip[0]:
+            both &= ~0b0011
+        if slip[1] or flow.slip[1]:
+            both &= ~0b1100
+        both &= 0b1111
+        p = k.args[1]
+        key = id(k)
+        held = self._filled.get(key)
+        if held != both:
+            if held is None:
+                k.args[0][:] = x
+            p[:] = flow.p
+            if both != 0b1111:
+                dst, src = _NEW_ANCHORS[both]
+                p[dst] = self._geo[src]
+            self._filled[key] = both
+        flags, signs = flow._mode_entries(mode)
+        p[_FLAGS] = flags
+        if signs is not None:
+            p[_SLIP] = signs
+        k.run()
+        flow.calls += 1
+        return k.res[1].copy(), k.res[2].copy()
