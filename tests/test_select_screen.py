@@ -116,7 +116,6 @@ def test_the_screen_keeps_every_selection_and_rules_out_only_inconsistent_modes(
                                                                                 friction, duration):
     res, counts = _checked_rollout(biped, monkeypatch, _gains(gains), terrain=terrain, friction=friction,
                                    duration=duration)
-    print(gains, terrain, friction, res.status, counts)
     assert counts["events"] > 20
     # the screen did something to check, and saved evaluations
     assert counts["ruled_out"] + counts["groups"] > 10
