@@ -6,7 +6,9 @@ Checked at every event of recorded rollouts (rough ground with mu 0.8, the `benc
 the screened selection against the unscreened one (mode, consistency, violation and guards, exactly), and
 every trial mode the screen ruled out against its own evaluation (brute force: each one, and each slip
 option of a skipped contact mode, evaluated and found inconsistent or not finite). And the fact the screen
-rests on: a sliding constraint's release force does not depend on which other constraints slide.
+rests on: a sliding constraint's release force does not depend on which other constraints slide; and, by
+brute force over synthetic worlds of evaluations that share only what the plant's share
+(walktune.testing.trial_world), the same selections for every candidate set, preference and budget.
 """
 from __future__ import annotations
 
@@ -25,7 +27,9 @@ from walktune.plant.mode import Mode
 from walktune.sim import reset
 from walktune.sim import screen as screen_mod
 from walktune.sim.friction import friction_violation, slip_options
-from walktune.sim.modes import violation
+from walktune.plant.variant import Sliding
+from walktune.sim.modes import Preference, violation
+from walktune.testing.trial_world import TrialWorld
 
 ROUGH = "rough:sigma=0.01,corr=0.2,seed=2"
 _ALPHA = AUX.slice("alpha")
@@ -170,3 +174,30 @@ def test_a_release_force_does_not_depend_on_the_other_sliding_constraints(biped,
                 assert abs(single - multi[0]) < 1e-6 < screen_mod.RELEASE_MARGIN
                 compared += 1
     assert compared >= 6
+
+
+@pytest.mark.parametrize("friction", [0.8, math.inf])
+@pytest.mark.parametrize("prefer", list(Preference))
+def test_the_screen_keeps_every_selection_in_synthetic_worlds(friction, prefer):
+    """Brute force over many worlds of trial-mode evaluations (walktune.testing.trial_world: the release
+    forces depend on the held set, the slip signs and the constraint alone, as in the plant; everything else
+    on the whole mode): the screened selection is the unscreened one (mode, consistency, violation, guards)
+    for random candidate sets, forward legs and sliding budgets, with fewer evaluations."""
+    rng = np.random.default_rng(11)
+    outcomes = {"consistent": 0, "inconsistent": 0}
+    calls = {True: 0, False: 0}
+    for seed in range(40):
+        cand, fwd, max_sliding = int(rng.integers(1, 64)), int(rng.integers(0, 4)), int(rng.integers(1, 4))
+        got = {}
+        for screen in (True, False):
+            world = TrialWorld(seed)
+            got[screen] = reset.select_mode(world.evaluate, np.zeros(18), cand, fwd, sliding=True,
+                                            max_sliding=max_sliding, prefer=prefer, resolution=Sliding.QP,
+                                            friction=friction, screen=screen)
+            calls[screen] += world.calls
+        a, b = got[True], got[False]
+        assert (a.mode, a.consistent, a.violation) == (b.mode, b.consistent, b.violation), (seed, cand, fwd)
+        assert (a.guards is None and b.guards is None) or np.array_equal(a.guards, b.guards)
+        outcomes["consistent" if b.consistent else "inconsistent"] += 1
+    assert min(outcomes.values()) >= 5  # both kinds of selection were compared
+    assert calls[True] < calls[False]

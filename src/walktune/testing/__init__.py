@@ -8,7 +8,9 @@
   tests of signals and shared storages, and waits on them;
 - `walktune.testing.journal_faults` damages a journal the ways a crash, a
   full disk or a foreign tool does (the tests of `walktune storage check`
-  and the readers, and bench/soak.py)."""
+  and the readers, and bench/soak.py);
+- `walktune.testing.trial_world` is a synthetic world of trial-mode
+  evaluations for brute-force checks of the mode selection's screen."""
 from walktune.testing.postgres import PostgresServer
 
 __all__ = ["PostgresServer"]
