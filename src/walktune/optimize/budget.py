@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 from walktune.errors import ConfigError, WalktuneError
 
-__all__ = ["BudgetTooShort", "Deadline", "TimeBudgetExceeded"]
+__all__ = ["BudgetTooShort", "Deadline", "TimeBudgetExceeded", "ipopt_time"]
 
 
 class TimeBudgetExceeded(WalktuneError):
@@ -56,3 +56,16 @@ class Deadline:
         """Raise TimeBudgetExceeded when the budget ran out, naming the stage that could not start."""
         if self.expired:
             raise TimeBudgetExceeded(f"{self.label} {self.max_time:g} s ran out before {stage}; nothing written")
+
+
+def ipopt_time(deadline: Deadline, *, reserve: float, after: str) -> float | None:
+    """IPOPT's wall time, s: what `deadline` leaves after `reserve` s (the verification's, kept for it); None
+    without a budget. TimeBudgetExceeded (one line: the budget, what ran before (`after`), the reserve) when
+    nothing is left."""
+    if deadline.max_time is None:
+        return None
+    left = deadline.remaining() - reserve
+    if left <= 0:
+        raise TimeBudgetExceeded(f"{deadline.label} {deadline.max_time:g} s: too little left for IPOPT after the"
+                                 f" {after} (the verification needs about {reserve:.0f} s); nothing written")
+    return left

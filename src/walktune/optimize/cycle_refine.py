@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from walktune.optimize.budget import Deadline, TimeBudgetExceeded
+from walktune.optimize.budget import Deadline, ipopt_time
 from walktune.optimize.cycle import FD_STEP, CycleProblem
 from walktune.optimize.cycle_ipopt import CycleSolution, solve_cycle
 from walktune.optimize.refine import SPEED_SLACK, STRIDE_DURATION, VERIFY_MARGIN, Refinement
@@ -76,12 +76,8 @@ def refine_cycle(*, biped, gains, selection: GainSelection, actuation: str, q0, 
         raise StartGaitError(f"the start gait's stride cannot be traced: {first.reason}")
     n_starts = 1 + len(verify_initials or {})
     reserve = VERIFY_MARGIN * n_starts * t_sim
-    ipopt_time = None if deadline.max_time is None else deadline.remaining() - reserve
-    if ipopt_time is not None and ipopt_time <= 0:
-        raise TimeBudgetExceeded(f"{deadline.label} {deadline.max_time:g} s: too little left for IPOPT after the"
-                                 f" start gait and its fixed point (the verification needs about {reserve:.0f} s);"
-                                 " nothing written")
-    t_end = None if ipopt_time is None else time.perf_counter() + ipopt_time
+    ipopt_seconds = ipopt_time(deadline, reserve=reserve, after="start gait and its fixed point")
+    t_end = None if ipopt_seconds is None else time.perf_counter() + ipopt_seconds
     initials = {start_name: q0, **(verify_initials or {})}
     half = max(speed_tol + SPEED_SLACK, 2 * SPEED_SLACK)
     band = (speed - half, speed + half)
@@ -121,7 +117,7 @@ def refine_cycle(*, biped, gains, selection: GainSelection, actuation: str, q0, 
         fpc = find_fixed_point_exact(prob.map_at(x), prob.split(x)[1])
         if fpc.converged and fpc.linearization is not None:
             fq = float(np.abs(np.linalg.eigvals(fpc.linearization.A)).max())
-    if ipopt_time is not None and sol.status == "Maximum_WallTime_Exceeded":
+    if ipopt_seconds is not None and sol.status == "Maximum_WallTime_Exceeded":
         cut.insert(0, f"IPOPT stopped after {sol.iterations} iterations")
     its = max(sol.iterations, 1)
     rej = len(sol.rejected)

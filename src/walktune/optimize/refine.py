@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from walktune.optimize.budget import Deadline, TimeBudgetExceeded
+from walktune.optimize.budget import Deadline, TimeBudgetExceeded, ipopt_time
 from walktune.optimize.nlp import Objective, StrideNLP
 from walktune.optimize.selection import GainSelection
 from walktune.optimize.sequence import StartGaitError, read_stride
@@ -228,13 +228,9 @@ def _one_round(*, biped, gains, selection: GainSelection, actuation: str, q0, st
     # IPOPT gets what is left after the verification of one candidate from every start state
     n_starts = 1 + len(verify_initials or {})
     reserve = VERIFY_MARGIN * n_starts * t_sim
-    ipopt_time = None if deadline.max_time is None else deadline.remaining() - reserve
-    if ipopt_time is not None and ipopt_time <= 0:
-        raise TimeBudgetExceeded(f"{deadline.label} {deadline.max_time:g} s: too little left for IPOPT after the"
-                                 f" start gait, the compile and the guess (the verification needs about"
-                                 f" {reserve:.0f} s); nothing written")
+    ipopt_seconds = ipopt_time(deadline, reserve=reserve, after="start gait, the compile and the guess")
     t0 = time.perf_counter()
-    sol = nlp.solve(max_iter=max_iter, tol=tol, callback=cb, max_time=ipopt_time)
+    sol = nlp.solve(max_iter=max_iter, tol=tol, callback=cb, max_time=ipopt_seconds)
     seconds = time.perf_counter() - t0
     its = max(sol.iterations, 1)
     initials = {start_name: q0, **(verify_initials or {})}
