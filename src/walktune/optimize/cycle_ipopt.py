@@ -20,6 +20,7 @@ import numpy as np
 
 from walktune import interrupt
 from walktune.optimize.cycle import CycleProblem
+from walktune.optimize.ipopt import IterationCallback
 
 __all__ = ["OBJ_SCALE", "CycleSolution", "solve_cycle"]
 
@@ -162,49 +163,23 @@ class _Node:
         return lbg, ubg
 
 
-class _Iterations(ca.Callback):
+class _Iterations(IterationCallback):
     """IPOPT's iteration callback: records (iteration, cot, violation, x) and reports (iteration, cot,
-    violation)."""
+    violation); stops IPOPT once a callback raised."""
 
     def __init__(self, node: _Node, report: Any) -> None:
-        ca.Callback.__init__(self)
-        self.node, self.report, self.it = node, report, 0
+        self.node, self.report = node, report
         self.rows: list[tuple] = []
-        self.construct("wt_cycle_iteration", {})
+        super().__init__("wt_cycle_iteration", nx=node.nx, ng=node.ng, obj_scale=OBJ_SCALE)
 
-    def get_n_in(self):
-        return ca.nlpsol_n_out()
-
-    def get_n_out(self):
-        return 1
-
-    def get_name_in(self, i):
-        return ca.nlpsol_out(i)
-
-    def get_name_out(self, i):
-        return "ret"
-
-    def get_sparsity_in(self, i):
-        n = ca.nlpsol_out(i)
-        if n == "f":
-            return ca.Sparsity.scalar()
-        if n in ("x", "lam_x"):
-            return ca.Sparsity.dense(self.node.nx)
-        if n in ("g", "lam_g"):
-            return ca.Sparsity.dense(self.node.ng)
-        return ca.Sparsity(0, 0)
-
-    def eval(self, arg):
-        x = np.array(arg[0]).ravel()
+    def iteration(self, it, x, f, g):
         if self.node.error is not None:
-            return [1]
-        f = float(arg[1]) / OBJ_SCALE
+            return True
         viol = self.node.violation(x)
-        self.rows.append((self.it, f, viol, x))
+        self.rows.append((it, f, viol, x))
         if self.report is not None:
-            self.report(self.it, f, viol)
-        self.it += 1
-        return [1 if self.node.error is not None else 0]  # nonzero: IPOPT stops
+            self.report(it, f, viol)
+        return self.node.error is not None
 
 
 def solve_cycle(prob: CycleProblem, x0: np.ndarray, *, speed: float, speed_tol: float, bound: float,

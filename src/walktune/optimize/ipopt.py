@@ -18,7 +18,7 @@ import numpy as np
 
 from walktune import interrupt
 
-__all__ = ["HESSIAN", "LM_HISTORY", "MU_INIT", "MU_STRATEGY", "PUSH", "SCALING", "NLPSolution", "solve"]
+__all__ = ["HESSIAN", "IterationCallback", "LM_HISTORY", "MU_INIT", "MU_STRATEGY", "PUSH", "SCALING", "NLPSolution", "solve"]
 
 log = logging.getLogger(__name__)
 
@@ -104,15 +104,16 @@ def solve(nlp: Any, *, max_iter: int = 50, tol: float = 1e-6, callback: Any = No
     return out
 
 
-class _IterationCallback(ca.Callback):
-    """IPOPT's iteration callback (CasADi's nlpsol `iteration_callback`):
-    calls report(iteration, objective, constraint violation)."""
+class IterationCallback(ca.Callback):
+    """IPOPT's iteration callback (CasADi's nlpsol `iteration_callback`) over nx variables and ng constraints:
+    each iteration calls `iteration(it, x, f, g)` with IPOPT's point x (nx,), its objective f divided by
+    obj_scale (the scale the NLP's objective was given) and its constraints g (ng,); a True return stops IPOPT.
+    Subclasses define `iteration`."""
 
-    def __init__(self, nlp: Any, report: Any) -> None:
+    def __init__(self, name: str, *, nx: int, ng: int, obj_scale: float = 1.0) -> None:
         ca.Callback.__init__(self)
-        self.nlp, self.report, self.it = nlp, report, 0
-        self.nx, self.ng = nlp.w.shape[0], nlp.g.shape[0]
-        self.construct("wt_opt_iteration", {})
+        self.nx, self.ng, self.obj_scale, self.it = nx, ng, obj_scale, 0
+        self.construct(name, {})
 
     def get_n_in(self):
         return ca.nlpsol_n_out()
@@ -128,7 +129,7 @@ class _IterationCallback(ca.Callback):
 
     def get_sparsity_in(self, i):
         n = ca.nlpsol_out(i)
-        if n in ("f",):
+        if n == "f":
             return ca.Sparsity.scalar()
         if n in ("x", "lam_x"):
             return ca.Sparsity.dense(self.nx)
@@ -137,8 +138,23 @@ class _IterationCallback(ca.Callback):
         return ca.Sparsity(0, 0)
 
     def eval(self, arg):
-        f = float(arg[1]) / _OBJ_SCALE
-        viol = self.nlp.violation(np.array(arg[2]).ravel())
-        self.report(self.it, f, viol, np.array(arg[0]).ravel())
+        stop = self.iteration(self.it, np.array(arg[0]).ravel(), float(arg[1]) / self.obj_scale,
+                              np.array(arg[2]).ravel())
         self.it += 1
-        return [0]
+        return [1 if stop else 0]  # nonzero: IPOPT stops
+
+    def iteration(self, it: int, x: np.ndarray, f: float, g: np.ndarray) -> bool:
+        """One IPOPT iteration's point; True stops IPOPT."""
+        raise NotImplementedError
+
+
+class _IterationCallback(IterationCallback):
+    """The stride NLP's: calls report(iteration, objective, constraint violation, w)."""
+
+    def __init__(self, nlp: Any, report: Any) -> None:
+        self.nlp, self.report = nlp, report
+        super().__init__("wt_opt_iteration", nx=nlp.w.shape[0], ng=nlp.g.shape[0], obj_scale=_OBJ_SCALE)
+
+    def iteration(self, it, x, f, g):
+        self.report(it, f, self.nlp.violation(g), x)
+        return False
