@@ -272,6 +272,25 @@ def test_verification_rejects_a_gait_outside_the_speed_band(biped, table2, ideal
     assert f"the NLP's act={sig[2][0]:06b} slide={sig[2][1]:06b}" in other.reasons[0]
 
 
+def test_verification_stopped_at_the_first_failure_is_the_full_ones_first_run(biped, table2, ideal_stride):
+    """stop_at_failure: a gait outside the band from its first start state is refused after that run (the full
+    verification's first reason, one run); one that passes ran from every start: the full verification."""
+    from walktune.optimize.verify import verify
+
+    s = ideal_stride
+    orbit = {"speed": s.stride_length / s.period, "cot_positive": 0.14, "period": s.period, "x0": s.x0}
+    kw = dict(biped=biped, gains=table2, actuation="ideal", start="fig4", nlp_orbit=orbit, signature=s.signature(),
+              initials={n: wt.initial_state(n, biped) for n in ("fig5", "fig4")}, duration=6.0)
+    full = verify(**kw, speed_band=(0.80, 0.82))
+    screen = verify(**kw, speed_band=(0.80, 0.82), stop_at_failure=True)
+    assert not full.ok and list(full.runs) == ["fig5", "fig4"] and full.reasons[0].startswith("from fig5")
+    assert not screen.ok and list(screen.runs) == ["fig5"] and screen.reasons == full.reasons[:1]
+    assert screen.runs["fig5"] == full.runs["fig5"]
+    ok, ok_screen = (verify(**kw, speed_band=(0.7, 0.9), stop_at_failure=f) for f in (False, True))
+    assert ok.ok, ok.reasons
+    assert repr(ok_screen) == repr(ok)
+
+
 def test_cli_unknown_gain_in_space_is_one_line_exit_2(tmp_path, capsys):
     space = tmp_path / "space.yaml"
     space.write_text("space:\n  k_d9@1: {low: 1, high: 2}\n")

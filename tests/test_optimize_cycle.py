@@ -177,3 +177,25 @@ def test_cli_bad_floquet_bound_is_one_line_exit_2(tmp_path, capsys):
     code = main(["optimize", "--form", "cycle", "--floquet-bound", "-1", "--out", str(tmp_path / "o.yaml")])
     err = capsys.readouterr().err.strip()
     assert code == 2 and "--floquet-bound" in err, err
+
+
+def test_without_the_stability_row_the_node_is_the_same_less_that_row(node):
+    """`solve_cycle(stability=False)`'s node: the values, Jacobian and bounds of the full node without its last
+    (rho) row, to the bit; rho_max the largest rho it evaluated (the spectral radius of the stride's A)."""
+    from walktune.optimize.cycle_ipopt import _Node
+
+    prob, x, _ = node
+    full = _Node(prob, speed=0.7, speed_tol=0.03, bound=0.5)
+    less = _Node(prob, speed=0.7, speed_tol=0.03, bound=0.5, stability=False)
+    assert (full.ng, less.ng) == (prob.dim + 2, prob.dim + 1)
+    assert less.rho_max == -np.inf
+    np.testing.assert_array_equal(less.values(x), full.values(x)[:-1])
+    np.testing.assert_array_equal(less.jacobian(x), full.jacobian(x)[:-1])
+    for a, b in zip(less.bounds(), full.bounds()):
+        np.testing.assert_array_equal(a, b[:-1])
+    A = prob.evaluate(x).A
+    assert less.rho_max == full.values(x)[-1] == np.abs(np.linalg.eigvals(A)).max()
+    x2 = x.copy()
+    x2[0] *= 1.01
+    less.values(x2)
+    assert less.rho_max == max(prob.evaluate(x).rho, prob.evaluate(x2).rho)

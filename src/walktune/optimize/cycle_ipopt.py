@@ -2,8 +2,9 @@
 
 CasADi's IPOPT (limited-memory Hessian) sees the node through two
 `casadi.Callback`s: the values (f = cot_positive; g = the closure (dim), the
-speed, rho) and their exact Jacobian (`CycleProblem.evaluate`'s rows and
-`CycleProblem.rho_jacobian`). A rejected stride (its events changed, it
+speed, rho; rho only with `solve_cycle(stability=True)`) and their exact
+Jacobian (`CycleProblem.evaluate`'s rows and `CycleProblem.rho_jacobian`).
+A rejected stride (its events changed, it
 fell, or missed the section) returns NaN: IPOPT then cuts its step back
 (its line search treats a failed evaluation so), and the rejection is
 counted in `CycleSolution.rejected`.
@@ -39,7 +40,8 @@ ALPHA_RED = 0.25
 class CycleSolution:
     """IPOPT's result. status, success, iterations; x (n + dim,): its point; iterates: (iteration, cot,
     violation, x) per IPOPT iteration; rejected: the reasons of rejected strides; evaluations: traced strides
-    (values), jacobians: Jacobian evaluations; seconds: wall time of the solve."""
+    (values), jacobians: Jacobian evaluations; seconds: wall time of the solve; rho_max: the largest rho of the
+    strides IPOPT evaluated (-inf: none)."""
 
     status: str
     success: bool
@@ -50,6 +52,7 @@ class CycleSolution:
     evaluations: int = 0
     jacobians: int = 0
     seconds: float = math.nan
+    rho_max: float = -math.inf
 
 
 class _Values(ca.Callback):
@@ -108,12 +111,16 @@ class _Jacobian(ca.Callback):
 
 
 class _Node:
-    """The callbacks' shared state: the problem, the constraint layout, counters."""
+    """The callbacks' shared state: the problem, the constraint layout (stability: with the rho row), counters;
+    rho_max: the largest rho of the strides evaluated."""
 
-    def __init__(self, prob: CycleProblem, *, speed: float, speed_tol: float, bound: float) -> None:
+    def __init__(self, prob: CycleProblem, *, speed: float, speed_tol: float, bound: float,
+                 stability: bool = True) -> None:
         self.prob, self.speed, self.speed_tol, self.bound = prob, speed, speed_tol, bound
-        self.nx, self.ng = prob.n + prob.dim, prob.dim + 2
+        self.stability = stability
+        self.nx, self.ng = prob.n + prob.dim, prob.dim + 1 + int(stability)
         self.jacobians = 0
+        self.rho_max = -math.inf
         self.jac_cb: _Jacobian | None = None
         self.error: BaseException | None = None
 
@@ -128,7 +135,8 @@ class _Node:
             return nan
         if not pt.ok:
             return nan
-        return np.r_[OBJ_SCALE * pt.cot, pt.closure, pt.speed - self.speed, pt.rho]
+        self.rho_max = max(self.rho_max, pt.rho)
+        return np.r_[OBJ_SCALE * pt.cot, pt.closure, pt.speed - self.speed, [pt.rho] if self.stability else []]
 
     def jacobian(self, x: np.ndarray) -> np.ndarray:
         self.jacobians += 1
@@ -139,7 +147,7 @@ class _Node:
             pt = self.prob.evaluate(x)
             if not pt.ok or pt.jacobian is None:
                 return nan
-            drho = self.prob.rho_jacobian(x)
+            drho = self.prob.rho_jacobian(x) if self.stability else np.zeros((0, self.nx))
         except ArithmeticError as exc:  # a shifted stride changed its events: this point is rejected
             self.prob.rejected.append(str(exc))
             return nan
@@ -158,8 +166,8 @@ class _Node:
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         dim = self.prob.dim
-        lbg = np.r_[np.zeros(dim), -self.speed_tol, -np.inf]
-        ubg = np.r_[np.zeros(dim), self.speed_tol, self.bound]
+        lbg = np.r_[np.zeros(dim), -self.speed_tol, [-np.inf] if self.stability else []]
+        ubg = np.r_[np.zeros(dim), self.speed_tol, [self.bound] if self.stability else []]
         return lbg, ubg
 
 
@@ -184,11 +192,14 @@ class _Iterations(IterationCallback):
 
 def solve_cycle(prob: CycleProblem, x0: np.ndarray, *, speed: float, speed_tol: float, bound: float,
                 max_iter: int = 30, tol: float = 1e-6, progress: Any = None,
-                max_time: float | None = None, box: tuple[np.ndarray, np.ndarray] | None = None) -> CycleSolution:
+                max_time: float | None = None, box: tuple[np.ndarray, np.ndarray] | None = None,
+                stability: bool = True) -> CycleSolution:
     """IPOPT from x0 (n + dim,) on min cot s.t. closure = 0, |v - speed| <= speed_tol, rho <= bound, the gains in
     the selection's bounds. progress(iteration, cot, violation) per IPOPT iteration; max_time: IPOPT's wall time
-    (s); box: (low, high) of u (n,) within the selection's bounds (a trust region), default those bounds."""
-    node = _Node(prob, speed=speed, speed_tol=speed_tol, bound=bound)
+    (s); box: (low, high) of u (n,) within the selection's bounds (a trust region), default those bounds.
+    stability False: without the constraint rho <= bound (nor d rho's four stride Jacobians per Jacobian; the
+    violation still counts rho's excess): for a bound far from active, which `CycleSolution.rho_max` tells."""
+    node = _Node(prob, speed=speed, speed_tol=speed_tol, bound=bound, stability=stability)
     lo, hi = prob.sel.z_bounds() if box is None else box
     lbx = np.r_[lo, np.full(prob.dim, -np.inf)]
     ubx = np.r_[hi, np.full(prob.dim, np.inf)]
@@ -219,4 +230,4 @@ def solve_cycle(prob: CycleProblem, x0: np.ndarray, *, speed: float, speed_tol: 
     stats = solver.stats()
     return CycleSolution(str(stats["return_status"]), bool(stats["success"]), int(stats.get("iter_count", -1)),
                          np.array(sol["x"]).ravel(), iters.rows, list(prob.rejected), prob.evaluations,
-                         node.jacobians, seconds)
+                         node.jacobians, seconds, node.rho_max)

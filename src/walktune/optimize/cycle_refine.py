@@ -7,6 +7,7 @@ orbit, from every start state). Nothing here prints; the outcome is a `refine.Re
 """
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import time
@@ -20,7 +21,7 @@ from walktune.optimize.cycle_ipopt import CycleSolution, solve_cycle
 from walktune.optimize.refine import SPEED_SLACK, STRIDE_DURATION, VERIFY_MARGIN, Refinement
 from walktune.optimize.selection import GainSelection
 from walktune.optimize.sequence import StartGaitError, read_stride
-from walktune.optimize.verify import stride_cot, verify
+from walktune.optimize.verify import Verification, stride_cot, verify
 from walktune.stability.analysis import prepare
 from walktune.stability.sensitivity.newton import find_fixed_point_exact
 
@@ -40,6 +41,10 @@ DELTA_MIN = 0.005
 ROUND_ITER = 8
 #: the fractions of a round's step tried when its point is not accepted
 BACKTRACK = (0.5, 0.25)
+#: a round whose start's rho is at most this fraction of the floquet bound runs IPOPT without the constraint
+#: rho <= bound (and without d rho's four stride Jacobians per Jacobian evaluation); when a stride it evaluates
+#: comes above this fraction, the round runs again with it. The acceptance checks the bound either way
+STABILITY_ACTIVE = 0.8
 
 
 def refine_cycle(*, biped, gains, selection: GainSelection, actuation: str, q0, touching, start_name: str,
@@ -81,11 +86,33 @@ def refine_cycle(*, biped, gains, selection: GainSelection, actuation: str, q0, 
     initials = {start_name: q0, **(verify_initials or {})}
     half = max(speed_tol + SPEED_SLACK, 2 * SPEED_SLACK)
     band = (speed - half, speed + half)
+    verified: dict[bytes, Verification] = {}  # verify's outcome per limit cycle x: a round's, reused by its candidate
+    failed: list[str] = []  # the start states that failed a verification, the latest last
+
+    def check(x, pt):
+        """`verify` of the limit cycle x (its CyclePoint pt), once per x (the same call gives the same outcome),
+        the start states that failed before first and stopped at the first that fails: a gait that falls from one
+        is refused after that run alone (its reasons then name that start only); a verified one ran from every
+        start, its runs in `initials`' order: the Verification of the plain call."""
+        key = np.asarray(x, float).tobytes()
+        if key not in verified:
+            orbit = {"speed": pt.speed, "cot_positive": pt.cot, "period": pt.period, "x0": prob.full_state(x)}
+            order = sorted(initials, key=lambda n: failed[::-1].index(n) if n in failed else len(failed))
+            v = verify(biped=biped, gains=prob.gains_at(x), actuation=actuation,
+                       initials={n: initials[n] for n in order}, start=start_name, nlp_orbit=orbit,
+                       signature=stride.signature(), speed_band=band, duration=STRIDE_DURATION,
+                       stop_at_failure=True)
+            if v.ok:
+                v = dataclasses.replace(v, runs={n: v.runs[n] for n in initials})
+            else:
+                name = list(v.runs)[-1]
+                failed[:] = [n for n in failed if n != name] + [name]
+            verified[key] = v
+        return verified[key]
+
     sol, rounds = _trust_rounds(prob, x0, speed=speed, speed_tol=speed_tol, bound=bound, max_iter=max_iter,
                                 tol=tol, progress=progress, t_end=t_end, round_report=round_report,
-                                judge=lambda x, pt: _judge(prob, x, pt, biped=biped, actuation=actuation,
-                                                           initials=initials, start_name=start_name,
-                                                           signature=stride.signature(), band=band))
+                                judge=lambda x, pt: _judged(check(x, pt)))
     # the accepted rounds' points (on the exact limit cycle of their gains), the lowest cot first
     cands = [(f"round {r.round}'s limit cycle", r.x) for r in sorted(rounds, key=lambda r: r.cot) if r.accepted]
     cands = cands[:n_candidates]
@@ -102,9 +129,7 @@ def refine_cycle(*, biped, gains, selection: GainSelection, actuation: str, q0, 
             log.info("%s: not on a limit cycle (%s): not simulated", name, pt.reason or "closure")
             continue
         g = prob.gains_at(x)
-        orbit = {"speed": pt.speed, "cot_positive": pt.cot, "period": pt.period, "x0": prob.full_state(x)}
-        v = verify(biped=biped, gains=g, actuation=actuation, initials=initials, start=start_name, nlp_orbit=orbit,
-                   signature=stride.signature(), speed_band=band, duration=STRIDE_DURATION)
+        v = check(x, pt)  # its round's verification (the same call)
         log.info("%s: node cot %.4f, verified %s", name, pt.cot, v.ok)
         if ver is None:
             ver = v
@@ -175,16 +200,18 @@ def _trust_rounds(prob: CycleProblem, x0, *, speed, speed_tol, bound, max_iter, 
     """IPOPT in rounds, each in a box of half width delta around the last accepted gains (a trust region):
     its point is projected onto the exact limit cycle of its gains (the exact Newton from its z) and accepted
     when that cycle keeps the start's events, the speed band (+ SPEED_SLACK) and the floquet bound,
-    lowers the cot, and judge(x, point) finds nothing against it (a reason, or '': `_judge`, the simulator's
+    lowers the cot, and judge(x, point) finds nothing against it (a reason, or '': `_judged`, the simulator's
     verification: a small basin or a marginal phase the simulator takes otherwise is not in the node); an
-    accepted round doubles delta, a rejected one quarters it. Stops after max_iter IPOPT
+    accepted round doubles delta, a rejected one quarters it. A round from a limit cycle whose rho is at most
+    STABILITY_ACTIVE x bound runs without the constraint rho <= bound, and again with it when a stride it
+    evaluated came above that (the acceptance checks the bound either way). Stops after max_iter IPOPT
     iterations in all, at delta < DELTA_MIN, or at t_end (perf_counter s). Returns (the last IPOPT solution with
     every round's iterates, rejections and counts, [TrustRound])."""
     lo, hi = prob.sel.z_bounds()
     x, cur = np.asarray(x0, float), prob.evaluate(x0)
     delta, used, it0 = DELTA0, 0, 0
     rounds: list[TrustRound] = []
-    iterates, evals, jacs, seconds, status = [], 0, 0, 0.0, "Solve_Succeeded"
+    iterates, jacs, seconds, status = [], 0, 0.0, "Solve_Succeeded"
     while used < max_iter and delta >= DELTA_MIN:
         left = None if t_end is None else t_end - time.perf_counter()
         if left is not None and left <= 0:
@@ -197,12 +224,23 @@ def _trust_rounds(prob: CycleProblem, x0, *, speed, speed_tol, bound, max_iter, 
             if progress is not None:
                 progress(it0 + it, f, viol)
 
-        sol = solve_cycle(prob, x, speed=speed, speed_tol=speed_tol, bound=bound,
-                          max_iter=min(ROUND_ITER, max_iter - used), tol=tol, progress=report, max_time=left, box=box)
-        used += max(sol.iterations, 1)
-        it0 += max(sol.iterations, 1) + 1
-        iterates += [(it0 + r[0], *r[1:]) for r in sol.iterates]
-        evals, jacs, seconds, status = evals + sol.evaluations, jacs + sol.jacobians, seconds + sol.seconds, sol.status
+        active = cur.rho > STABILITY_ACTIVE * bound
+        while True:
+            sol = solve_cycle(prob, x, speed=speed, speed_tol=speed_tol, bound=bound,
+                              max_iter=min(ROUND_ITER, max_iter - used), tol=tol, progress=report, max_time=left,
+                              box=box, stability=active)
+            used += max(sol.iterations, 1)
+            it0 += max(sol.iterations, 1) + 1
+            iterates += [(it0 + r[0], *r[1:]) for r in sol.iterates]
+            jacs, seconds, status = jacs + sol.jacobians, seconds + sol.seconds, sol.status
+            if active or sol.rho_max <= STABILITY_ACTIVE * bound or used >= max_iter:
+                break
+            log.info("round %d: a stride reached floquet_max %.4f (bound %g): again with the bound", len(rounds) + 1,
+                     sol.rho_max, bound)
+            active = True
+            left = None if t_end is None else t_end - time.perf_counter()
+            if left is not None and left <= 0:
+                break
         # IPOPT's point, else its iterate of lowest cot near the constraints, projected onto their limit cycles
         near = [r for r in sol.iterates if r[2] < CANDIDATE_VIOLATION and r[0] > 0]
         tries = [sol.x] + ([min(near, key=lambda r: r[1])[3]] if near else [])
@@ -235,19 +273,15 @@ def _trust_rounds(prob: CycleProblem, x0, *, speed, speed_tol, bound, max_iter, 
         if round_report is not None:
             round_report(rounds[-1])
         delta *= 2
-    out = CycleSolution(status, status == "Solve_Succeeded", used, x, iterates, list(prob.rejected), evals, jacs,
-                        seconds)
+    out = CycleSolution(status, status == "Solve_Succeeded", used, x, iterates, list(prob.rejected),
+                        prob.evaluations, jacs, seconds)
     return out, rounds
 
 
-def _judge(prob: CycleProblem, x, pt, *, biped, actuation: str, initials: dict, start_name: str, signature,
-           band) -> str:
-    """'' when the simulator verifies the limit cycle at x (`verify.verify`, as the final candidates are), else
-    why not: its gains walk STRIDE_DURATION s from each of initials ({name: q0}), with the start's mode
-    sequence and on the node's orbit from start_name."""
-    orbit = {"speed": pt.speed, "cot_positive": pt.cot, "period": pt.period, "x0": prob.full_state(x)}
-    v = verify(biped=biped, gains=prob.gains_at(x), actuation=actuation, initials=initials, start=start_name,
-               nlp_orbit=orbit, signature=signature, speed_band=band, duration=STRIDE_DURATION)
+def _judged(v: Verification) -> str:
+    """'' when the simulator verified a limit cycle (`verify.verify`, as the final candidates are: its gains walk
+    STRIDE_DURATION s from each start state, with the start's mode sequence and on the node's orbit), else why
+    not."""
     return "" if v.ok else "the simulator does not verify it: " + "; ".join(v.reasons)
 
 

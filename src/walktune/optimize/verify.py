@@ -86,17 +86,21 @@ def _first_difference(sim: tuple, nlp: tuple) -> str:
 
 
 def verify(*, biped, gains, actuation: str, initials: dict, start: str, nlp_orbit: dict,
-           signature: tuple, duration: float = 10.0, speed_band: tuple | None = None) -> Verification:
+           signature: tuple, duration: float = 10.0, speed_band: tuple | None = None,
+           stop_at_failure: bool = False) -> Verification:
     """Simulate `gains` (a `Gains`) for `duration` s from each of `initials`
     ({name: q0 (9,)}); the one named `start` is compared with the NLP orbit.
     nlp_orbit: {'speed', 'cot_positive', 'period', 'x0' (18,)} of the NLP;
     signature: the NLP's mode sequence (`Stride.signature()`); speed_band:
     (low, high) m/s that every simulated gait's speed must lie in (None:
-    any speed)."""
+    any speed). stop_at_failure: no run after the first that fails (a screen: `runs` and `reasons` then stop
+    there; a verified result is the same)."""
 
     v = Verification(ok=True, nlp={k: nlp_orbit[k] for k in ("speed", "cot_positive", "period")})
     v.nlp["cot_stride"] = nlp_orbit["cot_positive"]
     for name, q0 in initials.items():
+        if stop_at_failure and not v.ok:
+            break
         res = simulate(biped, gains, q0, duration=duration, actuation=actuation)
         m = {k: res.metrics.get(k, math.nan) for k in ("speed", "cot_positive", "ground_pull", "stride_spread",
                                                       "step_period")}
