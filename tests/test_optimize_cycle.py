@@ -146,13 +146,18 @@ def test_small_problem_lowers_cot_and_verifies(free):
 
 
 @pytest.mark.slow  # two IPOPT runs and their verifications, about two minutes
-def test_the_floquet_bound_binds(free, biped, table2, tmp_path, capsys):
+def test_the_floquet_bound_binds(free, biped, table2, tmp_path, capsys, caplog):
     """A bound below the free optimum's floquet_max: the result's floquet_max, as `walktune stability` computes
     it from the written gains, stays within the bound (+ the verification's tolerance of the node's fixed
-    point), and the free optimum's was above it."""
+    point), and the free optimum's was above it. The start is far from the bound (its round runs without the
+    rho row), and the round runs again with the row once a stride comes near it."""
+    import logging
+
     rho_free = _floquet_by_the_cli(tmp_path, capsys, free, "free")
     bound = round(0.8 * rho_free, 3)
+    caplog.set_level(logging.INFO, logger="walktune.optimize.cycle_refine")
     res = _solve(biped, table2, bound=bound)
+    assert "round 1: a stride reached floquet_max" in caplog.text and "again with the bound" in caplog.text
     assert res.verified, res.verification.summary() if res.verification else res.status
     rho = _floquet_by_the_cli(tmp_path, capsys, res, "bound")
     assert rho_free > bound + 0.01
