@@ -204,3 +204,32 @@ def test_without_the_stability_row_the_node_is_the_same_less_that_row(node):
     x2[0] *= 1.01
     less.values(x2)
     assert less.rho_max == max(prob.evaluate(x).rho, prob.evaluate(x2).rho)
+
+
+def test_a_stride_with_other_events_is_refused_before_its_replay(node):
+    """stride_jacobian(expect=...): the stride's own events give the plain call's Jacobian to the bit; any other
+    expected sequence raises EventsChanged with the events the stride took (no replay); the node rejects a
+    stride so, with the reason naming the first event that differs."""
+    from walktune.stability.sensitivity.stride import EventsChanged, stride_jacobian
+
+    prob, x, fp = node
+    P, z = prob.P0, fp.z
+    plain = stride_jacobian(P, z)
+    same = stride_jacobian(P, z, expect=plain.events)
+    np.testing.assert_array_equal(same.A, plain.A)
+    np.testing.assert_array_equal(same.dperiod, plain.dperiod)
+    other = plain.events[:2] + ("heel:l",) + plain.events[3:]
+    with pytest.raises(EventsChanged) as err:
+        stride_jacobian(P, z, expect=other)
+    assert err.value.kinds == plain.events
+    with pytest.raises(EventsChanged):
+        stride_jacobian(P, z, expect=plain.events[:-1])
+    try:
+        prob.events = other
+        prob._cache.clear()
+        pt = prob.evaluate(x)
+    finally:
+        prob.events = plain.events
+        prob._cache.clear()
+    assert not pt.ok and pt.events == plain.events
+    assert pt.reason == f"the stride's events changed: event 3 is {plain.events[2]}, the start's heel:l"

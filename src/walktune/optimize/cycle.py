@@ -49,10 +49,10 @@ import scipy.linalg
 
 from walktune.errors import SimulationError
 from walktune.optimize.selection import GainSelection
-from walktune.stability.return_map import BipedReturnMap, strikes_of
+from walktune.stability.return_map import BipedReturnMap
 from walktune.stability.sensitivity.gradients import gain_directions
 from walktune.stability.sensitivity.saltation import GrazingEvent
-from walktune.stability.sensitivity.stride import StrideJacobian, stride_jacobian
+from walktune.stability.sensitivity.stride import EventsChanged, StrideJacobian, stride_jacobian
 
 __all__ = ["FD_STEP", "CyclePoint", "CycleProblem", "leading_eigen", "rho_gradient"]
 
@@ -150,25 +150,11 @@ class CycleProblem:
         return np.r_[q, qd]
 
     # values and first derivatives ----------------------------------------------
-    def events_at(self, x) -> tuple:
-        """The event kinds of the stride from z with the gains at x, by a plain rollout (as `stride_jacobian`
-        traces it: the same rollout, without the replay); SimulationError when it reaches no right heel
-        strike."""
-        P = self.map_at(x)
-        z = self.split(x)[1]
-        for duration in (1.12 * P.period_guess + 0.05, P.horizon()):
-            res = P.rollout(z, duration)
-            hits = strikes_of(res.events, "r", start="r")
-            if hits or res.status != "walking":
-                break
-        if not hits:
-            raise SimulationError(f"no heel_r strike ({res.status}: {res.reason})")
-        i = res.events.index(hits[0])
-        return tuple(f"{e.kind}:{e.detail}" for e in res.events[:i + 1])
-
     def _trace(self, x, *, work: bool) -> StrideJacobian:
+        """The stride's exact Jacobian at x with the gains' columns; `EventsChanged` before the replay when its
+        events are not the start's (the replay of another mode sequence would compile its tangent kernels)."""
         u, z = self.split(x)
-        return stride_jacobian(self.map_at(x), z, extra_W=self.Wg, work=work)
+        return stride_jacobian(self.map_at(x), z, extra_W=self.Wg, work=work, expect=self.events)
 
     def evaluate(self, x) -> CyclePoint:
         """The stride at x (cached for the last few x)."""
@@ -178,12 +164,11 @@ class CycleProblem:
             return self._cache[key]
         self.evaluations += 1
         try:
-            events = self.events_at(x)  # a plain rollout first: the replay of another mode sequence would
-            if self.events is not None and events != self.events:  # compile that sequence's tangent kernels
-                pt = CyclePoint(x, False, "the stride's events changed: " + _difference(events, self.events),
-                                events=events)
-            else:
-                pt = self._point(x, self._trace(x, work=True))
+            pt = self._point(x, self._trace(x, work=True))
+        except EventsChanged as exc:
+            assert self.events is not None
+            pt = CyclePoint(x, False, "the stride's events changed: " + _difference(exc.kinds, self.events),
+                            events=exc.kinds)
         except (SimulationError, GrazingEvent, ArithmeticError, np.linalg.LinAlgError) as exc:
             pt = CyclePoint(x, False, f"the stride fails: {exc}")
         if not pt.ok:
@@ -256,9 +241,7 @@ class CycleProblem:
 def _full_jacobian(prob: CycleProblem, xs: np.ndarray) -> np.ndarray | None:
     """[B | A] (dim, n + dim) of the stride at xs, None when its events differ from the start's."""
     try:
-        if prob.events_at(xs) != prob.events:
-            return None
-        J = prob._trace(xs, work=False)
+        J = prob._trace(xs, work=False)  # EventsChanged (a SimulationError) when its events differ
     except (SimulationError, GrazingEvent):
         return None
     if J.events != prob.events or J.extra is None or not J.crossing.ok:

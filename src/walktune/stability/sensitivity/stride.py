@@ -50,7 +50,7 @@ from walktune.sim import simulator
 from walktune.sim.landings import landings
 from walktune.stability.return_map import Crossing, strikes_of
 
-__all__ = ["StrideJacobian", "chart_jacobian", "crossing", "step_start", "stride_jacobian"]
+__all__ = ["EventsChanged", "StrideJacobian", "chart_jacobian", "crossing", "step_start", "stride_jacobian"]
 
 _ANCHORS = plant.anchors_slice()
 
@@ -209,8 +209,18 @@ def crossing(P, z, *, period: float | None = None) -> Crossing:
     return P._crossing(e.q, e.qdot, e.t, e.t - (res.events[i_step].t if i_step is not None else 0.0), "r")
 
 
+class EventsChanged(SimulationError):
+    """`stride_jacobian(expect=...)`: the traced stride's event kinds (`kinds`) are not the expected ones; raised
+    before the replay (no tangent kernel of that mode sequence is compiled)."""
+
+    def __init__(self, kinds: tuple[str, ...]):
+        super().__init__(f"exact stride Jacobian: the stride's events changed ({len(kinds)} events)")
+        self.kinds = kinds
+
+
 def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = False,
-                    kernels: str = "lanes", period: float | None = None) -> StrideJacobian:
+                    kernels: str = "lanes", period: float | None = None,
+                    expect: tuple[str, ...] | None = None) -> StrideJacobian:
     """The exact Jacobian of the stride map P (a `BipedReturnMap`, section
     'stride') at z (module docstring): one traced rollout plus its replay.
 
@@ -219,12 +229,15 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
     the state's tangent starting at zero; their results are
     `StrideJacobian.extra`. kernels: the compiled tangent kernels, 'lanes' (the default) or 'chunk'
     (the first ones, `plant.KERNELS`). period: the expected stride time, s (None: the map's guess), which
-    sets the traced rollout's length (`_durations`; the result does not depend on it)."""
+    sets the traced rollout's length (`_durations`; the result does not depend on it). expect: the event kinds
+    (`StrideJacobian.events`) the stride must pass, else EventsChanged before the replay."""
     if P.section != "stride":
         raise ValueError("exact stride Jacobian: only the 'stride' section")
     z = np.asarray(z, float)
     res, trace, i_hit = _rollout(P, z, period)
     biped, slope = P.biped, P.slope
+    if expect is not None and tuple(_kind(e) for e in res.events[:i_hit + 1]) != tuple(expect):
+        raise EventsChanged(tuple(_kind(e) for e in res.events[:i_hit + 1]))
     events = _phases(res, trace, i_hit)
     pfs: dict = {}
 
