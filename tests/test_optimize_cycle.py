@@ -146,13 +146,18 @@ def test_small_problem_lowers_cot_and_verifies(free):
 
 
 @pytest.mark.slow  # two IPOPT runs and their verifications, about two minutes
-def test_the_floquet_bound_binds(free, biped, table2, tmp_path, capsys):
+def test_the_floquet_bound_binds(free, biped, table2, tmp_path, capsys, caplog):
     """A bound below the free optimum's floquet_max: the result's floquet_max, as `walktune stability` computes
     it from the written gains, stays within the bound (+ the verification's tolerance of the node's fixed
-    point), and the free optimum's was above it."""
+    point), and the free optimum's was above it. The start is far from the bound (its round runs without the
+    rho row), and the round runs again with the row once a stride comes near it."""
+    import logging
+
     rho_free = _floquet_by_the_cli(tmp_path, capsys, free, "free")
     bound = round(0.8 * rho_free, 3)
+    caplog.set_level(logging.INFO, logger="walktune.optimize.cycle_refine")
     res = _solve(biped, table2, bound=bound)
+    assert "round 1: a stride reached floquet_max" in caplog.text and "again with the bound" in caplog.text
     assert res.verified, res.verification.summary() if res.verification else res.status
     rho = _floquet_by_the_cli(tmp_path, capsys, res, "bound")
     assert rho_free > bound + 0.01
@@ -177,3 +182,54 @@ def test_cli_bad_floquet_bound_is_one_line_exit_2(tmp_path, capsys):
     code = main(["optimize", "--form", "cycle", "--floquet-bound", "-1", "--out", str(tmp_path / "o.yaml")])
     err = capsys.readouterr().err.strip()
     assert code == 2 and "--floquet-bound" in err, err
+
+
+def test_without_the_stability_row_the_node_is_the_same_less_that_row(node):
+    """`solve_cycle(stability=False)`'s node: the values, Jacobian and bounds of the full node without its last
+    (rho) row, to the bit; rho_max the largest rho it evaluated (the spectral radius of the stride's A)."""
+    from walktune.optimize.cycle_ipopt import _Node
+
+    prob, x, _ = node
+    full = _Node(prob, speed=0.7, speed_tol=0.03, bound=0.5)
+    less = _Node(prob, speed=0.7, speed_tol=0.03, bound=0.5, stability=False)
+    assert (full.ng, less.ng) == (prob.dim + 2, prob.dim + 1)
+    assert less.rho_max == -np.inf
+    np.testing.assert_array_equal(less.values(x), full.values(x)[:-1])
+    np.testing.assert_array_equal(less.jacobian(x), full.jacobian(x)[:-1])
+    for a, b in zip(less.bounds(), full.bounds()):
+        np.testing.assert_array_equal(a, b[:-1])
+    A = prob.evaluate(x).A
+    assert less.rho_max == full.values(x)[-1] == np.abs(np.linalg.eigvals(A)).max()
+    x2 = x.copy()
+    x2[0] *= 1.01
+    less.values(x2)
+    assert less.rho_max == max(prob.evaluate(x).rho, prob.evaluate(x2).rho)
+
+
+def test_a_stride_with_other_events_is_refused_before_its_replay(node):
+    """stride_jacobian(expect=...): the stride's own events give the plain call's Jacobian to the bit; any other
+    expected sequence raises EventsChanged with the events the stride took (no replay); the node rejects a
+    stride so, with the reason naming the first event that differs."""
+    from walktune.stability.sensitivity.stride import EventsChanged, stride_jacobian
+
+    prob, x, fp = node
+    P, z = prob.P0, fp.z
+    plain = stride_jacobian(P, z)
+    same = stride_jacobian(P, z, expect=plain.events)
+    np.testing.assert_array_equal(same.A, plain.A)
+    np.testing.assert_array_equal(same.dperiod, plain.dperiod)
+    other = plain.events[:2] + ("heel:l",) + plain.events[3:]
+    with pytest.raises(EventsChanged) as err:
+        stride_jacobian(P, z, expect=other)
+    assert err.value.kinds == plain.events
+    with pytest.raises(EventsChanged):
+        stride_jacobian(P, z, expect=plain.events[:-1])
+    try:
+        prob.events = other
+        prob._cache.clear()
+        pt = prob.evaluate(x)
+    finally:
+        prob.events = plain.events
+        prob._cache.clear()
+    assert not pt.ok and pt.events == plain.events
+    assert pt.reason == f"the stride's events changed: event 3 is {plain.events[2]}, the start's heel:l"
