@@ -213,9 +213,11 @@ def test_a_study_does_not_resume_under_the_other_method(tmp_path):
 @pytest.mark.slow
 def test_a_study_scored_exactly_agrees_with_central_differences(tmp_path):
     """Three trials (random sampler, seed 3) of a floquet_max-constrained study in `ideal`, run once with
-    stability_method fd and once with exact: the same gains, floquet_max within 1e-5 on every trial
-    (both reuse DP within 1e-4 of z*), and not bit-equal (the exact Jacobian did score them)."""
+    stability_method fd and once with exact: the same gains, floquet_max within the exact score's stated
+    bound (`score_point.SCORE_BOUND`, DP kept within 1e-3 of z*) and fd's (its DP kept within 1e-4 of z*: 1e-4
+    at most) on every trial, and not bit-equal (the exact Jacobian did score them)."""
     from walktune.config.paths import repo_configs_dir
+    from walktune.stability.sensitivity.score_point import SCORE_BOUND
     from walktune.tuning.results import load_study
     from walktune.tuning.study import run_study
 
@@ -244,4 +246,32 @@ stability_method: {method}
     for (p_fd, f_fd), (p_ex, f_ex) in zip(got["fd"], got["exact"]):
         assert p_fd == p_ex
         assert 0.0 < f_fd < 1.0                       # every trial walks to a stable fixed point (no penalty)
-        assert f_ex == pytest.approx(f_fd, abs=1e-5) and f_ex != f_fd
+        assert f_ex == pytest.approx(f_fd, abs=SCORE_BOUND + 1e-4) and f_ex != f_fd  # fd: DP within 1e-4 of z*
+
+
+def test_an_exact_study_records_its_floquet_max_rule_and_refuses_a_journal_of_the_former_one(tmp_path):
+    """The exact method's floquet_max rule (DP kept within 1e-3 of z*, `score_point`) is in the identity of an
+    exact study (the name equal in the scores and the study schema), not in an fd study's; a journal whose
+    identity lacks it (scored by the former rule) is refused on resume with a message naming the field."""
+    from walktune.stability.scores import EXACT_SCORE_RULE
+    from walktune.testing.fake import fake_rollout
+    import optuna
+
+    from walktune.tuning.study import run_study
+    from walktune.tuning.study_runtime.storage import open_storage
+    from walktune.tuning.study_runtime.worker import STUDY_ATTR
+    from walktune.tuning.study_schema import EXACT_SCORE_RULE as SCHEMA_RULE
+
+    assert SCHEMA_RULE == EXACT_SCORE_RULE
+    assert "stability_method_rule" not in _spec(tmp_path, "[{minimize: floquet_max}]").identity()
+    exact = _spec(tmp_path, "[{minimize: cot}]", "constraints: {floquet_max: {max: 0.8}}\nstability_method: exact")
+    exact = type(exact)(**{**exact.__dict__, "sampler": "random", "sampler_options": {}})
+    assert exact.identity()["stability_method_rule"] == EXACT_SCORE_RULE
+    storage = str(tmp_path / "old.log")
+    run_study(exact, n_trials=1, storage=storage, progress=False, rollout=fake_rollout)
+    study = optuna.load_study(study_name=exact.name, storage=open_storage(storage))
+    attrs = study.user_attrs[STUDY_ATTR]
+    del attrs["identity"]["stability_method_rule"]  # as a journal written before the rule
+    study.set_user_attr(STUDY_ATTR, attrs)
+    with pytest.raises(ConfigError, match="stability_method_rule"):
+        run_study(exact, n_trials=2, storage=storage, progress=False, rollout=fake_rollout)

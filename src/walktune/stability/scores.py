@@ -25,7 +25,7 @@ from walktune.stability.gsn import DISTURBANCES, gait_sensitivity
 from walktune.stability.margins import mid_stance, push_margin
 from walktune.stability.return_map import BipedReturnMap, strikes_of
 
-__all__ = ["STABILITY_SCORES", "FLOQUET_PENALTY", "GSN_PENALTY", "METHODS", "penalties", "scored_with",
+__all__ = ["STABILITY_SCORES", "EXACT_SCORE_RULE", "FLOQUET_PENALTY", "GSN_PENALTY", "METHODS", "penalties", "scored_with",
            "stability_scores"]
 
 log = logging.getLogger(__name__)
@@ -39,6 +39,11 @@ GSN_PENALTY = 1000.0
 
 #: the fixed point's Jacobian: central differences (fd) or the exact derivatives (exact)
 METHODS = ("fd", "exact")
+#: the rule of the exact method's floquet_max score alone (`walktune.stability.sensitivity.score_point`): the
+#: exact DP of the trial's last strike when Newton bounds its distance to z* below SCORE_STEP (1e-3); a study's
+#: identity records it (`walktune.tuning.study_schema.EXACT_SCORE_RULE`, checked equal by the tests), so that
+#: a journal scored by the former rule (DP within 1e-4 of z*) is refused rather than resumed with other values
+EXACT_SCORE_RULE = "dp-kept-within-1e-3"
 #: the method of the scores computed while `scored_with` is active (None: the callers' own, default fd)
 _method: list[str] = []
 
@@ -76,8 +81,11 @@ def stability_scores(biped, gains, result, *, actuation: str, slope: float, name
     method (None: the one of an active `scored_with`, else 'fd'): 'exact': Newton with the exact
     Jacobian instead
     (`walktune.stability.sensitivity.newton`: one traced rollout and its replay per
-    iterate, DP reused alike within 1e-4, and for floquet_max alone no confirming rollout after a
-    Newton step below the tolerance, `find_fixed_point_exact(confirm=False)`; its tangent kernels compile once
+    iterate, DP reused alike within 1e-4; floquet_max alone: `EXACT_SCORE_RULE`, the exact DP of the trial's
+    last strike z0 when Newton's step from there and the next are below 1e-3 together, i.e. rho at a point within
+    1e-3 of z*, to within 1e-3 of the converged floquet_max (`walktune.stability.sensitivity.score_point`: one
+    traced rollout, its replay and one plain rollout), else the search above without a confirming rollout
+    after a step below the tolerance; its tangent kernels compile once
     per machine and contact mode; kernels: which ones, `walktune.stability.sensitivity.plant.KERNELS`).
     robot: the `walktune.robot.RobotProfile` the gait runs on (None: the paper's world): the return
     map's rollouts run on it (fd only: the exact tangents model the paper's actuators, a ValueError).
@@ -111,9 +119,12 @@ def stability_scores(biped, gains, result, *, actuation: str, slope: float, name
             # deferred: only the exact method needs this; it loads the sensitivity stack (~0.1 s)
             from walktune.stability.sensitivity.newton import find_fixed_point_exact
 
-            # floquet_max alone needs only DP: no confirming rollout after a step below the tolerance
-            fp = find_fixed_point_exact(P, z0, tol=1e-8, max_iter=6, reuse_step=1e-4, kernels=kernels,
-                                        confirm=set(names) != {"floquet_max"})
+            if set(names) == {"floquet_max"}:  # DP alone: kept at an iterate within SCORE_STEP of z* (EXACT_SCORE_RULE)
+                from walktune.stability.sensitivity.score_point import score_fixed_point
+
+                fp = score_fixed_point(P, z0, kernels=kernels)
+            else:
+                fp = find_fixed_point_exact(P, z0, tol=1e-8, max_iter=6, reuse_step=1e-4, kernels=kernels)
         else:
             fp = find_fixed_point(P, z0, tol=1e-8, max_iter=6, reuse_step=1e-4)
     except SimulationError as exc:  # physics: no fixed point is a penalty, never NaN; anything else is a bug

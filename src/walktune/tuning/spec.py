@@ -102,7 +102,7 @@ from walktune.tuning.study_goals import (
     screen_kwargs,
 )
 from walktune.tuning.study_scenarios import read_scenarios
-from walktune.tuning.study_schema import SAMPLERS, STUDY
+from walktune.tuning.study_schema import EXACT_SCORE_RULE, SAMPLERS, STUDY
 
 __all__ = [
     "SAMPLERS",
@@ -210,6 +210,8 @@ class StudySpec:
             identity["robot"] = self.robot.to_dict()
         if self.stability_method != "fd":  # likewise: the studies scored by central differences keep theirs
             identity["stability_method"] = self.stability_method
+        if self.stability_method == "exact":  # floquet_max's kept-Jacobian rule: a journal of the former one is refused
+            identity["stability_method_rule"] = EXACT_SCORE_RULE
         return json.loads(json.dumps(identity))  # as stored: string keys, lists
 
 

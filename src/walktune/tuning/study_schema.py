@@ -16,7 +16,8 @@ from walktune.config.schema import REQUIRED, Field, Kind, Schema
 from walktune.plant.variant import Actuation
 from walktune.sim.run_length import MAX_DURATION
 
-__all__ = ["CONSTRAINT", "FAMILY", "FAMILY_PUSH", "PUSH", "SAMPLERS", "SCENARIO", "SCREEN_KEYS", "STABILITY_METHODS",
+__all__ = ["CONSTRAINT", "EXACT_SCORE_RULE", "FAMILY", "FAMILY_PUSH", "PUSH", "SAMPLERS", "SCENARIO", "SCREEN_KEYS",
+           "STABILITY_METHODS",
            "STUDY", "TARGET_SPEED"]
 
 #: Sampler names of a study file.
@@ -26,6 +27,9 @@ _DURATION_HINT = "the longest simulated run, `walktune.sim.run_length`"
 #: The Jacobians of the stability scores (`walktune.stability.scores.METHODS`, checked equal by the tests:
 #: importing it here would load the stability stack with every study file).
 STABILITY_METHODS = ("fd", "exact")
+#: The exact method's floquet_max rule in a study's identity (`walktune.stability.scores.EXACT_SCORE_RULE`,
+#: checked equal by the tests, for the same reason).
+EXACT_SCORE_RULE = "dp-kept-within-1e-3"
 
 #: The top level of a study file.
 STUDY = Schema("study file", (

@@ -58,7 +58,8 @@ class _Predicted(Exception):
 
 
 def find_fixed_point_exact(P, z0, *, tol: float = 1e-10, max_iter: int = 12, reuse_step: float = 0.0,
-                           kernels: str = "lanes", confirm: bool = True) -> FixedPoint:
+                           kernels: str = "lanes", confirm: bool = True,
+                           first: Linearization | None = None) -> FixedPoint:
     """Newton-Raphson on P(z) - z from z0 with the exact DP (module docstring; the iteration:
     `walktune.stability.fixed_point.newton_search`).
 
@@ -81,9 +82,13 @@ def find_fixed_point_exact(P, z0, *, tol: float = 1e-10, max_iter: int = 12, reu
     the predicted bound, period, indicators and crossing those of the
     iterate z (off by O(|dz|) < tol). What a caller that needs only DP (a
     study's floquet_max score) can take; the map's own residual noise (about
-    1e-11, event location) must be well below tol."""
+    1e-11, event location) must be well below tol.
+
+    first: z0's exact linearization when the caller has it already (`exact_linearization(P, z0)`: the
+    same search, one traced rollout and its replay fewer; `score_point.score_fixed_point`'s fallback)."""
     z = np.asarray(z0, float).copy()
-    first = exact_linearization(P, z, kernels=kernels)
+    if first is None:
+        first = exact_linearization(P, z, kernels=kernels)
     c = first.center
     if not c.ok:
         return FixedPoint(False, z, math.inf, 0, math.nan, {}, None, (), f"no crossing from the initial guess: {c.reason}",

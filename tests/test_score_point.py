@@ -1,0 +1,69 @@
+"""A study's exact floquet_max score from a kept Jacobian (`walktune.stability.sensitivity.score_point`):
+real 10 s trial rollouts, against the converged exact Jacobian and central differences."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import walktune as wt
+from walktune.config import load_initial_states
+from walktune.config.paths import repo_configs_dir
+from walktune.stability.fixed_point import find_fixed_point
+from walktune.stability.return_map import BipedReturnMap, strikes_of
+from walktune.stability.scores import stability_scores
+from walktune.stability.sensitivity.newton import find_fixed_point_exact
+from walktune.stability.sensitivity.score_point import SCORE_BOUND, SCORE_STEP, score_fixed_point
+
+#: central differences' own error on floquet_max (docs/exact-derivatives.md: the oracle agrees to 1e-6)
+FD_ERROR = 1e-6
+
+
+def _trial(gfile, init, mode):
+    """(gains, the 10 s trial rollout, the return map seeded at its last right strike, z0) as a study's score."""
+    biped = wt.Biped.default()
+    g = wt.Gains.from_yaml(repo_configs_dir() / "gains" / f"{gfile}.yaml")
+    res = wt.simulate(biped, g, wt.initial_state(init, biped), duration=10.0, actuation=mode,
+                      touching=load_initial_states()[init].contact)
+    hits = strikes_of(res.events, "r")
+    P = BipedReturnMap(biped=biped, gains=g, actuation=mode, q_ref=hits[-1].q, qdot_ref=hits[-1].qdot,
+                       period_guess=hits[-1].t - hits[-2].t)
+    return g, res, P, P.coords.reduce(hits[-1].q, hits[-1].qdot)
+
+
+def _rho(A):
+    return float(np.max(np.abs(np.linalg.eigvals(A))))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("gait", [("table2_slow", "fig6", "ideal"), ("tuned_efficient", "fig4", "joints"),
+                                  ("table2_fast", "fig5", "joints")])
+def test_the_kept_jacobian_score_is_within_its_bound_of_the_converged_one(gait):
+    """From the trial's last strike z0 (Newton's first step 3.5e-4, 6.2e-4, 2.3e-4 on these gaits) the score
+    keeps z0's exact DP (one traced rollout, its replay, one plain rollout: 2 rollouts of the map), z0 is
+    within SCORE_STEP of z* (Newton to 1e-11), and floquet_max is within SCORE_BOUND of the converged exact
+    one and within SCORE_BOUND + fd's error of central differences at z*; the study score is that value."""
+    g, res, P, z0 = _trial(*gait)
+    calls = P.calls
+    fp = score_fixed_point(P, z0)
+    assert fp.converged and fp.linearization is not None and np.array_equal(fp.linearization.z, z0)
+    assert P.calls - calls == 2 and len(fp.history) == 2 and fp.history[1] <= 0.1 * fp.history[0]
+    kept = _rho(fp.linearization.A)
+    conv = find_fixed_point_exact(P, z0, tol=1e-11, max_iter=12)
+    fd = find_fixed_point(P, z0, tol=1e-10)
+    assert conv.converged and fd.converged
+    assert 0 < np.linalg.norm(z0 - conv.z) < SCORE_STEP and np.linalg.norm(fp.z - conv.z) < 1e-6
+    assert kept != _rho(conv.linearization.A)            # the kept DP is not the converged one
+    assert abs(kept - _rho(conv.linearization.A)) <= SCORE_BOUND
+    assert abs(kept - _rho(fd.linearization.A)) <= SCORE_BOUND + FD_ERROR
+    score = stability_scores(None, g, res, actuation=gait[2], slope=0.0, names=["floquet_max"], method="exact")
+    assert score["floquet_max"] == kept
+
+
+def test_a_step_above_the_score_step_falls_back_to_the_former_search():
+    """With score_step below Newton's first step (6.2e-4 for tuned_efficient in joints) the rule does not hold:
+    the score is the former search's (tol 1e-8, DP kept within 1e-4, no confirming rollout), to the bit."""
+    _, _, P, z0 = _trial("tuned_efficient", "fig4", "joints")
+    fp = score_fixed_point(P, z0, score_step=1e-5)
+    old = find_fixed_point_exact(P, z0, tol=1e-8, max_iter=6, reuse_step=1e-4, confirm=False)
+    assert fp.converged and old.converged and not np.array_equal(fp.linearization.z, z0)
+    assert np.array_equal(fp.linearization.A, old.linearization.A) and fp.history == old.history
