@@ -24,11 +24,13 @@ rollout from fig4) with the central-difference and the exact Jacobian
 itself: the score off costs the rollout, on the rollout plus the score.
 Target: the score <= 3 stride rollouts.
 
-    python bench/stability.py [--only NAME] [--floquet] [--score]   (--floquet, --score: that table only)
+    python bench/stability.py [--only NAME] [--floquet] [--score] [--lanes]   (--floquet, --score: that table only;
+        --lanes: without the chunk kernels' "before" columns, printed "-": they compile for minutes when not cached)
 """
 from __future__ import annotations
 
 import argparse
+import math
 import time
 
 import walktune as wt
@@ -51,6 +53,7 @@ def main() -> None:
     ap.add_argument("--only", default=None, help="run only gaits whose label contains this")
     ap.add_argument("--floquet", action="store_true", help="only the fd / exact floquet_max table")
     ap.add_argument("--score", action="store_true", help="only the study score's table")
+    ap.add_argument("--lanes", action="store_true", help="skip the chunk kernels' 'before' columns")
     args = ap.parse_args()
     biped = wt.Biped.default()
     states = load_initial_states()
@@ -58,9 +61,9 @@ def main() -> None:
                 wt.initial_state("fig4", biped), duration=0.1)  # load the kernels
     if args.floquet or args.score:
         if args.floquet:
-            floquet_table(biped, states, args.only)
+            floquet_table(biped, states, args.only, chunk=not args.lanes)
         if args.score:
-            score_table(biped, states, args.only)
+            score_table(biped, states, args.only, chunk=not args.lanes)
         return
     print("| gait | mode | residual | floquet_max | measured decay | GSN floor (per m) | GSN push (per N s)"
           " | push fwd / bwd (N) | basin | t floquet_max (s) | t full (s) |")
@@ -94,10 +97,10 @@ def main() -> None:
               f" {t_fl:.1f} | {t_full:.1f} |", flush=True)
         assert fl_max is None or abs(fl_max - rep.floquet_max) < 1e-6
     print()
-    floquet_table(biped, states, args.only)
+    floquet_table(biped, states, args.only, chunk=not args.lanes)
 
 
-def score_table(biped, states, only) -> None:
+def score_table(biped, states, only, chunk: bool = True) -> None:
     """A study trial's floquet_max score, fd and exact (the first chunk kernels: before; the lane kernels:
     after), beside the trial's own rollout."""
     from walktune.stability.return_map import BipedReturnMap, strikes_of
@@ -116,6 +119,9 @@ def score_table(biped, states, only) -> None:
         t_roll = time.perf_counter() - t0
         out = {}
         for key, method, kernels in (("fd", "fd", "lanes"), ("before", "exact", "chunk"), ("after", "exact", "lanes")):
+            if kernels == "chunk" and not chunk:
+                out[key] = (math.nan, math.nan, math.nan)
+                continue
             kw = dict(actuation=mode, slope=0.0, names=["floquet_max"], method=method, kernels=kernels)
             stability_scores(biped, g, res, **kw)  # warm: the kernels loaded (compiled once per machine)
             t0, c0 = time.perf_counter(), time.process_time()
@@ -162,7 +168,7 @@ def _timed(fn, n: int = 3) -> tuple[object, float]:
     return out, sorted(ts)[n // 2]
 
 
-def floquet_table(biped, states, only) -> None:
+def floquet_table(biped, states, only, chunk: bool = True) -> None:
     """floquet_max by central differences and exactly, on the first (chunk: before) and the lane (after)
     tangent kernels, timed in one run (medians of 3)."""
     import numpy as np
@@ -180,6 +186,10 @@ def floquet_table(biped, states, only) -> None:
         q0 = wt.initial_state(init, biped)
         row = {}
         for key, kernels in (("fd", None), ("before", "chunk"), ("after", "lanes")):
+            if kernels == "chunk" and not chunk:
+                row[key] = (math.nan, math.nan, math.nan)
+                continue
+
             def run(kernels=kernels):
                 P, z0 = prepare(biped, g, q0, actuation=mode, touching=states[init].contact)
                 fp = find_fixed_point(P, z0) if kernels is None else find_fixed_point_exact(
@@ -189,7 +199,7 @@ def floquet_table(biped, states, only) -> None:
                 run()  # warm: the kernels loaded (compiled once per machine)
             (P, fp), t, cpu = _timed2(run)
             row[key] = (float(np.max(np.abs(np.linalg.eigvals(fp.linearization.A)))), t, cpu)
-        _, t_before = _timed(lambda: exact_linearization(P, fp.z, kernels="chunk"))
+        t_before = _timed(lambda: exact_linearization(P, fp.z, kernels="chunk"))[1] if chunk else math.nan
         _, t_after = _timed(lambda: exact_linearization(P, fp.z, kernels="lanes"))
         t_roll, cpu_roll = _rollout_times(P, fp.z)
         print(f"| {label} | {mode} | {row['fd'][0]:.7f} | {row['after'][0]:.7f} | {row['fd'][1]:.2f} |"

@@ -14,8 +14,8 @@ spectral radius is the score, when
   solved with the same DP(z0): no rollout), is below `SCORE_STEP`.
 
 So floquet_max is evaluated at a point within SCORE_STEP of z* (to first
-order in the residuals). Cost: one traced rollout, its replay, one plain
-rollout. Otherwise (a longer step, a residual that does not fall) the score
+order in the residuals). Cost: one traced rollout (as long as the trial's
+last stride time and a little more), its replay, one plain rollout. Otherwise (a longer step, a residual that does not fall) the score
 is the one of `find_fixed_point_exact` with the study's former settings
 (tol 1e-8, DP kept within 1e-4 of z*), from z0's DP already computed.
 `walktune stability --method exact` does not use this (its own REUSE_STEP).
@@ -51,7 +51,9 @@ def score_fixed_point(P, z0, *, score_step: float = SCORE_STEP, kernels: str = "
     residuals, iterations 1, reason '' ), else `find_fixed_point_exact`'s with the former settings (tol 1e-8,
     max_iter 6, reuse_step 1e-4, no confirming rollout after a step below the tolerance)."""
     z = np.asarray(z0, float).copy()
-    first = exact_linearization(P, z, kernels=kernels)
+    # the traced rollout lasts about the trial's own stride time (1.02 x + 0.02 s, not the map's 1.12 x + 0.05 s:
+    # the same stride to the bit, `stride._durations`)
+    first = exact_linearization(P, z, kernels=kernels, period=P.period_guess)
     c = first.center
     if first.ok and c.ok:
         r0 = float(np.linalg.norm(c.z - z))
