@@ -14,14 +14,23 @@ from walktune.stability.scores import stability_scores
 from walktune.stability.sensitivity.newton import find_fixed_point_exact
 from walktune.stability.sensitivity.score_point import SCORE_BOUND, SCORE_STEP, score_fixed_point
 
+#: a trial of bench/study_stability.py (tuned_efficient's box, random sampler seed 11, trial 8): the largest
+#: error measured, 3.8e-4 at a first step of 5.1e-4 (its dominant multiplier moves 0.74 per unit of z)
+STUDY_TRIAL = {"b_d2@1": 284.5412275617451, "b_d3@3": 1.2869848020796961, "k_d2@1": 842.6953881146471,
+               "k_d2@2": 41.4721639819705, "k_d2@3": 64.48071603095848, "k_d3@1": 22.862486829083366,
+               "k_d4@1": 9.563719191710643, "k_d4@2": 11.403893730697963, "th_a@3": 5.714662012632031,
+               "th_b": 81.6828291738513, "th_l@1": 71.30195833968187, "th_l@2": 110.35708441804016}
 #: central differences' own error on floquet_max (docs/exact-derivatives.md: the oracle agrees to 1e-6)
 FD_ERROR = 1e-6
 
 
-def _trial(gfile, init, mode):
-    """(gains, the 10 s trial rollout, the return map seeded at its last right strike, z0) as a study's score."""
+def _trial(gfile, init, mode, params=None):
+    """(gains, the 10 s trial rollout, the return map seeded at its last right strike, z0) as a study's score;
+    params: a study trial's values over the gain file's."""
     biped = wt.Biped.default()
     g = wt.Gains.from_yaml(repo_configs_dir() / "gains" / f"{gfile}.yaml")
+    if params is not None:
+        g = g.with_values(params, source="a study trial")
     res = wt.simulate(biped, g, wt.initial_state(init, biped), duration=10.0, actuation=mode,
                       touching=load_initial_states()[init].contact)
     hits = strikes_of(res.events, "r")
@@ -36,9 +45,9 @@ def _rho(A):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("gait", [("table2_slow", "fig6", "ideal"), ("tuned_efficient", "fig4", "joints"),
-                                  ("table2_fast", "fig5", "joints")])
+                                  ("table2_fast", "fig5", "joints"), ("tuned_efficient", "fig4", "joints", STUDY_TRIAL)])
 def test_the_kept_jacobian_score_is_within_its_bound_of_the_converged_one(gait):
-    """From the trial's last strike z0 (Newton's first step 3.5e-4, 6.2e-4, 2.3e-4 on these gaits) the score
+    """From the trial's last strike z0 (Newton's first step 3.5e-4, 6.2e-4, 2.3e-4, 5.1e-4 on these gaits) the score
     keeps z0's exact DP (one traced rollout, its replay, one plain rollout: 2 rollouts of the map), z0 is
     within SCORE_STEP of z* (Newton to 1e-11), and floquet_max is within SCORE_BOUND of the converged exact
     one and within SCORE_BOUND + fd's error of central differences at z*; the study score is that value."""

@@ -31,9 +31,10 @@ from walktune.stability.sensitivity.stride import crossing
 __all__ = ["CONTRACTION", "RESIDUAL_FLOOR", "SCORE_BOUND", "SCORE_STEP", "score_fixed_point"]
 
 #: reduced units: the largest distance from z* of the iterate whose exact DP a study's floquet_max keeps. On the
-#: benchmark's gaits and perturbed gains (both actuations, docs/stability.md "The study score's kept Jacobian")
-#: floquet_max there is within 9e-5 of the converged one (steps from the trial's strike up to 6e-4; the largest
-#: error per unit step 0.25): within `SCORE_BOUND`.
+#: benchmark's gaits, perturbed gains and a study's trials (both actuations, docs/stability.md "The study
+#: score's kept Jacobian") floquet_max there is within 3.8e-4 of the converged one (steps from the trial's
+#: strike up to 6.2e-4; the largest error per unit step 0.74, so about 7.4e-4 at SCORE_STEP: within
+#: `SCORE_BOUND`; measured, not a proven bound).
 SCORE_STEP = 1e-3
 #: the stated bound of |floquet_max(kept) - floquet_max(converged)| under SCORE_STEP (absolute; fd's own error
 #: is about 1e-6, a study's trials differ by about 1e-2); the tests check it on real gaits.
