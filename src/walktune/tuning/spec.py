@@ -48,7 +48,9 @@ when a study names them, e.g. ``constraints: {floquet_max: {max: 0.8}}`` or
 scenario without pushes, its slope and friction: its terrain must repeat
 from stride to stride (flat or slope:DEG; another is a one-line error, as
 with `walktune stability --terrain`), and with stability_method exact it may
-not name a friction; `survival` is accepted for survival_time). ``stability``, the former name of
+not name a friction, and floquet_max alone is scored from an exact DP kept
+within 1e-3 of z* (`walktune.stability.sensitivity.score_point`; the rule is in
+the identity, so a journal scored by the former rule is refused); `survival` is accepted for survival_time). ``stability``, the former name of
 stride_spread, still loads with a deprecation message, and a stored study
 written with it still resumes (its identity keeps the name as written). Constraint values follow Optuna's convention, feasible when
 <= 0: ``target_speed``: speed_error - tol, with speed_error the mean over
