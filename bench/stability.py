@@ -101,14 +101,15 @@ def main() -> None:
 
 
 def score_table(biped, states, only, chunk: bool = True) -> None:
-    """A study trial's floquet_max score, fd and exact (the first chunk kernels: before; the lane kernels:
-    after), beside the trial's own rollout."""
+    """A study trial's floquet_max score, fd, exact (the first chunk kernels: before; the lane kernels:
+    after) and exact_quick (the lane kernels, DP kept within 1e-3 of z*), beside the trial's own rollout."""
     from walktune.stability.return_map import BipedReturnMap, strikes_of
     from walktune.stability.scores import stability_scores
 
     print("| gait | mode | trial rollout 10 s (s) | score fd (s) | score exact before (s) | score exact after (s)"
-          " | floquet_max fd | floquet_max exact | exact after in stride rollouts | the same by CPU time |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+          " | floquet_max fd | floquet_max exact | exact after in stride rollouts | the same by CPU time"
+          " | score exact_quick (s) | floquet_max exact_quick | exact_quick in stride rollouts (CPU) |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for label, gfile, init, mode in GAITS:
         if only and only not in label:
             continue
@@ -118,7 +119,8 @@ def score_table(biped, states, only, chunk: bool = True) -> None:
                           touching=states[init].contact)
         t_roll = time.perf_counter() - t0
         out = {}
-        for key, method, kernels in (("fd", "fd", "lanes"), ("before", "exact", "chunk"), ("after", "exact", "lanes")):
+        for key, method, kernels in (("fd", "fd", "lanes"), ("before", "exact", "chunk"), ("after", "exact", "lanes"),
+                                     ("quick", "exact_quick", "lanes")):
             if kernels == "chunk" and not chunk:
                 out[key] = (math.nan, math.nan, math.nan)
                 continue
@@ -133,7 +135,8 @@ def score_table(biped, states, only, chunk: bool = True) -> None:
         t_stride, cpu_stride = _rollout_times(P, P.coords.reduce(hits[-1].q, hits[-1].qdot))
         print(f"| {label} | {mode} | {t_roll:.2f} | {out['fd'][1]:.3f} | {out['before'][1]:.3f} | {out['after'][1]:.3f} |"
               f" {out['fd'][0]:.6f} | {out['after'][0]:.6f} | {out['after'][1] / t_stride:.1f} |"
-              f" {out['after'][2] / cpu_stride:.1f} |", flush=True)
+              f" {out['after'][2] / cpu_stride:.1f} | {out['quick'][1]:.3f} | {out['quick'][0]:.6f} |"
+              f" {out['quick'][2] / cpu_stride:.1f} |", flush=True)
 
 
 def _rollout_time(P, z, n: int = 5) -> float:

@@ -1,4 +1,4 @@
-"""Benchmark: a study's wall time with the floquet_max score off and on (central differences, exact).
+"""Benchmark: a study's wall time with the floquet_max score off and on (central differences, exact, exact_quick).
 
 A small copy of studies/pareto_cot_floquet.yaml (the tuned_efficient box in
 `joints`, three 10 s starts fig4/5/6; cot and floquet_max objectives) with
@@ -6,7 +6,8 @@ N trials of the random sampler (seed 11: the same gains in every run, so
 the runs differ only in the score) in a temporary storage, run in this
 process (workers 1) three times: floquet_max off (cot only), on with the
 central-difference Jacobian (the studies' default, `stability_method: fd`) and on
-with the exact one (`stability_method: exact` in the study file).
+with the exact one (`stability_method: exact` in the study file), and with exact_quick (the exact DP
+of the trial's strike kept within 1e-3 of z*, `walktune.stability.sensitivity.score_point`).
 An untimed exact run first compiles the tangent kernels of the trials'
 contact modes (once per machine). Prints the wall times, their ratio to
 the run without the score, and the trials' floquet_max of both methods
@@ -51,7 +52,8 @@ def main() -> None:
         # (once per machine) before the timed runs
         run_study(_spec(Path(tmp), "warm", args.trials, True, "exact"), workers=1, progress=False)
         runs = {}
-        for name, floquet, method in (("off", False, "fd"), ("fd", True, "fd"), ("exact", True, "exact")):
+        for name, floquet, method in (("off", False, "fd"), ("fd", True, "fd"), ("exact", True, "exact"),
+                                      ("exact_quick", True, "exact_quick")):
             spec = _spec(Path(tmp), name, args.trials, floquet, method)
             t0 = time.perf_counter()
             run_study(spec, workers=1, progress=False)
@@ -62,13 +64,14 @@ def main() -> None:
         for name, (t, _) in runs.items():
             print(f"| {name} | {args.trials} | {t:.1f} | {t / base:.2f} |")
         values = {}
-        for name in ("fd", "exact"):
+        for name in ("fd", "exact", "exact_quick"):
             # the unpenalized score (the objective values carry the constraints' penalties)
             values[name] = [tr.user_attrs.get("scores", {}).get("floquet_max") for tr in runs[name][1].trials]
-        diffs = [abs(a - b) for a, b in zip(values["fd"], values["exact"]) if a is not None and b is not None]
-        print(f"floquet_max fd: {values['fd']}\nfloquet_max exact: {values['exact']}\n"
-              f"largest |fd - exact|: {max(diffs) if diffs else float('nan'):.2e}")
-
+        for name in ("exact", "exact_quick"):
+            diffs = [abs(a - b) for a, b in zip(values["fd"], values[name]) if a is not None and b is not None]
+            print(f"floquet_max {name}: {values[name]}\n"
+                  f"largest |fd - {name}|: {max(diffs) if diffs else float('nan'):.2e}")
+        print(f"floquet_max fd: {values['fd']}")
 
 if __name__ == "__main__":
     main()

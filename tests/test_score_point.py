@@ -64,7 +64,7 @@ def test_the_kept_jacobian_score_is_within_its_bound_of_the_converged_one(gait):
     assert kept != _rho(conv.linearization.A)            # the kept DP is not the converged one
     assert abs(kept - _rho(conv.linearization.A)) <= SCORE_BOUND
     assert abs(kept - _rho(fd.linearization.A)) <= SCORE_BOUND + FD_ERROR
-    score = stability_scores(None, g, res, actuation=gait[2], slope=0.0, names=["floquet_max"], method="exact")
+    score = stability_scores(None, g, res, actuation=gait[2], slope=0.0, names=["floquet_max"], method="exact_quick")
     assert score["floquet_max"] == kept
 
 

@@ -180,7 +180,7 @@ def test_a_bad_stability_method_is_one_line_naming_file_field_and_value(tmp_path
         _spec(tmp_path, "[{minimize: floquet_max}]", "stability_method: exactly")
     msg = str(e.value)
     assert "\n" not in msg and str(tmp_path / "s.yaml") in msg
-    assert "stability_method = 'exactly': expected one of fd, exact; did you mean exact?" in msg
+    assert "stability_method = 'exactly': expected one of fd, exact, exact_quick; did you mean exact?" in msg
     with pytest.raises(ConfigError, match="stability_method = 3: expected text"):
         _spec(tmp_path, "[{minimize: floquet_max}]", "stability_method: 3")
 
@@ -196,33 +196,38 @@ def test_exact_stability_with_a_robot_profile_is_refused(tmp_path):
     assert _spec(tmp_path, "[{minimize: floquet_max}]", "robot: human_scale").stability_method == "fd"
 
 
-def test_a_study_does_not_resume_under_the_other_method(tmp_path):
+@pytest.mark.parametrize("first, then", [("fd", "exact"), ("exact", "exact_quick"), ("exact_quick", "fd")])
+def test_a_study_does_not_resume_under_the_other_method(tmp_path, first, then):
+    """A journal scored under one stability_method is refused under another (each is part of the identity,
+    fd by its absence), with the field named."""
     from walktune.testing.fake import fake_rollout
     from walktune.tuning.study import run_study
 
+    def spec(method):
+        extra = "constraints: {floquet_max: {max: 0.8}}" + ("" if method == "fd" else f"\nstability_method: {method}")
+        s = _spec(tmp_path, "[{minimize: cot}]", extra)
+        return type(s)(**{**s.__dict__, "sampler": "random", "sampler_options": {}})
+
     storage = str(tmp_path / "m.log")
-    fd = _spec(tmp_path, "[{minimize: cot}]", "constraints: {floquet_max: {max: 0.8}}")
-    fd = type(fd)(**{**fd.__dict__, "sampler": "random", "sampler_options": {}})
-    run_study(fd, n_trials=1, storage=storage, progress=False, rollout=fake_rollout)
-    exact = _spec(tmp_path, "[{minimize: cot}]", "constraints: {floquet_max: {max: 0.8}}\nstability_method: exact")
-    exact = type(exact)(**{**exact.__dict__, "sampler": "random", "sampler_options": {}})
+    run_study(spec(first), n_trials=1, storage=storage, progress=False, rollout=fake_rollout)
     with pytest.raises(ConfigError, match="stability_method"):
-        run_study(exact, n_trials=2, storage=storage, progress=False, rollout=fake_rollout)
+        run_study(spec(then), n_trials=2, storage=storage, progress=False, rollout=fake_rollout)
 
 
 @pytest.mark.slow
 def test_a_study_scored_exactly_agrees_with_central_differences(tmp_path):
-    """Three trials (random sampler, seed 3) of a floquet_max-constrained study in `ideal`, run once with
-    stability_method fd and once with exact: the same gains, floquet_max within the exact score's stated
-    bound (`score_point.SCORE_BOUND`, DP kept within 1e-3 of z*) and fd's (its DP kept within 1e-4 of z*: 1e-4
-    at most) on every trial, and not bit-equal (the exact Jacobian did score them)."""
+    """Three trials (random sampler, seed 3) of a floquet_max-constrained study in `ideal`, run with
+    stability_method fd, exact and exact_quick: the same gains; exact's floquet_max within 1e-5 of fd's on
+    every trial (both reuse DP within 1e-4 of z*), exact_quick's within its stated bound of exact's
+    (`score_point.SCORE_BOUND`: DP kept within 1e-3 of z*), and exact not bit-equal to fd (the exact
+    Jacobian did score them)."""
     from walktune.config.paths import repo_configs_dir
     from walktune.stability.sensitivity.score_point import SCORE_BOUND
     from walktune.tuning.results import load_study
     from walktune.tuning.study import run_study
 
     got = {}
-    for method in ("fd", "exact"):
+    for method in ("fd", "exact", "exact_quick"):
         p = tmp_path / f"{method}.yaml"
         p.write_text(f"""
 name: st_{method}
@@ -242,36 +247,9 @@ stability_method: {method}
         run_study(spec, workers=1, progress=False)
         trials = load_study(spec.name, spec.storage).trials
         got[method] = [(t.params, t.user_attrs["scores"]["floquet_max"]) for t in trials]
-    assert len(got["fd"]) == len(got["exact"]) == 3
-    for (p_fd, f_fd), (p_ex, f_ex) in zip(got["fd"], got["exact"]):
-        assert p_fd == p_ex
+    assert len(got["fd"]) == len(got["exact"]) == len(got["exact_quick"]) == 3
+    for (p_fd, f_fd), (p_ex, f_ex), (p_q, f_q) in zip(got["fd"], got["exact"], got["exact_quick"]):
+        assert p_fd == p_ex == p_q
         assert 0.0 < f_fd < 1.0                       # every trial walks to a stable fixed point (no penalty)
-        assert f_ex == pytest.approx(f_fd, abs=SCORE_BOUND + 1e-4) and f_ex != f_fd  # fd: DP within 1e-4 of z*
-
-
-def test_an_exact_study_records_its_floquet_max_rule_and_refuses_a_journal_of_the_former_one(tmp_path):
-    """The exact method's floquet_max rule (DP kept within 1e-3 of z*, `score_point`) is in the identity of an
-    exact study (the name equal in the scores and the study schema), not in an fd study's; a journal whose
-    identity lacks it (scored by the former rule) is refused on resume with a message naming the field."""
-    from walktune.stability.scores import EXACT_SCORE_RULE
-    from walktune.testing.fake import fake_rollout
-    import optuna
-
-    from walktune.tuning.study import run_study
-    from walktune.tuning.study_runtime.storage import open_storage
-    from walktune.tuning.study_runtime.worker import STUDY_ATTR
-    from walktune.tuning.study_schema import EXACT_SCORE_RULE as SCHEMA_RULE
-
-    assert SCHEMA_RULE == EXACT_SCORE_RULE
-    assert "stability_method_rule" not in _spec(tmp_path, "[{minimize: floquet_max}]").identity()
-    exact = _spec(tmp_path, "[{minimize: cot}]", "constraints: {floquet_max: {max: 0.8}}\nstability_method: exact")
-    exact = type(exact)(**{**exact.__dict__, "sampler": "random", "sampler_options": {}})
-    assert exact.identity()["stability_method_rule"] == EXACT_SCORE_RULE
-    storage = str(tmp_path / "old.log")
-    run_study(exact, n_trials=1, storage=storage, progress=False, rollout=fake_rollout)
-    study = optuna.load_study(study_name=exact.name, storage=open_storage(storage))
-    attrs = study.user_attrs[STUDY_ATTR]
-    del attrs["identity"]["stability_method_rule"]  # as a journal written before the rule
-    study.set_user_attr(STUDY_ATTR, attrs)
-    with pytest.raises(ConfigError, match="stability_method_rule"):
-        run_study(exact, n_trials=2, storage=storage, progress=False, rollout=fake_rollout)
+        assert f_ex == pytest.approx(f_fd, abs=1e-5) and f_ex != f_fd
+        assert f_q == pytest.approx(f_ex, abs=SCORE_BOUND)

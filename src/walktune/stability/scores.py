@@ -25,7 +25,7 @@ from walktune.stability.gsn import DISTURBANCES, gait_sensitivity
 from walktune.stability.margins import mid_stance, push_margin
 from walktune.stability.return_map import BipedReturnMap, strikes_of
 
-__all__ = ["STABILITY_SCORES", "EXACT_SCORE_RULE", "FLOQUET_PENALTY", "GSN_PENALTY", "METHODS", "penalties", "scored_with",
+__all__ = ["STABILITY_SCORES", "FLOQUET_PENALTY", "GSN_PENALTY", "METHODS", "penalties", "scored_with",
            "stability_scores"]
 
 log = logging.getLogger(__name__)
@@ -37,13 +37,11 @@ FLOQUET_PENALTY = 2.0
 GSN_PENALTY = 1000.0
 
 
-#: the fixed point's Jacobian: central differences (fd) or the exact derivatives (exact)
-METHODS = ("fd", "exact")
-#: the rule of the exact method's floquet_max score alone (`walktune.stability.sensitivity.score_point`): the
-#: exact DP of the trial's last strike when Newton bounds its distance to z* below SCORE_STEP (1e-3); a study's
-#: identity records it (`walktune.tuning.study_schema.EXACT_SCORE_RULE`, checked equal by the tests), so that
-#: a journal scored by the former rule (DP within 1e-4 of z*) is refused rather than resumed with other values
-EXACT_SCORE_RULE = "dp-kept-within-1e-3"
+#: the fixed point's Jacobian: central differences (fd), the exact derivatives (exact), or the exact
+#: derivatives with floquet_max alone taken from the exact DP of the trial's last strike when Newton bounds its
+#: distance to z* below 1e-3 (exact_quick: floquet_max within 1e-3 of the converged one, measured;
+#: `walktune.stability.sensitivity.score_point`); the other scores under exact_quick are exact's
+METHODS = ("fd", "exact", "exact_quick")
 #: the method of the scores computed while `scored_with` is active (None: the callers' own, default fd)
 _method: list[str] = []
 
@@ -81,11 +79,12 @@ def stability_scores(biped, gains, result, *, actuation: str, slope: float, name
     method (None: the one of an active `scored_with`, else 'fd'): 'exact': Newton with the exact
     Jacobian instead
     (`walktune.stability.sensitivity.newton`: one traced rollout and its replay per
-    iterate, DP reused alike within 1e-4; floquet_max alone: `EXACT_SCORE_RULE`, the exact DP of the trial's
-    last strike z0 when Newton's step from there and the next are below 1e-3 together, i.e. rho at a point within
-    1e-3 of z*, to within 1e-3 of the converged floquet_max (`walktune.stability.sensitivity.score_point`: one
-    traced rollout, its replay and one plain rollout), else the search above without a confirming rollout
-    after a step below the tolerance; its tangent kernels compile once
+    iterate, DP reused alike within 1e-4, and for floquet_max alone no confirming rollout after a
+    Newton step below the tolerance, `find_fixed_point_exact(confirm=False)`); 'exact_quick': as exact, but
+    floquet_max alone is the exact DP of the trial's last strike z0 when Newton's step from there and the next
+    are below 1e-3 together, i.e. rho at a point within 1e-3 of z*, within 1e-3 of the converged floquet_max
+    (measured; `walktune.stability.sensitivity.score_point`: one traced rollout, its replay and one plain
+    rollout), else exact's search; its tangent kernels compile once
     per machine and contact mode; kernels: which ones, `walktune.stability.sensitivity.plant.KERNELS`).
     robot: the `walktune.robot.RobotProfile` the gait runs on (None: the paper's world): the return
     map's rollouts run on it (fd only: the exact tangents model the paper's actuators, a ValueError).
@@ -96,11 +95,11 @@ def stability_scores(biped, gains, result, *, actuation: str, slope: float, name
         method = _method[-1] if _method else "fd"
     if method not in METHODS:
         raise ValueError(f"method = {method!r}: expected one of {', '.join(METHODS)}")
-    if method == "exact" and robot is not None and not robot.is_paper:
-        raise ValueError("method 'exact': the exact tangents model the paper's actuators only (method 'fd' with"
+    if method != "fd" and robot is not None and not robot.is_paper:
+        raise ValueError(f"method {method!r}: the exact tangents model the paper's actuators only (method 'fd' with"
                          " a robot profile)")
-    if method == "exact" and math.isfinite(friction):
-        raise ValueError(f"method 'exact' with friction = {friction:g}: the saltation matrices do not cover the"
+    if method != "fd" and math.isfinite(friction):
+        raise ValueError(f"method {method!r} with friction = {friction:g}: the saltation matrices do not cover the"
                          " stick/slip events (method 'fd')")
     names = [n for n in STABILITY_SCORES if n in names]
     out = penalties(names)
@@ -115,16 +114,17 @@ def stability_scores(biped, gains, result, *, actuation: str, slope: float, name
         P = BipedReturnMap(biped=biped, gains=gains, actuation=actuation, q_ref=hits[-1].q, qdot_ref=hits[-1].qdot,
                            period_guess=hits[-1].t - hits[-2].t, slope=slope, robot=robot, friction=friction)
         z0 = P.coords.reduce(hits[-1].q, hits[-1].qdot)
-        if method == "exact":
+        if method != "fd":
             # deferred: only the exact method needs this; it loads the sensitivity stack (~0.1 s)
             from walktune.stability.sensitivity.newton import find_fixed_point_exact
 
-            if set(names) == {"floquet_max"}:  # DP alone: kept at an iterate within SCORE_STEP of z* (EXACT_SCORE_RULE)
+            if method == "exact_quick" and set(names) == {"floquet_max"}:  # DP kept within 1e-3 of z* (score_point)
                 from walktune.stability.sensitivity.score_point import score_fixed_point
 
                 fp = score_fixed_point(P, z0, kernels=kernels)
-            else:
-                fp = find_fixed_point_exact(P, z0, tol=1e-8, max_iter=6, reuse_step=1e-4, kernels=kernels)
+            else:  # floquet_max alone needs only DP: no confirming rollout after a step below the tolerance
+                fp = find_fixed_point_exact(P, z0, tol=1e-8, max_iter=6, reuse_step=1e-4, kernels=kernels,
+                                            confirm=set(names) != {"floquet_max"})
         else:
             fp = find_fixed_point(P, z0, tol=1e-8, max_iter=6, reuse_step=1e-4)
     except SimulationError as exc:  # physics: no fixed point is a penalty, never NaN; anything else is a bug

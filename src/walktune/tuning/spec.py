@@ -36,8 +36,8 @@ Layout (every key is checked; unknown keys are errors)::
     constraints:                      # optional; feasible when all hold
       target_speed: {value: 0.81, tol: 0.05}   # m/s
       survival_time: {min: 1.0}
-    stability_method: fd              # fd (default) | exact: the Jacobian behind
-                                      # the stability scores (not with a robot)
+    stability_method: fd              # fd (default) | exact | exact_quick: the Jacobian
+                                      # behind the stability scores (not with a robot)
 
 Objective and constraint metrics are the aggregate scores of
 `walktune.tuning.evaluate.Evaluation` (survived, survival_time, cot, speed,
@@ -47,10 +47,10 @@ when a study names them, e.g. ``constraints: {floquet_max: {max: 0.8}}`` or
 ``objectives: [{minimize: cot}, {maximize: push_margin}]``, on the first
 scenario without pushes, its slope and friction: its terrain must repeat
 from stride to stride (flat or slope:DEG; another is a one-line error, as
-with `walktune stability --terrain`), and with stability_method exact it may
-not name a friction, and floquet_max alone is scored from an exact DP kept
-within 1e-3 of z* (`walktune.stability.sensitivity.score_point`; the rule is in
-the identity, so a journal scored by the former rule is refused); `survival` is accepted for survival_time). ``stability``, the former name of
+with `walktune stability --terrain`), and with stability_method exact or
+exact_quick it may not name a friction; under exact_quick floquet_max alone is
+scored from an exact DP kept within 1e-3 of z*,
+`walktune.stability.sensitivity.score_point`); `survival` is accepted for survival_time). ``stability``, the former name of
 stride_spread, still loads with a deprecation message, and a stored study
 written with it still resumes (its identity keeps the name as written). Constraint values follow Optuna's convention, feasible when
 <= 0: ``target_speed``: speed_error - tol, with speed_error the mean over
@@ -104,7 +104,7 @@ from walktune.tuning.study_goals import (
     screen_kwargs,
 )
 from walktune.tuning.study_scenarios import read_scenarios
-from walktune.tuning.study_schema import EXACT_SCORE_RULE, SAMPLERS, STUDY
+from walktune.tuning.study_schema import SAMPLERS, STUDY
 
 __all__ = [
     "SAMPLERS",
@@ -212,8 +212,6 @@ class StudySpec:
             identity["robot"] = self.robot.to_dict()
         if self.stability_method != "fd":  # likewise: the studies scored by central differences keep theirs
             identity["stability_method"] = self.stability_method
-        if self.stability_method == "exact":  # floquet_max's kept-Jacobian rule: a journal of the former one is refused
-            identity["stability_method_rule"] = EXACT_SCORE_RULE
         return json.loads(json.dumps(identity))  # as stored: string keys, lists
 
 
@@ -285,10 +283,10 @@ def _family_on(family: Any, ref: str) -> Any:
 
 
 def _stability_method(top: Fields, robot: Any) -> str:
-    """The study's `stability_method:` (fd or exact); exact is refused where its tangents do not model the
+    """The study's `stability_method:` (fd, exact or exact_quick); the exact ones are refused where its tangents do not model the
     plant (a robot profile's actuators: the rule of `walktune stability --method exact`)."""
     method: str = STUDY.get(top, "stability_method")
-    if method == "exact" and robot is not None:
+    if method != "fd" and robot is not None:
         raise top.error("stability_method", f"the exact tangents model the paper's actuators only, and the study"
                                             f" runs on robot {robot.name!r}; use fd", method)
     return method
@@ -315,8 +313,8 @@ def _stability_ground(top: Fields, scenarios: tuple[Scenario, ...], named: set[s
                                                   " stride (flat or slope:DEG): a gait has no fixed point on it"
                                                   " (the stability scores use the first scenario without pushes)",
                         sc.terrain)
-    if method == "exact" and sc.friction is not None and math.isfinite(sc.friction):
-        raise top.error(f"scenarios.{i}.friction", "stability_method exact: the exact Jacobian's saltation matrices"
+    if method != "fd" and sc.friction is not None and math.isfinite(sc.friction):
+        raise top.error(f"scenarios.{i}.friction", f"stability_method {method}: the exact Jacobian's saltation matrices"
                                                    " do not cover the stick/slip events; use fd", sc.friction)
 
 

@@ -16,8 +16,7 @@ from walktune.config.schema import REQUIRED, Field, Kind, Schema
 from walktune.plant.variant import Actuation
 from walktune.sim.run_length import MAX_DURATION
 
-__all__ = ["CONSTRAINT", "EXACT_SCORE_RULE", "FAMILY", "FAMILY_PUSH", "PUSH", "SAMPLERS", "SCENARIO", "SCREEN_KEYS",
-           "STABILITY_METHODS",
+__all__ = ["CONSTRAINT", "FAMILY", "FAMILY_PUSH", "PUSH", "SAMPLERS", "SCENARIO", "SCREEN_KEYS", "STABILITY_METHODS",
            "STUDY", "TARGET_SPEED"]
 
 #: Sampler names of a study file.
@@ -26,10 +25,7 @@ _ACTUATIONS = tuple(a.value for a in Actuation)
 _DURATION_HINT = "the longest simulated run, `walktune.sim.run_length`"
 #: The Jacobians of the stability scores (`walktune.stability.scores.METHODS`, checked equal by the tests:
 #: importing it here would load the stability stack with every study file).
-STABILITY_METHODS = ("fd", "exact")
-#: The exact method's floquet_max rule in a study's identity (`walktune.stability.scores.EXACT_SCORE_RULE`,
-#: checked equal by the tests, for the same reason).
-EXACT_SCORE_RULE = "dp-kept-within-1e-3"
+STABILITY_METHODS = ("fd", "exact", "exact_quick")
 
 #: The top level of a study file.
 STUDY = Schema("study file", (
@@ -56,7 +52,9 @@ STUDY = Schema("study file", (
     Field("stability_method", Kind.TEXT, default="fd", choices=STABILITY_METHODS,
           doc="the fixed point's Jacobian behind the stability scores (floquet_max, gsn, ...): fd, central "
               "differences; exact, the variational equations and saltation matrices (walktune.stability."
-              "sensitivity; the paper's actuators only: not with a robot profile)"),
+              "sensitivity; the paper's actuators only: not with a robot profile); exact_quick, exact with "
+              "floquet_max alone from the DP of the trial's last strike when within 1e-3 of the fixed point "
+              "(floquet_max within 1e-3 of exact's; about 2/3 of its cost)"),
 ))
 
 #: One entry of `scenarios:`.
