@@ -2,12 +2,14 @@
 pieces it #includes): every piece is found, shipped, and part of the hash in
 every simulator library's name, so that a changed piece never loads a stale
 library."""
+import re
 import shutil
 from types import SimpleNamespace
 
 from walktune.codegen import names
 from walktune.codegen.driver_io import DRIVER_IO_HEADER
-from walktune.codegen.toolchain import DRIVER_C, DRIVER_SHA, DRIVER_SOURCES, driver_sha, driver_sources
+from walktune.codegen.toolchain import (DRIVER_C, DRIVER_SHA, DRIVER_SOURCES, HELD_PIECES, PLAIN_DRIVER_SHA, driver_sha,
+                                        driver_sources)
 from walktune.model.params import BipedParams
 
 #: the driver's files, in the order the compiler reads them (driver.c's header comment names each one's concept)
@@ -60,12 +62,44 @@ def test_a_piece_included_by_a_piece_is_hashed_too(tmp_path):
 
 
 def test_a_changed_piece_renames_the_libraries(monkeypatch, tmp_path):
-    """library_path keys on DRIVER_SHA: with a piece changed, every variant's library has a new name."""
+    """library_path keys on the pieces a library compiles: a changed driver.c renames every variant's
+    library, a changed driver_sampled.c (compiled into the sampled controller's 'held' libraries only) the
+    held ones and no other."""
     driver = _copy(tmp_path)
     biped = SimpleNamespace(params=BipedParams())  # the name reads the parameters only
-    before = names.library_path(biped, "joints")
+    before = {v: names.library_path(biped, v) for v in ("joints", "held")}
     sampled = tmp_path / "driver_sampled.c"
     sampled.write_text(sampled.read_text().replace("#define FIFO_W 7", "#define FIFO_W 7 /* changed */"))
     monkeypatch.setattr(names, "DRIVER_SHA", driver_sha(driver))
-    after = names.library_path(biped, "joints")
-    assert after != before and after.parent == before.parent
+    monkeypatch.setattr(names, "PLAIN_DRIVER_SHA", driver_sha(driver, held=False))
+    after = {v: names.library_path(biped, v) for v in ("joints", "held")}
+    assert after["joints"] == before["joints"]
+    assert after["held"] != before["held"] and after["held"].parent == before["held"].parent
+    main = tmp_path / "driver.c"
+    main.write_text(main.read_text() + "/* changed */\n")
+    monkeypatch.setattr(names, "DRIVER_SHA", driver_sha(driver))
+    monkeypatch.setattr(names, "PLAIN_DRIVER_SHA", driver_sha(driver, held=False))
+    again = {v: names.library_path(biped, v) for v in ("joints", "held")}
+    assert again["joints"] != after["joints"] and again["held"] != after["held"]
+
+
+def _code_lines(path):
+    """The lines of a C file without its comments and blank lines."""
+    text = re.sub(r"/\*.*?\*/", "", path.read_text(), flags=re.DOTALL)
+    return [ln.strip() for ln in text.splitlines() if ln.strip() and not ln.strip().startswith("//")]
+
+
+def test_a_held_piece_is_all_inside_its_macro():
+    """The pieces left out of the other libraries' hash (HELD_PIECES) compile to nothing without WT_HELD:
+    their code is one #ifdef WT_HELD ... #endif (so leaving them out of those names never loads a stale
+    library), and the plain hash is the full one without them."""
+    assert HELD_PIECES <= {p.name for p in DRIVER_SOURCES}
+    for path in DRIVER_SOURCES:
+        if path.name in HELD_PIECES:
+            lines = _code_lines(path)
+            assert lines[0] == "#ifdef WT_HELD" and lines[-1] == "#endif", path.name
+            depth = 0
+            for ln in lines:  # the first #ifdef closes at the last line only
+                depth += ln.startswith("#if") - ln.startswith("#endif")
+                assert depth > 0 or ln is lines[-1], (path.name, ln)
+    assert PLAIN_DRIVER_SHA != DRIVER_SHA and driver_sha(held=False) == PLAIN_DRIVER_SHA

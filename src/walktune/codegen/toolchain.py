@@ -5,7 +5,9 @@ one); the flags per kernel variant (`CFLAGS`; `QUICK` variants compile at
 `QUICK_FLAGS` first) and the optimiser's (`OPT_CFLAGS`); the machine's CPU
 (`cpu`: -march=native code runs only there) and the hand-written adaptive
 driver compiled into every simulator library (`DRIVER_C`, with the pieces it
-includes: `DRIVER_SOURCES`, all hashed into the libraries' names: `DRIVER_SHA`).
+includes: `DRIVER_SOURCES`, hashed into the names of the libraries that compile
+them: `DRIVER_SHA` for the sampled controller's, `PLAIN_DRIVER_SHA` without its
+`HELD_PIECES` for the others).
 """
 from __future__ import annotations
 
@@ -24,11 +26,14 @@ from walktune.codegen.driver_io import DRIVER_IO_HEADER
 from walktune.errors import NoCompilerError, WalktuneError
 from walktune.plant.variant import VARIANTS, PlantVariant
 
-__all__ = ["ABOUT_S", "CFLAGS", "COMMON_FLAGS", "DRIVER_C", "DRIVER_IO_H", "DRIVER_SHA", "DRIVER_SOURCES", "KERNEL_VERSION",
-           "OPT_CFLAGS", "QUICK", "QUICK_FLAGS", "SX_OPTS", "check_compiler", "compiler", "cpu", "driver_sha",
-           "driver_sources", "processor", "specialize"]
+__all__ = ["ABOUT_S", "CFLAGS", "COMMON_FLAGS", "DRIVER_C", "DRIVER_IO_H", "DRIVER_SHA", "DRIVER_SOURCES", "HELD_PIECES",
+           "HELD_VERSION", "KERNEL_VERSION", "OPT_CFLAGS", "PLAIN_DRIVER_SHA", "QUICK", "QUICK_FLAGS", "SX_OPTS",
+           "check_compiler", "compiler", "cpu", "driver_sha", "driver_sources", "processor", "specialize"]
 
 KERNEL_VERSION = "29"  # 29: Coulomb friction (P's mu and slip, GUARDS' stick and slip, AUX's slip .. a_t; the _fric variants, walktune.plant.friction); 28: the terrain (22-23: the ground variants, walktune.plant.terrain) and a robot's actuators (24-27: P's u_max .. u_hold, read by the _act and held variants; u_cut and loss in aux) together; 21: libraries sealed (walktune.codegen.cache); older unsealed ones are never looked at
+#: the sampled controller's ('held') kernels' own version, in its libraries' names only (with KERNEL_VERSION):
+#: 1: the release test's kernel (u of eq. (15) alone, wt_urel)
+HELD_VERSION = "1"
 #: options of the SX stage functions (common subexpressions eliminated)
 SX_OPTS: dict[str, bool] = {"cse": True}
 #: C compiler flags per variant (the large `joints` family compiles much
@@ -103,12 +108,21 @@ def driver_sources(driver: Path = DRIVER_C) -> tuple[Path, ...]:
     return tuple(out)
 
 
-def driver_sha(driver: Path = DRIVER_C, header: str = DRIVER_IO_HEADER) -> str:
+#: the pieces only the sampled controller's libraries compile (the 'held' variant's, -DWT_HELD: the whole
+#: piece is inside #ifdef WT_HELD): part of those libraries' names only, so a change there renames no other
+HELD_PIECES = frozenset({"driver_sampled.c"})
+
+
+def driver_sha(driver: Path = DRIVER_C, header: str = DRIVER_IO_HEADER, *, held: bool = True) -> str:
     """The hash of the driver's C (each of `driver_sources(driver)` by its
-    name and bytes) and of the generated header's text `header`: a change in
-    any of them changes every simulator library's name (`walktune.codegen.names`)."""
+    name and bytes; without `HELD_PIECES` unless `held`) and of the
+    generated header's text `header`: a change in any of them changes the
+    name of every simulator library that compiles it (`walktune.codegen.names`:
+    the held pieces, the sampled controller's libraries only)."""
     h = hashlib.sha1()
     for path in driver_sources(driver):
+        if path.name in HELD_PIECES and not held:
+            continue
         data = path.read_bytes()
         h.update(f"{path.name}:{len(data)}:".encode() + data)
     h.update(header.encode())
@@ -117,8 +131,10 @@ def driver_sha(driver: Path = DRIVER_C, header: str = DRIVER_IO_HEADER) -> str:
 
 #: the files of the driver's C (`driver_sources`; shipped as package data)
 DRIVER_SOURCES = driver_sources()
-#: the driver's sources and its header's: part of every simulator library's name
+#: the driver's sources and its header's: part of the sampled controller's ('held') libraries' names
 DRIVER_SHA = driver_sha()
+#: the same without `HELD_PIECES`: part of every other simulator library's name
+PLAIN_DRIVER_SHA = driver_sha(held=False)
 
 
 def compiler() -> str:
