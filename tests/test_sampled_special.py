@@ -173,3 +173,60 @@ def test_held_libraries_and_only_they_are_compiled_with_the_sampled_controller(t
     for variant in VARIANTS:
         for name in (variant, special_name(variant, flags)):
             assert ("-DWT_HELD" in sources(src, name)) == (variant == "held"), name
+
+
+
+def _same_torques(ctrl, urel, x, p, rtol=0.0):
+    """For every sensed set (the 64 subsets of the six constraints, brute force): urel's u against ctrl's u at
+    x, p with that set (rtol 0: bit for bit); the sets whose u differ from the empty set's (the set matters)."""
+    act = P.slice("act")
+    us = {}
+    for sensed in range(64):
+        ps = p.copy()
+        ps[act] = [sensed >> i & 1 for i in range(6)]
+        u_full = np.asarray(ctrl.call([x, ps])[0]).ravel()
+        u_only = np.asarray(urel.call([x, ps])[0]).ravel()
+        assert np.isfinite(u_full).all() and np.abs(u_full).max() > 1.0  # torques (N m)
+        if rtol == 0.0:
+            assert np.array_equal(u_full, u_only), (sensed, u_full - u_only)
+        else:
+            assert np.abs(u_full - u_only).max() <= rtol * np.abs(u_full).max(), (sensed, u_full - u_only)
+        us[sensed] = u_full
+    return {s for s in us if not np.array_equal(us[s], us[0])}
+
+
+@on_library
+def test_the_release_test_kernel_is_exactly_the_controllers_torques(biped, standing):
+    """urel (u of eq. (15) alone: the release test's kernel, driver_sampled.c) is the controller's u: the
+    generic expression graph the C is generated from (CasADi's virtual machine) gives ctrl's u bit for bit
+    for every sensed set; the one specialized to the standing mode's release sets (its common subexpressions
+    eliminated apart from ctrl's), and the generic 'held' library's compiled urel against its compiled ctrl
+    (compiled apart, and the held flags reassociate sums), to round-off: 1e-12 relative, as the specialized
+    kernels against the generic ones."""
+    from walktune.codegen.functions import _controller, _release_torques, _sensed_sets, plant_of
+
+    _, flow, x, _ = standing
+    plant = plant_of(biped)
+    xs, ps = ca.SX.sym("x", NX), ca.SX.sym("p", P.size)
+    sets = _sensed_sets(flow.p[FLAGS])
+    assert len(_same_torques(_controller(plant, "g", xs, ps), _release_torques(plant, "g", xs, ps), x,
+                             flow.p)) > 10
+    assert len(_same_torques(_controller(plant, "s", xs, ps, sets), _release_torques(plant, "s", xs, ps, sets[1:]),
+                             x, flow.p, rtol=1e-12)) > 10
+    ks = Kernels.for_biped(biped)
+    ks.ensure(("held",))
+    so = str(ks.paths["held"])
+    assert len(_same_torques(ca.external("wt_ctrl_held", so), ca.external("wt_urel_held", so), x, flow.p,
+                             rtol=1e-12)) > 10
+
+
+@on_library
+def test_the_specialized_release_test_kernel_gives_the_controllers_torques(biped, standing, special):
+    """A mode-specialized library's compiled urel (its release sets, the mode's less one constraint, as
+    constants; the generic torques for any other set) against the same library's ctrl for every sensed set
+    (round-off: compiled apart)."""
+    _, flow, x, _ = standing
+    so, flags = special
+    name = special_name("held", flags)
+    assert len(_same_torques(ca.external(f"wt_ctrl_{name}", str(so)), ca.external(f"wt_urel_{name}", str(so)),
+                             x, flow.p, rtol=1e-12)) > 10

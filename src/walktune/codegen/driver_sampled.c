@@ -181,6 +181,30 @@ static int wt_ctrl_terms(wt_ws *ws, const double *xs, double *pc, int a0, int ac
     return ws->ctrl.f(ws->ctrl.arg, ws->ctrl.res, ws->ctrl.iw, ws->ctrl.w, 0);
 }
 
+/* u alone (6) of the controller's kernel at the sensed xs for the contact set act: the release test's
+ * torques. The kernel urel (u of eq. (15) without eq. (13)'s terms: walktune.codegen.functions) runs in
+ * ctrl's argument, result and work buffers (the workspace's, wt_ws_new: urel computes a part of what ctrl
+ * does, so its buffers fit; checked here, and if they did not, ctrl itself gives u) */
+extern int WT_FN(urel)(const double **, double **, wt_int *, double *, int);
+extern int WT_WORK(urel)(wt_int *, wt_int *, wt_int *, wt_int *);
+
+static int wt_ctrl_u(wt_ws *ws, const double *xs, double *pc, int a0, int act, double *u) {
+    wt_int na, nr, ni, nw, ca_, cr, ci, cw;
+    wt_terms t;
+    int i;
+    if (!WT_WORK(urel)(&na, &nr, &ni, &nw) && !WT_WORK(ctrl)(&ca_, &cr, &ci, &cw) && na <= (ca_ > 8 ? ca_ : 8)
+        && nr <= (cr > 8 ? cr : 8) && ni <= (ci > 1 ? ci : 1) && nw <= (cw > 1 ? cw : 1)) {
+        for (i = 0; i < 6; i++) pc[a0 + i] = (act >> i) & 1;
+        ws->ctrl.arg[0] = xs;
+        ws->ctrl.arg[1] = pc;
+        ws->ctrl.res[0] = u;
+        return WT_FN(urel)(ws->ctrl.arg, ws->ctrl.res, ws->ctrl.iw, ws->ctrl.w, 0);
+    }
+    if ((i = wt_ctrl_terms(ws, xs, pc, a0, act, &t))) return i;
+    memcpy(u, t.u, sizeof t.u);
+    return 0;
+}
+
 /* u (6) of the controller at the sensed z (model.md's q = x, y, th, th1..th6): the QP of eq. (13) over
  * the sensed contact set, with the release of a contact it holds at zero force where the controller of
  * the leg states without it (eq. (15)) would need the ground to pull there (walktune.sim.modes' rule) */
@@ -238,7 +262,8 @@ static int wt_sense(wt_ws *ws, double *samp, const double *z, const double *p, i
     if (!pc) return 1;
     memcpy(pc, p, sizeof(double) * (size_t)np);
     for (it = 0; it < 7; it++) {  /* each pass releases one or more of the six, or ends */
-        wt_terms t, tj;
+        wt_terms t;
+        double uj[6];
         int watch = 0, zset, rel = 0;
         if ((code = wt_ctrl_terms(ws, xs, pc, a0, act, &t))) break;
         for (i = 0; i < 6; i++)
@@ -248,9 +273,9 @@ static int wt_sense(wt_ws *ws, double *samp, const double *z, const double *p, i
         for (j = 0; j < 6; j++) {  /* release test of each contact held at zero force */
             double f;
             if (!((zset >> j) & 1)) continue;
-            if ((code = wt_ctrl_terms(ws, xs, pc, a0, act & ~(1 << j), &tj))) break;
+            if ((code = wt_ctrl_u(ws, xs, pc, a0, act & ~(1 << j), uj))) break;
             f = t.lam0[j];
-            for (i = 0; i < 6; i++) f += t.L[j + 6 * i] * tj.u[i];
+            for (i = 0; i < 6; i++) f += t.L[j + 6 * i] * uj[i];
             if (f < 0.0) rel |= 1 << j;
         }
         if (code || !rel) break;
