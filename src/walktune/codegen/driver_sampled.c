@@ -208,10 +208,10 @@ static int wt_ctrl_u(wt_ws *ws, const double *xs, double *pc, int a0, int act, d
 /* u (6) of the controller at the sensed z (model.md's q = x, y, th, th1..th6): the QP of eq. (13) over
  * the sensed contact set, with the release of a contact it holds at zero force where the controller of
  * the leg states without it (eq. (15)) would need the ground to pull there (walktune.sim.modes' rule) */
-static int wt_sense(wt_ws *ws, double *samp, const double *z, const double *p, int act, double *u) {
+static int wt_sense(wt_ws *ws, double *samp, const double *z, double *p, int act, double *u) {
     const double half_pi = 1.5707963267948966, enc = samp[S_ENC];
-    const int np = (int)samp[S_NP], a0 = (int)samp[S_ACT];
-    double xs[NX], *pc;
+    const int a0 = (int)samp[S_ACT];
+    double xs[NX], flags[6];
     uint64_t s;
     int leg, j, i, it, code = 0;
     memcpy(&s, samp + S_RNG, sizeof s);
@@ -258,14 +258,14 @@ static int wt_sense(wt_ws *ws, double *samp, const double *z, const double *p, i
         act |= (int)samp[S_LATCH];  /* a switch latches an arrival since the last sample (set by the caller) */
         samp[S_LATCH] = 0.0;
     }
-    pc = malloc(sizeof(double) * (size_t)np);
-    if (!pc) return 1;
-    memcpy(pc, p, sizeof(double) * (size_t)np);
+    /* the kernels read the sensed set from p's act flags: written into p for these calls, p's own put back
+     * after them (no copy of p per sample) */
+    memcpy(flags, p + a0, sizeof flags);
     for (it = 0; it < 7; it++) {  /* each pass releases one or more of the six, or ends */
         wt_terms t;
         double uj[6];
         int watch = 0, zset, rel = 0;
-        if ((code = wt_ctrl_terms(ws, xs, pc, a0, act, &t))) break;
+        if ((code = wt_ctrl_terms(ws, xs, p, a0, act, &t))) break;
         for (i = 0; i < 6; i++)
             if (t.watch[i] != 0.0) watch |= 1 << i;
         zset = wt_qp13(t.u, t.H, t.r, t.lam0, t.L, watch, samp[S_MIN_FORCE], u);
@@ -273,7 +273,7 @@ static int wt_sense(wt_ws *ws, double *samp, const double *z, const double *p, i
         for (j = 0; j < 6; j++) {  /* release test of each contact held at zero force */
             double f;
             if (!((zset >> j) & 1)) continue;
-            if ((code = wt_ctrl_u(ws, xs, pc, a0, act & ~(1 << j), uj))) break;
+            if ((code = wt_ctrl_u(ws, xs, p, a0, act & ~(1 << j), uj))) break;
             f = t.lam0[j];
             for (i = 0; i < 6; i++) f += t.L[j + 6 * i] * uj[i];
             if (f < 0.0) rel |= 1 << j;
@@ -282,7 +282,7 @@ static int wt_sense(wt_ws *ws, double *samp, const double *z, const double *p, i
         act &= ~rel;
     }
     samp[S_SENSED] = act;
-    free(pc);
+    memcpy(p + a0, flags, sizeof flags);
     return code;
 }
 
@@ -308,7 +308,7 @@ static int wt_push_triggered(double *samp, double t_apply, const double *u) {
 
 /* As WT_DRIVE (its arguments, io's t_stop the end of this call), with the
  * sampled controller's state samp (walktune.sim.sampled.SAMP); p's u_hold
- * entries are written here. */
+ * entries are written here (and its act flags during a sample's kernel calls, put back after them). */
 int WT_CAT(wt_drive_sampled_, WT_V)(wt_ws *ws, wt_io *io, double *z, double *kz, double *p, const double *thr,
                                     double *armed, double *T, double *Z, double *AUXS, double *ev, double *samp) {
     const int naux = NAUX, nmax = io->nmax, act = io->act, uh = (int)samp[S_UHOLD];
