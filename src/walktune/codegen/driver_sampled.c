@@ -181,30 +181,6 @@ static int wt_ctrl_terms(wt_ws *ws, const double *xs, double *pc, int a0, int ac
     return ws->ctrl.f(ws->ctrl.arg, ws->ctrl.res, ws->ctrl.iw, ws->ctrl.w, 0);
 }
 
-/* u alone (6) of the controller's kernel at the sensed xs for the contact set act: the release test's
- * torques. The kernel urel (u of eq. (15) without eq. (13)'s terms: walktune.codegen.functions) runs in
- * ctrl's argument, result and work buffers (the workspace's, wt_ws_new: urel computes a part of what ctrl
- * does, so its buffers fit; checked here, and if they did not, ctrl itself gives u) */
-extern int WT_FN(urel)(const double **, double **, wt_int *, double *, int);
-extern int WT_WORK(urel)(wt_int *, wt_int *, wt_int *, wt_int *);
-
-static int wt_ctrl_u(wt_ws *ws, const double *xs, double *pc, int a0, int act, double *u) {
-    wt_int na, nr, ni, nw, ca_, cr, ci, cw;
-    wt_terms t;
-    int i;
-    if (!WT_WORK(urel)(&na, &nr, &ni, &nw) && !WT_WORK(ctrl)(&ca_, &cr, &ci, &cw) && na <= (ca_ > 8 ? ca_ : 8)
-        && nr <= (cr > 8 ? cr : 8) && ni <= (ci > 1 ? ci : 1) && nw <= (cw > 1 ? cw : 1)) {
-        for (i = 0; i < 6; i++) pc[a0 + i] = (act >> i) & 1;
-        ws->ctrl.arg[0] = xs;
-        ws->ctrl.arg[1] = pc;
-        ws->ctrl.res[0] = u;
-        return WT_FN(urel)(ws->ctrl.arg, ws->ctrl.res, ws->ctrl.iw, ws->ctrl.w, 0);
-    }
-    if ((i = wt_ctrl_terms(ws, xs, pc, a0, act, &t))) return i;
-    memcpy(u, t.u, sizeof t.u);
-    return 0;
-}
-
 /* u (6) of the controller at the sensed z (model.md's q = x, y, th, th1..th6): the QP of eq. (13) over
  * the sensed contact set, with the release of a contact it holds at zero force where the controller of
  * the leg states without it (eq. (15)) would need the ground to pull there (walktune.sim.modes' rule) */
@@ -213,7 +189,8 @@ static int wt_sense(wt_ws *ws, double *samp, const double *z, double *p, int act
     const int a0 = (int)samp[S_ACT];
     double xs[NX], flags[6];
     uint64_t s;
-    int leg, j, i, it, code = 0;
+    wt_terms t, tj, next;  /* a pass's terms, a release test's, and the terms kept for the next pass */
+    int leg, j, i, it, have, code = 0;
     memcpy(&s, samp + S_RNG, sizeof s);
     memcpy(xs, z, sizeof xs);
     xs[2] = wt_noisy(z[2], samp[S_IMU_ANG], &s);           /* IMU: torso angle */
@@ -261,11 +238,14 @@ static int wt_sense(wt_ws *ws, double *samp, const double *z, double *p, int act
     /* the kernels read the sensed set from p's act flags: written into p for these calls, p's own put back
      * after them (no copy of p per sample) */
     memcpy(flags, p + a0, sizeof flags);
-    for (it = 0; it < 7; it++) {  /* each pass releases one or more of the six, or ends */
-        wt_terms t;
-        double uj[6];
+    for (it = 0, have = -1; it < 7; it++) {  /* each pass releases one or more of the six, or ends */
         int watch = 0, zset, rel = 0;
-        if ((code = wt_ctrl_terms(ws, xs, p, a0, act, &t))) break;
+        if (have == act) {  /* the last pass released one contact: its release test computed this set's terms */
+            t = next;
+        } else if ((code = wt_ctrl_terms(ws, xs, p, a0, act, &t))) {
+            break;
+        }
+        have = -1;
         for (i = 0; i < 6; i++)
             if (t.watch[i] != 0.0) watch |= 1 << i;
         zset = wt_qp13(t.u, t.H, t.r, t.lam0, t.L, watch, samp[S_MIN_FORCE], u);
@@ -273,10 +253,16 @@ static int wt_sense(wt_ws *ws, double *samp, const double *z, double *p, int act
         for (j = 0; j < 6; j++) {  /* release test of each contact held at zero force */
             double f;
             if (!((zset >> j) & 1)) continue;
-            if ((code = wt_ctrl_u(ws, xs, p, a0, act & ~(1 << j), uj))) break;
+            if ((code = wt_ctrl_terms(ws, xs, p, a0, act & ~(1 << j), &tj))) break;
             f = t.lam0[j];
-            for (i = 0; i < 6; i++) f += t.L[j + 6 * i] * uj[i];
-            if (f < 0.0) rel |= 1 << j;
+            for (i = 0; i < 6; i++) f += t.L[j + 6 * i] * tj.u[i];
+            if (f < 0.0) {
+                if (!rel) {  /* kept: the next pass's terms if this is the only contact released */
+                    next = tj;
+                    have = act & ~(1 << j);
+                }
+                rel |= 1 << j;
+            }
         }
         if (code || !rel) break;
         act &= ~rel;

@@ -10,8 +10,7 @@ the mode's flags as constants (the masked rows of eq. (3) drop out; a
 friction variant's also with the mode's slip signs:
 `walktune.plant.friction.mode_friction_acceleration`); the 'held'
 variant's also its controller kernel ctrl (the sampled controller's contact
-set is the sensed one, not the plant's mode) and urel, the controller's
-torques alone (its release test).
+set is the sensed one, not the plant's mode).
 """
 from __future__ import annotations
 
@@ -75,9 +74,7 @@ def kernel_functions(plant: Plant, variant: PlantVariant, flags: Any = None, sli
         if variant.sampled:  # the sampled controller's kernel: its contact set is the sensed one, written into
             # p's flags by the driver at each sample (driver_sampled.c), not the plant's mode: specialized to the
             # sets it mostly is (the mode's, and the mode's less one constraint: the release tests), else generic
-            sets = _sensed_sets(flags)
-            return [full, fq, dormand_prince(name, fq, full), _controller(plant, name, x, p, sets),
-                    _release_torques(plant, name, x, p, sets[1:])]
+            return [full, fq, dormand_prince(name, fq, full), _controller(plant, name, x, p, _sensed_sets(flags))]
         return [full, fq, dormand_prince(name, fq, full)]
     dp = dormand_prince(name, fq, full)
     step, multi, probe = rk4(name, fq, full)
@@ -86,8 +83,7 @@ def kernel_functions(plant: Plant, variant: PlantVariant, flags: Any = None, sli
         M = reflected_inertia(M, plant.E, P.get(p, "rotor"))
     model = ca.Function(f"wt_model_{name}", [x, p], [M, A], ["x", "p"], ["M", "A"], dict(SX_OPTS))
     if variant.sampled:  # the sampled controller the compiled driver calls (driver_sampled.c, WT_HELD)
-        return [full, step, multi, probe, model, fq, dp, _controller(plant, name, x, p),
-                _release_torques(plant, name, x, p)]
+        return [full, step, multi, probe, model, fq, dp, _controller(plant, name, x, p)]
     return [full, step, multi, probe, model, fq, dp]
 
 
@@ -102,37 +98,6 @@ def _sensed_sets(flags: Any) -> tuple[int, ...]:
     return tuple(dict.fromkeys([act] + [act & ~(1 << j) for j in range(6) if act >> j & 1]))
 
 
-def _switch(name: str, generic: ca.Function, cases: list[ca.Function], sensed: tuple[int, ...]) -> ca.Function:
-    """`name`: (x, p) -> generic's outputs, by cases[k] when p's act flags are the bit mask sensed[k], else by
-    generic; only the branch taken runs (casadi's Function.conditional)."""
-    xm, pm = ca.MX.sym("x", NX), ca.MX.sym("p", P.size)
-    bits = sum(pm[_ACT.start + i] * 2 ** i for i in range(6))
-    case = -1 + sum((k + 1) * (bits == act) for k, act in enumerate(sensed))  # -1: none of them (generic)
-    switch = ca.Function.conditional(f"{name}_switch", cases, generic)
-    outs: list[ca.MX] = switch.call([case, xm, pm])
-    return ca.Function(name, [xm, pm], outs, ["x", "p"], generic.name_out())
-
-
-def _with_act(p: ca.SX, act: int) -> ca.SX:
-    """p with its act flags the constants of the bit mask act."""
-    return ca.vertcat(p[:_ACT.start], ca.DM([float(act >> i & 1) for i in range(6)]), p[_ACT.stop:])
-
-
-def _release_torques(plant: Plant, name: str, x: ca.SX, p: ca.SX, sensed: tuple[int, ...] = ()) -> ca.Function:
-    """wt_urel_<name>: u of eq. (15) alone (`Plant.controller_qp`'s first output) at x for the contact set of
-    p's act flags: the sampled controller's release test (driver_sampled.c) asks only for the torques of
-    the leg states without a contact, not for eq. (13)'s terms, so the QP's H, r, lam0 and L (eq. (7)'s
-    constraint forces) are not computed. With `sensed` (bit masks): those sets as constants, the generic
-    kernel otherwise (as `_controller`)."""
-    generic = ca.Function(f"wt_urel_{name}" if not sensed else f"wt_urel_{name}_any", [x, p],
-                          [plant.controller_qp(x, p)[0]], ["x", "p"], ["u"], dict(SX_OPTS))
-    if not sensed:
-        return generic
-    cases = [ca.Function(f"wt_urel_{name}_s{act}", [x, p], [plant.controller_qp(x, _with_act(p, act))[0]],
-                         ["x", "p"], ["u"], dict(SX_OPTS)) for act in sensed]
-    return _switch(f"wt_urel_{name}", generic, cases, sensed)
-
-
 def _controller(plant: Plant, name: str, x: ca.SX, p: ca.SX, sensed: tuple[int, ...] = ()) -> ca.Function:
     """wt_ctrl_<name>: u of eq. (15) and the terms of eq. (13)'s QP (`Plant.controller_qp`) at x for the
     contact set of p's act flags. With `sensed` (bit masks): a switch on p's act that runs the terms with
@@ -142,6 +107,14 @@ def _controller(plant: Plant, name: str, x: ca.SX, p: ca.SX, sensed: tuple[int, 
                           list(plant.controller_qp(x, p)), ["x", "p"], _CTRL_OUT, dict(SX_OPTS))
     if not sensed:
         return generic
-    cases = [ca.Function(f"wt_ctrl_{name}_s{act}", [x, p], list(plant.controller_qp(x, _with_act(p, act))),
-                         ["x", "p"], _CTRL_OUT, dict(SX_OPTS)) for act in sensed]
-    return _switch(f"wt_ctrl_{name}", generic, cases, sensed)
+    cases = []
+    for act in sensed:
+        pa = ca.vertcat(p[:_ACT.start], ca.DM([float(act >> i & 1) for i in range(6)]), p[_ACT.stop:])
+        cases.append(ca.Function(f"wt_ctrl_{name}_s{act}", [x, p], list(plant.controller_qp(x, pa)), ["x", "p"],
+                                 _CTRL_OUT, dict(SX_OPTS)))
+    xm, pm = ca.MX.sym("x", NX), ca.MX.sym("p", P.size)
+    bits = sum(pm[_ACT.start + i] * 2 ** i for i in range(6))
+    case = -1 + sum((k + 1) * (bits == act) for k, act in enumerate(sensed))  # -1: none of them (generic)
+    switch = ca.Function.conditional(f"wt_ctrl_{name}_switch", cases, generic)
+    outs: list[ca.MX] = switch.call([case, xm, pm])
+    return ca.Function(f"wt_ctrl_{name}", [xm, pm], outs, ["x", "p"], _CTRL_OUT)

@@ -15,7 +15,7 @@ import casadi as ca
 
 from walktune.codegen.cache import cache_dir
 from walktune.model.params import BipedParams
-from walktune.codegen.toolchain import (CFLAGS, COMMON_FLAGS, DRIVER_SHA, HELD_VERSION, KERNEL_VERSION, PLAIN_DRIVER_SHA,
+from walktune.codegen.toolchain import (CFLAGS, COMMON_FLAGS, DRIVER_SHA, KERNEL_VERSION, PLAIN_DRIVER_SHA,
                                         QUICK_FLAGS, SX_OPTS, compiler, cpu)
 from walktune.plant.variant import VARIANTS, PlantVariant
 
@@ -50,13 +50,9 @@ def library_path(biped: Any, variant: str, flags: tuple[str, ...] | None = None,
     `flags` (default: the variant's `CFLAGS`); name: a `special_name`."""
     joined = " ".join((CFLAGS[variant] if flags is None else flags) + COMMON_FLAGS)
     name = name or variant
-    # the driver's pieces that library compiles (the sampled controller's only in its own: `PLAIN_DRIVER_SHA`),
-    # and the sampled controller's kernels' version in its own libraries' names only
-    if PlantVariant.of_name(variant).sampled:
-        version, driver = f"{KERNEL_VERSION}.{HELD_VERSION}", DRIVER_SHA
-    else:
-        version, driver = KERNEL_VERSION, PLAIN_DRIVER_SHA
-    key = hashlib.sha1(f"{version}|{name}|{biped.params!r}|{_CASADI}|{compiler()}|{joined}|"
+    # the driver's pieces that library compiles (the sampled controller's in its own only: `PLAIN_DRIVER_SHA`)
+    driver = DRIVER_SHA if PlantVariant.of_name(variant).sampled else PLAIN_DRIVER_SHA
+    key = hashlib.sha1(f"{KERNEL_VERSION}|{name}|{biped.params!r}|{_CASADI}|{compiler()}|{joined}|"
                        f"{SX_OPTS}|{cpu()}|{driver}".encode()).hexdigest()[:16]
     return cache_dir() / f"{'special' if name != variant else 'kernels'}_{name}_{key}.so"
 

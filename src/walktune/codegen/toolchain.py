@@ -27,13 +27,10 @@ from walktune.errors import NoCompilerError, WalktuneError
 from walktune.plant.variant import VARIANTS, PlantVariant
 
 __all__ = ["ABOUT_S", "CFLAGS", "COMMON_FLAGS", "DRIVER_C", "DRIVER_IO_H", "DRIVER_SHA", "DRIVER_SOURCES", "HELD_PIECES",
-           "HELD_VERSION", "KERNEL_VERSION", "OPT_CFLAGS", "PLAIN_DRIVER_SHA", "QUICK", "QUICK_FLAGS", "SX_OPTS",
+           "KERNEL_VERSION", "OPT_CFLAGS", "PLAIN_DRIVER_SHA", "QUICK", "QUICK_FLAGS", "SX_OPTS",
            "check_compiler", "compiler", "cpu", "driver_sha", "driver_sources", "processor", "specialize"]
 
 KERNEL_VERSION = "29"  # 29: Coulomb friction (P's mu and slip, GUARDS' stick and slip, AUX's slip .. a_t; the _fric variants, walktune.plant.friction); 28: the terrain (22-23: the ground variants, walktune.plant.terrain) and a robot's actuators (24-27: P's u_max .. u_hold, read by the _act and held variants; u_cut and loss in aux) together; 21: libraries sealed (walktune.codegen.cache); older unsealed ones are never looked at
-#: the sampled controller's ('held') kernels' own version, in its libraries' names only (with KERNEL_VERSION):
-#: 1: the release test's kernel (u of eq. (15) alone, wt_urel)
-HELD_VERSION = "1"
 #: options of the SX stage functions (common subexpressions eliminated)
 SX_OPTS: dict[str, bool] = {"cse": True}
 #: C compiler flags per variant (the large `joints` family compiles much
