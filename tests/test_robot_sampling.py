@@ -62,13 +62,15 @@ def test_torques_are_held_between_sample_instants(biped, gains):
         assert k * period <= r.t[i + 1] + 1e-12, (r.t[i], r.t[i + 1])
 
 
-def _terms(biped, gains):
+def _terms(biped, gains, robot=None):
     """The controller's terms (u of eq. (15), H, r, lam0, L, watch) at a state and contact set, by the SX
-    function the C driver was generated from (evaluated in CasADi's virtual machine, not the compiled code)."""
+    function the C driver was generated from (evaluated in CasADi's virtual machine, not the compiled code);
+    with a robot profile, under its actuators (the rotors in M)."""
     x, p = ca.SX.sym("x", NX), ca.SX.sym("p", P.size)
     fn = ca.Function("ctrl", [x, p], list(plant_of(biped).controller_qp(x, p)))
     flow = Flow(biped, gains, actuation="joints", slope=0.0, baumgarte=100.0, h_min=0.8, blend_states=True,
-                err=None, sliding="qp")
+                err=None, sliding="qp", actuators=None if robot is None else robot.kernel_entries(),
+                sampled=robot is not None)
 
     def terms(xs, act):
         p0 = flow.p.copy()
@@ -104,11 +106,12 @@ def _qp13_brute_force(H, r, lam0, L, watch, fmin):
     return best[1], best[2]
 
 
-def _controller(biped, gains, fmin=MIN_FORCE):
+def _controller(biped, gains, fmin=MIN_FORCE, robot=None):
     """The sampled controller at a state and sensed contact set, rebuilt from its definition: eq. (13)'s QP
     over the set (brute force), a contact held at the least force released where eq. (15) without it
-    needs a pull there, the QP again over what is left. (u, the contact set used, the binding rows)."""
-    terms = _terms(biped, gains)
+    needs a pull there, the QP again over what is left (its terms computed afresh: the driver reuses the
+    release test's). (u, the contact set used, the binding rows)."""
+    terms = _terms(biped, gains, robot)
 
     def ctrl(xs, act):
         for _ in range(7):
@@ -352,3 +355,28 @@ def test_a_triggered_samples_torques_reach_the_joints_a_delay_later(biped, gains
         assert np.allclose(r.u[j], expect, rtol=1e-9, atol=1e-7), (e, r.u[j], expect)
         checked += 1
     assert checked >= 2, checked
+
+
+def test_a_released_contacts_next_pass_is_the_controller_over_what_is_left(biped):
+    """human_scale at 1 kHz stands (docs/robot.md) with a contact the QP holds at its least force and the
+    release test lets go at each sample: the driver's next pass over what is left takes the terms that
+    release test computed. Its applied torques against the controller rebuilt (the terms afresh in CasADi's
+    virtual machine, the QP by brute force) over 40 samples of the stance, each with a release."""
+    robot = dataclasses.replace(load_robot("human_scale"), sampling=Sampling(rate=1000.0))
+    gains = wt.Gains.from_yaml(resolve_gains_path("table2"))
+    r = wt.simulate(biped, gains, wt.initial_state("fig5", biped), duration=1.0, robot=robot)
+    ctrl = _controller(biped, gains, fmin=robot.sampling.least_force(1000.0), robot=robot)
+    event_times = np.array([e.t for e in r.events])
+    checked = 0
+    for k in range(960, 1000):
+        ts = k / 1000.0
+        if np.any((event_times > ts - 1e-3 - 1e-9) & (event_times <= ts + 1e-9)):
+            continue  # a latched arrival since the last sample
+        i = int(np.argmin(np.abs(r.t - ts)))
+        j = int(np.searchsorted(r.t, ts + 1e-12))
+        assert abs(r.t[i] - ts) < 1e-12 and r.t[j] <= ts + 1e-3 + 1e-12
+        u, used, _ = ctrl(np.r_[r.q[i], r.qdot[i]], int(r.active[i]))
+        assert used != int(r.active[i]), ts  # a contact released at this sample
+        assert np.allclose(r.u[j], u, rtol=1e-9, atol=1e-7), (ts, r.u[j], u)
+        checked += 1
+    assert checked > 30
