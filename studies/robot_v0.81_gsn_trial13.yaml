@@ -7,7 +7,8 @@
 # MFPT on rough ground, sigma 10 mm (walktune robustness --gains THIS --robot human_scale --terrain
 # rough:sigma=0.01,corr=0.2 --episodes 12 --max-steps 300 --workers 1): seed 7: 1926 steps, 9 falls, MFPT 215
 # (95 % lower bound 123.4); seed 9: 1982 steps, 10 falls, MFPT 199.2 (lower bound 117.6); robot_v0.81 on the
-# same draws: 1140 steps, 10 falls, MFPT 115 (68) and 848 steps, 11 falls, MFPT 78.1 (47.4). sigma 5 / 20 mm
+# same draws: 1140 steps, 10 falls, MFPT 115 (68) and 848 steps, 11 falls, MFPT 78.1 (47.4); seed 13: 1863 steps,
+# 9 falls, MFPT 208 (119.4) against robot_v0.81's 1080 steps, 11 falls, MFPT 99.2 (60.1). sigma 5 / 20 mm
 # (6 x 150, seed 7): 900 steps, no fall (lower bound 301) / 158 steps, 6 falls, MFPT 27.3 (14.1).
 # Stability (walktune stability --gains THIS --robot human_scale): floquet_max 0.238, GSN floor step 3.153 per m,
 # push 0.0041 per N s; push margins +197 / -244 N; basin 6 of 12 (r 0.05). Pushes (+-200 N, 0.2 s): 2/6

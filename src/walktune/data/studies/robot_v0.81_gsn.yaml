@@ -21,9 +21,9 @@
 # sigma0 0.10 (the second round's 0.03 stayed next to the warm start).
 #
 # Result (258 trials, 1885 s + 913 s at load 5-10; docs/robustness.md, "A third round"): ten feasible,
-# gsn 2.90-3.43. On unseen draws (12 x 300 steps, sigma 10 mm, seeds 7 and 9) trial 13 (gsn 3.157,
+# gsn 2.90-3.43. On unseen draws (12 x 300 steps, sigma 10 mm, seeds 7, 9, 13) trial 13 (gsn 3.157,
 # studies/robot_v0.81_gsn_trial13.yaml) falls half as often as robot_v0.81 (4.8e-3 against 1.0e-2 per
-# step, MFPT 207 against 96), but the three lowest-gsn trials (#239, #254, #236: 2.90-2.96) fall two to
+# step, MFPT 207 against 97), but the three lowest-gsn trials (#239, #254, #236: 2.90-2.96) fall two to
 # four times as often (MFPT 31-59 on seed 7): the GSN does not rank falls. Trial 13 gives up push margin
 # and basin; nothing packaged.
 #
