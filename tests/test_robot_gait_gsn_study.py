@@ -50,7 +50,6 @@ def test_the_candidate_is_robot_v081_with_its_trials_parameters(spec):
     assert rebuilt == gains
 
 
-@pytest.mark.slow
 def test_the_candidate_walks_from_fig4_and_fig5_under_the_profile(biped, spec):
     gains = wt.Gains.from_yaml(CANDIDATE)
     robot = load_robot("human_scale")
