@@ -1,5 +1,5 @@
 """The third round of the human_scale 0.81 m/s gait (studies/robot_v0.81_gsn.yaml) and its candidate
-(studies/robot_v0.81_gsn_trial13.yaml) are what their headers and docs/robustness.md say: the study ranks gaits
+(docs/robustness/robot_v0.81_gsn_trial13.yaml) are what their headers and docs/robustness.md say: the study ranks gaits
 by the gait sensitivity norm from the packaged robot_v0.81, inside its space, with a rough-ground screen on
 draws of its own; the candidate is robot_v0.81 with its trial's parameters and nothing else, and walks under
 the profile from fig4 and from fig5 (each, not only on average) inside the study's speed band and below
@@ -16,7 +16,7 @@ from walktune.config import resolve_gains_path, resolve_study_path
 from walktune.robot import load_robot
 from walktune.tuning.spec import load_study_spec
 
-CANDIDATE = Path(resolve_study_path("robot_v0.81_gsn")).parent / "robot_v0.81_gsn_trial13.yaml"
+CANDIDATE = Path(__file__).resolve().parents[1] / "docs" / "robustness" / "robot_v0.81_gsn_trial13.yaml"
 #: the seeds the earlier rounds' families drew (studies/robot_v0.81.yaml, robot_v0.81_robust.yaml) and the
 #: seeds of the measurements on unseen draws (docs/robustness.md)
 _OTHER_SEEDS = {0, 11, 7, 9}

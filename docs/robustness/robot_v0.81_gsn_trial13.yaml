@@ -1,6 +1,6 @@
 # A candidate 0.81 m/s gait for the human_scale robot profile, not packaged: trial 13 of
 # studies/robot_v0.81_gsn.yaml (min gsn, 158 trials), written by `walktune export robot_v0.81_gsn --storage
-# results/robot_v0.81_gsn.log --trial 13` (`--gains studies/robot_v0.81_gsn_trial13.yaml`).
+# results/robot_v0.81_gsn.log --trial 13` (`--gains docs/robustness/robot_v0.81_gsn_trial13.yaml`).
 # Measured under --robot human_scale (walktune simulate ... --initial figN --json, 10 s): fig4 walking 0.814 m/s,
 # cot_positive 0.1775, cot_total 0.357; fig5 walking 0.813 m/s, cot_positive 0.1744, cot_total 0.350; fig6 falls at
 # 1.61 s. Peak |u| hip 113.0 (its limit, 4-6 % of the walk), knee 83.8, ankle 140.7 N m.
