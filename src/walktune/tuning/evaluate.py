@@ -48,13 +48,17 @@ from walktune.tuning.evaluation import (
     COT_PENALTY,
     DOUBLE_SUPPORT_PENALTY,
     FAMILY_SCORES,
+    MARGIN_SCORES,
     NOT_WALKING_CAP,
+    PEAK_TORQUE_PENALTY,
+    SATURATED_PENALTY,
     SCORE_NAMES,
     STABILITY_PENALTY,
     STABILITY_SCORES,
     STRIDE_SPREAD_PENALTY,
     Evaluation,
     aggregate,
+    margin_scores,
     scenario_metrics,
 )
 from walktune.tuning.family import family_scores
@@ -66,7 +70,10 @@ __all__ = [
     "DOUBLE_SUPPORT_PENALTY",
     "Evaluation",
     "FAMILY_SCORES",
+    "MARGIN_SCORES",
     "NOT_WALKING_CAP",
+    "PEAK_TORQUE_PENALTY",
+    "SATURATED_PENALTY",
     "SCORE_NAMES",
     "STABILITY_PENALTY",
     "STABILITY_SCORES",
@@ -185,7 +192,7 @@ def evaluate(
     biped: a `walktune.Biped` (None: the default one); actuation: the mode of
     scenarios that do not name one; target_speed: m/s, for speed_error;
     rollout: the rollout function (see the module docstring); scores: the
-    expensive STABILITY_SCORES wanted (others are ignored); model_error: keyword
+    STABILITY_SCORES wanted (the expensive and the margin ones; others are ignored); model_error: keyword
     options of `model_error_score` (draws, seed, duration, sigma, stop_below;
     None: its defaults, `StudySpec.model_error_options`); kernels: run
     exactly these compiled kernels (an Evaluation's `kernels`, from this
@@ -225,7 +232,7 @@ def _evaluate(gains: Any, scenarios: Sequence[Scenario], *, biped: Any, actuatio
               stability_method: str | None = None) -> Evaluation:
     runs = [run_scenario(gains, sc, biped=biped, actuation=actuation, rollout=rollout) for sc in scenarios]
     rows = tuple(row for row, _ in runs)
-    wanted = [n for n in STABILITY_SCORES if n in scores and n not in FAMILY_SCORES]
+    wanted = [n for n in STABILITY_SCORES if n in scores and n not in FAMILY_SCORES and n not in MARGIN_SCORES]
     extra: dict[str, float] | None = None
     if wanted:
         i = stability_scenario(scenarios)
@@ -243,6 +250,10 @@ def _evaluate(gains: Any, scenarios: Sequence[Scenario], *, biped: Any, actuatio
         extra = dict(extra or {})
         extra.update(family_scores(gains, scenarios, rows, actuation=actuation,
                                    stand_in=getattr(rollout, "stand_in_walker", None), **dict(family or {})))
+    margin = [n for n in MARGIN_SCORES if n in scores]
+    if margin:  # from the rollouts' metrics: cheap, no stand-in needed
+        extra = dict(extra or {})
+        extra.update(margin_scores(rows, [res.metrics.get("saturated_fraction") for _, res in runs], names=margin))
     return aggregate(rows, target_speed=target_speed, stability=extra)
 
 

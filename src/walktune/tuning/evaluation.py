@@ -65,12 +65,16 @@ __all__ = [
     "DOUBLE_SUPPORT_PENALTY",
     "Evaluation",
     "FAMILY_SCORES",
+    "MARGIN_SCORES",
     "NOT_WALKING_CAP",
+    "PEAK_TORQUE_PENALTY",
+    "SATURATED_PENALTY",
     "SCORE_NAMES",
     "STABILITY_PENALTY",
     "STABILITY_SCORES",
     "STRIDE_SPREAD_PENALTY",
     "aggregate",
+    "margin_scores",
     "scenario_metrics",
 ]
 
@@ -83,8 +87,16 @@ COT_PENALTY = 10.0
 STRIDE_SPREAD_PENALTY = 10.0
 #: The former name of STRIDE_SPREAD_PENALTY.
 STABILITY_PENALTY = STRIDE_SPREAD_PENALTY
-#: The expensive scores, computed only when asked for (module docstring).
-STABILITY_SCORES = ("floquet_max", "gsn", "push_margin", "basin", "model_error", "fall_rate", "steps_walked")
+#: The actuators' margin scores (module docstring): cheap, but computed only when asked for.
+MARGIN_SCORES = ("peak_torque", "saturated")
+#: The scores computed only when asked for (module docstring): the expensive ones, then the margin ones.
+STABILITY_SCORES = ("floquet_max", "gsn", "push_margin", "basin", "model_error", "fall_rate",
+                    "steps_walked") + MARGIN_SCORES
+#: N m: peak_torque when no scenario walked is PEAK_TORQUE_PENALTY * (2 - survival_time), between 1e4
+#: and 2e4 N m: far above any walking gait's torques (human_scale's hips are limited to 113 N m).
+PEAK_TORQUE_PENALTY = 1.0e4
+#: saturated of a scenario that did not walk or has no measured saturated fraction (saturated throughout).
+SATURATED_PENALTY = 1.0
 #: double support fraction when no scenario walked.
 DOUBLE_SUPPORT_PENALTY = 1.0
 #: The aggregate scores of an Evaluation, in `Evaluation.scores()` order.
@@ -113,7 +125,9 @@ class Evaluation:
     to the end), survival_time (mean survival), cot, speed (m/s), speed_error
     (m/s), stride_spread, double_support (fraction); floquet_max, gsn,
     push_margin (N), basin, model_error (fraction), fall_rate (falls per
-    step), steps_walked (steps): None unless asked for.
+    step), steps_walked (steps), peak_torque (N m, the largest |u| over the
+    scenarios that walked), saturated (0-1, the largest per-joint saturated
+    fraction of the time, averaged over the scenarios): None unless asked for.
     """
 
     scenarios: tuple[dict[str, Any], ...]
@@ -131,6 +145,8 @@ class Evaluation:
     model_error: float | None = None
     fall_rate: float | None = None
     steps_walked: float | None = None
+    peak_torque: float | None = None
+    saturated: float | None = None
     #: the compiled kernels that scored it (`Kernels.recording`: library
     #: names), None for another rollout than the real simulator
     kernels: tuple[str, ...] | None = field(default=None, compare=False)
@@ -187,6 +203,30 @@ def aggregate(given: Sequence[Mapping[str, Any]], *, target_speed: float | None 
         double_support=ds if ds is not None else DOUBLE_SUPPORT_PENALTY,
         **_stability_fields(stability),
     )
+
+
+def margin_scores(rows: Sequence[Mapping[str, Any]], saturated_fractions: Sequence[Sequence[float] | None], *,
+                  names: Sequence[str] = MARGIN_SCORES) -> dict[str, float]:
+    """The asked MARGIN_SCORES (module docstring) of the scenarios' metrics
+    rows (`Evaluation.scenarios`: walked, survival, peak_torque N m) and their
+    rollouts' per-joint saturated fractions (0-1; None when the rollout
+    has none)."""
+    if len(rows) != len(saturated_fractions):
+        raise ValueError(f"margin_scores: {len(rows)} rows but {len(saturated_fractions)} saturated fractions")
+    out: dict[str, float] = {}
+    if "peak_torque" in names:
+        peaks = [r["peak_torque"] for r in rows if r["walked"] and r.get("peak_torque") is not None]
+        survival_time = sum(r["survival"] for r in rows) / len(rows)
+        out["peak_torque"] = max(peaks) if peaks else PEAK_TORQUE_PENALTY * (2.0 - survival_time)
+    if "saturated" in names:
+        def one(row: Mapping[str, Any], fractions: Sequence[float] | None) -> float:
+            vals = [float(v) for v in fractions or ()]
+            if not row["walked"] or not vals or not all(math.isfinite(v) for v in vals):
+                return SATURATED_PENALTY
+            return max(vals)
+
+        out["saturated"] = sum(one(r, f) for r, f in zip(rows, saturated_fractions)) / len(rows)
+    return out
 
 
 def _stability_fields(stability: Mapping[str, float] | None) -> dict[str, Any]:

@@ -42,9 +42,15 @@ Layout (every key is checked; unknown keys are errors)::
 Objective and constraint metrics are the aggregate scores of
 `walktune.tuning.evaluate.Evaluation` (survived, survival_time, cot, speed,
 speed_error, stride_spread, double_support, and the stability scores
-floquet_max, gsn, push_margin, basin of `walktune.stability`, computed only
-when a study names them, e.g. ``constraints: {floquet_max: {max: 0.8}}`` or
-``objectives: [{minimize: cot}, {maximize: push_margin}]``, on the first
+floquet_max, gsn, push_margin, basin of `walktune.stability`, and the
+actuators' margin peak_torque (N m, the largest |u| over the scenarios that
+walked) and saturated (0-1, the largest per-joint saturated fraction of the
+time, averaged over the scenarios; 0 without torque limits, 1 for a
+scenario that did not walk), all computed only
+when a study names them, e.g. ``constraints: {saturated: {max: 0.0}}``,
+``constraints: {floquet_max: {max: 0.8}}`` or
+``objectives: [{minimize: cot}, {maximize: push_margin}]``; the stability
+scores on the first
 scenario without pushes, its slope and friction: its terrain must repeat
 from stride to stride (flat or slope:DEG; another is a one-line error, as
 with `walktune stability --terrain`), and with stability_method exact or
@@ -169,8 +175,9 @@ class StudySpec:
 
     @property
     def stability_scores(self) -> tuple[str, ...]:
-        """The expensive stability scores the objectives and constraints name
-        (what `evaluate(scores=...)` must compute)."""
+        """The scores computed only when asked (the expensive stability ones and
+        the margin ones) that the objectives and constraints name (what
+        `evaluate(scores=...)` must compute)."""
         used = {o.metric for o in self.objectives} | {c.metric for c in self.constraints}
         return tuple(n for n in STABILITY_SCORES if n in used)
 
