@@ -24,7 +24,7 @@ from walktune.plant.variant import Actuation, PlantVariant, Sliding
 from walktune.sim.adaptive import Driver
 from walktune.sim.kernels import Kernel, Kernels
 
-__all__ = ["Flow", "TrialEvaluations"]
+__all__ = ["Flow", "TrialEvaluations", "kept_anchors"]
 
 _ANCHORS = P.slice("anchors")
 _SLIP = P.slice("slip")
@@ -34,6 +34,18 @@ _TANGENTIAL = AUX_LAYOUT.slice("tangential")
 _NEW_ANCHORS = tuple((np.array([_ANCHORS.start + i for i in range(4) if not both >> i & 1], dtype=np.intp),
                       np.array([_TANGENTIAL.start + i for i in range(4) if not both >> i & 1], dtype=np.intp))
                      for both in range(16))
+
+
+def kept_anchors(mode: Mode, act: int, slip: Any) -> int:
+    """The foot points (bits 0-3 of the contact set) whose no-slip anchors p keeps when the mode `mode` is
+    written over the current one (contact set act, slip per foot): held by both, on a foot that slips in
+    neither (`Flow.fill`, `TrialEvaluations`)."""
+    both = mode.act & act
+    if mode.slip[0] or slip[0]:
+        both &= ~0b0011
+    if mode.slip[1] or slip[1]:
+        both &= ~0b1100
+    return both & 0b1111
 
 class Flow:
     """The compiled flow of one rollout.
@@ -152,14 +164,9 @@ class Flow:
         """Write a mode's flags (and slip signs) into p; no-slip anchors at x
         for the points that mode holds and the current mode does not, or
         whose foot slips in either (the others keep theirs)."""
-        both = mode.act & self.act
-        slip = mode.slip
-        if slip[0] or self.slip[0]:
-            both &= ~0b0011
-        if slip[1] or self.slip[1]:
-            both &= ~0b1100
-        if both & 0b1111 != 0b1111:
-            dst, src = _NEW_ANCHORS[both & 0b1111]
+        both = kept_anchors(mode, self.act, self.slip)
+        if both != 0b1111:
+            dst, src = _NEW_ANCHORS[both]
             p[dst] = self.geometry(x)[src]
         flags, signs = self._mode_entries(mode)
         p[_FLAGS] = flags
@@ -302,14 +309,7 @@ class TrialEvaluations:
         k = flow._evals.get(mode.slide)
         if k is None:
             k = flow._evals[mode.slide] = flow._kernel("eval", flow.variant_of(mode.slide))
-        # the points whose no-slip anchors p keeps (`Flow.fill`'s rule)
-        both = mode.act & flow.act
-        slip = mode.slip
-        if slip[0] or flow.slip[0]:
-            both &= ~0b0011
-        if slip[1] or flow.slip[1]:
-            both &= ~0b1100
-        both &= 0b1111
+        both = kept_anchors(mode, flow.act, flow.slip)  # the points whose no-slip anchors p keeps
         p = k.args[1]
         key = id(k)
         held = self._filled.get(key)
