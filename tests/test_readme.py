@@ -214,3 +214,11 @@ def test_the_quickstart_takes_as_long_in_the_readme_as_in_its_study_file():
 def test_the_readme_gifs_are_small():
     for gif in re.findall(r"\((docs/animations/[\w.-]+\.gif)\)", README.read_text()):
         assert (REPO / gif).stat().st_size <= 1_000_000, gif
+
+
+def test_no_page_uses_a_double_backtick_span():
+    """The extraction reads single-backtick spans; a ``double`` one shifts the pairing of every later span
+    (a page's commands would silently go unrun)."""
+    for page in [README, *doc_pages()]:
+        outside = re.sub(r"```.*?```", "", page.read_text(), flags=re.S)
+        assert "``" not in outside, f"{page}: a double-backtick code span; use single backticks"
