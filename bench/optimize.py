@@ -29,6 +29,7 @@ import os
 import time
 
 import walktune as wt
+from walktune.config import resolve_gains_path
 from walktune.config.paths import repo_configs_dir
 
 
@@ -36,7 +37,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--max-iter", type=int, default=12, help="IPOPT iterations per round (default 12)")
     ap.add_argument("--rounds", type=int, default=6, help="at most this many rounds (default 6)")
-    ap.add_argument("--gains", default=str(repo_configs_dir() / "gains" / "tuned_efficient.yaml"))
+    ap.add_argument("--gains", default=str(repo_configs_dir() / "gains" / "tuned_efficient.yaml"),
+                    help="a gain file or a packaged name (default: tuned_efficient)")
     ap.add_argument("--speed-tol", type=float, default=0.02)
     ap.add_argument("--forms", default="rk4,cycle", help="comma-separated: rk4, cycle (default both)")
     ap.add_argument("--cycle-iter", type=int, default=30, help="the cycle form's IPOPT iterations (default 30)")
@@ -64,7 +66,7 @@ def _setup(args):
 
     biped = wt.Biped.default()
     table2 = wt.Gains.from_yaml(repo_configs_dir() / "gains" / "table2.yaml")
-    gains = wt.Gains.from_yaml(args.gains)
+    gains = wt.Gains.from_yaml(resolve_gains_path(args.gains))  # a file, or a packaged name (v0.81, ...)
     return biped, gains, select_all(start=gains, reference=table2)
 
 
