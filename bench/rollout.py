@@ -109,28 +109,37 @@ def ours(repeat: int) -> dict:
 
 
 def robot_case(repeat: int) -> None:
-    """Table II from fig5 in joints: paper against human_scale, and the ratio (target at most 2x)."""
-    biped = wt.Biped.default()
-    q0 = wt.initial_state("fig5", biped)
-    gains = wt.Gains.from_yaml(repo_configs_dir() / "gains" / "table2.yaml")
-    print(f"robot profiles, table2 from fig5 in joints, 10 s (median of {repeat} after a warm-up; {_load()}):")
+    """paper against human_scale, continuous and sampled at 1 kHz, and the ratios (target at most 2x): Table
+    II from fig5 (it stalls at 1 kHz: the 1 kHz row then times a robot standing still) and robot_v0.81, the
+    profile's own 0.81 m/s gait, from fig4 (it walks at 1 kHz), each in joints."""
     import dataclasses
 
+    from walktune.config import resolve_gains_path
     from walktune.robot import Sampling, load_robot
 
+    biped = wt.Biped.default()
     human = load_robot("human_scale")
     robots = {"paper": "paper", "human_scale": human,
               "human_scale at 1 kHz": dataclasses.replace(human, sampling=Sampling(rate=1000.0))}
-    walls = {}
-    for label, robot in robots.items():
-        wall, cpu, r = _time(lambda robot=robot: wt.simulate(biped, gains, q0, duration=10.0, robot=robot), repeat)
-        walls[label] = wall
-        m = r.metrics
-        print(f"  {label:20s}: wall {1e3 * wall:6.1f} ms, CPU {1e3 * cpu:6.1f} ms; status {r.status} at "
-              f"{r.t_end:.2f} s, speed {m['speed']:.3f} m/s, cot_positive {m['cot_positive']:.3f}, cot_total "
-              f"{m['cot_total']:.3f}, {m['events']} events, {len(r.t)} samples")
-    for label in ("human_scale", "human_scale at 1 kHz"):
-        print(f"  {label} / paper: {walls[label] / walls['paper']:.2f}x (target at most 2x)")
+    for name, start in (("table2", "fig5"), ("robot_v0.81", "fig4")):
+        q0 = wt.initial_state(start, biped)
+        gains = wt.Gains.from_yaml(resolve_gains_path(name))
+        print(f"robot profiles, {name} from {start} in joints, 10 s (median of {repeat} after a warm-up;"
+              f" {_load()}):")
+        walls, ends = {}, {}
+        for label, robot in robots.items():
+            wall, cpu, r = _time(lambda robot=robot: wt.simulate(biped, gains, q0, duration=10.0, robot=robot),
+                                 repeat)
+            walls[label], ends[label] = wall, (r.status, r.t_end)
+            m = r.metrics
+            print(f"  {label:20s}: wall {1e3 * wall:6.1f} ms, CPU {1e3 * cpu:6.1f} ms; status {r.status} at "
+                  f"{r.t_end:.2f} s, speed {m['speed']:.3f} m/s, cot_positive {m['cot_positive']:.3f}, cot_total "
+                  f"{m['cot_total']:.3f}, {m['events']} events, {len(r.t)} samples")
+        status, t_end = ends["paper"]
+        note = "" if t_end >= 10.0 - 1e-9 else f" (not a 10 s baseline: under paper it {status} at {t_end:.2f} s)"
+        for label in ("human_scale", "human_scale at 1 kHz"):
+            print(f"  {label} / paper: {walls[label] / walls['paper']:.2f}x (target at most 2x){note}")
+        print(f"  human_scale at 1 kHz / human_scale: {walls['human_scale at 1 kHz'] / walls['human_scale']:.2f}x")
 
 
 _FIRST = """
