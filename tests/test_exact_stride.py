@@ -25,6 +25,13 @@ GAITS = {"ideal": ("table2", "fig4", "ideal"), "joints": ("tuned_efficient", "fi
 _CACHE: dict = {}
 
 
+def _perturbed(P, z, i, step):
+    """The stride rollout from z with coordinate i moved by step (the central differences' oracle)."""
+    zz = z.copy()
+    zz[i] += step
+    return P.rollout(zz, 1.12 * P.period_guess + 0.05)
+
+
 def _gait(name):
     """(P, z, exact StrideJacobian, [(event kinds, post-event states) of the rollouts at z +- H e_j])."""
     if name not in _CACHE:
@@ -43,9 +50,7 @@ def _gait(name):
         for j in range(P.dim):
             row = []
             for sign in (1, -1):
-                zz = z.copy()
-                zz[j] += sign * H
-                res = P.rollout(zz, 1.12 * P.period_guess + 0.05)
+                res = _perturbed(P, z, j, sign * H)
                 n = len(J.events)
                 row.append(([f"{e.kind}:{e.detail}" for e in res.events[:n]],
                             np.array([np.r_[e.q, e.qdot] for e in res.events[:n]])))
@@ -283,9 +288,7 @@ def test_a_heels_quick_restrike_event_tangent_matches_central_differences():
         for i in range(P.dim):
             pair = []
             for sign in (1, -1):
-                zz = z.copy()
-                zz[i] += sign * h
-                res = P.rollout(zz, 1.12 * P.period_guess + 0.05)
+                res = _perturbed(P, z, i, sign * h)
                 assert [f"{e.kind}:{e.detail}" for e in res.events[:j + 1]] == list(J.events[:j + 1])
                 e = res.events[j]
                 pair.append(np.r_[e.q, e.qdot, e.t])

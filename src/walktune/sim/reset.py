@@ -120,9 +120,7 @@ def _select(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, np.ndarray]
         for mode, g, aux in tries:
             if aux is not stuck and not math.isfinite(total(aux)):  # (base's own aux: checked above)
                 continue
-            v = violation(mode, cand, aux, resolution)
-            if fric:
-                v += friction_violation(mode, aux, friction, stuck)
+            v = _violation(mode, cand, aux, stuck, resolution=resolution, friction=friction)
             if v == 0.0 and mode.slide.bit_count() <= max_sliding:
                 return Selection(mode, True, 0.0, g)
             if v < best_v:
@@ -145,30 +143,39 @@ def _first_consistent(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, n
         if not math.isfinite(total(aux)):
             continue
         screen.note(base, aux)
-        for mode in slip_options(base, aux) if fric else (base,):
-            if screen.rules_out(mode):
-                continue
-            if mode.slip == base.slip:  # (the options differ in slip only)
-                gm, am = g, aux
-            else:
-                gm, am = evaluate(x, mode)
+        tries: Iterable[tuple[Mode, np.ndarray, np.ndarray]] = (
+            _slip_tries(evaluate, x, base, g, aux, skip=screen.rules_out) if fric
+            else [] if screen.rules_out(base) else [(base, g, aux)])
+        for mode, gm, am in tries:
+            if am is not aux:  # (base's own aux: checked and noted above)
                 if not math.isfinite(total(am)):
                     continue
                 screen.note(mode, am)
-            v = violation(mode, cand, am, resolution)
-            if fric:
-                v += friction_violation(mode, am, friction, aux)
-            if v == 0.0:
+            if _violation(mode, cand, am, aux, resolution=resolution, friction=friction) == 0.0:
                 return Selection(mode, True, 0.0, gm)
     return None
 
 
+def _violation(mode: Mode, cand: int, aux: np.ndarray, stuck: np.ndarray, *, resolution: Sliding,
+               friction: float) -> float:
+    """A trial mode's violation of `select_mode`'s tests: `violation`'s, plus with a finite friction
+    coefficient `friction_violation`'s (stuck: the aux of the mode's contact set without slip)."""
+    v = violation(mode, cand, aux, resolution)
+    if math.isfinite(friction):
+        v += friction_violation(mode, aux, friction, stuck)
+    return v
+
+
 def _slip_tries(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, np.ndarray]], x: np.ndarray, base: Mode,
-                g: np.ndarray, aux: np.ndarray) -> Iterator[tuple[Mode, np.ndarray, np.ndarray]]:
+                g: np.ndarray, aux: np.ndarray, *,
+                skip: Callable[[Mode], bool] | None = None) -> Iterator[tuple[Mode, np.ndarray, np.ndarray]]:
     """(mode, guards, aux) of `base`'s contact set with each of the feet's slip signs of `slip_options`, in its
     order, evaluated one at a time as `select_mode` asks for them (it stops at the first consistent one: the
-    same choice as evaluating them all, without the evaluations after it); g, aux: base's own."""
+    same choice as evaluating them all, without the evaluations after it); g, aux: base's own; skip: the
+    options not to try (not evaluated)."""
     for m in slip_options(base, aux):
+        if skip is not None and skip(m):
+            continue
         yield (m, g, aux) if m.slip == base.slip else (m, *evaluate(x, m))  # (the options differ in slip only)
 
 
