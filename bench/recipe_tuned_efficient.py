@@ -67,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
 
     from walktune.controller.gains import Gains
-    from walktune.tuning.evaluate import STABILITY_SCORES, evaluate
+    from walktune.tuning.evaluate import evaluate, on_demand
     from walktune.tuning.results import load_study, pick_trial, study_scenarios
     from walktune.tuning.spec import load_study_spec
 
@@ -100,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
                   f" {'feasible' if all(c <= 0 for c in t.constraints.values()) else 'INFEASIBLE'}")
         named = {o.metric for o in spec.objectives} | {c.metric for c in spec.constraints}
         now = evaluate(Gains.from_yaml(COMMITTED), study_scenarios(study), actuation=spec.actuation,
-                       target_speed=spec.target_speed, scores=[n for n in STABILITY_SCORES if n in named]).scores()
+                       target_speed=spec.target_speed, scores=on_demand(named)).scores()
         recorded = {("stride_spread" if k == "stability" else k): v for k, v in provenance["scores"].items()}
         print(f"re-simulating the committed file now: cot {now['cot']:.5f}, speed {now['speed']:.4f} m/s"
               f" (recorded: cot {recorded['cot']:.5f}, speed {recorded['speed']:.4f} m/s;"

@@ -196,10 +196,10 @@ def test_per_speed_constraints_and_base_gains_reach_that_speeds_study_only(tmp_p
     assert bounds["push_margin.min"] == 370 and bounds["model_error.min"] == 0.95
     assert bounds["floquet_max.max"] == 0.8 and bounds["target_speed"] == lib.speed_tol  # the shared ones kept
     assert first.model_error_options == {"draws": 60, "seed": 1, "duration": 10.0, "stop_below": 0.95}
-    assert set(first.stability_scores) == {"floquet_max", "push_margin", "model_error"}
+    assert set(first.on_demand_scores) == {"floquet_max", "push_margin", "model_error"}
     other = load_study_spec(lib.study_file(0.9, data["base_gains"], from_entry=True))
     assert {c.name: c.bound for c in other.constraints}["model_error.min"] == 1.0
-    assert other.model_error_options == {} and "push_margin" not in other.stability_scores
+    assert other.model_error_options == {} and "push_margin" not in other.on_demand_scores
 
 
 def test_per_speed_base_gains_is_the_warm_start_of_its_speed(fake_library):

@@ -92,8 +92,8 @@ def test_a_study_constrains_saturated_and_a_typo_is_one_line(tmp_path):
     spec = _spec(tmp_path, "constraints: {saturated: {max: 0.0}, peak_torque: {max: 101.7}}")
     assert [(c.name, c.metric, c.kind, c.bound) for c in spec.constraints] == [
         ("saturated.max", "saturated", "max", 0.0), ("peak_torque.max", "peak_torque", "max", 101.7)]
-    assert spec.stability_scores == ("peak_torque", "saturated")
-    e = ev.evaluate(spec.base_gains, spec.scenarios, scores=spec.stability_scores)
+    assert spec.on_demand_scores == ("peak_torque", "saturated")
+    e = ev.evaluate(spec.base_gains, spec.scenarios, scores=spec.on_demand_scores)
     _, constraints, _ = penalized_values(spec, e)
     assert constraints == {"saturated.max": e.saturated, "peak_torque.max": e.peak_torque - 101.7}
     with pytest.raises(ConfigError) as err:

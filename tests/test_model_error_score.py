@@ -49,7 +49,7 @@ def test_a_study_names_it_and_evaluate_computes_it_only_then(tmp_path):
         "scenarios: [{initial: fig4, duration: 10}]\nobjectives: [{minimize: cot}]\n"
         "constraints: {model_error: {min: 1.0}}\n")
     spec = load_study_spec(path)
-    assert spec.stability_scores == ("model_error",)
+    assert spec.on_demand_scores == ("model_error",)
     [c] = spec.constraints
     assert c.metric == "model_error" and c.kind == "min" and c.bound == 1.0
     gains = Gains.from_yaml(GAINS)

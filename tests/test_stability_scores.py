@@ -34,8 +34,8 @@ def test_stability_metrics_in_a_study(tmp_path):
     spec = _spec(tmp_path, "[{minimize: cot}, {maximize: push_margin}]", "constraints: {floquet_max: {max: 0.8}}")
     assert [o.metric for o in spec.objectives] == ["cot", "push_margin"]
     assert spec.constraints[0].name == "floquet_max.max" and spec.constraints[0].bound == 0.8
-    assert spec.stability_scores == ("floquet_max", "push_margin")
-    assert _spec(tmp_path, "[{minimize: cot}]").stability_scores == ()        # nothing expensive unless asked
+    assert spec.on_demand_scores == ("floquet_max", "push_margin")
+    assert _spec(tmp_path, "[{minimize: cot}]").on_demand_scores == ()        # nothing expensive unless asked
     with pytest.raises(ConfigError, match="unknown metric"):
         _spec(tmp_path, "[{minimize: floquet}]")
 
@@ -80,7 +80,7 @@ def test_a_study_scores_floquet_max_exactly_inside_scored_with(biped, table2):
 def test_a_falling_gait_gets_finite_penalties(biped, table2):
     sc = ev.Scenario("fig4", 6.0)                                   # Table II falls in joints
     # (fall_rate and steps_walked are a family's scores: a scenario without one cannot ask for them)
-    e = ev.evaluate(table2, [sc], biped=biped, scores=[n for n in ev.STABILITY_SCORES if n not in ev.FAMILY_SCORES])
+    e = ev.evaluate(table2, [sc], biped=biped, scores=ev.STABILITY_SCENARIO_SCORES + ev.MARGIN_SCORES)
     assert e.survived == 0
     vals = [e.floquet_max, e.gsn, e.push_margin, e.basin]
     assert all(isinstance(v, float) and math.isfinite(v) for v in vals)

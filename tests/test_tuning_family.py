@@ -63,7 +63,7 @@ def test_a_family_is_read_from_the_study_file_and_is_part_of_its_identity(tmp_pa
     assert spec.identity()["scenarios"][1]["family"] == {"episodes": 6, "max_steps": 40, "seed": 3,
                                                          "model_error": 0.1, "early_stop": True}
     assert Family.from_dict(sc.family.to_dict()) == sc.family
-    assert set(spec.stability_scores) == {"fall_rate", "steps_walked"}
+    assert set(spec.on_demand_scores) == {"fall_rate", "steps_walked"}
     assert spec.family_options == {"fall_rate_max": 0.05, "steps_walked_min": 20.0}
     # a study without a family keeps its identity: no "family" key in its scenarios
     assert "family" not in spec.identity()["scenarios"][0]

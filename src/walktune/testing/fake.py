@@ -24,14 +24,15 @@ Its expensive scores are stand-ins too (`FakeRollout.stand_in_scores`, the
 scenario's metrics row: floquet_max = 0.2 + stride_spread, gsn = 1 + 10
 stride_spread, push_margin = 200 survival (both directions), basin =
 survival, and the stability package's penalties when it did not walk;
-model_error = survival when it walked, else 0.
+model_error = survival when it walked, else 0. `RecordingFakeRollout` is the
+same landscape, and records which rollouts and stand-ins a scoring asked for.
 """
 from __future__ import annotations
 
 import math
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -43,7 +44,7 @@ from walktune.stability.scores import penalties
 from walktune.plant.variant import Actuation
 from walktune.testing.bernoulli import BernoulliWalker
 
-__all__ = ["FakeRollout", "fake_margin", "fake_rollout", "slowed_fake_rollout"]
+__all__ = ["FakeRollout", "RecordingFakeRollout", "fake_margin", "fake_rollout", "slowed_fake_rollout"]
 
 _INITIAL_SPEED = {"fig4": 0.0, "fig5": 0.02, "fig6": -0.02}
 
@@ -100,6 +101,27 @@ class FakeRollout:
         a Bernoulli walker whose fall chance per step is 0.001 + 0.5 (1 - survival), so that the family's
         scores follow the fake landscape."""
         return BernoulliWalker(0.001 + 0.5 * (1.0 - float(row["survival"])))
+
+
+@dataclass(frozen=True)
+class RecordingFakeRollout(FakeRollout):
+    """`FakeRollout` that records, in order, what a scoring asked of it: ("rollout", scenario name),
+    ("stand_in_scores", names) for the stability scenario's expensive scores, ("stand_in_walker",) for a
+    family's walker; for the tests of which scores are computed (in this process only)."""
+
+    calls: list[tuple[Any, ...]] = field(default_factory=list, compare=False)
+
+    def __call__(self, biped: Any, gains: Any, scenario: Any, actuation: str, /) -> RolloutResult:
+        self.calls.append(("rollout", scenario.name))
+        return super().__call__(biped, gains, scenario, actuation)
+
+    def stand_in_scores(self, row: Mapping[str, Any], names: Sequence[str]) -> dict[str, float]:
+        self.calls.append(("stand_in_scores", tuple(names)))
+        return super().stand_in_scores(row, names)
+
+    def stand_in_walker(self, row: Mapping[str, Any]) -> BernoulliWalker:
+        self.calls.append(("stand_in_walker",))
+        return super().stand_in_walker(row)
 
 
 #: The fake rollout without delay.

@@ -50,15 +50,19 @@ from walktune.tuning.evaluation import (
     FAMILY_SCORES,
     MARGIN_SCORES,
     NOT_WALKING_CAP,
+    ON_DEMAND_SCORES,
     PEAK_TORQUE_PENALTY,
+    RETURN_MAP_SCORES,
     SATURATED_PENALTY,
     SCORE_NAMES,
     STABILITY_PENALTY,
+    STABILITY_SCENARIO_SCORES,
     STABILITY_SCORES,
     STRIDE_SPREAD_PENALTY,
     Evaluation,
     aggregate,
     margin_scores,
+    on_demand,
     scenario_metrics,
 )
 from walktune.tuning.family import family_scores
@@ -72,10 +76,13 @@ __all__ = [
     "FAMILY_SCORES",
     "MARGIN_SCORES",
     "NOT_WALKING_CAP",
+    "ON_DEMAND_SCORES",
     "PEAK_TORQUE_PENALTY",
+    "RETURN_MAP_SCORES",
     "SATURATED_PENALTY",
     "SCORE_NAMES",
     "STABILITY_PENALTY",
+    "STABILITY_SCENARIO_SCORES",
     "STABILITY_SCORES",
     "STRIDE_SPREAD_PENALTY",
     "Rollout",
@@ -83,6 +90,7 @@ __all__ = [
     "StandInScores",
     "aggregate",
     "evaluate",
+    "on_demand",
     "run_scenario",
     "simulate_rollout",
     "stability_of",
@@ -103,7 +111,7 @@ class Rollout(Protocol):
 @runtime_checkable
 class StandInScores(Protocol):
     """A rollout that is not physics (a test double, `walktune.testing.fake`)
-    and so scores the expensive STABILITY_SCORES itself, from the stability
+    and so scores the expensive STABILITY_SCENARIO_SCORES itself, from the stability
     scenario's metrics row (`Evaluation.scenarios`), instead of the
     simulator's return maps and model-error draws."""
 
@@ -192,7 +200,7 @@ def evaluate(
     biped: a `walktune.Biped` (None: the default one); actuation: the mode of
     scenarios that do not name one; target_speed: m/s, for speed_error;
     rollout: the rollout function (see the module docstring); scores: the
-    STABILITY_SCORES wanted (the expensive and the margin ones; others are ignored); model_error: keyword
+    ON_DEMAND_SCORES wanted (the stability, family and margin ones; others are ignored); model_error: keyword
     options of `model_error_score` (draws, seed, duration, sigma, stop_below;
     None: its defaults, `StudySpec.model_error_options`); kernels: run
     exactly these compiled kernels (an Evaluation's `kernels`, from this
@@ -232,7 +240,7 @@ def _evaluate(gains: Any, scenarios: Sequence[Scenario], *, biped: Any, actuatio
               stability_method: str | None = None) -> Evaluation:
     runs = [run_scenario(gains, sc, biped=biped, actuation=actuation, rollout=rollout) for sc in scenarios]
     rows = tuple(row for row, _ in runs)
-    wanted = [n for n in STABILITY_SCORES if n in scores and n not in FAMILY_SCORES and n not in MARGIN_SCORES]
+    wanted = [n for n in STABILITY_SCENARIO_SCORES if n in scores]
     extra: dict[str, float] | None = None
     if wanted:
         i = stability_scenario(scenarios)

@@ -50,7 +50,7 @@ penalty:
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -67,14 +67,18 @@ __all__ = [
     "FAMILY_SCORES",
     "MARGIN_SCORES",
     "NOT_WALKING_CAP",
+    "ON_DEMAND_SCORES",
     "PEAK_TORQUE_PENALTY",
+    "RETURN_MAP_SCORES",
     "SATURATED_PENALTY",
     "SCORE_NAMES",
     "STABILITY_PENALTY",
+    "STABILITY_SCENARIO_SCORES",
     "STABILITY_SCORES",
     "STRIDE_SPREAD_PENALTY",
     "aggregate",
     "margin_scores",
+    "on_demand",
     "scenario_metrics",
 ]
 
@@ -87,11 +91,22 @@ COT_PENALTY = 10.0
 STRIDE_SPREAD_PENALTY = 10.0
 #: The former name of STRIDE_SPREAD_PENALTY.
 STABILITY_PENALTY = STRIDE_SPREAD_PENALTY
+#: The stability scores of the gait's return map (module docstring; `walktune.stability.scores`' own
+#: STABILITY_SCORES): its fixed point's Floquet radius, sensitivity norm, push margin and basin.
+RETURN_MAP_SCORES = ("floquet_max", "gsn", "push_margin", "basin")
+#: The stability scores of a gain set: the scores computed from the gait of the stability scenario
+#: (`walktune.tuning.evaluate.stability_scenario`), the return map's and the fraction of model-error
+#: draws that walk (module docstring). Expensive: computed only when asked for.
+STABILITY_SCENARIO_SCORES = RETURN_MAP_SCORES + ("model_error",)
 #: The actuators' margin scores (module docstring): cheap, but computed only when asked for.
 MARGIN_SCORES = ("peak_torque", "saturated")
-#: The scores computed only when asked for (module docstring): the expensive ones, then the margin ones.
-STABILITY_SCORES = ("floquet_max", "gsn", "push_margin", "basin", "model_error", "fall_rate",
-                    "steps_walked") + MARGIN_SCORES
+#: Every score that is computed only when asked for (`evaluate(scores=...)`, a study's objectives and
+#: constraints), None otherwise: the stability ones, the randomised families' (FAMILY_SCORES), then the
+#: margin ones. A study that names none of them computes none (so a score added here leaves the stored
+#: scores of older studies as they were); the order is that of SCORE_NAMES (the stored scores' order).
+ON_DEMAND_SCORES = STABILITY_SCENARIO_SCORES + FAMILY_SCORES + MARGIN_SCORES
+#: The former name of ON_DEMAND_SCORES (it holds more than the stability scores), for old scripts.
+STABILITY_SCORES = ON_DEMAND_SCORES
 #: N m: peak_torque when no scenario walked is PEAK_TORQUE_PENALTY * (2 - survival_time), between 1e4
 #: and 2e4 N m: far above any walking gait's torques (human_scale's hips are limited to 113 N m).
 PEAK_TORQUE_PENALTY = 1.0e4
@@ -101,7 +116,7 @@ SATURATED_PENALTY = 1.0
 DOUBLE_SUPPORT_PENALTY = 1.0
 #: The aggregate scores of an Evaluation, in `Evaluation.scores()` order.
 SCORE_NAMES: tuple[str, ...] = ("survived", "survival_time", "cot", "speed", "speed_error", "stride_spread",
-                                 "double_support") + STABILITY_SCORES
+                                 "double_support") + ON_DEMAND_SCORES
 
 
 #: Per-scenario metrics copied from the rollout (when present) into Evaluation; a scenario with a finite
@@ -152,8 +167,8 @@ class Evaluation:
     kernels: tuple[str, ...] | None = field(default=None, compare=False)
 
     def scores(self) -> dict[str, float]:
-        """The aggregate scores by name (SCORE_NAMES order; the stability
-        scores only when computed)."""
+        """The aggregate scores by name (SCORE_NAMES order; the ON_DEMAND_SCORES
+        only when computed)."""
         return {name: getattr(self, name) for name in SCORE_NAMES if getattr(self, name) is not None}
 
     @property
@@ -170,7 +185,7 @@ class Evaluation:
 def aggregate(given: Sequence[Mapping[str, Any]], *, target_speed: float | None = None,
               stability: Mapping[str, float] | None = None) -> Evaluation:
     """Condense per-scenario metrics dicts into an Evaluation (module
-    docstring); stability: the computed STABILITY_SCORES, if any."""
+    docstring); stability: the computed ON_DEMAND_SCORES by name, if any."""
     rows = tuple(dict(r) for r in given)
     n = len(rows)
     walked = [r for r in rows if r["walked"]]
@@ -229,9 +244,15 @@ def margin_scores(rows: Sequence[Mapping[str, Any]], saturated_fractions: Sequen
     return out
 
 
+def on_demand(named: Collection[str]) -> tuple[str, ...]:
+    """The ON_DEMAND_SCORES among `named` (the metrics a study's objectives and constraints name), in
+    ON_DEMAND_SCORES order: the `scores=` that `walktune.tuning.evaluate.evaluate` must compute for it."""
+    return tuple(n for n in ON_DEMAND_SCORES if n in named)
+
+
 def _stability_fields(stability: Mapping[str, float] | None) -> dict[str, Any]:
-    """The Evaluation's fields of the computed STABILITY_SCORES."""
-    return {k: float(v) for k, v in (stability or {}).items() if k in STABILITY_SCORES}
+    """The Evaluation's fields of the computed ON_DEMAND_SCORES."""
+    return {k: float(v) for k, v in (stability or {}).items() if k in ON_DEMAND_SCORES}
 
 
 def scenario_metrics(

@@ -27,7 +27,7 @@ from typing import Any
 
 from walktune.errors import ConfigError
 from walktune.plots import _figure, _save
-from walktune.tuning.evaluate import STABILITY_SCORES, evaluate
+from walktune.tuning.evaluate import evaluate, on_demand
 from walktune.tuning.results import is_feasible, study_scenarios
 from walktune.tuning.spec import Constraint, family_bounds, screen_kwargs
 from walktune.plant.variant import Actuation
@@ -200,7 +200,7 @@ def evaluate_mark(study: Any, gains: Any, *, label: str, source: str = "", actua
     named = set(metrics) | {c.metric for c in constraints}
     mode = Actuation(actuation or identity["actuation"])
     evaluation = evaluate(gains, scenarios, actuation=mode, target_speed=identity.get("target_speed"),
-                          rollout=rollout, scores=[n for n in STABILITY_SCORES if n in named],
+                          rollout=rollout, scores=on_demand(named),
                           model_error=screen_kwargs(identity.get("constraints", [])),
                           family=family_bounds(identity.get("constraints", [])),
                           stability_method=identity.get("stability_method", "fd"))

@@ -22,7 +22,7 @@ from walktune.controller.gains import Gains
 from walktune.errors import ConfigError
 from walktune.robot import robot_from_dict
 from walktune.sim.result import Push
-from walktune.tuning.evaluate import STABILITY_SCORES, Scenario, evaluate
+from walktune.tuning.evaluate import Scenario, evaluate, on_demand
 from walktune.tuning.family import Family
 from walktune.tuning.scored_by import ATTR, notes, runnable_here
 from walktune.tuning.spec import family_bounds, screen_kwargs
@@ -278,7 +278,7 @@ def check_report(study: Any, trial: Any, path: str | os.PathLike, *, rollout: An
     pin = stored_by["kernels"] if real and runnable_here(stored_by) else None
     evaluation = evaluate(Gains.from_yaml(path), study_scenarios(study), actuation=identity["actuation"],
                           target_speed=identity["target_speed"], rollout=rollout,
-                          scores=[n for n in STABILITY_SCORES if n in named],
+                          scores=on_demand(named),
                           model_error=screen_kwargs(identity.get("constraints", [])), kernels=pin,
                           family=family_bounds(identity.get("constraints", [])),
                           stability_method=identity.get("stability_method", "fd"))

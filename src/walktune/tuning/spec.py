@@ -97,7 +97,7 @@ from walktune.controller.gains import Gains
 from walktune.errors import ConfigError
 from walktune.plant.variant import Actuation
 from walktune.robot import load_robot
-from walktune.tuning.evaluate import STABILITY_SCORES, Scenario, stability_scenario
+from walktune.tuning.evaluate import RETURN_MAP_SCORES, Scenario, on_demand, stability_scenario
 from walktune.tuning.sampler_options import SAMPLER_OPTIONS, check_sampler_options
 from walktune.tuning.samplers import make_sampler
 from walktune.tuning.space import SearchSpace, load_space
@@ -174,12 +174,16 @@ class StudySpec:
         return len(self.objectives) > 1
 
     @property
-    def stability_scores(self) -> tuple[str, ...]:
-        """The scores computed only when asked (the expensive stability ones and
-        the margin ones) that the objectives and constraints name (what
+    def on_demand_scores(self) -> tuple[str, ...]:
+        """The scores computed only when asked (`walktune.tuning.evaluation.ON_DEMAND_SCORES`: the
+        stability, family and margin ones) that the objectives and constraints name (what
         `evaluate(scores=...)` must compute)."""
-        used = {o.metric for o in self.objectives} | {c.metric for c in self.constraints}
-        return tuple(n for n in STABILITY_SCORES if n in used)
+        return on_demand({o.metric for o in self.objectives} | {c.metric for c in self.constraints})
+
+    @property
+    def stability_scores(self) -> tuple[str, ...]:
+        """Deprecated name of `on_demand_scores` (it holds more than the stability scores)."""
+        return self.on_demand_scores
 
     @property
     def family_options(self) -> dict[str, Any]:
@@ -299,17 +303,13 @@ def _stability_method(top: Fields, robot: Any) -> str:
     return method
 
 
-#: the stability scores of the return map's fixed point (`walktune.stability.scores`)
-_RETURN_MAP_SCORES = ("floquet_max", "gsn", "push_margin", "basin")
-
-
 def _stability_ground(top: Fields, scenarios: tuple[Scenario, ...], named: set[str], method: str) -> None:
     """The scenario the return-map scores are computed on (`walktune.tuning.evaluate.stability_scenario`)
     walks where they can be: a ground that repeats from stride to stride (flat, slope:DEG: the rule of
     `walktune stability --terrain`), and no friction under the exact method (`--method exact --friction`);
     else one ConfigError line naming its field. (They run on its slope and friction; model_error's draws on
     its terrain and friction.)"""
-    wanted = [n for n in _RETURN_MAP_SCORES if n in named]
+    wanted = [n for n in RETURN_MAP_SCORES if n in named]
     if not wanted:
         return
     i = stability_scenario(scenarios)

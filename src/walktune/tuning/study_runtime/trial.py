@@ -74,7 +74,7 @@ def evaluate_params(
     """Score the base gains with `params` (flat names, angles in degrees) on the spec's scenarios."""
     gains = spec.base_gains.with_values(dict(params), source=f"{spec.source}: trial params")
     return evaluate(gains, spec.scenarios, biped=biped, actuation=spec.actuation,
-                    target_speed=spec.target_speed, rollout=rollout, scores=spec.stability_scores,
+                    target_speed=spec.target_speed, rollout=rollout, scores=spec.on_demand_scores,
                     model_error=spec.model_error_options, family=spec.family_options,
                     stability_method=spec.stability_method)
 
