@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 import pytest
+from _energy import energy_balance
 from _friction_kkt import check_eq7_with_friction_columns, kkt_case
 
 import walktune as wt
@@ -204,14 +205,9 @@ def test_energy_closes_with_friction_losses(biped, name, spec):
     res = wt.simulate(biped, gains, wt.initial_state("fig4", biped), duration=10.0, actuation="joints",
                       terrain=parse_terrain(spec), friction=0.4)
     assert res.status == "walking"
-    t, q, qd, m = res.t, res.q, res.qdot, res.metrics
-    i0, i1 = np.flatnonzero((t >= 5.0 - 1e-9) & (t <= 10.0 + 1e-9))[[0, -1]]
-    distance = m.speed * (t[i1] - t[i0])
-    work = (2 * m.cot_positive - m.cot_absolute) * biped.params.M * biped.params.g * distance
-    energy = [biped.total_energy(q[i], qd[i]) for i in range(len(t))]
-    lost = sum(energy[i] - energy[i + 1] for i in range(i0, i1) if t[i + 1] == t[i])
-    assert lost > 0 and m.friction_loss > 0.5
-    assert abs(work - (energy[i1] - energy[i0]) - lost - m.friction_loss) < 0.01 * abs(work)
+    e, loss = energy_balance(biped, res, t0=5.0, t1=10.0), res.metrics.friction_loss
+    assert e.impact_loss > 0 and loss > 0.5
+    assert abs(e.work - e.change - e.impact_loss - loss) < 0.01 * abs(e.work)
 
 
 def test_the_mode_selection_evaluates_slip_signs_only_until_one_is_consistent(biped, monkeypatch):

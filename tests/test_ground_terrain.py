@@ -14,6 +14,7 @@ from walktune.ground import MAX_STEPS, Terrain, parse_terrain
 from walktune.plant.terrain import N_TP, profile, terrain_entries
 from walktune.sim.surface import touchdown_gaps
 
+from _energy import energy_balance
 from _states import SETS, consistent_state
 
 
@@ -351,15 +352,9 @@ def test_energy_closes_in_joints_on_every_terrain(biped, spec):
     res = wt.simulate(biped, gains, wt.initial_state("fig4", biped), duration=10.0, actuation="joints",
                       terrain=parse_terrain(spec))
     assert res.status == "walking"
-    t, q, qd, m = res.t, res.q, res.qdot, res.metrics
-    i0, i1 = np.flatnonzero((t >= 5.0 - 1e-9) & (t <= 10.0 + 1e-9))[[0, -1]]
-    distance = m.speed * (t[i1] - t[i0])
-    work = (2 * m.cot_positive - m.cot_absolute) * biped.params.M * biped.params.g * distance
-    energy = [biped.total_energy(q[i], qd[i]) for i in range(len(t))]
-    # an impact is a repeated sample time: the state just before the reset, then just after
-    lost = sum(energy[i] - energy[i + 1] for i in range(i0, i1) if t[i + 1] == t[i])
-    assert lost > 0
-    assert abs(work - (energy[i1] - energy[i0]) - lost) < 0.01 * abs(work)
+    e = energy_balance(biped, res, t0=5.0, t1=10.0)
+    assert e.impact_loss > 0
+    assert abs(e.work - e.change - e.impact_loss) < 0.01 * abs(e.work)
 
 
 def test_sweep_runs_on_a_geometric_slope(capsys):
