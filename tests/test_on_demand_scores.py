@@ -13,6 +13,7 @@ from walktune.stability import scores as return_map
 from walktune.testing.fake import RecordingFakeRollout
 from walktune.tuning import evaluate as ev
 from walktune.tuning.family import Family
+from walktune.tuning.results import scoring_options
 from walktune.tuning.spec import load_study_spec
 from walktune.tuning.study_runtime.trial import evaluate_params
 
@@ -25,6 +26,7 @@ scenarios:
   - {{initial: fig4, duration: 3}}
   - {{initial: fig4, duration: 3, family: {{episodes: 2, max_steps: 5, seed: 1}}}}
 objectives: [{{minimize: cot}}]
+{top}
 constraints:
   survival_time: {{min: 0.5}}
 {more}
@@ -44,9 +46,9 @@ ALL_NAMED = """\
 """
 
 
-def _spec(tmp_path, more=""):
+def _spec(tmp_path, more="", top=""):
     path = tmp_path / "s.yaml"
-    path.write_text(STUDY.format(more=more))
+    path.write_text(STUDY.format(more=more, top=top))
     return load_study_spec(path)
 
 
@@ -103,3 +105,22 @@ def test_each_on_demand_score_is_computed_only_when_named(name):
     assert _expensive_calls(rollout) == expected
     assert [c for c in rollout.calls if c[0] == "rollout"] == [("rollout", sc.name) for sc in scenarios]
 
+
+
+@pytest.mark.parametrize("more, top", [
+    ("", ""),
+    (ALL_NAMED.replace("model_error: {min: 0.0}", "model_error: {min: 0.5, draws: 3, seed: 2, early_stop: true}"),
+     "stability_method: exact"),
+])
+def test_a_stored_identity_scores_as_its_spec_does(tmp_path, more, top):
+    """What `export --check` and a Pareto mark read from a study's stored identity (plain data) is what its
+    trials were scored with, from the spec (`evaluate_params`)."""
+    spec = _spec(tmp_path, more, top)
+    named = {o.metric for o in spec.objectives} | {c.metric for c in spec.constraints}
+    assert scoring_options(spec.identity(), named) == {
+        "scores": spec.on_demand_scores, "model_error": spec.model_error_options, "family": spec.family_options,
+        "stability_method": spec.stability_method}
+    if more:  # every option is there to be read
+        assert spec.model_error_options == {"draws": 3, "seed": 2, "stop_below": 0.5}
+        assert spec.family_options == {"fall_rate_max": 1.0, "steps_walked_min": 0.0}
+        assert spec.stability_method == "exact" and spec.on_demand_scores == ev.ON_DEMAND_SCORES

@@ -27,9 +27,9 @@ from typing import Any
 
 from walktune.errors import ConfigError
 from walktune.plots import _figure, _save
-from walktune.tuning.evaluate import evaluate, on_demand
-from walktune.tuning.results import is_feasible, study_scenarios
-from walktune.tuning.spec import Constraint, family_bounds, screen_kwargs
+from walktune.tuning.evaluate import evaluate
+from walktune.tuning.results import is_feasible, scoring_options, study_scenarios
+from walktune.tuning.spec import Constraint
 from walktune.plant.variant import Actuation
 
 __all__ = [
@@ -200,10 +200,7 @@ def evaluate_mark(study: Any, gains: Any, *, label: str, source: str = "", actua
     named = set(metrics) | {c.metric for c in constraints}
     mode = Actuation(actuation or identity["actuation"])
     evaluation = evaluate(gains, scenarios, actuation=mode, target_speed=identity.get("target_speed"),
-                          rollout=rollout, scores=on_demand(named),
-                          model_error=screen_kwargs(identity.get("constraints", [])),
-                          family=family_bounds(identity.get("constraints", [])),
-                          stability_method=identity.get("stability_method", "fd"))
+                          rollout=rollout, **scoring_options(identity, named))
     values = {c.name: c.value(evaluation) for c in constraints}
     return Mark(label, source, mode, tuple(float(getattr(evaluation, m)) for m in metrics),
                 all(v <= 0 for v in values.values()), values, evaluation.survived == 1.0, evaluation, start)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 import os
 from collections import Counter
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -43,6 +44,7 @@ __all__ = [
     "list_studies",
     "load_study",
     "pick_trial",
+    "scoring_options",
     "study_base_gains",
     "study_scenarios",
     "trial_gains",
@@ -252,6 +254,17 @@ def export_trial(study: Any, trial: Any, path: str | os.PathLike, *, storage: st
     return provenance
 
 
+def scoring_options(identity: Mapping[str, Any], named: Collection[str]) -> dict[str, Any]:
+    """The keyword options of `evaluate` that score gains as the trials of the study with this stored identity
+    (`StudySpec.identity`) were, as `walktune.tuning.study_runtime.trial.evaluate_params` takes them from the
+    spec: scores, the on-demand scores among `named` (the metrics its objectives and constraints name);
+    model_error and family, the options its constraints give the model-error screen and the families' early
+    stop; stability_method, its fixed point's Jacobian (fd when the identity names none)."""
+    constraints = identity.get("constraints", [])
+    return {"scores": on_demand(named), "model_error": screen_kwargs(constraints),
+            "family": family_bounds(constraints), "stability_method": identity.get("stability_method", "fd")}
+
+
 @dataclass(frozen=True)
 class CheckReport:
     """The outcome of `check_report`: diffs {score name: (stored,
@@ -277,11 +290,8 @@ def check_report(study: Any, trial: Any, path: str | os.PathLike, *, rollout: An
     why = tuple(notes(stored_by)) if real else ()
     pin = stored_by["kernels"] if real and runnable_here(stored_by) else None
     evaluation = evaluate(Gains.from_yaml(path), study_scenarios(study), actuation=identity["actuation"],
-                          target_speed=identity["target_speed"], rollout=rollout,
-                          scores=on_demand(named),
-                          model_error=screen_kwargs(identity.get("constraints", [])), kernels=pin,
-                          family=family_bounds(identity.get("constraints", [])),
-                          stability_method=identity.get("stability_method", "fd"))
+                          target_speed=identity["target_speed"], rollout=rollout, kernels=pin,
+                          **scoring_options(identity, named))
     # scores stored before the rename of `stability` to `stride_spread`
     stored = {("stride_spread" if k == "stability" else k): v for k, v in trial.user_attrs.get("scores", {}).items()}
     new = evaluation.scores()
