@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
 import pytest
 
@@ -190,6 +192,30 @@ def test_atomic_write_into_a_file_path_is_a_config_error(tmp_path):
     blocker = write(tmp_path, "x", name="blocker")
     with pytest.raises(ConfigError, match="cannot write"):
         write_text_atomic(blocker / "out.txt", "x")
+
+
+_UMASK_CHILD = """
+import os, sys
+from pathlib import Path
+os.umask(0o027)
+from walktune.config.atomic import current_umask, write_text_atomic
+from walktune.config.starter import write_starter
+d = Path(sys.argv[1])
+assert current_umask() == 0o027 and current_umask() == 0o027  # read, and left as it was
+write_text_atomic(d / "atomic.txt", "x")
+(d / "plain.txt").write_text("x")
+write_starter(d / "starter")
+os.mkdir(d / "plain_dir")
+print(*(oct(os.stat(d / n).st_mode & 0o777) for n in ("atomic.txt", "plain.txt", "starter", "plain_dir")))
+"""
+
+
+def test_atomic_files_and_the_starter_folder_get_the_modes_of_the_umask(tmp_path):
+    """Under umask 027 (in a child process), an atomic write and `walktune init`'s folder get the modes the
+    system gives a plain open() and os.mkdir, though both are made as temporaries first."""
+    out = subprocess.run([sys.executable, "-c", _UMASK_CHILD, str(tmp_path)], check=True, capture_output=True,
+                         text=True).stdout.split()
+    assert out == ["0o640", "0o640", "0o750", "0o750"]
 
 
 def test_check_writable_walks_up_to_an_existing_folder_and_creates_nothing(tmp_path):

@@ -19,7 +19,7 @@ from typing import IO, TypeGuard
 
 from walktune.errors import ConfigError, WriteError
 
-__all__ = ["NO_ROOM", "atomic_write", "check_output_dir", "check_writable", "is_no_room", "no_room", "no_room_hint", "write_error", "write_text_atomic"]
+__all__ = ["NO_ROOM", "atomic_write", "check_output_dir", "check_writable", "current_umask", "is_no_room", "no_room", "no_room_hint", "write_error", "write_text_atomic"]
 
 #: The errors of a write that found no room or no permission on its filesystem (full, over quota, read-only).
 NO_ROOM = (errno.ENOSPC, errno.EDQUOT, errno.EROFS)
@@ -54,7 +54,9 @@ def no_room(path: str | os.PathLike) -> Iterator[None]:
         raise write_error(path, exc) from None
 
 
-def _umask() -> int:
+def current_umask() -> int:
+    """The process's umask, left as it was (POSIX has no call that only reads it): the permission bits a new
+    file or folder does not get, which a temporary file given the target's place must drop as well."""
     mask = os.umask(0)
     os.umask(mask)
     return mask
@@ -79,7 +81,7 @@ def atomic_write(path: str | os.PathLike, mode: str = "w") -> Iterator[IO]:
             raise write_error(path, exc) from None
         raise ConfigError(f"{os.fspath(path)}: cannot write: {exc.strerror or exc}") from None
     try:
-        os.chmod(tmp, 0o666 & ~_umask())
+        os.chmod(tmp, 0o666 & ~current_umask())
         handle = os.fdopen(fd, mode, encoding=None if "b" in mode else "utf-8")
         try:
             yield handle

@@ -19,6 +19,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
+from walktune.config.atomic import current_umask
 from walktune.config.paths import REPO_COPIES, data_file
 from walktune.errors import ConfigError
 
@@ -64,7 +65,7 @@ def write_starter(folder: str | os.PathLike) -> list[str]:
         for name, source in files.items():
             (tmp / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(source, tmp / name)
-        os.chmod(tmp, 0o777 & ~_umask())
+        os.chmod(tmp, 0o777 & ~current_umask())
         os.replace(tmp, target)  # onto a missing or empty folder (POSIX rename)
     except OSError as exc:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -73,9 +74,3 @@ def write_starter(folder: str | os.PathLike) -> list[str]:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return list(files)
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
