@@ -22,6 +22,7 @@ this one) and ``torso_angle`` (rad, th at the strike).
 """
 from __future__ import annotations
 
+import copy
 import functools
 import math
 from collections.abc import Callable, Sequence
@@ -153,6 +154,14 @@ class BipedReturnMap:
     @property
     def dim(self) -> int:
         return self.coords.dim
+
+    def with_section(self, section: Section | str) -> BipedReturnMap:
+        """This map (biped, gains, reduced coordinates, simulator, period guess) on another section; its own
+        `calls` counter, from 0."""
+        other = copy.copy(self)
+        other.section = Section.of(section)
+        other.calls = 0
+        return other
 
     def rollout(self, z, duration: float, pushes: Sequence = (), terrain=None):
         """The simulator's RolloutResult from full(z) for `duration` s (on

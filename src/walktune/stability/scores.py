@@ -84,7 +84,8 @@ def stability_scores(biped, gains, result, *, actuation: str, slope: float, name
     floquet_max alone is the exact DP of the trial's last strike z0 when Newton's step from there and the next
     are below 1e-3 together, i.e. rho at a point within 1e-3 of z*, within 1e-3 of the converged floquet_max
     (measured; `walktune.stability.sensitivity.score_point`: one traced rollout, its replay and one plain
-    rollout), else exact's search; its tangent kernels compile once
+    rollout; for a left-right symmetric trial first the same on the step map, DP = DG^2, half of that),
+    else exact's search; its tangent kernels compile once
     per machine and contact mode; kernels: which ones, `walktune.stability.sensitivity.plant.KERNELS`).
     robot: the `walktune.robot.RobotProfile` the gait runs on (None: the paper's world): the return
     map's rollouts run on it (fd only: the exact tangents model the paper's actuators, a ValueError).
@@ -119,9 +120,10 @@ def stability_scores(biped, gains, result, *, actuation: str, slope: float, name
             from walktune.stability.sensitivity.newton import find_fixed_point_exact
 
             if method == "exact_quick" and set(names) == {"floquet_max"}:  # DP kept within 1e-3 of z* (score_point)
-                from walktune.stability.sensitivity.score_point import score_fixed_point
+                from walktune.stability.sensitivity.score_point import score_fixed_point, trial_is_symmetric
 
-                fp = score_fixed_point(P, z0, kernels=kernels)
+                # a symmetric gait's score takes the step map first (half a stride's rollouts and replay)
+                fp = score_fixed_point(P, z0, kernels=kernels, symmetric=trial_is_symmetric(P, result.events, z0))
             else:  # floquet_max alone needs only DP: no confirming rollout after a step below the tolerance
                 fp = find_fixed_point_exact(P, z0, tol=1e-8, max_iter=6, reuse_step=1e-4, kernels=kernels,
                                             confirm=set(names) != {"floquet_max"})

@@ -14,7 +14,22 @@ spectral radius is the score, when
   solved with the same DP(z0): no rollout), is below `SCORE_STEP`.
 
 So floquet_max is evaluated at a point within SCORE_STEP of z* (to first
-order in the residuals). Cost: one traced rollout (as long as the trial's
+order in the residuals).
+
+**The step route, first** (a left-right symmetric gait: the trial's next left
+strike, mirrored, within `SYMMETRY_GATE` of z0, `trial_is_symmetric`): the same rule
+on the step map G (right heel strike to the next left one, mirrored:
+`walktune.stability.return_map`, section 'step'), whose rollouts and replay
+are half a stride's. A fixed point of G is one of P = G o G (the stride's
+fixed point near z0, Newton's, is unique), and there DP(z*) = DG(z*)^2: the
+stride's multipliers are the squares of the step's. So the kept Jacobian is
+DG(z0)^2 (floquet_max rho(DG(z0))^2), at a point within SCORE_STEP of z*
+as above. Cost: a traced step, its replay, a plain step: about 1.7 stride
+rollouts instead of 3.4 in `joints` (docs/stability.md). A gait that is not
+symmetric (G has no fixed point near z0: a limp) fails the rule there and
+takes the stride's.
+
+Cost of the stride's rule: one traced rollout (as long as the trial's
 last stride time and a little more), its replay, one plain rollout. Otherwise (a longer step, a residual that does not fall) the score
 is the one of `find_fixed_point_exact` with the study's former settings
 (tol 1e-8, DP kept within 1e-4 of z*), from z0's DP already computed.
@@ -24,11 +39,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from walktune.stability.fixed_point import FixedPoint, newton_direction
+from walktune.stability.coordinates import mirror
+from walktune.stability.fixed_point import FixedPoint, Linearization, newton_direction
+from walktune.stability.return_map import strikes_of
 from walktune.stability.sensitivity.newton import exact_linearization, find_fixed_point_exact
 from walktune.stability.sensitivity.stride import crossing
 
-__all__ = ["CONTRACTION", "RESIDUAL_FLOOR", "SCORE_BOUND", "SCORE_STEP", "score_fixed_point"]
+__all__ = ["CONTRACTION", "RESIDUAL_FLOOR", "SCORE_BOUND", "SCORE_STEP", "SYMMETRY_GATE", "score_fixed_point",
+           "trial_is_symmetric"]
 
 #: reduced units: the largest distance from z* of the iterate whose exact DP a study's floquet_max keeps. On the
 #: benchmark's gaits, perturbed gains and a study's trials (both actuations, docs/stability.md "The study
@@ -39,6 +57,10 @@ SCORE_STEP = 1e-3
 #: the stated bound of |floquet_max(kept) - floquet_max(converged)| under SCORE_STEP (absolute; fd's own error
 #: is about 1e-6, a study's trials differ by about 1e-2); the tests check it on real gaits.
 SCORE_BOUND = 1e-3
+#: reduced units: `trial_is_symmetric`'s bound on the distance from z0 of the trial's next left strike, mirrored
+#: (the trial's own step residual, about the step map's |G(z0) - z0|: 7.5e-4 for tuned_efficient in `joints`);
+#: ten SCORE_STEPs, so that no symmetric gait the rule could accept is left out
+SYMMETRY_GATE = 1e-2
 #: the confirming rollout's residual over the first one's at most: Newton converges from z0.
 CONTRACTION = 0.1
 #: reduced units: a confirming residual below this passes whatever z0's (the map's own noise, event location, is
@@ -46,27 +68,77 @@ CONTRACTION = 0.1
 RESIDUAL_FLOOR = 1e-10
 
 
-def score_fixed_point(P, z0, *, score_step: float = SCORE_STEP, kernels: str = "lanes") -> FixedPoint:
+def trial_is_symmetric(P, events, z0, *, gate: float = SYMMETRY_GATE) -> bool:
+    """True when the trial's left heel strike right after its last right one z0 (`events`: the trial rollout's;
+    z0: that right strike's reduced state on P's section; the left strike before it when none follows),
+    mirrored, is on P's section within `gate` of z0 (`SYMMETRY_GATE`): the trial's own step map moves z0 by
+    less than that, as a left-right symmetric gait's does near its fixed point, so its score tries the step
+    route first (module docstring; a limp's steps differ by their asymmetry, and the rule decides in any case)."""
+    right = strikes_of(events, "r")
+    if len(right) < 2:
+        return False
+    t0 = right[-1].t
+    left = strikes_of(events, "l")
+    after = [e for e in left if e.t > t0]
+    before = [e for e in left if right[-2].t < e.t < t0]
+    pick = after[0] if after else before[-1] if before else None
+    if pick is None:
+        return False
+    q, qd = mirror(pick.q, pick.qdot)
+    if not P.coords.on_section(q, qd, tol=1e-6):
+        return False
+    return bool(np.linalg.norm(P.coords.reduce(q, qd) - np.asarray(z0, float)) < gate)
+
+
+def _kept(M, z, first, score_step: float):
+    """The rule (module docstring) on the map M (stride or step) from z with its exact linearization `first`
+    at z: (z1, the confirming crossing, (r0, r1)) when it holds, else None (with dz, or None when no
+    confirming rollout was run: the stride's fallback needs neither)."""
+    c = first.center
+    if not (first.ok and c.ok):
+        return None
+    r0 = float(np.linalg.norm(c.z - z))
+    dz, _ = newton_direction(first.A, c.z - z)
+    if dz is None or float(np.linalg.norm(dz)) >= score_step:
+        return None
+    z1 = z + dz
+    c1 = crossing(M, z1, period=c.period)
+    if not c1.ok:
+        return None
+    r1 = float(np.linalg.norm(c1.z - z1))
+    dz1, _ = newton_direction(first.A, c1.z - z1)
+    if (dz1 is not None and r1 <= max(CONTRACTION * r0, RESIDUAL_FLOOR)
+            and float(np.linalg.norm(dz)) + float(np.linalg.norm(dz1)) < score_step):
+        return z1, c1, (r0, r1)
+    return None
+
+
+def score_fixed_point(P, z0, *, score_step: float = SCORE_STEP, kernels: str = "lanes",
+                      symmetric: bool = False) -> FixedPoint:
     """The fixed point of a study's exact floquet_max score from z0 (module docstring): a FixedPoint whose
     linearization is the exact DP at z0 when the rule holds (z: z0 + dz, residual: |P(z1) - z1|, history: both
     residuals, iterations 1, reason '' ), else `find_fixed_point_exact`'s with the former settings (tol 1e-8,
-    max_iter 6, reuse_step 1e-4, no confirming rollout after a step below the tolerance)."""
+    max_iter 6, reuse_step 1e-4, no confirming rollout after a step below the tolerance).
+
+    symmetric (`trial_is_symmetric`): the step route first; when its rule holds, the linearization's A is
+    DG(z0)^2 and C the step's C times DG(z0) (the stride's at a symmetric fixed point), its center G(z0); the
+    FixedPoint's z, residual and history are the step map's (|G(z1) - z1|), its crossing G(z1), its period
+    twice G(z1)'s (a symmetric stride's)."""
     z = np.asarray(z0, float).copy()
+    if symmetric and P.section == "stride":
+        G = P.with_section("step")
+        step = exact_linearization(G, z, kernels=kernels)
+        kept = _kept(G, z, step, score_step)
+        if kept is not None:
+            z1, c1, history = kept
+            lin = Linearization(z, step.A @ step.A, step.C @ step.A, 0.0, True, step.center, "")
+            return FixedPoint(True, z1, history[1], 1, 2.0 * c1.period, dict(c1.indicators), lin, history, "", c1)
     # the traced rollout lasts about the trial's own stride time (1.02 x + 0.02 s, not the map's 1.12 x + 0.05 s:
     # the same stride to the bit, `stride._durations`)
     first = exact_linearization(P, z, kernels=kernels, period=P.period_guess)
-    c = first.center
-    if first.ok and c.ok:
-        r0 = float(np.linalg.norm(c.z - z))
-        dz, _ = newton_direction(first.A, c.z - z)
-        if dz is not None and float(np.linalg.norm(dz)) < score_step:
-            z1 = z + dz
-            c1 = crossing(P, z1, period=c.period)
-            if c1.ok:
-                r1 = float(np.linalg.norm(c1.z - z1))
-                dz1, _ = newton_direction(first.A, c1.z - z1)
-                if (dz1 is not None and r1 <= max(CONTRACTION * r0, RESIDUAL_FLOOR)
-                        and float(np.linalg.norm(dz)) + float(np.linalg.norm(dz1)) < score_step):
-                    return FixedPoint(True, z1, r1, 1, c1.period, dict(c1.indicators), first, (r0, r1), "", c1)
+    kept = _kept(P, z, first, score_step)
+    if kept is not None:
+        z1, c1, history = kept
+        return FixedPoint(True, z1, history[1], 1, c1.period, dict(c1.indicators), first, history, "", c1)
     return find_fixed_point_exact(P, z, tol=1e-8, max_iter=6, reuse_step=1e-4, kernels=kernels, confirm=False,
                                   first=first)

@@ -49,6 +49,7 @@ from walktune.stability.sensitivity.saltation import time_shift
 from walktune.sim import simulator
 from walktune.sim.landings import landings
 from walktune.sim.surface import held_rows
+from walktune.stability.coordinates import mirror
 from walktune.stability.return_map import Crossing, strikes_of
 
 __all__ = ["EventsChanged", "StrideJacobian", "chart_jacobian", "crossing", "step_start", "stride_jacobian"]
@@ -149,29 +150,56 @@ def _held_rows(biped, old, x, arrivals, slope, M, A_all) -> tuple[np.ndarray, bo
     return flags, degenerate
 
 
+def _side(P) -> str:
+    """The heel whose strike ends the map's crossing: 'r' for the stride section, 'l' for the step section (its
+    left strike, mirrored: `walktune.stability.return_map`)."""
+    if P.section not in ("stride", "step"):
+        raise ValueError(f"exact Jacobian: the section {P.section!r} (expected 'stride' or 'step')")
+    return "r" if P.section == "stride" else "l"
+
+
+def _mirror_order() -> list[int]:
+    """The 18-state's rows in the order of its mirror (`coordinates.mirror`, a permutation of the legs' angles
+    on q and qd)."""
+    perm = [int(i) for i in mirror(np.arange(9.0), np.arange(9.0))[0]]
+    return perm + [9 + i for i in perm]
+
+
+def _crossing_rows(P) -> list[int]:
+    """The rows of the 18-state whose values are the crossing's reduced coordinates: for the step section those
+    of the mirrored state."""
+    rows = list(P.coords.q_ind) + [9 + i for i in P.coords.qd_ind]
+    if _side(P) == "r":
+        return rows
+    order = _mirror_order()
+    return [order[r] for r in rows]
+
+
 def _durations(P, period: float | None) -> tuple[float, ...]:
-    """The rollout lengths (s) tried in turn for one stride from the section: first 1.02 x the expected stride
-    time + 0.02 s (period: the stride time of a nearby z, e.g. Newton's last iterate's; None: the map's guess),
-    then the return map's own (1.12 x its guess + 0.05 s, then its horizon). The fixed RK4 steps up to the
+    """The rollout lengths (s) tried in turn for one crossing from the section: first 1.02 x the expected
+    crossing time + 0.02 s (period: the crossing time of a nearby z, e.g. Newton's last iterate's; None: the
+    map's guess, for the step section half the stride's), then the return map's own (1.12 x its guess + 0.05
+    s, for a step 1.12 x half of it + 0.05 s, then its horizon). The fixed RK4 steps up to the
     strike do not depend on the rollout's length (the driver stops only at push edges and at the end), so the
     short rollout's stride is the long one's to the last bit; it leaves out the 12 % + 0.05 s that the return
     map's first rollout runs past the strike."""
-    hint = P.period_guess if period is None or not math.isfinite(period) else float(period)
-    return (1.02 * hint + 0.02, 1.12 * P.period_guess + 0.05, P.horizon())
+    guess = P.period_guess if _side(P) == "r" else 0.5 * P.period_guess
+    hint = guess if period is None or not math.isfinite(period) else float(period)
+    return (1.02 * hint + 0.02, 1.12 * guess + 0.05, P.horizon())
 
 
 def _rollout(P, z, period: float | None = None):
-    """The traced rollout of P from z up to the first right heel strike: (result, trace, index of the strike);
-    period: the expected stride time (`_durations`)."""
+    """The traced rollout of P from z up to the crossing's heel strike (the first right one; for the step section
+    the first left one): (result, trace, index of the strike); period: the expected crossing time (`_durations`)."""
     first, *rest = _durations(P, period)
     for k, duration in enumerate((first, *rest)):
         with simulator.tracing() as traces:
             res = P.rollout(z, duration)
-        hits = strikes_of(res.events, "r", start="r")
+        hits = strikes_of(res.events, _side(P), start="r")
         if hits or (k > 0 and res.status != "walking"):  # the short first try: no verdict from its status
             break
     if not hits:
-        raise SimulationError(f"exact stride Jacobian: no heel_r strike ({res.status}: {res.reason})")
+        raise SimulationError(f"exact stride Jacobian: no heel_{_side(P)} strike ({res.status}: {res.reason})")
     e = hits[0]
     return res, traces[-1], res.events.index(e)
 
@@ -200,21 +228,22 @@ def _phases(res, trace, i_hit) -> list[dict]:
 
 
 def crossing(P, z, *, period: float | None = None) -> Crossing:
-    """P(z) of the stride section without a disturbance (`BipedReturnMap.__call__`'s crossing, to the last
-    bit), from a first rollout of about the expected stride time (`_durations`); the map's own P(z) when that
-    rollout does not reach the strike."""
+    """P(z) of the stride or step section without a disturbance (`BipedReturnMap.__call__`'s crossing, to the
+    last bit), from a first rollout of about the expected crossing time (`_durations`); the map's own P(z) when
+    that rollout does not reach the strike."""
     z = np.asarray(z, float)
+    side = _side(P)
     try:
         res = P.rollout(z, _durations(P, period)[0])
     except SimulationError:
         return P(z)
-    hits = strikes_of(res.events, "r", start="r")
-    if P.section != "stride" or not hits:
+    hits = strikes_of(res.events, side, start="r")
+    if not hits:
         return P(z)
     e = hits[0]
     i = res.events.index(e)
     i_step = step_start(res.events[:i + 1])
-    return P._crossing(e.q, e.qdot, e.t, e.t - (res.events[i_step].t if i_step is not None else 0.0), "r")
+    return P._crossing(e.q, e.qdot, e.t, e.t - (res.events[i_step].t if i_step is not None else 0.0), side)
 
 
 class EventsChanged(SimulationError):
@@ -231,6 +260,8 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
                     expect: tuple[str, ...] | None = None) -> StrideJacobian:
     """The exact Jacobian of the stride map P (a `BipedReturnMap`, section
     'stride') at z (module docstring): one traced rollout plus its replay.
+    With the section 'step' the step map's (the first left strike, mirrored: A, dstate and C of the
+    crossing's mirrored state; per_event of the events as rolled out).
 
     extra_W (NP, k): k more tangent columns with a constant tangent of the
     kernels' parameter vector p (e.g. unit vectors on gain-table entries),
@@ -239,8 +270,7 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
     (the first ones, `plant.KERNELS`). period: the expected stride time, s (None: the map's guess), which
     sets the traced rollout's length (`_durations`; the result does not depend on it). expect: the event kinds
     (`StrideJacobian.events`) the stride must pass, else EventsChanged before the replay."""
-    if P.section != "stride":
-        raise ValueError("exact stride Jacobian: only the 'stride' section")
+    side = _side(P)
     z = np.asarray(z, float)
     res, trace, i_hit = _rollout(P, z, period)
     biped, slope = P.biped, P.slope
@@ -338,12 +368,13 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
         rates.append(rate.copy())
     e = res.events[i_hit]
     i_step = step_start(res.events[:i_hit + 1])
-    crossing = P._crossing(e.q, e.qdot, e.t, e.t - (res.events[i_step].t if i_step is not None else 0.0), "r")
-    rows = list(P.coords.q_ind) + [9 + i for i in P.coords.qd_ind]
+    crossing = P._crossing(e.q, e.qdot, e.t, e.t - (res.events[i_step].t if i_step is not None else 0.0), side)
+    rows = _crossing_rows(P)
     extra = np.vstack([V[:, dim:], dT[dim:]]) if k else None
-    C = _indicator_rows(P, i_step, dT_at, V[:, :dim], e.q)
+    C = _indicator_rows(P, i_step, dT_at, V[:, :dim], e.q, side)
     wk = _work(P, seg_power, x0, V0_cols, V) if work else None
-    return StrideJacobian(z, V[rows, :dim], crossing, dT[:dim], V[:, :dim], tuple(kinds), cos_min, degenerate,
+    dstate = V[:, :dim] if side == "r" else V[_mirror_order(), :dim]
+    return StrideJacobian(z, V[rows, :dim], crossing, dT[:dim], dstate, tuple(kinds), cos_min, degenerate,
                           steps, extra, C, tuple(per_event), wk, tuple(dT_at), tuple(rates))
 
 
@@ -398,15 +429,16 @@ def step_start(events) -> int | None:
     return prev[-1] if prev else None
 
 
-def _indicator_rows(P, i_step, dT_at, dx, q) -> np.ndarray:
+def _indicator_rows(P, i_step, dT_at, dx, q, side: str = "r") -> np.ndarray:
     """d (step_length, step_time, torso_angle) / dz (3, dim) of the crossing
-    (`walktune.stability.return_map.INDICATORS`); i_step: the event that began the step (`step_start`)."""
+    (`walktune.stability.return_map.INDICATORS`); i_step: the event that began the step (`step_start`); side:
+    the landing heel (its heel minus the other's, as `BipedReturnMap._crossing`)."""
     key = repr(P.biped.params)
     if key not in _HEELS:
         ex = P.biped.expr
         _HEELS[key] = ca.Function("heels", [ex.q], [ca.jacobian(ex.points["heel_r"] - ex.points["heel_l"], ex.q)])
     tdir = np.array([math.cos(P.slope), math.sin(P.slope)])
-    d_len = tdir @ np.array(_HEELS[key](q)) @ dx[:9]
+    d_len = (1.0 if side == "r" else -1.0) * (tdir @ np.array(_HEELS[key](q)) @ dx[:9])
     d_time = dT_at[-1] - (dT_at[i_step] if i_step is not None else 0.0)
     return np.vstack([d_len, d_time, dx[2]])
 
