@@ -12,7 +12,9 @@ from walktune.stability.fixed_point import find_fixed_point
 from walktune.stability.return_map import BipedReturnMap, strikes_of
 from walktune.stability.scores import stability_scores
 from walktune.stability.sensitivity.newton import find_fixed_point_exact
-from walktune.stability.sensitivity.score_point import SCORE_BOUND, SCORE_STEP, score_fixed_point
+from walktune.stability.sensitivity.score_point import (CURVATURE_BOUND, SCORE_BOUND, SCORE_STEP,
+                                                        score_fixed_point, trial_is_symmetric)
+from walktune.stability.sensitivity.stride import stride_jacobian
 
 #: a trial of bench/study_stability.py (tuned_efficient's box, random sampler seed 11, trial 8): the largest
 #: error measured, 3.8e-4 at a first step of 5.1e-4 (its dominant multiplier moves 0.74 per unit of z)
@@ -50,7 +52,8 @@ def test_the_kept_jacobian_score_is_within_its_bound_of_the_converged_one(gait):
     """From the trial's last strike z0 (Newton's first step 3.5e-4, 6.2e-4, 2.3e-4, 5.1e-4 on these gaits) the score
     keeps z0's exact DP (one traced rollout, its replay, one plain rollout: 2 rollouts of the map), z0 is
     within SCORE_STEP of z* (Newton to 1e-11), and floquet_max is within SCORE_BOUND of the converged exact
-    one and within SCORE_BOUND + fd's error of central differences at z*; the study score is that value."""
+    one and within SCORE_BOUND + fd's error of central differences at z* (the stride's rule: a study's score of
+    a trial that is not symmetric, `test_a_limping_trial_takes_the_strides_rule`)."""
     g, res, P, z0 = _trial(*gait)
     calls = P.calls
     fp = score_fixed_point(P, z0)
@@ -64,8 +67,6 @@ def test_the_kept_jacobian_score_is_within_its_bound_of_the_converged_one(gait):
     assert kept != _rho(conv.linearization.A)            # the kept DP is not the converged one
     assert abs(kept - _rho(conv.linearization.A)) <= SCORE_BOUND
     assert abs(kept - _rho(fd.linearization.A)) <= SCORE_BOUND + FD_ERROR
-    score = stability_scores(None, g, res, actuation=gait[2], slope=0.0, names=["floquet_max"], method="exact_quick")
-    assert score["floquet_max"] == kept
 
 
 def test_a_step_above_the_score_step_falls_back_to_the_former_search():
@@ -76,3 +77,69 @@ def test_a_step_above_the_score_step_falls_back_to_the_former_search():
     old = find_fixed_point_exact(P, z0, tol=1e-8, max_iter=6, reuse_step=1e-4, confirm=False)
     assert fp.converged and old.converged and not np.array_equal(fp.linearization.z, z0)
     assert np.array_equal(fp.linearization.A, old.linearization.A) and fp.history == old.history
+
+
+def _counted(monkeypatch):
+    """The rollouts' lengths (s) of every return map from here on (stride or step)."""
+    lengths: list[float] = []
+    plain = BipedReturnMap.rollout
+
+    def rollout(self, z, duration, *args, **kw):
+        lengths.append(duration)
+        return plain(self, z, duration, *args, **kw)
+
+    monkeypatch.setattr(BipedReturnMap, "rollout", rollout)
+    return lengths
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("gait, at", [(("tuned_efficient", "fig4", "joints"), "z0"), (("table2_fast", "fig5", "joints"), "z0"),
+                                      (("table2", "fig4", "ideal"), "z0"),
+                                      (("tuned_efficient", "fig4", "joints", STUDY_TRIAL), "z1")])
+def test_a_symmetric_trials_score_takes_the_step_map(gait, at, monkeypatch):
+    """On a symmetric trial (its next left strike, mirrored, near z0: `trial_is_symmetric`) the score squares the
+    step map's exact DG: two rollouts of about a step (a traced one and the confirming one, under 0.6 of the
+    stride time each) and nothing of the stride's; DG is z0's, or z1's (the confirming rollout replayed) when
+    2 r1 / |dz| is above CURVATURE_BOUND (the study trial: 7.9e-4; z0's DG^2 was 1.2e-3 off there), A is DG DG of
+    the step map's own Jacobian there, to the bit; z1 is within SCORE_STEP of the stride's z* (Newton to 1e-11)
+    and floquet_max within SCORE_BOUND of the converged exact one and within SCORE_BOUND + fd's error of
+    central differences at z*; the study score (`stability_scores`, exact_quick) is that value."""
+    g, res, P, z0 = _trial(*gait)
+    assert trial_is_symmetric(P, res.events, z0)
+    lengths = _counted(monkeypatch)
+    fp = score_fixed_point(P, z0, symmetric=True)
+    assert len(lengths) == 2 and max(lengths) < 0.6 * P.period_guess
+    assert fp.converged and fp.linearization is not None
+    assert len(fp.history) == 2 and fp.history[1] <= 0.1 * fp.history[0]
+    curved = 2 * fp.history[1] / np.linalg.norm(fp.z - z0) > CURVATURE_BOUND
+    assert curved == (at == "z1")
+    assert np.array_equal(fp.linearization.z, fp.z if curved else z0)
+    DG = stride_jacobian(P.with_section("step"), fp.linearization.z).A
+    assert np.array_equal(fp.linearization.A, DG @ DG)
+    kept = _rho(fp.linearization.A)
+    monkeypatch.undo()
+    conv = find_fixed_point_exact(P, z0, tol=1e-11, max_iter=12)
+    fd = find_fixed_point(P, z0, tol=1e-10)
+    assert conv.converged and fd.converged
+    assert np.linalg.norm(fp.z - conv.z) < SCORE_STEP
+    assert abs(kept - _rho(conv.linearization.A)) <= SCORE_BOUND
+    assert abs(kept - _rho(fd.linearization.A)) <= SCORE_BOUND + FD_ERROR
+    score = stability_scores(None, g, res, actuation=gait[2], slope=0.0, names=["floquet_max"], method="exact_quick")
+    assert score["floquet_max"] == kept
+
+
+@pytest.mark.slow
+def test_a_limping_trial_takes_the_strides_rule(monkeypatch):
+    """Table II from fig6 in `ideal` limps (its left strikes, mirrored, 0.66 from its right ones): not symmetric,
+    so the study score is the stride's rule's, to the bit; forced onto the step route, the step map has no
+    fixed point near z0 (Newton's step above SCORE_STEP after the traced step, no confirming step rollout) and
+    the score falls back to the stride's rule, to the bit."""
+    g, res, P, z0 = _trial("table2_slow", "fig6", "ideal")
+    assert not trial_is_symmetric(P, res.events, z0)
+    stride = score_fixed_point(P, z0)
+    score = stability_scores(None, g, res, actuation="ideal", slope=0.0, names=["floquet_max"], method="exact_quick")
+    assert score["floquet_max"] == _rho(stride.linearization.A)
+    lengths = _counted(monkeypatch)
+    forced = score_fixed_point(P, z0, symmetric=True)
+    assert np.array_equal(forced.linearization.A, stride.linearization.A) and forced.history == stride.history
+    assert len(lengths) == 3 and lengths[0] < 0.6 * P.period_guess < min(lengths[1:])

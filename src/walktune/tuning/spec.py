@@ -113,6 +113,7 @@ from walktune.tuning.study_scenarios import read_scenarios
 from walktune.tuning.study_schema import SAMPLERS, STUDY
 
 __all__ = [
+    "QUICK_RULE",
     "SAMPLERS",
     "STUDY_KEYS",
     "Constraint",
@@ -125,6 +126,10 @@ __all__ = [
     "study_spec_from_mapping",
 ]
 
+#: The identity's `stability_rule` of an exact_quick study: the rule of its floquet_max score
+#: (`walktune.stability.sensitivity.score_point`: a symmetric trial's from the step map first), so that a journal
+#: scored by the former rule (the stride's alone; no `stability_rule`) is refused on resume.
+QUICK_RULE = "step map first"
 #: Samplers that handle a single objective only.
 SINGLE_OBJECTIVE_SAMPLERS = ("cmaes", "pycma")
 #: Options of the pycma sampler: sigma0 (initial step in the unit box), popsize.
@@ -219,6 +224,8 @@ class StudySpec:
             identity["robot"] = self.robot.to_dict()
         if self.stability_method != "fd":  # likewise: the studies scored by central differences keep theirs
             identity["stability_method"] = self.stability_method
+        if self.stability_method == "exact_quick":  # its rule since a symmetric trial's score takes the step map
+            identity["stability_rule"] = QUICK_RULE  # first: a journal of the former rule does not resume
         return json.loads(json.dumps(identity))  # as stored: string keys, lists
 
 

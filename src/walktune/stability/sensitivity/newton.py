@@ -33,14 +33,16 @@ __all__ = ["REUSE_STEP", "exact_linearization", "find_fixed_point_exact"]
 REUSE_STEP = 1e-7
 
 
-def exact_linearization(P, z, *, kernels: str = "lanes", period: float | None = None) -> Linearization:
+def exact_linearization(P, z, *, kernels: str = "lanes", period: float | None = None,
+                        traced=None) -> Linearization:
     """DP and d indicators / dz at z, exactly (`stride_jacobian`, on `kernels`); h = 0.0. A
     rollout without the crossing, or a grazing event, gives ok = False with the reason. period: the
-    expected stride time, s (None: the map's guess; it sets the traced rollout's length only)."""
+    expected stride time, s (None: the map's guess; it sets the traced rollout's length only). traced: z's
+    traced rollout from `stride.traced_crossing` (replayed, no rollout here)."""
     z = np.asarray(z, float)
     n = len(z)
     try:
-        J = stride_jacobian(P, z, kernels=kernels, period=period)
+        J = stride_jacobian(P, z, kernels=kernels, period=period, traced=traced)
     except (SimulationError, GrazingEvent) as exc:
         c = P(z)
         return Linearization(z, np.full((n, n), np.nan), np.full((3, n), np.nan), 0.0, False, c, str(exc))

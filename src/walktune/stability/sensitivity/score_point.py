@@ -43,9 +43,9 @@ from walktune.stability.coordinates import mirror
 from walktune.stability.fixed_point import FixedPoint, Linearization, newton_direction
 from walktune.stability.return_map import strikes_of
 from walktune.stability.sensitivity.newton import exact_linearization, find_fixed_point_exact
-from walktune.stability.sensitivity.stride import crossing
+from walktune.stability.sensitivity.stride import crossing, traced_crossing
 
-__all__ = ["CONTRACTION", "RESIDUAL_FLOOR", "SCORE_BOUND", "SCORE_STEP", "SYMMETRY_GATE", "score_fixed_point",
+__all__ = ["CONTRACTION", "CURVATURE_BOUND", "RESIDUAL_FLOOR", "SCORE_BOUND", "SCORE_STEP", "SYMMETRY_GATE", "score_fixed_point",
            "trial_is_symmetric"]
 
 #: reduced units: the largest distance from z* of the iterate whose exact DP a study's floquet_max keeps. On the
@@ -57,6 +57,11 @@ SCORE_STEP = 1e-3
 #: the stated bound of |floquet_max(kept) - floquet_max(converged)| under SCORE_STEP (absolute; fd's own error
 #: is about 1e-6, a study's trials differ by about 1e-2); the tests check it on real gaits.
 SCORE_BOUND = 1e-3
+#: the step route keeps DG(z0) when 2 r1 / |dz| is at most this (r1 = |G(z1) - z1| ~ |D2G[dz, dz]| / 2 after
+#: Newton's step dz: how much DG changes along the step), else DG(z1) from the confirming rollout's replay (z1
+#: within |dz1| of z*). Measured, DG(z0)^2's floquet_max error over 2 r1 / |dz| was 0.16-1.7 (four trials,
+#: docs/stability.md), so 2e-4 keeps DG(z0) within about 3.4e-4 of the converged floquet_max.
+CURVATURE_BOUND = 2e-4
 #: reduced units: `trial_is_symmetric`'s bound on the distance from z0 of the trial's next left strike, mirrored
 #: (the trial's own step residual, about the step map's |G(z0) - z0|: 7.5e-4 for tuned_efficient in `joints`);
 #: ten SCORE_STEPs, so that no symmetric gait the rule could accept is left out
@@ -90,10 +95,11 @@ def trial_is_symmetric(P, events, z0, *, gate: float = SYMMETRY_GATE) -> bool:
     return bool(np.linalg.norm(P.coords.reduce(q, qd) - np.asarray(z0, float)) < gate)
 
 
-def _kept(M, z, first, score_step: float):
+def _kept(M, z, first, score_step: float, confirm=crossing):
     """The rule (module docstring) on the map M (stride or step) from z with its exact linearization `first`
-    at z: (z1, the confirming crossing, (r0, r1)) when it holds, else None (with dz, or None when no
-    confirming rollout was run: the stride's fallback needs neither)."""
+    at z: (z1, the confirming crossing, (r0, r1), what else `confirm` returned) when it holds, else None.
+    confirm: the confirming crossing's function (`stride.crossing`, or `stride.traced_crossing`: with its
+    traced rollout)."""
     c = first.center
     if not (first.ok and c.ok):
         return None
@@ -102,15 +108,34 @@ def _kept(M, z, first, score_step: float):
     if dz is None or float(np.linalg.norm(dz)) >= score_step:
         return None
     z1 = z + dz
-    c1 = crossing(M, z1, period=c.period)
+    got = confirm(M, z1, period=c.period)
+    c1, more = got if isinstance(got, tuple) else (got, None)
     if not c1.ok:
         return None
     r1 = float(np.linalg.norm(c1.z - z1))
     dz1, _ = newton_direction(first.A, c1.z - z1)
     if (dz1 is not None and r1 <= max(CONTRACTION * r0, RESIDUAL_FLOOR)
             and float(np.linalg.norm(dz)) + float(np.linalg.norm(dz1)) < score_step):
-        return z1, c1, (r0, r1)
+        return z1, c1, (r0, r1), more
     return None
+
+
+def _step_route(P, z, score_step: float, kernels: str) -> FixedPoint | None:
+    """The step route (module docstring) from z: its FixedPoint when the rule holds on the step map, else None."""
+    G = P.with_section("step")
+    first = exact_linearization(G, z, kernels=kernels)
+    kept = _kept(G, z, first, score_step, confirm=traced_crossing)
+    if kept is None:
+        return None
+    z1, c1, history, traced = kept
+    lin = first
+    if 2.0 * history[1] / float(np.linalg.norm(z1 - z)) > CURVATURE_BOUND and traced is not None:
+        lin = exact_linearization(G, z1, kernels=kernels, traced=traced)  # DG at z1: the replay of its rollout
+        if not lin.ok:
+            return None
+    A = lin.A @ lin.A
+    stride = Linearization(lin.z, A, lin.C @ lin.A, 0.0, True, lin.center, "")
+    return FixedPoint(True, z1, history[1], 1, 2.0 * c1.period, dict(c1.indicators), stride, history, "", c1)
 
 
 def score_fixed_point(P, z0, *, score_step: float = SCORE_STEP, kernels: str = "lanes",
@@ -121,24 +146,22 @@ def score_fixed_point(P, z0, *, score_step: float = SCORE_STEP, kernels: str = "
     max_iter 6, reuse_step 1e-4, no confirming rollout after a step below the tolerance).
 
     symmetric (`trial_is_symmetric`): the step route first; when its rule holds, the linearization's A is
-    DG(z0)^2 and C the step's C times DG(z0) (the stride's at a symmetric fixed point), its center G(z0); the
-    FixedPoint's z, residual and history are the step map's (|G(z1) - z1|), its crossing G(z1), its period
-    twice G(z1)'s (a symmetric stride's)."""
+    DG^2 and C the step's C times DG (the stride's at a symmetric fixed point), with DG the step map's exact
+    Jacobian at z0, or at z1 when the confirming residual shows DG changing along the step by more than
+    `CURVATURE_BOUND` (the confirming rollout's replay); its center G there; the FixedPoint's z, residual and
+    history are the step map's (|G(z1) - z1|), its crossing G(z1), its period twice G(z1)'s (a symmetric
+    stride's)."""
     z = np.asarray(z0, float).copy()
     if symmetric and P.section == "stride":
-        G = P.with_section("step")
-        step = exact_linearization(G, z, kernels=kernels)
-        kept = _kept(G, z, step, score_step)
-        if kept is not None:
-            z1, c1, history = kept
-            lin = Linearization(z, step.A @ step.A, step.C @ step.A, 0.0, True, step.center, "")
-            return FixedPoint(True, z1, history[1], 1, 2.0 * c1.period, dict(c1.indicators), lin, history, "", c1)
+        fp = _step_route(P, z, score_step, kernels)
+        if fp is not None:
+            return fp
     # the traced rollout lasts about the trial's own stride time (1.02 x + 0.02 s, not the map's 1.12 x + 0.05 s:
     # the same stride to the bit, `stride._durations`)
     first = exact_linearization(P, z, kernels=kernels, period=P.period_guess)
     kept = _kept(P, z, first, score_step)
     if kept is not None:
-        z1, c1, history = kept
+        z1, c1, history, _ = kept
         return FixedPoint(True, z1, history[1], 1, c1.period, dict(c1.indicators), first, history, "", c1)
     return find_fixed_point_exact(P, z, tol=1e-8, max_iter=6, reuse_step=1e-4, kernels=kernels, confirm=False,
                                   first=first)

@@ -52,7 +52,8 @@ from walktune.sim.surface import held_rows
 from walktune.stability.coordinates import mirror
 from walktune.stability.return_map import Crossing, strikes_of
 
-__all__ = ["EventsChanged", "StrideJacobian", "chart_jacobian", "crossing", "step_start", "stride_jacobian"]
+__all__ = ["EventsChanged", "StrideJacobian", "chart_jacobian", "crossing", "step_start", "stride_jacobian",
+           "traced_crossing"]
 
 _ANCHORS = plant.anchors_slice()
 
@@ -240,10 +241,27 @@ def crossing(P, z, *, period: float | None = None) -> Crossing:
     hits = strikes_of(res.events, side, start="r")
     if not hits:
         return P(z)
-    e = hits[0]
-    i = res.events.index(e)
-    i_step = step_start(res.events[:i + 1])
-    return P._crossing(e.q, e.qdot, e.t, e.t - (res.events[i_step].t if i_step is not None else 0.0), side)
+    return _crossing_at(P, res, res.events.index(hits[0]))
+
+
+def traced_crossing(P, z, *, period: float | None = None):
+    """P(z) as `crossing` gives it (to the last bit) from a traced rollout, and that rollout (None when it did
+    not reach the strike: the crossing is then the map's own P(z)), which `stride_jacobian(traced=...)` replays
+    without rolling out again: a caller that may need DP at z after seeing P(z) pays the replay only then."""
+    z = np.asarray(z, float)
+    try:
+        traced = _rollout(P, z, period)
+    except SimulationError:
+        return P(z), None
+    return _crossing_at(P, traced[0], traced[2]), traced
+
+
+def _crossing_at(P, res, i_hit: int) -> Crossing:
+    """The crossing of the strike res.events[i_hit] (`BipedReturnMap._crossing`; the step time from the landing
+    that began its step, `step_start`)."""
+    e = res.events[i_hit]
+    i_step = step_start(res.events[:i_hit + 1])
+    return P._crossing(e.q, e.qdot, e.t, e.t - (res.events[i_step].t if i_step is not None else 0.0), _side(P))
 
 
 class EventsChanged(SimulationError):
@@ -257,7 +275,7 @@ class EventsChanged(SimulationError):
 
 def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = False,
                     kernels: str = "lanes", period: float | None = None,
-                    expect: tuple[str, ...] | None = None) -> StrideJacobian:
+                    expect: tuple[str, ...] | None = None, traced=None) -> StrideJacobian:
     """The exact Jacobian of the stride map P (a `BipedReturnMap`, section
     'stride') at z (module docstring): one traced rollout plus its replay.
     With the section 'step' the step map's (the first left strike, mirrored: A, dstate and C of the
@@ -269,10 +287,11 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
     `StrideJacobian.extra`. kernels: the compiled tangent kernels, 'lanes' (the default) or 'chunk'
     (the first ones, `plant.KERNELS`). period: the expected stride time, s (None: the map's guess), which
     sets the traced rollout's length (`_durations`; the result does not depend on it). expect: the event kinds
-    (`StrideJacobian.events`) the stride must pass, else EventsChanged before the replay."""
+    (`StrideJacobian.events`) the stride must pass, else EventsChanged before the replay. traced: the traced
+    rollout of `traced_crossing(P, z)` to replay (then no rollout here; period is not used)."""
     side = _side(P)
     z = np.asarray(z, float)
-    res, trace, i_hit = _rollout(P, z, period)
+    res, trace, i_hit = traced if traced is not None else _rollout(P, z, period)
     biped, slope = P.biped, P.slope
     if expect is not None and tuple(_kind(e) for e in res.events[:i_hit + 1]) != tuple(expect):
         raise EventsChanged(tuple(_kind(e) for e in res.events[:i_hit + 1]))
@@ -368,7 +387,7 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
         rates.append(rate.copy())
     e = res.events[i_hit]
     i_step = step_start(res.events[:i_hit + 1])
-    crossing = P._crossing(e.q, e.qdot, e.t, e.t - (res.events[i_step].t if i_step is not None else 0.0), side)
+    crossing = _crossing_at(P, res, i_hit)
     rows = _crossing_rows(P)
     extra = np.vstack([V[:, dim:], dT[dim:]]) if k else None
     C = _indicator_rows(P, i_step, dT_at, V[:, :dim], e.q, side)
