@@ -214,6 +214,30 @@ def test_a_study_does_not_resume_under_the_other_method(tmp_path, first, then):
         run_study(spec(then), n_trials=2, storage=storage, progress=False, rollout=fake_rollout)
 
 
+def test_an_exact_quick_journal_of_the_former_rule_does_not_resume(tmp_path, monkeypatch):
+    """exact_quick's identity names its rule (`spec.QUICK_RULE`: a symmetric trial's score from the step map
+    first), exact's does not; a journal written without it (the stride's rule alone, as the former code wrote
+    it) is refused under today's rule with the field named, before a trial runs."""
+    from walktune.testing.fake import fake_rollout
+    from walktune.tuning.spec import QUICK_RULE, StudySpec
+    from walktune.tuning.study import run_study
+
+    def spec():
+        s = _spec(tmp_path, "[{minimize: cot}]", "constraints: {floquet_max: {max: 0.8}}\nstability_method: exact_quick")
+        return type(s)(**{**s.__dict__, "sampler": "random", "sampler_options": {}})
+
+    assert spec().identity()["stability_rule"] == QUICK_RULE
+    assert "stability_rule" not in _spec(tmp_path, "[{minimize: cot}]", "stability_method: exact").identity()
+    storage = str(tmp_path / "q.log")
+    today = StudySpec.identity
+    monkeypatch.setattr(StudySpec, "identity", lambda self: {k: v for k, v in today(self).items()
+                                                              if k != "stability_rule"})
+    run_study(spec(), n_trials=1, storage=storage, progress=False, rollout=fake_rollout)
+    monkeypatch.undo()
+    with pytest.raises(ConfigError, match="stability_rule"):
+        run_study(spec(), n_trials=2, storage=storage, progress=False, rollout=fake_rollout)
+
+
 @pytest.mark.slow
 def test_a_study_scored_exactly_agrees_with_central_differences(tmp_path):
     """Three trials (random sampler, seed 3) of a floquet_max-constrained study in `ideal`, run with
