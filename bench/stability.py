@@ -22,7 +22,10 @@ A third table (--score) times a study's floquet_max score
 rollout from fig4) with the central-difference and the exact Jacobian
 (before: chunk kernels, after: lane kernels), beside the trial rollout
 itself: the score off costs the rollout, on the rollout plus the score.
-Target: the score <= 3 stride rollouts.
+Target: the score <= 3 stride rollouts. Its last columns: exact_quick with the
+stride's rule alone (before) and with a symmetric trial's step map first
+(after), interleaved in the same run, by least CPU time of 7 calls over the
+least of 7 plain rollouts P(z0).
 
     python bench/stability.py [--only NAME] [--floquet] [--score] [--lanes]   (--floquet, --score: that table only;
         --lanes: without the chunk kernels' "before" columns, printed "-": they compile for minutes when not cached)
@@ -102,14 +105,21 @@ def main() -> None:
 
 def score_table(biped, states, only, chunk: bool = True) -> None:
     """A study trial's floquet_max score, fd, exact (the first chunk kernels: before; the lane kernels:
-    after) and exact_quick (the lane kernels, DP kept within 1e-3 of z*), beside the trial's own rollout."""
+    after) and exact_quick (the lane kernels, DP kept within 1e-3 of z*), beside the trial's own rollout;
+    exact_quick also with the stride's rule alone (`score_point.trial_is_symmetric` forced False: the rule
+    before a symmetric trial's score took the step map), the two interleaved, each by its least CPU time of
+    `QUICK_CALLS` calls over the least of as many plain rollouts P(z0)."""
     from walktune.stability.return_map import BipedReturnMap, strikes_of
     from walktune.stability.scores import stability_scores
+    from walktune.stability.sensitivity import score_point
 
     print("| gait | mode | trial rollout 10 s (s) | score fd (s) | score exact before (s) | score exact after (s)"
           " | floquet_max fd | floquet_max exact | exact after in stride rollouts | the same by CPU time"
-          " | score exact_quick (s) | floquet_max exact_quick | exact_quick in stride rollouts (CPU) |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+          " | score exact_quick (s) | floquet_max exact_quick | exact_quick in stride rollouts (CPU)"
+          " | exact_quick stride rule: floquet_max | stride rule: rollouts (least CPU) | step map first: rollouts"
+          " (least CPU) | route |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    symmetric = score_point.trial_is_symmetric
     for label, gfile, init, mode in GAITS:
         if only and only not in label:
             continue
@@ -132,11 +142,31 @@ def score_table(biped, states, only, chunk: bool = True) -> None:
         hits = strikes_of(res.events, "r")
         P = BipedReturnMap(biped=biped, gains=g, actuation=mode, q_ref=hits[-1].q, qdot_ref=hits[-1].qdot,
                            period_guess=hits[-1].t - hits[-2].t)
-        t_stride, cpu_stride = _rollout_times(P, P.coords.reduce(hits[-1].q, hits[-1].qdot))
+        z0 = P.coords.reduce(hits[-1].q, hits[-1].qdot)
+        t_stride, cpu_stride = _rollout_times(P, z0)
+        kw = dict(actuation=mode, slope=0.0, names=["floquet_max"], method="exact_quick")
+        least = {"stride": math.inf, "step": math.inf}
+        values = {}
+        for _ in range(QUICK_CALLS):  # interleaved: the load moves both alike
+            for rule in ("stride", "step"):
+                score_point.trial_is_symmetric = symmetric if rule == "step" else (lambda *a, **k: False)
+                try:
+                    c0 = time.process_time()
+                    values[rule] = stability_scores(biped, g, res, **kw)["floquet_max"]
+                    least[rule] = min(least[rule], time.process_time() - c0)
+                finally:
+                    score_point.trial_is_symmetric = symmetric
+        cpu_plain = min(_timed2(lambda: P(z0), 1)[2] for _ in range(QUICK_CALLS))
+        route = "step map" if symmetric(P, res.events, z0) else "stride (not symmetric)"
         print(f"| {label} | {mode} | {t_roll:.2f} | {out['fd'][1]:.3f} | {out['before'][1]:.3f} | {out['after'][1]:.3f} |"
               f" {out['fd'][0]:.6f} | {out['after'][0]:.6f} | {out['after'][1] / t_stride:.1f} |"
               f" {out['after'][2] / cpu_stride:.1f} | {out['quick'][1]:.3f} | {out['quick'][0]:.6f} |"
-              f" {out['quick'][2] / cpu_stride:.1f} |", flush=True)
+              f" {out['quick'][2] / cpu_stride:.1f} | {values['stride']:.6f} | {least['stride'] / cpu_plain:.2f} |"
+              f" {least['step'] / cpu_plain:.2f} | {route} |", flush=True)
+
+
+#: calls of each exact_quick rule in `score_table` (their least CPU time)
+QUICK_CALLS = 7
 
 
 def _rollout_time(P, z, n: int = 5) -> float:

@@ -7,7 +7,9 @@ the runs differ only in the score) in a temporary storage, run in this
 process (workers 1) three times: floquet_max off (cot only), on with the
 central-difference Jacobian (the studies' default, `stability_method: fd`) and on
 with the exact one (`stability_method: exact` in the study file), and with exact_quick (the exact DP
-of the trial's strike kept within 1e-3 of z*, `walktune.stability.sensitivity.score_point`).
+of the trial's strike kept within 1e-3 of z*, `walktune.stability.sensitivity.score_point`), both with
+a symmetric trial's step map first (today's rule) and with the stride's rule alone (`exact_quick (stride
+rule)`: `score_point.trial_is_symmetric` forced False, the rule before it).
 An untimed exact run first compiles the tangent kernels of the trials'
 contact modes (once per machine). Prints the wall times, their ratio to
 the run without the score, and the trials' floquet_max of both methods
@@ -25,6 +27,7 @@ from pathlib import Path
 import yaml
 
 from walktune.config.paths import repo_configs_dir
+from walktune.stability.sensitivity import score_point
 from walktune.tuning.results import load_study
 from walktune.tuning.spec import load_study_spec
 from walktune.tuning.study import run_study
@@ -53,21 +56,29 @@ def main() -> None:
         run_study(_spec(Path(tmp), "warm", args.trials, True, "exact"), workers=1, progress=False)
         runs = {}
         for name, floquet, method in (("off", False, "fd"), ("fd", True, "fd"), ("exact", True, "exact"),
+                                      ("exact_quick (stride rule)", True, "exact_quick"),
                                       ("exact_quick", True, "exact_quick")):
-            spec = _spec(Path(tmp), name, args.trials, floquet, method)
-            t0 = time.perf_counter()
-            run_study(spec, workers=1, progress=False)
-            runs[name] = (time.perf_counter() - t0, load_study(spec.name, spec.storage))
+            spec = _spec(Path(tmp), name.split()[0] + ("_stride" if "stride" in name else ""), args.trials,
+                         floquet, method)
+            symmetric = score_point.trial_is_symmetric
+            if "stride" in name:
+                score_point.trial_is_symmetric = lambda *a, **k: False
+            try:
+                t0 = time.perf_counter()
+                run_study(spec, workers=1, progress=False)
+                runs[name] = (time.perf_counter() - t0, load_study(spec.name, spec.storage))
+            finally:
+                score_point.trial_is_symmetric = symmetric
         base = runs["off"][0]
         print("| floquet_max | trials | wall (s) | x off |")
         print("| --- | --- | --- | --- |")
         for name, (t, _) in runs.items():
             print(f"| {name} | {args.trials} | {t:.1f} | {t / base:.2f} |")
         values = {}
-        for name in ("fd", "exact", "exact_quick"):
+        for name in ("fd", "exact", "exact_quick (stride rule)", "exact_quick"):
             # the unpenalized score (the objective values carry the constraints' penalties)
             values[name] = [tr.user_attrs.get("scores", {}).get("floquet_max") for tr in runs[name][1].trials]
-        for name in ("exact", "exact_quick"):
+        for name in ("exact", "exact_quick (stride rule)", "exact_quick"):
             diffs = [abs(a - b) for a, b in zip(values["fd"], values[name]) if a is not None and b is not None]
             print(f"floquet_max {name}: {values[name]}\n"
                   f"largest |fd - {name}|: {max(diffs) if diffs else float('nan'):.2e}")

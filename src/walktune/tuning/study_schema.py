@@ -53,8 +53,9 @@ STUDY = Schema("study file", (
           doc="the fixed point's Jacobian behind the stability scores (floquet_max, gsn, ...): fd, central "
               "differences; exact, the variational equations and saltation matrices (walktune.stability."
               "sensitivity; the paper's actuators only: not with a robot profile); exact_quick, exact with "
-              "floquet_max alone from the DP of the trial's last strike when within 1e-3 of the fixed point "
-              "(floquet_max within 1e-3 of exact's; about 2/3 of its cost)"),
+              "floquet_max alone from the DP of the trial's last strike when within 1e-3 of the fixed point, "
+              "a symmetric trial's as the square of its step map's (floquet_max within 1e-3 of exact's; 1/3 to "
+              "1/2 of its cost)"),
 ))
 
 #: One entry of `scenarios:`.
