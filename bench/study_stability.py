@@ -11,8 +11,9 @@ of the trial's strike kept within 1e-3 of z*, `walktune.stability.sensitivity.sc
 a symmetric trial's step map first (today's rule) and with the stride's rule alone (`exact_quick (stride
 rule)`: `score_point.trial_is_symmetric` forced False, the rule before it).
 An untimed exact run first compiles the tangent kernels of the trials'
-contact modes (once per machine). Prints the wall times, their ratio to
-the run without the score, and the trials' floquet_max of both methods
+contact modes (once per machine). Prints the wall times and this process's CPU times
+(the study runs in it; less moved by other processes on a shared machine),
+their ratios to the run without the score, and the trials' floquet_max of both methods
 (their largest difference).
 
     python bench/study_stability.py [--trials N]
@@ -64,16 +65,16 @@ def main() -> None:
             if "stride" in name:
                 score_point.trial_is_symmetric = lambda *a, **k: False
             try:
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 run_study(spec, workers=1, progress=False)
-                runs[name] = (time.perf_counter() - t0, load_study(spec.name, spec.storage))
+                runs[name] = (time.perf_counter() - t0, load_study(spec.name, spec.storage), time.process_time() - c0)
             finally:
                 score_point.trial_is_symmetric = symmetric
-        base = runs["off"][0]
-        print("| floquet_max | trials | wall (s) | x off |")
-        print("| --- | --- | --- | --- |")
-        for name, (t, _) in runs.items():
-            print(f"| {name} | {args.trials} | {t:.1f} | {t / base:.2f} |")
+        base, cpu_base = runs["off"][0], runs["off"][2]
+        print("| floquet_max | trials | wall (s) | x off | CPU (s) | x off (CPU) |")
+        print("| --- | --- | --- | --- | --- | --- |")
+        for name, (t, _, cpu) in runs.items():
+            print(f"| {name} | {args.trials} | {t:.1f} | {t / base:.2f} | {cpu:.2f} | {cpu / cpu_base:.2f} |")
         values = {}
         for name in ("fd", "exact", "exact_quick (stride rule)", "exact_quick"):
             # the unpenalized score (the objective values carry the constraints' penalties)
