@@ -24,10 +24,13 @@ are half a stride's. A fixed point of G is one of P = G o G (the stride's
 fixed point near z0, Newton's, is unique), and there DP(z*) = DG(z*)^2: the
 stride's multipliers are the squares of the step's. So the kept Jacobian is
 DG(z0)^2 (floquet_max rho(DG(z0))^2), at a point within SCORE_STEP of z*
-as above. Cost: a traced step, its replay, a plain step: about 1.7 stride
-rollouts instead of 3.4 in `joints` (docs/stability.md). A gait that is not
-symmetric (G has no fixed point near z0: a limp) fails the rule there and
-takes the stride's.
+as above; DG is z1's instead (the confirming step's traced rollout replayed)
+when the confirming residual shows DG changing along the step by more than
+`CURVATURE_BOUND`. Cost: a traced step, its replay, a traced confirming step:
+1.96 stride rollouts instead of 3.48 for tuned_efficient in `joints`, 1.5-1.8
+in `ideal` (least CPU, docs/stability.md). A gait that is not symmetric (G
+has no fixed point near z0: a limp) fails the rule there and takes the
+stride's.
 
 Cost of the stride's rule: one traced rollout (as long as the trial's
 last stride time and a little more), its replay, one plain rollout. Otherwise (a longer step, a residual that does not fall) the score
