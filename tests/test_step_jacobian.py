@@ -69,3 +69,21 @@ def test_a_symmetric_gaits_stride_multipliers_are_the_squares_of_its_steps(name)
     DG, DP = step.linearization.A, stride.linearization.A
     assert np.abs(DG @ DG - DP).max() <= 1e-5 * np.abs(DP).max()
     assert _rho(DG) ** 2 == pytest.approx(_rho(DP), abs=1e-7)
+
+
+@pytest.mark.parametrize("section", ["stride", "step"])
+def test_a_traced_crossing_is_the_plain_one_and_its_replay_the_jacobian(section):
+    """`traced_crossing` gives `crossing`'s P(z) to the bit (the same fixed RK4 steps), and replaying its traced
+    rollout (`stride_jacobian(traced=...)`) gives the Jacobian of a fresh trace and replay to the bit."""
+    from walktune.stability.sensitivity.stride import traced_crossing
+
+    P, G, z0 = _maps("joints")
+    M = P if section == "stride" else G
+    c, traced = traced_crossing(M, z0)
+    plain = crossing(M, z0)
+    assert traced is not None and np.array_equal(c.z, plain.z) and c.period == plain.period
+    assert c.indicators == plain.indicators
+    again = stride_jacobian(M, z0, traced=traced)
+    fresh = stride_jacobian(M, z0)
+    assert np.array_equal(again.A, fresh.A) and np.array_equal(again.C, fresh.C) and again.events == fresh.events
+    assert np.array_equal(again.crossing.z, c.z)
