@@ -132,8 +132,11 @@ def _step_route(P, z, score_step: float, kernels: str) -> FixedPoint | None:
         return None
     z1, c1, history, traced = kept
     lin = first
-    if 2.0 * history[1] / float(np.linalg.norm(z1 - z)) > CURVATURE_BOUND and traced is not None:
-        lin = exact_linearization(G, z1, kernels=kernels, traced=traced)  # DG at z1: the replay of its rollout
+    step = float(np.linalg.norm(z1 - z))
+    if 2.0 * history[1] > CURVATURE_BOUND * step:  # 2 r1 / |dz| > CURVATURE_BOUND: DG at z1
+        if traced is None:  # (z1's crossing came from the map itself: nothing to replay)
+            return None
+        lin = exact_linearization(G, z1, kernels=kernels, traced=traced)  # the confirming rollout's replay
         if not lin.ok:
             return None
     A = lin.A @ lin.A
