@@ -114,7 +114,7 @@ def test_the_library_file_names_its_base_gains(tmp_path):
 def test_init_writes_the_starter_folder(tmp_path, capsys, monkeypatch):
     assert main(["init", "walker"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert lines == ["wrote walker: 14 study files in studies/, 20 config files in configs/",
+    assert lines == ["wrote walker: 15 study files in studies/, 20 config files in configs/",
                      f"next: cd walker && {QUICKSTART_COMMAND}"]
     files = starter_files()
     assert {"studies/quickstart.yaml", "configs/gains/table2.yaml", "configs/gains/speeds/v0.81.yaml",
