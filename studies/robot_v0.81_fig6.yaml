@@ -16,6 +16,13 @@
 # 0.184. No rough-ground family: a trial stays a few seconds; the MFPT of a
 # candidate is measured afterwards on unseen draws (docs/robustness.md).
 #
+# Result (1228 trials in 2402 s, one worker; docs/robustness.md, "Where the profile's limits stop a robot
+# gait"): no feasible trial. 642 trials walked from fig6, 457 from fig4, fig5 and fig6 (0.24-0.848 m/s, none
+# inside 0.81 +- 0.02 from every start; #43 at 0.845-0.848 m/s, cot_positive 0.187-0.204), 116 through all
+# six scenarios (at most 0.742 m/s; #601, the least infeasible, 0.68-0.69 m/s, cot 0.20). On rough ground
+# (12 x 300 steps, sigma 10 mm, seed 7) #43 has an MFPT of 27.7 and #601 of 7.1 steps (robot_v0.81 115):
+# nothing packaged.
+#
 # Run (it resumes where it stopped; one worker, niced, 40 min):
 #   nice -n 5 walktune tune studies/robot_v0.81_fig6.yaml --workers 1 --storage results/robot_v0.81_fig6.log --timeout 2400
 name: robot_v0.81_fig6
