@@ -326,3 +326,21 @@ def test_the_combinations_share_their_held_solutions_with_the_same_numbers(biped
             fresh_sets += len(s._memo)
         shared_hits += fresh_sets > len(shared._memo)
     assert shared_hits >= 5  # the sharing was exercised
+
+
+def test_the_active_set_steps_pick_numpys_min_and_argmin():
+    """The active-set steps of the impact solver pick the most pulling impulse (or most approaching rate)
+    from a Python list as numpy's min and argmin do (ties: the first; a NaN: the least, at its first
+    occurrence; an empty list: nothing to release), by brute force over random lists."""
+    from walktune.contact.impact_friction import _least
+
+    rng = np.random.default_rng(5)
+    assert _least([]) == (0.0, -1)
+    for _ in range(2000):
+        n = int(rng.integers(1, 7))
+        vals = rng.choice([-2.0, -1e-9, 0.0, 1e-12, 3.0, np.nan, -np.inf], size=n).tolist()
+        low, at = _least(vals)
+        arr = np.array(vals)
+        want_low, want_at = float(arr.min()), int(np.argmin(arr))
+        assert at == want_at
+        assert low == want_low or (math.isnan(low) and math.isnan(want_low))

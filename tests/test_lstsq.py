@@ -35,3 +35,13 @@ def test_nan_input_behaves_as_numpys_lstsq_without_reaching_the_routine():
         np.linalg.lstsq(bad_a, np.ones(3), rcond=1e-10)
     with pytest.raises(np.linalg.LinAlgError):
         lstsq_vector(bad_a, np.ones(3), rcond=1e-10)
+
+
+def test_finite_entries_whose_sum_overflows_give_numpys_solution():
+    """The finiteness check sums the entries: finite entries whose sum overflows take numpy's own lstsq
+    (the same solution), infinite ones too (numpy's error or its non-finite answer, as before)."""
+    a = np.diag([1e308, 1e308, 1.0])
+    b = np.array([1e308, 1e308, 2.0])
+    assert np.array_equal(lstsq_vector(a, b, rcond=1e-10), np.linalg.lstsq(a, b, rcond=1e-10)[0])
+    with pytest.raises(np.linalg.LinAlgError):
+        lstsq_vector(np.diag([np.inf, 1.0]), np.ones(2), rcond=1e-10)

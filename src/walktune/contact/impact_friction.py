@@ -123,7 +123,7 @@ def friction_impact(biped: Biped | None, q: ArrayLike, qdot_minus: ArrayLike, ac
     solver = _Solver(M, A_all, v_minus, uni, slip_rows, eq_knees, mu)
     # 1. every foot sticking: eq. (5) as it is
     v0, lam0 = impact(biped, q, v_minus, names, slope, locked=lock, model=(M, A_all), return_impulse=True)  # type: ignore[arg-type]
-    stuck = dict(zip(rows, lam0))
+    stuck = dict(zip(rows, lam0.tolist()))  # (Python floats: the same doubles, cheaper in `violation`'s sums)
     viol0 = solver.violation(v0, stuck, (0, 0))
     if viol0 == 0.0:
         return FrictionImpact(v0, rows, np.asarray(lam0, float), (0, 0), True, 0.0)
@@ -143,6 +143,21 @@ def friction_impact(biped: Biped | None, q: ArrayLike, qdot_minus: ArrayLike, ac
     return FrictionImpact(v, rows, np.array([lam.get(r, 0.0) for r in rows]), _loaded(slip, lam), False, float(viol))
 
 
+_MAX = np.maximum.reduce
+
+
+def _least(values: list[float]) -> tuple[float, int]:
+    """(the least of values, the index of its first occurrence), as numpy's min and argmin of them give
+    it (a NaN is the least, at its first occurrence; no values: (0.0, -1), which tests as no release)."""
+    low, at = 0.0, -1
+    for i, x in enumerate(values):
+        if x != x:  # NaN
+            return x, i
+        if at < 0 or x < low:
+            low, at = x, i
+    return low, at
+
+
 def _loaded(slip: tuple[int, int], lam: dict[int, float]) -> tuple[int, int]:
     """The slip signs of the feet that took a normal impulse (a foot leaving the ground without one is free: 0)."""
     pn = [sum(lam.get(i, 0.0) for i in (2 * f, 2 * f + 1)) for f in (0, 1)]
@@ -155,7 +170,9 @@ class _Solver:
     def __init__(self, M: np.ndarray, A: np.ndarray, v_minus: np.ndarray, uni: list[int], slip_rows: list[int],
                  eq_knees: list[int], mu: float):
         self.M, self.A, self.v, self.mu = M, A, v_minus, mu
-        self.Minv = np.linalg.inv(M)
+        self._Minv: np.ndarray | None = None  # (`Minv`: only an impact that leaves eq. (5) needs it)
+        #: the rows of A that `violation` and `solve` read one at a time (views)
+        self._row = {r: A[r] for r in range(A.shape[0])}
         self.uni, self.slip_rows, self.eq_knees = uni, slip_rows, eq_knees
         self.w = 1.0 / float(M[0, 0])  # m/s per N s: an impulse as a velocity of the whole body
         #: per foot with a unilateral row: (foot, its unilateral rows, its no-slip rows), as `violation` reads them
@@ -168,6 +185,13 @@ class _Solver:
         #: feet solves the same system); the same numbers as solving it again
         self._memo: dict[tuple[tuple[int, ...], tuple[int, ...]], tuple[np.ndarray, dict[int, float], float]] = {}
 
+    @property
+    def Minv(self) -> np.ndarray:
+        """M^-1 (9, 9), computed on first use."""
+        if self._Minv is None:
+            self._Minv = np.linalg.inv(self.M)
+        return self._Minv
+
     def solve(self, slip: tuple[int, int], max_iter: int = 12) -> tuple[np.ndarray, dict[int, float], float]:
         """(v+, impulses by row, violation) of the combination `slip` (per foot 0 stick, +-1 slide)."""
         A, mu = self.A, self.mu
@@ -178,16 +202,17 @@ class _Solver:
                 B[i] = A[i] - mu * s * A[4 + i]
         held = [r for r in self.slip_rows if not slip[_foot(r - 4)]] + self.eq_knees
         uni = self.uni
-        keep = np.ones(len(uni), dtype=bool)
+        row = self._row
+        keep = [True] * len(uni)
         for _ in range(max_iter):
             v, lam, res = self._held_solution(B, [u for u, k in zip(uni, keep) if k] + held, slip)
-            pull = np.array([lam.get(u, 0.0) if k else 0.0 for u, k in zip(uni, keep)])
-            if pull.size and pull.min() < -IMPULSE_TOL:
-                keep[int(np.argmin(pull))] = False
+            low, at = _least([lam.get(u, 0.0) if k else 0.0 for u, k in zip(uni, keep)])
+            if low < -IMPULSE_TOL:
+                keep[at] = False
                 continue
-            rate = np.array([0.0 if k else float(A[u] @ v) for u, k in zip(uni, keep)])
-            if rate.size and rate.min() < -VELOCITY_TOL:
-                keep[int(np.argmin(rate))] = True
+            low, at = _least([0.0 if k else float(row[u] @ v) for u, k in zip(uni, keep)])
+            if low < -VELOCITY_TOL:
+                keep[at] = True
                 continue
             viol = self.violation(v, self._with_friction(lam, slip), slip) + res
             if viol == 0.0:
@@ -212,7 +237,7 @@ class _Solver:
         """v+ = v- + M^-1 B_S^T P_S with A_S v+ = 0 (minimum-norm P_S), and the residual |A_S v+| (m/s)
         above VELOCITY_TOL (a set with no solution); B: the columns of the combination `slip` (`solve`).
         Solved once per set and signs of its sliding points (`_memo`; read-only results)."""
-        key = (tuple(S), tuple(slip[_foot(i)] for i in S if i < 4))
+        key = (tuple(S), tuple([slip[i >> 1] for i in S if i < 4]))  # (i >> 1: `_foot` of a point row)
         got = self._memo.get(key)
         if got is None:
             got = self._memo[key] = self._solve_held(B, S)
@@ -224,10 +249,11 @@ class _Solver:
             return self.v.copy(), {}, 0.0
         A_S = self.A[S]
         BT = B[S].T
-        K = A_S @ self.Minv @ BT
+        Minv = self.Minv
+        K = A_S @ Minv @ BT
         P = lstsq_vector(K, -A_S @ self.v, rcond=1e-10)  # (np.linalg.lstsq's numbers)
-        v = self.v + self.Minv @ (BT @ P)
-        res = float(np.abs(A_S @ v).max())
+        v = self.v + Minv @ (BT @ P)
+        res = float(_MAX(np.abs(A_S @ v)))  # (what ndarray.max calls, without its wrapper)
         return v, dict(zip(S, P.tolist())), max(0.0, res - 1e-9 * self._scale)
 
     def _with_friction(self, lam: dict[int, float], slip: tuple[int, int]) -> dict[int, float]:
@@ -242,11 +268,11 @@ class _Solver:
     def violation(self, v: np.ndarray, lam: dict[int, float], slip: tuple[int, int]) -> float:
         """How far v+ and the impulses lam (by row, the friction impulses on the sliding rows) miss the
         conditions of the module docstring, m/s; 0 when they meet them within IMPULSE_TOL and VELOCITY_TOL."""
-        A, w, mu = self.A, self.w, self.mu
+        row, w, mu = self._row, self.w, self.mu
         viol = 0.0
         for u in self.uni:
             p = lam.get(u, 0.0)
-            viol += w * max(0.0, -p - IMPULSE_TOL) + max(0.0, -float(A[u] @ v) - VELOCITY_TOL)
+            viol += w * max(0.0, -p - IMPULSE_TOL) + max(0.0, -float(row[u] @ v) - VELOCITY_TOL)
         for f, pts, rows in self._feet:
             pn = sum(lam.get(i, 0.0) for i in pts)
             s = slip[f]
@@ -255,5 +281,5 @@ class _Solver:
                 viol += w * max(0.0, abs(pt) - mu * pn - IMPULSE_TOL)
             elif pn > IMPULSE_TOL:
                 i = pts[0] if lam.get(pts[0], 0.0) > IMPULSE_TOL or len(pts) == 1 else pts[1]
-                viol += max(0.0, -s * float(A[4 + i] @ v) - VELOCITY_TOL)
+                viol += max(0.0, -s * float(row[4 + i] @ v) - VELOCITY_TOL)
         return viol

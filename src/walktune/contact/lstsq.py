@@ -11,6 +11,8 @@ not finite (so a failure raises numpy's own `LinAlgError`, as before).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 try:  # numpy's compiled linear-algebra ufuncs (numpy >= 1.x keeps them there)
@@ -28,17 +30,24 @@ def lstsq_vector(a: np.ndarray, b: np.ndarray, *, rcond: float) -> np.ndarray:
     (singular values below rcond times the largest count as zero). The
     same numbers as `numpy.linalg.lstsq(a, b, rcond=rcond)[0]`."""
     # (only finite input reaches the routine directly: gelsd was seen not to return on NaN input, and numpy's
-    # public function raises its LinAlgError there; a private routine whose call changed falls back too)
-    if (_GUFUNC is not None and a.dtype == np.float64 and b.dtype == np.float64 and a.ndim == 2 and b.ndim == 1
-            and np.isfinite(a).all() and np.isfinite(b).all()):
-        try:
-            with np.errstate(all="ignore"):
-                x = _GUFUNC(a, b[:, None], rcond, signature="ddd->ddid")[0]
-        except (TypeError, ValueError):
+    # public function raises its LinAlgError there; a private routine whose call changed falls back too. A
+    # finite sum of the entries proves them all finite, for the cost of one reduction: an overflowing sum
+    # of finite entries only sends the call to the fallback, numpy's own lstsq, with the same solution)
+    if _GUFUNC is not None and a.dtype == _F8 and b.dtype == _F8 and a.ndim == 2 and b.ndim == 1:
+        with np.errstate(all="ignore"):  # (the sums may overflow: silently, as the check needs)
             x = None
-        if x is not None:
-            sol: np.ndarray = x[:, 0].copy()
-            if np.isfinite(sol).all():
-                return sol
+            if math.isfinite(_SUM(a, axis=None) + _SUM(b)):
+                try:
+                    x = _GUFUNC(a, b[:, None], rcond, signature="ddd->ddid")[0]
+                except (TypeError, ValueError):
+                    x = None
+            if x is not None:
+                sol: np.ndarray = x[:, 0].copy()
+                if math.isfinite(_SUM(sol)):
+                    return sol
     out: np.ndarray = np.linalg.lstsq(a, b, rcond=rcond)[0]
     return out
+
+
+_F8 = np.dtype(np.float64)
+_SUM = np.add.reduce
