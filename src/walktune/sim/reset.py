@@ -22,6 +22,7 @@ from walktune.model.biped import Biped
 from walktune.model.symbolic import CONSTRAINTS
 from walktune.plant.mode import Mode
 from walktune.plant.variant import Sliding
+from walktune.sim.consistent import consistent
 from walktune.sim.friction import friction_violation, slip_options
 from walktune.sim.modes import Preference, candidate_modes, violation
 from walktune.sim.screen import ReleaseScreen
@@ -143,15 +144,23 @@ def _first_consistent(evaluate: Callable[[np.ndarray, Mode], tuple[np.ndarray, n
         if not math.isfinite(total(aux)):
             continue
         screen.note(base, aux)
-        tries: Iterable[tuple[Mode, np.ndarray, np.ndarray]] = (
-            _slip_tries(evaluate, x, base, g, aux, skip=screen.rules_out) if fric
-            else [] if screen.rules_out(base) else [(base, g, aux)])
-        for mode, gm, am in tries:
-            if am is not aux:  # (base's own aux: checked and noted above)
+        if not fric:
+            if not screen.rules_out(base) and consistent(base, cand, aux, aux, resolution=resolution,
+                                                         friction=friction):
+                return Selection(base, True, 0.0, g)
+            continue
+        # (`_slip_tries` with the screen's skip, written out: one generator less per trial mode)
+        for mode in slip_options(base, aux):
+            if screen.rules_out(mode):
+                continue
+            if mode.slip == base.slip:  # (base's own aux: checked and noted above)
+                gm, am = g, aux
+            else:
+                gm, am = evaluate(x, mode)
                 if not math.isfinite(total(am)):
                     continue
                 screen.note(mode, am)
-            if _violation(mode, cand, am, aux, resolution=resolution, friction=friction) == 0.0:
+            if consistent(mode, cand, am, aux, resolution=resolution, friction=friction):  # (_violation == 0)
                 return Selection(mode, True, 0.0, gm)
     return None
 

@@ -55,6 +55,8 @@ VT_MARGIN = 1e-9
 
 _ALPHA, _VT = AUX.slice("alpha"), AUX.slice("v_t")
 _ON_GROUND = (0b0011, 0b1100)
+#: the constraints (indices) of each bit mask of the six
+_BITS = tuple(tuple(j for j in range(6) if mask >> j & 1) for mask in range(64))
 
 
 class ReleaseScreen:
@@ -77,18 +79,16 @@ class ReleaseScreen:
             self._vt[mode.act] = aux[_VT].tolist()
         if mode.slide:
             alpha = aux[_ALPHA].tolist()
-            for j in range(6):
-                if mode.slide >> j & 1:
-                    self._alpha.setdefault((mode.act, mode.slip, j), alpha[j])
+            for j in _BITS[mode.slide]:
+                self._alpha.setdefault((mode.act, mode.slip, j), alpha[j])
 
     def _released(self, act: int, slide: int, slip: tuple[int, int]) -> bool:
         """A sliding constraint of (act, slide, slip) whose recorded release force is below -RELEASE_MARGIN."""
         get = self._alpha.get
-        for j in range(6):
-            if slide >> j & 1:
-                a = get((act, slip, j))
-                if a is not None and a < -RELEASE_MARGIN:
-                    return True
+        for j in _BITS[slide]:
+            a = get((act, slip, j))
+            if a is not None and a < -RELEASE_MARGIN:
+                return True
         return False
 
     def rules_out(self, mode: Mode) -> bool:
