@@ -12,7 +12,14 @@ ground takes at most 1.5x a flat, infinite-friction one"); the rough run
 must walk for the ratio to mean anything (its status is printed): at mu 0.8
 tuned_efficient falls on corr=0.3,seed=1 and walks on corr=0.2,seed=2.
 
-    python bench/terrain.py [--repeat 5] [--sigma 0.01] [--corr 0.3] [--seed 1] [--friction 0.8]
+    python bench/terrain.py [--repeat 5] [--sigma 0.01] [--corr 0.3] [--seed 1] [--friction 0.8] [--split]
+
+--split also prints, per run, where its CPU time goes (the least of
+--repeat runs for each part: the compiled driver's calls, the mode
+selections, the impacts of eq. (5) with or without friction, and the rest:
+the loop, the other event handling, the result), and with --friction a
+third run on the same rough ground with infinite friction, so that the
+excess over the flat run splits into the ground's part and friction's.
 
 Timings on a shared machine are inflated by its load, printed beside them.
 The specialized kernels of the modes a run visits compile in the background
@@ -48,6 +55,47 @@ def _time(fn, repeat: int):
     return statistics.median(walls), statistics.median(cpus), out
 
 
+#: the parts --split times: (owner, attribute, label); the rollout calls each through its owner's attribute
+_PARTS = (("walktune.sim.adaptive:Workspace", "run", "driver"), ("walktune.sim.reset", "select_mode", "selection"),
+          ("walktune.sim.reset", "apply_impacts", "impacts"))
+
+
+def _split(fn, repeat: int) -> dict[str, float]:
+    """s of CPU per part of one call of fn (the least of `repeat` calls for each part; "rest": the least
+    total less the parts' least)."""
+    import importlib
+
+    best: dict[str, float] = {}
+    acc: dict[str, float] = {}
+    saved = []
+    for where, attr, label in _PARTS:
+        mod, _, cls = where.partition(":")
+        owner = getattr(importlib.import_module(mod), cls) if cls else importlib.import_module(mod)
+        real = getattr(owner, attr)
+
+        def timed(*a, _real=real, _label=label, **k):
+            c0 = time.process_time()
+            try:
+                return _real(*a, **k)
+            finally:
+                acc[_label] = acc.get(_label, 0.0) + time.process_time() - c0
+        saved.append((owner, attr, real))
+        setattr(owner, attr, timed)
+    try:
+        for _ in range(repeat):
+            acc.clear()
+            c0 = time.process_time()
+            fn()
+            acc["total"] = time.process_time() - c0
+            for key, val in acc.items():
+                best[key] = min(best.get(key, math.inf), val)
+    finally:
+        for owner, attr, real in saved:
+            setattr(owner, attr, real)
+    best["rest"] = best["total"] - sum(best.get(label, 0.0) for *_, label in _PARTS)
+    return best
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5)
@@ -55,6 +103,7 @@ def main() -> None:
     ap.add_argument("--corr", type=float, default=0.3, help="correlation length of the rough ground, m (default 0.3)")
     ap.add_argument("--seed", type=int, default=1, help="seed of the rough ground (default 1)")
     ap.add_argument("--friction", type=float, default=math.inf, help="mu of the rough run (default inf: no slip)")
+    ap.add_argument("--split", action="store_true", help="also the CPU time per part of each run (module docstring)")
     args = ap.parse_args()
     biped = wt.Biped.default()
     gains = wt.Gains.from_yaml(wt.config.resolve_gains_path("tuned_efficient"))
@@ -74,6 +123,20 @@ def main() -> None:
               f"max friction ratio {res.metrics.max_friction_ratio:.2f}")
     ratio = rows[1][2] / rows[0][2]
     print(f"rough / flat (cpu): {ratio:.2f}x (target: at most 1.5x; {_load()})")
+    if args.split:
+        rough = rows[1][0]
+        runs = [("flat", "flat", math.inf), (rough + (f" mu {args.friction:g}" if math.isfinite(args.friction) else ""),
+                                            rough, args.friction)]
+        if math.isfinite(args.friction):
+            runs.insert(1, (rough + " mu inf", rough, math.inf))
+        for label, spec, mu in runs:
+            terrain = parse_terrain(spec)
+            parts = _split(lambda t=terrain, mu=mu: wt.simulate(biped, gains, q0, duration=10.0, actuation="joints",
+                                                                terrain=t, friction=mu), args.repeat)
+            print(f"{label:32s} cpu by part (ms, the least of {args.repeat}): "
+                  + ", ".join(f"{key} {parts[key] * 1e3:.1f}" for key in ("total", "driver", "selection", "impacts",
+                                                                        "rest")))
+        print(f"({_load()})")
 
 
 if __name__ == "__main__":
