@@ -101,18 +101,21 @@ def _active_set(C: np.ndarray, w: np.ndarray, n_uni: int, max_iter: int = 12) ->
     """
     k = C.shape[0]
     keep = np.ones(k, dtype=bool)
+    # (the ufuncs' and methods' own calls: what np.flatnonzero, ndarray.min and np.argmin call, without their
+    # Python wrappers; the same results)
+    least = np.minimum.reduce
     for _ in range(max_iter):
         lam = np.zeros(k)
-        idx = np.flatnonzero(keep)
+        idx = keep.nonzero()[0]
         if idx.size:
             lam[idx] = lstsq_vector(C[idx].T, -w, rcond=1e-10)  # (np.linalg.lstsq's numbers)
         pull = np.where(keep[:n_uni], lam[:n_uni], 0.0)
-        if pull.min(initial=0.0) < 0:
-            keep[int(np.argmin(pull))] = False
+        if least(pull, initial=0.0) < 0:
+            keep[int(pull.argmin())] = False
             continue
         rate = np.where(keep[:n_uni], 0.0, C[:n_uni] @ (w + C.T @ lam))
-        if rate.min(initial=0.0) < -_KKT_TOL:
-            keep[int(np.argmin(rate))] = True
+        if least(rate, initial=0.0) < -_KKT_TOL:
+            keep[int(rate.argmin())] = True
             continue
         return lam
     return None
