@@ -4,8 +4,8 @@
  * contact switches, the torques u of eq. (15) at each sample instant with
  * the ground that cannot pull of eq. (13) (the QP of eq. (14)'s cost,
  * wt_qp13: its KKT point by enumerating binding sets), the delay FIFO, and
- * the loop over the samples (wt_drive_sampled_WT_V) calling WT_DRIVE
- * between sample instants.
+ * the loop over the samples (wt_drive_sampled_WT_V) stepping the held
+ * flow between sample instants (driver_hold.c: Bogacki-Shampine steps).
  */
 #ifdef WT_HELD
 /* The sampled controller (a robot profile's sampling and sensors; the 'held'
@@ -21,7 +21,8 @@
  * initial state's torques are held (the robot held still before the start).
  * The Gaussian noise comes from splitmix64 seeded by the caller, its state
  * kept in samp: the same seed gives the same rollout bit for bit. The loop
- * over the samples runs here, calling WT_DRIVE between sample instants;
+ * over the samples runs here, stepping the held flow between sample
+ * instants (hold_drive, driver_hold.c);
  * an event (code 1), a full buffer (2) or a failure returns to the caller,
  * which calls again with samp as it was left. A contact trigger
  * (S_TRIGGER >= 0 s, the profile's sampling.contact_trigger): when a call
@@ -30,6 +31,8 @@
  * S_TRIGGER after it (at once for 0, at the state after the reset), the
  * periodic samples keeping their clock. */
 #include <stdint.h>
+
+#include "driver_hold.c" /* the held flow between the samples: Bogacki-Shampine steps */
 
 /* samp layout: walktune.sim.sampled.SAMP (by index) */
 enum { S_PERIOD, S_DELAY, S_K, S_STARTED, S_HEAD, S_COUNT, S_CAP, S_RNG, S_ENC, S_ANG, S_RATE, S_IMU_ANG,
@@ -292,11 +295,9 @@ static int wt_push_triggered(double *samp, double t_apply, const double *u) {
     return samp[S_COUNT] < samp[S_TRIG_ROOM] ? wt_push(samp, t_apply, u) : 0;
 }
 
-/* As WT_DRIVE (its arguments, io's t_stop the end of this call), with the
- * sampled controller's state samp (walktune.sim.sampled.SAMP); p's u_hold
- * entries are written here (and its act flags during a sample's kernel calls, put back after them). */
-int WT_CAT(wt_drive_sampled_, WT_V)(wt_ws *ws, wt_io *io, double *z, double *kz, double *p, const double *thr,
-                                    double *armed, double *T, double *Z, double *AUXS, double *ev, double *samp) {
+/* the loop over the samples of wt_drive_sampled_WT_V; c_bs: the held flow's step kernel (hold_drive) */
+static int sampled_loop(wt_ws *ws, wt_call *c_bs, wt_io *io, double *z, double *kz, double *p, const double *thr,
+                        double *armed, double *T, double *Z, double *AUXS, double *ev, double *samp) {
     const int naux = NAUX, nmax = io->nmax, act = io->act, uh = (int)samp[S_UHOLD];
     const double t_end = io->t_stop, period = samp[S_PERIOD], delay = samp[S_DELAY];
     const int cap = (int)samp[S_CAP];
@@ -336,7 +337,8 @@ int WT_CAT(wt_drive_sampled_, WT_V)(wt_ws *ws, wt_io *io, double *z, double *kz,
         if (t_end < t_next) t_next = t_end;
         io->t_stop = t_next;
         io->nmax = nmax - ntot;
-        code = WT_DRIVE(ws, io, z, kz, p, thr, armed, T + ntot, Z + (size_t)ntot * NZ, AUXS + (size_t)ntot * naux, ev);
+        code = hold_drive(ws, c_bs, io, z, kz, p, thr, armed, T + ntot, Z + (size_t)ntot * NZ,
+                          AUXS + (size_t)ntot * naux, ev);
         ntot += io->n;
         io->fresh = 0;
         io->record_start = 0;
@@ -369,6 +371,23 @@ int WT_CAT(wt_drive_sampled_, WT_V)(wt_ws *ws, wt_io *io, double *z, double *kz,
     }
     io->n = ntot;
     io->t_stop = t_end;
+    return code;
+}
+
+/* As WT_DRIVE (its arguments, io's t_stop the end of this call), with the
+ * sampled controller's state samp (walktune.sim.sampled.SAMP); p's u_hold
+ * entries are written here (and its act flags during a sample's kernel calls, put back after them). The
+ * held flow's step kernel's buffers are this call's own. */
+int WT_CAT(wt_drive_sampled_, WT_V)(wt_ws *ws, wt_io *io, double *z, double *kz, double *p, const double *thr,
+                                    double *armed, double *T, double *Z, double *AUXS, double *ev, double *samp) {
+    wt_call c_bs = {0};
+    int code;
+    if (wt_init(&c_bs, WT_FN(bs), WT_WORK(bs))) {
+        wt_release(&c_bs);
+        return -1;
+    }
+    code = sampled_loop(ws, &c_bs, io, z, kz, p, thr, armed, T, Z, AUXS, ev, samp);
+    wt_release(&c_bs);
     return code;
 }
 #endif

@@ -19,7 +19,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from walktune.codegen.integrator import dormand_prince, rk4
+from walktune.codegen.integrator import bogacki_shampine, dormand_prince, rk4
 from walktune.codegen.names import special_name
 from walktune.codegen.toolchain import SX_OPTS
 from walktune.plant.aux import work_rates
@@ -74,7 +74,8 @@ def kernel_functions(plant: Plant, variant: PlantVariant, flags: Any = None, sli
         if variant.sampled:  # the sampled controller's kernel: its contact set is the sensed one, written into
             # p's flags by the driver at each sample (driver_sampled.c), not the plant's mode: specialized to the
             # sets it mostly is (the mode's, and the mode's less one constraint: the release tests), else generic
-            return [full, fq, dormand_prince(name, fq, full), _controller(plant, name, x, p, _sensed_sets(flags))]
+            return [full, fq, dormand_prince(name, fq, full), bogacki_shampine(name, fq, full),
+                    _controller(plant, name, x, p, _sensed_sets(flags))]
         return [full, fq, dormand_prince(name, fq, full)]
     dp = dormand_prince(name, fq, full)
     step, multi, probe = rk4(name, fq, full)
@@ -83,7 +84,7 @@ def kernel_functions(plant: Plant, variant: PlantVariant, flags: Any = None, sli
         M = reflected_inertia(M, plant.E, P.get(p, "rotor"))
     model = ca.Function(f"wt_model_{name}", [x, p], [M, A], ["x", "p"], ["M", "A"], dict(SX_OPTS))
     if variant.sampled:  # the sampled controller the compiled driver calls (driver_sampled.c, WT_HELD)
-        return [full, step, multi, probe, model, fq, dp, _controller(plant, name, x, p)]
+        return [full, step, multi, probe, model, fq, dp, bogacki_shampine(name, fq, full), _controller(plant, name, x, p)]
     return [full, step, multi, probe, model, fq, dp]
 
 

@@ -5,7 +5,8 @@ The stage functions (`eval`: xdot, guards, aux; `fq`: dz/dt of z = (x, work
 integrals)) stay SX; the steps compose them in MX. The fixed-step RK4
 `step`, `probe` (a step, then the guards and aux at its end: event
 location) and `multi` (`MULTI` steps per call); the adaptive `dp` step
-(`walktune/codegen/driver.c` drives it).
+(`walktune/codegen/driver.c` drives it); the sampled controller's `bs` step of
+the held flow (Bogacki-Shampine 3(2): `walktune/codegen/driver_hold.c`).
 """
 from __future__ import annotations
 
@@ -14,7 +15,8 @@ import casadi as ca
 from walktune.plant.aux import NQ, work_rates
 from walktune.plant.layout import NX, P
 
-__all__ = ["DP_A", "DP_B", "DP_C", "DP_E", "MULTI", "NZ", "dormand_prince", "rk4"]
+__all__ = ["BS_A", "BS_B", "BS_C", "BS_E", "DP_A", "DP_B", "DP_C", "DP_E", "MULTI", "NZ", "bogacki_shampine",
+           "dormand_prince", "rk4"]
 
 NZ = NX + NQ
 #: RK4 steps per call of the `multi` kernels; column k of their outputs is
@@ -32,6 +34,13 @@ DP_A = ((), (1 / 5,), (3 / 40, 9 / 40), (44 / 45, -56 / 15, 32 / 9),
         (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656))
 DP_B = (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84)
 DP_E = (-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40)
+#: Bogacki-Shampine 3(2) (Bogacki & Shampine 1989; scipy's RK23): stage
+#: matrix, 3rd-order weights (the FSAL stage k4 is dz/dt at the new z) and
+#: error weights (b - b_hat, the 2nd-order pair's b_hat = 7/24, 1/4, 1/3, 1/8)
+BS_C = (0.0, 1 / 2, 3 / 4, 1.0)
+BS_A = ((), (1 / 2,), (0.0, 3 / 4))
+BS_B = (2 / 9, 1 / 3, 4 / 9)
+BS_E = (-5 / 72, 1 / 12, 1 / 9, -1 / 8)
 
 
 def rk4(name: str, fq: ca.Function, full: ca.Function) -> tuple[ca.Function, ca.Function, ca.Function]:
@@ -87,3 +96,27 @@ def dormand_prince(name: str, fq: ca.Function, full: ca.Function) -> ca.Function
     err = h * sum(DP_E[j] * ks[j] for j in range(7) if DP_E[j] != 0.0)
     return ca.Function(f"wt_dp_{name}", [Z, K1, Pm, h], [zn, err, k7, ca.horzcat(*ks), g7, aux7],
                        ["z", "k1", "p", "h"], ["z_next", "error", "k7", "stages", "guards", "aux"])
+
+
+def bogacki_shampine(name: str, fq: ca.Function, full: ca.Function) -> ca.Function:
+    """One Bogacki-Shampine 3(2) step of z (NZ,) = (x, work integrals), the
+    held flow's step between the sampled controller's instants (the 'held'
+    libraries; driver_hold.c drives it): as `dormand_prince`'s outputs (FSAL:
+    k1 an input, k4 = dz/dt at the new z from the full evaluation that also
+    gives the guards and aux there), with 4 stages instead of 7; the stages
+    K (NZ, 4) feed its cubic Hermite dense output."""
+    Z = ca.MX.sym("z", NZ)
+    K1 = ca.MX.sym("k1", NZ)
+    Pm = ca.MX.sym("p", P.size)
+    h = ca.MX.sym("h")
+    ks = [K1]
+    for i in range(1, 3):
+        zi = Z + h * sum(BS_A[i][j] * ks[j] for j in range(i) if BS_A[i][j] != 0.0)
+        ks.append(fq(zi[:NX], Pm))
+    zn = Z + h * sum(BS_B[j] * ks[j] for j in range(3))
+    xdot4, g4, aux4 = full(zn[:NX], Pm)
+    k4 = ca.vertcat(xdot4, work_rates(aux4))
+    ks.append(k4)
+    err = h * sum(BS_E[j] * ks[j] for j in range(4))
+    return ca.Function(f"wt_bs_{name}", [Z, K1, Pm, h], [zn, err, k4, ca.horzcat(*ks), g4, aux4],
+                       ["z", "k1", "p", "h"], ["z_next", "error", "k4", "stages", "guards", "aux"])

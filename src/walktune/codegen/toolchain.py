@@ -107,7 +107,7 @@ def driver_sources(driver: Path = DRIVER_C) -> tuple[Path, ...]:
 
 #: the pieces only the sampled controller's libraries compile (the 'held' variant's, -DWT_HELD: the whole
 #: piece is inside #ifdef WT_HELD): part of those libraries' names only, so a change there renames no other
-HELD_PIECES = frozenset({"driver_sampled.c"})
+HELD_PIECES = frozenset({"driver_sampled.c", "driver_hold.c"})
 
 
 def driver_sha(driver: Path = DRIVER_C, header: str = DRIVER_IO_HEADER, *, held: bool = True) -> str:
