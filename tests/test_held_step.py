@@ -20,7 +20,7 @@ from walktune.plant.mode import Mode
 from walktune.robot import Sampling, load_robot
 from walktune.sim.flow import Flow
 from walktune.sim.kernels import Kernels
-from walktune.sim.sampled import samp_vector
+from walktune.sim.sampled import HOLD_TOLERANCE, samp_vector
 
 HOLD = 1e-3  # s: a hold at 1 kHz
 OPT = wt.SimOptions()
@@ -122,7 +122,7 @@ def test_the_estimate_is_the_embedded_pairs_difference_and_the_last_stage_is_fsa
 def test_the_driver_holds_match_the_held_flow_integrated_to_1e_11(biped, walking):
     """100 holds of the sampled driver from the walking state (no guard armed: no event), the default
     tolerances against rtol 1e-11: one step per hold at the defaults, the same samples, and the states
-    within the defaults' tolerance (rtol 1e-5, atol 1e-6) over the 0.1 s."""
+    within the held flow's tolerance (rtol 1e-5, atol 1e-6 times HOLD_TOLERANCE) over the 0.1 s."""
     robot, flow, mode, z0 = walking
     driver = Kernels.for_biped(biped).driver("held")
 
@@ -148,4 +148,4 @@ def test_the_driver_holds_match_the_held_flow_integrated_to_1e_11(biped, walking
     assert on.sum() == len(T)  # every sample instant is a step end of both
     dev = np.abs(Zr[on][:, :NX] - Z[:, :NX])
     assert dev.max() > 0
-    assert (dev / (OPT.atol + OPT.rtol * np.abs(Zr[on][:, :NX]))).max() < 1.0
+    assert (dev / (HOLD_TOLERANCE * (OPT.atol + OPT.rtol * np.abs(Zr[on][:, :NX])))).max() < 1.0

@@ -52,16 +52,19 @@ def test_the_sampled_controller_at_1khz_with_the_trigger_walks_near_the_continuo
 
 
 def test_a_mode_that_never_stands_under_its_own_torques_ends_as_chattering(biped):
-    """Exact switches (no gap, no release rate: no hysteresis) at 1 kHz, Table II from fig5: at a left heel
+    """Exact switches (no gap, no release rate: no hysteresis) at 1 kHz, Table II from fig4: at a heel
     strike the mode holding the heel and the mode without it are each chosen under the torques computed
     for the other, at one instant; the reselection stops at the chattering budget and the rollout says
-    so (a result, not an endless loop), every event of that run at the same time and state."""
+    so (a result, not an endless loop), every event of that run at the same time and state. (From fig4
+    it chatters at 4.32 s with the held flow's Dormand-Prince and Bogacki-Shampine steps alike, at rtol
+    1e-5, 1e-6 and 1e-7; from fig5, the case before the held flow's steps changed, whether it reaches such
+    a strike at 5.7 s or walks on turns on 1e-9-level differences of the state at 2.63 s.)"""
     paper = load_robot("paper")
     robot = dataclasses.replace(paper, name="exact", sampling=Sampling(rate=1000.0, min_force_rate=1e4,
                                                                        contact_trigger=0.0),
                                 sensors=dataclasses.replace(paper.sensors, contact_gap=0.0, release_rate=0.0))
     gains = wt.Gains.from_yaml(resolve_gains_path("table2"))
-    r = wt.simulate(biped, gains, wt.initial_state("fig5"), duration=10.0, robot=robot)
+    r = wt.simulate(biped, gains, wt.initial_state("fig4"), duration=10.0, robot=robot)
     assert r.metrics.status == "chattering", r.metrics.status
     last = [e for e in r.events if e.t == r.events[-1].t]
     assert len(last) > 20, [(e.t, e.kind, e.detail) for e in r.events[-5:]]

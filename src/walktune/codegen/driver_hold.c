@@ -53,12 +53,13 @@ static int hold_advance(void *ctx, double tau, double *zt, double *g) {
 }
 
 /* As WT_DRIVE (its arguments, codes and io), with Bogacki-Shampine steps (the call c_bs of the kernel
- * wt_bs) instead of Dormand-Prince's; fixed steps (io->dt > 0) are WT_DRIVE's own. */
-static int hold_drive(wt_ws *ws, wt_call *c_bs, wt_io *io, double *z, double *kz, const double *p, const double *thr,
-                      double *armed, double *T, double *Z, double *AUXS, double *ev) {
+ * wt_bs) instead of Dormand-Prince's, at io's tolerances (rtol, atol, atol_rate, wtol) times tol
+ * (walktune.sim.sampled.HOLD_TOLERANCE); fixed steps (io->dt > 0) are WT_DRIVE's own. */
+static int hold_drive(wt_ws *ws, wt_call *c_bs, double tol, wt_io *io, double *z, double *kz, const double *p,
+                      const double *thr, double *armed, double *T, double *Z, double *AUXS, double *ev) {
     const int ng = NG, naux = NAUX, nmax = io->nmax, act = io->act;
-    const double rtol = io->rtol, atol = io->atol, hmax = io->hmax, hmin = io->hmin;
-    const double vmax = io->vmax, t_stop = io->t_stop, wtol = io->wtol, atol_rate = io->atol_rate;
+    const double rtol = tol * io->rtol, atol = tol * io->atol, hmax = io->hmax, hmin = io->hmin;
+    const double vmax = io->vmax, t_stop = io->t_stop, wtol = tol * io->wtol, atol_rate = tol * io->atol_rate;
     double t = io->t, h = io->h;
     wt_call *c_fq = &ws->fq;
     double zn[NZ], ze[NZ], kn[NZ], K[NZ * HOLD_NSTAGE], xdot[NX];

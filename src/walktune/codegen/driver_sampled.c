@@ -37,7 +37,7 @@
 /* samp layout: walktune.sim.sampled.SAMP (by index) */
 enum { S_PERIOD, S_DELAY, S_K, S_STARTED, S_HEAD, S_COUNT, S_CAP, S_RNG, S_ENC, S_ANG, S_RATE, S_IMU_ANG,
        S_IMU_RATE, S_UHOLD, S_ACT, S_NP, S_SENSED, S_GAP, S_CONTACT_GAP, S_KNEE_GAP, S_NAUX, S_NG, S_LATCH,
-       S_MIN_FORCE, S_RELEASE_RATE, S_TRIGGER, S_T_TRIG, S_LAST_ACT, S_TRIG_ROOM, S_FIFO };
+       S_MIN_FORCE, S_RELEASE_RATE, S_TRIGGER, S_T_TRIG, S_LAST_ACT, S_TRIG_ROOM, S_HOLD_TOL, S_FIFO };
 #define FIFO_W 7
 
 static uint64_t wt_splitmix(uint64_t *s) {
@@ -337,7 +337,7 @@ static int sampled_loop(wt_ws *ws, wt_call *c_bs, wt_io *io, double *z, double *
         if (t_end < t_next) t_next = t_end;
         io->t_stop = t_next;
         io->nmax = nmax - ntot;
-        code = hold_drive(ws, c_bs, io, z, kz, p, thr, armed, T + ntot, Z + (size_t)ntot * NZ,
+        code = hold_drive(ws, c_bs, samp[S_HOLD_TOL], io, z, kz, p, thr, armed, T + ntot, Z + (size_t)ntot * NZ,
                           AUXS + (size_t)ntot * naux, ev);
         ntot += io->n;
         io->fresh = 0;

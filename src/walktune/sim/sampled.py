@@ -22,16 +22,20 @@ from walktune.plant.layout import AUX, GUARDS, P
 from walktune.robot.profile import RobotProfile
 from walktune.robot.sampling import MAX_PIPELINE, sampling_problem
 
-__all__ = ["FIFO_W", "MAX_PIPELINE", "SAMP", "TRIGGER_ROOM", "samp_vector", "sampling_problem"]
+__all__ = ["FIFO_W", "HOLD_TOLERANCE", "MAX_PIPELINE", "SAMP", "TRIGGER_ROOM", "samp_vector", "sampling_problem"]
 
 #: the scalars of samp, in driver_sampled.c's enum S_* order, then the FIFO
 SAMP = ("period", "delay", "k", "started", "head", "count", "cap", "rng", "encoder_resolution", "angle_noise",
         "rate_noise", "imu_angle_noise", "imu_rate_noise", "u_hold", "act", "np", "sensed", "gap", "contact_gap",
-        "knee_gap", "naux", "ng", "latch", "min_force", "release_rate", "trigger", "t_trig", "last_act", "trig_room")
+        "knee_gap", "naux", "ng", "latch", "min_force", "release_rate", "trigger", "t_trig", "last_act", "trig_room",
+        "hold_tol")
 #: doubles per FIFO entry: the time the torques arrive (s) and the six torques (N m)
 FIFO_W = 7
 #: FIFO entries for triggered samples beyond the periodic samples' count (with a delay)
 TRIGGER_ROOM = 64
+#: the held flow's tolerances (its Bogacki-Shampine steps between the samples, driver_hold.c) are the
+#: rollout's (`SimOptions` rtol, atol, atol_rate, wtol) times this
+HOLD_TOLERANCE = 1.0
 
 
 def samp_vector(robot: RobotProfile, seed: int) -> np.ndarray:
@@ -53,7 +57,7 @@ def samp_vector(robot: RobotProfile, seed: int) -> np.ndarray:
               "gap": float(AUX.slice("gap").start), "contact_gap": s.contact_gap, "knee_gap": s.knee_gap,
               "min_force": robot.sampling.least_force(rate), "release_rate": s.release_at(rate),
               "trigger": robot.sampling.contact_trigger if math.isfinite(robot.sampling.contact_trigger) else -1.0,
-              "t_trig": -1.0, "last_act": -1.0, "trig_room": float(triggered),
+              "t_trig": -1.0, "last_act": -1.0, "trig_room": float(triggered), "hold_tol": HOLD_TOLERANCE,
               "naux": float(AUX.size), "ng": float(GUARDS.size)}
     for name, value in values.items():
         samp[SAMP.index(name)] = value
