@@ -2,23 +2,26 @@
 
 A library is the generated lane function `wts_point` (`lanes.lane_c` of
 `point.point_function`: at a state, the flow of eq. (7) with the torques
-of eq. (15) or Q_d of eq. (16) and the guards, each with its tangent, for
-`lanes.LANES` directions at once) and the hand-written loops of
-`tangent.c` around it (the RK4 steps' tangents of a whole phase in one
-call, d/dh of a located RK4 step), called through ctypes: no Python per
-step. The function is specialized to the phase's contact mode (its flags
-act, slide, mon, fwd as constants, as the simulator's specialized kernels:
-the masked rows of eq. (3) drop out, 2-3.3x fewer operations than the
-generic kernel with the flags in p); the mode's flags in p are then
-ignored. The positive joint power and its tangent (`point.power_function`,
-cot_positive's integrand, only the gradients need it) is a library of its
-own per variant (generic, flags in p), built on first use.
+of eq. (15) or Q_d of eq. (16), the guards and the positive joint power
+(cot_positive's integrand), each with its tangent, for `lanes.LANES`
+directions at once) and the hand-written loops of `tangent.c` around it
+(the RK4 steps' tangents of a whole phase in one call, d/dh of a located
+RK4 step, the power's tangent at a phase's samples), called through
+ctypes: no Python per step. The function is specialized to the phase's
+contact mode (its flags act, slide, mon, fwd as constants, as the
+simulator's specialized kernels: the masked rows of eq. (3) drop out,
+2-3.3x fewer operations than the generic kernel with the flags in p); the
+mode's flags in p are then ignored. The power shares the torques'
+expressions with the flow (76 more operations per evaluation): a generic
+power library of its own per variant (flags in p: 23 000 operations for
+`joints`, 35 000 for `qp1`, 11 and 39 s of CPU to compile) took longer
+to compile than the stride's largest mode library and ran after them.
 
 Each library compiles once per machine into the kernel cache
 (`walktune.codegen.cache.build_once`: sealed like the simulator's, one
 compiler per library across processes), at `CFLAGS`; `ensure` compiles
-the missing libraries of a stride in parallel (`JOBS` at a time) before
-its replay. The tangent columns of one call are the lanes: more columns
+the missing libraries of a stride in parallel (`JOBS` at a time, each as
+soon as its C is generated) before its replay. The tangent columns of one call are the lanes: more columns
 run in groups of LANES (the primal flow once per group and stage).
 """
 from __future__ import annotations
@@ -40,11 +43,11 @@ from walktune.plant.layout import GUARDS, NX, P
 from walktune.plant.mode import FLAGS
 from walktune.stability.sensitivity import lanes
 
-__all__ = ["CFLAGS", "JOBS", "LaneKernels", "PowerKernels", "ensure", "library_path", "mode_key"]
+__all__ = ["CFLAGS", "JOBS", "LaneKernels", "ensure", "library_path", "mode_key"]
 
 NP, NG, L = P.size, GUARDS.size, lanes.LANES
 #: bump when `source` prints other C (the generated functions and the loops are keyed by their sources)
-_VERSION = "1"
+_VERSION = "2"  # 2: the joint power in the mode's library (no power library)
 _LOOPS = Path(__file__).with_name("tangent.c")
 #: -O1 with the machine's vector instructions (AVX2: one lane vector per register) and the simulator's
 #: fast-math subset (reassociation and reciprocals, NaN checks kept; `walktune.codegen.toolchain`): 20-25 %
@@ -81,7 +84,7 @@ _DIGEST: list[str] = []
 
 
 def library_path(biped, variant: str, kind: str, mode: str) -> Path:
-    """The cache path of a lane library (kind 'lanes' or 'power'; mode: `mode_key`): keyed by the sources it
+    """The cache path of a lane library (kind 'lanes'; mode: `mode_key`): keyed by the sources it
     is generated from, the flags, the machine and casadi's version (no symbolic work: a warm cache loads it
     at once)."""
     if not _DIGEST:
@@ -92,14 +95,11 @@ def library_path(biped, variant: str, kind: str, mode: str) -> Path:
     return cache_dir() / f"{kind}_{variant}_{mode}_{key}.so"
 
 
-def source(fn: ca.Function, *, power: bool = False) -> str:
-    """A library's C: the lane function of `fn` (wts_point, or with power wts_power), then tangent.c's loops."""
-    head = (f"#define WTS_NX {NX}\n#define WTS_NP {NP}\n#define WTS_NG {NG}\n#define WTS_L {L}\n"
-            + ("#define WTS_POWER 1\n" if power else "") + lanes.prelude())
-    if power:
-        body = lanes.lane_c(fn, "wts_power", lane_in={2, 3}, lane_out={1})
-    else:
-        body = lanes.lane_c(fn, "wts_point", lane_in={2, 3}, lane_out={1, 3})
+def source(fn: ca.Function) -> str:
+    """A library's C: the lane function of `fn` (`point.point_function`'s SX) as wts_point, then tangent.c's
+    loops."""
+    head = f"#define WTS_NX {NX}\n#define WTS_NP {NP}\n#define WTS_NG {NG}\n#define WTS_L {L}\n" + lanes.prelude()
+    body = lanes.lane_c(fn, "wts_point", lane_in={2, 3}, lane_out={1, 3, 5})
     return head + body + "\n" + _LOOPS.read_text()
 
 
@@ -116,8 +116,8 @@ def _compile(c_source: str, name: str, tmp: Path) -> Path:
     return out
 
 
-def _build(so: Path, fn: Callable[[], ca.Function], *, power: bool) -> Path:
-    return build_once(so, lambda tmp: _compile(source(fn(), power=power), so.stem, Path(tmp)))
+def _build(so: Path, fn: Callable[[], ca.Function]) -> Path:
+    return build_once(so, lambda tmp: _compile(source(fn()), so.stem, Path(tmp)))
 
 
 def _open(so: Path) -> ctypes.CDLL:
@@ -131,15 +131,29 @@ def _open(so: Path) -> ctypes.CDLL:
 
 def ensure(items: Iterable[tuple[Path, Callable[[], ca.Function]]]) -> None:
     """Compile the missing lane libraries among items ((path, SX function builder)), JOBS at a time: the C is
-    generated here (casadi, one thread), the compilers run in parallel."""
-    todo = [(so, fn) for so, fn in dict(items).items() if not valid(so)]
+    generated here (casadi, one thread), each library's compiler starts as soon as its C is written (the
+    next one's C is generated meanwhile), the larger variants' first (`_larger_first`)."""
+    todo = _larger_first([(so, fn) for so, fn in dict(items).items() if not valid(so)])
     if not todo:
         return
-    builds = [(so, _compiler_of(source(fn()), so.stem)) for so, fn in todo]
     with ThreadPoolExecutor(max_workers=JOBS) as pool:
-        futures = [pool.submit(build_once, so, build) for so, build in builds]
+        futures = [pool.submit(build_once, so, _compiler_of(source(fn()), so.stem)) for so, fn in todo]
         for fut in futures:
             fut.result()
+
+
+#: the variants' lane functions, most operations first (a mode's: ideal 5 800, joints 9 900-13 600, qp1
+#: 17 100-18 500): the longest compiles start first, so the last one to finish is a short one
+_SIZE_ORDER = ("qp", "qp1", "slide", "joints", "ideal")
+
+
+def _larger_first(todo: list) -> list:
+    """items ((path, builder)) ordered by their variant's place in `_SIZE_ORDER` (the kind_variant_mode_key
+    name of `library_path`; the others last, in their order)."""
+    def rank(item) -> int:
+        base = item[0].name.split("_")[1]
+        return _SIZE_ORDER.index(base) if base in _SIZE_ORDER else len(_SIZE_ORDER)
+    return sorted(todo, key=rank)
 
 
 def _compiler_of(c_source: str, name: str) -> Callable[[Path], Path]:
@@ -171,13 +185,15 @@ class LaneKernels:
     (built by `ensure` or here from `point`, a builder of `point.point_function`'s SX)."""
 
     def __init__(self, so: Path, point: Callable[[], ca.Function]):
-        lib = _open(_build(so, point, power=False))
+        lib = _open(_build(so, point))
         self._replay = lib.wts_replay
         self._replay.argtypes = [_DP, _DP, _INT, _DP, _DP, _DP, _DP]
         self._point = lib.wts_point_at
         self._point.argtypes = [_DP] * 8
         self._rate = lib.wts_rk4_rate
         self._rate.argtypes = [_DP, _DP, ctypes.c_double, _DP]
+        self._powers = lib.wts_powers
+        self._powers.argtypes = [_DP, _INT, _DP, _DP, _DP, _DP, _DP]
         self.so = so
 
     def replay(self, p, Xs: np.ndarray, H: np.ndarray, V: np.ndarray, W: np.ndarray,
@@ -227,17 +243,9 @@ class LaneKernels:
             raise SimulationError("exact stride Jacobian: the rate of a located RK4 step is not finite")
         return out
 
-
-class PowerKernels:
-    """The positive joint power's lane kernel of one biped and variant (generic: the flags in p)."""
-
-    def __init__(self, so: Path, power: Callable[[], ca.Function]):
-        self._powers = _open(_build(so, power, power=True)).wts_powers
-        self._powers.argtypes = [_DP, _INT, _DP, _DP, _DP, _DP, _DP]
-
     def powers(self, p, Xs: np.ndarray, Vs: np.ndarray, W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The positive joint power at the samples Xs (n, 18) and its tangents (n, ncol) for the sample tangents
-        Vs (18, ncol, n)."""
+        """The positive joint power at the samples Xs (n, 18) of this mode and its tangents (n, ncol) for the
+        sample tangents Vs (18, ncol, n)."""
         Xs = np.ascontiguousarray(Xs, float)
         p = np.ascontiguousarray(p, float)
         n, ncol = Xs.shape[0], Vs.shape[1]

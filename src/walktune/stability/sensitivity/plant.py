@@ -12,8 +12,8 @@ everything else in the package works on the functions handed out here.
   RK4 steps, `event_tangent`, `rk4_rate`), or with kind "chunk" the first
   CasADi-generated ones (`chunked.ChunkKernels`, generic; kept for the
   bench's before-and-after); `power_kernels`: the joint power's tangent
-  along samples (cot_positive's integrand, a library of its own, built when
-  a gradient first needs it);
+  along samples (cot_positive's integrand: in the lanes, the `powers` of
+  the samples' contact mode's library, the one their replay ran on);
 - `impact`: eq. (5) with the active rows held fixed (a 0/1 mask),
   qd+ = qd - M^-1 A^T (A M^-1 A^T)^-1 A qd, and its Jacobian in (q, qd);
 - `tangential`: the Jacobian of the contact points' positions along the
@@ -35,8 +35,8 @@ from walktune.plant.layout import GUARDS, NX, P
 from walktune.plant.symlinalg import chol_upper, solve_R, solve_RT, spd_solve
 from walktune.plant.variant import PlantVariant
 from walktune.stability.sensitivity.chunked import ChunkKernels
-from walktune.stability.sensitivity.compiled import LaneKernels, PowerKernels, flags_of, library_path, mode_key
-from walktune.stability.sensitivity.point import point_function, power_function
+from walktune.stability.sensitivity.compiled import LaneKernels, flags_of, library_path, mode_key
+from walktune.stability.sensitivity.point import point_function
 
 __all__ = ["KERNELS", "NP", "NX", "PlantFunctions", "functions_for"]
 
@@ -107,14 +107,22 @@ class PlantFunctions:
         return so, functools.partial(point_function, self.biped, self.variant, flags)
 
     def power_kernels(self, kind: str = "lanes"):
-        """The kernels whose `powers` give the positive joint power and its tangent along samples: 'lanes'
-        (`compiled.PowerKernels`, generic) or 'chunk'."""
+        """The kernels whose `powers(p, ...)` give the positive joint power and its tangent along samples:
+        'lanes' (`_ModePowers`: those of the lane library of the contact mode of p's flags) or 'chunk'."""
         if kind == "chunk":
             return self.kernels("chunk")
-        if "power" not in self._kernels:
-            so = library_path(self.biped, self.variant, "power", "generic")
-            self._kernels["power"] = PowerKernels(so, functools.partial(power_function, self.biped, self.variant))
-        return self._kernels["power"]
+        return _ModePowers(self)
+
+
+class _ModePowers:
+    """`powers` of the lane library of the contact mode of p's flags (`compiled.LaneKernels.powers`)."""
+
+    def __init__(self, functions: PlantFunctions):
+        self._functions = functions
+
+    def powers(self, p, Xs, Vs, W):
+        """The positive joint power at the samples Xs (n, 18) and its tangents (n, ncol) (`LaneKernels.powers`)."""
+        return self._functions.kernels("lanes", p).powers(p, Xs, Vs, W)
 
 
 @functools.lru_cache(maxsize=8)

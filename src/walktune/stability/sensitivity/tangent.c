@@ -12,10 +12,8 @@
  *   res[1] f_x v + f_p w    (WTS_NX x WTS_L)
  *   res[2] g (WTS_NG)       the guards
  *   res[3] g_x v + g_p w    (WTS_NG x WTS_L)
- * or, with WTS_POWER defined (a library of its own: only the gradients of
- * cot_positive need it), static void wts_power(...):
- *   res[0] the positive joint power, sum of max(u omega, 0) (1)
- *   res[1] its tangent      (WTS_L)
+ *   res[4] the positive joint power, sum of max(u omega, 0) (1)
+ *   res[5] its tangent      (WTS_L)
  *
  * wts_replay: V <- d RK4 / dx V + d RK4 / dp W over n steps from the
  *   states X (n x WTS_NX, row-major) of lengths H (n); the RK4 step is
@@ -23,7 +21,7 @@
  *   with path != NULL also V after every step (n x WTS_NX x WTS_L).
  * wts_point_at: one evaluation of wts_point (all six results).
  * wts_rk4_rate: d/dh of one RK4 step of length h from x0 (WTS_NX).
- * wts_powers (WTS_POWER): the power and its tangent at n samples X with
+ * wts_powers: the power and its tangent at n samples X with
  *   the sample tangents VS (n x WTS_NX x WTS_L): pw (n), dpw (n x WTS_L).
  * wts_sizes: WTS_NX, WTS_NP, WTS_NG, WTS_L (the caller checks them).
  * All return 0, or 1 when a result is not finite.
@@ -33,12 +31,13 @@
 
 typedef long long int wts_int;
 
-#ifndef WTS_POWER
-/* the generated lane function at x for the lanes V, W: f, f_x v + f_p w, g, g_x v + g_p w */
+/* the generated lane function at x for the lanes V, W: f, f_x v + f_p w, g, g_x v + g_p w (the power and its
+ * tangent into scratch) */
 static void wts_eval(const double *x, const double *p, const double *V, const double *W, double *f, double *dF,
                      double *g, double *dG) {
     const double *arg[4] = {x, p, V, W};
-    double *res[4] = {f, dF, g, dG};
+    double pw, dpw[WTS_L];
+    double *res[6] = {f, dF, g, dG, &pw, dpw};
     wts_point(arg, res);
 }
 
@@ -48,7 +47,6 @@ static void wts_flow(const double *x, const double *p, const double *V, const do
     double g[WTS_NG];
     wts_eval(x, p, V, W, f, dF, g, dG);
 }
-#endif
 
 static int wts_finite(const double *a, wts_int n) {
     wts_int i;
@@ -57,7 +55,6 @@ static int wts_finite(const double *a, wts_int n) {
     return 1;
 }
 
-#ifndef WTS_POWER
 int wts_replay(const double *X, const double *H, wts_int n, const double *p, double *V, const double *W,
                double *path) {
     enum { NV = WTS_NX * WTS_L };
@@ -124,26 +121,24 @@ int wts_rk4_rate(const double *x0, const double *p, double h, double *out) {
     return wts_finite(out, WTS_NX) ? 0 : 1;
 }
 
-#else
 int wts_powers(const double *X, wts_int n, const double *p, const double *VS, const double *W, double *pw,
                double *dpw) {
     enum { NV = WTS_NX * WTS_L };
     const double *arg[4];
-    double *res[2];
+    double f[WTS_NX], dF[NV], g[WTS_NG], dG[WTS_NG * WTS_L];
+    double *res[6] = {f, dF, g, dG, 0, 0};
     wts_int i;
     arg[1] = p;
     arg[3] = W;
     for (i = 0; i < n; i++) {
         arg[0] = X + i * WTS_NX;
         arg[2] = VS + i * NV;
-        res[0] = pw + i;
-        res[1] = dpw + i * WTS_L;
-        wts_power(arg, res);
+        res[4] = pw + i;
+        res[5] = dpw + i * WTS_L;
+        wts_point(arg, res);
     }
     return wts_finite(dpw, n * WTS_L) ? 0 : 1;
 }
-
-#endif
 
 void wts_sizes(wts_int *out) {
     out[0] = WTS_NX;
