@@ -261,6 +261,41 @@ def test_the_least_recently_used_libraries_go_beyond_the_cap(tmp_path, monkeypat
     assert big.exists() and C.valid(big) and [lib for lib, _, _ in C.entries(cache)] == [big]
 
 
+def test_stale_then_specialised_libraries_go_before_the_generic_ones(tmp_path, monkeypatch):
+    """The eviction order on a real cache folder: a library unused for STALE_DAYS goes first, then the
+    mode-specialised ones (least recently used first), and a generic library older than them stays."""
+    from walktune.codegen import cache as C
+
+    cache = _private(tmp_path)
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.setenv("WALKTUNE_CACHE_MAX_MB", "2")
+    now = time.time()
+    ages = {  # name -> days since its last use
+        "kernels_joints_0000000000000001.so": 2.0,  # generic, older than every specialised one
+        "lanes_qp1_a19s1m47f1_0000000000000002.so": 1.5,  # an exact-derivative mode library: a run waits on it
+        "kernels_qp_0000000000000003.so": C.STALE_DAYS + 1,  # stale: an older walktune's
+        "special_joints_a19s0m47f1_0000000000000004.so": 1.0,
+        "special_joints_a54s0m47f1_0000000000000005.so": 0.5,
+    }
+    for i, (name, days) in enumerate(ages.items()):
+        lib = cache / name
+        C.seal(_fake_lib(work, f"t{i}", 300_000), lib)  # 1.5 MB in all: below the cap, nothing goes
+        os.utime(cache / (name + ".json"), (now - days * 86400, now - days * 86400))
+    assert len(C.entries(cache)) == 5
+    order = [lib.name for lib, _, _ in C.eviction_order(C.entries(cache), now)]
+    assert order == ["kernels_qp_0000000000000003.so", "special_joints_a19s0m47f1_0000000000000004.so",
+                     "special_joints_a54s0m47f1_0000000000000005.so", "kernels_joints_0000000000000001.so",
+                     "lanes_qp1_a19s1m47f1_0000000000000002.so"]
+    # 2.4 MB with a new generic library: the stale one and the older specialised one go (1.8 MB left)
+    new = cache / "kernels_qp1_0000000000000006.so"
+    C.seal(_fake_lib(work, "t5", 900_000), new)
+    left = {lib.name for lib, _, _ in C.entries(cache)}
+    assert left == {"kernels_joints_0000000000000001.so", "lanes_qp1_a19s1m47f1_0000000000000002.so",
+                    "special_joints_a54s0m47f1_0000000000000005.so", new.name}
+    assert not (cache / "kernels_qp_0000000000000003.so.json").exists()
+
+
 def test_a_bad_cap_is_one_line():
     r = subprocess.run(CACHE + ["info"], capture_output=True, text=True, timeout=120, check=False,
                        env=dict(_env(Path("/nonexistent/cache")), WALKTUNE_CACHE_MAX_MB="lots"))
@@ -278,7 +313,10 @@ def test_cache_info_and_clear(tmp_path):
     assert data["path"] == str(cache) and data["private"] is None and data["compilers"] == []
     assert data["libraries"]["kernels"] >= 1 and data["bytes"] >= sum(p.stat().st_size for p in cache.glob("*.so"))
     text = _run(CACHE + ["info"], cache).stdout
-    assert f"path        {cache}" in text and "background  not running" in text and "of at most 256.0 MB" in text
+    from walktune.codegen.cache import DEFAULT_MAX_MB
+
+    assert f"path        {cache}" in text and "background  not running" in text
+    assert f"of at most {DEFAULT_MAX_MB:.1f} MB" in text
     cleared = _run(CACHE + ["clear"], cache)
     assert cleared.returncode == 0 and cleared.stdout.startswith(f"cleared {cache}: "), cleared.stderr
     assert sorted(p.name for p in cache.iterdir()) == ["notes.txt"]  # only walktune's own files went

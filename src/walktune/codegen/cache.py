@@ -22,8 +22,11 @@ security boundary, as a well-kept tool treats its cache.
   them, as git's "racily clean" index entries).
   `build_once` does it all for one library (the optimiser's flows).
 - Plain data: job files are JSON (`write_json`), never pickle.
-- Bounded: after each build the least recently used libraries beyond
-  `max_bytes()` are removed (`evict`; a load marks a library used).
+- Bounded: after each build, libraries beyond `max_bytes()` are removed
+  (`evict`; a load marks a library used): first those unused for
+  STALE_DAYS (least recently used first), then the mode-specialised ones
+  (the generic kernels serve while the background compiler builds one
+  again), then the others (a run waits on their compile).
 
 `python -m walktune.codegen.cache seal TMP LIB` seals a library built by the
 detached background compiler (a shell command).
@@ -45,16 +48,27 @@ from typing import Any
 
 from walktune.errors import ConfigError, WalktuneError
 
-__all__ = ["DEFAULT_MAX_MB", "PROCESSOR_FILE", "UnsafeCacheError", "build_once", "cache_dir", "clear", "compilers",
-           "discard", "entries", "evict", "info", "max_bytes", "private_dir", "seal", "touch", "valid", "write_json"]
+__all__ = ["DEFAULT_MAX_MB", "PROCESSOR_FILE", "STALE_DAYS", "UnsafeCacheError", "build_once", "cache_dir", "clear",
+           "compilers", "discard", "entries", "evict", "eviction_order", "info", "max_bytes", "private_dir", "seal",
+           "touch", "valid", "write_json"]
 
-#: MB the cache may hold before its least recently used libraries go
-#: (WALKTUNE_CACHE_MAX_MB overrides). A quickstart and `reproduce` filled
-#: 52 MB (the generic kernels about 5 MB, a few hundred specialised modes of
-#: 0.1-0.5 MB each), the optimiser's libraries are 2-4 MB each: 256 MB keeps
-#: all of that about five times over, and still stops the growth of a cache
-#: that serves many bipeds, compilers or walktune versions.
-DEFAULT_MAX_MB = 256
+#: MB the cache may hold before libraries go (`evict`; WALKTUNE_CACHE_MAX_MB
+#: overrides). A quickstart and `reproduce` filled 52 MB (the generic kernels
+#: about 5 MB, a few hundred specialised modes of 0.1-0.5 MB each), the
+#: optimiser's libraries are 2-4 MB each; a user who ran every profile and
+#: friction setting filled 260 MB (1115 libraries, mostly mode-specialised),
+#: beyond the former 256 MB: libraries were evicted and compiled again (a
+#: sampled run took 237 ms instead of 142 ms until they were back). 1024 MB
+#: keeps that whole set about four times over (a kernel version's new set
+#: beside the old one until the old one is stale), and still stops the growth
+#: of a cache that serves many bipeds, compilers or walktune versions.
+DEFAULT_MAX_MB = 1024
+#: days: a library unused this long goes before any other when the cache is full (an older walktune's,
+#: compiler's or biped's, which no run asks for again)
+STALE_DAYS = 14.0
+#: the names of the mode-specialised libraries (`walktune.codegen.names.special_name`): after the stale ones,
+#: these go first (a missing one is queued for the background compiler; the generic kernels serve meanwhile)
+SPECIAL_PREFIX = "special_"
 SIDECAR = ".json"
 #: s: a library's identity is recorded in place of hashing it again only when its ctime is this much
 #: older than the hash that matched (module docstring)
@@ -229,17 +243,30 @@ def entries(path: Path | None = None) -> list[tuple[Path, int, float]]:
     return sorted(out, key=lambda e: (e[2], e[0].name))
 
 
+def eviction_order(libs: list[tuple[Path, int, float]], now: float | None = None) -> list[tuple[Path, int, float]]:
+    """`entries` in the order `evict` removes them: those unused for STALE_DAYS, then the mode-specialised
+    ones (SPECIAL_PREFIX), then the others; least recently used first within each."""
+    now = time.time() if now is None else now
+
+    def tier(entry: tuple[Path, int, float]) -> int:
+        lib, _, used = entry
+        if now - used > STALE_DAYS * 86400:
+            return 0
+        return 1 if lib.name.startswith(SPECIAL_PREFIX) else 2
+    return sorted(libs, key=lambda e: (tier(e), e[2], e[0].name))
+
+
 def evict(*, keep: Path | None = None, cap: int | None = None, path: Path | None = None) -> list[Path]:
-    """Remove the least recently used libraries (and their lock and marker
-    files) until the cache holds at most `cap` B (default `max_bytes()`);
-    `keep` is never removed. Returns the removed libraries. A process that
-    has a removed library loaded keeps using it (the file lives on until
+    """Remove libraries (and their lock and marker files) in `eviction_order`
+    until the cache holds at most `cap` B (default `max_bytes()`); `keep` is
+    never removed. Returns the removed libraries. A process that has a
+    removed library loaded keeps using it (the file lives on until
     unmapped); the next one builds it again."""
     cap = max_bytes() if cap is None else cap
     libs = entries(path or (keep.parent if keep else None))
     total = sum(size for _, size, _ in libs)
     removed = []
-    for lib, size, _ in libs:
+    for lib, size, _ in eviction_order(libs):
         if total <= cap:
             break
         if keep is not None and lib == keep:
