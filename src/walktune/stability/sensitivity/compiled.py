@@ -51,9 +51,13 @@ _VERSION = "2"  # 2: the joint power in the mode's library (no power library)
 _LOOPS = Path(__file__).with_name("tangent.c")
 #: -O1 with the machine's vector instructions (AVX2: one lane vector per register) and the simulator's
 #: fast-math subset (reassociation and reciprocals, NaN checks kept; `walktune.codegen.toolchain`): 20-25 %
-#: faster than plain -O1; -O2 compiles twice as long for 5-10 % more (`docs/exact-derivatives.md`)
+#: faster than plain -O1; -O2 compiles twice as long for 5-10 % more (`docs/exact-derivatives.md`).
+#: gcc's register allocator is most of a lane function's compile (45-67 % in "LRA hard reg assignment": one
+#: straight-line function of 10 000-18 500 operations); considering at most 50 reload pseudos at once (gcc's
+#: default 500) cut a `joints` mode's compile by 29-50 % and a `qp1` mode's by 17 %, with the same doubles
+#: (register allocation moves no arithmetic) and the same speed (`docs/optimisation.md`)
 CFLAGS = ("-O1", "-march=native", "-fno-trapping-math", "-fno-signed-zeros", "-fassociative-math",
-          "-freciprocal-math", "-fno-math-errno", "-fPIC", "-shared")
+          "-freciprocal-math", "-fno-math-errno", "--param=lra-max-considered-reload-pseudos=50", "-fPIC", "-shared")
 #: compilers run at once by `ensure`
 JOBS = 2
 _DP = ctypes.c_void_p  # double *: an array's address (`_ptr`)
