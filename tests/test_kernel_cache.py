@@ -430,3 +430,36 @@ def test_a_library_is_hashed_once_and_a_changed_one_is_refused(tmp_path, monkeyp
     assert lib.stat().st_mtime_ns == st.st_mtime_ns and lib.stat().st_ino == st.st_ino
     assert not C.valid(lib) and len(hashed) == 3                # hashed again: refused and removed
     assert not lib.exists()
+
+
+def test_deferred_specialized_requests_are_queued_at_the_end(tmp_path, monkeypatch):
+    """Inside `Kernels.deferring_special` (the cycle optimiser) a mode's missing specialized library is
+    requested but not queued; at the block's end the job appears in the cache with that mode. The test holds
+    the background compiler's lock, so no compiler starts (the job waits for one)."""
+    import fcntl
+
+    import numpy as np
+
+    import walktune as wt
+    from walktune.codegen.cache import SPECIAL_LOCK
+    from walktune.codegen.names import library_path, special_name
+    from walktune.codegen.specialize import read_job
+    from walktune.sim.kernels import Kernels
+
+    cache = _private(tmp_path)
+    monkeypatch.setenv("WALKTUNE_CACHE", str(cache))
+    monkeypatch.setenv("WALKTUNE_SPECIALIZE", "1")
+    biped = wt.Biped.default()
+    ks = Kernels.for_biped(biped)
+    flags = np.array([1.0, 0, 1, 0, 1, 1] + [0.0] * 6 + [1.0, 1, 0, 1, 0, 1] + [1.0, 0])  # a mode no run asked for
+    so = library_path(biped, "joints", name=special_name("joints", flags))
+    with open(cache / SPECIAL_LOCK, "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        with Kernels.deferring_special():
+            assert ks.special_driver("joints", flags) is None  # missing: requested
+            ks.request_special()  # what a rollout does at its end
+            assert not list(cache.glob("special-*.job")) and not Path(str(so) + ".queued").exists()
+        jobs = list(cache.glob("special-*.job"))
+        assert len(jobs) == 1 and Path(str(so) + ".queued").exists()
+        _, items = read_job(jobs[0])
+        assert [(v, list(f)) for v, f, _ in items] == [("joints", [float(x) for x in flags])]

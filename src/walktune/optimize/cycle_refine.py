@@ -22,6 +22,7 @@ from walktune.optimize.refine import SPEED_SLACK, STRIDE_DURATION, VERIFY_MARGIN
 from walktune.optimize.selection import GainSelection
 from walktune.optimize.sequence import StartGaitError, read_stride
 from walktune.optimize.verify import Verification, stride_cot, verify
+from walktune.sim.kernels import Kernels
 from walktune.stability.analysis import prepare
 from walktune.stability.sensitivity.newton import find_fixed_point_exact
 
@@ -47,6 +48,9 @@ BACKTRACK = (0.5, 0.25)
 STABILITY_ACTIVE = 0.8
 
 
+# the lane libraries of the stride's modes compile while this waits; the specialized simulator kernels its
+# rollouts ask for (which this process would not switch to) are queued at the end, not compiled meanwhile
+@Kernels.deferring_special()
 def refine_cycle(*, biped, gains, selection: GainSelection, actuation: str, q0, touching, start_name: str,
                  speed: float, speed_tol: float = 0.0, bound: float = DEFAULT_BOUND, max_iter: int = 30,
                  tol: float = 1e-6, verify_initials: dict | None = None, progress=None,

@@ -88,6 +88,8 @@ class Kernels:
     _used: set[str] | None = None
     #: while `pinned`: the only libraries that may run (names, `recording`'s record)
     _pin: frozenset[str] | None = None
+    #: while > 0 (`deferring_special`): `request_special` keeps the requests, queues nothing
+    _deferred: int = 0
 
     @classmethod
     @contextlib.contextmanager
@@ -123,6 +125,22 @@ class Kernels:
             yield
         finally:
             cls._pin = outer
+
+    @classmethod
+    @contextlib.contextmanager
+    def deferring_special(cls) -> Iterator[None]:
+        """Queue no specialized library inside (the requests are kept), and the kept ones at its end: for a
+        caller that waits on compiles of its own (the cycle optimiser's lane libraries) and never switches to
+        the specialized kernels that appear while it runs (no `refresh_all`), so that their background compiler
+        does not compete with it for the cores. Rollouts inside run the same kernels as without it."""
+        cls._deferred += 1
+        try:
+            yield
+        finally:
+            cls._deferred -= 1
+            if not cls._deferred:
+                for ks in list(cls._loaded.values()):
+                    ks.request_special()
 
     @classmethod
     def _note(cls, so: Path) -> None:
@@ -313,7 +331,10 @@ class Kernels:
     def request_special(self) -> None:
         """Queue the requested specialized libraries (those neither there nor
         queued lately) as a job file in the cache, and start the background
-        compiler unless one is running (one per cache: `walktune.codegen.specialize`)."""
+        compiler unless one is running (one per cache: `walktune.codegen.specialize`); inside
+        `deferring_special`, nothing (the requests are kept for its end)."""
+        if Kernels._deferred:
+            return
         missing = [(v, f, sl, so) for v, f, sl, so in self._requests.values() if not so.exists()]
         self._requests.clear()
         if not missing or not specialize():
