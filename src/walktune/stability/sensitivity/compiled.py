@@ -21,8 +21,9 @@ Each library compiles once per machine into the kernel cache
 (`walktune.codegen.cache.build_once`: sealed like the simulator's, one
 compiler per library across processes), at `CFLAGS`; `ensure` compiles
 the missing libraries of a stride in parallel (`JOBS` at a time, each as
-soon as its C is generated) before its replay. The tangent columns of one call are the lanes: more columns
-run in groups of LANES (the primal flow once per group and stage).
+soon as its C is generated) before its replay. The tangent columns of one
+call are the lanes: more columns run in groups of LANES (the primal flow
+once per group and stage).
 """
 from __future__ import annotations
 
