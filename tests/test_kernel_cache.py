@@ -23,6 +23,7 @@ def _env(cache: Path, **extra) -> dict:
     env["PYTHONPATH"] = str(ROOT / "src") + os.pathsep + env.get("PYTHONPATH", "")
     env["WALKTUNE_CACHE"] = str(cache)
     env["WALKTUNE_SPECIALIZE"] = "0"
+    env.pop("WALKTUNE_CACHE_MAX_MB", None)  # the default bound, unless a test sets one (not the caller's)
     env.update(extra)
     return env
 
