@@ -17,20 +17,23 @@ if TYPE_CHECKING:
 @overload
 def impact(biped: Biped, q: ArrayLike, qdot_minus: ArrayLike, active: Iterable[str], slope: float = ...,
            locked: Iterable[str] = ..., return_impulse: Literal[False] = ..., *,
-           model: tuple[np.ndarray, np.ndarray] | None = ...) -> np.ndarray: ...
+           model: tuple[np.ndarray, np.ndarray] | None = ..., bilateral: Iterable[str] = ...) -> np.ndarray: ...
 @overload
 def impact(biped: Biped, q: ArrayLike, qdot_minus: ArrayLike, active: Iterable[str], slope: float = ...,
            locked: Iterable[str] = ..., *, return_impulse: Literal[True],
-           model: tuple[np.ndarray, np.ndarray] | None = ...) -> tuple[np.ndarray, np.ndarray]: ...
+           model: tuple[np.ndarray, np.ndarray] | None = ...,
+           bilateral: Iterable[str] = ...) -> tuple[np.ndarray, np.ndarray]: ...
 @overload
 def impact(biped: Biped, q: ArrayLike, qdot_minus: ArrayLike, active: Iterable[str], slope: float = ...,
            locked: Iterable[str] = ..., return_impulse: bool = ..., *,
-           model: tuple[np.ndarray, np.ndarray] | None = ...) -> np.ndarray | tuple[np.ndarray, np.ndarray]: ...
+           model: tuple[np.ndarray, np.ndarray] | None = ...,
+           bilateral: Iterable[str] = ...) -> np.ndarray | tuple[np.ndarray, np.ndarray]: ...
 
 
 def impact(biped: Biped, q: ArrayLike, qdot_minus: ArrayLike, active: Iterable[str], slope: float = 0.0,
            locked: Iterable[str] = (), return_impulse: bool = False, *,
-           model: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+           model: tuple[np.ndarray, np.ndarray] | None = None,
+           bilateral: Iterable[str] = ()) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """Eq. (5): qdot+ = argmin (v - v-)^T M (v - v-) s.t. A_h v >= 0, A_n v = 0.
 
     q, qdot_minus: (9,). active: names among toe_r, heel_r, toe_l, heel_l
@@ -40,7 +43,11 @@ def impact(biped: Biped, q: ArrayLike, qdot_minus: ArrayLike, active: Iterable[s
     (9,), and with return_impulse also the impulses (k,) of the rows
     (unilateral rows first, then no-slip rows, in ROWS order; N s, N m s).
     model: (M (9, 9), A (10, 9)) at q if the caller has them (the
-    simulator's compiled kernels), else computed from `biped`.
+    simulator's compiled kernels), else computed from `biped`. bilateral:
+    names among `active` (not locked) whose unilateral row (a point's
+    normal row, a knee's stop row) is held as an equality, A_i v+ = 0 with
+    an impulse of either sign (`walktune.sim.rebound`: a rebound below the
+    event location's resolution); their impulses follow the locked knees'.
 
     Solved through its dual, a bounded least-squares problem (an active-set
     guess checked against the KKT conditions, else scipy's BVLS):
@@ -51,6 +58,7 @@ def impact(biped: Biped, q: ArrayLike, qdot_minus: ArrayLike, active: Iterable[s
     """
     names = parse_active(active)
     locked = parse_active(locked)
+    hold = parse_active(bilateral)
     if model is None:
         M = biped.mass_matrix(q)
         A_all, _ = biped.constraint_rows(q, qdot_minus, slope)
@@ -60,6 +68,10 @@ def impact(biped: Biped, q: ArrayLike, qdot_minus: ArrayLike, active: Iterable[s
     Rinv = np.linalg.inv(R)
     uni, slip = active_rows([a for a in names if a not in locked])
     eq_knees = [8 + ("knee_r", "knee_l").index(k) for k in locked]
+    if hold:  # (their unilateral rows moved to the equalities, after the locked knees)
+        eq_rows, _ = active_rows(hold)
+        uni = [r for r in uni if r not in eq_rows]
+        eq_knees = eq_knees + eq_rows
     rows = uni + slip + eq_knees
     v = np.asarray(qdot_minus, float)
     if not rows:

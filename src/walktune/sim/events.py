@@ -26,7 +26,7 @@ from walktune.model.symbolic import CONSTRAINTS
 from walktune.plant.layout import AUX, GUARDS
 from walktune.plant.mode import Mode
 from walktune.sim import guards as G
-from walktune.sim import reset, surface
+from walktune.sim import rebound, reset, surface
 from walktune.sim.flow import Flow
 from walktune.sim.options import SimOptions
 from walktune.sim.result import Event
@@ -87,6 +87,10 @@ class Switching:
         self.entry_inconsistent = False
         #: tangential impacts without collision taken where no mode was consistent (`walktune.sim.tangential`)
         self.tangential_impacts = 0
+        #: impacts whose rebounds below the event location's resolution were held (`_hold_rebounds`)
+        self.held_rebounds = 0
+        #: the rebounds below the event location's resolution the last impact released and did not hold
+        self._released = 0
         #: the guards (NG,) the last selection evaluated in its mode at its state
         self.selected_guards = np.zeros(GUARDS.size)
         self._recent: list[float] = []
@@ -186,7 +190,7 @@ class Switching:
         self._latch(arrivals)
         x, projection = self._arrive(x, arrivals, t)
         old = self.mode
-        x, mode = self._mode_after(x, t)
+        x, mode = self._mode_after(x, t, arrivals)
         if self.trace is not None:
             self._trace_event(t, n=n, located=located, old=old, new=mode, arrivals=arrivals, x_in=x_in, x_out=x,
                               projection=projection)
@@ -258,17 +262,73 @@ class Switching:
         if not self.impact_ratio >= ratio:
             self.impact_ratio = ratio if math.isfinite(ratio) else self.impact_ratio
 
-    def _mode_after(self, x: np.ndarray, t: float) -> tuple[np.ndarray, Mode]:
+    def _mode_after(self, x: np.ndarray, t: float, arrivals: list[int]) -> tuple[np.ndarray, Mode]:
         """(the state, the mode) after the reset at x, t (s): a consistent mode of eq. (7) (its forces in
-        the cones, its free gaps not approaching: `_selection`); where none is consistent with Coulomb
-        friction, the tangential impact of `_tangential` (which moves x when taken); the selection is
-        booked (`_book`)."""
+        the cones, its free gaps not approaching: `_selection`); after the impact of `arrivals`, the
+        rebounds it released below the event location's resolution held where a consistent mode holds them
+        (`_hold_rebounds`, which moves x when taken); where none is consistent with Coulomb friction, the
+        tangential impact of `_tangential` (which moves x when taken); the selection is booked (`_book`)."""
         sel, cand = self._selection(x, t)
+        if arrivals and not math.isfinite(self.friction):
+            x, sel, cand = self._hold_rebounds(x, t, sel, cand, arrivals)
+        else:
+            self._released = 0
         if not sel.consistent and math.isfinite(self.friction):  # Painleve-like: a tangential impact
             x, sel = self._tangential(x, t, sel, cand)
         self._book(sel, t, cand)
         assert sel.mode is not None
         return x, sel.mode
+
+    def _hold_rebounds(self, x: np.ndarray, t: float, sel: reset.Selection, cand: int,
+                       arrivals: list[int]) -> tuple[np.ndarray, reset.Selection, int]:
+        """(x, sel, cand) after the frictionless impact of `arrivals` (x: the state after it, sel, cand: the
+        selection there and its candidates). The constraints that impact released (it held them, or they
+        arrived) which rebound below the event location's resolution in the selected mode
+        (`walktune.sim.rebound.rebounds`) are noted; where an arrival is such a rebound of the event before
+        (its re-strike) and this impact releases rebounds in turn (the alternation the event threshold
+        feeds, `walktune.sim.rebound`), eq. (5) again with them held (`rebound.hold_rebounds`) and the
+        selection at that state, kept when it is consistent and holds them (repeated while the kept
+        selection releases more); else (x, sel, cand) as they were."""
+        held = self.mode.act | sum(1 << i for i in arrivals if i < 6)
+        found = self._rebounds(x, sel, cand, held)
+        restrike = any(self._released >> i & 1 for i in arrivals)
+        if found and restrike:
+            locked = tuple(CONSTRAINTS[4 + leg] for leg in (0, 1) if knee_locked(self.mode.act, leg, self.mode.fwd))
+            hold = 0
+            for _ in range(6):
+                x_new = rebound.hold_rebounds(x, held=held, hold=hold | found, locked=locked, slope=self.slope,
+                                              model=self.flow.model(x))
+                if not np.isfinite(x_new).all():
+                    break
+                sel_new, cand_new = self._selection(x_new, t)
+                if not sel_new.consistent or sel_new.mode is None or (hold | found) & ~sel_new.mode.act:
+                    break
+                log.debug("t=%.6f: rebounds %s held", t, f"{found:06b}")
+                hold |= found
+                x, sel, cand = x_new, sel_new, cand_new
+                self.held_rebounds += 1
+                found = self._rebounds(x, sel, cand, held & ~hold)
+                if not found:
+                    break
+        self._released = found
+        return x, sel, cand
+
+    def _rebounds(self, x: np.ndarray, sel: reset.Selection, cand: int, held: int) -> int:
+        """`walktune.sim.rebound.rebounds` at the post-impact state x among the constraints of `held` (bit
+        mask) that the selection `sel` (candidates `cand`) leaves free and that are not candidates (the
+        selected mode's gap accelerations evaluated only where a gap and its rate could qualify)."""
+        if sel.mode is None:
+            return 0
+        among = held & ~sel.mode.act & ~cand
+        if not among:
+            return 0
+        geo = self.flow.geometry(x)
+        gap, rate = AUX.get(geo, "gap").tolist(), AUX.get(geo, "gap_rate").tolist()
+        if not any(rate[i] > 0.0 and gap[i] <= rebound.REBOUND_HEIGHT for i in range(6) if among >> i & 1):
+            return 0
+        _, aux = self.flow.evaluate(x, sel.mode)
+        return rebound.rebounds(np.asarray(gap), np.asarray(rate), AUX.get(aux, "gdd"), among=among,
+                                depth=self.drift_gap + 2 * G.THR_GAP)
 
     def _trace_event(self, t: float, *, n: int, located: tuple[float, float, int] | None, old: Mode, new: Mode,
                      arrivals: list[int], x_in: np.ndarray | None, x_out: np.ndarray,
