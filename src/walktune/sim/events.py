@@ -296,8 +296,8 @@ class Switching:
             locked = tuple(CONSTRAINTS[4 + leg] for leg in (0, 1) if knee_locked(self.mode.act, leg, self.mode.fwd))
             hold = 0
             for _ in range(6):
-                x_new = rebound.hold_rebounds(x, held=held, hold=hold | found, locked=locked, slope=self.slope,
-                                              model=self.flow.model(x))
+                x_new = rebound.hold_rebounds(self.biped, x, held=held, hold=hold | found, locked=locked,
+                                              slope=self.slope, model=self.flow.model(x))
                 if not np.isfinite(x_new).all():
                     break
                 sel_new, cand_new = self._selection(x_new, t)

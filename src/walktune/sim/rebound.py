@@ -1,44 +1,55 @@
-"""Rebounds below the event location's resolution, held by the Zeno limit of their impacts.
+"""Rebounds below the event location's resolution, held by the limit of their impacts.
 
 The plastic impact of eq. (5) at an arrival may release a constraint it held
 (a held point, a knee at its stop): the arrival's impulse lifts it off its
 surface with a small separating velocity v > 0. When the mode after the
 impact pulls it back with a gap acceleration a < 0 (eq. (7)), its free
-flight rises only v^2 / (2 |a|) above where it starts and lasts 2 v / |a|.
-If that top stays within the event threshold `THR_GAP` of its surface, the
-flight lies inside the event location's resolution: the guard fires only
-once the constraint is 1e-9 m (rad) past its surface, so the re-strike
-arrives with the speed sqrt(v^2 + 2 |a| (THR_GAP + gap)) of the fall
-through the threshold, not with v, and its plastic impact can release the
-other constraint in turn, at a speed again set by the threshold: the two
-strike in turn microseconds apart until the chattering budget ends the run
-(docs/robot.md, "Convergence with the defaults": a toe and a knee stop
-arriving together at zero gap).
+flight rises v^2 / (2 |a|) above where it starts and lasts 2 v / |a|. If
+its top stays within the event threshold `THR_GAP` of the surface
+(`rebounds`: REBOUND_HEIGHT), the flight lies inside the event location's
+resolution: the guard fires only once the constraint is THR_GAP past its
+surface, so the re-strike arrives with the speed sqrt(v^2 + 2 |a| (gap +
+THR_GAP)) of the fall through the threshold, not with v (the arriving
+points are moved back onto the ground before their impact,
+`walktune.sim.surface`, but keep that speed). Where that re-strike's
+plastic impact releases the other constraint as such a rebound in turn,
+the two strike in turn microseconds apart, each impact driven by the
+threshold's fall rather than by the flight, until the chattering budget
+ends the run (docs/robot.md, "Convergence with the defaults": a left toe
+and the left knee's stop arriving together at zero gap, the toe released
+at 6.8e-4 m/s under -2860 m/s^2, a top of 8e-11 m, striking again at
+2.5e-3 m/s and releasing the knee at 6e-4 rad/s under -884 rad/s^2, a top
+of 2e-10 rad).
 
-In exact arithmetic those impacts are Zeno's: each plastic impact is a
-projection of the velocity in the kinetic metric M (eq. (5), Moreau), the
-flights between them shrink, and the velocities tend to the projection onto
-the rows of both constraints held together (von Neumann's alternating
-projections); the mode's finite forces act over flights of total duration
-O(v / |a|) (under a microsecond here), the same order as what the threshold
-itself gives away. `rebounds` finds the constraints an impact released
-this way, and `hold_rebounds` takes that limit at once: eq. (5) again at the
-post-impact state, the impact's held set with the rebounding rows as
-equalities (their separating velocity taken out; the momentum an impulse of
-either sign takes from them is what the mode's forces take over the flight,
-so no sign test applies to it). The simulator keeps that outcome only where
-a consistent mode holds it (`walktune.sim.events`); elsewhere the event is
-as before.
+Each plastic impact is a projection of the velocity in the kinetic metric M
+(eq. (5), Moreau's decomposition); impacts in turn on two constraints, with
+flights between them that the mode's finite forces turn round, end with both
+held at zero rate, the velocity their projection onto the rows held together
+(von Neumann's alternating projections) up to what those forces do over the
+flights (of total duration O(v / |a|), under a microsecond here: the same
+order as what the threshold itself gives away). `hold_rebounds` takes that
+outcome at once: eq. (5) again at the post-impact state, with the impact's
+held set and the rebounding rows as equalities (their separating velocity
+taken out; the impulse that takes it, of either sign, stands for the mode's
+forces over the flight, so no sign test applies to it). The simulator
+(`walktune.sim.events`) takes it only at the re-strike of a rebound that
+releases another rebound (a single rebound's re-strike is an ordinary
+impact, located like every other), and only where a consistent mode holds
+them; elsewhere the event is as before.
 """
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from walktune.contact.impact import impact
 from walktune.model.symbolic import CONSTRAINTS
 from walktune.sim.guards import THR_GAP
+
+if TYPE_CHECKING:
+    from walktune.model.biped import Biped
 
 __all__ = ["REBOUND_HEIGHT", "hold_rebounds", "rebounds"]
 
@@ -65,14 +76,14 @@ def rebounds(gap: np.ndarray, gap_rate: np.ndarray, gdd: np.ndarray, *, among: i
     return out
 
 
-def hold_rebounds(x: np.ndarray, *, held: int, hold: int, locked: Sequence[str], slope: float,
+def hold_rebounds(biped: Biped, x: np.ndarray, *, held: int, hold: int, locked: Sequence[str], slope: float,
                   model: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
     """The state (18,) after eq. (5) at x (a post-impact state, the configuration unchanged) with the
     impact's held set `held` (bit mask: the constraints held before it and the arrivals) and the rows of
     `hold` (bit mask, a subset: the rebounds) as equalities (`walktune.contact.impact`'s bilateral rows);
-    locked: the knees locked in the mode before the impact; model: (M, A) at x's configuration."""
+    locked: the knees locked in the mode before the impact; biped: `walktune.Biped`; model: (M, A) at x's
+    configuration (the simulator's kernels)."""
     names = [CONSTRAINTS[i] for i in range(6) if (held | hold) >> i & 1]
     both = [CONSTRAINTS[i] for i in range(6) if hold >> i & 1 and CONSTRAINTS[i] not in locked]
-    v = impact(None, x[:9], x[9:], names, slope, locked=locked, model=model,  # type: ignore[arg-type]
-               bilateral=both)
+    v = impact(biped, x[:9], x[9:], names, slope, locked=locked, model=model, bilateral=both)
     return np.concatenate((x[:9], v))
