@@ -207,3 +207,30 @@ def test_the_sampled_1khz_gait_walks_10_s_near_the_continuous_speed(biped):
     assert r.status == "walking" and r.t_end == pytest.approx(10.0), r.reason
     assert cont.status == "walking"
     assert abs(r.metrics.speed / cont.metrics.speed - 1) < 0.01
+
+
+def test_a_single_rebound_strikes_again_as_an_ordinary_impact(biped, monkeypatch):
+    """Table II from fig5 under human_scale sampled at 1 kHz (a case of bench/identity.py): the right heel's
+    touchdown at 64.557 ms releases the left toe and the right knee's stop as rebounds below the event
+    threshold; the toe strikes again 3.3 us later and that impact releases no rebound, so nothing is held:
+    the re-strike stays an event of its own, as before the rebounds were held."""
+    calls = []
+    hold = EV.Switching._hold_rebounds
+
+    def spy(self, x, t, sel, cand, arrivals):
+        before, n = self._released, self.held_rebounds
+        out = hold(self, x, t, sel, cand, arrivals)
+        calls.append((t, list(arrivals), before, self._released, self.held_rebounds - n))
+        return out
+
+    monkeypatch.setattr(EV.Switching, "_hold_rebounds", spy)
+    human = load_robot("human_scale")
+    r = wt.simulate(biped, wt.Gains.from_yaml(resolve_gains_path("table2")), wt.initial_state("fig5", biped),
+                    duration=0.07, robot=dataclasses.replace(human, sampling=Sampling(rate=1000.0)))
+    touch = [c for c in calls if 0.06455 < c[0] < 0.06456 and c[1] == [1]]  # heel_r arrives
+    assert len(touch) == 1 and touch[0][3] == (1 << TOE_L | 1 << 4)  # the left toe and the right knee noted
+    again = calls[calls.index(touch[0]) + 1]
+    assert again[1] == [TOE_L] and 0 < again[0] - touch[0][0] < 1e-5  # the toe's re-strike, microseconds on
+    assert again[2] == touch[0][3] and again[3] == 0 and again[4] == 0  # it releases none: nothing held
+    assert sum(c[4] for c in calls) == 0
+    assert any(e.kind == "strike" and e.detail == "toe_l" and e.t == again[0] for e in r.events)

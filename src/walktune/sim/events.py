@@ -8,6 +8,8 @@ arriving foot points the location left just below the ground moved onto it
 (`walktune.sim.surface`), then the arrivals' plastic impacts of eq. (5)
 (`walktune.sim.reset.apply_impacts`; with friction, sliding impacts); then a
 consistent mode for the state after them (`walktune.sim.reset.select_mode`),
+where the re-strike of a rebound below the event threshold releases another,
+the rebounds held (`walktune.sim.rebound`),
 or where friction leaves none, a tangential impact (`walktune.sim.tangential`);
 then the new mode is entered and the event recorded. It arms the guards for
 the new mode (`arming`: one rule for both integrators) and counts the events
@@ -306,10 +308,10 @@ class Switching:
                 log.debug("t=%.6f: rebounds %s held", t, f"{found:06b}")
                 hold |= found
                 x, sel, cand = x_new, sel_new, cand_new
-                self.held_rebounds += 1
                 found = self._rebounds(x, sel, cand, held & ~hold)
                 if not found:
                     break
+            self.held_rebounds += int(hold != 0)
         self._released = found
         return x, sel, cand
 
