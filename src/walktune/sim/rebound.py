@@ -35,7 +35,14 @@ forces over the flight, so no sign test applies to it). The simulator
 (`walktune.sim.events`) takes it only at the re-strike of a rebound that
 releases another rebound (a single rebound's re-strike is an ordinary
 impact, located like every other), and only where a consistent mode holds
-them; elsewhere the event is as before.
+them; elsewhere the event is as before. Frictionless impacts only: with a
+finite friction coefficient (the sliding impacts of
+`walktune.contact.impact_friction`) the events are as before. The exact
+stride Jacobian's replay of a traced rollout (`walktune.stability.sensitivity.stride`)
+differentiates one impact per event: at an event whose rebounds were held
+it reports that the impact's rows do not match (none of the rollouts of
+bench/identity.py, nor the gain sets of configs/gains from fig4, fig5 and
+fig6 under RK4 steps of 2 ms, has such an event).
 """
 from __future__ import annotations
 
