@@ -40,9 +40,10 @@ finite friction coefficient (the sliding impacts of
 `walktune.contact.impact_friction`) the events are as before. The exact
 stride Jacobian's replay of a traced rollout (`walktune.stability.sensitivity.stride`)
 differentiates one impact per event: at an event whose rebounds were held
-it reports that the impact's rows do not match (none of the rollouts of
-bench/identity.py, nor the gain sets of configs/gains from fig4, fig5 and
-fig6 under RK4 steps of 2 ms, has such an event).
+it raises its error for an impact whose rows it cannot differentiate (none
+of the rollouts of bench/identity.py, nor Table II, tuned_efficient,
+optimized_joints or the speed library (configs/gains/speeds) from fig4,
+fig5 and fig6 under RK4 steps of 2 ms, has such an event).
 """
 from __future__ import annotations
 
