@@ -20,11 +20,11 @@ import numpy as np
 
 from walktune.errors import SimulationError
 from walktune.stability.sensitivity.saltation import GrazingEvent
-from walktune.stability.sensitivity.stride import crossing, stride_jacobian
+from walktune.stability.sensitivity.stride import StrideJacobian, crossing, stride_jacobian
 from walktune.stability.fixed_point import FixedPoint, Linearization, NewtonStep, newton_direction, newton_search
 from walktune.stability.return_map import Crossing
 
-__all__ = ["REUSE_STEP", "exact_linearization", "find_fixed_point_exact"]
+__all__ = ["REUSE_STEP", "exact_jacobian", "exact_linearization", "find_fixed_point_exact"]
 
 #: the reuse_step of `find_fixed_point_exact` for a Floquet analysis (`walktune.stability.analysis`; reduced units): a last Newton step shorter than this
 #: keeps the DP it was solved with. DP changes with z by |A(z) - A(z')| <= 1.3 |z - z'| x max |A| on the
@@ -39,15 +39,23 @@ def exact_linearization(P, z, *, kernels: str = "lanes", period: float | None = 
     rollout without the crossing, or a grazing event, gives ok = False with the reason. period: the
     expected stride time, s (None: the map's guess; it sets the traced rollout's length only). traced: z's
     traced rollout from `stride.traced_crossing` (replayed, no rollout here)."""
+    return exact_jacobian(P, z, kernels=kernels, period=period, traced=traced)[0]
+
+
+def exact_jacobian(P, z, *, kernels: str = "lanes", period: float | None = None,
+                   traced=None) -> tuple[Linearization, StrideJacobian | None]:
+    """`exact_linearization`'s Linearization at z and the `StrideJacobian` it was taken from (its events' times
+    and time derivatives: `score_point`'s rule reads them), None when the linearization is not ok for want
+    of one (no crossing, a grazing event)."""
     z = np.asarray(z, float)
     n = len(z)
     try:
         J = stride_jacobian(P, z, kernels=kernels, period=period, traced=traced)
     except (SimulationError, GrazingEvent) as exc:
         c = P(z)
-        return Linearization(z, np.full((n, n), np.nan), np.full((3, n), np.nan), 0.0, False, c, str(exc))
+        return Linearization(z, np.full((n, n), np.nan), np.full((3, n), np.nan), 0.0, False, c, str(exc)), None
     assert J.C is not None  # stride_jacobian always fills it
-    return Linearization(z, J.A, J.C, 0.0, bool(J.crossing.ok), J.crossing, J.crossing.reason)
+    return Linearization(z, J.A, J.C, 0.0, bool(J.crossing.ok), J.crossing, J.crossing.reason), J
 
 
 class _Predicted(Exception):

@@ -45,11 +45,11 @@ import numpy as np
 from walktune.stability.coordinates import mirror
 from walktune.stability.fixed_point import FixedPoint, Linearization, newton_direction
 from walktune.stability.return_map import strikes_of
-from walktune.stability.sensitivity.newton import exact_linearization, find_fixed_point_exact
+from walktune.stability.sensitivity.newton import exact_jacobian, exact_linearization, find_fixed_point_exact
 from walktune.stability.sensitivity.stride import crossing, traced_crossing
 
-__all__ = ["CONTRACTION", "CURVATURE_BOUND", "RESIDUAL_FLOOR", "SCORE_BOUND", "SCORE_STEP", "SYMMETRY_GATE", "score_fixed_point",
-           "trial_is_symmetric"]
+__all__ = ["CONTRACTION", "CURVATURE_BOUND", "CURVATURE_MAX", "EVENT_MARGIN", "RESIDUAL_FLOOR", "SCORE_BOUND",
+           "SCORE_STEP", "SYMMETRY_GATE", "bounded_score", "score_fixed_point", "trial_is_symmetric"]
 
 #: reduced units: the largest distance from z* of the iterate whose exact DP a study's floquet_max keeps. On the
 #: benchmark's gaits, perturbed gains and a study's trials (both actuations, docs/stability.md "The study
@@ -69,6 +69,18 @@ CURVATURE_BOUND = 2e-4
 #: (the trial's own step residual, about the step map's |G(z0) - z0|: 7.5e-4 for tuned_efficient in `joints`);
 #: ten SCORE_STEPs, so that no symmetric gait the rule could accept is left out
 SYMMETRY_GATE = 1e-2
+#: reduced units: the stride's rule without its confirming rollout (`bounded_score`) takes the stride map's
+#: curvature as at most this, |D2P(z)[u, u]| <= CURVATURE_MAX |u|^2 within SCORE_STEP of z0, and so Newton's next
+#: residual after the step dz as at most CURVATURE_MAX |dz|^2 / 2. Measured (2 r1 / |dz|^2 from the confirming
+#: residual r1, docs/stability.md "The stride's rule without its confirming rollout"): 0.011-0.49 on the
+#: benchmark's gaits, up to 1.4 on a study's trials; 50 is 35x the largest. A stated bound, not a checked one: a
+#: map that bends more near z0 (a contact the stride at z0 nearly makes) is not seen without the rollout.
+CURVATURE_MAX = 50.0
+#: `bounded_score`: every two consecutive events of z0's traced stride (and the first from the section's strike)
+#: at least this many times their first-order time shifts over Newton's step apart (|dt/dz . dz| each, from the
+#: replay), so that no two events change order within the step (an event sequence the replay did not
+#: differentiate); measured margins 1e3-1e5 on the benchmark's gaits.
+EVENT_MARGIN = 10.0
 #: the confirming rollout's residual over the first one's at most: Newton converges from z0.
 CONTRACTION = 0.1
 #: reduced units: a confirming residual below this passes whatever z0's (the map's own noise, event location, is
@@ -123,6 +135,35 @@ def _kept(M, z, first, score_step: float, confirm=crossing):
     return None
 
 
+def bounded_score(z, first, J, score_step: float = SCORE_STEP) -> FixedPoint | None:
+    """The stride's rule without its confirming rollout (module docstring), from z0 = z with z0's exact
+    linearization `first` and the `StrideJacobian` J behind it: Newton's step dz = -(DP - I)^-1 (P(z0) - z0), the
+    next residual bounded by r1 = CURVATURE_MAX |dz|^2 / 2 and the next step by |dz1| <= r1 / s_min(DP - I); DP(z0)
+    is kept when r1 <= max(CONTRACTION r0, RESIDUAL_FLOOR) (Newton converges), |dz| + |dz1| < score_step and the
+    traced stride's events keep their order over dz (`EVENT_MARGIN`; no degenerate impact): a FixedPoint at
+    z0 + dz with residual r1 (the bound, not a measured residual), history (r0, r1), z0's crossing, period and
+    indicators; else None (the rule with the confirming rollout decides)."""
+    c = first.center
+    if J is None or not (first.ok and c.ok) or J.degenerate_impacts:
+        return None
+    r0 = float(np.linalg.norm(c.z - z))
+    dz, _ = newton_direction(first.A, c.z - z)
+    if dz is None:
+        return None
+    step = float(np.linalg.norm(dz))
+    s_min = float(np.linalg.svd(first.A - np.eye(len(z)), compute_uv=False)[-1])
+    r1 = 0.5 * CURVATURE_MAX * step * step
+    if not (s_min > 0.0 and r1 <= max(CONTRACTION * r0, RESIDUAL_FLOOR) and step + r1 / s_min < score_step):
+        return None
+    shifts = [abs(float(dt @ dz)) for dt in J.per_event_time]
+    times = (0.0, *J.times)
+    for k in range(len(J.times)):  # event k (and the one before it, or the section's strike at t = 0)
+        before = shifts[k - 1] if k else 0.0
+        if times[k + 1] - times[k] <= EVENT_MARGIN * (shifts[k] + before):
+            return None
+    return FixedPoint(True, z + dz, r1, 1, c.period, dict(c.indicators), first, (r0, r1), "", c)
+
+
 def _step_route(P, z, score_step: float, kernels: str) -> FixedPoint | None:
     """The step route (module docstring) from z: its FixedPoint when the rule holds on the step map, else None."""
     G = P.with_section("step")
@@ -164,7 +205,10 @@ def score_fixed_point(P, z0, *, score_step: float = SCORE_STEP, kernels: str = "
             return fp
     # the traced rollout lasts about the trial's own stride time (1.02 x + 0.02 s, not the map's 1.12 x + 0.05 s:
     # the same stride to the bit, `stride._durations`)
-    first = exact_linearization(P, z, kernels=kernels, period=P.period_guess)
+    first, J = exact_jacobian(P, z, kernels=kernels, period=P.period_guess)
+    bounded = bounded_score(z, first, J, score_step)
+    if bounded is not None:
+        return bounded
     kept = _kept(P, z, first, score_step)
     if kept is not None:
         z1, c1, history, _ = kept

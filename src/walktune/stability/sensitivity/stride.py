@@ -76,7 +76,8 @@ class StrideJacobian:
     per_event_rate: per event d x / d t (18,) of the state right after it in
     its own time with the path before it held (the located step's rate through
     the reset: the direction in which a shift of that time moves the state;
-    NaN for an event at a fixed step's start)."""
+    NaN for an event at a fixed step's start); times: per event its time in the traced rollout (s from the
+    section's strike)."""
 
     z: np.ndarray
     A: np.ndarray
@@ -93,6 +94,7 @@ class StrideJacobian:
     work: dict | None = None
     per_event_time: tuple[np.ndarray, ...] = ()
     per_event_rate: tuple[np.ndarray, ...] = ()
+    times: tuple[float, ...] = ()
 
 
 def chart_jacobian(coords, z, pf) -> np.ndarray:
@@ -329,7 +331,7 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
         ensure(pf.lane_library(ev["p_old"]) for pf, ev in ((functions(ev["variant_old"]), ev) for ev in events)
                if ev["located"] is not None and not pf.has_kernels(ev["p_old"]))
     dT, steps, kinds, cos_min, degenerate = np.zeros(ncol), 0, [], math.inf, 0
-    dT_at, per_event, seg_power, rates = [], [], [], []
+    dT_at, per_event, seg_power, rates, times = [], [], [], [], []
     for j, ev in enumerate(events):
         pf = functions(ev["variant_old"])
         p = ev["p_old"]
@@ -382,6 +384,7 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
             rate = np.r_[rate[:9], np.array(Jimp) @ rate]
         anchor_tangents(x_out, ev["new"].act, ev["old"].act, V)
         kinds.append(_kind(res.events[j]))
+        times.append(float(res.events[j].t))
         dT_at.append(dT[:dim].copy())
         per_event.append(V[:, :dim].copy())
         rates.append(rate.copy())
@@ -394,7 +397,7 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
     wk = _work(P, seg_power, x0, V0_cols, V) if work else None
     dstate = V[:, :dim] if side == "r" else V[_mirror_order(), :dim]
     return StrideJacobian(z, V[rows, :dim], crossing, dT[:dim], dstate, tuple(kinds), cos_min, degenerate,
-                          steps, extra, C, tuple(per_event), wk, tuple(dT_at), tuple(rates))
+                          steps, extra, C, tuple(per_event), wk, tuple(dT_at), tuple(rates), tuple(times))
 
 
 def _projection_jacobian(pf, q, q_on, arrivals, held: int, slope: float, t: float) -> np.ndarray:
