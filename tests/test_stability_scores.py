@@ -238,6 +238,29 @@ def test_an_exact_quick_journal_of_the_former_rule_does_not_resume(tmp_path, mon
         run_study(spec(), n_trials=2, storage=storage, progress=False, rollout=fake_rollout)
 
 
+def test_an_exact_quick_journal_of_the_confirming_stride_rule_does_not_resume(tmp_path, monkeypatch):
+    """A journal written under the rule before the stride's score dropped its confirming rollout (identity
+    `stability_rule: step map first`) is refused under today's (`QUICK_RULE`) with the field named, before a
+    trial runs, in a one-line message."""
+    from walktune.testing.fake import fake_rollout
+    from walktune.tuning.spec import QUICK_RULE, StudySpec
+    from walktune.tuning.study import run_study
+
+    def spec():
+        s = _spec(tmp_path, "[{minimize: cot}]", "constraints: {floquet_max: {max: 0.8}}\nstability_method: exact_quick")
+        return type(s)(**{**s.__dict__, "sampler": "random", "sampler_options": {}})
+
+    assert QUICK_RULE != "step map first"
+    storage = str(tmp_path / "r.log")
+    today = StudySpec.identity
+    monkeypatch.setattr(StudySpec, "identity", lambda self: {**today(self), "stability_rule": "step map first"})
+    run_study(spec(), n_trials=1, storage=storage, progress=False, rollout=fake_rollout)
+    monkeypatch.undo()
+    with pytest.raises(ConfigError, match="stability_rule") as err:
+        run_study(spec(), n_trials=2, storage=storage, progress=False, rollout=fake_rollout)
+    assert "\n" not in str(err.value)
+
+
 @pytest.mark.slow
 def test_a_study_scored_exactly_agrees_with_central_differences(tmp_path):
     """Three trials (random sampler, seed 3) of a floquet_max-constrained study in `ideal`, run with

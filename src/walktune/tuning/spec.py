@@ -127,9 +127,11 @@ __all__ = [
 ]
 
 #: The identity's `stability_rule` of an exact_quick study: the rule of its floquet_max score
-#: (`walktune.stability.sensitivity.score_point`: a symmetric trial's from the step map first), so that a journal
-#: scored by the former rule (the stride's alone; no `stability_rule`) is refused on resume.
-QUICK_RULE = "step map first"
+#: (`walktune.stability.sensitivity.score_point`: a symmetric trial's from the step map first; the stride's kept
+#: without its confirming rollout under a stated curvature bound), so that a journal scored by a former rule (the
+#: stride's alone: no `stability_rule`; "step map first": the stride's with its confirming rollout) is refused on
+#: resume.
+QUICK_RULE = "step map first; stride by a curvature bound"
 #: Samplers that handle a single objective only.
 SINGLE_OBJECTIVE_SAMPLERS = ("cmaes", "pycma")
 #: Options of the pycma sampler: sigma0 (initial step in the unit box), popsize.
