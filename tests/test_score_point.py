@@ -12,9 +12,10 @@ from walktune.stability.fixed_point import find_fixed_point
 from walktune.stability.return_map import BipedReturnMap, strikes_of
 from walktune.stability.scores import stability_scores
 from walktune.stability.sensitivity.newton import find_fixed_point_exact
-from walktune.stability.sensitivity.score_point import (CURVATURE_BOUND, SCORE_BOUND, SCORE_STEP,
+from walktune.stability.sensitivity import score_point
+from walktune.stability.sensitivity.score_point import (CURVATURE_BOUND, CURVATURE_MAX, SCORE_BOUND, SCORE_STEP,
                                                         score_fixed_point, trial_is_symmetric)
-from walktune.stability.sensitivity.stride import stride_jacobian
+from walktune.stability.sensitivity.stride import crossing, stride_jacobian
 
 #: a trial of bench/study_stability.py (tuned_efficient's box, random sampler seed 11, trial 8): the largest
 #: error measured, 3.8e-4 at a first step of 5.1e-4 (its dominant multiplier moves 0.74 per unit of z)
@@ -50,15 +51,17 @@ def _rho(A):
                                   ("table2_fast", "fig5", "joints"), ("tuned_efficient", "fig4", "joints", STUDY_TRIAL)])
 def test_the_kept_jacobian_score_is_within_its_bound_of_the_converged_one(gait):
     """From the trial's last strike z0 (Newton's first step 3.5e-4, 6.2e-4, 2.3e-4, 5.1e-4 on these gaits) the score
-    keeps z0's exact DP (one traced rollout, its replay, one plain rollout: 2 rollouts of the map), z0 is
-    within SCORE_STEP of z* (Newton to 1e-11), and floquet_max is within SCORE_BOUND of the converged exact
-    one and within SCORE_BOUND + fd's error of central differences at z* (the stride's rule: a study's score of
-    a trial that is not symmetric, `test_a_limping_trial_takes_the_strides_rule`)."""
+    keeps z0's exact DP (one traced rollout and its replay: 1 rollout of the map, no confirming one: the
+    curvature bound's rule, `bounded_score`), the confirming rollout's residual at z1 (run here) is within the
+    rule's bound, z0 is within SCORE_STEP of z* (Newton to 1e-11), and floquet_max is within SCORE_BOUND of the
+    converged exact one and within SCORE_BOUND + fd's error of central differences at z* (the stride's rule: a
+    study's score of a trial that is not symmetric, `test_a_limping_trial_takes_the_strides_rule`)."""
     g, res, P, z0 = _trial(*gait)
     calls = P.calls
     fp = score_fixed_point(P, z0)
     assert fp.converged and fp.linearization is not None and np.array_equal(fp.linearization.z, z0)
-    assert P.calls - calls == 2 and len(fp.history) == 2 and fp.history[1] <= 0.1 * fp.history[0]
+    assert P.calls - calls == 1 and len(fp.history) == 2 and fp.history[1] <= 0.1 * fp.history[0]
+    assert np.linalg.norm(crossing(P, fp.z).z - fp.z) <= fp.history[1]
     kept = _rho(fp.linearization.A)
     conv = find_fixed_point_exact(P, z0, tol=1e-11, max_iter=12)
     fd = find_fixed_point(P, z0, tol=1e-10)
@@ -133,7 +136,8 @@ def test_a_limping_trial_takes_the_strides_rule(monkeypatch):
     """Table II from fig6 in `ideal` limps (its left strikes, mirrored, 0.66 from its right ones): not symmetric,
     so the study score is the stride's rule's, to the bit; forced onto the step route, the step map has no
     fixed point near z0 (Newton's step above SCORE_STEP after the traced step, no confirming step rollout) and
-    the score falls back to the stride's rule, to the bit."""
+    the score falls back to the stride's rule, to the bit (a traced step and a traced stride, no confirming
+    rollout)."""
     g, res, P, z0 = _trial("table2_slow", "fig6", "ideal")
     assert not trial_is_symmetric(P, res.events, z0)
     stride = score_fixed_point(P, z0)
@@ -142,4 +146,46 @@ def test_a_limping_trial_takes_the_strides_rule(monkeypatch):
     lengths = _counted(monkeypatch)
     forced = score_fixed_point(P, z0, symmetric=True)
     assert np.array_equal(forced.linearization.A, stride.linearization.A) and forced.history == stride.history
-    assert len(lengths) == 3 and lengths[0] < 0.6 * P.period_guess < min(lengths[1:])
+    assert len(lengths) == 2 and lengths[0] < 0.6 * P.period_guess < lengths[1]
+
+
+def test_a_limping_trials_score_is_one_traced_stride_and_the_confirming_rules_value(monkeypatch):
+    """The limping fig6 gait in `ideal` (not symmetric: the stride's rule): the score rolls the map out once
+    (`BipedReturnMap.calls`; a traced rollout about one stride long) and keeps DP(z0) bit for bit as the rule
+    with the confirming rollout does (`bounded_score` turned off: one rollout more, the same A); that
+    rollout's residual at z1 is within the curvature bound's r1 (and 2 r1 / |dz|^2 is far below
+    CURVATURE_MAX); floquet_max is within SCORE_BOUND + fd's error of central differences at z*."""
+    _, res, P, z0 = _trial("table2_slow", "fig6", "ideal")
+    assert not trial_is_symmetric(P, res.events, z0)
+    lengths = _counted(monkeypatch)
+    calls = P.calls
+    fp = score_fixed_point(P, z0)
+    assert P.calls - calls == 1 and len(lengths) == 1 and lengths[0] < 1.1 * P.period_guess
+    assert fp.converged and np.array_equal(fp.linearization.z, z0)
+    monkeypatch.setattr(score_point, "bounded_score", lambda *a, **k: None)
+    calls = P.calls
+    confirmed = score_fixed_point(P, z0)
+    assert P.calls - calls == 2 and np.array_equal(confirmed.linearization.A, fp.linearization.A)
+    assert np.array_equal(confirmed.z, fp.z)  # the same Newton step from the same DP(z0)
+    r1 = confirmed.history[1]  # measured: |P(z1) - z1|
+    dz = float(np.linalg.norm(fp.z - z0))
+    assert r1 <= fp.history[1] and 2 * r1 / dz ** 2 < 0.1 * CURVATURE_MAX
+    monkeypatch.undo()
+    fd = find_fixed_point(P, z0, tol=1e-10)
+    assert fd.converged and abs(_rho(fp.linearization.A) - _rho(fd.linearization.A)) <= SCORE_BOUND + FD_ERROR
+
+
+@pytest.mark.parametrize("constant, value", [("EVENT_MARGIN", 1e9), ("CURVATURE_MAX", 1e6)])
+def test_a_stride_outside_the_bounds_takes_the_confirming_rollout(constant, value, monkeypatch):
+    """When the traced stride's events could change order within Newton's step (EVENT_MARGIN raised past
+    the measured margins) or the curvature bound's next residual is above the contraction (CURVATURE_MAX
+    raised), the score takes the rule with the confirming rollout: two rollouts of the map, its history
+    (the measured residual at z1), and the same DP(z0)."""
+    _, _, P, z0 = _trial("table2_slow", "fig6", "ideal")
+    bounded = score_fixed_point(P, z0)
+    monkeypatch.setattr(score_point, constant, value)
+    calls = P.calls
+    fp = score_fixed_point(P, z0)
+    assert P.calls - calls == 2 and np.array_equal(fp.linearization.A, bounded.linearization.A)
+    assert fp.history[0] == bounded.history[0] and fp.history[1] < bounded.history[1]
+    assert fp.history[1] == float(np.linalg.norm(crossing(P, fp.z).z - fp.z))
