@@ -83,8 +83,9 @@ def stability_scores(biped, gains, result, *, actuation: str, slope: float, name
     Newton step below the tolerance, `find_fixed_point_exact(confirm=False)`); 'exact_quick': as exact, but
     floquet_max alone is the exact DP of the trial's last strike z0 when Newton's step from there and the next
     are below 1e-3 together, i.e. rho at a point within 1e-3 of z*, within 1e-3 of the converged floquet_max
-    (measured; `walktune.stability.sensitivity.score_point`: one traced rollout, its replay and one plain
-    rollout; for a left-right symmetric trial first the same on the step map, DP = DG^2, half of that),
+    (measured; `walktune.stability.sensitivity.score_point`: one traced rollout and its replay under a stated
+    curvature bound, one plain rollout more outside it; for a left-right symmetric trial first the step map's
+    rule, DP = DG^2, half a stride's rollouts and replay),
     else exact's search; its tangent kernels compile once
     per machine and contact mode; kernels: which ones, `walktune.stability.sensitivity.plant.KERNELS`).
     robot: the `walktune.robot.RobotProfile` the gait runs on (None: the paper's world): the return

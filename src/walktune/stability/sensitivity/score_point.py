@@ -30,11 +30,18 @@ when the confirming residual shows DG changing along the step by more than
 1.96 stride rollouts instead of 3.48 for tuned_efficient in `joints`, 1.5-1.8
 in `ideal` (least CPU, docs/stability.md). A gait that is not symmetric (G
 has no fixed point near z0: a limp) fails the rule there and takes the
-stride's.
+stride's (below).
 
-Cost of the stride's rule: one traced rollout (as long as the trial's
-last stride time and a little more), its replay, one plain rollout. Otherwise (a longer step, a residual that does not fall) the score
-is the one of `find_fixed_point_exact` with the study's former settings
+**The stride's rule without its confirming rollout** (`bounded_score`, first on the stride): the same
+rule with Newton's next residual bounded instead of measured, r1 = CURVATURE_MAX |dz|^2 / 2 (a stated
+curvature bound of the stride map near z0, 15x the largest measured) and |dz1| <= r1 / s_min(DP(z0) - I),
+when the traced stride's events keep their order over dz (`EVENT_MARGIN` times their first-order time shifts,
+from the replay) and no impact is degenerate: DP(z0) is kept, the same matrix as the confirming rule's, so
+floquet_max is the same to the bit. What it gives up: the check that the map near z0 bends no more than
+stated (a contact the stride at z0 nearly makes is not seen). Cost: one traced rollout (as long as the
+trial's last stride time and a little more) and its replay. When a bound does not hold, the rule with the
+confirming rollout (one plain rollout more) decides. Otherwise (a longer step, a residual that does not
+fall) the score is the one of `find_fixed_point_exact` with the study's former settings
 (tol 1e-8, DP kept within 1e-4 of z*), from z0's DP already computed.
 `walktune stability --method exact` does not use this (its own REUSE_STEP).
 """
@@ -73,8 +80,9 @@ SYMMETRY_GATE = 1e-2
 #: curvature as at most this, |D2P(z)[u, u]| <= CURVATURE_MAX |u|^2 within SCORE_STEP of z0, and so Newton's next
 #: residual after the step dz as at most CURVATURE_MAX |dz|^2 / 2. Measured (2 r1 / |dz|^2 from the confirming
 #: residual r1, docs/stability.md "The stride's rule without its confirming rollout"): 0.011-0.49 on the
-#: benchmark's gaits, up to 1.4 on a study's trials; 50 is 35x the largest. A stated bound, not a checked one: a
-#: map that bends more near z0 (a contact the stride at z0 nearly makes) is not seen without the rollout.
+#: benchmark's gaits, 0.0013-3.2 on the walking trials of `bench/study_stability.py --trials 12` (3.2 at a step
+#: of 2.6e-5); 50 is 15x the largest. A stated bound, not a checked one: a map that bends more near z0 (a
+#: contact the stride at z0 nearly makes) is not seen without the rollout.
 CURVATURE_MAX = 50.0
 #: `bounded_score`: every two consecutive events of z0's traced stride (and the first from the section's strike)
 #: at least this many times their first-order time shifts over Newton's step apart (|dt/dz . dz| each, from the
