@@ -27,8 +27,14 @@ stride's rule alone (before) and with a symmetric trial's step map first
 (after), interleaved in the same run, by least CPU time of 7 calls over the
 least of 7 plain rollouts P(z0).
 
-    python bench/stability.py [--only NAME] [--floquet] [--score] [--lanes]   (--floquet, --score: that table only;
-        --lanes: without the chunk kernels' "before" columns, printed "-": they compile for minutes when not cached)
+A fourth (--rules): exact_quick's score by the stride's rule with its confirming rollout (before), the
+stride's rule under its curvature bound (after) and today's (a symmetric trial's step map first),
+interleaved with plain rollouts, least CPU time of 7 calls over the least plain rollout's, with the
+return map's rollouts per call counted. Target: every rule <= 3 stride rollouts.
+
+    python bench/stability.py [--only NAME] [--floquet] [--score] [--lanes] [--rules]   (--floquet, --score,
+        --rules: that table only; --lanes: without the chunk kernels' "before" columns, printed "-": they
+        compile for minutes when not cached)
 """
 from __future__ import annotations
 
@@ -57,11 +63,15 @@ def main() -> None:
     ap.add_argument("--floquet", action="store_true", help="only the fd / exact floquet_max table")
     ap.add_argument("--score", action="store_true", help="only the study score's table")
     ap.add_argument("--lanes", action="store_true", help="skip the chunk kernels' 'before' columns")
+    ap.add_argument("--rules", action="store_true", help="only the exact_quick score's rules, interleaved")
     args = ap.parse_args()
     biped = wt.Biped.default()
     states = load_initial_states()
     wt.simulate(biped, wt.Gains.from_yaml(repo_configs_dir() / "gains" / "table2.yaml"),
                 wt.initial_state("fig4", biped), duration=0.1)  # load the kernels
+    if args.rules:
+        rules_table(biped, states, args.only)
+        return
     if args.floquet or args.score:
         if args.floquet:
             floquet_table(biped, states, args.only, chunk=not args.lanes)
@@ -167,6 +177,67 @@ def score_table(biped, states, only, chunk: bool = True) -> None:
 
 #: calls of each exact_quick rule in `score_table` (their least CPU time)
 QUICK_CALLS = 7
+
+
+def rules_table(biped, states, only) -> None:
+    """A study trial's exact_quick floquet_max score (`stability_scores`, 10 s trial rollouts as in `score_table`)
+    by three rules, interleaved with plain rollouts P(z0) in one loop (the load moves them alike), each by its
+    least CPU time of `QUICK_CALLS` calls over the least plain rollout's: the stride's rule with its confirming
+    rollout (`score_point.bounded_score` off: the rule before it), the stride's rule under the curvature bound
+    (`trial_is_symmetric` forced False), and today's (a symmetric trial's step map first); with each rule's
+    floquet_max and its rollouts of the return map per call (counted)."""
+    from walktune.stability.return_map import BipedReturnMap, strikes_of
+    from walktune.stability.scores import stability_scores
+    from walktune.stability.sensitivity import score_point
+
+    print("| gait | mode | confirming stride rule: rollouts (least CPU) | map rollouts | stride rule: rollouts"
+          " (least CPU) | map rollouts | step map first: rollouts (least CPU) | map rollouts | floquet_max confirming"
+          " | floquet_max stride rule | floquet_max today | route |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    symmetric, bounded, plain_rollout = score_point.trial_is_symmetric, score_point.bounded_score, BipedReturnMap.rollout
+    counted = [0]
+
+    def rollout(self, *a, **k):
+        counted[0] += 1
+        return plain_rollout(self, *a, **k)
+
+    rules = {"confirming": (lambda *a, **k: False, lambda *a, **k: None), "stride": (lambda *a, **k: False, bounded),
+             "today": (symmetric, bounded)}
+    for label, gfile, init, mode in GAITS:
+        if only and only not in label:
+            continue
+        g = wt.Gains.from_yaml(repo_configs_dir() / "gains" / f"{gfile}.yaml")
+        res = wt.simulate(biped, g, wt.initial_state(init, biped), duration=10.0, actuation=mode,
+                          touching=states[init].contact)
+        hits = strikes_of(res.events, "r")
+        P = BipedReturnMap(biped=biped, gains=g, actuation=mode, q_ref=hits[-1].q, qdot_ref=hits[-1].qdot,
+                           period_guess=hits[-1].t - hits[-2].t)
+        z0 = P.coords.reduce(hits[-1].q, hits[-1].qdot)
+        kw = dict(actuation=mode, slope=0.0, names=["floquet_max"], method="exact_quick")
+        least = dict.fromkeys([*rules, "plain"], math.inf)
+        values, calls = {}, {}
+        BipedReturnMap.rollout = rollout
+        try:
+            for _ in range(QUICK_CALLS + 1):  # the first round warms the kernels, untimed
+                for rule, (sym, bnd) in rules.items():
+                    score_point.trial_is_symmetric, score_point.bounded_score = sym, bnd
+                    counted[0] = 0
+                    c0 = time.process_time()
+                    values[rule] = stability_scores(biped, g, res, **kw)["floquet_max"]
+                    spent = time.process_time() - c0
+                    calls[rule] = counted[0]
+                    least[rule] = min(least[rule], spent) if values.get("warm") else least[rule]
+                c0 = time.process_time()
+                P(z0)
+                least["plain"] = min(least["plain"], time.process_time() - c0) if values.get("warm") else math.inf
+                values["warm"] = 1.0
+        finally:
+            score_point.trial_is_symmetric, score_point.bounded_score = symmetric, bounded
+            BipedReturnMap.rollout = plain_rollout
+        route = "step map" if symmetric(P, res.events, z0) else "stride (not symmetric)"
+        cells = " | ".join(f"{least[r] / least['plain']:.2f} | {calls[r]}" for r in rules)
+        print(f"| {label} | {mode} | {cells} | {values['confirming']:.6f} | {values['stride']:.6f} |"
+              f" {values['today']:.6f} | {route} |", flush=True)
 
 
 def _rollout_time(P, z, n: int = 5) -> float:
