@@ -34,7 +34,8 @@ stride's (below).
 
 **The stride's rule without its confirming rollout** (`bounded_score`, first on the stride): the same
 rule with Newton's next residual bounded instead of measured, r1 = CURVATURE_MAX |dz|^2 / 2 (a stated
-curvature bound of the stride map near z0, 15x the largest measured) and |dz1| <= r1 / s_min(DP(z0) - I),
+curvature bound of the stride map near z0, 15x the largest measured; plus the map's noise RESIDUAL_FLOOR)
+and |dz1| <= r1 / s_min(DP(z0) - I),
 when the traced stride's events keep their order over dz (`EVENT_MARGIN` times their first-order time shifts,
 from the replay) and no impact is degenerate: DP(z0) is kept, the same matrix as the confirming rule's, so
 floquet_max is the same to the bit. What it gives up: the check that the map near z0 bends no more than
@@ -79,9 +80,9 @@ SYMMETRY_GATE = 1e-2
 #: reduced units: the stride's rule without its confirming rollout (`bounded_score`) takes the stride map's
 #: curvature as at most this, |D2P(z)[u, u]| <= CURVATURE_MAX |u|^2 within SCORE_STEP of z0, and so Newton's next
 #: residual after the step dz as at most CURVATURE_MAX |dz|^2 / 2. Measured (2 r1 / |dz|^2 from the confirming
-#: residual r1, docs/stability.md "The stride's rule without its confirming rollout"): 0.011-0.49 on the
-#: benchmark's gaits, 0.0013-3.2 on the walking trials of `bench/study_stability.py --trials 12` (3.2 at a step
-#: of 2.6e-5); 50 is 15x the largest. A stated bound, not a checked one: a map that bends more near z0 (a
+#: residual r1, docs/stability.md "The stride's rule without its confirming rollout"): 0.011-0.50 on the
+#: benchmark's gaits (but Table III's, whose r1 1.6e-11 is the map's noise, below RESIDUAL_FLOOR), 0.0013-3.2 on
+#: the walking trials of `bench/study_stability.py --trials 12` (3.2 at a step of 2.6e-5); 50 is 15x the largest. A stated bound, not a checked one: a map that bends more near z0 (a
 #: contact the stride at z0 nearly makes) is not seen without the rollout.
 CURVATURE_MAX = 50.0
 #: `bounded_score`: every two consecutive events of z0's traced stride (and the first from the section's strike)
@@ -146,8 +147,9 @@ def _kept(M, z, first, score_step: float, confirm=crossing):
 def bounded_score(z, first, J, score_step: float = SCORE_STEP) -> FixedPoint | None:
     """The stride's rule without its confirming rollout (module docstring), from z0 = z with z0's exact
     linearization `first` and the `StrideJacobian` J behind it: Newton's step dz = -(DP - I)^-1 (P(z0) - z0), the
-    next residual bounded by r1 = CURVATURE_MAX |dz|^2 / 2 and the next step by |dz1| <= r1 / s_min(DP - I); DP(z0)
-    is kept when r1 <= max(CONTRACTION r0, RESIDUAL_FLOOR) (Newton converges), |dz| + |dz1| < score_step and the
+    next residual bounded by r1 = CURVATURE_MAX |dz|^2 / 2 + RESIDUAL_FLOOR (the map's noise) and the next step by
+    |dz1| <= r1 / s_min(DP - I); DP(z0) is kept when CURVATURE_MAX |dz|^2 / 2 <= max(CONTRACTION r0,
+    RESIDUAL_FLOOR) (Newton converges), |dz| + |dz1| < score_step and the
     traced stride's events keep their order over dz (`EVENT_MARGIN`; no degenerate impact): a FixedPoint at
     z0 + dz with residual r1 (the bound, not a measured residual), history (r0, r1), z0's crossing, period and
     indicators; else None (the rule with the confirming rollout decides)."""
@@ -160,8 +162,9 @@ def bounded_score(z, first, J, score_step: float = SCORE_STEP) -> FixedPoint | N
         return None
     step = float(np.linalg.norm(dz))
     s_min = float(np.linalg.svd(first.A - np.eye(len(z)), compute_uv=False)[-1])
-    r1 = 0.5 * CURVATURE_MAX * step * step
-    if not (s_min > 0.0 and r1 <= max(CONTRACTION * r0, RESIDUAL_FLOOR) and step + r1 / s_min < score_step):
+    bent = 0.5 * CURVATURE_MAX * step * step
+    r1 = bent + RESIDUAL_FLOOR  # and the map's own noise (event location), which a measured r1 carries
+    if not (s_min > 0.0 and bent <= max(CONTRACTION * r0, RESIDUAL_FLOOR) and step + r1 / s_min < score_step):
         return None
     shifts = [abs(float(dt @ dz)) for dt in J.per_event_time]
     times = (0.0, *J.times)
