@@ -173,6 +173,8 @@ def test_a_limping_trials_score_is_one_traced_stride_and_the_confirming_rules_va
     monkeypatch.undo()
     fd = find_fixed_point(P, z0, tol=1e-10)
     assert fd.converged and abs(_rho(fp.linearization.A) - _rho(fd.linearization.A)) <= SCORE_BOUND + FD_ERROR
+    J = stride_jacobian(P, z0)  # the event times the rule reads: the traced stride's, ending at its strike
+    assert len(J.times) == len(J.events) and all(np.diff(J.times) > 0) and J.times[-1] == J.crossing.period
 
 
 @pytest.mark.parametrize("constant, value", [("EVENT_MARGIN", 1e9), ("CURVATURE_MAX", 1e6)])
