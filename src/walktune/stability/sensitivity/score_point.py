@@ -82,13 +82,14 @@ SYMMETRY_GATE = 1e-2
 #: residual after the step dz as at most CURVATURE_MAX |dz|^2 / 2. Measured (2 r1 / |dz|^2 from the confirming
 #: residual r1, docs/stability.md "The stride's rule without its confirming rollout"): 0.011-0.50 on the
 #: benchmark's gaits (but Table III's, whose r1 1.6e-11 is the map's noise, below RESIDUAL_FLOOR), 0.0013-3.2 on
-#: the walking trials of `bench/study_stability.py --trials 12` (3.2 at a step of 2.6e-5); 50 is 15x the largest. A stated bound, not a checked one: a map that bends more near z0 (a
-#: contact the stride at z0 nearly makes) is not seen without the rollout.
+#: the walking trials of `bench/study_stability.py --trials 12` (3.2 at a step of 2.6e-5); 50 is 15x the
+#: largest. A stated bound, not a checked one: a map that bends more near z0 (a contact the stride at z0 nearly
+#: makes) is not seen without the rollout.
 CURVATURE_MAX = 50.0
 #: `bounded_score`: every two consecutive events of z0's traced stride (and the first from the section's strike)
 #: at least this many times their first-order time shifts over Newton's step apart (|dt/dz . dz| each, from the
 #: replay), so that no two events change order within the step (an event sequence the replay did not
-#: differentiate); measured margins 1e3-1e5 on the benchmark's gaits.
+#: differentiate); measured margins 8.5e2-1.4e5 on the benchmark's gaits.
 EVENT_MARGIN = 10.0
 #: the confirming rollout's residual over the first one's at most: Newton converges from z0.
 CONTRACTION = 0.1
@@ -144,7 +145,7 @@ def _kept(M, z, first, score_step: float, confirm=crossing):
     return None
 
 
-def bounded_score(z, first, J, score_step: float = SCORE_STEP) -> FixedPoint | None:
+def bounded_score(z, first, J, *, score_step: float = SCORE_STEP) -> FixedPoint | None:
     """The stride's rule without its confirming rollout (module docstring), from z0 = z with z0's exact
     linearization `first` and the `StrideJacobian` J behind it: Newton's step dz = -(DP - I)^-1 (P(z0) - z0), the
     next residual bounded by r1 = CURVATURE_MAX |dz|^2 / 2 + RESIDUAL_FLOOR (the map's noise) and the next step by
@@ -199,9 +200,11 @@ def _step_route(P, z, score_step: float, kernels: str) -> FixedPoint | None:
 def score_fixed_point(P, z0, *, score_step: float = SCORE_STEP, kernels: str = "lanes",
                       symmetric: bool = False) -> FixedPoint:
     """The fixed point of a study's exact floquet_max score from z0 (module docstring): a FixedPoint whose
-    linearization is the exact DP at z0 when the rule holds (z: z0 + dz, residual: |P(z1) - z1|, history: both
-    residuals, iterations 1, reason '' ), else `find_fixed_point_exact`'s with the former settings (tol 1e-8,
-    max_iter 6, reuse_step 1e-4, no confirming rollout after a step below the tolerance).
+    linearization is the exact DP at z0 when the rule holds (z: z0 + dz, iterations 1, reason ''; under the
+    curvature bound, `bounded_score`: residual the bound r1, history (r0, r1), crossing and period z0's; else,
+    with the confirming rollout: residual |P(z1) - z1|, history both residuals, its crossing), else
+    `find_fixed_point_exact`'s with the former settings (tol 1e-8, max_iter 6, reuse_step 1e-4, no confirming
+    rollout after a step below the tolerance).
 
     symmetric (`trial_is_symmetric`): the step route first; when its rule holds, the linearization's A is
     DG^2 and C the step's C times DG (the stride's at a symmetric fixed point), with DG the step map's exact
@@ -217,7 +220,7 @@ def score_fixed_point(P, z0, *, score_step: float = SCORE_STEP, kernels: str = "
     # the traced rollout lasts about the trial's own stride time (1.02 x + 0.02 s, not the map's 1.12 x + 0.05 s:
     # the same stride to the bit, `stride._durations`)
     first, J = exact_jacobian(P, z, kernels=kernels, period=P.period_guess)
-    bounded = bounded_score(z, first, J, score_step)
+    bounded = bounded_score(z, first, J, score_step=score_step)
     if bounded is not None:
         return bounded
     kept = _kept(P, z, first, score_step)
