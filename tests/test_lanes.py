@@ -24,7 +24,7 @@ void call(const double **arg, double **res) { f(arg, res); }
 """
     c, so = tmp_path / "f.c", tmp_path / "f.so"
     c.write_text(src)
-    subprocess.run(check_compiler().split() + list(CFLAGS) + [str(c), "-o", str(so), "-lm"], check=True)
+    subprocess.run(check_compiler().split() + list(CFLAGS) + ["-shared", str(c), "-o", str(so), "-lm"], check=True)
     lib = ctypes.CDLL(str(so))
     lib.call.argtypes = [ctypes.POINTER(ctypes.c_void_p)] * 2
     return lib.call

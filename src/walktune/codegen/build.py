@@ -3,13 +3,15 @@
 `generate` writes the C of one variant's functions (`walktune.codegen.functions`,
 generic or specialized to a mode); `compile_variants` compiles several at
 once (the compilers in parallel; -O0 first for the `QUICK` ones, their
-optimized libraries then in the background, `walktune.codegen.background`);
+optimized libraries then in the background, `walktune.codegen.background`,
+or later: `spawn_later`);
 `compile_special` compiles one mode-specialized library (the background
 compiler of `walktune.codegen.specialize`). Every library appears sealed
 and atomically (`walktune.codegen.cache.seal`).
 """
 from __future__ import annotations
 
+import fcntl
 import logging
 import os
 import shutil
@@ -23,7 +25,7 @@ from typing import Any
 
 import casadi as ca
 
-from walktune.codegen.background import sources, spawn, tell_background
+from walktune.codegen.background import building, sources, spawn, tell_background
 from walktune.codegen.cache import cache_dir, seal, valid
 from walktune.codegen.functions import kernel_functions, plant_of
 from walktune.codegen.names import special_name
@@ -34,7 +36,7 @@ from walktune.plant.variant import PlantVariant
 
 log = logging.getLogger(__name__)
 
-__all__ = ["compile_functions", "compile_special", "compile_variants", "generate", "respawn"]
+__all__ = ["compile_functions", "compile_special", "compile_variants", "generate", "respawn", "spawn_later"]
 
 
 def generate(biped: Any, variant: str, tmp: str, flags: Any = None, slip: Any = None) -> Path:
@@ -111,11 +113,14 @@ def respawn(biped: Any, variant: str, so: Path) -> None:
 
 
 def compile_variants(biped: Any, jobs: dict[str, tuple[Path, tuple[str, ...]]],
-                     background: dict[str, tuple[Path, tuple[str, ...]]] | None = None) -> None:
+                     background: dict[str, tuple[Path, tuple[str, ...]]] | None = None,
+                     later: list[tuple[Any, ...]] | None = None) -> None:
     """Generate and compile the variants `jobs` (variant -> (library path,
     flags)), the C compilers running in parallel; each library appears
     atomically. background: variants whose optimized library (path, flags)
-    is then compiled from the same C source by a detached compiler."""
+    is then compiled from the same C source by a detached compiler; with
+    `later` (a list), not now: its `spawn` arguments are appended to it (the
+    C kept in its folder) for `spawn_later`."""
     cc = check_compiler()
     background = background or {}
     t0 = time.perf_counter()
@@ -147,8 +152,12 @@ def compile_variants(biped: Any, jobs: dict[str, tuple[Path, tuple[str, ...]]],
             print(f"  {variant}: compiled ({time.perf_counter() - t0:.1f} s)", file=sys.stderr, flush=True)
         for (variant, _, _, cmd, _), tmp in zip(procs, list(tmps)):
             if variant in background:
-                spawn(cc, tmp / f"wt_{variant}.c", variant, tmp, *background[variant])
-                tmps.remove(tmp)  # the background compiler removes it
+                args = (cc, tmp / f"wt_{variant}.c", variant, tmp, *background[variant])
+                if later is None:
+                    spawn(*args)
+                else:
+                    later.append(args)
+                tmps.remove(tmp)  # the background compiler removes it (or spawn_later's caller)
     finally:
         for _, _, _, _, proc in procs:
             if proc.poll() is None:
@@ -157,5 +166,25 @@ def compile_variants(biped: Any, jobs: dict[str, tuple[Path, tuple[str, ...]]],
         for tmp in tmps:
             shutil.rmtree(tmp, ignore_errors=True)
     print(f"walktune's kernels compiled in {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
-    if background:
+    if background and later is None:
         tell_background(f"optimized {', '.join(background)} kernels")
+
+
+def spawn_later(items: list[tuple[Any, ...]]) -> None:
+    """Start the background compilers that `compile_variants` put in `later` (`spawn`'s arguments), each unless
+    its library is there or another process builds it (then its C's folder is removed)."""
+    started = []
+    for cc, src, variant, tmp, so, flags in items:
+        with open(so.with_suffix(".lock"), "w") as lock:
+            try:
+                fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                free = not (valid(so) or building(so))
+            except OSError:
+                free = False
+            if free:
+                spawn(cc, src, variant, tmp, so, flags)
+                started.append(variant)
+            else:
+                shutil.rmtree(tmp, ignore_errors=True)
+    if started:
+        tell_background(f"optimized {', '.join(started)} kernels")

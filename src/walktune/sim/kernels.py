@@ -90,6 +90,9 @@ class Kernels:
     _pin: frozenset[str] | None = None
     #: while > 0 (`deferring_special`): `request_special` keeps the requests, queues nothing
     _deferred: int = 0
+    #: the background compilers of optimized generic libraries kept for the end of `deferring_special`
+    #: (`walktune.codegen.build.spawn_later`'s items)
+    _later: list[tuple[Any, ...]] = []
 
     @classmethod
     @contextlib.contextmanager
@@ -132,7 +135,9 @@ class Kernels:
         """Queue no specialized library inside (the requests are kept), and the kept ones at its end: for a
         caller that waits on compiles of its own (the cycle optimiser's lane libraries) and never switches to
         the specialized kernels that appear while it runs (no `refresh_all`), so that their background compiler
-        does not compete with it for the cores. Rollouts inside run the same kernels as without it."""
+        does not compete with it for the cores. Likewise the optimized generic libraries of a variant compiled
+        inside at -O0 first: their background compilers start at its end (a process keeps the -O0 library it
+        loaded first: `refresh`). Rollouts inside run the same kernels as without it."""
         cls._deferred += 1
         try:
             yield
@@ -141,6 +146,24 @@ class Kernels:
             if not cls._deferred:
                 for ks in list(cls._loaded.values()):
                     ks.request_special()
+                later, cls._later = cls._later, []
+                if later:
+                    # imported here: the code generator loads only when a library is missing (start-up speed)
+                    from walktune.codegen.build import spawn_later
+
+                    spawn_later(later)
+                cls._respawn_pending()
+
+    @classmethod
+    def _respawn_pending(cls) -> None:
+        """Start the background compiler of every optimized generic library still missing (none running)."""
+        pending = [(ks, v, so) for ks in cls._loaded.values() for v, so in ks.pending.items() if not valid(so)]
+        if pending:
+            from walktune.codegen.background import building  # imported here: start-up speed
+
+            for ks, v, so in pending:
+                if not building(so):
+                    ks._respawn(v, so, fcntl)
 
     @classmethod
     def _note(cls, so: Path) -> None:
@@ -195,7 +218,8 @@ class Kernels:
 
                     t0 = time.perf_counter()
                     jobs = {v: (quick[v], QUICK_FLAGS) if v in quick else (paths[v], CFLAGS[v]) for v in todo}
-                    compile_variants(self.biped, jobs, {v: (paths[v], CFLAGS[v]) for v in todo if v in quick})
+                    compile_variants(self.biped, jobs, {v: (paths[v], CFLAGS[v]) for v in todo if v in quick},
+                                     later=Kernels._later if Kernels._deferred else None)
                     Kernels.compile_seconds += time.perf_counter() - t0
         for v in need:
             if valid(paths[v]):
@@ -207,7 +231,7 @@ class Kernels:
                 # missing, not on a warm cache's run (start-up speed)
                 from walktune.codegen.background import building
 
-                if not building(paths[v]):
+                if not building(paths[v]) and not Kernels._deferred:  # inside: at its end (`deferring_special`)
                     self._respawn(v, paths[v], fcntl)
 
     def _respawn(self, v: str, so: Path, fcntl: ModuleType) -> None:

@@ -44,21 +44,28 @@ from walktune.plant.layout import GUARDS, NX, P
 from walktune.plant.mode import FLAGS
 from walktune.stability.sensitivity import lanes
 
-__all__ = ["CFLAGS", "JOBS", "LaneKernels", "ensure", "library_path", "mode_key"]
+__all__ = ["CFLAGS", "JOBS", "PART_INSTRUCTIONS", "UNITS", "LaneKernels", "ensure", "library_path", "mode_key", "parts",
+           "source"]
 
 NP, NG, L = P.size, GUARDS.size, lanes.LANES
 #: bump when `source` prints other C (the generated functions and the loops are keyed by their sources)
-_VERSION = "2"  # 2: the joint power in the mode's library (no power library)
+_VERSION = "3"  # 3: the lane function in parts, compiled in units; 2: the joint power in the mode's library
 _LOOPS = Path(__file__).with_name("tangent.c")
-#: -O1 with the machine's vector instructions (AVX2: one lane vector per register) and the simulator's
-#: fast-math subset (reassociation and reciprocals, NaN checks kept; `walktune.codegen.toolchain`): 20-25 %
-#: faster than plain -O1; -O2 compiles twice as long for 5-10 % more (`docs/exact-derivatives.md`).
-#: gcc's register allocator is most of a lane function's compile (45-67 % in "LRA hard reg assignment": one
-#: straight-line function of 10 000-18 500 operations); considering at most 50 reload pseudos at once (gcc's
-#: default 500) cut a `joints` mode's compile by 29-50 % and a `qp1` mode's by 17 %, with the same doubles
-#: (register allocation moves no arithmetic) and the same speed (`docs/optimisation.md`)
-CFLAGS = ("-O1", "-march=native", "-fno-trapping-math", "-fno-signed-zeros", "-fassociative-math",
-          "-freciprocal-math", "-fno-math-errno", "--param=lra-max-considered-reload-pseudos=50", "-fPIC", "-shared")
+#: -O2 with the machine's vector instructions (AVX2: one lane vector per register) and the simulator's
+#: fast-math subset (reassociation and reciprocals, NaN checks kept; `walktune.codegen.toolchain`). Compiled
+#: position-independent (-fPIC) unit by unit (-c), then linked with -shared. A lane function is compiled in
+#: parts of about PART_INSTRUCTIONS operations (`lanes.lane_parts`): gcc's register allocator is most of the
+#: compile of one straight-line function of 10 000-18 500 operations (45-67 % in "LRA hard reg assignment")
+#: and grows faster than its length; in parts of 300, a `qp1` mode compiles at -O2 in 4.4 s of CPU instead of
+#: 10.5 s at -O1 unsplit, and replays as fast (`docs/optimisation.md`). The register allocator's search is
+#: bounded as well (at most 50 reload pseudos at once, gcc's default 500: register allocation moves no
+#: arithmetic)
+CFLAGS = ("-O2", "-march=native", "-fno-trapping-math", "-fno-signed-zeros", "-fassociative-math",
+          "-freciprocal-math", "-fno-math-errno", "--param=lra-max-considered-reload-pseudos=50", "-fPIC")
+#: operations per part of a lane function (`parts`)
+PART_INSTRUCTIONS = 300
+#: translation units per library, compiled at once (`source`): the largest library's compile on both cores
+UNITS = 2
 #: compilers run at once by `ensure`
 JOBS = 2
 _DP = ctypes.c_void_p  # double *: an array's address (`_ptr`)
@@ -90,34 +97,57 @@ _DIGEST: list[str] = []
 
 def library_path(biped, variant: str, kind: str, mode: str) -> Path:
     """The cache path of a lane library (kind 'lanes'; mode: `mode_key`): keyed by the sources it
-    is generated from, the flags, the machine and casadi's version (no symbolic work: a warm cache loads it
-    at once)."""
+    is generated from, the parts' length, the flags, the machine and casadi's version (no symbolic work: a warm
+    cache loads it at once; not by `UNITS`, which changes no double)."""
     if not _DIGEST:
         _DIGEST.append(_sources_digest())
-    key = hashlib.sha1("|".join((_VERSION, kind, toolchain.KERNEL_VERSION, variant, mode, str(L),
+    key = hashlib.sha1("|".join((_VERSION, kind, toolchain.KERNEL_VERSION, variant, mode, str(L), str(PART_INSTRUCTIONS),
                                  repr(biped.params), ca.CasadiMeta.version(), repr(CFLAGS), toolchain.cpu(),
                                  _DIGEST[0])).encode()).hexdigest()[:16]
     return cache_dir() / f"{kind}_{variant}_{mode}_{key}.so"
 
 
-def source(fn: ca.Function) -> str:
-    """A library's C: the lane function of `fn` (`point.point_function`'s SX) as wts_point, then tangent.c's
-    loops."""
+def source(fn: ca.Function, units: int | None = None) -> list[str]:
+    """A library's C, as `units` translation units (default `UNITS`; fewer when there are fewer parts): the lane
+    function of `fn` (`point.point_function`'s SX) as wts_point, in `parts(fn)` parts (`lanes.lane_parts`),
+    grouped into units of about equal C, then in the last unit wts_point itself and tangent.c's loops. The
+    same parts give the same doubles however many units they are compiled in."""
+    units = UNITS if units is None else units
     head = f"#define WTS_NX {NX}\n#define WTS_NP {NP}\n#define WTS_NG {NG}\n#define WTS_L {L}\n" + lanes.prelude()
-    body = lanes.lane_c(fn, "wts_point", lane_in={2, 3}, lane_out={1, 3, 5})
-    return head + body + "\n" + _LOOPS.read_text()
+    main, bodies = lanes.lane_parts(fn, "wts_point", lane_in={2, 3}, lane_out={1, 3, 5}, parts=parts(fn))
+    total, acc, groups = sum(len(b) for b in bodies), 0, [[] for _ in range(max(1, min(units, len(bodies))))]
+    for b in bodies:
+        groups[min(len(groups) - 1, acc * len(groups) // max(total, 1))].append(b)
+        acc += len(b)
+    out = [head + "".join(g) for g in groups]
+    out[-1] += main + "\n" + _LOOPS.read_text()
+    return out
 
 
-def _compile(c_source: str, name: str, tmp: Path) -> Path:
-    cc = toolchain.check_compiler()
-    c = tmp / f"{name}.c"
-    c.write_text(c_source)
+def parts(fn: ca.Function) -> int:
+    """The parts of a lane function of `fn` (`lanes.lane_parts`): one per `PART_INSTRUCTIONS` instructions."""
+    return max(1, -(-fn.n_instructions() // PART_INSTRUCTIONS))
+
+
+def _compile(c_sources: list[str], name: str, tmp: Path) -> Path:
+    """The library `name`.so in `tmp` from its units `c_sources`: their compilers run at once, then the link."""
+    cc = toolchain.check_compiler().split()
+    objs, procs = [], []
+    for i, text in enumerate(c_sources):
+        c, o = tmp / f"{name}_u{i}.c", tmp / f"{name}_u{i}.o"
+        c.write_text(text)
+        objs.append(o)
+        procs.append(subprocess.Popen(cc + list(CFLAGS) + ["-c", str(c), "-o", str(o)], stdout=subprocess.PIPE,
+                                      stderr=subprocess.PIPE, text=True))
+    errs = [(proc.returncode, err) for proc in procs for _, err in [proc.communicate()]]
     out = tmp / f"{name}.so"
-    proc = subprocess.run(cc.split() + list(CFLAGS) + [str(c), "-o", str(out), "-lm"], capture_output=True,
-                          text=True, check=False)
-    if proc.returncode != 0:
-        raise CompilerError(f"compiling the tangent kernels {name} failed: {proc.stderr.strip()[-300:]}",
-                            stderr=proc.stderr)
+    if all(rc == 0 for rc, _ in errs):
+        proc = subprocess.run(cc + list(CFLAGS) + ["-shared"] + [str(o) for o in objs] + ["-o", str(out), "-lm"],
+                              capture_output=True, text=True, check=False)
+        errs.append((proc.returncode, proc.stderr))
+    for rc, err in errs:
+        if rc != 0:
+            raise CompilerError(f"compiling the tangent kernels {name} failed: {err.strip()[-300:]}", stderr=err)
     return out
 
 
@@ -161,10 +191,10 @@ def _larger_first(todo: list) -> list:
     return sorted(todo, key=rank)
 
 
-def _compiler_of(c_source: str, name: str) -> Callable[[Path], Path]:
-    """build_once's build step for the generated C `c_source`."""
+def _compiler_of(c_sources: list[str], name: str) -> Callable[[Path], Path]:
+    """build_once's build step for the generated C `c_sources` (its units)."""
     def build(tmp: Path) -> Path:
-        return _compile(c_source, name, Path(tmp))
+        return _compile(c_sources, name, Path(tmp))
     return build
 
 

@@ -30,7 +30,7 @@ import math
 
 import casadi as ca
 
-__all__ = ["LANES", "lane_c", "prelude"]
+__all__ = ["LANES", "lane_c", "lane_parts", "prelude"]
 
 #: directions per call (the vector width of the generated C)
 LANES = 4
@@ -60,12 +60,7 @@ def _const(v: float) -> str:
     return repr(float(v))
 
 
-def lane_c(fn: ca.Function, name: str, *, lane_in: set[int], lane_out: set[int]) -> str:
-    """The C of `fn` (an SX Function with dense inputs and outputs) as the
-    function `name` (module docstring): the inputs lane_in carry one value
-    per lane, the outputs lane_out are written per lane (a lane output that
-    does not depend on a lane input gets the same value in every lane); an
-    output outside lane_out that depends on a lane input is a ValueError."""
+def _check(fn: ca.Function) -> None:
     if not fn.is_a("SXFunction"):
         raise ValueError(f"{fn.name()}: expected an SX function")
     for i in range(fn.n_in()):
@@ -74,94 +69,201 @@ def lane_c(fn: ca.Function, name: str, *, lane_in: set[int], lane_out: set[int])
     for i in range(fn.n_out()):
         if not fn.sparsity_out(i).is_dense():
             raise ValueError(f"{fn.name()}: output {i} is not dense")
-    nw = fn.sz_w()
-    lane = [False] * nw  # what each work slot holds now: a lane vector or a scalar
-    recip: dict[int, str] = {}  # slot -> the variable holding 1 / its current scalar value
-    recips: list[str] = []
-    body: list[str] = []
 
-    def ref(slot: int) -> str:
-        return f"v{slot}" if lane[slot] else f"s{slot}"
 
-    for k in range(fn.n_instructions()):
+class _Printer:
+    """The C of `fn`'s instructions one at a time (`line`), with the state that printing needs: whether each work
+    slot holds a lane vector or a scalar now (`lane`), and the reciprocals of scalars already computed
+    (`recip`; `forget` drops them: a part of a split function computes its own)."""
+
+    def __init__(self, fn: ca.Function, lane_in: set[int], lane_out: set[int]):
+        self.fn, self.lane_in, self.lane_out = fn, lane_in, lane_out
+        self.lane = [False] * fn.sz_w()
+        self.recip: dict[int, str] = {}  # slot -> the variable holding 1 / its current scalar value
+        self.recips: list[str] = []
+
+    def ref(self, slot: int) -> str:
+        return f"v{slot}" if self.lane[slot] else f"s{slot}"
+
+    def forget(self) -> None:
+        self.recip.clear()
+
+    def line(self, k: int) -> list[str]:
+        """The C of instruction k."""
+        fn, lane, recip = self.fn, self.lane, self.recip
         op = _OP[fn.instruction_id(k)]
         ins, outs = fn.instruction_input(k), fn.instruction_output(k)
         if op == "INPUT":
             i, nz = ins
             o = outs[0]
             recip.pop(o, None)
-            if i in lane_in:
-                lane[o] = True
-                body.append(f"  memcpy(&v{o}, arg[{i}] + {nz * LANES}, sizeof v{o});")
-            else:
-                lane[o] = False
-                body.append(f"  s{o} = arg[{i}][{nz}];")
-        elif op == "OUTPUT":
+            lane[o] = i in self.lane_in
+            return [f"  memcpy(&v{o}, arg[{i}] + {nz * LANES}, sizeof v{o});" if lane[o] else f"  s{o} = arg[{i}][{nz}];"]
+        if op == "OUTPUT":
             slot = ins[0]
             i, nz = outs
-            if i in lane_out:
+            if i in self.lane_out:
                 if lane[slot]:
-                    body.append(f"  memcpy(res[{i}] + {nz * LANES}, &v{slot}, sizeof v{slot});")
-                else:
-                    body.append(f"  for (l = 0; l < {LANES}; l++) res[{i}][{nz * LANES} + l] = s{slot};")
-            else:
-                if lane[slot]:
-                    raise ValueError(f"{fn.name()}: output {i} depends on a lane input but is not a lane output")
-                body.append(f"  res[{i}][{nz}] = s{slot};")
-        elif op == "CONST":
+                    return [f"  memcpy(res[{i}] + {nz * LANES}, &v{slot}, sizeof v{slot});"]
+                return [f"  for (l = 0; l < {LANES}; l++) res[{i}][{nz * LANES} + l] = s{slot};"]
+            if lane[slot]:
+                raise ValueError(f"{fn.name()}: output {i} depends on a lane input but is not a lane output")
+            return [f"  res[{i}][{nz}] = s{slot};"]
+        if op == "CONST":
             o = outs[0]
             recip.pop(o, None)
             lane[o] = False
-            body.append(f"  s{o} = {_const(fn.instruction_constant(k))};")
-        elif op in _BIN or op in _UN:
-            o = outs[0]
-            args = list(ins[:2] if op in _BIN else ins[:1])
-            is_lane = any(lane[a] for a in args)
-            form = _BIN.get(op) or _UN[op]
-            if op == "DIV" and lane[args[0]] and not lane[args[1]]:
-                # a lane vector over a scalar (the tangent of a quotient): times the scalar's reciprocal,
-                # computed once per value (one scalar division for all the lanes and all its uses)
-                b = args[1]
-                if b not in recip:
-                    recip[b] = f"r{len(recips)}"
-                    recips.append(recip[b])
-                    body.append(f"  {recip[b]} = 1./s{b};")
-                r = recip[b]
-                lane[o] = True
-                recip.pop(o, None)
-                body.append(f"  v{o} = v{args[0]}*{r};")
-                continue
-            recip.pop(o, None)
-            if not is_lane:
-                expr = form.format(a=f"s{args[0]}", b=f"s{args[1]}" if len(args) > 1 else "")
-                lane[o] = False
-                body.append(f"  s{o} = {expr};")
-            elif op in _VEC:
-                expr = form.format(a=ref(args[0]), b=ref(args[1]) if len(args) > 1 else "")
-                lane[o] = True
-                body.append(f"  v{o} = {expr};")
-            else:  # lane by lane, with the scalar C
-                ea = f"v{args[0]}[l]" if lane[args[0]] else f"s{args[0]}"
-                eb = ("" if len(args) < 2 else f"v{args[1]}[l]" if lane[args[1]] else f"s{args[1]}")
-                lane[o] = True
-                body.append(f"  for (l = 0; l < {LANES}; l++) t[l] = {form.format(a=ea, b=eb)};")
-                body.append(f"  memcpy(&v{o}, t, sizeof t);")
-        else:
+            return [f"  s{o} = {_const(fn.instruction_constant(k))};"]
+        if op not in _BIN and op not in _UN:
             raise ValueError(f"{fn.name()}: the operation {op} has no lane C")
-    decl = [f"/* {fn.name()}: {fn.n_instructions()} instructions, {LANES} lanes (walktune.stability.sensitivity.lanes) */",
-            f"static void {name}(const double **arg, double **res) {{",
-            "  int l;",
-            f"  double t[{LANES}];"]
+        o = outs[0]
+        args = list(ins[:2] if op in _BIN else ins[:1])
+        is_lane = any(lane[a] for a in args)
+        form = _BIN.get(op) or _UN[op]
+        if op == "DIV" and lane[args[0]] and not lane[args[1]]:
+            # a lane vector over a scalar (the tangent of a quotient): times the scalar's reciprocal,
+            # computed once per value (one scalar division for all the lanes and all its uses)
+            b = args[1]
+            out = []
+            if b not in recip:
+                recip[b] = f"r{len(self.recips)}"
+                self.recips.append(recip[b])
+                out.append(f"  {recip[b]} = 1./s{b};")
+            r = recip[b]
+            lane[o] = True
+            recip.pop(o, None)
+            return out + [f"  v{o} = v{args[0]}*{r};"]
+        recip.pop(o, None)
+        if not is_lane:
+            expr = form.format(a=f"s{args[0]}", b=f"s{args[1]}" if len(args) > 1 else "")
+            lane[o] = False
+            return [f"  s{o} = {expr};"]
+        if op in _VEC:
+            expr = form.format(a=self.ref(args[0]), b=self.ref(args[1]) if len(args) > 1 else "")
+            lane[o] = True
+            return [f"  v{o} = {expr};"]
+        # lane by lane, with the scalar C
+        ea = f"v{args[0]}[l]" if lane[args[0]] else f"s{args[0]}"
+        eb = ("" if len(args) < 2 else f"v{args[1]}[l]" if lane[args[1]] else f"s{args[1]}")
+        lane[o] = True
+        return [f"  for (l = 0; l < {LANES}; l++) t[l] = {form.format(a=ea, b=eb)};", f"  memcpy(&v{o}, t, sizeof t);"]
+
+
+def _locals(nw: int, recips: list[str]) -> list[str]:
+    decl = ["  int l;", f"  double t[{LANES}];"]
     if nw:
         decl.append("  double " + ", ".join(f"s{i}" for i in range(nw)) + ";")
         decl.append("  wt_lanes " + ", ".join(f"v{i}" for i in range(nw)) + ";")
     if recips:
         decl.append("  double " + ", ".join(recips) + ";")
-    decl.append("  (void)l; (void)t;")
-    return "\n".join(decl + body + ["}", ""])
+    return decl + ["  (void)l; (void)t;"]
+
+
+def lane_c(fn: ca.Function, name: str, *, lane_in: set[int], lane_out: set[int]) -> str:
+    """The C of `fn` (an SX Function with dense inputs and outputs) as the
+    function `name` (module docstring): the inputs lane_in carry one value
+    per lane, the outputs lane_out are written per lane (a lane output that
+    does not depend on a lane input gets the same value in every lane); an
+    output outside lane_out that depends on a lane input is a ValueError."""
+    _check(fn)
+    pr = _Printer(fn, lane_in, lane_out)
+    body = [ln for k in range(fn.n_instructions()) for ln in pr.line(k)]
+    head = [f"/* {fn.name()}: {fn.n_instructions()} instructions, {LANES} lanes (walktune.stability.sensitivity.lanes) */",
+            f"static void {name}(const double **arg, double **res) {{"]
+    return "\n".join(head + _locals(fn.sz_w(), pr.recips) + body + ["}", ""])
 
 
 def prelude() -> str:
     """The C every file of lane functions starts with: the headers and the lane vector type."""
     return ("#include <math.h>\n#include <string.h>\n"
             f"typedef double wt_lanes __attribute__((vector_size({8 * LANES})));\n")
+
+
+def _reads_writes(fn: ca.Function, k: int) -> tuple[tuple[int, ...], int | None]:
+    """The work slots instruction k reads and the one it writes (None for an output)."""
+    op = _OP[fn.instruction_id(k)]
+    ins, outs = fn.instruction_input(k), fn.instruction_output(k)
+    if op == "INPUT" or op == "CONST":
+        return (), outs[0]
+    if op == "OUTPUT":
+        return (ins[0],), None
+    return tuple(ins[:2] if op in _BIN else ins[:1]), outs[0]
+
+
+def _cuts(fn: ca.Function, parts: int, weight: list[int]) -> tuple[list[int], list[set[int]]]:
+    """Where a function split into `parts` pieces is cut (instruction indices, 0 first and n last) and the work
+    slots live at each cut (read at or after it before they are written): near the instruction k_j where the
+    sum of `weight` (per instruction: the bytes of its C, a proxy of its compile time) reaches j / parts of
+    the whole, the instruction within n / (4 parts) of k_j with the fewest live slots."""
+    n = fn.n_instructions()
+    total, acc, target = sum(weight), 0, []
+    for k, w in enumerate(weight):
+        acc += w
+        while len(target) < parts - 1 and acc * parts >= total * (len(target) + 1):
+            target.append(k + 1)
+    rw = [_reads_writes(fn, k) for k in range(n)]
+    sizes = [0] * (n + 1)
+    live: set[int] = set()
+    for k in range(n - 1, -1, -1):
+        reads, write = rw[k]
+        live.discard(write)  # type: ignore[arg-type]
+        live.update(reads)
+        sizes[k] = len(live)
+    half = max(1, n // (4 * parts))
+    cuts = [0]
+    for k_j in target:
+        lo, hi = max(cuts[-1] + 1, k_j - half), min(n - 1, k_j + half)
+        if lo <= hi:
+            cuts.append(min(range(lo, hi + 1), key=lambda k: (sizes[k], k)))
+    cuts.append(n)
+    at: list[set[int]] = [set() for _ in cuts]
+    live = set()
+    for k in range(n - 1, -1, -1):
+        reads, write = rw[k]
+        live.discard(write)  # type: ignore[arg-type]
+        live.update(reads)
+        if k in cuts:
+            at[cuts.index(k)] = set(live)
+    return cuts, at
+
+
+def lane_parts(fn: ca.Function, name: str, *, lane_in: set[int], lane_out: set[int],
+               parts: int) -> tuple[str, list[str]]:
+    """`lane_c`'s function `name` split into `parts` functions that run one after the other: (the C of `name`,
+    which calls them, after their declarations; the C of each part). Each part is one straight-line piece of
+    the instruction list with its own variables; the work slots live where it is cut (`_cuts`) pass through two
+    arrays of `name`'s (scalars and lane vectors). The parts are `noinline` and external (hidden): they may be
+    compiled in separate translation units, each with the prelude before them, by compilers running at once.
+    The same operations as `lane_c`'s, but a compiler combines operations within a part only (a contraction
+    or reassociation across a cut is not made): the same C gives the same doubles however its parts are
+    grouped into units, and round-off differences against `lane_c`'s."""
+    _check(fn)
+    if parts < 1:
+        raise ValueError(f"parts = {parts}: expected at least 1")
+    dry = _Printer(fn, lane_in, lane_out)
+    cuts, live = _cuts(fn, parts, [sum(len(ln) for ln in dry.line(k)) for k in range(fn.n_instructions())])
+    nw = fn.sz_w()
+    pr = _Printer(fn, lane_in, lane_out)
+    sig = "(const double **arg, double **res, double *ws, wt_lanes *wv)"
+    names = [f"{name}_part{j}" for j in range(len(cuts) - 1)]
+    bodies = []
+    for j, pname in enumerate(names):
+        pr.forget()
+        first = len(pr.recips)
+        lo, hi = cuts[j], cuts[j + 1]
+        load = [f"  v{i} = wv[{i}];" if pr.lane[i] else f"  s{i} = ws[{i}];" for i in sorted(live[j])]
+        body = [ln for k in range(lo, hi) for ln in pr.line(k)]
+        written = {w for k in range(lo, hi) if (w := _reads_writes(fn, k)[1]) is not None}
+        store = [f"  wv[{i}] = v{i};" if pr.lane[i] else f"  ws[{i}] = s{i};" for i in sorted(live[j + 1] & written)]
+        head = [f"/* {fn.name()} part {j + 1} of {len(names)}: instructions {lo} .. {hi - 1} */",
+                f"__attribute__((noinline, visibility(\"hidden\"))) void {pname}{sig} {{"]
+        bodies.append("\n".join(head + _locals(nw, pr.recips[first:]) + ["  (void)ws; (void)wv;"] + load + body
+                                + store + ["}", ""]))
+    decls = [f"void {pname}{sig};" for pname in names]
+    main = [f"/* {fn.name()}: {fn.n_instructions()} instructions, {LANES} lanes, in {len(names)} parts "
+            "(walktune.stability.sensitivity.lanes) */",
+            f"static void {name}(const double **arg, double **res) {{",
+            f"  double ws[{max(nw, 1)}];",
+            f"  wt_lanes wv[{max(nw, 1)}];"] + [f"  {pname}(arg, res, ws, wv);" for pname in names] + ["}", ""]
+    return "\n".join(decls + main), bodies
+
