@@ -464,3 +464,32 @@ def test_deferred_specialized_requests_are_queued_at_the_end(tmp_path, monkeypat
         assert len(jobs) == 1 and Path(str(so) + ".queued").exists()
         _, items = read_job(jobs[0])
         assert [(v, list(f)) for v, f, _ in items] == [("joints", [float(x) for x in flags])]
+
+
+def test_deferred_optimized_compilers_start_at_the_end(tmp_path, monkeypatch):
+    """Inside `Kernels.deferring_special` the background compilers of optimized generic libraries that a cold
+    `ensure` would start (`compile_variants`' `later` items) are kept; at the block's end each starts
+    (`build.spawn_later`), except one whose library appeared meanwhile: its C's folder is removed instead."""
+    from walktune.codegen import build
+    from walktune.codegen.cache import seal
+    from walktune.sim.kernels import Kernels
+
+    cache = _private(tmp_path)
+    monkeypatch.setenv("WALKTUNE_CACHE", str(cache))
+    started: list = []
+    monkeypatch.setattr(build, "spawn", lambda *args: started.append(args))
+    tmps = [cache / "build-a", cache / "build-b"]
+    for t in tmps:
+        t.mkdir()
+    missing, there = cache / "kernels_joints_0123456789abcdef.so", cache / "kernels_qp1_0123456789abcdef.so"
+    (tmps[1] / "built.so").write_bytes(os.urandom(1000))
+    seal(tmps[1] / "built.so", there)
+    with Kernels.deferring_special():
+        Kernels._later.append(("gcc", tmps[0] / "wt_joints.c", "joints", tmps[0], missing, ("-O2",)))
+        Kernels._later.append(("gcc", tmps[1] / "wt_qp1.c", "qp1", tmps[1], there, ("-O1",)))
+        with Kernels.deferring_special():  # nested: nothing starts at the inner end
+            pass
+        assert started == []
+    assert [a[4] for a in started] == [missing] and started[0][5] == ("-O2",)
+    assert tmps[0].exists() and not tmps[1].exists()  # the started one's folder is its compiler's to remove
+    assert Kernels._later == []

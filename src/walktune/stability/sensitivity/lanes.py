@@ -190,18 +190,11 @@ def _reads_writes(fn: ca.Function, k: int) -> tuple[tuple[int, ...], int | None]
     return tuple(ins[:2] if op in _BIN else ins[:1]), outs[0]
 
 
-def _cuts(fn: ca.Function, parts: int, weight: list[int]) -> tuple[list[int], list[set[int]]]:
-    """Where a function split into `parts` pieces is cut (instruction indices, 0 first and n last) and the work
-    slots live at each cut (read at or after it before they are written): near the instruction k_j where the
-    sum of `weight` (per instruction: the bytes of its C, a proxy of its compile time) reaches j / parts of
-    the whole, the instruction within n / (4 parts) of k_j with the fewest live slots."""
-    n = fn.n_instructions()
-    total, acc, target = sum(weight), 0, []
-    for k, w in enumerate(weight):
-        acc += w
-        while len(target) < parts - 1 and acc * parts >= total * (len(target) + 1):
-            target.append(k + 1)
-    rw = [_reads_writes(fn, k) for k in range(n)]
+def _cuts(rw: list[tuple[tuple[int, ...], int | None]], parts: int) -> tuple[list[int], list[set[int]]]:
+    """Where a function of the instructions `rw` (each one's `_reads_writes`) split into `parts` pieces is cut
+    (instruction indices, 0 first and n last) and the work slots live at each cut (read at or after it before
+    they are written): within n / (4 parts) of each n j / parts, the instruction with the fewest live slots."""
+    n = len(rw)
     sizes = [0] * (n + 1)
     live: set[int] = set()
     for k in range(n - 1, -1, -1):
@@ -211,19 +204,20 @@ def _cuts(fn: ca.Function, parts: int, weight: list[int]) -> tuple[list[int], li
         sizes[k] = len(live)
     half = max(1, n // (4 * parts))
     cuts = [0]
-    for k_j in target:
-        lo, hi = max(cuts[-1] + 1, k_j - half), min(n - 1, k_j + half)
+    for j in range(1, parts):
+        lo, hi = max(cuts[-1] + 1, n * j // parts - half), min(n - 1, n * j // parts + half)
         if lo <= hi:
             cuts.append(min(range(lo, hi + 1), key=lambda k: (sizes[k], k)))
     cuts.append(n)
     at: list[set[int]] = [set() for _ in cuts]
+    index = {k: i for i, k in enumerate(cuts)}
     live = set()
     for k in range(n - 1, -1, -1):
         reads, write = rw[k]
         live.discard(write)  # type: ignore[arg-type]
         live.update(reads)
-        if k in cuts:
-            at[cuts.index(k)] = set(live)
+        if k in index:
+            at[index[k]] = set(live)
     return cuts, at
 
 
@@ -240,8 +234,8 @@ def lane_parts(fn: ca.Function, name: str, *, lane_in: set[int], lane_out: set[i
     _check(fn)
     if parts < 1:
         raise ValueError(f"parts = {parts}: expected at least 1")
-    dry = _Printer(fn, lane_in, lane_out)
-    cuts, live = _cuts(fn, parts, [sum(len(ln) for ln in dry.line(k)) for k in range(fn.n_instructions())])
+    rw = [_reads_writes(fn, k) for k in range(fn.n_instructions())]
+    cuts, live = _cuts(rw, parts)
     nw = fn.sz_w()
     pr = _Printer(fn, lane_in, lane_out)
     sig = "(const double **arg, double **res, double *ws, wt_lanes *wv)"
@@ -253,7 +247,7 @@ def lane_parts(fn: ca.Function, name: str, *, lane_in: set[int], lane_out: set[i
         lo, hi = cuts[j], cuts[j + 1]
         load = [f"  v{i} = wv[{i}];" if pr.lane[i] else f"  s{i} = ws[{i}];" for i in sorted(live[j])]
         body = [ln for k in range(lo, hi) for ln in pr.line(k)]
-        written = {w for k in range(lo, hi) if (w := _reads_writes(fn, k)[1]) is not None}
+        written = {w for _, w in rw[lo:hi] if w is not None}
         store = [f"  wv[{i}] = v{i};" if pr.lane[i] else f"  ws[{i}] = s{i};" for i in sorted(live[j + 1] & written)]
         head = [f"/* {fn.name()} part {j + 1} of {len(names)}: instructions {lo} .. {hi - 1} */",
                 f"__attribute__((noinline, visibility(\"hidden\"))) void {pname}{sig} {{"]
