@@ -117,7 +117,8 @@ def test_a_mode_library_in_two_units_is_the_one_unit_library_bit_for_bit(tmp_pat
                     touching=load_initial_states()["fig4"].contact)
     assert P is not None
     res, trace, i_hit = stride._rollout(P, np.asarray(z0, float), None)
-    ev = next(e for e in stride._phases(res, trace, i_hit) if e["located"] is not None and e["variant_old"] == "joints")
+    ev = next(e for e in stride._phases(res, trace, i_hit) if e["located"] is not None
+              and plant.functions_for(biped, e["variant_old"]).variant == "joints")
     p = np.asarray(ev["p_old"], float)
     Xs, H = ev["steps"]
     fn = plant.functions_for(biped, "joints").lane_library(p)[1]()
