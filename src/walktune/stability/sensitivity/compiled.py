@@ -115,7 +115,8 @@ def source(fn: ca.Function, units: int | None = None) -> list[str]:
     units = UNITS if units is None else units
     head = f"#define WTS_NX {NX}\n#define WTS_NP {NP}\n#define WTS_NG {NG}\n#define WTS_L {L}\n" + lanes.prelude()
     main, bodies = lanes.lane_parts(fn, "wts_point", lane_in={2, 3}, lane_out={1, 3, 5}, parts=parts(fn))
-    total, acc, groups = sum(len(b) for b in bodies), 0, [[] for _ in range(max(1, min(units, len(bodies))))]
+    total, acc = sum(len(b) for b in bodies), 0
+    groups: list[list[str]] = [[] for _ in range(max(1, min(units, len(bodies))))]
     for b in bodies:
         groups[min(len(groups) - 1, acc * len(groups) // max(total, 1))].append(b)
         acc += len(b)

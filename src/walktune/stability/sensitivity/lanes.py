@@ -199,7 +199,7 @@ def _cuts(rw: list[tuple[tuple[int, ...], int | None]], parts: int) -> tuple[lis
     live: set[int] = set()
     for k in range(n - 1, -1, -1):
         reads, write = rw[k]
-        live.discard(write)  # type: ignore[arg-type]
+        live.discard(write)
         live.update(reads)
         sizes[k] = len(live)
     half = max(1, n // (4 * parts))
@@ -214,7 +214,7 @@ def _cuts(rw: list[tuple[tuple[int, ...], int | None]], parts: int) -> tuple[lis
     live = set()
     for k in range(n - 1, -1, -1):
         reads, write = rw[k]
-        live.discard(write)  # type: ignore[arg-type]
+        live.discard(write)
         live.update(reads)
         if k in index:
             at[index[k]] = set(live)
