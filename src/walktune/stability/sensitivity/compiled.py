@@ -19,7 +19,10 @@ to compile than the stride's largest mode library and ran after them.
 
 Each library compiles once per machine into the kernel cache
 (`walktune.codegen.cache.build_once`: sealed like the simulator's, one
-compiler per library across processes), at `CFLAGS`; `ensure` compiles
+compiler per library across processes), at `CFLAGS`, the lane function
+in parts (`lanes.lane_parts`, `PART_INSTRUCTIONS` operations each: gcc's
+register allocator takes superlinear time over one long function) grouped
+into `UNITS` translation units compiled at once; `ensure` compiles
 the missing libraries of a stride in parallel (`JOBS` at a time, each as
 soon as its C is generated) before its replay. The tangent columns of one
 call are the lanes: more columns run in groups of LANES (the primal flow
