@@ -31,17 +31,22 @@
  * (wt_ws_new_WT_V / wt_ws_free_WT_V, one per rollout), so rollouts may run
  * in several threads at once.
  *
- * One translation unit in four files (the pieces are #included here, not
+ * One translation unit in six files (the pieces are #included here, not
  * compiled alone; every one is part of the libraries' names,
  * walktune.codegen.toolchain.DRIVER_SOURCES):
  *   driver.c          the kernels' calls, the workspace, the Dormand-Prince
- *                     loop (WT_DRIVE) and its dense output;
- *   driver_locate.h   what both integrators share: the guards' test and
+ *                     pair (WT_DRIVE) and its dense output;
+ *   driver_locate.h   what all integrators share: the guards' test and
  *                     arming, the divergence test, the event location;
+ *   driver_loop.h     the adaptive step loop of both embedded pairs
+ *                     (adaptive_drive: error control, rejection, guards,
+ *                     recording), a pair given by its kernel, stages,
+ *                     controller exponent and dense output (wt_pair);
  *   driver_fixed.c    the fixed RK4 steps (WT_FIXED: drive_fixed);
  *   driver_sampled.c  the sampled controller (WT_HELD: the sensors, eq. (13)'s
  *                     QP of the torques of eq. (15), the delay FIFO, the loop
- *                     over the samples).
+ *                     over the samples), with driver_hold.c, the held flow's
+ *                     Bogacki-Shampine pair in the same adaptive loop.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -162,14 +167,9 @@ static int eval_at(wt_ws *ws, const double *x, const double *p, double *xdot, do
 }
 
 #include "driver_locate.h"
+#include "driver_loop.h"
 
 /* the Dormand-Prince step's continuation: its dense output, and the guards there */
-typedef struct {
-    wt_ws *ws;
-    const double *z, *K, *p;
-    double h;
-} wt_dense_step;
-
 static int dense_advance(void *ctx, double tau, double *zt, double *g) {
     wt_dense_step *d = ctx;
     double xdot[NX], aux[NAUX];
@@ -254,15 +254,9 @@ wt_ws *WT_FN(ws_new)(void) {
  * kernel failed, -2 for fixed steps in a library without them. */
 int WT_DRIVE(wt_ws *ws, wt_io *io, double *z, double *kz, const double *p, const double *thr, double *armed, double *T,
              double *Z, double *AUXS, double *ev) {
-    const int ng = NG, naux = NAUX, nmax = io->nmax, act = io->act;
-    const double rtol = io->rtol, atol = io->atol, hmax = io->hmax, hmin = io->hmin;
-    const double vmax = io->vmax, t_stop = io->t_stop, wtol = io->wtol, atol_rate = io->atol_rate;
-    double t = io->t, h = io->h;
-    wt_call *c_dp = &ws->dp, *c_fq = &ws->fq;
-    double zn[NZ], ze[NZ], kn[NZ], K[NZ * NSTAGE], xdot[NX];
-    double g[NG], gn[NG], auxn[NAUX];
-    int n = 0, code = 0, accepted = 0, rejected = 0, evals = 0, i;
-    double hh, facmax = 10.0;
+    /* Dormand-Prince 5(4): its kernel wt_dp, 7 stages, the factor 0.9 err^(-1/5), Shampine's dense output */
+    const wt_pair pair = {&ws->dp, NSTAGE, -0.2, dense_advance};
+    const wt_tols tol = {io->rtol, io->atol, io->atol_rate, io->wtol};
     if (io->dt > 0.0) {
 #ifdef WT_FIXED
         return drive_fixed(ws, io, z, p, thr, armed, T, Z, AUXS, ev);
@@ -270,105 +264,7 @@ int WT_DRIVE(wt_ws *ws, wt_io *io, double *z, double *kz, const double *p, const
         return -2; /* a library without the fixed-step kernels (one specialized to a mode) */
 #endif
     }
-    if (io->fresh) {
-        c_fq->arg[0] = z;
-        c_fq->arg[1] = p;
-        c_fq->res[0] = kz;
-        if (c_fq->f(c_fq->arg, c_fq->res, c_fq->iw, c_fq->w, 0)) { code = -1; goto done; }
-        evals++;
-    }
-    if (io->record_start && nmax > 0) {
-        if (eval_at(ws, z, p, xdot, g, AUXS)) { code = -1; goto done; }
-        evals++;
-        T[0] = t;
-        memcpy(Z, z, sizeof(double) * NZ);
-        n = 1;
-    }
-    for (;;) {
-        double err = 0.0, fac;
-        int last = 0, nviol = 0, armed_viol = 0;
-        if (n >= nmax) { code = 2; break; }
-        if (t >= t_stop) { code = 0; break; }
-        hh = h > hmax ? hmax : h;
-        if (t + 1.0001 * hh >= t_stop) { hh = t_stop - t; last = 1; }
-        c_dp->arg[0] = z;
-        c_dp->arg[1] = kz;
-        c_dp->arg[2] = p;
-        c_dp->arg[3] = &hh;
-        c_dp->res[0] = zn;
-        c_dp->res[1] = ze;
-        c_dp->res[2] = kn;
-        c_dp->res[3] = K;
-        c_dp->res[4] = gn;
-        c_dp->res[5] = auxn;
-        if (c_dp->f(c_dp->arg, c_dp->res, c_dp->iw, c_dp->w, 0)) { code = -1; break; }
-        evals += NSTAGE - 1;
-        for (i = 0; i < NX; i++) {
-            double zi = fabs(z[i]) > fabs(zn[i]) ? fabs(z[i]) : fabs(zn[i]);
-            double e = ze[i] / ((i < NX / 2 ? atol : atol_rate) + rtol * zi);
-            err += e * e;
-        }
-        if (wtol > 0.0) {
-            for (i = NX; i < NZ; i++) {
-                double e = ze[i] / wtol;
-                err += e * e;
-            }
-            err = sqrt(err / NZ);
-        } else
-            err = sqrt(err / NX);
-        if (!(err <= 1.0)) { /* rejected (NaN too) */
-            rejected++;
-            fac = err == err ? 0.9 * pow(err, -0.2) : 0.2;
-            if (fac < 0.2) fac = 0.2;
-            h = hh * fac;
-            facmax = 1.0;
-            if (h < hmin) { code = 4; break; }
-            continue;
-        }
-        /* accepted: the guards at the step's end */
-        armed_viol = violated(gn, thr, armed, &nviol);
-        if (nviol && !armed_viol && io->entry_inconsistent) io->inconsistent_time += hh;
-        if (armed_viol) { /* locate the earliest crossing in (0, hh] on the dense output */
-            wt_dense_step d = {ws, z, K, p, hh};
-            double tau;
-            int fired;
-            if (locate(dense_advance, &d, hh, z, zn, gn, gn, thr, armed, act, ev, &fired, &tau, &evals)) {
-                code = -1;
-                break;
-            }
-            if (eval_at(ws, ev, p, xdot, ev + NZ, ev + NZ + ng)) { code = -1; break; }
-            evals++;
-            io->t_event = t + tau;
-            io->tau = tau;
-            io->fired = fired;
-            code = 1;
-            break;
-        }
-        rearm(gn, armed);
-        accepted++;
-        t = last ? t_stop : t + hh;
-        memcpy(z, zn, sizeof zn);
-        memcpy(kz, kn, sizeof kn);
-        T[n] = t;
-        memcpy(Z + (size_t)n * NZ, zn, sizeof zn);
-        memcpy(AUXS + (size_t)n * naux, auxn, sizeof(double) * (size_t)naux);
-        n++;
-        if (diverged(zn, vmax)) { code = 3; break; }
-        /* the next step (Hairer's controller; the step cut at a stop time keeps h) */
-        fac = err > 0 ? 0.9 * pow(err, -0.2) : facmax;
-        if (fac > facmax) fac = facmax;
-        if (fac < 0.2) fac = 0.2;
-        if (!last) h = hh * fac;
-        facmax = 10.0;
-    }
-done:
-    io->t = t;
-    io->h = h;
-    io->n = n;
-    io->accepted += accepted;
-    io->rejected += rejected;
-    io->evals += evals;
-    return code;
+    return adaptive_drive(&pair, &tol, ws, io, z, kz, p, thr, armed, T, Z, AUXS, ev);
 }
 
 #include "driver_sampled.c" /* the sampled controller (WT_HELD) */
