@@ -12,6 +12,14 @@ not counted as a difference):
     PYTHONPATH=/path/to/B/src python bench/identity.py --record results/identity/b.pkl
     python bench/identity.py --compare results/identity/a.pkl results/identity/b.pkl
 
+A rollout runs on the mode-specialized libraries that are in the cache
+(`walktune.sim.kernels`), and they round differently from the generic ones
+(about 1e-10 in a 10 s rollout): a change that renames the libraries (the
+driver's C: `walktune.codegen.toolchain.DRIVER_SOURCES`) starts with none
+while the other checkout may have them all. Record such a pair each on a
+cache of the same state, e.g. an empty one each and only generic libraries
+(WALKTUNE_CACHE=<empty folder> WALKTUNE_SPECIALIZE=0 for both records).
+
 The set: Table II in `ideal` and tuned_efficient in `joints` from fig4 /
 fig5 / fig6; v0.81 on rough:sigma=0.01,corr=0.2 seeds 1-3; tuned_efficient
 with mu 0.6 (flat) and mu 0.8 (rough, seed 2) and mu 0.6 on corr=0.3 from
