@@ -14,7 +14,7 @@ not counted as a difference):
 
 A rollout runs on the mode-specialized libraries that are in the cache
 (`walktune.sim.kernels`), and they round differently from the generic ones
-(about 1e-10 in a 10 s rollout): a change that renames the libraries (the
+(q by 4e-11 to 8e-10 in the 10 s rollouts here): a change that renames the libraries (the
 driver's C: `walktune.codegen.toolchain.DRIVER_SOURCES`) starts with none
 while the other checkout may have them all. Record such a pair each on a
 cache of the same state, e.g. an empty one each and only generic libraries
