@@ -13,7 +13,12 @@ Prints, in one run:
   rotor inertia, joint friction, motor losses; target: at most 2x the
   paper's time), and human_scale with its controller sampled at 1 kHz
   (the compiled driver's sampled controller; it does not walk there, see
-  docs/robot.md, so its time covers the run until it ends);
+  docs/robot.md, so its time covers the run until it ends); the three
+  profiles' rollouts are timed interleaved (one of each in turn, each after
+  gc.collect()), once the background compilers in the kernel cache are done
+  and what they built is loaded, and the ratios are given of the wall
+  medians and of the least CPU times (a shared machine's load inflates the
+  least of N the least);
 - MuJoCo on the same planar biped (Table I masses, lengths and inertias;
   toe and heel contact spheres; knee stops as joint limits), RK4 and Euler
   at 0.5 ms, PD torques at the six joints from a Python loop, and the ratios
@@ -108,10 +113,59 @@ def ours(repeat: int) -> dict:
     return out
 
 
+def _settle(wait_s: float = 300.0) -> str:
+    """Before the timed rollouts: wait (up to wait_s) for the background compilers working in the kernel cache
+    (a warm-up's mode without its specialized library queues one), then load what they built
+    (`Kernels.refresh_all`), so the timed rollouts run on the libraries a later process would, with no compiler
+    beside them. Returns a note for the printout (the cache is shared: another process's compiler counts too)."""
+    from walktune.codegen.cache import compilers
+    from walktune.sim.kernels import Kernels
+
+    t0 = time.perf_counter()
+    while compilers() and time.perf_counter() - t0 < wait_s:
+        time.sleep(0.5)
+    left = compilers()
+    switched = Kernels.refresh_all()
+    waited = time.perf_counter() - t0
+    note = f"waited {waited:.0f} s for the background compilers" if waited >= 1.0 else "no background compiler"
+    if switched:
+        note += f", then loaded {len(switched)} libraries they built"
+    if left:
+        note += f"; still running after {wait_s:.0f} s: pids {', '.join(map(str, left))} (figures inflated)"
+    return note
+
+
+def _interleaved(fns: dict, repeat: int) -> dict:
+    """{label: (wall median, CPU least, CPU median, the last result)} of the rollouts fns (label: a function of
+    none): a warm-up of each, `_settle`, a second warm-up of each (on the libraries loaded then), then `repeat`
+    rounds each timing every rollout once in turn (the load's drift falls on all alike), each after
+    gc.collect() (no earlier rollout's garbage collected inside a timed one)."""
+    import gc
+
+    for fn in fns.values():
+        fn()
+    print(f"    ({_settle()})")
+    for fn in fns.values():
+        fn()
+    walls: dict = {k: [] for k in fns}
+    cpus: dict = {k: [] for k in fns}
+    out: dict = {}
+    for _ in range(repeat):
+        for label, fn in fns.items():
+            gc.collect()
+            w0, c0 = time.perf_counter(), time.process_time()
+            out[label] = fn()
+            walls[label].append(time.perf_counter() - w0)
+            cpus[label].append(time.process_time() - c0)
+    return {k: (statistics.median(walls[k]), min(cpus[k]), statistics.median(cpus[k]), out[k]) for k in fns}
+
+
 def robot_case(repeat: int) -> None:
     """paper against human_scale, continuous and sampled at 1 kHz, and the ratios (target at most 2x): Table
     II from fig5 (it stalls at 1 kHz: the 1 kHz row then times a robot standing still) and robot_v0.81, the
-    profile's own 0.81 m/s gait, from fig4 (it walks at 1 kHz), each in joints."""
+    profile's own gait, from fig4 (it walks at 1 kHz), each in joints. The profiles' rollouts are timed
+    interleaved (`_interleaved`), after the background compilers are done; the ratios are given of the wall
+    medians and of the least CPU times (the least of N: the figure least inflated by a shared machine's load)."""
     import dataclasses
 
     from walktune.config import resolve_gains_path
@@ -124,22 +178,26 @@ def robot_case(repeat: int) -> None:
     for name, start in (("table2", "fig5"), ("robot_v0.81", "fig4")):
         q0 = wt.initial_state(start, biped)
         gains = wt.Gains.from_yaml(resolve_gains_path(name))
-        print(f"robot profiles, {name} from {start} in joints, 10 s (median of {repeat} after a warm-up;"
-              f" {_load()}):")
-        walls, ends = {}, {}
-        for label, robot in robots.items():
-            wall, cpu, r = _time(lambda robot=robot: wt.simulate(biped, gains, q0, duration=10.0, robot=robot),
-                                 repeat)
-            walls[label], ends[label] = wall, (r.status, r.t_end)
+        print(f"robot profiles, {name} from {start} in joints, 10 s (interleaved, median wall and least and median "
+              f"CPU of {repeat} after warm-ups; {_load()}):")
+        fns = {label: (lambda robot=robot: wt.simulate(biped, gains, q0, duration=10.0, robot=robot))
+               for label, robot in robots.items()}
+        timed = _interleaved(fns, repeat)
+        for label, (wall, cpu_min, cpu_med, r) in timed.items():
             m = r.metrics
-            print(f"  {label:20s}: wall {1e3 * wall:6.1f} ms, CPU {1e3 * cpu:6.1f} ms; status {r.status} at "
-                  f"{r.t_end:.2f} s, speed {m['speed']:.3f} m/s, cot_positive {m['cot_positive']:.3f}, cot_total "
-                  f"{m['cot_total']:.3f}, {m['events']} events, {len(r.t)} samples")
-        status, t_end = ends["paper"]
-        note = "" if t_end >= 10.0 - 1e-9 else f" (not a 10 s baseline: under paper it {status} at {t_end:.2f} s)"
+            print(f"  {label:20s}: wall {1e3 * wall:6.1f} ms, CPU least {1e3 * cpu_min:6.1f} ms, median "
+                  f"{1e3 * cpu_med:6.1f} ms; status {r.status} at {r.t_end:.2f} s, speed {m['speed']:.3f} m/s, "
+                  f"cot_positive {m['cot_positive']:.3f}, cot_total {m['cot_total']:.3f}, {m['events']} events, "
+                  f"{len(r.t)} samples")
+        r = timed["paper"][3]
+        note = "" if r.t_end >= 10.0 - 1e-9 else f" (not a 10 s baseline: under paper it {r.status} at {r.t_end:.2f} s)"
+
+        def ratio(a: str, b: str) -> str:
+            return (f"{timed[a][0] / timed[b][0]:.2f}x wall, {timed[a][1] / timed[b][1]:.2f}x least CPU")
+
         for label in ("human_scale", "human_scale at 1 kHz"):
-            print(f"  {label} / paper: {walls[label] / walls['paper']:.2f}x (target at most 2x){note}")
-        print(f"  human_scale at 1 kHz / human_scale: {walls['human_scale at 1 kHz'] / walls['human_scale']:.2f}x")
+            print(f"  {label} / paper: {ratio(label, 'paper')} (target at most 2x){note}")
+        print(f"  human_scale at 1 kHz / human_scale: {ratio('human_scale at 1 kHz', 'human_scale')}")
 
 
 _FIRST = """
