@@ -1,0 +1,103 @@
+"""bench/rollout.py's timing of the robot profiles: interleaved rounds, each timed rollout after gc.collect(),
+and the wait for the kernel cache's background compilers (a real detached process with a `.building`
+marker, which it removes at its end, as `walktune.codegen.background.spawn` starts one) before the timed rollouts."""
+from __future__ import annotations
+
+import gc
+import importlib.util
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+BENCH = Path(__file__).resolve().parents[1] / "bench" / "rollout.py"
+
+
+@pytest.fixture(scope="module")
+def bench() -> Any:
+    spec = importlib.util.spec_from_file_location("bench_rollout", BENCH)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+class _Cycle:
+    """Garbage only the cyclic collector frees: it records when."""
+
+    def __init__(self, log: list[str]):
+        self.log, self.me = log, self
+
+    def __del__(self) -> None:
+        self.log.append("collected")
+
+
+def test_rounds_interleave_and_collect_before_each_timed_run(bench: Any, tmp_path: Path,
+                                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("WALKTUNE_CACHE", str(tmp_path))  # an empty cache: no compiler to wait for
+    log: list[str] = []
+
+    def make(label: str) -> Any:
+        def run() -> str:
+            log.append(label)
+            _Cycle(log)  # garbage left behind for the next timed run's gc.collect()
+            return label
+        return run
+
+    gc.disable()  # only the bench's own gc.collect() frees the cycles
+    try:
+        timed = bench._interleaved({"a": make("a"), "b": make("b")}, 3)
+    finally:
+        gc.enable()
+    runs = [x for x in log if x != "collected"]
+    # a warm-up of each, the second warm-up of each after the wait, then three rounds a, b
+    assert runs == ["a", "b", "a", "b"] + ["a", "b"] * 3
+    # each timed run (the last six) starts with the garbage of the run before it already collected
+    timed_starts = [i for i, x in enumerate(log) if x != "collected"][4:]
+    for i in timed_starts:
+        assert log[i - 1] == "collected"
+    assert set(timed) == {"a", "b"}
+    for label, (wall, cpu_min, cpu_med, out) in timed.items():
+        assert out == label
+        assert 0.0 <= cpu_min <= cpu_med and wall >= 0.0
+
+
+def test_settle_waits_for_a_running_background_compiler(bench: Any, tmp_path: Path,
+                                                        monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("WALKTUNE_CACHE", str(tmp_path))
+    marker = tmp_path / "x.so.building"
+    # as spawn's detached shell: it compiles (here: sleeps), then removes its marker
+    proc = subprocess.Popen(["sh", "-c", f"sleep 1.5; rm -f '{marker}'"], start_new_session=True)
+    try:
+        marker.write_text(str(proc.pid))
+        t0 = time.perf_counter()
+        note = bench._settle(wait_s=30.0)
+        waited = time.perf_counter() - t0
+    finally:
+        proc.kill()
+        proc.wait()
+    assert 1.0 <= waited < 30.0  # until the compiler ended (its pid gone), not the whole bound
+    assert note.startswith("waited") and "still running" not in note
+
+
+def test_settle_names_a_compiler_still_running_at_its_bound(bench: Any, tmp_path: Path,
+                                                            monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("WALKTUNE_CACHE", str(tmp_path))
+    proc = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
+    try:
+        (tmp_path / "y.so.building").write_text(str(proc.pid))
+        note = bench._settle(wait_s=0.3)
+    finally:
+        proc.kill()
+        proc.wait()
+    assert f"still running after 0 s: pids {proc.pid}" in note
+
+
+def test_settle_without_a_compiler_returns_at_once(bench: Any, tmp_path: Path,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("WALKTUNE_CACHE", str(tmp_path))
+    (tmp_path / "z.so.building").write_text("999999999")  # a marker whose process is gone
+    assert bench._settle(wait_s=30.0) == "no background compiler"
