@@ -24,7 +24,7 @@ Prints, in one run:
   at 0.5 ms, PD torques at the six joints from a Python loop, and the ratios
   (needs `pip install walktune[bench]`; without it the script says so).
 
-    python bench/rollout.py [--repeat 5] [--no-first-run] [--no-mujoco] [--no-robot]
+    python bench/rollout.py [--repeat 5] [--no-first-run] [--no-mujoco] [--no-robot] [--settle 120]
     python bench/rollout.py --agreement 24   # statuses against RK4 at 0.5 ms
 
 Timings on a shared machine are inflated by its load, printed beside them.
@@ -113,7 +113,7 @@ def ours(repeat: int) -> dict:
     return out
 
 
-def _settle(wait_s: float = 300.0) -> str:
+def _settle(wait_s: float = 120.0) -> str:
     """Before the timed rollouts: wait (up to wait_s) for the background compilers working in the kernel cache
     (a warm-up's mode without its specialized library queues one), then load what they built
     (`Kernels.refresh_all`), so the timed rollouts run on the libraries a later process would, with no compiler
@@ -135,7 +135,7 @@ def _settle(wait_s: float = 300.0) -> str:
     return note
 
 
-def _interleaved(fns: dict, repeat: int) -> dict:
+def _interleaved(fns: dict, repeat: int, settle_s: float = 120.0) -> dict:
     """{label: (wall median, CPU least, CPU median, the last result)} of the rollouts fns (label: a function of
     none): a warm-up of each, `_settle`, a second warm-up of each (on the libraries loaded then), then `repeat`
     rounds each timing every rollout once in turn (the load's drift falls on all alike), each after
@@ -144,7 +144,7 @@ def _interleaved(fns: dict, repeat: int) -> dict:
 
     for fn in fns.values():
         fn()
-    print(f"    ({_settle()})")
+    print(f"    ({_settle(settle_s)})")
     for fn in fns.values():
         fn()
     walls: dict = {k: [] for k in fns}
@@ -160,7 +160,7 @@ def _interleaved(fns: dict, repeat: int) -> dict:
     return {k: (statistics.median(walls[k]), min(cpus[k]), statistics.median(cpus[k]), out[k]) for k in fns}
 
 
-def robot_case(repeat: int) -> None:
+def robot_case(repeat: int, settle_s: float = 120.0) -> None:
     """paper against human_scale, continuous and sampled at 1 kHz, and the ratios (target at most 2x): Table
     II from fig5 (it stalls at 1 kHz: the 1 kHz row then times a robot standing still) and robot_v0.81, the
     profile's own gait, from fig4 (it walks at 1 kHz), each in joints. The profiles' rollouts are timed
@@ -182,7 +182,7 @@ def robot_case(repeat: int) -> None:
               f"CPU of {repeat} after warm-ups; {_load()}):")
         fns = {label: (lambda robot=robot: wt.simulate(biped, gains, q0, duration=10.0, robot=robot))
                for label, robot in robots.items()}
-        timed = _interleaved(fns, repeat)
+        timed = _interleaved(fns, repeat, settle_s)
         for label, (wall, cpu_min, cpu_med, r) in timed.items():
             m = r.metrics
             print(f"  {label:20s}: wall {1e3 * wall:6.1f} ms, CPU least {1e3 * cpu_min:6.1f} ms, median "
@@ -352,6 +352,8 @@ def main() -> None:
     ap.add_argument("--no-first-run", action="store_true", help="skip the empty-cache first run")
     ap.add_argument("--no-mujoco", action="store_true", help="skip MuJoCo")
     ap.add_argument("--no-robot", action="store_true", help="skip the robot profile case")
+    ap.add_argument("--settle", type=float, default=120.0, metavar="S",
+                    help="the robot case waits up to S s for the kernel cache's background compilers (default 120)")
     ap.add_argument("--agreement", type=int, default=0, metavar="N",
                     help="only compare statuses with RK4 at 0.5 ms on N gain sets around tuned_efficient")
     args = ap.parse_args()
@@ -360,7 +362,7 @@ def main() -> None:
         return
     walls = ours(args.repeat)
     if not args.no_robot:
-        robot_case(args.repeat)
+        robot_case(args.repeat, args.settle)
     if not args.no_first_run:
         first_run()
     if not args.no_mujoco:
