@@ -5,16 +5,13 @@ The parts' cuts pass live values of every kind (scalars, lane vectors, a scalar 
 needs again)."""
 from __future__ import annotations
 
-import ctypes
-import subprocess
-
 import casadi as ca
 import numpy as np
 import pytest
 
-from walktune.codegen.toolchain import check_compiler
 from walktune.stability.sensitivity import lanes
-from walktune.stability.sensitivity.compiled import CFLAGS
+
+from _lane_c import joints_phases, link, run
 
 L = lanes.LANES
 
@@ -32,27 +29,6 @@ def _function() -> ca.Function:
     return ca.Function("t", [x, v], [ca.densify(f), ca.densify(df), ca.densify(extra)], {"cse": True})
 
 
-def _library(units: list[str], tmp_path, tag: str):
-    """Compile each unit on its own (-c), link them into one library; its `call` (the split function)."""
-    objs = []
-    for i, text in enumerate(units):
-        c, o = tmp_path / f"{tag}{i}.c", tmp_path / f"{tag}{i}.o"
-        c.write_text(text)
-        subprocess.run(check_compiler().split() + list(CFLAGS) + ["-c", str(c), "-o", str(o)], check=True)
-        objs.append(str(o))
-    so = tmp_path / f"{tag}.so"
-    subprocess.run(check_compiler().split() + list(CFLAGS) + ["-shared"] + objs + ["-o", str(so), "-lm"], check=True)
-    lib = ctypes.CDLL(str(so))
-    lib.call.argtypes = [ctypes.POINTER(ctypes.c_void_p)] * 2
-    return lib.call
-
-
-def _run(call, args, outs):
-    a = (ctypes.c_void_p * len(args))(*[x.ctypes.data for x in args])
-    r = (ctypes.c_void_p * len(outs))(*[x.ctypes.data for x in outs])
-    call(a, r)
-
-
 @pytest.mark.parametrize("parts", [2, 5])
 def test_parts_match_casadi_and_their_grouping_changes_no_double(tmp_path, parts):
     fn = _function()
@@ -61,8 +37,8 @@ def test_parts_match_casadi_and_their_grouping_changes_no_double(tmp_path, parts
     assert all(f"f_part{j}(arg, res, ws, wv);" in main for j in range(parts))
     tail = main + "\nvoid call(const double **arg, double **res) { f(arg, res); }\n"
     pre = lanes.prelude()
-    one = _library([pre + "".join(bodies) + tail], tmp_path, "one")
-    each = _library([pre + b for b in bodies] + [pre + tail], tmp_path, "each")
+    one = link([pre + "".join(bodies) + tail], tmp_path, "one")
+    each = link([pre + b for b in bodies] + [pre + tail], tmp_path, "each")
     rng = np.random.default_rng(5)
     for xv in ([0.3, -0.7, 1.9], [1.2, 0.4, -0.8], [-0.9, 2.1, 0.5]):
         X = np.array(xv)
@@ -70,7 +46,7 @@ def test_parts_match_casadi_and_their_grouping_changes_no_double(tmp_path, parts
         got = []
         for call in (one, each):
             F, DF, EX = np.empty(6), np.empty((6, L)), np.empty((3, L))
-            _run(call, [X, V], [F, DF, EX])
+            run(call, [X, V], [F, DF, EX])
             got.append((F, DF, EX))
         for a, b in zip(*got):
             assert np.array_equal(a, b)  # the same parts in one unit or in one unit each: bit for bit
@@ -104,20 +80,12 @@ def test_a_mode_library_in_two_units_is_the_one_unit_library_bit_for_bit(tmp_pat
     """A `joints` mode's lane library as the lane libraries compile it (`compiled.source`: UNITS units, their
     compilers at once, linked) against the same C in one unit: the replay of a traced phase's RK4 steps with
     its path, the event tangent and the power's tangents, equal bit for bit."""
-    import walktune as wt
     from walktune.codegen.cache import seal
-    from walktune.config import load_initial_states
-    from walktune.stability import prepare
-    from walktune.stability.sensitivity import compiled, plant, stride
+    from walktune.stability.sensitivity import compiled, plant
     from walktune.stability.sensitivity.compiled import LaneKernels, _compile
 
-    biped = wt.Biped.default()
-    gains = wt.Gains.from_yaml(wt.config.resolve_gains_path("tuned_efficient"))
-    P, z0 = prepare(biped, gains, wt.initial_state("fig4", biped), actuation="joints",
-                    touching=load_initial_states()["fig4"].contact)
-    assert P is not None
-    res, trace, i_hit = stride._rollout(P, np.asarray(z0, float), None)
-    ev = next(e for e in stride._phases(res, trace, i_hit) if e["located"] is not None
+    biped, phases = joints_phases()
+    ev = next(e for e in phases if e["located"] is not None
               and plant.functions_for(biped, e["variant_old"]).variant == "joints")
     p = np.asarray(ev["p_old"], float)
     Xs, H = ev["steps"]

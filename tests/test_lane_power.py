@@ -7,25 +7,19 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import walktune as wt
-from walktune.config import load_initial_states
 from walktune.plant.mode import FLAGS
-from walktune.stability import prepare
-from walktune.stability.sensitivity import plant, stride
+from walktune.stability.sensitivity import plant
 from walktune.stability.sensitivity.compiled import ensure, mode_key
 from walktune.stability.sensitivity.point import power_function
+
+from _lane_c import joints_phases
 
 
 @pytest.fixture(scope="module")
 def phase():
     """(variant, p, sample states (n, 18)) of the first located phase of tuned_efficient's `joints` stride."""
-    biped = wt.Biped.default()
-    gains = wt.Gains.from_yaml(wt.config.resolve_gains_path("tuned_efficient"))
-    P, z0 = prepare(biped, gains, wt.initial_state("fig4", biped), actuation="joints",
-                    touching=load_initial_states()["fig4"].contact)
-    assert P is not None
-    res, trace, i_hit = stride._rollout(P, np.asarray(z0, float), None)
-    ev = next(e for e in stride._phases(res, trace, i_hit) if e["located"] is not None and len(e["steps"][1]) > 4)
+    biped, phases = joints_phases()
+    ev = next(e for e in phases if e["located"] is not None and len(e["steps"][1]) > 4)
     Xs, _ = ev["steps"]
     return biped, ev["variant_old"], np.asarray(ev["p_old"], float), np.vstack([Xs, ev["x_in"]])
 

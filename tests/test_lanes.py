@@ -4,16 +4,13 @@ arithmetic, a lane vector over a scalar by its reciprocal, lane-by-lane function
 if-else), lane and scalar outputs."""
 from __future__ import annotations
 
-import ctypes
-import subprocess
-
 import casadi as ca
 import numpy as np
 import pytest
 
-from walktune.codegen.toolchain import check_compiler
 from walktune.stability.sensitivity import lanes
-from walktune.stability.sensitivity.compiled import CFLAGS
+
+from _lane_c import link, run
 
 L = lanes.LANES
 
@@ -22,18 +19,7 @@ def _compiled(fn, tmp_path, *, lane_in, lane_out):
     src = lanes.prelude() + lanes.lane_c(fn, "f", lane_in=lane_in, lane_out=lane_out) + """
 void call(const double **arg, double **res) { f(arg, res); }
 """
-    c, so = tmp_path / "f.c", tmp_path / "f.so"
-    c.write_text(src)
-    subprocess.run(check_compiler().split() + list(CFLAGS) + ["-shared", str(c), "-o", str(so), "-lm"], check=True)
-    lib = ctypes.CDLL(str(so))
-    lib.call.argtypes = [ctypes.POINTER(ctypes.c_void_p)] * 2
-    return lib.call
-
-
-def _run(call, args, outs):
-    a = (ctypes.c_void_p * len(args))(*[x.ctypes.data for x in args])
-    r = (ctypes.c_void_p * len(outs))(*[x.ctypes.data for x in outs])
-    call(a, r)
+    return link([src], tmp_path, "f")
 
 
 def test_tangent_lanes_match_casadi(tmp_path):
@@ -53,7 +39,7 @@ def test_tangent_lanes_match_casadi(tmp_path):
         X = np.array(xv)
         V = rng.normal(size=(3, L))
         F, DF, EX = np.empty(4), np.empty((4, L)), np.empty((3, L))
-        _run(call, [X, np.ascontiguousarray(V)], [F, DF, EX])
+        run(call, [X, np.ascontiguousarray(V)], [F, DF, EX])
         for lane in range(L):
             ref = [np.array(o).ravel() for o in fn(X, V[:, lane])]
             assert np.allclose(F, ref[0], rtol=1e-14, atol=0)
