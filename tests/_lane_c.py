@@ -3,27 +3,17 @@
 from __future__ import annotations
 
 import ctypes
-import subprocess
 from pathlib import Path
 
 import numpy as np
 
-from walktune.codegen.toolchain import check_compiler
-from walktune.stability.sensitivity.compiled import CFLAGS
+from walktune.stability.sensitivity.compiled import _compile
 
 
 def link(sources: list[str], folder: Path, tag: str):
-    """Compile each C source on its own (-c, the lane libraries' CFLAGS) and link them into one shared library
-    in `folder`; its function `call(const double **arg, double **res)`."""
-    objs = []
-    for i, text in enumerate(sources):
-        c, o = folder / f"{tag}{i}.c", folder / f"{tag}{i}.o"
-        c.write_text(text)
-        subprocess.run(check_compiler().split() + list(CFLAGS) + ["-c", str(c), "-o", str(o)], check=True)
-        objs.append(str(o))
-    so = folder / f"{tag}.so"
-    subprocess.run(check_compiler().split() + list(CFLAGS) + ["-shared"] + objs + ["-o", str(so), "-lm"], check=True)
-    lib = ctypes.CDLL(str(so))
+    """The C sources compiled as the lane libraries are (`compiled._compile`: each unit on its own at CFLAGS, at
+    once, then linked) into `tag`.so in `folder`; its function `call(const double **arg, double **res)`."""
+    lib = ctypes.CDLL(str(_compile(sources, tag, folder)))
     lib.call.argtypes = [ctypes.POINTER(ctypes.c_void_p)] * 2
     return lib.call
 
