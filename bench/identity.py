@@ -36,7 +36,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
-import os
 import pickle
 import sys
 import time
@@ -44,6 +43,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from _timing import load_average
 
 
 def _cases() -> dict[str, Any]:
@@ -84,13 +84,6 @@ def _cases() -> dict[str, Any]:
     return cases
 
 
-def _load() -> str:
-    try:
-        return "load average {:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
-    except OSError:
-        return "load average unknown"
-
-
 def _time_driver() -> list[float]:
     """Accumulate the CPU time (s) of the compiled driver's calls (`Workspace.run`, `run_sampled`) into the
     returned list's one entry (a timer around each call; the rollouts' arithmetic is untouched)."""
@@ -125,7 +118,7 @@ def record(path: Path) -> None:
     from walktune.config import resolve_gains_path
 
     out: dict[str, Any] = {}
-    print(f"# walktune from {Path(wt.__file__).parent}; {_load()}")
+    print(f"# walktune from {Path(wt.__file__).parent}; {load_average()}")
     spent = _time_driver()
     for name, run in _cases().items():
         run()  # warm-up: loads the kernels

@@ -62,13 +62,7 @@ from walktune.controller.gains import Gains
 import walktune.robustness.episodes as episodes_module
 from walktune.robustness.episodes import make_episodes, run_episodes
 from walktune.robustness.report import summarize
-
-
-def _load() -> str:
-    try:
-        return "load average {:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
-    except OSError:
-        return "load average unknown"
+from _timing import load_average
 
 
 def _cpu() -> float:
@@ -132,7 +126,7 @@ def _profile(gains, args, terrain: str) -> None:
     steps = result.steps + result.fell
     print(f"profile: one episode of {args.gains} on {terrain}, start {args.start}, {args.chunk:g} s chunks:"
           f" {steps} steps attempted ({result.cause or 'censored'}), {result.rollouts} rollouts, {total:.2f} s of CPU"
-          f" ({1000 * total / max(steps, 1):.1f} ms per step) under cProfile; {_load()}")
+          f" ({1000 * total / max(steps, 1):.1f} ms per step) under cProfile; {load_average()}")
     t0 = time.process_time()
     episodes_module.walk(ep)  # the same episode without the profiler (which inflates Python's share)
     bare = time.process_time() - t0
@@ -154,7 +148,7 @@ def _profile(gains, args, terrain: str) -> None:
     imp, first = (float(x) for x in got.stdout.split()[-2:])
     print(f"  a fresh worker: {time.perf_counter() - t0:.2f} s wall to start, of which CPU: import {imp:.2f} s and a first"
           f" one-step episode {first:.2f} s (kernels loaded{', the settle walk' if args.start == 'walking' else ''})"
-          f" (wall times, load {_load()})")
+          f" (wall times, load {load_average()})")
 
 
 def _fmt(x) -> str:
@@ -188,7 +182,7 @@ def main() -> None:
     if args.library or args.reports:
         return _library(args, terrain)
     print(f"# {args.gains} from fig4 ({args.start} start, {args.chunk:g} s chunks), robot {args.robot or 'none'},"
-          f" {args.workers} workers; {_load()}")
+          f" {args.workers} workers; {load_average()}")
     if args.profile:
         _profile(gains, args, terrain)
 
@@ -196,7 +190,7 @@ def main() -> None:
     print(f"cost: {r['steps_total']} steps ({r['episodes_done']} episodes of at most {args.max_steps}) on {terrain}:"
           f" {r['wall_time']:.1f} s wall [target 120 s for 10^4 steps], {r['cpu_time']:.1f} s CPU"
           f" ({1000 * r['cpu_time'] / max(r['steps_total'] + r['falls'], 1):.1f} ms per step), {r['falls']} falls,"
-          f" MFPT {_fmt(r['mfpt'])}, lower95 {_fmt(r['mfpt_lower95'])}; {_load()}")
+          f" MFPT {_fmt(r['mfpt'])}, lower95 {_fmt(r['mfpt_lower95'])}; {load_average()}")
     if args.no_curve:
         return
     axis, values = "terrain sigma (m)", (0.005, 0.01, 0.02)
@@ -246,12 +240,12 @@ def _library(args, terrain: str) -> None:
             rows.append((label, r["actuation"], r, *_cot(gains, r.get("robot"), r["actuation"])))
         terrain = rows[0][2]["terrain"] if rows else terrain
         robot = rows[0][2].get("robot") if rows else args.robot
-        print(f"# from {len(rows)} reports of `walktune robustness` on {terrain}, robot {robot or 'none'}; {_load()}")
+        print(f"# from {len(rows)} reports of `walktune robustness` on {terrain}, robot {robot or 'none'}; {load_average()}")
     else:
         entries = [("table2", "ideal", resolve_gains_path("table2"))]
         entries += [(p.stem, "joints", p) for p in sorted((repo_configs_dir() / "gains" / "speeds").glob("v*.yaml"))]
         print(f"# on {terrain}, robot {args.robot or 'none'}, model error {args.model_error:g}, {args.episodes}"
-              f" episodes of at most {args.max_steps} steps each (the same draws for every gait); {_load()}")
+              f" episodes of at most {args.max_steps} steps each (the same draws for every gait); {load_average()}")
         for name, actuation, path in entries:
             gains = Gains.from_yaml(path)
             r = _run(gains, args, episodes=args.episodes, max_steps=args.max_steps, terrain=terrain,

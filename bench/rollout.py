@@ -46,6 +46,7 @@ import numpy as np
 
 import walktune as wt
 from walktune.config.paths import repo_configs_dir
+from _timing import load_average, median_times
 
 HERE = Path(__file__).resolve().parent
 CASES = (("ideal", "table2.yaml", "ideal"), ("joints", "tuned_efficient.yaml", "joints"))
@@ -53,36 +54,18 @@ METRICS = ("speed", "cot_positive", "cot_absolute", "cot_elements", "double_supp
            "step_period", "impacts", "steps", "peak_torque", "stride_spread")
 
 
-def _load() -> str:
-    try:
-        return "load average {:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
-    except OSError:
-        return "load average unknown"
-
-
-def _time(fn, repeat: int):
-    fn()  # warm-up (loads, or on a new machine compiles, the kernels)
-    walls, cpus = [], []
-    for _ in range(repeat):
-        w0, c0 = time.perf_counter(), time.process_time()
-        out = fn()
-        walls.append(time.perf_counter() - w0)
-        cpus.append(time.process_time() - c0)
-    return statistics.median(walls), statistics.median(cpus), out
-
-
 def ours(repeat: int) -> dict:
     biped = wt.Biped.default()
     q0 = wt.initial_state("fig4", biped)
     ref = json.loads((HERE / "reference.json").read_text())["rollouts"]
     out = {}
-    print(f"walktune, 10 s rollouts from fig4 (median of {repeat} after a warm-up; {_load()}):")
+    print(f"walktune, 10 s rollouts from fig4 (median of {repeat} after a warm-up; {load_average()}):")
     for name, gfile, actuation in CASES:
         gains = wt.Gains.from_yaml(repo_configs_dir() / "gains" / gfile)
         def one(gains=gains, actuation=actuation):
             return wt.simulate(biped, gains, q0, duration=10.0, actuation=actuation)
 
-        wall, cpu, r = _time(one, repeat)
+        wall, cpu, r = median_times(one, repeat)
         out[name] = (wall, cpu)
         m = r.metrics
         from walktune.sim import kernels as K
@@ -179,7 +162,7 @@ def robot_case(repeat: int, settle_s: float = 120.0) -> None:
         q0 = wt.initial_state(start, biped)
         gains = wt.Gains.from_yaml(resolve_gains_path(name))
         print(f"robot profiles, {name} from {start} in joints, 10 s (interleaved, median wall and least and median "
-              f"CPU of {repeat} after warm-ups; {_load()}):")
+              f"CPU of {repeat} after warm-ups; {load_average()}):")
         fns = {label: (lambda robot=robot: wt.simulate(biped, gains, q0, duration=10.0, robot=robot))
                for label, robot in robots.items()}
         timed = _interleaved(fns, repeat, settle_s)
@@ -213,7 +196,7 @@ print(f"{time.perf_counter() - t0:.2f} {r.status}")
 
 
 def first_run() -> None:
-    print(f"first run with an empty kernel cache, in a fresh process, compilation included ({_load()}):")
+    print(f"first run with an empty kernel cache, in a fresh process, compilation included ({load_average()}):")
     for name, gfile, actuation in CASES:
         with tempfile.TemporaryDirectory(prefix="walktune-cache-") as cache:
             env = dict(os.environ, WALKTUNE_CACHE=cache)
@@ -298,7 +281,7 @@ def mujoco_runs(repeat: int, walktune_walls: dict) -> None:
     qadr = model.jnt_qposadr[3:9]
     vadr = model.jnt_dofadr[3:9]
     print(f"MuJoCo {mujoco.__version__}, the same planar biped, 10 s at 0.5 ms, PD torques from a Python loop "
-          f"(median of {repeat} after a warm-up; {_load()}):")
+          f"(median of {repeat} after a warm-up; {load_average()}):")
     for name, integ in (("RK4", mujoco.mjtIntegrator.mjINT_RK4), ("Euler", mujoco.mjtIntegrator.mjINT_EULER)):
         model.opt.integrator = integ
 
@@ -311,7 +294,7 @@ def mujoco_runs(repeat: int, walktune_walls: dict) -> None:
                 mujoco.mj_step(model, data)
             return data
 
-        wall, cpu, _ = _time(run, repeat)
+        wall, cpu, _ = median_times(run, repeat)
         ratios = ", ".join(f"{wall / w:.1f}x (CPU {cpu / c:.1f}x) walktune {k}" for k, (w, c) in walktune_walls.items())
         print(f"  {name:5s}: wall {1e3 * wall:6.0f} ms, CPU {1e3 * cpu:6.0f} ms: {ratios}")
 
@@ -327,7 +310,7 @@ def agreement(n: int, seed: int = 0) -> None:
     rng = np.random.default_rng(seed)
     same, speed_dev, t_ours, t_ref = 0, [], 0.0, 0.0
     print(f"agreement of the default integrator with RK4 at 0.5 ms on {n} gain sets around tuned_efficient "
-          f"(joints, 10 s from fig4; {_load()}):")
+          f"(joints, 10 s from fig4; {load_average()}):")
     for i in range(n):
         scale = np.exp(rng.uniform(np.log(0.7), np.log(1.4), len(names)))
         g = base.with_values({k: base.get(k) * f for k, f in zip(names, scale)}, source="agreement")

@@ -19,7 +19,6 @@ from __future__ import annotations
 import argparse
 import functools
 import math
-import os
 import time
 from collections import Counter
 from typing import Any
@@ -30,13 +29,7 @@ import walktune as wt
 from walktune.config import resolve_gains_path
 from walktune.ground import parse_terrain
 from walktune.sim import reset
-
-
-def _load() -> str:
-    try:
-        return "load average {:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
-    except OSError:
-        return "load average unknown"
+from _timing import load_average
 
 
 def _timed(select: Any, evaluate: Any, args: tuple[Any, ...], kw: dict[str, Any], screen: bool) -> tuple[Any, float]:
@@ -98,7 +91,7 @@ def main() -> None:
         print(f"{'screened' if screen else 'unscreened':10s}: {least[screen] * 1e3:6.1f} ms CPU (the least of "
               f"{args.repeat} per selection, summed), {sum(n.values())} trial evaluations (sliding 0: {n['0']}, "
               f"1: {n['1']}, 2+: {n['2+']}; {kernel[screen] * 1e3:.1f} ms in them, one pass)")
-    print(f"the same selection at every event: {all(same)} ({_load()})")
+    print(f"the same selection at every event: {all(same)} ({load_average()})")
 
 
 if __name__ == "__main__":

@@ -22,12 +22,12 @@ beside them.
 from __future__ import annotations
 
 import argparse
-import os
 import resource
 import statistics
 import subprocess
 import sys
 import time
+from _timing import load_average
 
 #: the console script `walktune`, as its entry point runs it
 SCRIPT = "import sys; from walktune.cli import main; sys.exit(main(sys.argv[1:]))"
@@ -36,13 +36,6 @@ TARGET = 0.6
 #: module prefixes the default run should not import (they are loaded when needed)
 UNNEEDED = ("scipy.optimize", "scipy.linalg", "scipy.sparse", "optuna", "matplotlib", "subprocess", "shlex",
             "platform", "sqlalchemy")
-
-
-def _load() -> str:
-    try:
-        return "load average {:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
-    except OSError:
-        return "load average unknown"
 
 
 def _run(argv: list[str]) -> tuple[float, float, str, str]:
@@ -96,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     py = sys.executable
     simulate = [py, "-c", SCRIPT, "simulate", "--json"]
-    print(f"walktune simulate --json as a whole process, {args.repeat} runs after a warm-up ({_load()})")
+    print(f"walktune simulate --json as a whole process, {args.repeat} runs after a warm-up ({load_average()})")
     rows = [("python -c pass", [py, "-c", "pass"]), ("walktune --help", [py, "-c", SCRIPT, "--help"]),
             ("walktune simulate --json", simulate)]
     medians = {}

@@ -29,30 +29,11 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
-import statistics
 import time
 
 import walktune as wt
 from walktune.ground import parse_terrain
-
-
-def _load() -> str:
-    try:
-        return "load average {:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
-    except OSError:
-        return "load average unknown"
-
-
-def _time(fn, repeat: int):
-    out = fn()  # warm-up (loads, or on a new machine compiles, the kernels)
-    walls, cpus = [], []
-    for _ in range(repeat):
-        w0, c0 = time.perf_counter(), time.process_time()
-        out = fn()
-        walls.append(time.perf_counter() - w0)
-        cpus.append(time.process_time() - c0)
-    return statistics.median(walls), statistics.median(cpus), out
+from _timing import load_average, median_times
 
 
 #: the parts --split times: (owner, attribute, label); the rollout calls each through its owner's attribute
@@ -112,7 +93,7 @@ def main() -> None:
     for spec, mu in (("flat", math.inf), (f"rough:sigma={args.sigma:g},corr={args.corr:g},seed={args.seed}",
                                            args.friction)):
         terrain = parse_terrain(spec)
-        wall, cpu, res = _time(lambda t=terrain, mu=mu: wt.simulate(biped, gains, q0, duration=10.0,
+        wall, cpu, res = median_times(lambda t=terrain, mu=mu: wt.simulate(biped, gains, q0, duration=10.0,
                                                                     actuation="joints", terrain=t, friction=mu),
                                args.repeat)
         rows.append((spec, wall, cpu, res))
@@ -122,7 +103,7 @@ def main() -> None:
               f"{res.metrics.events} events, mean step {res.metrics.dt * 1e3:.2f} ms, "
               f"max friction ratio {res.metrics.max_friction_ratio:.2f}")
     ratio = rows[1][2] / rows[0][2]
-    print(f"rough / flat (cpu): {ratio:.2f}x (target: at most 1.5x; {_load()})")
+    print(f"rough / flat (cpu): {ratio:.2f}x (target: at most 1.5x; {load_average()})")
     if args.split:
         rough = rows[1][0]
         runs = [("flat", "flat", math.inf), (rough + (f" mu {args.friction:g}" if math.isfinite(args.friction) else ""),
@@ -136,7 +117,7 @@ def main() -> None:
             print(f"{label:32s} cpu by part (ms, the least of {args.repeat}): "
                   + ", ".join(f"{key} {parts[key] * 1e3:.1f}" for key in ("total", "driver", "selection", "impacts",
                                                                         "rest")))
-        print(f"({_load()})")
+        print(f"({load_average()})")
 
 
 if __name__ == "__main__":

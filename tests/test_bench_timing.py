@@ -21,7 +21,11 @@ def bench() -> Any:
     spec = importlib.util.spec_from_file_location("bench_rollout", BENCH)
     assert spec is not None and spec.loader is not None
     mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    sys.path.insert(0, str(BENCH.parent))  # as `python bench/rollout.py`: its folder's _timing
+    try:
+        spec.loader.exec_module(mod)
+    finally:
+        sys.path.remove(str(BENCH.parent))
     return mod
 
 
