@@ -13,7 +13,7 @@ from walktune.codegen.toolchain import (DRIVER_C, DRIVER_SHA, DRIVER_SOURCES, HE
 from walktune.model.params import BipedParams
 
 #: the driver's files, in the order the compiler reads them (driver.c's header comment names each one's concept)
-PIECES = ["driver.c", "driver_locate.h", "driver_loop.h", "driver_fixed.c", "driver_sampled.c", "driver_hold.c"]
+PIECES = ["driver.c", "driver_core.h", "driver_locate.h", "driver_loop.h", "driver_fixed.c", "driver_sampled.c", "driver_hold.c"]
 
 
 def test_the_driver_is_its_pieces_each_a_small_module():
@@ -55,7 +55,7 @@ def test_a_piece_included_by_a_piece_is_hashed_too(tmp_path):
     (tmp_path / "driver_extra.h").write_text("/* a sub-piece */\n")
     fixed = tmp_path / "driver_fixed.c"
     fixed.write_text(fixed.read_text() + '#include "driver_extra.h"\n')
-    assert [p.name for p in driver_sources(driver)] == [*PIECES[:4], "driver_extra.h", *PIECES[4:]]
+    assert [p.name for p in driver_sources(driver)] == [*PIECES[:5], "driver_extra.h", *PIECES[5:]]
     before = driver_sha(driver)
     (tmp_path / "driver_extra.h").write_text("/* a changed sub-piece */\n")
     assert driver_sha(driver) != before

@@ -127,3 +127,15 @@ static int drive_fixed(wt_ws *ws, wt_io *io, double *z, const double *p, const d
     return code;
 }
 #endif
+
+/* io->dt > 0: the fixed RK4 steps where this library has their kernels (WT_FIXED), else -2 (a library
+ * specialized to a mode); WT_DRIVE's and hold_drive's (driver_hold.c) fixed-step branch */
+static int fixed_steps(wt_ws *ws, wt_io *io, double *z, const double *p, const double *thr, double *armed, double *T,
+                       double *Z, double *AUXS, double *ev) {
+#ifdef WT_FIXED
+    return drive_fixed(ws, io, z, p, thr, armed, T, Z, AUXS, ev);
+#else
+    (void)ws, (void)io, (void)z, (void)p, (void)thr, (void)armed, (void)T, (void)Z, (void)AUXS, (void)ev;
+    return -2;
+#endif
+}

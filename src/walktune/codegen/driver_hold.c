@@ -1,6 +1,6 @@
 /* driver_hold.c: the held flow between the sampled controller's instants
  * (the 'held' libraries, compiled with WT_HELD; included by
- * driver_sampled.c, not compiled alone; it uses driver.c's sizes, calls and
+ * driver_sampled.c, not compiled alone; it uses driver_core.h's sizes, calls and
  * driver_loop.h): Bogacki-Shampine 3(2) steps of the plant's flow
  * (eq. (7) with the mode's rows of eq. (3)) under the held torques of p,
  * in the adaptive loop of driver.c's Dormand-Prince steps (adaptive_drive,
@@ -60,13 +60,13 @@ static int hold_advance(void *ctx, double tau, double *zt, double *g) {
 
 /* As WT_DRIVE (its arguments, codes and io), with Bogacki-Shampine steps (the call c_bs of the kernel
  * wt_bs) instead of Dormand-Prince's, at io's tolerances (rtol, atol, atol_rate, wtol) times tol
- * (walktune.sim.sampled.HOLD_TOLERANCE); fixed steps (io->dt > 0) are WT_DRIVE's own. */
+ * (walktune.sim.sampled.HOLD_TOLERANCE); fixed steps (io->dt > 0) are driver_fixed.c's fixed_steps, as WT_DRIVE's. */
 static int hold_drive(wt_ws *ws, wt_call *c_bs, double tol, wt_io *io, double *z, double *kz, const double *p,
                       const double *thr, double *armed, double *T, double *Z, double *AUXS, double *ev) {
     /* Bogacki-Shampine 3(2): its kernel wt_bs, 4 stages, the factor 0.9 err^(-1/3), the cubic Hermite output */
     const wt_pair pair = {c_bs, HOLD_NSTAGE, -1.0 / 3.0, hold_advance};
     const wt_tols tols = {tol * io->rtol, tol * io->atol, tol * io->atol_rate, tol * io->wtol};
-    if (io->dt > 0.0) return WT_DRIVE(ws, io, z, kz, p, thr, armed, T, Z, AUXS, ev);
+    if (io->dt > 0.0) return fixed_steps(ws, io, z, p, thr, armed, T, Z, AUXS, ev);
     return adaptive_drive(&pair, &tols, ws, io, z, kz, p, thr, armed, T, Z, AUXS, ev);
 }
 #endif

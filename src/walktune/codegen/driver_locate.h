@@ -1,5 +1,5 @@
 /* driver_locate.h: what both integrators of driver.c share (included by
- * driver.c, not compiled alone; it uses driver.c's sizes NX, NZ, NG): the
+ * driver.c, not compiled alone; it uses driver_core.h's sizes NX, NZ, NG): the
  * guards' test (violated: g < -thr, armed or not) and
  * re-arming (rearm: a guard disarmed at a mode's entry is armed again once
  * it is >= 0), the divergence test (diverged: a rate above vmax or a

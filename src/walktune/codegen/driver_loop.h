@@ -1,5 +1,5 @@
 /* driver_loop.h: the adaptive step loop of both integrators (included by
- * driver.c after driver_locate.h, not compiled alone; it uses driver.c's
+ * driver.c after driver_locate.h, not compiled alone; it uses driver_core.h's
  * sizes, calls and driver_locate.h). driver.c's Dormand-Prince 5(4) loop
  * (WT_DRIVE) and driver_hold.c's Bogacki-Shampine 3(2) loop of the held
  * flow (hold_drive) are this one loop, adaptive_drive, with another

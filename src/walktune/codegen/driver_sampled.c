@@ -378,8 +378,9 @@ static int sampled_loop(wt_ws *ws, wt_call *c_bs, wt_io *io, double *z, double *
  * sampled controller's state samp (walktune.sim.sampled.SAMP); p's u_hold
  * entries are written here (and its act flags during a sample's kernel calls, put back after them). The
  * held flow's step kernel's buffers are this call's own. */
-int WT_CAT(wt_drive_sampled_, WT_V)(wt_ws *ws, wt_io *io, double *z, double *kz, double *p, const double *thr,
-                                    double *armed, double *T, double *Z, double *AUXS, double *ev, double *samp) {
+#define WT_DRIVE_SAMPLED WT_FN(drive_sampled)
+int WT_DRIVE_SAMPLED(wt_ws *ws, wt_io *io, double *z, double *kz, double *p, const double *thr,
+                     double *armed, double *T, double *Z, double *AUXS, double *ev, double *samp) {
     wt_call c_bs = {0};
     int code;
     if (wt_init(&c_bs, WT_FN(bs), WT_WORK(bs))) {
