@@ -72,7 +72,7 @@ def test_package_data_is_declared_in_pyproject():
     # the data files, and the hand-written C the kernels compile (walktune/codegen/driver.c with the pieces
     # it includes, and the exact derivatives' tangent loops)
     c_sources = {p.relative_to(data).as_posix() for ext in ("*.c", "*.h") for p in data.rglob(ext)}
-    assert c_sources == {"codegen/driver.c", "codegen/driver_locate.h", "codegen/driver_loop.h",
+    assert c_sources == {"codegen/driver.c", "codegen/driver_core.h", "codegen/driver_locate.h", "codegen/driver_loop.h",
                          "codegen/driver_fixed.c", "codegen/driver_sampled.c", "codegen/driver_hold.c", "stability/sensitivity/tangent.c"}
     assert {p.relative_to(data).as_posix() for p in DRIVER_SOURCES} <= c_sources
     assert declared == {f"data/{name}" for name in _files(data_file())} | c_sources
