@@ -14,11 +14,14 @@ is shared: wall times are inflated). The optimiser's compiled flows are
 built on the first run (`walktune.optimize._compiled`) and cached.
 
     nice -n 19 python bench/optimize.py [--max-iter 12] [--rounds 6] [--gains FILE] [--forms rk4,cycle]
+        [--nodes 1,2]
 
 --forms picks the optimiser's forms, run one after the other in this process:
 rk4 (the multiple-shooting NLP above, the "before") and cycle (`walktune
 optimize --form cycle`: the limit cycle as one node with the exact stride
-derivatives and the floquet_max bound, --cycle-iter IPOPT iterations in all).
+derivatives and the floquet_max bound, --cycle-iter IPOPT iterations in all), once per --nodes count
+(1: one node per stride, the default; 2: a node at each heel strike, `walktune.optimize.cycle_steps`; the
+summary's row cycle2), back to back.
 Each prints its lines, then one summary row per form: wall and CPU time,
 iterations, the verified stride cot, speed and floquet_max.
 """
@@ -43,15 +46,21 @@ def main() -> None:
     ap.add_argument("--forms", default="rk4,cycle", help="comma-separated: rk4, cycle (default both)")
     ap.add_argument("--cycle-iter", type=int, default=30, help="the cycle form's IPOPT iterations (default 30)")
     ap.add_argument("--floquet-bound", type=float, default=0.5, help="the cycle form's bound (default 0.5)")
+    ap.add_argument("--nodes", default="1", help="the cycle form's nodes per stride, comma-separated: 1, 2 (default 1)")
     args = ap.parse_args()
     forms = [f for f in args.forms.split(",") if f]
     bad = [f for f in forms if f not in ("rk4", "cycle")]
     if bad:
         ap.error(f"--forms {args.forms}: unknown form {bad[0]} (rk4, cycle)")
+    nodes = [int(n) for n in args.nodes.split(",") if n.strip().isdigit()]
+    if not nodes or any(n not in (1, 2) for n in nodes):
+        ap.error(f"--nodes {args.nodes}: node counts 1, 2")
     rows = []
     for form in forms:
-        print(f"== form {form}", flush=True)
-        rows.append((form, *(run_rk4(args) if form == "rk4" else run_cycle(args))))
+        for k in nodes if form == "cycle" else [1]:
+            label = form if k == 1 else f"{form}{k}"
+            print(f"== form {label}", flush=True)
+            rows.append((label, *(run_rk4(args) if form == "rk4" else run_cycle(args, nodes=k))))
     print(f"{'form':6s} {'wall s':>8s} {'CPU s':>8s} {'iter':>5s} {'cot (stride)':>13s} {'speed':>7s}"
           f" {'floquet_max':>11s}")
     for form, wall, cpu, its, res in rows:
@@ -70,8 +79,9 @@ def _setup(args):
     return biped, gains, select_all(start=gains, reference=table2)
 
 
-def run_cycle(args):
-    """The cycle form (`walktune.optimize.cycle_refine.refine_cycle`): (wall s, CPU s, iterations, Refinement)."""
+def run_cycle(args, *, nodes: int = 1):
+    """The cycle form (`walktune.optimize.cycle_refine.refine_cycle`) with `nodes` nodes per stride: (wall s, CPU s,
+    iterations, Refinement)."""
     from walktune.config import load_initial_states
     from walktune.optimize.cycle_refine import refine_cycle
 
@@ -79,7 +89,10 @@ def run_cycle(args):
     load0 = os.getloadavg()[0]
     wall0, cpu0 = time.perf_counter(), time.process_time()
 
+    accepted = []
+
     def report(r):
+        accepted.append(r.accepted)
         what = (f"accepted, cot {r.cot:.5f} at {r.speed:.4f} m/s, floquet_max {r.rho:.4f}" if r.accepted
                 else f"not accepted: {r.why}")
         print(f"round {r.round} (+-{r.delta:.3g}): {r.iterations} iterations; {what}"
@@ -89,9 +102,10 @@ def run_cycle(args):
                        q0=wt.initial_state("fig4", biped), touching=load_initial_states()["fig4"].contact,
                        start_name="fig4", speed=0.81, speed_tol=args.speed_tol, bound=args.floquet_bound,
                        max_iter=args.cycle_iter, verify_initials={n: wt.initial_state(n, biped) for n in ("fig5", "fig6")},
-                       round_report=report)
+                       round_report=report, nodes=nodes)
     wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
     print(f"node: {res.sizes}")
+    print(f"rounds accepted: {sum(accepted)} of {len(accepted)}")
     print(f"{res.iterations} IPOPT iterations; whole optimisation {cpu:.0f} s CPU, {wall:.0f} s wall")
     if res.verified:
         s = res.verification.sim

@@ -15,6 +15,9 @@ from walktune.version import version
 _HELP = "refine gains by gradient on the periodic gait (multiple shooting, IPOPT) and verify by simulation"
 #: --form: the optimiser's two transcriptions of the stride
 FORMS = ("rk4", "cycle")
+#: --nodes: the cycle form's shooting nodes per stride (`walktune.optimize.cycle_steps.NODE_COUNTS`; not imported
+#: here: `walktune --help` would load CasADi)
+NODE_COUNTS = (1, 2)
 _DESCRIPTION = (
     "Simulate the start gains to their converged gait, read one stride's mode sequence, and optimise "
     "the chosen gains on that periodic orbit with CasADi's IPOPT (multiple shooting over the stride, "
@@ -67,6 +70,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--floquet-bound", type=positive_float, default=None, metavar="RHO",
                    help="with --form cycle: the bound on floquet_max, the spectral radius of the stride map's"
                         " Jacobian at the limit cycle (default 0.5)")
+    p.add_argument("--nodes", type=int, choices=NODE_COUNTS, default=None,
+                   help="with --form cycle: shooting nodes per stride, 1 (default: the stride's start) or 2 (one at"
+                        " each heel strike: the step map's exact derivatives, the stride's monodromy their product)")
     p.add_argument("--objective", choices=OBJECTIVE_CHOICES, default="cot",
                    help="cot: positive joint work per weight and distance (cot_positive); cot_absolute")
     p.add_argument("--max-iter", type=int, default=30, metavar="N", help="IPOPT iterations (default 30)")
@@ -108,6 +114,8 @@ def _check_form(args: argparse.Namespace) -> None:
                                             " cycle: no drift to restart from)")):
             if bad:
                 raise ConfigError(f"--form cycle does not take {why}; drop it or use --form rk4")
+    elif args.nodes is not None:
+        raise ConfigError(f"--nodes {args.nodes}: only --form cycle has shooting nodes per stride; add --form cycle")
     elif args.floquet_bound is not None:
         raise ConfigError(f"--floquet-bound {args.floquet_bound:g}: only --form cycle bounds floquet_max;"
                           " add --form cycle")
@@ -223,7 +231,8 @@ def run(args: argparse.Namespace) -> int:
             res = refine_cycle(biped=biped, gains=gains, selection=selection, actuation=args.actuation, q0=q0,
                                touching=touching, start_name=start_name, speed=args.speed, speed_tol=args.speed_tol,
                                bound=bound, max_iter=args.max_iter, tol=args.tol, verify_initials=others,
-                               progress=progress, deadline=deadline, round_report=trust_report)
+                               progress=progress, deadline=deadline, round_report=trust_report,
+                               nodes=args.nodes or 1)
         else:
             res = refine(biped=biped, gains=gains, selection=selection, actuation=args.actuation, q0=q0,
                          start_name=args.initial, speed=args.speed, speed_tol=args.speed_tol, objective=args.objective,
@@ -265,7 +274,7 @@ def run(args: argparse.Namespace) -> int:
         else "walktune optimize",
         "start": source, "actuation": args.actuation, "target_speed": args.speed, "space": selection.how,
         "speed_tol": args.speed_tol, "objective": args.objective, "form": args.form,
-        **({"floquet_bound": bound} if args.form == "cycle" else {}), "ipopt_status": res.status, "iterations": res.iterations,
+        **({"floquet_bound": bound, "nodes": args.nodes or 1} if args.form == "cycle" else {}), "ipopt_status": res.status, "iterations": res.iterations,
         "simulated": runs, "nlp_cot": res.nlp_cot, "floquet_max": res.floquet_max,
         "walktune_version": version(),
     })

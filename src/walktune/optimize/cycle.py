@@ -54,7 +54,7 @@ from walktune.stability.sensitivity.gradients import gain_directions
 from walktune.stability.sensitivity.saltation import GrazingEvent
 from walktune.stability.sensitivity.stride import EventsChanged, StrideJacobian, stride_jacobian
 
-__all__ = ["FD_STEP", "CyclePoint", "CycleProblem", "leading_eigen", "rho_gradient"]
+__all__ = ["FD_STEP", "CyclePoint", "CycleProblem", "directional_derivative", "leading_eigen", "rho_gradient"]
 
 #: the central-difference step of the eigenvector's directional derivative of the stride Jacobian (in units of
 #: z, the eigenvector normalised to unit length): truncation O(h^2) ~ 1e-10 against event-location noise
@@ -68,7 +68,8 @@ class CyclePoint:
     stride; speed (m/s), period (s), distance (m); closure (dim,): P(z, g) -
     z; rho: the spectral radius of A; jacobian: the rows d (cot, closure,
     speed) / dx ((2 + dim, n + dim)); A (dim, dim); events: the traced
-    event kinds; J: the stride's `StrideJacobian` (None when not ok)."""
+    event kinds; J: the stride's `StrideJacobian` (None when not ok); blocks: with more than one node
+    (`walktune.optimize.cycle_steps`), per node its map's [B | A] (dim, n + dim), A then the monodromy."""
 
     x: np.ndarray
     ok: bool
@@ -83,6 +84,7 @@ class CyclePoint:
     A: np.ndarray | None = None
     events: tuple = ()
     J: StrideJacobian | None = None
+    blocks: tuple = ()
 
 
 def leading_eigen(A: np.ndarray) -> tuple[complex, np.ndarray, np.ndarray]:
@@ -129,9 +131,25 @@ class CycleProblem:
         """The start: the selection's start gains and the stride start z (dim,)."""
         return np.r_[self.sel.to_z(self.sel.start), np.asarray(z, float)]
 
+    #: shooting nodes per stride (one: the stride's start; `walktune.optimize.cycle_steps`: one per step)
+    nodes = 1
+
+    @property
+    def nz(self) -> int:
+        """The node states' size in x (every node's reduced coordinates)."""
+        return self.nodes * self.dim
+
     def split(self, x) -> tuple[np.ndarray, np.ndarray]:
         x = np.asarray(x, float)
         return x[:self.n], x[self.n:]
+
+    def stride_start(self, x) -> np.ndarray:
+        """(dim,): the stride's start in x (its first node)."""
+        return np.asarray(x, float)[self.n:self.n + self.dim]
+
+    def on_cycle(self, x, z) -> np.ndarray:
+        """x's gains with the stride starting at z (dim,): here x's gains and z."""
+        return np.r_[np.asarray(x, float)[:self.n], z]
 
     def gains_at(self, x):
         """The `Gains` at x."""
@@ -163,20 +181,24 @@ class CycleProblem:
         if key in self._cache:
             return self._cache[key]
         self.evaluations += 1
-        try:
-            pt = self._point(x, self._trace(x, work=True))
-        except EventsChanged as exc:
-            assert self.events is not None
-            pt = CyclePoint(x, False, "the stride's events changed: " + _difference(exc.kinds, self.events),
-                            events=exc.kinds)
-        except (SimulationError, GrazingEvent, ArithmeticError, np.linalg.LinAlgError) as exc:
-            pt = CyclePoint(x, False, f"the stride fails: {exc}")
+        pt = self._compute(x)
         if not pt.ok:
             self.rejected.append(pt.reason)
         if len(self._cache) >= self._size:
             self._cache.pop(next(iter(self._cache)))
         self._cache[key] = pt
         return pt
+
+    def _compute(self, x: np.ndarray) -> CyclePoint:
+        """The stride at x, uncached (a rejected one with its reason)."""
+        try:
+            return self._point(x, self._trace(x, work=True))
+        except EventsChanged as exc:
+            assert self.events is not None
+            return CyclePoint(x, False, "the stride's events changed: " + _difference(exc.kinds, self.events),
+                              events=exc.kinds)
+        except (SimulationError, GrazingEvent, ArithmeticError, np.linalg.LinAlgError) as exc:
+            return CyclePoint(x, False, f"the stride fails: {exc}")
 
     def _point(self, x, J: StrideJacobian) -> CyclePoint:
         c = J.crossing
@@ -223,19 +245,29 @@ class CycleProblem:
         its events (x sits near a switch of the gait), the one-sided difference of the other side (O(h)), and
         then steps 10 and 100 times shorter. ArithmeticError when none keeps the events."""
         x = np.asarray(x, float)  # J0: [B | A] at x
-        for h in (self.fd_step, self.fd_step / 10, self.fd_step / 100):
-            sides = []
-            for sign in (1, -1):
-                xs = x.copy()
-                xs[self.n:] += sign * h * d
-                sides.append(_full_jacobian(self, xs))
-            if sides[0] is not None and sides[1] is not None:
-                return (sides[0] - sides[1]) / (2 * h)
-            if sides[0] is not None:
-                return (sides[0] - J0) / h
-            if sides[1] is not None:
-                return (J0 - sides[1]) / h
-        raise ArithmeticError("d rho: every stride shifted along the leading eigenvector changes its events")
+
+        def shifted(s: float) -> np.ndarray | None:
+            xs = x.copy()
+            xs[self.n:] += s * d
+            return _full_jacobian(self, xs)
+
+        return directional_derivative(shifted, J0, self.fd_step)
+
+
+def directional_derivative(shifted, J0: np.ndarray, fd_step: float) -> np.ndarray:
+    """d J / d eps along a direction (`CycleProblem._derivative_along`): shifted(s) is J at the start shifted by s
+    times the direction (None when that stride changes its events), J0 J at the start. The central difference of
+    step fd_step; where one side changes its events, the one-sided difference of the other (O(h)); then steps
+    10 and 100 times shorter. ArithmeticError when none keeps the events."""
+    for h in (fd_step, fd_step / 10, fd_step / 100):
+        sides = [shifted(sign * h) for sign in (1, -1)]
+        if sides[0] is not None and sides[1] is not None:
+            return (sides[0] - sides[1]) / (2 * h)
+        if sides[0] is not None:
+            return (sides[0] - J0) / h
+        if sides[1] is not None:
+            return (J0 - sides[1]) / h
+    raise ArithmeticError("d rho: every stride shifted along the leading eigenvector changes its events")
 
 
 def _full_jacobian(prob: CycleProblem, xs: np.ndarray) -> np.ndarray | None:

@@ -38,7 +38,7 @@ ALPHA_RED = 0.25
 
 @dataclass
 class CycleSolution:
-    """IPOPT's result. status, success, iterations; x (n + dim,): its point; iterates: (iteration, cot,
+    """IPOPT's result. status, success, iterations; x (n + nz,): its point; iterates: (iteration, cot,
     violation, x) per IPOPT iteration; rejected: the reasons of rejected strides; evaluations: traced strides
     (values), jacobians: Jacobian evaluations; seconds: wall time of the solve; rho_max: the largest rho of the
     strides IPOPT evaluated (-inf: none)."""
@@ -56,7 +56,7 @@ class CycleSolution:
 
 
 class _Values(ca.Callback):
-    """x (n + dim) -> (f, g...) of the node (NaN for a rejected stride)."""
+    """x (n + nz) -> (f, g...) of the nodes (NaN for a rejected stride)."""
 
     def __init__(self, owner: _Node) -> None:
         ca.Callback.__init__(self)
@@ -118,7 +118,7 @@ class _Node:
                  stability: bool = True) -> None:
         self.prob, self.speed, self.speed_tol, self.bound = prob, speed, speed_tol, bound
         self.stability = stability
-        self.nx, self.ng = prob.n + prob.dim, prob.dim + 1 + int(stability)
+        self.nx, self.ng = prob.n + prob.nz, prob.nz + 1 + int(stability)
         self.jacobians = 0
         self.rho_max = -math.inf
         self.jac_cb: _Jacobian | None = None
@@ -165,7 +165,7 @@ class _Node:
                          pt.rho - self.bound, 0.0))
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        dim = self.prob.dim
+        dim = self.prob.nz
         lbg = np.r_[np.zeros(dim), -self.speed_tol, [-np.inf] if self.stability else []]
         ubg = np.r_[np.zeros(dim), self.speed_tol, [self.bound] if self.stability else []]
         return lbg, ubg
@@ -194,15 +194,15 @@ def solve_cycle(prob: CycleProblem, x0: np.ndarray, *, speed: float, speed_tol: 
                 max_iter: int = 30, tol: float = 1e-6, progress: Any = None,
                 max_time: float | None = None, box: tuple[np.ndarray, np.ndarray] | None = None,
                 stability: bool = True) -> CycleSolution:
-    """IPOPT from x0 (n + dim,) on min cot s.t. closure = 0, |v - speed| <= speed_tol, rho <= bound, the gains in
+    """IPOPT from x0 (n + nz,) on min cot s.t. closure = 0, |v - speed| <= speed_tol, rho <= bound, the gains in
     the selection's bounds. progress(iteration, cot, violation) per IPOPT iteration; max_time: IPOPT's wall time
     (s); box: (low, high) of u (n,) within the selection's bounds (a trust region), default those bounds.
     stability False: without the constraint rho <= bound (nor d rho's four stride Jacobians per Jacobian; the
     violation still counts rho's excess): for a bound far from active, which `CycleSolution.rho_max` tells."""
     node = _Node(prob, speed=speed, speed_tol=speed_tol, bound=bound, stability=stability)
     lo, hi = prob.sel.z_bounds() if box is None else box
-    lbx = np.r_[lo, np.full(prob.dim, -np.inf)]
-    ubx = np.r_[hi, np.full(prob.dim, np.inf)]
+    lbx = np.r_[lo, np.full(prob.nz, -np.inf)]
+    ubx = np.r_[hi, np.full(prob.nz, np.inf)]
     X = ca.MX.sym("x", node.nx)
     values = _Values(node)
     fg = values(X)

@@ -1,7 +1,7 @@
 """`walktune optimize --form cycle` end to end: `refine_cycle`.
 
 The start gait -> its exact fixed point (`walktune.stability.sensitivity.newton.find_fixed_point_exact`) ->
-IPOPT on the limit-cycle node (`cycle`, `cycle_ipopt`) -> the simulator's verification of the candidates
+IPOPT on the limit-cycle node (`cycle`, `cycle_ipopt`; or a node per step, `cycle_steps`) -> the simulator's verification of the candidates
 (`verify`, the same as the RK4 form's: 20 s simulated, metrics 5-10 s, the last stride compared with the
 orbit, from every start state). Nothing here prints; the outcome is a `refine.Refinement`.
 """
@@ -18,6 +18,7 @@ import numpy as np
 from walktune.optimize.budget import Deadline, ipopt_time
 from walktune.optimize.cycle import FD_STEP, CycleProblem
 from walktune.optimize.cycle_ipopt import CycleSolution, solve_cycle
+from walktune.optimize.cycle_steps import cycle_problem
 from walktune.optimize.refine import SPEED_SLACK, STRIDE_DURATION, VERIFY_MARGIN, Refinement
 from walktune.optimize.selection import GainSelection
 from walktune.optimize.sequence import StartGaitError, read_stride
@@ -55,13 +56,14 @@ def refine_cycle(*, biped, gains, selection: GainSelection, actuation: str, q0, 
                  speed: float, speed_tol: float = 0.0, bound: float = DEFAULT_BOUND, max_iter: int = 30,
                  tol: float = 1e-6, verify_initials: dict | None = None, progress=None,
                  deadline: Deadline | None = None, n_candidates: int = 3, fd_step: float = FD_STEP,
-                 round_report=None) -> Refinement:
+                 round_report=None, nodes: int = 1) -> Refinement:
     """Optimise `selection` of `gains` on the limit cycle of the gait from q0 (9,) (touching: its contact points;
     start state `start_name`): min cot_positive of the stride s.t. the closure, |v - speed| <= speed_tol and
     floquet_max <= bound; then verify by simulation from q0 and from `verify_initials` ({name: q0}).
     IPOPT runs in trust-region rounds (`_trust_rounds`; round_report(TrustRound) after each); candidates: the
     n_candidates accepted rounds' limit cycles of lowest cot; the verified one of lowest simulated stride cot
-    is returned. Raises
+    is returned. nodes: shooting nodes per stride (`cycle_steps.cycle_problem`: 1, the stride's start; 2, each
+    heel strike). Raises
     `sequence.StartGaitError` when the start gait does not walk or has no fixed point;
     `budget.TimeBudgetExceeded` when the deadline leaves no time for IPOPT."""
     deadline = deadline or Deadline.after(None)
@@ -78,7 +80,7 @@ def refine_cycle(*, biped, gains, selection: GainSelection, actuation: str, q0, 
     fp = find_fixed_point_exact(P, z0)
     if not fp.converged:
         raise StartGaitError(f"the start gait has no fixed point (exact Newton: {fp.reason})")
-    prob = CycleProblem(P0=P, gains=gains, selection=selection, fd_step=fd_step)
+    prob = cycle_problem(nodes=nodes, P0=P, gains=gains, selection=selection, fd_step=fd_step)
     x0 = prob.x0(fp.z)
     first = prob.evaluate(x0)
     if not first.ok:
@@ -143,15 +145,15 @@ def refine_cycle(*, biped, gains, selection: GainSelection, actuation: str, q0, 
     if chosen is not None:
         # floquet_max of the verified gains: their exact fixed point (from the node's z) and its Jacobian
         g, x, pt = chosen
-        fpc = find_fixed_point_exact(prob.map_at(x), prob.split(x)[1])
+        fpc = find_fixed_point_exact(prob.map_at(x), prob.stride_start(x))
         if fpc.converged and fpc.linearization is not None:
             fq = float(np.abs(np.linalg.eigvals(fpc.linearization.A)).max())
     if ipopt_seconds is not None and sol.status == "Maximum_WallTime_Exceeded":
         cut.insert(0, f"IPOPT stopped after {sol.iterations} iterations")
     its = max(sol.iterations, 1)
     rej = len(sol.rejected)
-    sizes = {"variables": prob.n + prob.dim, "constraints": prob.dim + 2, "events": len(first.events),
-             "nodes": 1, "gains": prob.n, "traced strides": sol.evaluations, "Jacobians": sol.jacobians,
+    sizes = {"variables": prob.n + prob.nz, "constraints": prob.nz + 2, "events": len(first.events),
+             "nodes": prob.nodes, "gains": prob.n, "traced strides": sol.evaluations, "Jacobians": sol.jacobians,
              "rejected strides": rej}
     notes = [f"{deadline.label} {deadline.max_time:g} s ran out: {', '.join(cut)}"] if cut else []
     return Refinement(
@@ -290,12 +292,12 @@ def _judged(v: Verification) -> str:
 
 
 def _project(prob: CycleProblem, x):
-    """(x on the exact limit cycle of x's gains, its CyclePoint), or why not (a string)."""
-    n = prob.n
-    fp = find_fixed_point_exact(prob.map_at(x), prob.split(x)[1])
+    """(x on the exact limit cycle of x's gains, its CyclePoint), or why not (a string): the stride's exact fixed
+    point from x's stride start (`CycleProblem.on_cycle`: with two nodes the second one that stride's left strike)."""
+    fp = find_fixed_point_exact(prob.map_at(x), prob.stride_start(x))
     if not fp.converged:
         return f"no limit cycle at its gains ({fp.reason})"
-    xp = np.r_[np.asarray(x, float)[:n], fp.z]
+    xp = prob.on_cycle(x, fp.z)
     pt = prob.evaluate(xp)
     if not pt.ok:
         return f"its limit cycle is rejected: {pt.reason}"
