@@ -1,0 +1,126 @@
+"""walktune.optimize.cycle_steps (`walktune optimize --form cycle --nodes 2`): the two nodes' constraint rows and
+rho's product-rule gradient against central differences on tuned_efficient's `joints` gait and Table II's ideal
+one, the two-node problem at the one-node form's limit cycle, a small optimisation the simulator verifies, bad
+input."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import walktune as wt
+from walktune.cli import main
+from walktune.cli.optimize import NODE_COUNTS as CLI_NODE_COUNTS
+from walktune.config import load_initial_states, resolve_gains_path
+from walktune.optimize.cycle import CycleProblem
+from walktune.optimize.cycle_refine import refine_cycle
+from walktune.optimize.cycle_steps import NODE_COUNTS, StepCycleProblem, cycle_problem
+from walktune.optimize.selection import GainSelection
+from walktune.stability import prepare
+from walktune.stability.sensitivity.newton import find_fixed_point_exact
+
+NAMES = ("k_d2@1", "th_l@1", "th_b")  # N m/rad, deg, deg
+
+
+def _selection(gains):
+    """NAMES around their values: gains x [0.5, 2], angles +- 8 and 6 degrees."""
+    st = np.array([gains.get(n) for n in NAMES])
+    return GainSelection(NAMES, st, np.array([st[0] * 0.5, st[1] - 8.0, st[2] - 6.0]),
+                         np.array([st[0] * 2.0, st[1] + 8.0, st[2] + 6.0]), "test")
+
+
+@pytest.fixture(scope="module", params=[("tuned_efficient", "joints"), ("table2", "ideal")], ids=lambda p: p[0])
+def nodes(request, biped):
+    """(one-node problem, its x at the exact fixed point, two-node problem, its x there: z_2 = G(z*)) of the gait
+    from fig4."""
+    name, actuation = request.param
+    gains = wt.Gains.from_yaml(resolve_gains_path(name))
+    P, z0 = prepare(biped, gains, wt.initial_state("fig4", biped), actuation=actuation,
+                    touching=load_initial_states()["fig4"].contact)
+    fp = find_fixed_point_exact(P, z0)
+    assert fp.converged
+    one = CycleProblem(P0=P, gains=gains, selection=_selection(gains))
+    two = StepCycleProblem(P0=P, gains=gains, selection=_selection(gains))
+    return one, one.x0(fp.z), two, two.x0(fp.z)
+
+
+def _values(pt):
+    return np.r_[pt.cot, pt.closure, pt.speed, pt.rho]
+
+
+def test_two_node_rows_and_rho_gradient_against_central_differences(nodes):
+    """Every row (cot, both closures, speed, rho) along every gain and one direction of each node's z: the exact
+    rows (the steps' [B | A], -I, the stride's sums) and rho's product-rule gradient of the monodromy A_2 A_1
+    against central differences of the two-node problem's own values."""
+    _, _, prob, x = nodes
+    pt = prob.evaluate(x)
+    assert pt.ok, pt.reason
+    assert pt.jacobian is not None and pt.jacobian.shape == (2 + 2 * prob.dim, prob.n + 2 * prob.dim)
+    exact = np.vstack([pt.jacobian, prob.rho_jacobian(x)])
+    h = 1e-5
+    n, dim = prob.n, prob.dim
+    for k in [0, 1, 2, n + 3, n + dim + 1]:
+        xp, xm = x.copy(), x.copy()
+        xp[k] += h
+        xm[k] -= h
+        a, b = prob.evaluate(xp), prob.evaluate(xm)
+        assert a.ok and b.ok, k
+        fd = (_values(a) - _values(b)) / (2 * h)
+        # as the one node's test: O(h^2) truncation and ~1e-11 / h event-location noise
+        assert np.abs(exact[:, k] - fd).max() <= 2e-5 * max(1.0, np.abs(fd).max()), (k, exact[:, k], fd)
+        assert exact[-1, k] == pytest.approx(fd[-1], rel=1e-3, abs=1e-6), k
+
+
+def _chart_drift(prob, x) -> float:
+    """max |full(reduce(s)) - s| of the state s at node 1's left strike (mirrored): what the second node's chart
+    removes of the drift of the held contacts' constraints over the step (the stride's single rollout keeps it)."""
+    c = prob.step_map_at(x)(prob.stride_start(x))
+    q, qd = prob.P0.coords.full(c.z)
+    return float(max(np.abs(q[1:] - c.q[1:]).max(), np.abs(qd - c.qdot).max()))  # q[0]: the chart's reference x
+
+
+def test_at_the_one_node_limit_cycle(nodes):
+    """At the one-node form's exact fixed point z* (z_1 = z*, z_2 = G(z*)): the first closure is zero, the second
+    is the one node's residual plus G(G(z*)) - P(z*), which is the held contacts' constraint drift over a step
+    that the second node's chart takes out (its measured size bounds it); the monodromy's spectral radius, the
+    stride's cot, speed and period are the one node's to within that drift."""
+    one, x1, two, x2 = nodes
+    p1, p2 = one.evaluate(x1), two.evaluate(x2)
+    assert p1.ok and p2.ok, p2.reason
+    dim = two.dim
+    drift = _chart_drift(two, x2)
+    assert 0 < drift < 1e-7
+    assert np.abs(p2.closure[:dim]).max() == 0.0
+    assert np.abs(p2.closure[dim:]).max() <= np.abs(p1.closure).max() + 5 * drift
+    assert p2.rho == pytest.approx(p1.rho, abs=5 * drift)
+    for key in ("cot", "speed", "period"):
+        assert getattr(p2, key) == pytest.approx(getattr(p1, key), rel=5 * drift), key
+    # the stride's events step by step: the first step's are the stride's first half; the second's, in the mirrored
+    # frame, the same again (a symmetric gait)
+    m = len(two.events[0])
+    assert len(p2.events) == len(p1.events) and p2.events[:m] == p1.events[:m] == p2.events[m:]
+
+
+def test_node_counts_and_the_cli_agree_and_bad_counts_are_refused(tmp_path, capsys):
+    assert CLI_NODE_COUNTS == NODE_COUNTS == (1, 2)
+    with pytest.raises(ValueError, match="nodes 3"):
+        cycle_problem(nodes=3, P0=None, gains=None, selection=None)
+    code = main(["optimize", "--actuation", "ideal", "--nodes", "2", "--out", str(tmp_path / "o.yaml")])
+    err = capsys.readouterr().err.strip()
+    assert code == 2
+    assert len(err.splitlines()) == 1 and "--nodes 2: only --form cycle has shooting nodes" in err, err
+    assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.slow  # IPOPT on the two nodes and its 20 s verifications: 8 s here (load 5), more on a busy machine
+def test_small_two_node_problem_lowers_cot_and_verifies(biped, table2):
+    """Three gains of Table II's ideal gait from fig4 at 0.70 +- 0.03 m/s on two nodes: IPOPT lowers the stride's
+    cot and the simulator verifies the result (its gait walks on the nodes' orbit)."""
+    res = refine_cycle(biped=biped, gains=table2, selection=_selection(table2), actuation="ideal",
+                       q0=wt.initial_state("fig4", biped), touching=load_initial_states()["fig4"].contact,
+                       start_name="fig4", speed=0.70, speed_tol=0.03, bound=10.0, max_iter=10, tol=1e-5, nodes=2)
+    assert res.sizes["nodes"] == 2 and res.sizes["variables"] == 3 + 12 and res.sizes["constraints"] == 14
+    assert res.verified, res.verification.summary() if res.verification else res.status
+    sim = res.verification.sim
+    assert sim["cot_stride"] < res.start["cot_stride"] - 1e-3
+    assert 0.70 - 0.035 <= sim["speed"] <= 0.70 + 0.035
+    assert res.nlp_cot == pytest.approx(sim["cot_stride"], rel=0.02)
