@@ -17,6 +17,8 @@ from walktune.optimize.selection import GainSelection
 from walktune.stability import prepare
 from walktune.stability.sensitivity.newton import find_fixed_point_exact
 
+from _cycle_fd import check_columns
+
 NAMES = ("k_d2@1", "th_l@1", "th_b")  # N m/rad, deg, deg
 
 
@@ -37,10 +39,6 @@ def node(biped, table2):
     assert fp.converged
     prob = CycleProblem(P0=P, gains=table2, selection=_selection(table2))
     return prob, prob.x0(fp.z), fp
-
-
-def _values(pt):
-    return np.r_[pt.cot, pt.closure, pt.speed, pt.rho]
 
 
 @pytest.mark.parametrize("seed, pair", [(3, False), (5, True)])
@@ -65,17 +63,7 @@ def test_node_jacobian_against_central_differences(node):
     pt = prob.evaluate(x)
     assert pt.ok and np.abs(pt.closure).max() < 1e-9
     exact = np.vstack([pt.jacobian, prob.rho_jacobian(x)])
-    h = 1e-5
-    for k in [0, 1, 2, prob.n, prob.n + 3]:
-        xp, xm = x.copy(), x.copy()
-        xp[k] += h
-        xm[k] -= h
-        a, b = prob.evaluate(xp), prob.evaluate(xm)
-        assert a.ok and b.ok, k
-        fd = (_values(a) - _values(b)) / (2 * h)
-        # central differences of a stride with located events: O(h^2) truncation and ~1e-11 / h location noise
-        assert np.abs(exact[:, k] - fd).max() <= 2e-5 * max(1.0, np.abs(fd).max()), (k, exact[:, k], fd)
-        assert exact[-1, k] == pytest.approx(fd[-1], rel=1e-3, abs=1e-6), k
+    check_columns(prob, x, exact, [0, 1, 2, prob.n, prob.n + 3])
 
 
 @pytest.mark.slow  # six exact fixed points, about 15 s

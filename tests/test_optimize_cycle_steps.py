@@ -18,6 +18,8 @@ from walktune.optimize.selection import GainSelection
 from walktune.stability import prepare
 from walktune.stability.sensitivity.newton import find_fixed_point_exact
 
+from _cycle_fd import check_columns
+
 NAMES = ("k_d2@1", "th_l@1", "th_b")  # N m/rad, deg, deg
 
 
@@ -43,10 +45,6 @@ def nodes(request, biped):
     return one, one.x0(fp.z), two, two.x0(fp.z)
 
 
-def _values(pt):
-    return np.r_[pt.cot, pt.closure, pt.speed, pt.rho]
-
-
 def test_two_node_rows_and_rho_gradient_against_central_differences(nodes):
     """Every row (cot, both closures, speed, rho) along every gain and one direction of each node's z: the exact
     rows (the steps' [B | A], -I, the stride's sums) and rho's product-rule gradient of the monodromy A_2 A_1
@@ -56,18 +54,8 @@ def test_two_node_rows_and_rho_gradient_against_central_differences(nodes):
     assert pt.ok, pt.reason
     assert pt.jacobian is not None and pt.jacobian.shape == (2 + 2 * prob.dim, prob.n + 2 * prob.dim)
     exact = np.vstack([pt.jacobian, prob.rho_jacobian(x)])
-    h = 1e-5
     n, dim = prob.n, prob.dim
-    for k in [0, 1, 2, n + 3, n + dim + 1]:
-        xp, xm = x.copy(), x.copy()
-        xp[k] += h
-        xm[k] -= h
-        a, b = prob.evaluate(xp), prob.evaluate(xm)
-        assert a.ok and b.ok, k
-        fd = (_values(a) - _values(b)) / (2 * h)
-        # as the one node's test: O(h^2) truncation and ~1e-11 / h event-location noise
-        assert np.abs(exact[:, k] - fd).max() <= 2e-5 * max(1.0, np.abs(fd).max()), (k, exact[:, k], fd)
-        assert exact[-1, k] == pytest.approx(fd[-1], rel=1e-3, abs=1e-6), k
+    check_columns(prob, x, exact, [0, 1, 2, n + 3, n + dim + 1])
 
 
 def _chart_drift(prob, x) -> float:
