@@ -64,7 +64,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         " nonzero Table II entry within 0.25-4x its value, angles +-15 deg; default all)")
     p.add_argument("--form", choices=FORMS, default="rk4",
                    help="rk4 (default): multiple shooting with an RK4 node every --step s over the stride's phases,"
-                        " compiled as one CasADi NLP (minutes of compile on first use); cycle: one node per stride"
+                        " compiled as one CasADi NLP (minutes of compile on first use); cycle: one node per stride (or --nodes 2)"
                         " (the limit cycle's closure with the exact stride derivatives of the simulator's traced"
                         " stride; its events must stay the same) and a floquet_max bound")
     p.add_argument("--floquet-bound", type=positive_float, default=None, metavar="RHO",

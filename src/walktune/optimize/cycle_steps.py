@@ -51,22 +51,28 @@ def cycle_problem(*, nodes: int = 1, **kwargs) -> CycleProblem:
     return CycleProblem(**kwargs) if nodes == 1 else StepCycleProblem(**kwargs)
 
 
+def _block(prob: StepCycleProblem, J: StrideJacobian) -> np.ndarray:
+    """[B | A] (dim, n + dim) of a traced step: d G / d u (the gains' columns on the crossing's mirrored rows) and
+    d G / d z."""
+    assert J.extra is not None
+    return np.c_[J.extra[_crossing_rows(prob.G0)] * prob.dflat, J.A]
+
+
 class _Step:
-    """One node's traced step: [B | A] (dim, n + dim); T (s), d (m, the crossing's x), with their gradients
-    (n + dim,) over (u, z_k); W (J) and s (m, the path `stride._work` divides by), with theirs; the closure's
-    G(z_k); the traced event kinds."""
+    """One node's traced step (with its work): [B | A] (dim, n + dim); T (s), d (m, the crossing's x), with their
+    gradients (n + dim,) over (u, z_k); W (J) and s (m, the path `stride._work` divides by), with theirs; the
+    closure's G(z_k); the traced event kinds."""
 
     def __init__(self, prob: StepCycleProblem, J: StrideJacobian):
         dim, dflat = prob.dim, prob.dflat
         c, ex, wk = J.crossing, J.extra, J.work
-        assert ex is not None and c.q is not None
-        self.BA = np.c_[ex[_crossing_rows(prob.G0)] * dflat, J.A]
+        assert ex is not None and c.q is not None and wk is not None
+        self.BA = _block(prob, J)
         self.A, self.Gz, self.events = J.A, c.z, J.events
         self.T, self.dT = float(c.period), np.r_[ex[18] * dflat, J.dperiod]
         self.d, self.dd = float(c.q[0] - prob.P0.coords.q_ref[0]), np.r_[ex[0] * dflat, J.dstate[0]]
-        if wk is not None:
-            self.W, self.dW = float(wk["work"]), np.r_[wk["dwork"][dim:] * dflat, wk["dwork"][:dim]]
-            self.s, self.ds = float(wk["distance"]), np.r_[wk["ddistance"][dim:] * dflat, wk["ddistance"][:dim]]
+        self.W, self.dW = float(wk["work"]), np.r_[wk["dwork"][dim:] * dflat, wk["dwork"][:dim]]
+        self.s, self.ds = float(wk["distance"]), np.r_[wk["ddistance"][dim:] * dflat, wk["ddistance"][:dim]]
 
 
 class StepCycleProblem(CycleProblem):
@@ -208,7 +214,7 @@ class StepCycleProblem(CycleProblem):
                 return None
             if J.extra is None or not J.crossing.ok or (self.events is not None and J.events != self.events[k]):
                 return None
-            return np.c_[J.extra[_crossing_rows(self.G0)] * self.dflat, J.A]
+            return _block(self, J)
 
         return size * directional_derivative(shifted, J0, self.fd_step)
 
