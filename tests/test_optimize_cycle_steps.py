@@ -70,22 +70,28 @@ def test_at_the_one_node_limit_cycle(nodes):
     """At the one-node form's exact fixed point z* (z_1 = z*, z_2 = G(z*)): the first closure is zero, the second
     is the one node's residual plus G(G(z*)) - P(z*), which is the held contacts' constraint drift over a step
     that the second node's chart takes out (its measured size bounds it); the monodromy's spectral radius, the
-    stride's cot, speed and period are the one node's to within that drift."""
+    stride's cot, speed and period are the one node's to within that drift. The two nodes' own limit cycle there
+    (`on_cycle`, the problem's start) closes to 1e-10, that drift's order away, with the same rho."""
     one, x1, two, x2 = nodes
-    p1, p2 = one.evaluate(x1), two.evaluate(x2)
-    assert p1.ok and p2.ok, p2.reason
+    u, z = one.split(x1)
+    raw = np.r_[u, z, two.step_map_at(x1)(z).z]
+    p1, p0, p2 = one.evaluate(x1), two.evaluate(raw), two.evaluate(x2)
+    assert p1.ok and p0.ok and p2.ok, (p0.reason, p2.reason)
     dim = two.dim
-    drift = _chart_drift(two, x2)
+    drift = _chart_drift(two, raw)
     assert 0 < drift < 1e-7
-    assert np.abs(p2.closure[:dim]).max() == 0.0
-    assert np.abs(p2.closure[dim:]).max() <= np.abs(p1.closure).max() + 5 * drift
-    assert p2.rho == pytest.approx(p1.rho, abs=5 * drift)
+    assert np.abs(p0.closure[:dim]).max() == 0.0
+    assert np.abs(p0.closure[dim:]).max() <= np.abs(p1.closure).max() + 5 * drift
+    assert p0.rho == pytest.approx(p1.rho, abs=5 * drift)
     for key in ("cot", "speed", "period"):
-        assert getattr(p2, key) == pytest.approx(getattr(p1, key), rel=5 * drift), key
+        assert getattr(p0, key) == pytest.approx(getattr(p1, key), rel=5 * drift), key
     # the stride's events step by step: the first step's are the stride's first half; the second's, in the mirrored
     # frame, the same again (a symmetric gait)
     m = len(two.events[0])
-    assert len(p2.events) == len(p1.events) and p2.events[:m] == p1.events[:m] == p2.events[m:]
+    assert len(p0.events) == len(p1.events) and p0.events[:m] == p1.events[:m] == p0.events[m:]
+    assert np.abs(p2.closure).max() <= 1e-10
+    assert np.abs(x2 - raw).max() <= 100 * drift
+    assert p2.rho == pytest.approx(p1.rho, abs=5 * drift)
 
 
 def test_node_counts_and_the_cli_agree_and_bad_counts_are_refused(tmp_path, capsys):

@@ -26,6 +26,12 @@ positive joint work W_k with their tangents. The phase durations stay fixed by t
 
 A step whose events differ from the start's step at that node, that falls or misses the section, is rejected
 (`CyclePoint.ok` False, with the reason), as the one node's stride.
+
+G o G is not P to the bit: the second node's chart re-solves the held contacts' dependent coordinates from their
+constraints (`ReducedCoordinates.full`), which takes out their drift over the step that the stride's one rollout
+keeps (about 1e-8 on the benchmark's gaits). So the stride map's fixed point z* leaves the closure G(G(z*)) - z*
+at about 1e-8, and `StepCycleProblem.on_cycle` puts a limit cycle onto the two nodes' own (Newton on the
+closures).
 """
 from __future__ import annotations
 
@@ -38,10 +44,14 @@ from walktune.stability.sensitivity.saltation import GrazingEvent
 from walktune.stability.sensitivity.stride import (EventsChanged, StrideJacobian, _crossing_rows, crossing,
                                                    stride_jacobian)
 
-__all__ = ["NODE_COUNTS", "StepCycleProblem", "cycle_problem"]
+__all__ = ["CLOSURE_NEWTON", "CLOSURE_TOL", "NODE_COUNTS", "StepCycleProblem", "cycle_problem"]
 
 #: the node counts per stride `cycle_problem` builds: 1 (the stride's start) and 2 (each heel strike)
 NODE_COUNTS = (1, 2)
+#: `StepCycleProblem.on_cycle`: the closures' bound (reduced units; the maps' event-location noise is about 1e-11)
+#: and Newton's steps at most (from the stride's fixed point the closure is about 1e-8: one step)
+CLOSURE_TOL = 1e-10
+CLOSURE_NEWTON = 3
 
 
 def cycle_problem(*, nodes: int = 1, **kwargs) -> CycleProblem:
@@ -98,11 +108,20 @@ class StepCycleProblem(CycleProblem):
         return self.on_cycle(np.r_[self.sel.to_z(self.sel.start), np.zeros(self.nz)], z)
 
     def on_cycle(self, x, z) -> np.ndarray:
-        """x's gains with the stride starting at z (dim,): z_1 = z, z_2 = G(z) at those gains (NaN when G(z)
-        does not cross)."""
+        """x's gains on the two nodes' own limit cycle near the stride's start z (dim,; the stride map's fixed
+        point): from z_1 = z, z_2 = G(z), Newton on the closures with the gains held (the nodes' exact rows A_k
+        and -I) until they are at most `CLOSURE_TOL` (at most `CLOSURE_NEWTON` steps; G o G is not P to the bit,
+        module docstring). NaN in z_2 when G(z) does not cross; the last iterate when a step is rejected."""
         x = np.asarray(x, float)
         g = crossing(self.step_map_at(x), np.asarray(z, float))
-        return np.r_[x[:self.n], z, g.z if g.ok else np.full(self.dim, np.nan)]
+        xk = np.r_[x[:self.n], z, g.z if g.ok else np.full(self.dim, np.nan)]
+        for _ in range(CLOSURE_NEWTON):
+            pt = self.evaluate(xk)
+            if not pt.ok or pt.jacobian is None or np.abs(pt.closure).max() <= CLOSURE_TOL:
+                break
+            dz = np.linalg.solve(pt.jacobian[1:1 + self.nz, self.n:], -pt.closure)
+            xk = np.r_[xk[:self.n], xk[self.n:] + dz]
+        return xk
 
     def full_state(self, x) -> np.ndarray:
         """(18,): the full post-impact state of the stride's start z_1."""
