@@ -118,3 +118,25 @@ def test_small_two_node_problem_lowers_cot_and_verifies(biped, table2):
     assert sim["cot_stride"] < res.start["cot_stride"] - 1e-3
     assert 0.70 - 0.035 <= sim["speed"] <= 0.70 + 0.035
     assert res.nlp_cot == pytest.approx(sim["cot_stride"], rel=0.02)
+
+
+@pytest.mark.slow  # the small problem through the command line: 7 s here (load 5)
+def test_cli_two_nodes_writes_a_verified_gain_file_that_says_so(table2, tmp_path, capsys):
+    """`walktune optimize --form cycle --nodes 2` on the small problem: exit 0, the NLP's sizes printed with two
+    nodes, and the written file's provenance names the form and the two nodes."""
+    import yaml
+
+    sel = _selection(table2)
+    space = tmp_path / "space.yaml"
+    space.write_text("space:\n" + "".join(f"  {n}: {{low: {float(lo)!r}, high: {float(hi)!r}}}\n"
+                                          for n, lo, hi in zip(NAMES, sel.low, sel.high)))
+    out = tmp_path / "two.yaml"
+    code = main(["optimize", "--actuation", "ideal", "--form", "cycle", "--nodes", "2", "--space", str(space),
+                 "--speed", "0.70", "--speed-tol", "0.03", "--floquet-bound", "10", "--max-iter", "10",
+                 "--out", str(out)])
+    got = capsys.readouterr()
+    text = got.out
+    assert code == 0, got.err
+    assert "'nodes': 2" in text and "'variables': 15" in text
+    prov = yaml.safe_load(out.read_text())["provenance"]
+    assert prov["form"] == "cycle" and prov["nodes"] == 2

@@ -112,6 +112,9 @@ class CycleProblem:
     period guess are kept; the gains change); events: the start stride's event kinds (`StrideJacobian.events`),
     None: taken from the first evaluation. The gains are `selection` of `gains` (flat units); x = (u, z)."""
 
+    #: shooting nodes per stride (one: the stride's start; `walktune.optimize.cycle_steps`: one per step)
+    nodes = 1
+
     def __init__(self, *, P0: BipedReturnMap, gains, selection: GainSelection, events: tuple | None = None,
                  fd_step: float = FD_STEP, cache: int = 8):
         self.P0, self.base, self.sel = P0, gains, selection
@@ -130,9 +133,6 @@ class CycleProblem:
     def x0(self, z: np.ndarray) -> np.ndarray:
         """The start: the selection's start gains and the stride start z (dim,)."""
         return np.r_[self.sel.to_z(self.sel.start), np.asarray(z, float)]
-
-    #: shooting nodes per stride (one: the stride's start; `walktune.optimize.cycle_steps`: one per step)
-    nodes = 1
 
     @property
     def nz(self) -> int:
