@@ -9,7 +9,9 @@ everything else in the package works on the functions handed out here.
 `PlantFunctions` of a biped and variant:
 - `kernels(kind, p)`: the compiled tangent kernels of the contact mode of
   p's flags, `compiled.LaneKernels` (the default: `replay` of a phase's
-  RK4 steps, `event_tangent`, `rk4_rate`), or with kind "chunk" the first
+  RK4 steps, `event_tangent`, `rk4_rate`; one library for a mode and its
+  left-right mirror image, the mirror image evaluated through it by
+  `mirror.MirroredLaneKernels`: `library_for`), or with kind "chunk" the first
   CasADi-generated ones (`chunked.ChunkKernels`, generic; kept for the
   bench's before-and-after); `power_kernels`: the joint power's tangent
   along samples (cot_positive's integrand: in the lanes, the `powers` of
@@ -35,6 +37,7 @@ from walktune.plant.layout import GUARDS, NX, P
 from walktune.plant.symlinalg import chol_upper, solve_R, solve_RT, spd_solve
 from walktune.plant.variant import PlantVariant
 from walktune.stability.sensitivity.chunked import ChunkKernels
+from walktune.stability.sensitivity import mirror as lane_mirror
 from walktune.stability.sensitivity.compiled import LaneKernels, flags_of, library_path, mode_key
 from walktune.stability.sensitivity.point import point_function
 
@@ -53,7 +56,8 @@ class PlantFunctions:
         self.biped, self.variant = biped, variant
         self._kernels: dict = {}
         self._paths: dict = {}  # the flags' bytes -> the lane library's path
-        self._loaded: dict = {}  # the flags' bytes -> its loaded LaneKernels
+        self._mirrored: dict = {}  # the flags' bytes -> `mirrored`
+        self._loaded: dict = {}  # (the flags' bytes, mirrored) -> its loaded LaneKernels or MirroredLaneKernels
         m = _model_functions(repr(biped.params), biped)
         #: (q, qd, rows (10,), slope) -> (qd+, d qd+ / d(q, qd) (9, 18))
         self.impact = m["impact"]
@@ -70,10 +74,11 @@ class PlantFunctions:
         self.gaps = m["gaps"]
         self.ng = GUARDS.size
 
-    def kernels(self, kind: str = "lanes", p=None):
+    def kernels(self, kind: str = "lanes", p=None, *, mirror: bool = True):
         """The compiled tangent kernels of this variant (built, and compiled once per machine, on first use):
-        'lanes' (`compiled.LaneKernels`, specialized to the contact mode of p's flags) or 'chunk'
-        (`chunked.ChunkKernels`, the first ones, generic)."""
+        'lanes' (`compiled.LaneKernels`, specialized to the contact mode of p's flags; with mirror, a mode that
+        is not `mirror.canonical` through its mirror image's library, `mirror.MirroredLaneKernels`: the library
+        of `library_for`) or 'chunk' (`chunked.ChunkKernels`, the first ones, generic)."""
         if kind not in KERNELS:
             raise ValueError(f"kernels = {kind!r}: expected one of {', '.join(KERNELS)}")
         if kind == "chunk":
@@ -82,22 +87,41 @@ class PlantFunctions:
             return self._kernels["chunk"]
 
         flags = flags_of(p)
-        k = self._loaded.get(flags.tobytes())
+        key = (flags.tobytes(), mirror and self.mirrored(p))
+        k = self._loaded.get(key)
         if k is None:
-            so, build = self.lane_library(p)
-            k = self._kernels.get(so)
-            if k is None:
-                k = self._kernels[so] = LaneKernels(so, build)
-            self._loaded[flags.tobytes()] = k
+            if key[1]:
+                pm = lane_mirror.mirror_p(p)
+                k = lane_mirror.MirroredLaneKernels(self.kernels("lanes", pm, mirror=False), flags_of(pm))
+            else:
+                so, build = self.lane_library(p)
+                k = self._kernels.get(so)
+                if k is None:
+                    k = self._kernels[so] = LaneKernels(so, build)
+            self._loaded[key] = k
         return k
 
-    def has_kernels(self, p) -> bool:
-        """True if the lane kernels of the contact mode of p's flags are loaded in this process (their
-        library compiled and checked: `compiled.ensure` need not look at it again)."""
-        return flags_of(p).tobytes() in self._loaded
+    def has_kernels(self, p, *, mirror: bool = True) -> bool:
+        """True if the lane kernels `kernels("lanes", p, mirror=mirror)` of the contact mode of p's flags are loaded
+        in this process (their library compiled and checked: `compiled.ensure` need not look at it again)."""
+        return (flags_of(p).tobytes(), mirror and self.mirrored(p)) in self._loaded
+
+    def mirrored(self, p) -> bool:
+        """True when `kernels(p)` evaluates the contact mode of p's flags through its mirror image's library
+        (`mirror.canonical` is False for it; the mirror `available`)."""
+        flags = flags_of(p)
+        m = self._mirrored.get(flags.tobytes())
+        if m is None:
+            m = self._mirrored[flags.tobytes()] = lane_mirror.available() and not lane_mirror.canonical(flags)
+        return m
+
+    def library_for(self, p):
+        """(path, SX builder) of the lane library that `kernels(p)` loads: the contact mode's own
+        (`lane_library`) or, when `mirrored`, its mirror image's (what `compiled.ensure` is given)."""
+        return self.lane_library(lane_mirror.mirror_p(p) if self.mirrored(p) else p)
 
     def lane_library(self, p):
-        """(path, SX builder) of the lane library of the contact mode of p's flags (`compiled.ensure` builds
+        """(path, SX builder) of the contact mode's own lane library of p's flags (`compiled.ensure` builds
         several at once)."""
         flags = flags_of(p)
         fkey = flags.tobytes()

@@ -277,7 +277,7 @@ class EventsChanged(SimulationError):
 
 def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = False,
                     kernels: str = "lanes", period: float | None = None,
-                    expect: tuple[str, ...] | None = None, traced=None) -> StrideJacobian:
+                    expect: tuple[str, ...] | None = None, traced=None, mirror: bool = True) -> StrideJacobian:
     """The exact Jacobian of the stride map P (a `BipedReturnMap`, section
     'stride') at z (module docstring): one traced rollout plus its replay.
     With the section 'step' the step map's (the first left strike, mirrored: A, dstate and C of the
@@ -290,7 +290,9 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
     (the first ones, `plant.KERNELS`). period: the expected stride time, s (None: the map's guess), which
     sets the traced rollout's length (`_durations`; the result does not depend on it). expect: the event kinds
     (`StrideJacobian.events`) the stride must pass, else EventsChanged before the replay. traced: the traced
-    rollout of `traced_crossing(P, z)` to replay (then no rollout here; period is not used)."""
+    rollout of `traced_crossing(P, z)` to replay (then no rollout here; period is not used). mirror: a contact
+    mode and its left-right mirror image share one lane library (`walktune.stability.sensitivity.mirror`, the
+    default); False: every mode on its own library (the mirror's check)."""
     side = _side(P)
     z = np.asarray(z, float)
     res, trace, i_hit = traced if traced is not None else _rollout(P, z, period)
@@ -328,14 +330,15 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
     anchor_tangents(x0, trace["mode0"].act, 0, V)
     if kernels == "lanes":  # the missing libraries of the stride's modes, compiled in parallel
 
-        ensure(pf.lane_library(ev["p_old"]) for pf, ev in ((functions(ev["variant_old"]), ev) for ev in events)
-               if ev["located"] is not None and not pf.has_kernels(ev["p_old"]))
+        ensure((pf.library_for if mirror else pf.lane_library)(ev["p_old"])
+               for pf, ev in ((functions(ev["variant_old"]), ev) for ev in events)
+               if ev["located"] is not None and not pf.has_kernels(ev["p_old"], mirror=mirror))
     dT, steps, kinds, cos_min, degenerate = np.zeros(ncol), 0, [], math.inf, 0
     dT_at, per_event, seg_power, rates, times = [], [], [], [], []
     for j, ev in enumerate(events):
         pf = functions(ev["variant_old"])
         p = ev["p_old"]
-        kn = pf.kernels(kernels, p)
+        kn = pf.kernels(kernels, p, mirror=mirror)
         W = Wconst.copy()
         W[_ANCHORS] = Wa
         if ev["located"] is not None:
@@ -360,7 +363,7 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
             if work:
                 assert Vpath is not None
                 Vsamp = np.concatenate([V_start[:, :, None], Vpath[:, :, :-1], V[:, :, None]], axis=2)
-                pw, dpw = pf.power_kernels(kernels).powers(p, np.vstack([Xs, xe]), Vsamp, W)
+                pw, dpw = kn.powers(p, np.vstack([Xs, xe]), Vsamp, W)
                 seg_power.append((H, pw, dpw, dtau, xe))
         x_in, x_out = ev["x_in"], ev["x_out"]
         if ev["located"] is None:
