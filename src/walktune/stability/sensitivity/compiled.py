@@ -24,7 +24,9 @@ in parts (`lanes.lane_parts`, `PART_INSTRUCTIONS` operations each: gcc's
 register allocator takes superlinear time over one long function) grouped
 into `UNITS` translation units compiled at once; `ensure` compiles
 the missing libraries of a stride in parallel (`JOBS` at a time, each as
-soon as its C is generated) before its replay. The tangent columns of one
+soon as its C is generated) before its replay; a mode's left-right mirror image
+is evaluated through the same library (`walktune.stability.sensitivity.mirror`:
+one library for a pair of modes). The tangent columns of one
 call are the lanes: more columns run in groups of LANES (the primal flow
 once per group and stage).
 """
