@@ -64,6 +64,30 @@ def test_mirror_orders_are_involutions():
     assert set(mirror.P_ENTRIES) == set(P.names)
 
 
+def test_the_mirror_needs_a_biped_with_shared_legs():
+    from dataclasses import dataclass
+
+    from walktune.model.params import BipedParams
+
+    biped = wt.Biped.default()
+    assert mirror.available(biped)
+
+    @dataclass(frozen=True)
+    class OneLegLonger(BipedParams):
+        thigh_left: float = 0.25
+
+    assert not mirror.available(wt.Biped(OneLegLonger()))  # its parameters name a leg of its own
+    assert not plant.functions_for(wt.Biped(OneLegLonger()), "joints").mirrored(_p(Mode(57, 0, 0b10)))
+    assert plant.functions_for(biped, "joints").mirrored(_p(Mode(57, 0, 0b10)))
+
+
+def _p(mode: Mode) -> np.ndarray:
+    """P's defaults with the flags of `mode`."""
+    p = P.build({})
+    p[FLAGS] = mode.flags()
+    return p
+
+
 def test_state_mirror_swaps_the_legs_by_name():
     swap = {"th1": "th4", "th2": "th5", "th3": "th6", "th4": "th1", "th5": "th2", "th6": "th3"}
     q = [Q_NAMES.index(swap.get(n, n)) for n in Q_NAMES]
@@ -102,8 +126,7 @@ def test_flag_mirror_is_the_mirror_modes_flags_for_every_mode():
 
 def test_a_pair_shares_the_canonical_modes_library_by_its_own_name():
     pf = plant.functions_for(wt.Biped.default(), "joints")
-    p = P.build({})
-    p[FLAGS] = Mode(57, 0, 0b10).flags()
+    p = _p(Mode(57, 0, 0b10))
     pm = mirror.mirror_p(p)
     assert pf.mirrored(p) and not pf.mirrored(pm)
     so, _ = pf.library_for(p)

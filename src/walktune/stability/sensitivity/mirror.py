@@ -27,9 +27,12 @@ Every entry of P is classified here (`P_ENTRIES`: per constraint, per point,
 per leg, per joint, the gain table's legs, the controller model's rows and
 columns, or shared); a P with an entry this module does not know has no mirror
 (`available` is False: each mode keeps its own library), so that a per-leg
-entry added later cannot be read with the wrong leg's value.
+entry added later cannot be read with the wrong leg's value; likewise a biped
+whose parameters are not all shared by the legs.
 """
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 
@@ -107,9 +110,17 @@ GUARD_ORDER = _order(GUARDS, _GUARD_ENTRIES)
 FLAG_ORDER = None if P_ORDER is None else P_ORDER[FLAGS] - FLAGS.start
 
 
-def available() -> bool:
-    """True when P and the guards are classified entry by entry (module docstring): the mirror can be used."""
-    return P_ORDER is not None and GUARD_ORDER is not None
+#: the biped's parameters that describe both legs at once (Table I: one thigh, shank and foot; `BipedParams`)
+_SHARED_PARAMS = frozenset({"L", "M", "g", "torso", "thigh", "shank", "foot", "foot_a", "foot_b", "foot_h"})
+
+
+def available(biped=None) -> bool:
+    """True when P and the guards are classified entry by entry (module docstring) and the biped's parameters
+    (`walktune.model.params.BipedParams`) are all shared by the legs: the mirror can be used. A biped whose
+    parameters have a field not in that list (a leg of its own) has no mirror."""
+    if P_ORDER is None or GUARD_ORDER is None:
+        return False
+    return biped is None or {f.name for f in dataclasses.fields(biped.params)} <= _SHARED_PARAMS
 
 
 def mirror_p(p) -> np.ndarray:

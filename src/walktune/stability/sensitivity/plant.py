@@ -112,7 +112,7 @@ class PlantFunctions:
         flags = flags_of(p)
         m = self._mirrored.get(flags.tobytes())
         if m is None:
-            m = self._mirrored[flags.tobytes()] = lane_mirror.available() and not lane_mirror.canonical(flags)
+            m = self._mirrored[flags.tobytes()] = lane_mirror.available(self.biped) and not lane_mirror.canonical(flags)
         return m
 
     def library_for(self, p):
