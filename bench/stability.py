@@ -274,42 +274,66 @@ def _timed(fn, n: int = 3) -> tuple[object, float]:
 
 def floquet_table(biped, states, only, chunk: bool = True) -> None:
     """floquet_max by central differences and exactly, on the first (chunk: before) and the lane (after)
-    tangent kernels, timed in one run (medians of 3)."""
+    tangent kernels, on the stride's Newton (`find_fixed_point_exact`, as `walktune stability --method exact`
+    ran it before the step route) and as `walktune stability --method exact` runs it now (`route`:
+    `symmetric.exact_fixed_point`, a symmetric gait's step map first, without the confirming rollout, which the
+    analysis's coordinate-scale rollout makes), timed in one run (medians of 3, the calls interleaved)."""
     import numpy as np
 
+    from walktune.stability.analysis import prepare_with_events
     from walktune.stability.sensitivity.newton import REUSE_STEP, exact_linearization, find_fixed_point_exact
+    from walktune.stability.sensitivity.symmetric import exact_fixed_point
 
     print("| gait | mode | floquet_max fd | floquet_max exact | t fd (s) | t exact before (s) | t exact after (s)"
           " | Jacobian before (s) | Jacobian after (s) | one rollout (s) | after in rollouts | after in rollouts"
-          " (CPU) | Jacobian after in rollouts |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+          " (CPU) | Jacobian after in rollouts | floquet_max now | t exact now (s) | now in rollouts"
+          " | now in rollouts (CPU) | route |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for label, gfile, init, mode in GAITS:
         if only and only not in label:
             continue
         g = wt.Gains.from_yaml(repo_configs_dir() / "gains" / f"{gfile}.yaml")
         q0 = wt.initial_state(init, biped)
-        row = {}
-        for key, kernels in (("fd", None), ("before", "chunk"), ("after", "lanes")):
-            if kernels == "chunk" and not chunk:
-                row[key] = (math.nan, math.nan, math.nan)
-                continue
 
-            def run(kernels=kernels):
-                P, z0 = prepare(biped, g, q0, actuation=mode, touching=states[init].contact)
-                fp = find_fixed_point(P, z0) if kernels is None else find_fixed_point_exact(
-                    P, z0, kernels=kernels, reuse_step=REUSE_STEP)  # as `walktune stability --method exact`
-                return P, fp
-            if kernels is not None:
-                run()  # warm: the kernels loaded (compiled once per machine)
-            (P, fp), t, cpu = _timed2(run)
-            row[key] = (float(np.max(np.abs(np.linalg.eigvals(fp.linearization.A)))), t, cpu)
+        def run(kernels):
+            P, z0 = prepare(biped, g, q0, actuation=mode, touching=states[init].contact)
+            fp = find_fixed_point(P, z0) if kernels is None else find_fixed_point_exact(
+                P, z0, kernels=kernels, reuse_step=REUSE_STEP)  # the stride's Newton
+            return P, fp, "stride"
+
+        def now():
+            P, z0, events = prepare_with_events(biped, g, q0, actuation=mode, touching=states[init].contact)
+            fp, route = exact_fixed_point(P, z0, events, confirm=False)  # as `walktune stability --method exact`
+            return P, fp, route
+
+        calls = {"fd": lambda: run(None), "before": lambda: run("chunk"), "after": lambda: run("lanes"), "now": now}
+        if not chunk:
+            del calls["before"]
+        for key in ("before", "after", "now"):
+            if key in calls:
+                calls[key]()  # warm: the kernels loaded (compiled once per machine)
+        times: dict = {key: ([], []) for key in calls}
+        got = {}
+        for _ in range(3):  # interleaved: the load moves them alike
+            for key, fn in calls.items():
+                t0, c0 = time.perf_counter(), time.process_time()
+                got[key] = fn()
+                times[key][0].append(time.perf_counter() - t0)
+                times[key][1].append(time.process_time() - c0)
+        row = {key: (math.nan, math.nan, math.nan) for key in ("fd", "before", "after", "now")}
+        for key, (P, fp, route) in got.items():
+            row[key] = (float(np.max(np.abs(np.linalg.eigvals(fp.linearization.A)))), sorted(times[key][0])[1],
+                        sorted(times[key][1])[1])
+        P, fp, _ = got["after"]
+        route = got["now"][2]
         t_before = _timed(lambda: exact_linearization(P, fp.z, kernels="chunk"))[1] if chunk else math.nan
         _, t_after = _timed(lambda: exact_linearization(P, fp.z, kernels="lanes"))
         t_roll, cpu_roll = _rollout_times(P, fp.z)
         print(f"| {label} | {mode} | {row['fd'][0]:.7f} | {row['after'][0]:.7f} | {row['fd'][1]:.2f} |"
               f" {row['before'][1]:.2f} | {row['after'][1]:.3f} | {t_before:.3f} | {t_after:.3f} | {t_roll:.3f} |"
-              f" {row['after'][1] / t_roll:.1f} | {row['after'][2] / cpu_roll:.1f} | {t_after / t_roll:.1f} |",
-              flush=True)
+              f" {row['after'][1] / t_roll:.1f} | {row['after'][2] / cpu_roll:.1f} | {t_after / t_roll:.1f} |"
+              f" {row['now'][0]:.7f} | {row['now'][1]:.3f} | {row['now'][1] / t_roll:.1f} |"
+              f" {row['now'][2] / cpu_roll:.1f} | {route} |", flush=True)
 
 
 if __name__ == "__main__":

@@ -178,7 +178,8 @@ def _format(rep, data) -> str:
     if rep.status != "ok":
         return f"status                 {rep.status}\nreason                 {rep.reason}"
     lines = [f"status                 {rep.status}   (section: {rep.section}; coordinates: {', '.join(rep.names)})",
-             f"fixed point residual   {rep.fixed_point_residual:.3g}   ({rep.iterations} Newton iterations)",
+             f"fixed point residual   {rep.fixed_point_residual:.3g}   ({rep.iterations} Newton iterations"
+             + (": on the step map (a symmetric gait), the last on the stride)" if rep.route == "step map" else ")"),
              f"period                 {rep.period:.4f} s   step length {rep.step_length:.4f} m",
              ("Jacobian               exact (variational equations and saltation matrices through one stride)"
               if rep.fd_step == 0.0 else

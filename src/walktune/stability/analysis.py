@@ -27,7 +27,7 @@ from walktune.stability.gsn import DISTURBANCES, gait_sensitivity
 from walktune.stability.margins import mid_stance, push_margin
 from walktune.stability.return_map import BipedReturnMap, Section, strikes_of
 
-__all__ = ["WARMUP", "StabilityReport", "prepare", "analyze", "PARTS"]
+__all__ = ["WARMUP", "StabilityReport", "prepare", "prepare_with_events", "analyze", "PARTS"]
 
 WARMUP = 12.0   # s
 #: The parts of the analysis that can be asked for (all by default).
@@ -37,7 +37,8 @@ PARTS = ("floquet", "gsn", "push_margin", "basin", "decay")
 @dataclass
 class StabilityReport:
     """Plain results (see `to_dict` for the JSON layout). status: 'ok',
-    'not_walking' (the warm-up rollout did not walk) or 'no_fixed_point'."""
+    'not_walking' (the warm-up rollout did not walk) or 'no_fixed_point'. route: the exact method's
+    fixed-point route, 'step map' or 'stride' (`walktune.stability.sensitivity.symmetric.ROUTES`); '' for fd."""
 
     status: str
     section: Section
@@ -59,6 +60,7 @@ class StabilityReport:
     basin: dict = field(default_factory=dict)
     decay: dict = field(default_factory=dict)
     timings: dict = field(default_factory=dict)
+    route: str = ""
 
     def to_dict(self) -> dict:
         def f(x):
@@ -80,6 +82,7 @@ class StabilityReport:
             "push_margin": {k: f(v) for k, v in self.push_margin.items()},
             "basin": dict(self.basin), "decay": {k: f(v) if not isinstance(v, list) else v for k, v in self.decay.items()},
             "timings": dict(self.timings),
+            "route": self.route,
         }
 
 
@@ -90,17 +93,27 @@ def prepare(biped, gains, q0, *, actuation: str, touching=None, slope: float = 0
     (9,) (and qdot0 (9,), default rest; touching: the contact points of q0),
     or (None, reason); robot: a `walktune.robot.RobotProfile` or None (the paper's world);
     friction: the feet's Coulomb coefficient (inf: no slip)."""
+    P, z0, _ = prepare_with_events(biped, gains, q0, actuation=actuation, touching=touching, slope=slope,
+                                   section=section, warmup=warmup, qdot0=qdot0, robot=robot, friction=friction)
+    return P, z0
+
+
+def prepare_with_events(biped, gains, q0, *, actuation: str, touching=None, slope: float = 0.0,
+                        section: Section | str = Section.STRIDE, warmup: float = WARMUP, qdot0=None, robot=None,
+                        friction: float = math.inf):
+    """`prepare`'s (P, z0) or (None, reason), and the warm-up rollout's events (the exact method's symmetry
+    gate reads them: `walktune.stability.sensitivity.symmetric.exact_fixed_point`)."""
     fric = {"friction": friction} if math.isfinite(friction) else {}
     res = walktune.simulate(biped, gains, q0, qdot0=qdot0, duration=warmup, slope=slope, actuation=actuation,
                             robot=robot, **fric, **({"touching": touching} if touching else {}))
     hits = strikes_of(res.events, "r")
     if res.status != "walking" or len(hits) < 3:
         why = f"{res.status}: {res.reason}" if res.status != "walking" else f"only {len(hits)} right heel strikes"
-        return None, f"the gait does not walk ({why})"
+        return None, f"the gait does not walk ({why})", res.events
     P = BipedReturnMap(biped=biped, gains=gains, actuation=actuation, q_ref=hits[-1].q, qdot_ref=hits[-1].qdot,
                        period_guess=hits[-1].t - hits[-2].t, section=section, slope=slope, robot=robot,
                        friction=friction)
-    return P, P.coords.reduce(hits[-1].q, hits[-1].qdot)
+    return P, P.coords.reduce(hits[-1].q, hits[-1].qdot), res.events
 
 
 def analyze(biped, gains, q0, *, actuation: str, touching=None, slope: float = 0.0,
@@ -113,7 +126,10 @@ def analyze(biped, gains, q0, *, actuation: str, touching=None, slope: float = 0
     matrices, `walktune.stability.sensitivity`; the 'stride' section only: fd_step
     is then 0 and step_change None; with infinite friction only: the
     saltation matrices do not cover the stick/slip events of a finite
-    friction coefficient, a ValueError). friction: the feet's Coulomb coefficient."""
+    friction coefficient, a ValueError). friction: the feet's Coulomb coefficient. The exact method's
+    fixed point of a gait whose warm-up is left-right symmetric comes from Newton on its step map and one
+    step on the stride, DP = DG^2 (`walktune.stability.sensitivity.symmetric`; report.route 'step map'; the
+    residual, period and step length the stride map's, measured), else from the stride's (route 'stride')."""
     section = Section.of(section)
     if method not in ("fd", "exact"):
         raise ValueError(f"method = {method!r}: expected 'fd' or 'exact'")
@@ -127,21 +143,19 @@ def analyze(biped, gains, q0, *, actuation: str, touching=None, slope: float = 0
                          " stick/slip events (use method 'fd')")
     timings = {}
     t0 = time.perf_counter()
-    P, z0 = prepare(biped, gains, q0, actuation=actuation, touching=touching, slope=slope, section=section,
-                    qdot0=qdot0, robot=robot, friction=friction)
+    P, z0, events = prepare_with_events(biped, gains, q0, actuation=actuation, touching=touching, slope=slope,
+                                        section=section, qdot0=qdot0, robot=robot, friction=friction)
     if P is None:
         return StabilityReport("not_walking", section, z0)
+    route, first = "", None
     if method == "exact":
-        # deferred: only the exact method needs this; it loads the sensitivity stack (~0.1 s)
-        from walktune.stability.sensitivity.newton import REUSE_STEP, find_fixed_point_exact
-
-        fp = find_fixed_point_exact(P, z0, reuse_step=REUSE_STEP)  # a last step < 1e-7 keeps its DP
+        fp, route, first = _exact_fixed_point(P, z0, events)
     else:
         fp = find_fixed_point(P, z0)
     timings["fixed_point"] = time.perf_counter() - t0
     rep = StabilityReport("ok", section, names=P.names, z_star=fp.z, fixed_point_residual=fp.residual,
                           iterations=fp.iterations, period=fp.period,
-                          step_length=fp.indicators.get("step_length", math.nan))
+                          step_length=fp.indicators.get("step_length", math.nan), route=route)
     if not fp.converged:
         rep.status, rep.reason = "no_fixed_point", fp.reason
         return rep
@@ -152,7 +166,8 @@ def analyze(biped, gains, q0, *, actuation: str, touching=None, slope: float = 0
         fl = floquet(P, fp.z, linearization=fp.linearization, check_step=True)
     rep.multipliers, rep.floquet_max, rep.fd_step, rep.step_change = fl.multipliers, fl.floquet_max, fl.h, fl.step_change
     period_stride = fp.period if section is Section.STRIDE else 2 * fp.period
-    first = P.rollout(fp.z, period_stride * 1.05)
+    if first is None:
+        first = P.rollout(fp.z, period_stride * 1.05)
     # the eigenvectors in units of each coordinate's range over the stride (floquet.modes)
     one = first.t <= period_stride
     rep.coordinate_scale = stride_ranges(np.c_[first.q[one][:, list(P.coords.q_ind)],
@@ -186,3 +201,22 @@ def analyze(biped, gains, q0, *, actuation: str, touching=None, slope: float = 0
     timings["total"] = time.perf_counter() - t0
     rep.timings = timings
     return rep
+
+
+def _exact_fixed_point(P, z0, events):
+    """The exact method's (fixed point, route, the plain stride rollout from it or None): a symmetric gait's from
+    its step map, polished on the stride (`walktune.stability.sensitivity.symmetric.exact_fixed_point`), its
+    residual, period and indicators measured on the rollout the coordinate scales come from (`confirmed`); when
+    that residual is above the tolerance, the stride's Newton from z0 after all (route 'stride')."""
+    # deferred: only the exact method needs this; it loads the sensitivity stack (~0.1 s)
+    from walktune.stability.sensitivity.newton import REUSE_STEP, find_fixed_point_exact
+    from walktune.stability.sensitivity.symmetric import confirmed, exact_fixed_point
+
+    fp, route = exact_fixed_point(P, z0, events, confirm=False)
+    if route != "step map":
+        return fp, route, None
+    first = P.rollout(fp.z, fp.period * 1.05)
+    measured = confirmed(P, fp, first)
+    if measured is None:
+        return find_fixed_point_exact(P, z0, reuse_step=REUSE_STEP), "stride", None
+    return measured, route, first
