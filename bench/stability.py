@@ -277,7 +277,8 @@ def floquet_table(biped, states, only, chunk: bool = True) -> None:
     tangent kernels, on the stride's Newton (`find_fixed_point_exact`, as `walktune stability --method exact`
     ran it before the step route) and as `walktune stability --method exact` runs it now (`route`:
     `symmetric.exact_fixed_point`, a symmetric gait's step map first, without the confirming rollout, which the
-    analysis's coordinate-scale rollout makes), timed in one run (medians of 3, the calls interleaved)."""
+    analysis's coordinate-scale rollout makes), timed in one run (medians of `FLOQUET_CALLS`, the calls
+    interleaved; and the least CPU time of the calls over the least of 2 FLOQUET_CALLS plain rollouts')."""
     import numpy as np
 
     from walktune.stability.analysis import prepare_with_events
@@ -287,8 +288,9 @@ def floquet_table(biped, states, only, chunk: bool = True) -> None:
     print("| gait | mode | floquet_max fd | floquet_max exact | t fd (s) | t exact before (s) | t exact after (s)"
           " | Jacobian before (s) | Jacobian after (s) | one rollout (s) | after in rollouts | after in rollouts"
           " (CPU) | Jacobian after in rollouts | floquet_max now | t exact now (s) | now in rollouts"
-          " | now in rollouts (CPU) | route |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+          " | now in rollouts (CPU) | after in rollouts (least CPU) | now in rollouts (least CPU) | route |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+          " --- | --- |")
     for label, gfile, init, mode in GAITS:
         if only and only not in label:
             continue
@@ -314,26 +316,34 @@ def floquet_table(biped, states, only, chunk: bool = True) -> None:
                 calls[key]()  # warm: the kernels loaded (compiled once per machine)
         times: dict = {key: ([], []) for key in calls}
         got = {}
-        for _ in range(3):  # interleaved: the load moves them alike
+        for _ in range(FLOQUET_CALLS):  # interleaved: the load moves them alike
             for key, fn in calls.items():
                 t0, c0 = time.perf_counter(), time.process_time()
                 got[key] = fn()
                 times[key][0].append(time.perf_counter() - t0)
                 times[key][1].append(time.process_time() - c0)
-        row = {key: (math.nan, math.nan, math.nan) for key in ("fd", "before", "after", "now")}
+        row = {key: (math.nan, math.nan, math.nan, math.nan) for key in ("fd", "before", "after", "now")}
         for key, (P, fp, route) in got.items():
-            row[key] = (float(np.max(np.abs(np.linalg.eigvals(fp.linearization.A)))), sorted(times[key][0])[1],
-                        sorted(times[key][1])[1])
+            n = len(times[key][0]) // 2
+            row[key] = (float(np.max(np.abs(np.linalg.eigvals(fp.linearization.A)))), sorted(times[key][0])[n],
+                        sorted(times[key][1])[n], min(times[key][1]))
         P, fp, _ = got["after"]
         route = got["now"][2]
         t_before = _timed(lambda: exact_linearization(P, fp.z, kernels="chunk"))[1] if chunk else math.nan
         _, t_after = _timed(lambda: exact_linearization(P, fp.z, kernels="lanes"))
         t_roll, cpu_roll = _rollout_times(P, fp.z)
+        cpu_least = min(_timed2(lambda: P(fp.z), 1)[2] for _ in range(2 * FLOQUET_CALLS))
         print(f"| {label} | {mode} | {row['fd'][0]:.7f} | {row['after'][0]:.7f} | {row['fd'][1]:.2f} |"
               f" {row['before'][1]:.2f} | {row['after'][1]:.3f} | {t_before:.3f} | {t_after:.3f} | {t_roll:.3f} |"
               f" {row['after'][1] / t_roll:.1f} | {row['after'][2] / cpu_roll:.1f} | {t_after / t_roll:.1f} |"
               f" {row['now'][0]:.7f} | {row['now'][1]:.3f} | {row['now'][1] / t_roll:.1f} |"
-              f" {row['now'][2] / cpu_roll:.1f} | {route} |", flush=True)
+              f" {row['now'][2] / cpu_roll:.1f} | {row['after'][3] / cpu_least:.2f} | {row['now'][3] / cpu_least:.2f} |"
+              f" {route} |", flush=True)
+
+
+#: calls of each route in `floquet_table` (their median times, and their least CPU time over the least of twice as
+#: many plain rollouts')
+FLOQUET_CALLS = 5
 
 
 if __name__ == "__main__":

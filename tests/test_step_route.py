@@ -104,3 +104,27 @@ def test_analyze_reports_a_symmetric_gaits_step_route_with_the_strides_measured_
     c = P(rep.z_star)
     assert rep.fixed_point_residual == float(np.linalg.norm(c.z - rep.z_star)) <= 1e-10
     assert rep.period == c.period and rep.step_length == c.indicators["step_length"]
+
+
+def test_the_first_steps_traced_stride_gives_the_step_maps_own_iterate_to_the_bit():
+    """`symmetric._one_step` takes G(z1), DG(z1) and P(z1) from one traced stride rollout from z1 (its first half
+    is G's own rollout: the fixed RK4 steps do not depend on the rollout's length): the same iterate, residual and
+    DG to the bit as the step map's own Newton (`find_fixed_point_exact` on G, one step, `STEP_TOL`), and P(z1)
+    the return map's own crossing to the bit; one stride rollout, against the step map's traced half stride and
+    a plain stride rollout."""
+    from walktune.stability.sensitivity.newton import exact_linearization
+    from walktune.stability.sensitivity.symmetric import STEP_TOL, _one_step
+
+    P, z0, _, _ = _warm("fig5_joints")
+    G = P.with_section("step")
+    first = exact_linearization(G, z0)
+    calls = P.calls
+    got = _one_step(P, G, z0, first, STEP_TOL, "lanes")
+    assert got is not None and P.calls == calls + 1
+    step, cP = got
+    own = find_fixed_point_exact(G, z0, tol=STEP_TOL, reuse_step=REUSE_STEP, first=first)
+    assert own.iterations == step.iterations == 1 and np.array_equal(own.z, step.z) and own.residual == step.residual
+    assert np.array_equal(own.linearization.A, step.linearization.A)
+    assert np.array_equal(own.linearization.C, step.linearization.C)
+    c = P(step.z)
+    assert np.array_equal(cP.z, c.z) and cP.period == c.period and cP.indicators == c.indicators

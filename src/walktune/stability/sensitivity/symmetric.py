@@ -40,11 +40,12 @@ import dataclasses
 
 import numpy as np
 
+from walktune.errors import SimulationError
 from walktune.stability.fixed_point import FixedPoint, Linearization, newton_direction
 from walktune.stability.return_map import strikes_of
-from walktune.stability.sensitivity.newton import REUSE_STEP, find_fixed_point_exact
+from walktune.stability.sensitivity.newton import REUSE_STEP, exact_linearization, find_fixed_point_exact
 from walktune.stability.sensitivity.score_point import CURVATURE_MAX, SYMMETRY_GATE, trial_is_symmetric
-from walktune.stability.sensitivity.stride import _crossing_at, crossing
+from walktune.stability.sensitivity.stride import _crossing_at, _rollout, crossing
 
 __all__ = ["DRIFT_BOUND", "MISMATCH", "ROUTES", "STEP_TOL", "confirmed", "exact_fixed_point", "find_fixed_point_symmetric",
            "stride_of_step"]
@@ -88,15 +89,23 @@ def find_fixed_point_symmetric(P, z0, *, tol: float = 1e-10, max_iter: int = 12,
     multiplier passes -1 is the one a limp leaves), P(z_G) is not reached or more than `DRIFT_BOUND` from z_G,
     or the residual at z (measured or bounded) is above tol."""
     z0 = np.asarray(z0, float)
-    step = find_fixed_point_exact(P.with_section("step"), z0, tol=step_tol, max_iter=max_iter,
-                                  reuse_step=reuse_step, kernels=kernels)
+    G = P.with_section("step")
+    first = exact_linearization(G, z0, kernels=kernels)
+    got = _one_step(P, G, z0, first, step_tol, kernels)
+    if got is not None:  # the usual case: one full step on G, its traced stride giving DG, G(z1) and P(z1)
+        step, c = got
+    else:
+        step = find_fixed_point_exact(G, z0, tol=step_tol, max_iter=max_iter, reuse_step=reuse_step,
+                                      kernels=kernels, first=first)
+        c = None
     lin = step.linearization
     if not step.converged or lin is None or float(np.linalg.norm(step.z - z0)) >= gate:
         return None
     if float(np.max(np.abs(np.linalg.eigvals(lin.A)))) >= 1.0:
         return None
     stride = stride_of_step(lin)
-    c = crossing(P, step.z, period=2.0 * step.period)
+    if c is None:
+        c = crossing(P, step.z, period=2.0 * step.period)
     r = float(np.linalg.norm(c.z - step.z)) if c.ok else float("inf")
     if not r <= DRIFT_BOUND:
         return None
@@ -112,6 +121,41 @@ def find_fixed_point_symmetric(P, z0, *, tol: float = 1e-10, max_iter: int = 12,
         c = crossing(P, z, period=c.period)
         return _measured(fp, c, tol)
     return fp if fp.residual <= tol else None
+
+
+def _one_step(P, G, z0, first: Linearization, step_tol: float, kernels: str):
+    """Newton's first full step on G from z0 (`first`: G's exact linearization at z0) when it is all G needs: the
+    stride traced from z1 = z0 + dz (`stride._rollout`: its first half is G's own rollout from z1, to the bit, the
+    fixed RK4 steps not depending on the rollout's length) gives G(z1), and when |G(z1) - z1| <= step_tol and
+    < |G(z0) - z0|, DG(z1) (its first half replayed) and P(z1) from the same rollout: (G's FixedPoint at z1, P(z1)),
+    one half-stride rollout fewer than `find_fixed_point_exact` and a plain P(z1). None otherwise (z0 already
+    within step_tol, no crossing, a residual that does not fall that far: the general search decides)."""
+    c0 = first.center
+    if not (first.ok and c0.ok):
+        return None
+    r0 = float(np.linalg.norm(c0.z - z0))
+    dz, _ = newton_direction(first.A, c0.z - z0)
+    if dz is None or r0 <= step_tol:
+        return None
+    z1 = z0 + dz
+    try:
+        res, trace, i_hit = _rollout(P, z1, 2.0 * c0.period)
+    except SimulationError:
+        return None
+    left = strikes_of(res.events[:i_hit], "l", start="r")
+    if not left:
+        return None
+    i_left = res.events.index(left[0])
+    c1, cP = _crossing_at(G, res, i_left), _crossing_at(P, res, i_hit)
+    if not (c1.ok and cP.ok):
+        return None
+    r1 = float(np.linalg.norm(c1.z - z1))
+    if not (r1 <= step_tol and r1 < r0):
+        return None
+    lin = exact_linearization(G, z1, kernels=kernels, traced=(res, trace, i_left))
+    if not lin.ok:
+        return None
+    return FixedPoint(True, z1, r1, 1, c1.period, dict(c1.indicators), lin, (r0, r1), "", c1), cP
 
 
 def _measured(fp: FixedPoint, c, tol: float) -> FixedPoint | None:
