@@ -12,10 +12,15 @@ point with the central-difference Jacobian (fd) and with the exact one
 (`walktune.stability.sensitivity`), the exact one on the first CasADi chunk
 kernels (before) and on the lane kernels (after); the exact Jacobian alone
 on each, and the costs in rollouts of one stride (the same return map's
-P(z*), timed here). Medians of 3 calls, after a warm-up call (the kernels
+P(z*), timed here). Medians of 5 calls, after a warm-up call (the kernels
 compile once per machine); the costs in rollouts also by this process's CPU
-time (less moved by other processes on a shared machine). Target: exact
-floquet_max of a `joints` gait <= 0.3 s and <= 8 rollouts.
+time (less moved by other processes on a shared machine), median and least.
+Its last columns ("now"): the exact method as `walktune stability --method
+exact` runs it now, a symmetric gait's fixed point from Newton on its step
+map (`walktune.stability.sensitivity.symmetric`; route "step map"), the
+columns before them the stride's Newton (route "stride"), the calls
+interleaved in the same run. Target: exact floquet_max of a `joints` gait
+<= 0.3 s and <= 8 rollouts.
 
 A third table (--score) times a study's floquet_max score
 (`walktune.stability.scores.stability_scores`, seeded by a trial's 10 s
@@ -288,9 +293,10 @@ def floquet_table(biped, states, only, chunk: bool = True) -> None:
     print("| gait | mode | floquet_max fd | floquet_max exact | t fd (s) | t exact before (s) | t exact after (s)"
           " | Jacobian before (s) | Jacobian after (s) | one rollout (s) | after in rollouts | after in rollouts"
           " (CPU) | Jacobian after in rollouts | floquet_max now | t exact now (s) | now in rollouts"
-          " | now in rollouts (CPU) | after in rollouts (least CPU) | now in rollouts (least CPU) | route |")
+          " | now in rollouts (CPU) | after in rollouts (least CPU) | now in rollouts (least CPU) | after least CPU (s)"
+          " | now least CPU (s) | route |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
-          " --- | --- |")
+          " --- | --- | --- | --- |")
     for label, gfile, init, mode in GAITS:
         if only and only not in label:
             continue
@@ -338,7 +344,7 @@ def floquet_table(biped, states, only, chunk: bool = True) -> None:
               f" {row['after'][1] / t_roll:.1f} | {row['after'][2] / cpu_roll:.1f} | {t_after / t_roll:.1f} |"
               f" {row['now'][0]:.7f} | {row['now'][1]:.3f} | {row['now'][1] / t_roll:.1f} |"
               f" {row['now'][2] / cpu_roll:.1f} | {row['after'][3] / cpu_least:.2f} | {row['now'][3] / cpu_least:.2f} |"
-              f" {route} |", flush=True)
+              f" {row['after'][3]:.3f} | {row['now'][3]:.3f} | {route} |", flush=True)
 
 
 #: calls of each route in `floquet_table` (their median times, and their least CPU time over the least of twice as
