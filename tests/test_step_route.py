@@ -128,3 +128,20 @@ def test_the_first_steps_traced_stride_gives_the_step_maps_own_iterate_to_the_bi
     assert np.array_equal(own.linearization.C, step.linearization.C)
     c = P(step.z)
     assert np.array_equal(cP.z, c.z) and cP.period == c.period and cP.indicators == c.indicators
+
+
+def test_the_stability_command_names_the_route(capsys):
+    """`walktune stability --method exact --quick`: the JSON's route, and the text's Newton line naming the step map
+    for the symmetric Fig. 5 gait in `joints`; `--method fd` has no route."""
+    import json
+
+    from walktune.cli import main
+
+    args = ["stability", "--gains", "table2_fast", "--initial", "fig5", "--actuation", "joints", "--quick"]
+    assert main([*args, "--method", "exact", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["route"] == "step map" and data["fixed_point_residual"] <= 1e-10
+    assert main([*args, "--method", "exact"]) == 0
+    assert "Newton iterations: on the step map (a symmetric gait), the last on the stride" in capsys.readouterr().out
+    assert main([*args, "--method", "fd", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["route"] == ""
