@@ -94,6 +94,21 @@ def test_a_limping_gait_takes_the_stride_route():
     assert rep.status == "ok" and rep.route == "stride" and rep.floquet_max == pytest.approx(0.1722, abs=1e-4)
 
 
+def test_the_step_route_forced_on_a_limp_refuses_its_symmetric_orbit():
+    """Forced onto the limping Fig. 6 gait (past the warm-up's gate), the step map's Newton converges, but to the
+    symmetric orbit the limp left: 0.31 from z0 and unstable (rho(DG) 2.6, measured); each of the route's own checks
+    refuses it, the distance from z0 (`SYMMETRY_GATE`) and, with that gate lifted, rho(DG) >= 1."""
+    from walktune.stability.sensitivity.symmetric import STEP_TOL
+
+    P, z0, _, _ = _warm("fig6_ideal")
+    G = P.with_section("step")
+    own = find_fixed_point_exact(G, z0, tol=STEP_TOL, reuse_step=REUSE_STEP)
+    assert own.converged and np.linalg.norm(own.z - z0) > 0.1
+    assert np.max(np.abs(np.linalg.eigvals(own.linearization.A))) > 1.0
+    assert find_fixed_point_symmetric(P, z0, reuse_step=REUSE_STEP) is None
+    assert find_fixed_point_symmetric(P, z0, reuse_step=REUSE_STEP, gate=1.0) is None
+
+
 def test_analyze_reports_a_symmetric_gaits_step_route_with_the_strides_measured_residual():
     """`analyze(method='exact')` (what `walktune stability --method exact` runs) on the Fig. 5 gait in `joints`:
     route 'step map', the residual the stride map's at the reported z (a plain rollout's, to the bit), the
