@@ -21,9 +21,13 @@ tolerance 1e-10). So G's Newton stops at a residual of `STEP_TOL` (1e-8:
 its DG is then that close to z*'s, with no confirming step rollout), and one
 more Newton step on P, with DG^2 for DP, from one plain stride rollout at
 z_G, moves it onto the stride's fixed point: z = z_G - (DG^2 - I)^-1
-(P(z_G) - z_G), off by about |DG^2 - DP| |dz| (below 1e-12). Its residual is then the linear model's bound (`MISMATCH`), or
-measured by a caller that rolls the stride out from z anyway
-(`confirmed`: `walktune.stability.analysis`'s coordinate scales).
+(P(z_G) - z_G), off by about |DG^2 - DP| |dz| (below 1e-12). Its residual
+is then the linear model's bound (`MISMATCH`), or measured by a caller
+that rolls the stride out from z anyway (`confirmed`:
+`walktune.stability.analysis`'s coordinate scales). From the warm-up's
+strike G usually needs one full step, whose stride is traced once
+(`_one_step`): its first half is G's rollout from z1 (G(z1), and DG(z1)
+from its replay), its whole P(z1).
 
 What is reported is the stride's: DP = DG(z_G)^2, C = C_G DG (the second
 step's indicators at G(z_G) = z_G), the period and indicators of P(z_G) (or
@@ -47,8 +51,8 @@ from walktune.stability.sensitivity.newton import REUSE_STEP, exact_linearizatio
 from walktune.stability.sensitivity.score_point import CURVATURE_MAX, SYMMETRY_GATE, trial_is_symmetric
 from walktune.stability.sensitivity.stride import _crossing_at, _rollout, crossing
 
-__all__ = ["DRIFT_BOUND", "MISMATCH", "ROUTES", "STEP_TOL", "confirmed", "exact_fixed_point", "find_fixed_point_symmetric",
-           "stride_of_step"]
+__all__ = ["DRIFT_BOUND", "MISMATCH", "ROUTES", "STEP_TOL", "confirmed", "exact_fixed_point",
+           "find_fixed_point_symmetric", "stride_of_step"]
 
 #: reduced units: the largest stride residual |P(z_G) - z_G| at the step map's fixed point that the route takes as
 #: the held foot's drift (measured 2.2e-9 to 4.1e-8 on the benchmark's symmetric gaits; 25x the largest); above
@@ -77,12 +81,15 @@ def stride_of_step(lin: Linearization) -> Linearization:
 def find_fixed_point_symmetric(P, z0, *, tol: float = 1e-10, max_iter: int = 12, reuse_step: float = 0.0,
                                kernels: str = "lanes", gate: float = SYMMETRY_GATE, step_tol: float = STEP_TOL,
                                confirm: bool = True) -> FixedPoint | None:
-    """The stride map P's fixed point from z0 by Newton on its step map G and one step on P (module docstring;
+    """The stride map P's fixed point from z0 by Newton on its step map G and one step on P (module docstring):
+    G's first full step by `_one_step` (one traced stride from z1 gives G(z1), DG(z1) and P(z1)), else
     `find_fixed_point_exact(G, z0, ...)` with tol step_tol (`STEP_TOL`) and these max_iter, reuse_step and
-    kernels, then P(z_G) from one plain rollout; tol: the stride's residual at the end): a FixedPoint at z = z_G + dz with the stride's linearization (`stride_of_step`: DG at G's
-    last iterate), iterations G's + 1, history G's and then |P(z_G) - z_G| and z's residual; with confirm, z's
-    residual, period, indicators and crossing from one more plain rollout (measured); without, the residual
-    the linear model's bound (`MISMATCH`) and the rest P(z_G)'s (a caller measures them: `confirmed`).
+    kernels and P(z_G) from one plain rollout; tol: the stride's residual at the end. A FixedPoint at
+    z = z_G + dz with the stride's linearization (`stride_of_step`: DG at G's last iterate; its z and center
+    the stride's), iterations G's + 1, history G's and then |P(z_G) - z_G| and z's residual; with confirm,
+    z's residual, period, indicators and crossing from one more plain rollout (measured); without, the
+    residual the linear model's bound (`MISMATCH`) and the rest P(z_G)'s (a caller measures them:
+    `confirmed`).
 
     None (the stride's Newton decides) when G's Newton does not converge, its fixed point is `gate` or more
     from z0 (reduced units: not the orbit the warm-up walked), rho(DG) >= 1 (a symmetric orbit whose step
