@@ -157,6 +157,8 @@ def test_the_stability_command_names_the_route(capsys):
     data = json.loads(capsys.readouterr().out)
     assert data["route"] == "step map" and data["fixed_point_residual"] <= 1e-10
     assert main([*args, "--method", "exact"]) == 0
-    assert "Newton iterations: on the step map (a symmetric gait), the last on the stride" in capsys.readouterr().out
+    text = capsys.readouterr().out
+    assert "Newton iterations: on the step map (a symmetric gait), the last on the stride" in text
+    assert "through one step, squared: the stride of a symmetric gait" in text
     assert main([*args, "--method", "fd", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["route"] == ""

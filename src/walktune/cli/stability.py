@@ -49,7 +49,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         " left heel strike, mirrored left-right)")
     p.add_argument("--method", choices=("exact", "fd"), default=None,
                    help="the return map's Jacobian: exact (variational equations and saltation matrices through one"
-                        " stride, the default; stride section only) or fd (central differences, the step checked by"
+                        " stride, or one step squared for a left-right symmetric gait; the default; stride section"
+                        " only) or fd (central differences, the step checked by"
                         " halving it; the default with --robot, whose actuators the exact tangents do not model)")
     p.add_argument("--basin-samples", type=int, default=12, metavar="N", help="basin sample size (default 12)")
     p.add_argument("--basin-radius", type=float, default=0.05, metavar="R",
@@ -181,7 +182,8 @@ def _format(rep, data) -> str:
              f"fixed point residual   {rep.fixed_point_residual:.3g}   ({rep.iterations} Newton iterations"
              + (": on the step map (a symmetric gait), the last on the stride)" if rep.route == "step map" else ")"),
              f"period                 {rep.period:.4f} s   step length {rep.step_length:.4f} m",
-             ("Jacobian               exact (variational equations and saltation matrices through one stride)"
+             ("Jacobian               exact (variational equations and saltation matrices through one "
+              + ("step, squared: the stride of a symmetric gait)" if rep.route == "step map" else "stride)")
               if rep.fd_step == 0.0 else
               f"FD step                {rep.fd_step:g}   (multipliers change by {_f(data['fd_step_change'], '.2g')}"
               " when it is halved)"),
