@@ -67,14 +67,16 @@ def test_a_symmetric_gaits_step_route_gives_the_strides_fixed_point_and_multipli
 
 
 def test_the_step_routes_unconfirmed_residual_is_a_bound_of_the_measured_one():
-    """confirm=False: the residual is the linear model's bound, and the rollout a caller makes from z (`confirmed`,
-    what `analyze` does with its coordinate-scale rollout) measures one below it and below 1e-10; from a z moved
-    by 1e-6 it measures more than the tolerance and gives None (`analyze` then takes the stride's Newton)."""
+    """confirm=False: the residual is the linear model's prediction (below 1e-10), and the rollout a caller makes
+    from z (`confirmed`, what `analyze` does with its coordinate-scale rollout) measures the reported one, below
+    1e-10 too (the prediction is no bound of it: the measured residual carries the rollout's round-off, which the
+    kernels in the cache move); from a z moved by 1e-6 it measures more than the tolerance and gives None
+    (`analyze` then takes the stride's Newton)."""
     P, z0, events, _ = _warm("fig5_joints")
     fp = find_fixed_point_symmetric(P, z0, reuse_step=REUSE_STEP, confirm=False)
     assert fp is not None
     measured = confirmed(P, fp, P.rollout(fp.z, 1.05 * fp.period))
-    assert measured is not None and measured.residual <= fp.residual <= 1e-10
+    assert fp.residual <= 1e-10 and measured is not None and measured.residual <= 1e-10
     assert measured.residual == float(np.linalg.norm(P(fp.z).z - fp.z))
     moved = dataclasses.replace(fp, z=fp.z + 1e-6)
     assert confirmed(P, moved, P.rollout(moved.z, 1.05 * fp.period)) is None
@@ -162,3 +164,23 @@ def test_the_stability_command_names_the_route(capsys):
     assert "through one step, squared: the stride of a symmetric gait" in text
     assert main([*args, "--method", "fd", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["route"] == ""
+
+
+def test_stride_jacobian_takes_the_strides_own_route_and_is_refused_without_the_exact_method(capsys):
+    """`--stride-jacobian`: the symmetric Fig. 5 gait in `joints` then takes the stride's Newton and DP (route
+    'stride'), whose floquet_max the step route matches to its stated bound; with fd it is one line, exit 2."""
+    import json
+
+    from walktune.cli import main
+
+    args = ["stability", "--gains", "table2_fast", "--initial", "fig5", "--actuation", "joints", "--quick", "--json"]
+    assert main([*args, "--method", "exact"]) == 0
+    step = json.loads(capsys.readouterr().out)
+    assert main([*args, "--method", "exact", "--stride-jacobian"]) == 0
+    stride = json.loads(capsys.readouterr().out)
+    assert step["route"] == "step map" and stride["route"] == "stride"
+    assert stride["fixed_point_residual"] <= 1e-10
+    assert abs(step["floquet_max"] - stride["floquet_max"]) <= MISMATCH * stride["floquet_max"]
+    assert main([*args, "--method", "fd", "--stride-jacobian"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--stride-jacobian: it chooses the exact method's route" in err, err

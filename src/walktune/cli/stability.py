@@ -52,6 +52,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         " stride, or one step squared for a left-right symmetric gait; the default; stride section"
                         " only) or fd (central differences, the step checked by"
                         " halving it; the default with --robot, whose actuators the exact tangents do not model)")
+    p.add_argument("--stride-jacobian", action="store_true",
+                   help="with the exact method: the stride's own Newton and Jacobian DP for a symmetric gait too"
+                        " (one step squared is the exact derivative of two steps, whose held contacts are re-solved"
+                        " at the step: it differs from DP by that drift, a few 1e-6 of the largest entry at most)")
     p.add_argument("--basin-samples", type=int, default=12, metavar="N", help="basin sample size (default 12)")
     p.add_argument("--basin-radius", type=float, default=0.05, metavar="R",
                    help="norm of the basin perturbations, reduced units (default 0.05)")
@@ -96,6 +100,9 @@ def run(args: argparse.Namespace) -> int:
                           " cover the stick/slip events; use --method fd")
     method = args.method or ("fd" if robot is not None or args.section != "stride" or math.isfinite(friction)
                              else "exact")
+    if args.stride_jacobian and method != "exact":
+        raise ConfigError(f"--stride-jacobian: it chooses the exact method's route, and the method here is {method}"
+                          " (--robot, --friction and --section step use fd)")
     out = check_output_dir(args.out) if args.out else None
 
     # imported here, not at the top: `walktune --help` imports every cli module (start-up speed); this loads CasADi
@@ -112,6 +119,7 @@ def run(args: argparse.Namespace) -> int:
                   slope=slope,
                   parts=parts, basin_n=args.basin_samples, basin_r=args.basin_radius, seed=args.seed,
                   qdot0=np.asarray(spec.qdot, float) if from_file else None, method=method, robot=robot,
+                  route="stride" if args.stride_jacobian else "auto",
                   friction=friction)
     data = jsonable(rep.to_dict())
     data["gains"] = str(gains_path)

@@ -118,7 +118,7 @@ def prepare_with_events(biped, gains, q0, *, actuation: str, touching=None, slop
 
 def analyze(biped, gains, q0, *, actuation: str, touching=None, slope: float = 0.0,
             section: Section | str = Section.STRIDE, parts=PARTS, basin_n: int = 12, basin_r: float = 0.05, seed: int = 0, qdot0=None,
-            method: str = "fd", robot=None, friction: float = math.inf) -> StabilityReport:
+            method: str = "fd", robot=None, friction: float = math.inf, route: str = "auto") -> StabilityReport:
     """Run the analysis (module docstring); `parts` selects what follows the
     fixed point (floquet is always computed when anything is asked).
     method: 'fd' (central differences of the return map, the step checked
@@ -129,8 +129,13 @@ def analyze(biped, gains, q0, *, actuation: str, touching=None, slope: float = 0
     friction coefficient, a ValueError). friction: the feet's Coulomb coefficient. The exact method's
     fixed point of a gait whose warm-up is left-right symmetric comes from Newton on its step map and one
     step on the stride, DP = DG^2 (`walktune.stability.sensitivity.symmetric`; report.route 'step map'; the
-    residual, period and step length the stride map's, measured), else from the stride's (route 'stride')."""
+    residual, period and step length the stride map's, measured), else from the stride's (route 'stride').
+    route: 'auto' (that choice) or 'stride' (the stride's Newton and its exact Jacobian DP whatever the gait:
+    DG^2 is the exact derivative of two steps, whose held contacts are re-solved at the step's section, and
+    differs from DP by that drift, up to 5e-6 of the largest entry on the gaits measured)."""
     section = Section.of(section)
+    if route not in ("auto", "stride"):
+        raise ValueError(f"route = {route!r}: expected 'auto' or 'stride'")
     if method not in ("fd", "exact"):
         raise ValueError(f"method = {method!r}: expected 'fd' or 'exact'")
     if method == "exact" and section is not Section.STRIDE:
@@ -147,10 +152,11 @@ def analyze(biped, gains, q0, *, actuation: str, touching=None, slope: float = 0
                                         section=section, qdot0=qdot0, robot=robot, friction=friction)
     if P is None:
         return StabilityReport("not_walking", section, z0)
-    route, first = "", None
+    first = None
     if method == "exact":
-        fp, route, first = _exact_fixed_point(P, z0, events)
+        fp, route, first = _exact_fixed_point(P, z0, events, stride_only=route == "stride")
     else:
+        route = ""
         fp = find_fixed_point(P, z0)
     timings["fixed_point"] = time.perf_counter() - t0
     rep = StabilityReport("ok", section, names=P.names, z_star=fp.z, fixed_point_residual=fp.residual,
@@ -203,15 +209,18 @@ def analyze(biped, gains, q0, *, actuation: str, touching=None, slope: float = 0
     return rep
 
 
-def _exact_fixed_point(P, z0, events):
+def _exact_fixed_point(P, z0, events, *, stride_only: bool = False):
     """The exact method's (fixed point, route, the plain stride rollout from it or None): a symmetric gait's from
     its step map, polished on the stride (`walktune.stability.sensitivity.symmetric.exact_fixed_point`), its
     residual, period and indicators measured on the rollout the coordinate scales come from (`confirmed`); when
-    that residual is above the tolerance, the stride's Newton from z0 after all (route 'stride')."""
+    that residual is above the tolerance, the stride's Newton from z0 after all (route 'stride'). stride_only:
+    the stride's Newton from z0 whatever the gait."""
     # deferred: only the exact method needs this; it loads the sensitivity stack (~0.1 s)
     from walktune.stability.sensitivity.newton import REUSE_STEP, find_fixed_point_exact
     from walktune.stability.sensitivity.symmetric import confirmed, exact_fixed_point
 
+    if stride_only:
+        return find_fixed_point_exact(P, z0, reuse_step=REUSE_STEP), "stride", None
     fp, route = exact_fixed_point(P, z0, events, confirm=False)
     if route != "step map":
         return fp, route, None
