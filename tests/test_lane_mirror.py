@@ -263,3 +263,40 @@ def test_mirrored_kernels_equal_the_own_library_phase_by_phase(stride_pair):
             mirrored.replay(mirror.mirror_p(p), Xs, H, V, W)
         checked += 1
     assert checked
+
+
+def test_a_study_score_takes_every_modes_own_lane_library(monkeypatch):
+    """A study's exact floquet_max score (`stability_scores`, exact and exact_quick) loads every contact mode's own
+    lane library, never a mirror image's (`stride.OWN_LANES`): the scores a journal holds come out the same to the
+    bit when the study resumes. On Table II from fig6 in `ideal`, which limps (the stride's rule: both halves of the
+    stride, so modes the mirror would serve)."""
+    from walktune.stability.scores import stability_scores
+    from walktune.stability.sensitivity import stride
+    from walktune.stability.sensitivity.plant import PlantFunctions
+
+    from walktune.stability.return_map import BipedReturnMap, strikes_of
+
+    assert stride.OWN_LANES == "lanes_own"
+    biped = wt.Biped.default()
+    g = wt.Gains.from_yaml(wt.config.resolve_gains_path("table2_slow"))
+    res = wt.simulate(biped, g, wt.initial_state("fig6", biped), duration=10.0, actuation="ideal",
+                      touching=load_initial_states()["fig6"].contact)
+    hits = strikes_of(res.events, "r")
+    P = BipedReturnMap(biped=biped, gains=g, actuation="ideal", q_ref=hits[-1].q, qdot_ref=hits[-1].qdot,
+                       period_guess=hits[-1].t - hits[-2].t)
+    calls: list[tuple[str, bool, bool]] = []
+    original = PlantFunctions.kernels
+
+    def recording(self, kind, p, *, mirror=True):
+        calls.append((kind, mirror, mirror and self.mirrored(p)))
+        return original(self, kind, p, mirror=mirror)
+
+    monkeypatch.setattr(PlantFunctions, "kernels", recording)
+    for method in ("exact_quick", "exact"):
+        calls.clear()
+        score = stability_scores(None, g, res, actuation="ideal", slope=0.0, names=["floquet_max"], method=method)
+        assert 0.0 < score["floquet_max"] < 1.0
+        assert calls and all(kind == "lanes" and not mirror for kind, mirror, _ in calls), (method, calls[:3])
+    calls.clear()
+    stride.stride_jacobian(P, P.coords.reduce(hits[-1].q, hits[-1].qdot))  # the default: the mirror serves some
+    assert any(served for _, _, served in calls)  # of this limping stride's modes

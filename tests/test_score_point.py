@@ -15,7 +15,7 @@ from walktune.stability.sensitivity.newton import find_fixed_point_exact
 from walktune.stability.sensitivity import score_point
 from walktune.stability.sensitivity.score_point import (CURVATURE_BOUND, CURVATURE_MAX, SCORE_BOUND, SCORE_STEP,
                                                         score_fixed_point, trial_is_symmetric)
-from walktune.stability.sensitivity.stride import crossing, stride_jacobian
+from walktune.stability.sensitivity.stride import OWN_LANES, crossing, stride_jacobian
 
 #: a trial of bench/study_stability.py (tuned_efficient's box, random sampler seed 11, trial 8): the largest
 #: error measured, 3.8e-4 at a first step of 5.1e-4 (its dominant multiplier moves 0.74 per unit of z)
@@ -74,10 +74,10 @@ def test_the_kept_jacobian_score_is_within_its_bound_of_the_converged_one(gait):
 
 def test_a_step_above_the_score_step_falls_back_to_the_former_search():
     """With score_step below Newton's first step (6.2e-4 for tuned_efficient in joints) the rule does not hold:
-    the score is the former search's (tol 1e-8, DP kept within 1e-4, no confirming rollout), to the bit."""
+    the score is the former search's (tol 1e-8, DP kept within 1e-4, no confirming rollout, on the same kernels), to the bit."""
     _, _, P, z0 = _trial("tuned_efficient", "fig4", "joints")
     fp = score_fixed_point(P, z0, score_step=1e-5)
-    old = find_fixed_point_exact(P, z0, tol=1e-8, max_iter=6, reuse_step=1e-4, confirm=False)
+    old = find_fixed_point_exact(P, z0, tol=1e-8, max_iter=6, reuse_step=1e-4, confirm=False, kernels=OWN_LANES)
     assert fp.converged and old.converged and not np.array_equal(fp.linearization.z, z0)
     assert np.array_equal(fp.linearization.A, old.linearization.A) and fp.history == old.history
 

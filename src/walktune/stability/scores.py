@@ -68,7 +68,7 @@ def penalties(names: Collection[str]) -> dict[str, float]:
 
 
 def stability_scores(biped, gains, result, *, actuation: str, slope: float, names: Collection[str],
-                     method: str | None = None, kernels: str = "lanes", robot=None,
+                     method: str | None = None, kernels: str = "lanes_own", robot=None,
                      friction: float = math.inf) -> dict:
     """{name: finite float} for the asked names (STABILITY_SCORES), from a
     `RolloutResult` of the gait. gsn: the sum of the GSN of the floor step
@@ -87,7 +87,9 @@ def stability_scores(biped, gains, result, *, actuation: str, slope: float, name
     curvature bound, one plain rollout more outside it; for a left-right symmetric trial first the step map's
     rule, DP = DG^2, half a stride's rollouts and replay),
     else exact's search; its tangent kernels compile once
-    per machine and contact mode; kernels: which ones, `walktune.stability.sensitivity.plant.KERNELS`).
+    per machine and contact mode; kernels: which ones, `walktune.stability.sensitivity.plant.KERNELS`, or
+    'lanes_own', the default (`walktune.stability.sensitivity.stride.OWN_LANES`, spelt out here: that module
+    loads the sensitivity stack): each mode's own lane library, so a resumed study scores as before, to the bit).
     robot: the `walktune.robot.RobotProfile` the gait runs on (None: the paper's world): the return
     map's rollouts run on it (fd only: the exact tangents model the paper's actuators, a ValueError).
     friction: the feet's Coulomb coefficient mu the return map's rollouts run with (inf: none given, the

@@ -54,7 +54,7 @@ from walktune.stability.coordinates import mirror
 from walktune.stability.fixed_point import FixedPoint, Linearization, newton_direction
 from walktune.stability.return_map import strikes_of
 from walktune.stability.sensitivity.newton import exact_jacobian, exact_linearization, find_fixed_point_exact
-from walktune.stability.sensitivity.stride import crossing, traced_crossing
+from walktune.stability.sensitivity.stride import OWN_LANES, crossing, traced_crossing
 
 __all__ = ["CONTRACTION", "CURVATURE_BOUND", "CURVATURE_MAX", "EVENT_MARGIN", "RESIDUAL_FLOOR", "SCORE_BOUND",
            "SCORE_STEP", "SYMMETRY_GATE", "bounded_score", "score_fixed_point", "trial_is_symmetric"]
@@ -197,14 +197,15 @@ def _step_route(P, z, score_step: float, kernels: str) -> FixedPoint | None:
     return FixedPoint(True, z1, history[1], 1, 2.0 * c1.period, dict(c1.indicators), stride, history, "", c1)
 
 
-def score_fixed_point(P, z0, *, score_step: float = SCORE_STEP, kernels: str = "lanes",
+def score_fixed_point(P, z0, *, score_step: float = SCORE_STEP, kernels: str = OWN_LANES,
                       symmetric: bool = False) -> FixedPoint:
     """The fixed point of a study's exact floquet_max score from z0 (module docstring): a FixedPoint whose
     linearization is the exact DP at z0 when the rule holds (z: z0 + dz, iterations 1, reason ''; under the
     curvature bound, `bounded_score`: residual the bound r1, history (r0, r1), crossing and period z0's; else,
     with the confirming rollout: residual |P(z1) - z1|, history both residuals, its crossing), else
     `find_fixed_point_exact`'s with the former settings (tol 1e-8, max_iter 6, reuse_step 1e-4, no confirming
-    rollout after a step below the tolerance).
+    rollout after a step below the tolerance). kernels: `OWN_LANES` by default (each mode's own lane library:
+    the scores a resumed study's journal holds, to the bit).
 
     symmetric (`trial_is_symmetric`): the step route first; when its rule holds, the linearization's A is
     DG^2 and C the step's C times DG (the stride's at a symmetric fixed point), with DG the step map's exact

@@ -52,8 +52,14 @@ from walktune.sim.surface import held_rows
 from walktune.stability.coordinates import mirror
 from walktune.stability.return_map import Crossing, strikes_of
 
-__all__ = ["EventsChanged", "StrideJacobian", "chart_jacobian", "crossing", "step_start", "stride_jacobian",
-           "traced_crossing"]
+__all__ = ["OWN_LANES", "EventsChanged", "StrideJacobian", "chart_jacobian", "crossing", "step_start",
+           "stride_jacobian", "traced_crossing"]
+
+#: `stride_jacobian(kernels=OWN_LANES)`: the lane kernels with every contact mode on its own library (mirror
+#: False), whatever the caller below passes on. A study's exact floquet_max scores take these: a mode's mirror
+#: image through the shared library agrees with its own to round-off (1e-15 of floquet_max), not to the bit, and
+#: the scores a journal holds must come out the same when the study resumes.
+OWN_LANES = "lanes_own"
 
 _ANCHORS = plant.anchors_slice()
 
@@ -292,7 +298,9 @@ def stride_jacobian(P, z, *, extra_W: np.ndarray | None = None, work: bool = Fal
     (`StrideJacobian.events`) the stride must pass, else EventsChanged before the replay. traced: the traced
     rollout of `traced_crossing(P, z)` to replay (then no rollout here; period is not used). mirror: a contact
     mode and its left-right mirror image share one lane library (`walktune.stability.sensitivity.mirror`, the
-    default); False: every mode on its own library (the mirror's check)."""
+    default); False: every mode on its own library (the mirror's check; also kernels=`OWN_LANES`)."""
+    if kernels == OWN_LANES:
+        kernels, mirror = "lanes", False
     side = _side(P)
     z = np.asarray(z, float)
     res, trace, i_hit = traced if traced is not None else _rollout(P, z, period)
