@@ -59,7 +59,7 @@ def test_an_unknown_base_gains_name_is_one_line_listing_the_names(tmp_path, caps
     path = _study(tmp_path, base_gains="tabel2")
     assert main(["tune", str(path), "--storage", str(tmp_path / "s.log"), "--no-progress"]) == 2
     assert _one_line_error(capsys) == (f"walktune: error: {path}: base_gains 'tabel2': no such file, and not a"
-                                       f" packaged gain set ({_KNOWN})")
+                                       f" packaged gain set ({_KNOWN}); did you mean table2?")
     assert not (tmp_path / "s.log").exists()
 
 

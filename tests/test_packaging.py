@@ -136,11 +136,12 @@ def test_bare_gain_names(tmp_path, monkeypatch):
     assert resolve_gains_path("table2", folder=tmp_path / "sub") == tmp_path / "sub" / "table2"
     assert resolve_gains_path("table2", folder=tmp_path) == data_file("gains", "table2.yaml")
     with pytest.raises(ConfigError, match=rf"^--gains 'tabel2': no such file, and not a packaged gain set "
-                                          rf"\({_GAIN_NAMES}\)$"):
+                                          rf"\({_GAIN_NAMES}\); did you mean table2\?$"):
         resolve_gains_path("tabel2")
     assert resolve_study_path("quickstart") == data_file("studies", "quickstart.yaml")
     with pytest.raises(ConfigError, match=r"^STUDY 'quickstrat': no such file, and not a packaged study "
-                                          r"\(efficient_walking, efficient_walking_cmaes, .*quickstart.*\)$"):
+                                          r"\(efficient_walking, efficient_walking_cmaes, .*quickstart.*\); did you mean"
+                                          r" quickstart\?$"):
         resolve_study_path("quickstrat")
 
 

@@ -302,7 +302,7 @@ class RunInputs:
 def resolve_initial(arg: str) -> tuple[InitialStateSpec, bool]:
     """--initial NAME|YAML -> (spec, from_file). Unknown names list the known ones."""
     # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
-    from walktune.config import load_initial_state_file, load_initial_states
+    from walktune.config import did_you_mean, load_initial_state_file, load_initial_states
 
     if arg.endswith((".yaml", ".yml")) or os.sep in arg or Path(arg).is_file():
         return load_initial_state_file(arg), True
@@ -310,7 +310,7 @@ def resolve_initial(arg: str) -> tuple[InitialStateSpec, bool]:
     if arg not in known:
         raise ConfigError(
             f"--initial {arg!r}: unknown initial state; known: {', '.join(known)}"
-            " (or give a YAML file with q:)"
+            " (or give a YAML file with q:)" + did_you_mean(arg, known)
         )
     return known[arg], False
 

@@ -62,7 +62,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
-    from walktune.config import atomic_write, load_initial_states
+    from walktune.config import atomic_write, did_you_mean, load_initial_states
     from walktune.tuning.compare import (
         comparison_json,
         comparison_scenarios,
@@ -74,7 +74,8 @@ def run(args: argparse.Namespace) -> int:
     known = load_initial_states()
     for name in args.scenarios:
         if name not in known:
-            raise ConfigError(f"--scenarios {name!r}: unknown initial state; known: {', '.join(known)}")
+            raise ConfigError(f"--scenarios {name!r}: unknown initial state; known: {', '.join(known)}"
+                              + did_you_mean(name, known))
     out = check_output_dir(args.out) if args.out else None
 
     loaded = [load_gain_argument(p, args.storage, rollout=args.rollout) for p in args.gains]

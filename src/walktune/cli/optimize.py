@@ -126,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
     import shlex
 
     # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
-    from walktune.config import gains_path, load_initial_states, resolve_gains_path
+    from walktune.config import did_you_mean, gains_path, load_initial_states, resolve_gains_path
     from walktune.optimize.budget import Deadline
 
     deadline = Deadline.after(args.max_time)  # --max-time bounds the whole command, from here
@@ -156,7 +156,8 @@ def run(args: argparse.Namespace) -> int:
                           ("--verify-initials", [n for n in args.verify_initials.split(",") if n])):
         for name in names:
             if name not in known:
-                raise ConfigError(f"{option} {name}: unknown initial state; known: {', '.join(known)}")
+                raise ConfigError(f"{option} {name}: unknown initial state; known: {', '.join(known)}"
+                                  + did_you_mean(name, known))
     if not 0.0 <= args.speed_tol < args.speed:
         raise ConfigError(f"--speed-tol {args.speed_tol:g}: expected 0 <= tol < --speed {args.speed:g}")
     if args.max_iter < 1:

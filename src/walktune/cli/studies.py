@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from walktune.cli._tuning import add_storage_argument, check_png_file, dashboard_hint
+from walktune.config.fields import did_you_mean
 from walktune.errors import ConfigError
 
 _HELP = "list the tuning studies in a storage"
@@ -48,7 +49,8 @@ def run(args: argparse.Namespace) -> int:
         wanted = [n.strip() for n in args.only.split(",") if n.strip()]
         missing = [n for n in wanted if n not in {r.name for r in rows}]
         if missing:
-            raise ConfigError(f"--only {args.only}: no study {missing[0]!r} in {label}")
+            raise ConfigError(f"--only {args.only}: no study {missing[0]!r} in {label}"
+                              + did_you_mean(missing[0], [r.name for r in rows]))
         rows = [r for r in rows if r.name in wanted]
     if args.plot:
         _plot(args.plot, [r.name for r in rows if len(r.directions) == 1], args.storage)

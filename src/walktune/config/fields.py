@@ -20,7 +20,7 @@ from typing import Any, Literal, overload
 from walktune.errors import ConfigError
 
 __all__ = ["Fields", "check_keys", "finite_or_none", "to_number", "field_path", "show_value", "NONNEGATIVE_HINT",
-           "one_of"]
+           "one_of", "did_you_mean"]
 
 _MISSING: Any = object()
 
@@ -81,6 +81,13 @@ def check_keys(
     for key in required:
         if key not in mapping:
             raise ConfigError(f"{source}: {field_path(where, key)}: missing (required)")
+
+
+def did_you_mean(value: Any, names: Iterable[Any]) -> str:
+    """"; did you mean NAME?" for the name of `names` closest to `value` (difflib, as `check_keys` and
+    `one_of` pick it), or "" when none is close: the tail of a one-line error on an unknown name."""
+    close = difflib.get_close_matches(str(value), [str(n) for n in names], n=1)
+    return f"; did you mean {close[0]}?" if close else ""
 
 
 def one_of(choices: Collection[str], value: Any) -> str:

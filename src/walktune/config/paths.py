@@ -25,6 +25,7 @@ import os
 from importlib import resources
 from pathlib import Path
 
+from walktune.config.fields import did_you_mean
 from walktune.errors import ConfigError
 
 __all__ = [
@@ -106,7 +107,7 @@ def resolve_gains_path(spec: str | os.PathLike | None, *, option: str = "--gains
     from `folder` when given, e.g. a study file's folder, else the working
     directory): that file. A bare name (`is_bare_name`) that is not a file
     there: the packaged set of that name; an unknown one is a ConfigError
-    "OPTION 'NAME': no such file, and not a packaged gain set (NAMES)".
+    "OPTION 'NAME': no such file, and not a packaged gain set (NAMES); did you mean N?".
     Any other path is returned as given (the loader says it is missing).
     """
     if spec is None:
@@ -119,7 +120,8 @@ def resolve_gains_path(spec: str | os.PathLike | None, *, option: str = "--gains
         return path
     known = _packaged_gain_files()
     if text not in known:
-        raise ConfigError(f"{option} {text!r}: no such file, and not a packaged gain set ({', '.join(sorted(known))})")
+        raise ConfigError(f"{option} {text!r}: no such file, and not a packaged gain set ({', '.join(sorted(known))})"
+                          + did_you_mean(text, known))
     return known[text]
 
 
@@ -132,7 +134,8 @@ def resolve_study_path(spec: str | os.PathLike, *, option: str = "STUDY") -> Pat
         return Path(text)
     known = packaged_study_names()
     if text not in known:
-        raise ConfigError(f"{option} {text!r}: no such file, and not a packaged study ({', '.join(known)})")
+        raise ConfigError(f"{option} {text!r}: no such file, and not a packaged study ({', '.join(known)})"
+                          + did_you_mean(text, known))
     return data_file("studies", f"{text}.yaml")
 
 

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from walktune.batch.runner import default_biped
+from walktune.config.fields import did_you_mean
 from walktune.experiments import figures as F
 from walktune.experiments.names import EXPERIMENTS, MODES
 from walktune.experiments.pushes import PAPER_PUSH_TIMES, run_pushes
@@ -87,7 +88,8 @@ def parse_only(text: str | None) -> tuple[str, ...]:
     names = [n.strip() for n in text.split(",") if n.strip()]
     bad = [n for n in names if n not in EXPERIMENTS]
     if bad:
-        raise ValueError(f"unknown experiment {', '.join(repr(b) for b in bad)} (known: {', '.join(EXPERIMENTS)})")
+        raise ValueError(f"unknown experiment {', '.join(repr(b) for b in bad)} (known: {', '.join(EXPERIMENTS)})"
+                         + did_you_mean(bad[0], EXPERIMENTS))
     return tuple(n for n in EXPERIMENTS if n in names)
 
 
@@ -98,7 +100,8 @@ def parse_modes(text: str | None) -> tuple[str, ...]:
     names = list(dict.fromkeys(n.strip() for n in text.split(",") if n.strip()))
     bad = [n for n in names if n not in MODES]
     if bad or not names:
-        raise ValueError(f"unknown mode {', '.join(repr(b) for b in bad)} (known: {', '.join(MODES)})")
+        raise ValueError(f"unknown mode {', '.join(repr(b) for b in bad)} (known: {', '.join(MODES)})"
+                         + (did_you_mean(bad[0], MODES) if bad else ""))
     return tuple(names)
 
 

@@ -19,6 +19,7 @@ from collections.abc import Collection, Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
+from walktune.config.fields import did_you_mean
 from walktune.controller.gains import Gains
 from walktune.errors import ConfigError
 from walktune.robot import robot_from_dict
@@ -77,7 +78,8 @@ def load_study(name: str, storage: str | None = None) -> Any:
     except KeyError:
         names = sorted(s.study_name for s in optuna.get_all_study_summaries(backend, include_best_trial=False))
         known = f" (studies there: {', '.join(names)})" if names else " (it holds no study)"
-        raise ConfigError(f"STUDY = {name!r}: no such study in {redact(storage_label(storage))}{known}") from None
+        raise ConfigError(f"STUDY = {name!r}: no such study in {redact(storage_label(storage))}{known}"
+                          + did_you_mean(name, names)) from None
 
 
 def _attrs(study: Any) -> dict[str, Any]:
