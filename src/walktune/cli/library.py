@@ -46,8 +46,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--out-dir", metavar="DIR", default=None,
                         help="where verified entries are written and looked for (default: the file's out_dir:), e.g."
                              " a trial build under results/ that leaves configs/gains/speeds alone")
-    parser.add_argument("--report", action="store_true", help="print the library's table and stop (no simulation)")
-    parser.add_argument("--plot", metavar="DIR", default=None,
+    stop = parser.add_mutually_exclusive_group()  # each one stops: both at once would drop one silently
+    stop.add_argument("--report", action="store_true", help="print the library's table and stop (no simulation)")
+    stop.add_argument("--plot", metavar="DIR", default=None,
                         help="write DIR/cot_vs_speed.png and DIR/double_support_vs_speed.png (the entries beside the"
                              " paper's three gaits in both modes, simulated, and their published values) and stop")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -67,7 +68,10 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if args.plot is not None:
         # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
+        from walktune.config.atomic import check_output_dir
         from walktune.library.plots import plot_library
+
+        check_output_dir(args.plot, option="--plot")  # before the simulations, not after them
 
         for path in plot_library(lib, args.plot, workers=args.workers):
             print(f"wrote {path}")

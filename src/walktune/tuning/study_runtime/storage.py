@@ -205,9 +205,14 @@ def _sqlite_path(url: str) -> Path | None:
 
 
 def _make_folder(path: Path, source: str, url: str) -> None:
-    """Make the folder of a writer's storage file if missing, saying so in one line (log warning)."""
+    """Make the folder of a writer's storage file if missing, saying so in one line (log warning); a new
+    file's folder that exists but cannot be written (read-only media, no permission) is refused before any
+    work, as an --out folder is (`walktune.config.check_writable`)."""
     folder = path.parent
     if folder.is_dir():
+        if not path.exists() and not os.access(folder, os.W_OK | os.X_OK):
+            raise ConfigError(f"{source} = {redact(url)!r}: cannot write there ({folder} is not a writable"
+                              " directory)")
         return
     try:
         folder.mkdir(parents=True)
