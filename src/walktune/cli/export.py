@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from walktune.cli._tuning import add_study_arguments, report_export, resolve_study
+from walktune.cli._tuning import add_study_arguments, check_output_file, report_export, resolve_study
 from walktune.errors import ConfigError
 
 _HELP = "write a trial's complete gain file (configs/gains layout) with provenance"
@@ -38,6 +38,7 @@ def run(args: argparse.Namespace) -> int:
 
     if Path(args.output).is_dir():
         raise ConfigError(f"-o {args.output}: is a directory, expected a .yaml file path")
+    check_output_file(args.output, "-o")  # an unwritable folder: bad input, refused before the study is read
     name, storage = resolve_study(args.study, args.storage)
     study = load_study(name, storage)
     trial = pick_trial(study, args.trial)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from walktune.cli._tuning import add_study_arguments, resolve_study
+from walktune.cli._tuning import add_study_arguments, check_output_file, resolve_study
 from walktune.errors import ConfigError
 from walktune.plant.variant import Actuation
 
@@ -62,6 +62,7 @@ def run(args: argparse.Namespace) -> int:
 
     if not args.out.lower().endswith(".png"):
         raise ConfigError(f"--out = {args.out!r}: expected a file name ending in .png")
+    check_output_file(args.out, "--out")  # before the marks' simulations, not after them
     name, storage = resolve_study(args.study, args.storage)
     study = load_study(name, storage)
     front = pareto_front(study)  # single objective: ConfigError before any simulation
