@@ -7,7 +7,6 @@ from pathlib import Path
 from typing import Any
 
 from walktune.cli._tuning import add_storage_argument, check_png_file, dashboard_hint
-from walktune.config.fields import did_you_mean
 from walktune.errors import ConfigError
 
 _HELP = "list the tuning studies in a storage"
@@ -49,6 +48,8 @@ def run(args: argparse.Namespace) -> int:
         wanted = [n.strip() for n in args.only.split(",") if n.strip()]
         missing = [n for n in wanted if n not in {r.name for r in rows}]
         if missing:
+            from walktune.config.fields import did_you_mean  # here: walktune.config loads PyYAML (start-up)
+
             raise ConfigError(f"--only {args.only}: no study {missing[0]!r} in {label}"
                               + did_you_mean(missing[0], [r.name for r in rows]))
         rows = [r for r in rows if r.name in wanted]
