@@ -237,6 +237,22 @@ def test_model_error_check_stops_at_the_first_fall_it_cannot_take():
     assert "90/100" in ok.summary
 
 
+def test_a_model_error_draw_that_raises_is_an_error_never_a_fall():
+    """A draw whose rollout raises (here a q0 of 3 coordinates instead of 9: the simulator refuses it) is
+    not a fall that fails the check: check_model_error raises RolloutError naming the draw, as the MFPT
+    check and the tuning's model-error score do (the batch runner turns the exception into status
+    'error')."""
+    from walktune.batch.runner import RolloutTask, run_batch
+    from walktune.controller.gains import Gains
+    from walktune.errors import RolloutError
+
+    gains = Gains.from_yaml(REPO / "configs" / "gains" / "table2.yaml")
+    bad = RolloutTask("draw 7 (bad q0)", gains, (0.0, 0.0, 0.0), 0.1, "joints")
+    assert run_batch([bad])[0].status == "error"  # the runner's own verdict, which the check used to count as a fall
+    with pytest.raises(RolloutError, match=r"^model_error check: draw 7 \(bad q0\) raised: "):
+        check_model_error(gains, ModelErrorCheck(draws=1, walked_min=0), actuation="joints", draws=[bad])
+
+
 class FakeChecks:
     """Stand-in for the simulator's checks on the fake landscape: pushes pass
     with margin > 0.2; the model error (20 draws, 18 needed) walks every draw

@@ -29,6 +29,7 @@ from typing import Any
 
 from walktune.batch.runner import run_batch
 from walktune.config.fields import finite_or_none as _num
+from walktune.errors import RolloutError
 from walktune.experiments.gaits import GaitSpec
 from walktune.library.check_result import CheckResult
 from walktune.library.mfpt import check_mfpt
@@ -36,6 +37,7 @@ from walktune.library.spec import MfptCheck, ModelErrorCheck, PushCheck
 from walktune.tuning.evaluate import run_scenario, stability_of
 from walktune.tuning.model_error_score import model_error_tasks
 from walktune.plant.variant import Actuation
+from walktune.sim.status import Status
 
 __all__ = ["FIGURES", "CheckResult", "SimulatorChecks", "check_model_error", "check_push_margin", "check_pushes",
            "measure", "push_margin_verdict", "starts_verdict"]
@@ -131,6 +133,7 @@ def check_pushes(gains: Any, check: PushCheck, *, actuation: str, workers: int =
              for k, start in starts.items()}
     result = push_case_runs(paper_cases(check.force, check.duration), (actuation,), check.sim_duration, check.window,
                             workers=workers, specs=specs, keep="none")
+    _raise_errors([*result.references.values(), *(r.summary for r in result.runs)], check="pushes")
     ok, total = result.recovered(actuation)
     failed = [f"{starts[r.case.gait]} {r.case.fx:+g} N @ {r.case.t:g} s ({r.recovery.reason})"
               for r in result.runs if not r.recovery.recovered]
@@ -150,8 +153,19 @@ def _draw_tasks(gains: Any, check: ModelErrorCheck, actuation: str, robot: Any =
                              draws=check.draws, sigma=check.sigma, seed=check.seed, robot=robot)
 
 
+def _raise_errors(summaries: Sequence[Any], *, check: str) -> None:
+    """RolloutError naming the first of `summaries` (batch `RolloutSummary`s) whose rollout raised (status
+    'error'): an exception is not physics, never a fall that fails (or a walk that passes) a check, as
+    the MFPT check (`walktune.library.mfpt`) and the tuning's model-error score say of theirs."""
+    errors = [s for s in summaries if s.status == Status.ERROR]
+    if errors:
+        raise RolloutError(f"{check} check: {errors[0].label} raised: {errors[0].reason}")
+
+
 def _simulate_draws(tasks: Sequence[Any], workers: int) -> list[bool]:
-    return [s.walked for s in run_batch(tasks, workers=workers, desc="model error")]
+    summaries = run_batch(tasks, workers=workers, desc="model error")
+    _raise_errors(summaries, check="model_error")
+    return [s.walked for s in summaries]
 
 
 def check_model_error(gains: Any, check: ModelErrorCheck, *, actuation: str, workers: int = 1,
