@@ -81,6 +81,18 @@ def test_uncertainty_verdicts():
     assert v.passed is None and v.text.startswith("not meaningful")
 
 
+def test_an_uncertainty_run_that_raised_is_an_error_not_a_fall():
+    """Of 100 runs, 95 walked, 3 fell and 2 raised (status 'error'): 3 falls and 2 errors, the verdict not
+    judged (an exception is not physics: it neither walks nor falls)."""
+    trials = tuple(uncertainty.Trial(i, ModelDraw(0.1, i), 0, 1.0,
+                                     summary("walking" if i < 95 else "fell" if i < 98 else "error"))
+                   for i in range(100))
+    res = uncertainty.UncertaintyResult("joints", GAITS["normal"], 0.1, 0, 10.0, summary("walking"), trials)
+    assert (res.walked, res.falls, res.errors, len(res.fall_times())) == (95, 3, 2, 3)
+    v = uncertainty.verdict(res)
+    assert v.passed is None and v.text == "not judged: 2 of 100 runs raised (errors, not falls)"
+
+
 def test_speed_range_verdicts():
     def result(points):
         pts = tuple(speed_range.SweepPoint("k", {"k_d2@1": float(i)}, "ideal", summary(speed=v), True)

@@ -116,3 +116,28 @@ def test_fig12_axis_shows_the_walking_runs_and_marks_the_falls(tmp_path):
                              tuple(Trial(i, None, 0, math.nan, s) for i, s in enumerate(falling)))
     assert speed_axis(fell) is None
     assert uncertainty_figures({"joints": fell}, tmp_path / "fell")[0].stat().st_size > 0
+
+
+def test_the_command_exits_1_naming_a_run_that_raised(monkeypatch, capsys):
+    """`walktune uncertainty` prints its counts, then one stderr line naming the first run that raised,
+    and exits 1 (an error, never a fall), as `walktune robustness` does for an episode. run_uncertainty is
+    replaced by a result with one raised run (the simulator would need a bug to raise)."""
+    import walktune.experiments.uncertainty as U
+    from walktune.batch.runner import RolloutSummary
+    from walktune.cli import main
+    from walktune.experiments.gaits import GAITS
+
+    def summary(label, status):
+        return RolloutSummary(label, status, "ValueError: boom" if status == "error" else "", 10.0, {})
+
+    def fake_run(trials, sigma, seed, modes, spec, duration, **_):
+        runs = tuple(U.Trial(i, ModelDraw(sigma, i), 0, 1.0, summary(f"run {i}", "error" if i == 1 else "walking"))
+                     for i in range(trials))
+        return {m: U.UncertaintyResult(m, GAITS["normal"], sigma, seed, duration, summary("nominal", "walking"), runs)
+                for m in modes}
+
+    monkeypatch.setattr(U, "run_uncertainty", fake_run)
+    assert main(["uncertainty", "--trials", "3", "--actuation", "joints"]) == 1
+    out, err = capsys.readouterr()
+    assert "2 of 3 walked, 0 stalled, 0 fell" in out
+    assert err == "walktune: error: 1 runs raised (errors, not counted as falls): run 1: ValueError: boom\n"

@@ -30,7 +30,7 @@ _DESCRIPTION = (
     "while the plant keeps the exact ones. Draws whose perturbed M is not positive definite along the exact "
     "model's run are redrawn with the next seed derived from --seed. In ideal mode the plant receives Q_d plus the "
     "torque error E (u_model - u_exact). Example: walktune uncertainty --trials 100 --sigma 0.1 --seed 0. "
-    "Exit status 0 when the runs were carried out, 2 for bad input."
+    "Exit status 0 when the runs were carried out, 1 when one raised (an error, never a fall), 2 for bad input."
 )
 
 
@@ -90,4 +90,9 @@ def run(args: argparse.Namespace) -> int:
                   f" walked, {d['stalled']} stalled, {d['falls']} fell ({d['early_falls']} before {START_WINDOW:g} s); {d['redraws']}"
                   f" draws redrawn (non-PD M), {d['non_pd_runs']} runs met a non-PD M; exact model: {d['nominal']}")
     sys.stdout.flush()
+    raised = [t.summary for r in results.values() for t in r.trials if t.summary.status == "error"]
+    if raised:
+        print(f"walktune: error: {len(raised)} runs raised (errors, not counted as falls): {raised[0].label}:"
+              f" {raised[0].reason}", file=sys.stderr)
+        return 1
     return 0

@@ -68,6 +68,11 @@ WALK_TARGET = 0.9
 START_WINDOW = 3.0
 
 
+def _fell(summary: RolloutSummary) -> bool:
+    """A fall, divergence, chattering or budget: not a walk, a stall or an error."""
+    return summary.fell and summary.status != Status.ERROR
+
+
 @dataclass(frozen=True)
 class Trial:
     """One run: index, the draw used, how many draws were rejected before it
@@ -109,11 +114,12 @@ class UncertaintyResult:
 
     @property
     def falls(self) -> int:
-        """Runs that fell (or diverged, chattered, ran out of budget, raised)."""
-        return sum(t.summary.fell for t in self.trials)
+        """Runs that fell (or diverged, chattered, ran out of budget); a run that raised is an error
+        (`errors`), never a fall."""
+        return sum(_fell(t.summary) for t in self.trials)
 
     def fall_times(self) -> list[float]:
-        return [t.summary.t_end for t in self.trials if t.summary.fell]
+        return [t.summary.t_end for t in self.trials if _fell(t.summary)]
 
     @property
     def early_falls(self) -> int:
@@ -122,6 +128,7 @@ class UncertaintyResult:
 
     @property
     def errors(self) -> int:
+        """Runs that raised (status 'error'): not physics, neither walks nor falls."""
         return sum(t.summary.status == Status.ERROR for t in self.trials)
 
     @property
@@ -184,6 +191,8 @@ def verdict(result: UncertaintyResult) -> Verdict:
     judged (passed None) when the exact model's own run does not walk."""
     if not result.nominal.walked:
         return Verdict(None, "not meaningful: the gait does not walk with the exact model")
+    if result.errors:  # an exception is not a fall: the count it spoils is not judged
+        return Verdict(None, f"not judged: {result.errors} of {len(result.trials)} runs raised (errors, not falls)")
     n, total = result.walked, len(result.trials)
     if n >= WALK_TARGET * total:
         return Verdict(True, f"matches (>= {100 * WALK_TARGET:.0f} %)")
@@ -195,7 +204,8 @@ def definition(sigma: float, seed: int) -> str:
     return ("Model uncertainty: gait = Table II from fig4 (the paper's normal walk; the paper does not name it); "
             f"sigma = {sigma:g}; trial i's draw uses SeedSequence([{seed}, i, k]), k = 0 unless redrawn (PD rule "
             "below). Walked = walking at the end of the run; stalled (stopped walking without a fall) is counted "
-            "apart; a fall = any other status (a run that raised counts as a fall).")
+            "apart; a fall = any other status but an error (a run that raised: counted apart, and the verdict is"
+            " then not judged).")
 
 
 def findings(results: dict[str, UncertaintyResult]) -> list[str]:
