@@ -147,9 +147,12 @@ def test_the_robot_gaits_bounce_is_left_out(biped, robot_gait):
     steps = np.diff([e.t for e in land[2:]])
     strides = np.diff([e.t for e in r[1:]])
     assert steps.min() > 0.3                                  # no bounce among the steps
-    assert strides == pytest.approx(2 * np.mean(steps), rel=0.1)
+    # measured: each stride within 5.7e-3 of two mean steps, step_period within 1.9e-3 of the last half's
+    # mean step (the steps still settle: 0.88 to 0.93 s); 2 % is 3.5 times that, and a bounce or a one-step
+    # "stride" is 50 % off
+    assert strides == pytest.approx(2 * np.mean(steps), rel=0.02)
     m = res.metrics
-    assert m.step_period == pytest.approx(np.mean(steps[-len(steps) // 2:]), rel=0.1)
+    assert m.step_period == pytest.approx(np.mean(steps[-len(steps) // 2:]), rel=0.02)
     assert m.stride_spread < 0.1
 
 

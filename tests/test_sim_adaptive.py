@@ -81,10 +81,12 @@ def test_arrivals_are_located_on_the_surface(biped, pair):
 
 def test_the_work_integrals_match_the_trapezoid_of_fine_samples(pair):
     """The costs of transport from the quadrature states against the
-    trapezoid of the powers sampled every 0.25 ms (RK4)."""
+    trapezoid of the powers sampled every 0.25 ms (RK4). Measured: within 3.6e-5 of each other for
+    every key, and the same at 0.5 ms and 0.125 ms (so it is the adaptive run's own error, not the
+    trapezoid's); 2e-4 leaves a factor 5 (it was 2e-3, 60 times the measured difference)."""
     a, b = pair
     for key in ("cot_positive", "cot_absolute", "cot_elements"):
-        assert a.metrics[key] == pytest.approx(b.metrics[key], rel=2e-3), key
+        assert a.metrics[key] == pytest.approx(b.metrics[key], rel=2e-4), key
 
 
 def test_tightening_the_tolerance_converges(biped):
