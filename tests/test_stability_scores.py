@@ -6,7 +6,9 @@ import math
 
 import pytest
 
+import walktune as wt
 from walktune.errors import ConfigError
+from walktune.stability.analysis import analyze
 from walktune.tuning import evaluate as ev
 from walktune.tuning.spec import load_study_spec
 
@@ -58,7 +60,10 @@ def test_evaluate_computes_stability_scores_only_when_asked(biped, table2):
     plain = ev.evaluate(table2, [sc], biped=biped)
     assert plain.floquet_max is None and "floquet_max" not in plain.scores()
     e = ev.evaluate(table2, [sc], biped=biped, scores=("floquet_max",))
-    assert e.floquet_max == pytest.approx(0.2593, abs=2e-3)       # walktune stability's value for this gait
+    # against the central differences of the return map (`walktune stability --method fd`'s route), not a
+    # number pinned from the code: measured 5e-7 apart (0.2593409 and 0.2593404)
+    fd = analyze(biped, table2, wt.initial_state("fig4", biped), actuation="ideal", parts=("floquet",), method="fd")
+    assert e.floquet_max == pytest.approx(fd.floquet_max, abs=1e-5)
     assert e.gsn is None and e.scores()["floquet_max"] == e.floquet_max
 
 
