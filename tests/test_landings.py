@@ -10,6 +10,7 @@ import pytest
 
 import walktune as wt
 from walktune.sim.landings import foot_of, landings, restrikes
+from walktune.stability.analysis import analyze
 from walktune.stability.criteria import right_heel_strikes, stride_spread
 from walktune.stability.return_map import strikes_of
 
@@ -175,9 +176,10 @@ def test_the_robot_gaits_return_map_crosses_at_the_next_landing(biped, robot_gai
     assert np.linalg.norm(c.z - z0) < 1e-2 * np.linalg.norm(z0)
 
 
+@pytest.mark.slow  # about 10 s: a 10 s walk, its stability score and the finite-difference analysis
 def test_the_robot_gaits_study_scores_find_its_fixed_point(biped, robot_gait):
     """A study's floquet_max of robot_v0.81 under human_scale (`stability_scores` from one 10 s walk, its
-    last right landing seeding Newton) is the analysis's 0.255, not the penalty of a gait without a fixed
+    last right landing seeding Newton) is the analysis's (central differences), not the penalty of a gait without a fixed
     point (the old rule's period guess, the 15 ms bounce, found none)."""
     from walktune.stability.scores import FLOQUET_PENALTY, stability_scores
 
@@ -185,7 +187,11 @@ def test_the_robot_gaits_study_scores_find_its_fixed_point(biped, robot_gait):
     res = wt.simulate(biped, gains, wt.initial_state("fig4"), duration=10.0, robot=robot)
     out = stability_scores(biped, gains, res, actuation="joints", slope=0.0, names=["floquet_max"], robot=robot)
     assert out["floquet_max"] < FLOQUET_PENALTY
-    assert out["floquet_max"] == pytest.approx(0.2546, abs=1e-3)
+    # against the central differences of the return map (`walktune stability --method fd`), not a pinned
+    # number: measured 2e-7 apart (0.2546035 and 0.2546037)
+    fd = analyze(biped, gains, wt.initial_state("fig4", biped), actuation="joints", parts=("floquet",), method="fd",
+                 robot=robot)
+    assert out["floquet_max"] == pytest.approx(fd.floquet_max, abs=1e-5)
 
 
 @pytest.mark.slow
