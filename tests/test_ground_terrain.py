@@ -83,7 +83,7 @@ def test_rough_profile_has_the_stated_rms_and_a_gaussian_correlation():
     sigma, corr = 0.01, 0.3
     rms = [np.sqrt(np.mean(parse_terrain(f"rough:sigma={sigma},corr={corr},seed={s}").height(x) ** 2))
            for s in range(5)]
-    assert np.allclose(rms, sigma, rtol=0.05)
+    assert np.allclose(rms, sigma, rtol=5e-3)  # measured: within 8.2e-4 of sigma for these seeds (was 5e-2)
     # the ensemble autocorrelation at lags r is sigma^2 exp(-r^2 / (2 L^2)) (the Gaussian spectrum)
     lags = np.array([0.0, 0.5 * corr, corr, 2 * corr])
     acf = np.zeros(len(lags))
