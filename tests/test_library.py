@@ -32,9 +32,13 @@ from walktune.tuning.results import load_study
 REPO = repo_configs_dir().parent
 LIBRARY = REPO / "studies" / "speed_library.yaml"
 ENTRIES = sorted((REPO / "configs" / "gains" / "speeds").glob("v*.yaml"))
-#: The figures an entry's header gives that a re-simulation must reproduce within 1 %.
-REPRODUCED = ("speed", "cot_positive", "cot_elements", "double_support", "peak_torque", "floquet_max",
-              "push_forward", "push_backward")
+#: The figures an entry's header gives that a re-simulation must reproduce, with their relative tolerance.
+#: Measured on the eight entries (recorded by the code of 2026-12-17, re-simulated by this one): speed, the
+#: costs, double_support and peak_torque within 6.3e-5 (v1.20's double_support; most within 1e-7), floquet_max
+#: within 2.5e-4 (v0.81): 1e-3 leaves a factor 4 to 16 (it was 1e-2). The push margins came back equal; they are
+#: bisected to 5 N (`stability.margins.RESOLUTION`), so one step of the bisection is 1 % of a 500 N margin: 1e-2.
+REPRODUCED = {"speed": 1e-3, "cot_positive": 1e-3, "cot_elements": 1e-3, "double_support": 1e-3, "peak_torque": 1e-3,
+              "floquet_max": 1e-3, "push_forward": 1e-2, "push_backward": 1e-2}
 
 
 def _library_data() -> dict:
@@ -48,7 +52,7 @@ def _library_data() -> dict:
 
 def assert_reproduces(path: Path, rollout=None) -> None:
     """Re-simulate an exported entry on the three starts: it walks from all
-    of them, and every header figure comes back within 1 %."""
+    of them, and every header figure comes back within its tolerance (REPRODUCED)."""
     gains, meta = load_entry(path)
     header = path.read_text().split("\n# made by: ")[0]
     assert meta["figures"]["cot_positive"] is not None
@@ -58,8 +62,8 @@ def assert_reproduces(path: Path, rollout=None) -> None:
     assert again["walked"] and all(p["status"] == "walking" for p in again["per_start"].values())
     for start, p in again["per_start"].items():
         assert abs(p["speed"] - meta["speed"]) <= meta["speed_tol"] + 1e-9, start
-    for key in REPRODUCED:
-        assert again[key] == pytest.approx(meta["figures"][key], rel=0.01), key
+    for key, rel in REPRODUCED.items():
+        assert again[key] == pytest.approx(meta["figures"][key], rel=rel), key
     checks = {c["name"]: c for c in meta["checks"]}
     assert all(c["passed"] for c in checks.values()) and {"starts", "pushes", "model_error"} <= set(checks)
     assert checks["model_error"]["figures"]["walked"] >= 90 * checks["model_error"]["figures"]["draws"] / 100
