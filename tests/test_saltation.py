@@ -123,7 +123,7 @@ def _walker_exact_jacobian(z):
 
 def _walker_reference_jacobian(z, h=1e-8):
     """Brute force: central differences of the stride map in 22-digit arithmetic (mpmath)."""
-    mp = pytest.importorskip("mpmath")
+    import mpmath as mp  # a test dependency (pyproject's test extra): never skipped for want of it
     mp.mp.dps = 22
     gam = mp.mpf(GAM)
 
