@@ -111,7 +111,8 @@ def _snapshot(folder: Path) -> dict[str, tuple[int, int]]:
 def world(tmp_path_factory):
     """The working folder: a malformed YAML file, a regular file, a journal with the study quickstart
     (three trials of the fake rollout, `walktune.testing.cli`) and a read-only folder ({ro}): a read-only
-    tmpfs as root (root writes through file modes), a folder closed by its mode otherwise."""
+    tmpfs as root (root writes through file modes), a folder closed by its mode otherwise; yields (the
+    folder, why there is no read-only folder: "" when there is one)."""
     work = tmp_path_factory.mktemp("badinput")
     (work / "bad.yaml").write_text("a: [1, 2\nb: : :\n")
     (work / "plain.txt").write_text("a regular file, not a folder\n")
@@ -121,18 +122,18 @@ def world(tmp_path_factory):
     assert made.returncode == 0, made.stderr
     ro = work / "ro"
     ro.mkdir()
-    mounted = False
+    mounted, why = False, ""
     if os.geteuid() == 0:
         proc = subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=64k", "tmpfs", str(ro)], capture_output=True,
                               text=True)
-        if proc.returncode != 0:
-            pytest.skip(f"as root, a read-only folder needs a read-only tmpfs: {proc.stderr.strip()}")
-        mounted = True
+        mounted = proc.returncode == 0
+        why = "" if mounted else f"as root, a read-only folder needs a read-only tmpfs: {proc.stderr.strip()}"
     else:
         ro.chmod(0o555)
-    assert subprocess.run(["touch", str(ro / "probe")], capture_output=True).returncode != 0  # really read-only
+    if not why:
+        assert subprocess.run(["touch", str(ro / "probe")], capture_output=True).returncode != 0  # really read-only
     try:
-        yield work
+        yield work, why
     finally:
         if mounted:
             subprocess.run(["umount", str(ro)], check=True)
@@ -168,6 +169,9 @@ def _tiered(cases: list[tuple[list[str], list[str]]]) -> list:
 
 @pytest.mark.parametrize("argv, names", _tiered(CASES))
 def test_bad_input_is_one_line_exit_2_and_leaves_nothing(world, argv, names):
+    world, why = world
+    if why and any("{ro}" in a for a in argv):
+        pytest.skip(why)  # only the read-only cases: the others run
     argv = [_fill(a, world) for a in argv]
     before = _snapshot(world)
     done = _run(argv, world)
