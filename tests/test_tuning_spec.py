@@ -240,3 +240,31 @@ def test_missing_and_malformed_study_files(tmp_path):
     bad.write_text("name: [unclosed\n")
     with pytest.raises(ConfigError, match="malformed YAML"):
         load_study_spec(bad)
+
+
+def test_the_cma_start_is_the_base_gains_and_mid_range_for_a_tied_name_whose_legs_differ(tmp_path):
+    """pycma starts from the base gains in the unit box: th_b at (th_b - low) / (high - low); k_d2@1, tied
+    over both legs while the base's legs differ (Gains.get's ConfigError), at the middle, 0.5. Any other
+    exception of the base is a bug and is raised, never turned into a start point."""
+    import copy
+    from dataclasses import replace
+
+    from walktune.tuning.study_runtime.pycma_loop import _start_point
+
+    data = yaml.safe_load(TABLE2.read_text())
+    states = data.pop("states")
+    left = copy.deepcopy(states)
+    left[1]["k_d2"] = states[1]["k_d2"] + 100
+    gains = tmp_path / "legs.yaml"
+    gains.write_text(yaml.safe_dump({**data, "right": {"states": states}, "left": {"states": left}}, sort_keys=False))
+    spec = load_study_spec(_write(tmp_path, dict(GOOD, base_gains=str(gains))))
+    x0 = dict(zip([p.name for p in spec.space.parameters], _start_point(spec)))
+    assert x0["th_b"] == pytest.approx((data["th_b"] - 84) / (91 - 84), abs=1e-12)
+    assert x0["k_d2@1"] == pytest.approx(0.5, abs=1e-12)
+
+    class Broken:
+        def get(self, name):
+            raise RuntimeError("a bug")
+
+    with pytest.raises(RuntimeError, match="a bug"):
+        _start_point(replace(spec, base_gains=Broken()))

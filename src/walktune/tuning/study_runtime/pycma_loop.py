@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 
 from walktune import interrupt
-from walktune.errors import WalktuneError
+from walktune.errors import ConfigError, WalktuneError
 from walktune.tuning.evaluate import Rollout
 from walktune.tuning.spec import StudySpec
 from walktune.tuning.study_runtime.worker import MAX_CONSECUTIVE_FAILURES, POLL, fail_trial, fresh_trials, new_trial, run_trial
@@ -62,7 +62,7 @@ def _start_point(spec: StudySpec) -> np.ndarray:
     for p in spec.space.parameters:
         try:
             values[p.name] = spec.base_gains.get(p.name)
-        except Exception:  # a tied name whose legs differ in the base: start mid-range
+        except ConfigError:  # a tied name whose legs differ in the base (Gains.get says so): start mid-range
             values[p.name] = p.from_unit(0.5)
     return spec.space.to_unit(values)
 
