@@ -116,3 +116,42 @@ def test_slope_verdicts():
     assert slopes.verdict(result(every), "ideal").text == "matches"
     assert slopes.verdict(result({**every, "downhill": False}), "ideal").text == "differs"
     assert slopes.level_verdict(result({**every, "level_90": False}), "ideal").passed is False
+
+
+def test_a_reproduction_names_every_rollout_that_raised():
+    """`Reproduction.raised` finds the summaries with status 'error' wherever they sit in the results (a
+    push run's summary, a reference in a dict, an uncertainty trial), each once, and nothing else."""
+    from walktune.experiments.suite import Reproduction, Settings
+
+    pushed = _push_result([True] * 6)
+    bad = RolloutSummary("normal forward push (joints)", "error", "ValueError: boom", 0.0, {"status": "error"})
+    runs = (pushed.runs[0].__class__(pushed.runs[0].case, "joints", bad, pushed.runs[0].recovery), *pushed.runs[1:])
+    pushes_res = pushes.PushesResult(25.0, 10.0, ("joints",), {("normal", "joints"): bad}, runs)
+    unc = _uncertainty(95, 100)
+    trials = (*unc.trials[:99], uncertainty.Trial(99, ModelDraw(0.1, 99), 0, 1.0, summary("error")))
+    unc = uncertainty.UncertaintyResult("joints", GAITS["normal"], 0.1, 0, 10.0, summary("walking"), trials)
+    rep = Reproduction(settings=Settings(), results={"pushes": pushes_res, "uncertainty": unc})
+    found = rep.raised()
+    assert [(name, s.label) for name, s in found] == [("pushes", "normal forward push (joints)"), ("uncertainty", "x")]
+    assert Reproduction(settings=Settings(), results={"pushes": _push_result([False] * 6)}).raised() == []
+
+
+def test_reproduce_exits_1_naming_a_rollout_that_raised(monkeypatch, capsys, tmp_path):
+    """`walktune reproduce` writes its report, then one stderr line naming the first rollout that raised and
+    exit status 1 (the suite's run is replaced by a result holding one: the simulator would need a bug)."""
+    import walktune.experiments.suite as suite
+    from walktune.cli import main
+
+    bad = uncertainty.Trial(0, ModelDraw(0.1, 0), 0, 1.0,
+                            RolloutSummary("trial 0", "error", "ValueError: boom", 0.0, {"status": "error"}))
+    unc = uncertainty.UncertaintyResult("joints", GAITS["normal"], 0.1, 0, 10.0, summary("walking"), (bad,))
+
+    def fake_reproduce(settings, out, progress=False):
+        return suite.Reproduction(settings=settings, results={"uncertainty": unc}), out / "REPORT.md"
+
+    monkeypatch.setattr(suite, "reproduce", fake_reproduce)
+    assert main(["reproduce", "--only", "uncertainty", "--out", str(tmp_path / "r"), "--no-progress"]) == 1
+    out, err = capsys.readouterr()
+    assert "wrote " in out
+    assert err == ("walktune: error: 1 rollouts raised (errors, not falls: the verdicts they enter are not to be"
+                   " trusted): uncertainty: trial 0: ValueError: boom\n")

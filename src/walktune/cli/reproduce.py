@@ -17,7 +17,8 @@ _DESCRIPTION = (
     "(Fig. 11), model uncertainty (Fig. 12), slopes (Figs. 13-14) and the speed range, each in the actuation "
     "modes given. Writes OUT/REPORT.md (the paper beside ours, with verdicts), OUT/summary.json and the figures "
     "as PNG. The full run takes 10-30 minutes on 2 cores; --quick is a smoke test with short horizons. "
-    "Exit status 0 when the report was written (whatever the verdicts), 2 for bad input."
+    "Exit status 0 when the report was written (whatever the verdicts), 1 when it was written but a rollout "
+    "raised (an error, never a fall), 2 for bad input."
 )
 
 
@@ -71,4 +72,10 @@ def run(args: argparse.Namespace) -> int:
     print(f"wrote {path}, {out / 'summary.json'} and {n_png} figures")
     print("wall time: " + ", ".join(f"{k} {v:.0f} s" for k, v in rep.wall.items()))
     sys.stdout.flush()
+    raised = rep.raised()
+    if raised:
+        name, first = raised[0]
+        print(f"walktune: error: {len(raised)} rollouts raised (errors, not falls: the verdicts they enter are not"
+              f" to be trusted): {name}: {first.label}: {first.reason}", file=sys.stderr)
+        return 1
     return 0

@@ -6,13 +6,15 @@ modes, draws their figures into `out` and writes `out/REPORT.md` and
 """
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from walktune.batch.runner import default_biped
+from walktune.batch.runner import RolloutSummary, default_biped
 from walktune.config.fields import did_you_mean
 from walktune.experiments import figures as F
 from walktune.experiments.names import EXPERIMENTS, MODES
@@ -23,6 +25,7 @@ from walktune.experiments.speed_range import DEFAULT_SWEEPS, QUICK_SWEEPS, Sweep
 from walktune.experiments.speeds import run_speeds
 from walktune.experiments.table3 import run_table3
 from walktune.experiments.uncertainty import run_uncertainty
+from walktune.sim.status import Status
 
 log = logging.getLogger(__name__)
 
@@ -79,6 +82,33 @@ class Reproduction:
         if name in EXPERIMENTS:
             return self.results.get(name)
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    def raised(self) -> list[tuple[str, RolloutSummary]]:
+        """(experiment, summary) of every rollout that raised (status 'error'), found anywhere in the
+        results: an exception is not physics, so the verdict it entered as a fall is not to be trusted
+        (`walktune reproduce` exits 1 naming the first)."""
+        out: list[tuple[str, RolloutSummary]] = []
+        for name, result in self.results.items():
+            out += [(name, s) for s in _summaries(result, set()) if s.status == Status.ERROR]
+        return out
+
+
+def _summaries(obj: Any, seen: set[int]) -> Iterator[RolloutSummary]:
+    """The RolloutSummary objects inside `obj` (dataclass fields, dict values, list and tuple items), each once."""
+    if id(obj) in seen:
+        return
+    seen.add(id(obj))
+    if isinstance(obj, RolloutSummary):
+        yield obj
+    elif dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        for f in dataclasses.fields(obj):
+            yield from _summaries(getattr(obj, f.name), seen)
+    elif isinstance(obj, dict):
+        for value in obj.values():
+            yield from _summaries(value, seen)
+    elif isinstance(obj, (list, tuple)):
+        for item in obj:
+            yield from _summaries(item, seen)
 
 
 def parse_only(text: str | None) -> tuple[str, ...]:
