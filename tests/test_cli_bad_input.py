@@ -3,7 +3,8 @@ file, a zero, negative or NaN number where a positive one is needed, an unknown 
 an output path in a read-only folder or under a regular file. Each must end with exit status 2 and
 exactly one line on stderr that names the option (or file) and the value, no traceback, nothing on
 stdout, and no file left behind (the working folder, the storage and the read-only folder as they were).
-Every case fails before any simulation (about 1 s each, the interpreter's start-up).
+Every case fails before any simulation (about 1 s each, the interpreter's start-up). And a reader that
+left (`walktune studies | head`) ends the command with exit status 141 and no traceback.
 
 Outputs in a folder that does not exist yet are not bad input: walktune makes the folder (as `mkdir -p`
 would), so the missing-folder case here is a folder that cannot exist (its parent is a regular file).
@@ -182,3 +183,19 @@ def test_bad_input_is_one_line_exit_2_and_leaves_nothing(world, argv, names):
     for name in names:
         assert _fill(name, world) in err, (name, err)
     assert _snapshot(world) == before, err
+
+
+@pytest.mark.parametrize("argv", [["studies", "--storage", "s.log"], ["cache", "info"]])
+def test_a_reader_that_left_is_exit_141_without_a_traceback(world, argv):
+    """`walktune studies | head`: stdout is a pipe whose reader has gone (closed here before the first
+    line). BrokenPipeError is an OSError, and the OSError branch re-raised it as a traceback (exit 1)
+    before the broken-pipe branch ever saw it: now exit 141 (128 + SIGPIPE), nothing on stderr."""
+    work, _ = world
+    r, w = os.pipe()
+    os.close(r)
+    try:
+        done = subprocess.run([sys.executable, "-c", "import sys; from walktune.cli import main; sys.exit(main())",
+                               *argv], cwd=work, stdout=w, stderr=subprocess.PIPE, text=True, timeout=60)
+    finally:
+        os.close(w)
+    assert (done.returncode, done.stderr) == (141, "")

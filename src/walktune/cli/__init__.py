@@ -157,6 +157,9 @@ def main(argv: Sequence[str] | None = None, *, rollout: Rollout | None = None, w
     except KeyboardInterrupt:
         print("walktune: interrupted", file=sys.stderr)
         return interrupt.exit_status()
+    except BrokenPipeError:  # e.g. `walktune studies | head`: the reader left (before OSError: a subclass of it)
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except OSError as exc:
         # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
         from walktune.config.atomic import is_no_room
@@ -169,9 +172,5 @@ def main(argv: Sequence[str] | None = None, *, rollout: Rollout | None = None, w
             raise
         print(f"walktune: error: {no_room_message(exc)}", file=sys.stderr)
         return 1
-    except BrokenPipeError:  # e.g. `walktune studies | head`: the reader left
-
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 141
     finally:
         interrupt.disarm()
