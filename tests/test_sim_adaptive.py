@@ -14,7 +14,7 @@ from walktune.model.symbolic import POINTS
 from walktune.codegen import integrator as I
 from walktune.codegen.build import compile_special
 from walktune.codegen.names import special_name
-from walktune.codegen.toolchain import DRIVER_C
+from walktune.codegen.toolchain import DRIVER_SOURCES
 from walktune.sim import kernels as K
 
 
@@ -39,8 +39,10 @@ def test_the_tables_are_dormand_prince_as_scipy_has_them():
     assert np.allclose(I.DP_B, RK45.B, rtol=1e-15, atol=0)
     assert np.allclose(I.DP_E, RK45.E, rtol=1e-15, atol=0)
     assert np.allclose(I.DP_C[:6], RK45.C, rtol=1e-15, atol=0)
-    src = DRIVER_C.read_text()
-    block = re.search(r"P_DENSE\[NSTAGE\]\[4\] = \{(.*?)\};", src, re.DOTALL).group(1)
+    src = "\n".join(piece.read_text() for piece in DRIVER_SOURCES)  # the table sits in one of driver.c's pieces
+    found = re.search(r"P_DENSE\[NSTAGE\]\[4\] = \{(.*?)\};", src, re.DOTALL)
+    assert found, "P_DENSE not found in the driver's sources"
+    block = found.group(1)
     rows = re.findall(r"\{([^{}]*)\}", block)
     P = np.array([[_c_number(c) for c in r.split(",")] for r in rows])
     assert P.shape == (7, 4) and np.allclose(P, RK45.P, rtol=1e-15, atol=0)
