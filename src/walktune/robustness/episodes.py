@@ -276,10 +276,12 @@ def _pinned() -> Any:
     return contextlib.nullcontext() if Kernels._pin == names else Kernels.pinned(names)
 
 
-def walk(episode: Episode) -> EpisodeResult:
-    """Carry out one episode with the real simulator (module docstring)."""
+def walk(episode: Episode, *, keep: list[tuple[float, Any]] | None = None) -> EpisodeResult:
+    """Carry out one episode with the real simulator (module docstring). keep: a list that gets
+    (episode time s at which it began, RolloutResult) of every rollout of the chain
+    (`walktune.robustness.precursors.walk_recorded`)."""
     with _pinned():
-        return _walk(episode)
+        return _walk(episode, keep=keep)
 
 
 def episode_start(episode: Episode) -> Any:
@@ -302,7 +304,7 @@ def start_problem(episode: Episode) -> str | None:
     return None
 
 
-def _walk(episode: Episode) -> EpisodeResult:
+def _walk(episode: Episode, *, keep: list[tuple[float, Any]] | None = None) -> EpisodeResult:
     biped = _biped()
     world = _world(episode)
     model = None
@@ -332,6 +334,8 @@ def _walk(episode: Episode) -> EpisodeResult:
                                 touching=touching, **kwargs)
         rollouts += 1
         k += 1
+        if keep is not None:
+            keep.append((t0, res))
         strikes, last = step_times(biped, res.events, last)
         distance = float(res.q[-1, 0] - x0) if res.t.size else 0.0
         if steps + len(strikes) >= episode.max_steps:
