@@ -1,6 +1,6 @@
 # A fourth round of the 0.81 m/s gait for the human_scale robot profile
-# (configs/robots/human_scale.yaml), warm-started from the packaged
-# robot_v0.81 (trial 624 of studies/robot_v0.81.yaml). It attacks the cause
+# (configs/robots/human_scale.yaml), warm-started from the GSN round's
+# trial 13 (docs/robustness/robot_v0.81_gsn_trial13.yaml). It attacks the cause
 # that precedes the falls on rough ground (docs/robustness.md, "A fourth
 # round: the hips' torque headroom"): on flat ground the hip of the new
 # stance leg sits at its 113 N m limit for about 0.10 s after every landing
@@ -19,19 +19,26 @@
 # steps, sigma 10 mm, seed 31: draws no earlier round and no measurement
 # used) with at most 2 falls (fall_rate <= 0.021; early_stop cuts beyond).
 #
-# The same 18 gains as the GSN round (k_d2@1 at 400-1200), sigma0 0.08.
+# The same 18 gains as the GSN round (k_d2@1 at 400-1200), sigma0 0.05.
+#
+# Why trial 13 and not robot_v0.81: robot_v0.81 walks at 0.792 m/s, 0.018 m/s
+# inside the band's 0.02, and is feasible here (saturated 0.0850, fall_rate
+# 0.0122 on this family), but a first run from it (sigma0 0.08, 184 trials,
+# 895 s, stopped) found one feasible trial (#59, saturated 0.0972, worse than
+# its start): most samples fell below 0.79 m/s. Trial 13 walks at 0.814 m/s
+# with its hips at the limit 4-6 % of the walk.
 #
 # Run (one worker, niced; it resumes where it stopped):
-#   nice -n 5 walktune tune studies/robot_v0.81_headroom.yaml --workers 1 --storage results/robot_v0.81_headroom.log --timeout 3900
+#   nice -n 5 walktune tune studies/robot_v0.81_headroom.yaml --workers 1 --storage results/robot_v0.81_headroom2.log --timeout 3300
 name: robot_v0.81_headroom
-description: pycma CMA-ES under robot human_scale from robot_v0.81; min hip saturation at 0.81 +- 0.02 m/s, cot <= 0.184
-base_gains: robot_v0.81
+description: pycma CMA-ES under robot human_scale from the GSN round's trial 13; min hip saturation at 0.81 +- 0.02 m/s, cot <= 0.184
+base_gains: ../docs/robustness/robot_v0.81_gsn_trial13.yaml
 actuation: joints
 robot: human_scale
 seed: 84
 n_trials: 600
-sampler: {name: pycma, sigma0: 0.08, popsize: 10}
-space:                                         # start value (robot_v0.81) in brackets
+sampler: {name: pycma, sigma0: 0.05, popsize: 10}
+space:                                         # robot_v0.81's value in brackets
   k_d1:   {low: 250, high: 1200, log: true}    # N m/rad  torso stiffness, every state [1065]
   b_d1:   {low: 20, high: 150, log: true}      # N m s/rad torso damping [99.3]
   th_b:   {low: 76, high: 90}                  # deg  torso attraction [79.2]
