@@ -28,6 +28,12 @@
 # its start): most samples fell below 0.79 m/s. Trial 13 walks at 0.814 m/s
 # with its hips at the limit 4-6 % of the walk.
 #
+# Result (477 trials, 3305 s at load 4-6; docs/robustness.md, "A fourth round"): 152 feasible; the
+# best, #464, has its hips at the limit 1.9 % of the walk (robot_v0.81 8.5 %), but on unseen draws
+# (12 x 300 steps, sigma 10 mm, seed 7) it falls as often as robot_v0.81 (8.8e-3 against 8.6e-3 per
+# step, MFPT 113.8 against 115.9), #451 (saturated 0.034) 8.0e-3, #10 (0.054) 7.9e-3 on seed 7 and
+# twice robot_v0.81's rate on seed 9: the saturation on flat ground does not rank falls. Nothing packaged.
+#
 # Run (one worker, niced; it resumes where it stopped):
 #   nice -n 5 walktune tune studies/robot_v0.81_headroom.yaml --workers 1 --storage results/robot_v0.81_headroom2.log --timeout 3300
 name: robot_v0.81_headroom
