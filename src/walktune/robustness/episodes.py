@@ -78,7 +78,8 @@ from walktune.sim.landings import step_times
 from walktune.sim.result import WALKED, Push
 
 __all__ = ["CHUNK", "MAX_STEP_PERIOD", "Episode", "EpisodeResult", "Walker", "episode_problem", "episode_seeds",
-           "episode_start", "make_episodes", "randomised", "run_episodes", "start_problem", "step_times", "walk"]
+           "episode_start", "make_episodes", "randomised", "run_episodes", "stall_of", "start_problem", "step_times",
+           "walk"]
 
 log = logging.getLogger(__name__)
 
@@ -86,7 +87,8 @@ log = logging.getLogger(__name__)
 #: result assembly are paid once per chunk; short enough that its event budget, 5000, is never near)
 CHUNK = 100.0
 #: s: an episode whose steps take longer than this each, on average, has
-#: stopped walking (its simulated-time budget is max_steps x this)
+#: stopped walking (its simulated-time budget is max_steps x this); so has one
+#: that takes no step for this long once it has stepped (`stall_of`)
 MAX_STEP_PERIOD = 3.0
 _FOOT_BITS = ((0, "toe_r"), (1, "heel_r"), (2, "toe_l"), (3, "heel_l"))
 
@@ -323,6 +325,7 @@ def _walk(episode: Episode, *, keep: list[tuple[float, Any]] | None = None) -> E
         qd = np.zeros(9)
         touching = _contacts_of(episode.initial) or None
     steps, t0, x0, rollouts = 0, 0.0, float(q[0]), 0
+    since = 0.0 if episode.start == "walking" else None  # the last step's time (the walking start is a strike)
     budget = episode.max_steps * MAX_STEP_PERIOD
     k = 0
     while True:
@@ -338,10 +341,16 @@ def _walk(episode: Episode, *, keep: list[tuple[float, Any]] | None = None) -> E
             keep.append((t0, res))
         strikes, last = step_times(biped, res.events, last)
         distance = float(res.q[-1, 0] - x0) if res.t.size else 0.0
-        if steps + len(strikes) >= episode.max_steps:
+        stall = stall_of([t0 + t for t in strikes], since=since, end=t0 + res.t_end)
+        walked = stall[0] if stall is not None else len(strikes)
+        if steps + walked >= episode.max_steps:
             t_k = strikes[episode.max_steps - steps - 1]
             return EpisodeResult(episode.index, episode.max_steps, False, "", t0 + t_k, distance, rollouts)
+        if stall is not None:
+            return EpisodeResult(episode.index, steps + walked, True,
+                                 f"stalled: no step in {MAX_STEP_PERIOD:g} s", stall[1], distance, rollouts)
         steps += len(strikes)
+        since = t0 + strikes[-1] if strikes else since
         if res.status not in WALKED or res.status == "stalled":
             return EpisodeResult(episode.index, steps, True, _cause(res.status, res.reason), t0 + res.t_end,
                                  distance, rollouts)
@@ -353,6 +362,22 @@ def _walk(episode: Episode, *, keep: list[tuple[float, Any]] | None = None) -> E
         q, qd = res.q[-1].copy(), res.qdot[-1].copy()
         act = int(res.active[-1])
         touching = tuple(name for bit, name in _FOOT_BITS if act >> bit & 1) or None
+
+
+def stall_of(strikes, *, since: float | None, end: float) -> tuple[int, float] | None:
+    """(steps taken before it, s) of the first stretch of more than `MAX_STEP_PERIOD` s without a step in one
+    chunk of an episode, or None: between the chunk's step times `strikes` (episode time, s, ascending), from
+    the last step before them (`since`; None before the episode's first step) and to the chunk's end (`end`, s).
+    A robot that stands still is seen stalled within the chunk (the rollout's own stall test reads only its
+    metrics window), at the last step's time + MAX_STEP_PERIOD."""
+    prev = since
+    for i, t in enumerate(strikes):
+        if prev is not None and t - prev > MAX_STEP_PERIOD:
+            return i, prev + MAX_STEP_PERIOD
+        prev = t
+    if prev is not None and end - prev > MAX_STEP_PERIOD:
+        return len(strikes), prev + MAX_STEP_PERIOD
+    return None
 
 
 def _walk_safely(walker: Walker, episode: Episode) -> EpisodeResult:
