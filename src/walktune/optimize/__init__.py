@@ -7,7 +7,7 @@
 - `refine`: the three together (what `walktune optimize` runs);
 - `cycle`, `cycle_ipopt`, `cycle_refine`: the limit-cycle form (`--form cycle`): the stride as one node with
   the exact stride derivatives and a floquet_max bound, IPOPT on it in trust-region rounds, the same
-  verification;
+  verification; `cycle_steps`: its two-node variant (`--nodes 2`, a node at each heel strike);
 - `budget`: the whole command's --max-time as one deadline; `compile_time`:
   the measured time of compiling the flows, printed before a compile;
 - `_sim`: the one adapter to the simulator's internals.

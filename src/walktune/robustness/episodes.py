@@ -24,7 +24,8 @@ the standing foot (its heel in front of the other heel along x): a foot
 that bounces, or stumbles back, is not a step (`step_times`, from
 `walktune.sim.landings`: the rollouts' `steps` metric counts the same steps). An episode that reached K steps is censored at K; any
 other end is a failure, its cause the rollout's status and reason (a fall:
-the torso too low or a knee on the ground; a stall: it stopped walking;
+the torso too low or a knee on the ground; a stall: it stopped walking, or
+took no step for `MAX_STEP_PERIOD` s once it had stepped, `stall_of`;
 divergence, chattering; an exception is an 'error'). The steps of a failed
 episode are the strikes before its end.
 

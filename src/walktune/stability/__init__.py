@@ -6,7 +6,9 @@ One concept per module: `coordinates` (reduced coordinates of a section),
 `fixed_point` (Newton-Raphson, FD Jacobian), `floquet` (multipliers),
 `gsn` (Hobbelen & Wisse 2007), `margins` (push margins), `basin`,
 `decay` (measured decay in the simulator), `analysis` (all of it for a gait),
-`criteria` (when a gait counts as periodic, stable, recovered).
+`scores` (the study scores), `plots`, `criteria` (when a gait counts as
+periodic, stable, recovered); `sensitivity`, the return map's exact
+derivatives (the stride's, and a symmetric gait's step map's).
 """
 from walktune.stability.analysis import PARTS, StabilityReport, analyze, prepare
 from walktune.stability.coordinates import ReducedCoordinates, mirror
