@@ -38,7 +38,7 @@
 #   nice -n 5 walktune tune studies/robot_v0.81_headroom.yaml --workers 1 --storage results/robot_v0.81_headroom2.log --timeout 3300
 name: robot_v0.81_headroom
 description: pycma CMA-ES under robot human_scale from the GSN round's trial 13; min hip saturation at 0.81 +- 0.02 m/s, cot <= 0.184
-base_gains: ../docs/robustness/robot_v0.81_gsn_trial13.yaml
+base_gains: robot_v0.81_headroom_start.yaml   # the GSN round's trial 13 (as docs/robustness/robot_v0.81_gsn_trial13.yaml), relative to this file's folder
 actuation: joints
 robot: human_scale
 seed: 84

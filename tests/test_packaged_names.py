@@ -5,6 +5,8 @@ checked here is which files are found, not the physics.
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 import functools
 import json
 
@@ -114,9 +116,12 @@ def test_the_library_file_names_its_base_gains(tmp_path):
 def test_init_writes_the_starter_folder(tmp_path, capsys, monkeypatch):
     assert main(["init", "walker"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert lines == ["wrote walker: 15 study files in studies/, 20 config files in configs/",
-                     f"next: cd walker && {QUICKSTART_COMMAND}"]
     files = starter_files()
+    studies = sum(name.startswith("studies/") for name in files)
+    configs = sum(name.startswith("configs/") for name in files)
+    assert studies == len(list((Path(__file__).resolve().parents[1] / "studies").glob("*.yaml")))  # every study file
+    assert lines == [f"wrote walker: {studies} study files in studies/, {configs} config files in configs/",
+                     f"next: cd walker && {QUICKSTART_COMMAND}"]
     assert {"studies/quickstart.yaml", "configs/gains/table2.yaml", "configs/gains/speeds/v0.81.yaml",
             "configs/gains/speeds_robot/v0.81.yaml", "configs/initial_states.yaml", "configs/biped.yaml"} <= set(files)
     written = sorted(p.relative_to(tmp_path / "walker").as_posix() for p in (tmp_path / "walker").rglob("*")
