@@ -57,7 +57,7 @@ from walktune.stability.sensitivity.newton import exact_jacobian, exact_lineariz
 from walktune.stability.sensitivity.stride import OWN_LANES, crossing, traced_crossing
 
 __all__ = ["CONTRACTION", "CURVATURE_BOUND", "CURVATURE_MAX", "EVENT_MARGIN", "RESIDUAL_FLOOR", "SCORE_BOUND",
-           "SCORE_STEP", "SYMMETRY_GATE", "bounded_score", "score_fixed_point", "trial_is_symmetric"]
+           "SCORE_STEP", "SYMMETRY_GATE", "bounded_score", "score_fixed_point", "stride_of_step", "trial_is_symmetric"]
 
 #: reduced units: the largest distance from z* of the iterate whose exact DP a study's floquet_max keeps. On the
 #: benchmark's gaits, perturbed gains and a study's trials (both actuations, docs/stability.md "The study
@@ -176,6 +176,12 @@ def bounded_score(z, first, J, *, score_step: float = SCORE_STEP) -> FixedPoint 
     return FixedPoint(True, z + dz, r1, 1, c.period, dict(c.indicators), first, (r0, r1), "", c)
 
 
+def stride_of_step(lin: Linearization) -> Linearization:
+    """The stride's linearization at a symmetric fixed point from the step map's `lin` there (P = G o G, G(z*) =
+    z*): A = DG^2, C = C_G DG; z and center (G(z)) the step's, h 0.0."""
+    return Linearization(lin.z, lin.A @ lin.A, lin.C @ lin.A, 0.0, True, lin.center, "")
+
+
 def _step_route(P, z, score_step: float, kernels: str) -> FixedPoint | None:
     """The step route (module docstring) from z: its FixedPoint when the rule holds on the step map, else None."""
     G = P.with_section("step")
@@ -192,9 +198,8 @@ def _step_route(P, z, score_step: float, kernels: str) -> FixedPoint | None:
         lin = exact_linearization(G, z1, kernels=kernels, traced=traced)  # the confirming rollout's replay
         if not lin.ok:
             return None
-    A = lin.A @ lin.A
-    stride = Linearization(lin.z, A, lin.C @ lin.A, 0.0, True, lin.center, "")
-    return FixedPoint(True, z1, history[1], 1, 2.0 * c1.period, dict(c1.indicators), stride, history, "", c1)
+    return FixedPoint(True, z1, history[1], 1, 2.0 * c1.period, dict(c1.indicators), stride_of_step(lin), history,
+                      "", c1)
 
 
 def score_fixed_point(P, z0, *, score_step: float = SCORE_STEP, kernels: str = OWN_LANES,

@@ -48,7 +48,8 @@ from walktune.errors import SimulationError
 from walktune.stability.fixed_point import FixedPoint, Linearization, newton_direction
 from walktune.stability.return_map import strikes_of
 from walktune.stability.sensitivity.newton import REUSE_STEP, exact_linearization, find_fixed_point_exact
-from walktune.stability.sensitivity.score_point import CURVATURE_MAX, SYMMETRY_GATE, trial_is_symmetric
+from walktune.stability.sensitivity.score_point import (CURVATURE_MAX, SYMMETRY_GATE, stride_of_step,
+                                                       trial_is_symmetric)
 from walktune.stability.sensitivity.stride import _crossing_at, _rollout, crossing
 
 __all__ = ["DRIFT_BOUND", "MISMATCH", "ROUTES", "STEP_TOL", "confirmed", "exact_fixed_point",
@@ -70,12 +71,6 @@ MISMATCH = 1e-5
 
 #: the routes of `exact_fixed_point`: Newton on the step map (a symmetric gait) or on the stride map
 ROUTES = ("step map", "stride")
-
-
-def stride_of_step(lin: Linearization) -> Linearization:
-    """The stride's linearization at a symmetric fixed point from the step map's `lin` there (P = G o G, G(z*) =
-    z*): A = DG^2, C = C_G DG; z and center (G(z)) the step's, h 0.0."""
-    return Linearization(lin.z, lin.A @ lin.A, lin.C @ lin.A, 0.0, True, lin.center, "")
 
 
 def find_fixed_point_symmetric(P, z0, *, tol: float = 1e-10, max_iter: int = 12, reuse_step: float = 0.0,
