@@ -196,7 +196,7 @@ def execute(task: RolloutTask) -> RolloutSummary:
     """Run one task; never raises (an exception becomes status 'error')."""
     try:
         return _execute(task)
-    except Exception as exc:  # a failed run is a fall, never the end of a batch
+    except Exception as exc:  # a failed run is status 'error' (never a fall), never the end of a batch
         log.warning("%s: rollout raised %s: %s", task.label, type(exc).__name__, exc)
         return RolloutSummary(task.label, Status.ERROR, f"{type(exc).__name__}: {exc}", 0.0, {"status": Status.ERROR})
 
@@ -269,7 +269,7 @@ def _run_pool(tasks, indices, workers, out, bar, last: bool) -> list[int]:
                 else:
                     broken.append(i)
                     continue
-            except Exception as exc:  # e.g. a task that cannot be pickled: that run is a fall
+            except Exception as exc:  # e.g. a task that cannot be pickled: that run is an error, never a fall
                 out[i] = _error_summary(tasks[i], exc)
             bar.update()
     except BaseException:
