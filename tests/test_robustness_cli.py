@@ -243,3 +243,13 @@ def test_an_episode_that_raised_is_an_error_never_a_fall(capsys):
     assert d["errors"] == {"1": "error: RuntimeError: kernel exploded"}
     assert d["episode_index"] == [0, 2, 3] and "kernel exploded" in cap.err
     assert all("error" not in c for c in d["causes"])
+
+
+@pytest.mark.parametrize("spec", ["rough:sigma=-1,corr=0.2", "rough:sigma=-1,corr=0.2,seed=1"])
+def test_a_bad_rough_spec_is_named_as_given(tmp_path, capsys, spec):
+    """The command seeds each episode's draw itself: the one-line refusal names the user's spec once and what
+    is wrong, not the draw's spec with a seed the user did not write."""
+    assert main(["robustness", "--terrain", spec, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == f"walktune: error: --terrain {spec!r}: sigma = -1.0: expected a number >= 0 (m)", err
+    assert not (tmp_path / "o").exists()

@@ -186,10 +186,13 @@ def episode_problem(*, terrain: str, robot: str | None) -> str | None:
     """What is wrong with an episode's terrain spec or robot profile (one line), or None.
     Checks the terrain spec and the robot profile by loading them once."""
     if terrain != "flat":
+        drawn = _with_seed(terrain, 0)  # a draw's spec: its seed= is each episode's own (`_with_seed`)
         try:
-            parse_terrain(_with_seed(terrain, 0))
+            parse_terrain(drawn)
         except (ValueError, TypeError) as exc:
-            return f"terrain {terrain!r}: {' '.join(str(exc).split())}"
+            # parse_terrain names the spec it read, the draw's: name the spec as given, once
+            detail = " ".join(str(exc).split()).removeprefix(f"terrain {drawn!r}: ")
+            return f"terrain {terrain!r}: {detail}"
     if robot is not None:
         try:
             load_robot(robot)
