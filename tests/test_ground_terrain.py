@@ -149,6 +149,40 @@ def test_rows_of_eq3_follow_the_profile(biped, spec):
         assert np.allclose(Adq[:8], (Ap[:8] - Am[:8]) @ qd / (2 * hh), atol=1e-5)
 
 
+@pytest.mark.parametrize("height", [0.05, -0.05, 0.02])
+def test_the_torsos_fall_height_is_its_height_above_the_ground_below_it(biped, height):
+    """The torso's fall guard (the model's fall[0]) is y - h(x) of its CoM (numpy), also over a step's
+    steep ramp, where the gap scaled like a contact point's, (y - h) / sqrt(1 + h'^2), would put a
+    torso 1.2 m up below h_min (0.8 m); the knees keep the contact points' gap."""
+    q = wt.initial_state("fig4", biped)
+    x, y = biped.points(q)["com"]
+    terrain = parse_terrain(f"steps:{height}@{x}")
+    assert abs(terrain.slope(x)) >= 0.5 * abs(height) / 0.005 * 0.99  # the ramp's steepest point
+    fall = _model(biped, terrain)(q, np.zeros(9))[7]
+    assert fall[0] == pytest.approx(y - float(terrain.height(x)), abs=1e-12)
+    assert fall[0] > 0.8 > float(terrain.gap(x, y))
+    for k, name in ((1, "knee_r"), (2, "knee_l")):
+        assert fall[k] == pytest.approx(float(terrain.gap(*biped.points(q)[name])), abs=1e-12)
+
+
+def test_a_walk_over_a_step_falls_only_when_its_torso_is_low(biped):
+    """v0.81 in `joints` walks up a 3 cm step at x = 2 m; at a 5 cm step it stubs its toe and falls, and
+    at the located fall its torso CoM is h_min = 0.8 m above the ground below it (before, the scaled gap
+    ended both walks at 2.9 s with the torso CoM 1.28 m up, over the step's ramp)."""
+    from walktune.config import resolve_gains_path
+
+    gains = wt.Gains.from_yaml(resolve_gains_path("v0.81"))
+    q0 = wt.initial_state("fig4", biped)
+    up3 = wt.simulate(biped, gains, q0, duration=6.0, terrain=parse_terrain("steps:0.03@2"))
+    assert up3.status == "walking", up3.reason
+    assert biped.points(up3.q[-1])["com"][0] > 3.0  # past the step
+    terrain = parse_terrain("steps:0.05@2")
+    up5 = wt.simulate(biped, gains, q0, duration=6.0, terrain=terrain)
+    assert up5.status == "fell" and "torso" in up5.reason, up5.reason
+    x, y = biped.points(up5.q[-1])["com"]
+    assert y - float(terrain.height(x)) == pytest.approx(0.8, abs=1e-6)
+
+
 def test_flat_and_line_geometry_is_the_line_models(biped):
     """With no profile, the profile model's rows, gaps and Adot qdot are the
     line model's expressions, bit for bit."""

@@ -30,7 +30,7 @@ __all__ = ["ABOUT_S", "CFLAGS", "COMMON_FLAGS", "DRIVER_C", "DRIVER_IO_H", "DRIV
            "KERNEL_VERSION", "OPT_CFLAGS", "PLAIN_DRIVER_SHA", "QUICK", "QUICK_FLAGS", "SX_OPTS",
            "check_compiler", "compiler", "cpu", "driver_sha", "driver_sources", "processor", "specialize"]
 
-KERNEL_VERSION = "29"  # 29: Coulomb friction (P's mu and slip, GUARDS' stick and slip, AUX's slip .. a_t; the _fric variants, walktune.plant.friction); 28: the terrain (22-23: the ground variants, walktune.plant.terrain) and a robot's actuators (24-27: P's u_max .. u_hold, read by the _act and held variants; u_cut and loss in aux) together; 21: libraries sealed (walktune.codegen.cache); older unsealed ones are never looked at
+KERNEL_VERSION = "30"  # 30: the torso's fall guard on a profile is its height above the ground below it, not the gap scaled by r (walktune.plant.terrain); 29: Coulomb friction (P's mu and slip, GUARDS' stick and slip, AUX's slip .. a_t; the _fric variants, walktune.plant.friction); 28: the terrain (22-23: the ground variants, walktune.plant.terrain) and a robot's actuators (24-27: P's u_max .. u_hold, read by the _act and held variants; u_cut and loss in aux) together; 21: libraries sealed (walktune.codegen.cache); older unsealed ones are never looked at
 #: options of the SX stage functions (common subexpressions eliminated)
 SX_OPTS: dict[str, bool] = {"cse": True}
 #: C compiler flags per variant (the large `joints` family compiles much

@@ -19,7 +19,11 @@ The contact geometry of eq. (3) at a point with Jacobian J (r = 1 / sqrt(1 + d'^
 - no-slip row along the local tangent t_w = r (t + d' n): A_t = t_w^T J;
 - the no-slip drift measured as (xi - xi_anchor) / r (the arc length to
   first order), so that Baumgarte's terms act on it at the rate of A_t qdot;
-- the fall guards: the same gap for the torso CoM and the knees.
+- the fall guards: the knees' gap as the contact points' (its sign is what
+  counts), and the torso CoM's height above the ground point below it,
+  eta - d(xi), unscaled: the torso is 1.2-1.3 m up, and over a step's steep
+  ramp (d' up to H / (2 w), 5 for a 5 cm step) the scaled gap (eta - d) r
+  would read a walking torso as below h_min (0.8 m).
 
 On flat ground and straight slopes (d = 0: r = 1, every extra term an exact
 zero) all of these are exactly the line's expressions, so the kernels give
@@ -83,7 +87,8 @@ def contact_geometry(e: Any, slope: Any, tp: Any,
     (`walktune.model.symbolic.Expressions`), line angle `slope` and profile
     parameters tp (SX, N_TP): (A (10, 9) ROWS order, Adot_qd (10,), gaps (6,)
     CONSTRAINTS order, tangential (4,) xi of the points, r (4,), fall (3,):
-    gaps of the torso CoM and the two knees). The knee rows are e's."""
+    the torso CoM's height above the ground below it, eta - d(xi), and the
+    gaps of the two knees). The knee rows are e's."""
     q, qd = e.q, e.qd
     n = ca.vertcat(-ca.sin(slope), ca.cos(slope))
     t = ca.vertcat(ca.cos(slope), ca.sin(slope))
@@ -111,7 +116,9 @@ def contact_geometry(e: Any, slope: Any, tp: Any,
     A = ca.vertcat(*normal_rows, *tan_rows, e.A[8:10, :])
     Adq = ca.vertcat(*normal_b, *tan_b, 0, 0)
     gaps = ca.vertcat(*gaps, e.gaps[4:6])
-    fall = ca.vertcat(*(_height(e.points[k], n, t, tp)[0] for k in ("com", "knee_r", "knee_l")))
+    com = e.points["com"]
+    fall = ca.vertcat(ca.dot(n, com) - _d_function()(ca.dot(t, com), tp)[0],
+                      *(_height(e.points[k], n, t, tp)[0] for k in ("knee_r", "knee_l")))
     return A, Adq, gaps, ca.vertcat(*tang), ca.vertcat(*rs), fall
 
 
