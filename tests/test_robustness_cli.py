@@ -245,11 +245,17 @@ def test_an_episode_that_raised_is_an_error_never_a_fall(capsys):
     assert all("error" not in c for c in d["causes"])
 
 
-@pytest.mark.parametrize("spec", ["rough:sigma=-1,corr=0.2", "rough:sigma=-1,corr=0.2,seed=1"])
-def test_a_bad_rough_spec_is_named_as_given(tmp_path, capsys, spec):
+@pytest.mark.parametrize("spec, says", [
+    ("rough:sigma=-1,corr=0.2", "sigma = -1.0: expected a number >= 0 (m)"),
+    ("rough:sigma=0.01,corr=0.2,seed=1", "seed=1: leave the seed out: each episode draws its own terrain, seeded"
+                                         " from the run's seed"),
+    ("rough:sigma=-1,corr=0.2, seed=x", "seed=x: leave the seed out"),
+])
+def test_a_bad_rough_spec_is_named_as_given(tmp_path, capsys, spec, says):
     """The command seeds each episode's draw itself: the one-line refusal names the user's spec once and what
-    is wrong, not the draw's spec with a seed the user did not write."""
+    is wrong (a seed= of its own among it, which the episodes would not use), never the draw's spec with a
+    seed the user did not write."""
     assert main(["robustness", "--terrain", spec, "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip()
-    assert err == f"walktune: error: --terrain {spec!r}: sigma = -1.0: expected a number >= 0 (m)", err
-    assert not (tmp_path / "o").exists()
+    assert err.startswith(f"walktune: error: --terrain {spec!r}: {says}") and "\n" not in err, err
+    assert "seed=0" not in err and not (tmp_path / "o").exists()

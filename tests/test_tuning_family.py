@@ -169,13 +169,17 @@ def test_a_family_on_the_real_simulator():
     assert ev.scenarios[0]["walked"]
 
 
-@pytest.mark.parametrize("terrain", ["rough:sigma=-0.01,corr=0.2", "rough:sigma=-0.01,corr=0.2,seed=5"])
-def test_a_bad_family_terrain_names_the_spec_as_written(tmp_path, terrain):
+@pytest.mark.parametrize("terrain, says", [
+    ("rough:sigma=-0.01,corr=0.2", "sigma = -0.01: expected a number >= 0 (m)"),
+    ("rough:sigma=0.01,corr=0.2,seed=5", "seed=5: leave the seed out: each episode draws its own terrain"),
+])
+def test_a_bad_family_terrain_names_the_spec_as_written(tmp_path, terrain, says):
     """Each episode draws its own seed= (`walktune.robustness.episodes`): the refusal names the spec the
-    file gives and what is wrong with it, never the seeded spec of a draw the file does not contain."""
+    file gives and what is wrong with it (a seed of its own, which no episode would use, included), never
+    the seeded spec of a draw the file does not contain."""
     with pytest.raises(ConfigError) as err:
         _spec(tmp_path, f"{{episodes: 4, max_steps: 40, terrain: '{terrain}'}}")
     text = str(err.value)
     assert "scenarios.1.family.terrain" in text and repr(terrain) in text, text
-    assert "sigma = -0.01: expected a number >= 0 (m)" in text, text
+    assert says in text, text
     assert "seed=0" not in text and text.count("rough:") == 1 and "\n" not in text, text

@@ -54,8 +54,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="robot profile: a name (paper, human_scale) or a YAML file (default: none, the"
                              " paper's perfect controller)")
     parser.add_argument("--terrain", metavar="SPEC", default="flat",
-                        help="terrain of the episodes: flat, or rough:sigma=S,corr=L (each episode its own"
-                             " draw, seeded from --seed: a seed=N in SPEC is replaced) (default: flat)")
+                        help="terrain of the episodes: flat, or rough:sigma=S,corr=L without seed= (each episode"
+                             " draws its own, seeded from --seed) (default: flat)")
     add_friction_argument(parser)
     parser.add_argument("--start", choices=("walking", "rest"), default="walking",
                         help="walking: each episode starts on the gait, settled 20 s on flat ground from the initial"

@@ -186,6 +186,10 @@ def episode_problem(*, terrain: str, robot: str | None) -> str | None:
     """What is wrong with an episode's terrain spec or robot profile (one line), or None.
     Checks the terrain spec and the robot profile by loading them once."""
     if terrain != "flat":
+        seeds = [o.strip() for o in terrain.partition(":")[2].split(",") if o.strip().startswith("seed")]
+        if terrain.startswith("rough") and seeds:
+            return (f"terrain {terrain!r}: {seeds[0]}: leave the seed out: each episode draws its own terrain,"
+                    " seeded from the run's seed")
         drawn = _with_seed(terrain, 0)  # a draw's spec: its seed= is each episode's own (`_with_seed`)
         try:
             parse_terrain(drawn)
