@@ -42,10 +42,12 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["KINDS", "MAX_STEPS", "N_FOURIER", "STEP_WIDTH", "Terrain", "parse_terrain"]
+__all__ = ["KINDS", "MAX_STEPS", "N_FOURIER", "PROFILED_KINDS", "STEP_WIDTH", "Terrain", "parse_terrain"]
 
 #: the families of `parse_terrain`
 KINDS = ("flat", "slope", "ramp", "steps", "rough")
+#: the families carried as a height profile (the kernels' ground variants), not as the ground line
+PROFILED_KINDS = ("ramp", "steps", "rough")
 #: at most this many steps in a `steps` terrain (the kernels' P entry "steps")
 MAX_STEPS = 8
 #: terms of the `rough` family's Fourier series (the kernels' P entry "fourier")
@@ -113,7 +115,7 @@ class Terrain:
     @property
     def profiled(self) -> bool:
         """True when the ground is not one straight line carried as the kernels' line angle."""
-        return self.kind in ("ramp", "steps", "rough")
+        return self.kind in PROFILED_KINDS
 
     @property
     def spec(self) -> str:

@@ -95,8 +95,10 @@ from walktune.config import Fields, load_initial_states, load_yaml, resolve_gain
 from walktune.config.schema import Kind
 from walktune.controller.gains import Gains
 from walktune.errors import ConfigError
+from walktune.ground import PROFILED_KINDS
 from walktune.plant.variant import Actuation
 from walktune.robot import load_robot
+from walktune.robustness.episodes import SAMPLED_ON_PROFILE
 from walktune.tuning.evaluate import RETURN_MAP_SCORES, Scenario, on_demand, stability_scenario
 from walktune.tuning.sampler_options import SAMPLER_OPTIONS, check_sampler_options
 from walktune.tuning.samplers import make_sampler
@@ -270,6 +272,15 @@ def _robot(top: Fields, folder: Path, actuation: str, scenarios: tuple[Scenario,
         if robot.sampled and math.isfinite(mu):
             raise ConfigError(f"{top.source}: scenarios.{i}.friction = {mu:g}: robot = {raw!r} has a sampled"
                               " controller, which is not simulated with Coulomb friction yet")
+        # a sampled controller on a profiled ground: the scenario's own terrain, and a family's that walks
+        # under the study's robot (a family with a robot of its own is checked where it is read)
+        grounds = [(f"scenarios.{i}.terrain", s.terrain)]
+        if s.family is not None and s.family.robot is None:
+            grounds.append((f"scenarios.{i}.family.terrain", s.family.terrain))
+        for where, spec in grounds:
+            if robot.sampled and spec.partition(":")[0].strip().lower() in PROFILED_KINDS:
+                raise ConfigError(f"{top.source}: {where} = {spec!r}: robot = {raw!r}: "
+                                  + SAMPLED_ON_PROFILE.format(terrain=spec))
     return None if robot.is_paper else robot
 
 
