@@ -376,3 +376,28 @@ def test_the_fall_hint_names_what_to_try_in_each_mode():
     ideal = fall_hint(status="fell", actuation="ideal", gains_name="v0.81", initial="fig5")
     assert ideal == ("v0.81 from fig5 in ideal: fell: try another start (--initial fig4, fig5 or fig6), or --gains"
                      " table2, which walks from fig4 in ideal")
+    # a joints set is not offered itself again: the other starts
+    own = fall_hint(status="fell", actuation="joints", gains_name="v0.81", initial="fig6")
+    assert own == "v0.81 from fig6 in joints: fell: try another start (--initial fig4 or --initial fig5), or --actuation ideal"
+    assert "--gains" not in fall_hint(status="stalled", actuation="joints", gains_name="tuned_efficient", initial="fig4")
+    # under a robot profile: the gait tuned for one, or the paper's actuators; the paper's world is no robot
+    robot = fall_hint(status="fell", actuation="joints", gains_name="v0.81", initial="fig4", robot="human_scale")
+    assert robot == ("v0.81 from fig4 in joints under robot human_scale: fell: try --gains robot_v0.81 (0.81 m/s,"
+                     " tuned under robot human_scale), or leave out --robot (the paper's actuators)")
+    tuned = fall_hint(status="fell", actuation="joints", gains_name="robot_v0.81", initial="fig6", robot="human_scale")
+    assert "--gains" not in tuned and "--initial fig4 or fig5" in tuned
+    assert fall_hint(status="fell", actuation="joints", gains_name="v0.81", initial="fig6", robot="paper") == own
+
+
+def test_the_fall_hint_knows_the_packaged_robot_gait_and_the_profile(tmp_path, monkeypatch, capsys):
+    """`simulate` names robot_v0.81 by its packaged name (its file is speeds_robot/v0.81.yaml) and the profile."""
+    from walktune.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("WALKTUNE_SPECIALIZE", "0")  # no compile notice on stderr: only the hint is checked
+    assert main(["simulate", "--gains", "robot_v0.81", "--robot", "human_scale", "--initial", "fig6",
+                 "--duration", "3"]) == 0
+    err = capsys.readouterr().err  # (a cold cache's compile notice may come first)
+    hints = [line for line in err.splitlines() if line.startswith("walktune: hint: ")]
+    assert len(hints) == 1 and hints[0].startswith("walktune: hint: robot_v0.81 from fig6 in joints under robot"
+                                                   " human_scale: fell: try another start"), err
