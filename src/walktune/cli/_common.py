@@ -202,6 +202,20 @@ def friction_of(args: argparse.Namespace, robot: Any = None) -> float:
     return mu
 
 
+def check_sampled_world(robot: Any, *, terrain: Any = None, model_error: bool = False) -> None:
+    """A one-line ConfigError where the profile's sampled controller (or noisy sensors) cannot run, before any
+    rollout (`walktune.sim.rollout` refuses it there): a profiled --terrain (a `Terrain`), a model error."""
+    if robot is None or not robot.sampled:
+        return
+    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
+    from walktune.robot.sampling import ON_PROFILE, WITH_MODEL_ERROR
+
+    if terrain is not None and terrain.profiled:
+        raise ConfigError(f"--robot {robot.name} --terrain {terrain.spec}: {ON_PROFILE.format(terrain=terrain.spec)}")
+    if model_error:
+        raise ConfigError(f"--robot {robot.name}: {WITH_MODEL_ERROR}")
+
+
 def add_terrain_arguments(parser: argparse.ArgumentParser) -> None:
     """--slope DEG and --terrain SPEC (the ground; --slope DEG is short for --terrain slope:DEG)."""
     parser.add_argument("--slope", type=finite_float, default=0.0, metavar="DEG",
@@ -256,6 +270,7 @@ def load_gait(args: argparse.Namespace):
     gains = Gains.from_yaml(gains_path)
     initial, _ = resolve_initial(args.initial)
     robot = load_robot_arg(args, modes_of(args)) if hasattr(args, "actuation") else load_robot_arg(args)
+    check_sampled_world(robot, terrain=getattr(args, "terrain", None))
     label = f"{gains_path.name} from {initial.name}" + (f" on {robot.name}" if robot is not None else "")
     friction = getattr(args, "friction", None)
     if math.isfinite(friction_of(args, robot)) and friction is not None:

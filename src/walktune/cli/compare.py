@@ -6,7 +6,7 @@ import json
 import math
 
 from walktune.cli._common import (add_actuation_argument, add_friction_argument, add_robot_argument, check_output_dir,
-                                  duration_s, friction_of, jsonable, load_robot_arg, positive_float, terrain_spec)
+                                  check_sampled_world, duration_s, friction_of, jsonable, load_robot_arg, positive_float, terrain_spec)
 from walktune.cli._tuning import add_storage_argument, load_gain_argument
 from walktune.errors import ConfigError
 
@@ -84,6 +84,7 @@ def run(args: argparse.Namespace) -> int:
         labels = list(args.gains)
     gain_sets = [(label, gains) for label, (_, gains) in zip(labels, loaded)]
     robot = load_robot_arg(args, (args.actuation,))
+    check_sampled_world(robot, terrain=args.terrain)
     if robot is not None and args.stability:
         raise ConfigError(f"--robot {args.robot} --stability: the stability scores are not computed on a robot "
                           "profile yet; run walktune stability --robot for one gait")

@@ -13,6 +13,7 @@ from walktune.cli._common import (
     _add_gains_and_initial,
     add_friction_argument,
     check_output_dir,
+    check_sampled_world,
     friction_of,
     nonnegative_float,
     positive_int,
@@ -105,7 +106,9 @@ def run(args: argparse.Namespace) -> int:
         # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
         from walktune.robot import load_robot
 
-        friction_of(args, load_robot(args.robot) if args.robot is not None else None)
+        profile = load_robot(args.robot) if args.robot is not None else None
+        friction_of(args, profile)
+        check_sampled_world(profile, model_error=args.model_error > 0)
     episodes = make_episodes(gains=gains, initial=initial.name, episodes=args.episodes, max_steps=args.max_steps,
                              seed=args.seed, actuation=args.actuation, terrain=args.terrain, robot=args.robot,
                              model_sigma=args.model_error, start=args.start, friction=args.friction)

@@ -10,6 +10,7 @@ import sys
 from walktune.cli._common import (
     add_gait_arguments,
     check_output_dir,
+    check_sampled_world,
     load_gait,
     modes_of,
     nonnegative_float,
@@ -52,6 +53,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Validate, simulate, report; returns the exit status."""
     spec = load_gait(args)
+    check_sampled_world(spec.robot, model_error=args.sigma > 0)  # every draw is a wrong controller model
     out = check_output_dir(args.out) if args.out else None
     if args.sigma > 1.0:
         raise ConfigError(f"--sigma {args.sigma:g}: expected at most 1 (a relative error of 100 %)")

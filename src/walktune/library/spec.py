@@ -82,12 +82,12 @@ from typing import Any
 
 from walktune.config import Fields, dump_yaml, load_initial_states, load_yaml, resolve_gains_path, write_text_atomic
 from walktune.errors import ConfigError
-from walktune.ground import PROFILED_KINDS
 from walktune.library.refine_settings import parse_refine
 from walktune.library.schema import LIBRARY, MFPT_CHECK, MODEL_ERROR_CHECK, PER_SPEED, PUSH_CHECK, STUDY_KEYS, VERIFY
 from walktune.plant.variant import Actuation
 from walktune.robot import load_robot
-from walktune.robustness.episodes import SAMPLED_ON_PROFILE, episode_problem
+from walktune.robot.sampling import WITH_MODEL_ERROR
+from walktune.robustness.episodes import episode_problem
 from walktune.tuning.spec import StudySpec, robot_reference, study_spec_from_mapping
 
 __all__ = ["LibrarySpec", "MfptCheck", "ModelErrorCheck", "PushCheck", "load_library_spec", "speed_label"]
@@ -422,9 +422,8 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
     if study.robot is None:  # absent, or the paper's world: exactly as without robot:
         return spec
     _refine_on_robot(top, spec, raw.get("robot"))
-    if mfpt is not None and study.robot.sampled and mfpt.terrain.partition(":")[0].strip().lower() in PROFILED_KINDS:
-        raise top.error("verify.mfpt.terrain", f"robot = {raw.get('robot')!r}: "
-                        + SAMPLED_ON_PROFILE.format(terrain=mfpt.terrain), mfpt.terrain)
+    if study.robot.sampled:  # every candidate's model-error check (verify.model_error) draws a wrong model
+        raise top.error("robot", f"verify.model_error: {WITH_MODEL_ERROR}", raw.get("robot"))
     return replace(spec, robot=study.robot, robot_ref=robot_ref)
 
 

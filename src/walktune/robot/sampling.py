@@ -6,10 +6,16 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["MAX_PIPELINE", "sampling_problem"]
+__all__ = ["MAX_PIPELINE", "ON_PROFILE", "WITH_MODEL_ERROR", "sampling_problem"]
 
 #: the most samples in flight (delay / period + 2): the FIFO's room
 MAX_PIPELINE = 4096
+#: where a sampled controller (or noisy sensors: `RobotProfile.sampled`) is not simulated yet, as
+#: `walktune.sim.rollout` refuses it and the commands, studies and libraries say before they run anything
+ON_PROFILE = ("a sampled controller (or noisy sensors) on terrain {terrain!r} is not simulated yet (its controller's"
+              " model is of the straight ground line): use a profile without sampling, or flat / slope:DEG ground")
+WITH_MODEL_ERROR = ("a sampled controller (or noisy sensors) with a wrong controller model (a model-error draw) is"
+                    " not simulated: use a profile without sampling, or no model error")
 
 
 def sampling_problem(rate: float, delay: float) -> str | None:

@@ -71,6 +71,7 @@ import walktune
 from walktune import interrupt
 from walktune.config import load_initial_states
 from walktune.ground.terrain import PROFILED_KINDS, parse_terrain
+from walktune.robot.sampling import ON_PROFILE
 from walktune.plant.variant import VARIANTS
 from walktune.processes import stop_pool_now
 from walktune.robot import load_robot
@@ -78,7 +79,7 @@ from walktune.robustness.start import STARTS, NoGait, place_on, walking_start
 from walktune.sim.landings import step_times
 from walktune.sim.result import WALKED, Push
 
-__all__ = ["CHUNK", "MAX_STEP_PERIOD", "SAMPLED_ON_PROFILE", "Episode", "EpisodeResult", "Walker", "episode_problem", "episode_seeds",
+__all__ = ["CHUNK", "MAX_STEP_PERIOD", "Episode", "EpisodeResult", "Walker", "episode_problem", "episode_seeds",
            "episode_start", "make_episodes", "randomised", "run_episodes", "stall_of", "start_problem", "step_times",
            "walk"]
 
@@ -182,12 +183,6 @@ def make_episodes(*, gains: Any, initial: str, episodes: int, max_steps: int, se
     return out
 
 
-#: why a sampled controller (or noisy sensors) cannot walk a profiled ground (`walktune.sim.rollout` refuses it)
-SAMPLED_ON_PROFILE = ("a sampled controller (or noisy sensors) on terrain {terrain!r} is not simulated yet (its"
-                      " controller's model is of the straight ground line): use a profile without sampling, or flat"
-                      " / slope:DEG ground")
-
-
 def episode_problem(*, terrain: str, robot: str | None) -> str | None:
     """What is wrong with an episode's terrain spec or robot profile (one line), or None.
     Checks the terrain spec and the robot profile by loading them once."""
@@ -209,7 +204,7 @@ def episode_problem(*, terrain: str, robot: str | None) -> str | None:
         except (ValueError, TypeError, OSError) as exc:
             return f"robot {robot!r}: {' '.join(str(exc).split())}"
         if profile.sampled and terrain.partition(":")[0].strip().lower() in PROFILED_KINDS:
-            return f"robot {robot!r}: {SAMPLED_ON_PROFILE.format(terrain=terrain)}"
+            return f"robot {robot!r}: {ON_PROFILE.format(terrain=terrain)}"
     return None
 
 
