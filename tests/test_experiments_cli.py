@@ -211,3 +211,25 @@ def test_sweep_says_why_each_point_was_rejected(capsys):
     for kind, n in res.rejections("joints").items():
         assert f"{n} {kind}" in summary
     assert f"({sum(p.stable for p in res.points)} of 3 points)" in summary
+
+
+@pytest.mark.parametrize("argv", [
+    ["push", "--gains", "v0.81", "--at", "1", "--sim-duration", "3", "--window", "1", "--workers", "1"],
+    ["sweep", "--gains", "v0.81", "--grid", "k_d2@1=700:800:100", "--sim-duration", "2", "--workers", "1"],
+])
+def test_a_run_that_raised_is_an_error_with_exit_1_never_a_verdict(monkeypatch, capsys, argv):
+    """push and sweep, like reproduce and uncertainty: a rollout that raised prints what was measured, then one
+    stderr line naming it, and exits 1 (an error, never a fall or a recovery verdict)."""
+    import walktune.batch.runner as runner
+
+    real = runner._execute
+
+    def flaky(task):  # the pushed run, and the sweep's second point, raise
+        if task.pushes or "800" in task.label:
+            raise RuntimeError("a stand-in failure")
+        return real(task)
+    monkeypatch.setattr(runner, "_execute", flaky)
+    assert cli.main(argv) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].startswith("walktune: error: 1 runs raised (errors, not falls): ") and \
+        err[-1].endswith("RuntimeError: a stand-in failure"), err

@@ -29,8 +29,11 @@ _DESCRIPTION = (
     "same gait unpushed, for --sim-duration s. Recovered: no fall, and periodic again over the last --window s "
     "(stride spread at the right heel strikes at most max(0.05, 3 x the unpushed run's)). Example (the paper's "
     "normal gait): walktune push --gains configs/gains/table2.yaml --initial fig4 --force 200 --push-duration 0.2 "
-    "--at 4. Exit status 0 when the runs were carried out (whatever the verdict), 2 for bad input."
+    "--at 4. Exit status 0 when the runs were carried out (whatever the verdict), 1 when one raised (an error,"
+    " never a fall), 2 for bad input."
 )
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `push` subcommand."""
     parser = subparsers.add_parser("push", help=_HELP, description=_DESCRIPTION)
@@ -126,7 +129,19 @@ def run(args: argparse.Namespace) -> int:
                   f"{_g(row['speed_change'])} m/s" + (f"; feet slid {row['slip_distance']:.3f} m (unpushed"
                                                       f" {row['reference_slip_distance']:.3f} m)" if slipping else ""))
     sys.stdout.flush()
-    return 0
+    return _raised([(f"{r.mode} {r.case.fx:+g} N at {r.case.t:g} s", r.summary) for r in res.runs]
+                   + [(f"{mode} unpushed", ref) for (_, mode), ref in res.references.items()])
+
+
+def _raised(runs) -> int:
+    """1 and one stderr line naming the first run (label, RolloutSummary) that raised (status 'error': not
+    physics, neither a recovery nor a fall), else 0."""
+    raised = [(label, s) for label, s in runs if s.status == "error"]
+    if not raised:
+        return 0
+    label, first = raised[0]
+    print(f"walktune: error: {len(raised)} runs raised (errors, not falls): {label}: {first.reason}", file=sys.stderr)
+    return 1
 
 
 def _g(x: float) -> str:

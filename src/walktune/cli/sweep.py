@@ -21,7 +21,8 @@ _DESCRIPTION = (
     "too few strides in that window, the gait stalled, or it fell; then the range of stable speeds and how many "
     "points were rejected, and why. Example: walktune sweep --grid "
     "k_d2@1=400:1200:100 --grid th_b=80:95:2.5. Names are the flat gain names (th_b, k_d2@1, ...; angles in "
-    "degrees); NAME+NAME=... sets several together (k_d4@1+k_d4@2=5:40:5). Exit status 0, 2 for bad input."
+    "degrees); NAME+NAME=... sets several together (k_d4@1+k_d4@2=5:40:5). Exit status 0, 1 when a run raised"
+    " (an error, never a fall), 2 for bad input."
 )
 
 
@@ -85,6 +86,13 @@ def run(args: argparse.Namespace) -> int:
         for m, (lo, hi) in ranges.items():
             print(summary_line(spec.label, m, res.counts(m), (lo, hi), rejected[m]))
     sys.stdout.flush()
+    raised = [p for p in res.points if p.summary.status == "error"]
+    if raised:
+        first = raised[0]
+        values = ", ".join(f"{k} {v:g}" for k, v in first.values.items())
+        print(f"walktune: error: {len(raised)} runs raised (errors, not falls): {first.mode} {values}:"
+              f" {first.summary.reason}", file=sys.stderr)
+        return 1
     return 0
 
 
