@@ -105,4 +105,8 @@ def test_settle_without_a_compiler_returns_at_once(bench: Any, tmp_path: Path,
                                                    monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("WALKTUNE_CACHE", str(tmp_path))
     (tmp_path / "z.so.building").write_text("999999999")  # a marker whose process is gone
-    assert bench.settle(wait_s=30.0) == "no background compiler"
+    t0 = time.perf_counter()
+    note = bench.settle(wait_s=30.0)
+    # no wait; what may follow a comma is Kernels.refresh_all's: libraries that the background compiler of an
+    # earlier test of this session built meanwhile (not this test's cache)
+    assert note.split(",")[0] == "no background compiler" and time.perf_counter() - t0 < 10.0, note
