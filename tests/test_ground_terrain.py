@@ -34,6 +34,7 @@ def test_spec_round_trip(spec):
     ("steps:0.01", "expected HEIGHT@X"), ("slope:abc", "not a number"), ("slope:60", "between -45 and 45"),
     ("steps:" + ",".join(f"0.01@{i}" for i in range(MAX_STEPS + 1)), f"at most {MAX_STEPS} steps"),
     ("flat:1", "takes no parameters"),
+    ("rough:sigma=0.01,corr=0.3,sigma=0.02,seed=1", "sigma given twice (sigma=0.01 and 'sigma=0.02')"),
 ])
 def test_bad_spec_is_one_line(spec, words):
     with pytest.raises(ValueError) as err:

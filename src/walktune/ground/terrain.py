@@ -225,6 +225,8 @@ def parse_terrain(spec: str) -> Terrain:
             key = key.strip()
             if not eq or key not in ("sigma", "corr", "seed"):
                 raise ValueError(f"terrain {spec!r}: {item!r}: expected sigma=S, corr=L or seed=N")
+            if key in fields_:
+                raise ValueError(f"terrain {spec!r}: {key} given twice ({key}={fields_[key]} and {item!r})")
             fields_[key] = val.strip()
         missing = [k for k in ("sigma", "corr", "seed") if k not in fields_]
         if missing:
