@@ -140,6 +140,9 @@ def test_to_number_accepts_ints_and_floats():
         (None, "f.yaml: states.1.k_d2 = null: expected a number, got nothing"),
         (float("nan"), "f.yaml: states.1.k_d2 = nan: expected a finite number"),
         (float("inf"), "f.yaml: states.1.k_d2 = inf: expected a finite number"),
+        # YAML reads nan, inf unquoted as text (its floats are .nan, .inf): not a number to unquote
+        ("nan", "f.yaml: states.1.k_d2 = 'nan': expected a finite number"),
+        ("-inf", "f.yaml: states.1.k_d2 = '-inf': expected a finite number"),
         ([1], "f.yaml: states.1.k_d2 = [1]: expected a number"),
     ],
 )

@@ -123,10 +123,12 @@ def to_number(
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         if isinstance(value, str):
             try:
-                float(value)
-                problem = "expected a number, got text (write it without quotes)"
+                text_number = float(value)
             except ValueError:
                 problem = "expected a number"
+            else:  # '700' quoted: a number as text; 'nan', 'inf' (YAML's are .nan, .inf): never a finite one
+                problem = ("expected a number, got text (write it without quotes)" if math.isfinite(text_number)
+                           else "expected a finite number")
         elif isinstance(value, bool):
             problem = "expected a number, got a boolean"
         elif value is None:
