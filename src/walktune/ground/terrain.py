@@ -219,7 +219,7 @@ def parse_terrain(spec: str) -> Terrain:
             if not steps:
                 raise ValueError(f"terrain {spec!r}: expected steps:H1@X1,H2@X2,... (m)")
             return Terrain(kind="steps", steps=tuple(steps))
-        fields_ = {}
+        fields_: dict[str, str] = {}
         for item in filter(None, (s.strip() for s in rest.split(","))):
             key, eq, val = item.partition("=")
             key = key.strip()
