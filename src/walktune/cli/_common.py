@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -202,18 +203,26 @@ def friction_of(args: argparse.Namespace, robot: Any = None) -> float:
     return mu
 
 
+def exit_on_raised(runs: Any) -> int:
+    """The exit status of a command's runs, (label, RolloutSummary) pairs: 1 and one stderr line naming the
+    first that raised (status 'error': not physics, never a fall or a verdict), after what was measured; else 0."""
+    raised = [(label, s) for label, s in runs if s.status == "error"]
+    if not raised:
+        return 0
+    label, first = raised[0]
+    print(f"walktune: error: {len(raised)} runs raised (errors, not falls): {label}: {first.reason}", file=sys.stderr)
+    return 1
+
+
 def check_sampled_world(robot: Any, *, terrain: Any = None, model_error: bool = False) -> None:
     """A one-line ConfigError where the profile's sampled controller (or noisy sensors) cannot run, before any
     rollout (`walktune.sim.rollout` refuses it there): a profiled --terrain (a `Terrain`), a model error."""
-    if robot is None or not robot.sampled:
+    if robot is None:
         return
-    # imported here, not at the top: `walktune --help` imports every cli module (start-up speed)
-    from walktune.robot.sampling import ON_PROFILE, WITH_MODEL_ERROR
-
-    if terrain is not None and terrain.profiled:
-        raise ConfigError(f"--robot {robot.name} --terrain {terrain.spec}: {ON_PROFILE.format(terrain=terrain.spec)}")
-    if model_error:
-        raise ConfigError(f"--robot {robot.name}: {WITH_MODEL_ERROR}")
+    if terrain is not None and (problem := robot.sampled_problem(terrain=terrain.spec)):
+        raise ConfigError(f"--robot {robot.name} --terrain {terrain.spec}: {problem}")
+    if model_error and (problem := robot.sampled_problem(model_error=True)):
+        raise ConfigError(f"--robot {robot.name}: {problem}")
 
 
 def add_terrain_arguments(parser: argparse.ArgumentParser) -> None:

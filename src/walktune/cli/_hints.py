@@ -44,8 +44,10 @@ def fall_hint(*, status: str, actuation: str, gains_name: str, initial: str, rob
 
 def print_fall_hint(result, inputs) -> None:
     """`fall_hint` of a RolloutResult and its RunInputs, on stderr (nothing for a walk)."""
-    path = inputs.gains_path
-    name = f"robot_{path.stem}" if path.parent.name == "speeds_robot" else path.stem
+    from walktune.config.paths import ROBOT_GAINS, ROBOT_PREFIX
+
+    path = inputs.gains_path  # a robot gait by its packaged name (robot_v0.81 is speeds_robot/v0.81.yaml)
+    name = ROBOT_PREFIX + path.stem if path.parent.name == ROBOT_GAINS else path.stem
     robot = getattr(inputs.robot, "name", None)
     hint = fall_hint(status=str(result.status), actuation=inputs.actuation, gains_name=name,
                      initial=inputs.initial.name, robot=robot)

@@ -11,6 +11,7 @@ from walktune.cli._common import (
     DeprecatedAlias,
     add_gait_arguments,
     check_output_dir,
+    exit_on_raised,
     finite_float,
     load_gait,
     modes_of,
@@ -129,19 +130,8 @@ def run(args: argparse.Namespace) -> int:
                   f"{_g(row['speed_change'])} m/s" + (f"; feet slid {row['slip_distance']:.3f} m (unpushed"
                                                       f" {row['reference_slip_distance']:.3f} m)" if slipping else ""))
     sys.stdout.flush()
-    return _raised([(f"{r.mode} {r.case.fx:+g} N at {r.case.t:g} s", r.summary) for r in res.runs]
-                   + [(f"{mode} unpushed", ref) for (_, mode), ref in res.references.items()])
-
-
-def _raised(runs) -> int:
-    """1 and one stderr line naming the first run (label, RolloutSummary) that raised (status 'error': not
-    physics, neither a recovery nor a fall), else 0."""
-    raised = [(label, s) for label, s in runs if s.status == "error"]
-    if not raised:
-        return 0
-    label, first = raised[0]
-    print(f"walktune: error: {len(raised)} runs raised (errors, not falls): {label}: {first.reason}", file=sys.stderr)
-    return 1
+    return exit_on_raised([(f"{r.mode} {r.case.fx:+g} N at {r.case.t:g} s", r.summary) for r in res.runs]
+                          + [(f"{mode} unpushed", ref) for (_, mode), ref in res.references.items()])
 
 
 def _g(x: float) -> str:

@@ -8,7 +8,8 @@ import math
 import sys
 from typing import Any
 
-from walktune.cli._common import add_gait_arguments, jsonable, load_gait, modes_of, terrain_spec, worker_count
+from walktune.cli._common import (add_gait_arguments, exit_on_raised, jsonable, load_gait, modes_of, terrain_spec,
+                                  worker_count)
 from walktune.errors import ConfigError
 
 log = logging.getLogger(__name__)
@@ -86,14 +87,8 @@ def run(args: argparse.Namespace) -> int:
         for m, (lo, hi) in ranges.items():
             print(summary_line(spec.label, m, res.counts(m), (lo, hi), rejected[m]))
     sys.stdout.flush()
-    raised = [p for p in res.points if p.summary.status == "error"]
-    if raised:
-        first = raised[0]
-        values = ", ".join(f"{k} {v:g}" for k, v in first.values.items())
-        print(f"walktune: error: {len(raised)} runs raised (errors, not falls): {first.mode} {values}:"
-              f" {first.summary.reason}", file=sys.stderr)
-        return 1
-    return 0
+    return exit_on_raised([(f"{p.mode} " + ", ".join(f"{k} {v:g}" for k, v in p.values.items()), p.summary)
+                           for p in res.points])
 
 
 def summary_line(label: str, mode: str, counts: tuple[int, int], speeds: tuple[float, float],

@@ -86,7 +86,6 @@ from walktune.library.refine_settings import parse_refine
 from walktune.library.schema import LIBRARY, MFPT_CHECK, MODEL_ERROR_CHECK, PER_SPEED, PUSH_CHECK, STUDY_KEYS, VERIFY
 from walktune.plant.variant import Actuation
 from walktune.robot import load_robot
-from walktune.robot.sampling import WITH_MODEL_ERROR
 from walktune.robustness.episodes import episode_problem
 from walktune.tuning.spec import StudySpec, robot_reference, study_spec_from_mapping
 
@@ -422,8 +421,9 @@ def load_library_spec(path: str | os.PathLike) -> LibrarySpec:
     if study.robot is None:  # absent, or the paper's world: exactly as without robot:
         return spec
     _refine_on_robot(top, spec, raw.get("robot"))
-    if study.robot.sampled:  # every candidate's model-error check (verify.model_error) draws a wrong model
-        raise top.error("robot", f"verify.model_error: {WITH_MODEL_ERROR}", raw.get("robot"))
+    problem = study.robot.sampled_problem(model_error=True)  # every candidate's verify.model_error draws one
+    if problem is not None:
+        raise top.error("robot", f"verify.model_error: {problem}", raw.get("robot"))
     return replace(spec, robot=study.robot, robot_ref=robot_ref)
 
 

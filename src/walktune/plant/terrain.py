@@ -116,9 +116,8 @@ def contact_geometry(e: Any, slope: Any, tp: Any,
     A = ca.vertcat(*normal_rows, *tan_rows, e.A[8:10, :])
     Adq = ca.vertcat(*normal_b, *tan_b, 0, 0)
     gaps = ca.vertcat(*gaps, e.gaps[4:6])
-    com = e.points["com"]
-    fall = ca.vertcat(ca.dot(n, com) - _d_function()(ca.dot(t, com), tp)[0],
-                      *(_height(e.points[k], n, t, tp)[0] for k in ("knee_r", "knee_l")))
+    eta, d = _height(e.points["com"], n, t, tp)[3:5]  # the torso: its height above the ground below it
+    fall = ca.vertcat(eta - d, *(_height(e.points[k], n, t, tp)[0] for k in ("knee_r", "knee_l")))
     return A, Adq, gaps, ca.vertcat(*tang), ca.vertcat(*rs), fall
 
 

@@ -22,7 +22,7 @@ import numpy as np
 
 from walktune.config import Fields, data_file, did_you_mean, load_yaml, show_value
 from walktune.errors import ConfigError
-from walktune.robot.sampling import sampling_problem
+from walktune.robot.sampling import sampled_world_problem, sampling_problem
 from walktune.robot.schema import ACTUATOR, JOINTS, MOTOR, SAMPLING, SENSORS, TOP, Spec
 
 __all__ = ["INF", "Actuator", "Actuators", "Motor", "RobotProfile", "Sampling", "Sensors", "load_robot",
@@ -207,6 +207,12 @@ class RobotProfile:
         """True when the controller is sampled, delayed or reads noisy or quantised sensors
         (the compiled driver's sampled controller, `walktune.sim.sampled`)."""
         return not (self.sampling.continuous and self.sensors.exact)
+
+    def sampled_problem(self, *, terrain: str | None = None, model_error: bool = False) -> str | None:
+        """Why this profile's sampled controller (or noisy sensors) cannot run on `terrain` (a spec) or
+        with a wrong controller model, or None (also when it is not sampled): what the rollout refuses
+        (`walktune.robot.sampling.sampled_world_problem`)."""
+        return sampled_world_problem(terrain=terrain, model_error=model_error) if self.sampled else None
 
     def kernel_entries(self) -> dict[str, np.ndarray]:
         """The kernels' parameter entries of the actuators (`walktune.plant.layout.P`), six values each in

@@ -6,7 +6,9 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["MAX_PIPELINE", "ON_PROFILE", "WITH_MODEL_ERROR", "sampling_problem"]
+from walktune.ground.terrain import PROFILED_KINDS
+
+__all__ = ["MAX_PIPELINE", "ON_PROFILE", "WITH_MODEL_ERROR", "sampled_world_problem", "sampling_problem"]
 
 #: the most samples in flight (delay / period + 2): the FIFO's room
 MAX_PIPELINE = 4096
@@ -25,4 +27,14 @@ def sampling_problem(rate: float, delay: float) -> str | None:
     if delay * rate + 2 > MAX_PIPELINE:
         return (f"a delay of {delay:g} s at {rate:g} Hz keeps {delay * rate:.0f} samples in flight, more than "
                 f"{MAX_PIPELINE - 2}")
+    return None
+
+
+def sampled_world_problem(*, terrain: str | None = None, model_error: bool = False) -> str | None:
+    """Why a sampled controller (or noisy sensors) cannot run with a wrong controller model (`model_error`)
+    or on `terrain` (a spec, its seed= optional: a profiled family), or None (`RobotProfile.sampled_problem`)."""
+    if model_error:
+        return WITH_MODEL_ERROR
+    if terrain is not None and terrain.partition(":")[0].strip().lower() in PROFILED_KINDS:
+        return ON_PROFILE.format(terrain=terrain)
     return None

@@ -70,11 +70,10 @@ import numpy as np
 import walktune
 from walktune import interrupt
 from walktune.config import load_initial_states
-from walktune.ground.terrain import PROFILED_KINDS, parse_terrain
+from walktune.ground.terrain import parse_terrain
 from walktune.plant.variant import VARIANTS
 from walktune.processes import stop_pool_now
 from walktune.robot import load_robot
-from walktune.robot.sampling import ON_PROFILE
 from walktune.robustness.start import STARTS, NoGait, place_on, walking_start
 from walktune.sim.landings import step_times
 from walktune.sim.result import WALKED, Push
@@ -187,7 +186,7 @@ def episode_problem(*, terrain: str, robot: str | None) -> str | None:
     """What is wrong with an episode's terrain spec or robot profile (one line), or None.
     Checks the terrain spec and the robot profile by loading them once: a rough spec without its
     seed= (each episode draws its own), a profile that loads, and a sampled controller (or noisy
-    sensors) only on the ground line (`walktune.robot.sampling.ON_PROFILE`)."""
+    sensors) only on the ground line (`RobotProfile.sampled_problem`)."""
     kind = terrain.partition(":")[0].strip().lower()
     if terrain != "flat":
         seeds = [o.strip() for o in terrain.partition(":")[2].split(",") if o.strip().startswith("seed")]
@@ -206,8 +205,9 @@ def episode_problem(*, terrain: str, robot: str | None) -> str | None:
             profile = load_robot(robot)
         except (ValueError, TypeError, OSError) as exc:
             return f"robot {robot!r}: {' '.join(str(exc).split())}"
-        if profile.sampled and kind in PROFILED_KINDS:
-            return f"robot {robot!r}: {ON_PROFILE.format(terrain=terrain)}"
+        problem = profile.sampled_problem(terrain=terrain)
+        if problem is not None:
+            return f"robot {robot!r}: {problem}"
     return None
 
 

@@ -27,7 +27,6 @@ from walktune.plant.layout import AUX, GUARDS, NX
 from walktune.plant.variant import Actuation
 from walktune.errors import ConfigError
 from walktune.robot import RobotProfile
-from walktune.robot.sampling import ON_PROFILE, WITH_MODEL_ERROR
 from walktune.sim.adaptive import NZ, Code, Workspace
 from walktune.sim.assemble import assemble
 from walktune.sim.events import Switching
@@ -106,10 +105,10 @@ class Rollout:
             if self.fixed:
                 raise ConfigError(f"robot {robot.name}: a sampled controller runs in the adaptive integrator only "
                                   "(not integrator='rk4' or dt=...)")
-            if controller_model is not None:
-                raise ConfigError(f"robot {robot.name}: {WITH_MODEL_ERROR}")
-            if terrain is not None and terrain.profiled:
-                raise ConfigError(f"robot {robot.name}: {ON_PROFILE.format(terrain=terrain.spec)}")
+            problem = robot.sampled_problem(terrain=None if terrain is None else terrain.spec,
+                                            model_error=controller_model is not None)
+            if problem is not None:
+                raise ConfigError(f"robot {robot.name}: {problem}")
             if math.isfinite(friction):
                 raise ConfigError(f"robot {robot.name}: a sampled controller with Coulomb friction "
                                   f"(friction = {friction:g}) is not simulated yet")

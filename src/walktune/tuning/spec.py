@@ -95,10 +95,8 @@ from walktune.config import Fields, load_initial_states, load_yaml, resolve_gain
 from walktune.config.schema import Kind
 from walktune.controller.gains import Gains
 from walktune.errors import ConfigError
-from walktune.ground import PROFILED_KINDS
 from walktune.plant.variant import Actuation
 from walktune.robot import load_robot
-from walktune.robot.sampling import ON_PROFILE, WITH_MODEL_ERROR
 from walktune.tuning.evaluate import RETURN_MAP_SCORES, Scenario, on_demand, stability_scenario
 from walktune.tuning.sampler_options import SAMPLER_OPTIONS, check_sampler_options
 from walktune.tuning.samplers import make_sampler
@@ -278,9 +276,8 @@ def _robot(top: Fields, folder: Path, actuation: str, scenarios: tuple[Scenario,
         if s.family is not None and s.family.robot is None:
             grounds.append((f"scenarios.{i}.family.terrain", s.family.terrain))
         for where, spec in grounds:
-            if robot.sampled and spec.partition(":")[0].strip().lower() in PROFILED_KINDS:
-                raise ConfigError(f"{top.source}: {where} = {spec!r}: robot = {raw!r}: "
-                                  + ON_PROFILE.format(terrain=spec))
+            if (problem := robot.sampled_problem(terrain=spec)) is not None:
+                raise ConfigError(f"{top.source}: {where} = {spec!r}: robot = {raw!r}: {problem}")
     return None if robot.is_paper else robot
 
 
@@ -416,13 +413,14 @@ def study_spec_from_mapping(data: Mapping[str, Any], *, source: str,
     if family_named and not any(s.family is not None for s in scenarios):
         raise top.error("scenarios", f"{', '.join(sorted(family_named))} needs a scenario with a family:"
                                      " (episodes on randomised draws, walktune.tuning.family)")
-    if robot is not None and robot.sampled:  # the model-error draws of a screen or a family: not with sampling
+    # the model-error draws of a screen or a family: not with a sampled controller
+    if robot is not None and (problem := robot.sampled_problem(model_error=True)) is not None:
         if "model_error" in named:
-            raise top.error("robot", f"the model_error screen: {WITH_MODEL_ERROR}", STUDY.get(top, "robot"))
+            raise top.error("robot", f"the model_error screen: {problem}", STUDY.get(top, "robot"))
         for i, s in enumerate(scenarios):
             if s.family is not None and s.family.model_error > 0:
                 raise top.error(f"scenarios.{i}.family.model_error", f"robot = {STUDY.get(top, 'robot')!r}: "
-                                + WITH_MODEL_ERROR, s.family.model_error)
+                                + problem, s.family.model_error)
     if sampler != "pycma":
         try:
             make_sampler(spec, spec.seed)

@@ -15,7 +15,6 @@ from typing import Any
 from walktune.config import Fields
 from walktune.ground import parse_terrain
 from walktune.robot import load_robot
-from walktune.robot.sampling import WITH_MODEL_ERROR
 from walktune.robustness.episodes import episode_problem
 from walktune.sim.result import Push
 from walktune.tuning.evaluate import Scenario
@@ -92,8 +91,10 @@ def read_family(ff: Fields) -> Family:
     if problem is not None:
         key = "terrain" if problem.startswith("terrain") else "robot"
         raise ff.error(key, problem.split(": ", 1)[1], value[key])
-    if value["robot"] is not None and value["model_error"] > 0 and load_robot(value["robot"]).sampled:
-        raise ff.error("model_error", f"robot = {value['robot']!r}: {WITH_MODEL_ERROR}", value["model_error"])
+    if value["robot"] is not None and value["model_error"] > 0:
+        problem = load_robot(value["robot"]).sampled_problem(model_error=True)
+        if problem is not None:
+            raise ff.error("model_error", f"robot = {value['robot']!r}: {problem}", value["model_error"])
     push: dict[str, Any] = {}
     if value["push"] is not None:
         pf = value["push"]
